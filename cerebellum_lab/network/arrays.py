@@ -1,0 +1,142 @@
+"""Flat, fixed-dtype arrays that describe a network to the engine.
+
+These are the contract between the compiler (which builds them from a validated spec), the NeMo
+replay (which reads them from a reference case) and the engine (which runs them). Nothing here knows
+of YAML or of robots. Every array is C-contiguous and has exactly the dtype given, so that each Numba
+kernel is compiled for one signature only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: NeMo's CPU backend supports delays of 1 ... 64 steps (1 ms each).
+MAX_DELAY = 64
+#: NeMo stores weights in fixed point Q11.20: |w| must stay below 2**11.
+MAX_ABS_WEIGHT = 2048.0
+#: NeMo's STDP window: prefire and postfire tables together hold at most 64 entries.
+MAX_STDP_WINDOW = 64
+
+
+def _frozen_array(values, dtype) -> np.ndarray:
+    """A C-contiguous copy of ``values`` with the given dtype, made read-only."""
+    array = np.ascontiguousarray(np.array(values, dtype=dtype, copy=True))
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class NeuronArrays:
+    """Izhikevich parameters and initial state of N neurons (float32 [N] each).
+
+    ``bias`` is the constant external current a neuron receives in every step in which the caller
+    gives it no other external current; a current given for a step replaces it for that step
+    (NeMo's ``istim`` semantics). The paper's constant inhibition of the Purkinje cells is a bias.
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    v0: np.ndarray
+    u0: np.ndarray
+    bias: np.ndarray
+
+    @classmethod
+    def create(cls, a, b, c, d, v0, u0, bias=None) -> NeuronArrays:
+        a = _frozen_array(a, np.float32)
+        n = a.shape[0]
+        bias = np.zeros(n, np.float32) if bias is None else bias
+        fields = {"a": a}
+        for name, values in (("b", b), ("c", c), ("d", d), ("v0", v0), ("u0", u0), ("bias", bias)):
+            array = _frozen_array(values, np.float32)
+            if array.shape != (n,):
+                raise ValueError(f"neuron array {name!r} has shape {array.shape}, expected ({n},)")
+            fields[name] = array
+        return cls(**fields)
+
+    @property
+    def n(self) -> int:
+        return int(self.a.shape[0])
+
+    @property
+    def nbytes(self) -> int:
+        return sum(getattr(self, f).nbytes for f in ("a", "b", "c", "d", "v0", "u0", "bias"))
+
+
+@dataclass(frozen=True)
+class SynapseArrays:
+    """S synapses in input order; the position of a synapse is its identity.
+
+    ``source``, ``target``: int32 [S]; ``delay``: int32 [S] in 1 ... 64 steps; ``weight``: float32 [S]
+    in NeMo's units (as given, before fixed-point conversion); ``plastic``: bool [S].
+    """
+
+    source: np.ndarray
+    target: np.ndarray
+    delay: np.ndarray
+    weight: np.ndarray
+    plastic: np.ndarray
+
+    @classmethod
+    def create(cls, source, target, delay, weight, plastic) -> SynapseArrays:
+        arrays = {
+            "source": _frozen_array(source, np.int32),
+            "target": _frozen_array(target, np.int32),
+            "delay": _frozen_array(delay, np.int32),
+            "weight": _frozen_array(weight, np.float32),
+            "plastic": _frozen_array(plastic, np.bool_),
+        }
+        shapes = {name: array.shape for name, array in arrays.items()}
+        if len(set(shapes.values())) != 1 or arrays["source"].ndim != 1:
+            raise ValueError(f"synapse arrays must all be 1-D of one length, got {shapes}")
+        return cls(**arrays)
+
+    @property
+    def n(self) -> int:
+        return int(self.source.shape[0])
+
+    @property
+    def nbytes(self) -> int:
+        return sum(getattr(self, f).nbytes for f in ("source", "target", "delay", "weight", "plastic"))
+
+
+@dataclass(frozen=True)
+class StdpTable:
+    """NeMo's one STDP function per network, sampled at 1 ms.
+
+    ``prefire[k]`` (float32 [Q]) is the change for a spike that arrives k steps before (or, k = 0, in
+    the same step as) the postsynaptic spike; ``postfire[k]`` (float32 [P]) for one that arrives
+    k + 1 steps after it. ``bounds`` (float32 [4]) are NeMo's minE, maxE, minI, maxI: excitatory
+    weights stay in [minE, maxE], inhibitory ones in [maxI, minI] (maxI is the most negative).
+    """
+
+    prefire: np.ndarray
+    postfire: np.ndarray
+    bounds: np.ndarray
+
+    @classmethod
+    def create(cls, prefire, postfire, bounds) -> StdpTable:
+        table = cls(
+            prefire=_frozen_array(prefire, np.float32),
+            postfire=_frozen_array(postfire, np.float32),
+            bounds=_frozen_array(bounds, np.float32),
+        )
+        if table.prefire.size + table.postfire.size > MAX_STDP_WINDOW:
+            raise ValueError(
+                f"STDP window prefire + postfire = {table.prefire.size + table.postfire.size} steps; "
+                f"NeMo allows at most {MAX_STDP_WINDOW}"
+            )
+        if table.bounds.shape != (4,):
+            raise ValueError(f"STDP bounds must be [minE, maxE, minI, maxI], got shape {table.bounds.shape}")
+        return table
+
+    @classmethod
+    def empty(cls) -> StdpTable:
+        return cls.create(np.zeros(0), np.zeros(0), np.zeros(4))
+
+    @property
+    def enabled(self) -> bool:
+        return self.prefire.size + self.postfire.size > 0
