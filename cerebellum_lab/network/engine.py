@@ -1,0 +1,574 @@
+"""Spiking engine with NeMo's exact semantics (NeMo 0.7.2 CPU backend, 1 ms steps).
+
+One step, as in NeMo (see ``shared/reference/nemo.md``):
+
+1. deliver: for every source neuron, ``history & delay_mask`` names the delay rows whose spikes
+   arrive now (bit k of the history = fired k+1 steps before this step); each synapse adds its
+   *current* Q11.20 weight to the target's excitatory (w > 0) or inhibitory sum, in int64;
+2. update: each sum is saturated to int32 and converted to float32 (``float(sum) / 2**20``);
+   ``I = I_exc + I_inh + I_ext`` in float32, where ``I_ext`` is the step's istim when given (not
+   NaN), else the neuron's bias; four 0.25 ms Izhikevich sub-steps (v's right-hand side in double, u
+   in float32) stop once ``v >= 30``; forced firing is OR-ed in; fired neurons reset ``v = c; u += d``;
+   the history shifts in the step's firing bit;
+3. STDP bookkeeping: a postsynaptic spike P steps ago (history bit P) is evaluated now against the
+   arrivals of each plastic incoming synapse (``history[pre] >> delay``), the nearest arrival in the
+   potentiating and in the depressing group each contributing its table value to an int32
+   accumulator;
+4. report firings.
+
+``apply_stdp(reward)`` adds ``(fix(reward) * acc) >> 20`` to each plastic weight, clamps it to the
+bounds of its sign (a weight of exactly 0 stays 0), and clears the accumulators.
+
+The one NeMo defect not copied: with a largest delay of exactly 64 NeMo delivers nothing
+(``~(~0ULL << 64)`` is 0 on x86-64); here every delay 1 ... 64 delivers.
+
+A whole ``run`` is one call of a jitted kernel (no per-step Python). The kernels are compiled
+without ``fastmath`` (which would allow FMA contraction and reassociation, breaking bit-exactness,
+and assume away the NaN checks) and without ``cache=True`` (its on-disk cache races between
+parallel sweep jobs). Every argument is normalised to one dtype and layout in Python so that each
+kernel keeps exactly one compiled signature.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
+
+from cerebellum_lab.network.arrays import (
+    MAX_ABS_WEIGHT,
+    MAX_STDP_WINDOW,
+    NeuronArrays,
+    StdpTable,
+    SynapseArrays,
+)
+from cerebellum_lab.network.csr import CsrSynapses, build_csr
+
+__all__ = ["NonFiniteStateError", "Simulation", "SpikeTrain", "to_fixed", "from_fixed", "FRACTIONAL_BITS"]
+
+#: NeMo's CPU backend keeps weights (and STDP values) in Q11.20 fixed point.
+FRACTIONAL_BITS = 20
+_FIX_SCALE = np.float32(2.0**FRACTIONAL_BITS)
+_FIX_INV = np.float32(2.0**-FRACTIONAL_BITS)
+_INT32_MIN = np.int64(-(2**31))
+_INT32_MAX = np.int64(2**31 - 1)
+_F32_QUARTER = np.float32(0.25)
+_U64_ZERO = np.uint64(0)
+_U64_ONE = np.uint64(1)
+
+
+class NonFiniteStateError(FloatingPointError):
+    """A neuron's v or u became NaN or infinite; the message names its population and the step."""
+
+
+def to_fixed(values: np.ndarray | float) -> np.ndarray:
+    """NeMo's ``fx_toFix``: ``int32(trunc(float32(x) * 2**20))`` (float32 product, exact scaling)."""
+    x = np.asarray(values, dtype=np.float32) * _FIX_SCALE
+    return np.trunc(x).astype(np.int32)
+
+
+def from_fixed(values: np.ndarray) -> np.ndarray:
+    """NeMo's ``fx_toFloat``: ``float32(x) / 2**20`` (the int32 → float32 conversion rounds)."""
+    return np.asarray(values, dtype=np.int32).astype(np.float32) * _FIX_INV
+
+
+@dataclass(frozen=True)
+class SpikeTrain:
+    """Spikes of one ``Simulation.run`` call, sorted by step, then neuron.
+
+    ``steps`` are absolute step indices (``Simulation.step`` at the call plus the offset inside it);
+    ``counts`` holds the spikes per neuron in this call; ``n_steps`` the steps this call ran.
+    """
+
+    steps: np.ndarray
+    neurons: np.ndarray
+    counts: np.ndarray
+    n_steps: int
+
+    def as_array(self) -> np.ndarray:
+        """int32 [K, 2] rows (step, neuron), the layout of the NeMo reference cases."""
+        out = np.empty((self.steps.shape[0], 2), np.int32)
+        out[:, 0] = self.steps
+        out[:, 1] = self.neurons
+        return out
+
+    def __len__(self) -> int:
+        return int(self.steps.shape[0])
+
+
+# --------------------------------------------------------------------------------------------------
+# Kernels
+# --------------------------------------------------------------------------------------------------
+
+
+@numba.njit(nogil=True)
+def _stdp_group(arrivals, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix):
+    """NeMo's ``updateRegion``: the table value of the arrival nearest the postsynaptic spike.
+
+    ``arrivals`` bit k = an arrival k steps ago (the postsynaptic spike is at bit ``n_post``). The
+    nearest prefire arrival is the lowest set bit at or above ``n_post`` (count of trailing zeros),
+    the nearest postfire arrival the highest set bit below it (count of leading zeros); a tie between
+    the two sides contributes nothing, as in NeMo.
+    """
+    no_app = 1 << 30
+    pre_side = arrivals & pre_post_bits
+    post_side = arrivals & post_pre_bits
+    dt_pre = no_app
+    dt_post = no_app
+    if pre_side != _U64_ZERO:
+        dt_pre = np.int64(trailing_zeros(pre_side)) - n_post
+    if post_side != _U64_ZERO:
+        # highest set bit h < n_post is an arrival n_post - h steps after the post spike
+        dt_post = n_post - 1 - (63 - np.int64(leading_zeros(post_side)))
+    if dt_pre < dt_post:
+        return pre_fix[dt_pre]
+    if dt_post < dt_pre:
+        return post_fix[dt_post]
+    return np.int32(0)
+
+
+@numba.njit(nogil=True)
+def _run_kernel(
+    a,
+    b,
+    c,
+    d,
+    bias,
+    v,
+    u,
+    hist,
+    delay_mask,
+    row_ptr,
+    target,
+    wfix,
+    isum,
+    current,
+    plastic_targets,
+    plastic_ptr,
+    plastic_index,
+    plastic_source,
+    plastic_delay,
+    stdp_acc,
+    pre_fix,
+    post_fix,
+    pot_bits,
+    dep_bits,
+    n_post,
+    n_pre,
+    stdp_on,
+    istim,
+    has_istim,
+    fstim,
+    has_fstim,
+    t0,
+    t1,
+    spk_step,
+    spk_neuron,
+    n_spk,
+    step_base,
+):
+    """Run steps ``t0 ... t1-1`` of a call; return (steps done, spikes stored, bad neuron or -1).
+
+    Stops early, at a step boundary, when the spike buffer might overflow (the caller grows it and
+    calls again) or right after the step in which some neuron's v or u became non-finite.
+    """
+    n = v.shape[0]
+    cap = spk_step.shape[0]
+    # NeMo's STDP windows: bits n_post ... n_post+n_pre-1 are prefire arrivals, 0 ... n_post-1 postfire.
+    pre_post_bits = _U64_ZERO
+    for k in range(n_pre):
+        pre_post_bits |= _U64_ONE << np.uint64(n_post + k)
+    post_pre_bits = _U64_ZERO
+    for k in range(n_post):
+        post_pre_bits |= _U64_ONE << np.uint64(k)
+    post_fire_bit = np.uint64(n_post)
+    window_bits = pre_post_bits | post_pre_bits
+    n_plastic_targets = plastic_targets.shape[0]
+
+    for t in range(t0, t1):
+        if n_spk + n > cap:
+            return t, n_spk, -1
+
+        # 1. deliver the spikes that arrive in this step (weights as they are now)
+        for src in range(n):
+            f = hist[src] & delay_mask[src]
+            while f != _U64_ZERO:
+                row = src * 64 + np.int64(trailing_zeros(f))
+                f &= f - _U64_ONE
+                for k in range(row_ptr[row], row_ptr[row + 1]):
+                    w = wfix[k]
+                    slot = 2 * np.int64(target[k]) + (1 if w < 0 else 0)
+                    isum[slot] += w
+
+        # 2a. input current: saturated fixed-point sums + external current (istim replaces bias)
+        for i in range(n):
+            e = isum[2 * i]
+            h = isum[2 * i + 1]
+            isum[2 * i] = 0
+            isum[2 * i + 1] = 0
+            e = min(max(e, _INT32_MIN), _INT32_MAX)
+            h = min(max(h, _INT32_MIN), _INT32_MAX)
+            ext = bias[i]
+            if has_istim:
+                x = istim[t, i]
+                if not np.isnan(x):
+                    ext = x
+            current[i] = (np.float32(e) * _FIX_INV + np.float32(h) * _FIX_INV) + ext
+
+        # 2b. Izhikevich update, branch-free so that LLVM can vectorise it across neurons
+        bad = False
+        for i in range(n):
+            I = np.float64(current[i])
+            vi = v[i]
+            ui = u[i]
+            ai = a[i]
+            bi = b[i]
+            fired = False
+            for _ in range(4):
+                vd = np.float64(vi)
+                vn = np.float32(vd + 0.25 * ((0.04 * vd + 5.0) * vd + 140.0 - np.float64(ui) + I))
+                un = ui + _F32_QUARTER * (ai * (bi * vn - ui))
+                vi = vi if fired else vn
+                ui = ui if fired else un
+                fired = fired | (vn >= np.float32(30.0))
+            if has_fstim:
+                fired = fired | fstim[t, i]
+            hist[i] = (hist[i] << _U64_ONE) | (_U64_ONE if fired else _U64_ZERO)
+            vi = c[i] if fired else vi
+            ui = (ui + d[i]) if fired else ui
+            v[i] = vi
+            u[i] = ui
+            bad = bad | (vi - vi != np.float32(0.0)) | (ui - ui != np.float32(0.0))
+
+        # 3. STDP: evaluate each postsynaptic spike n_post steps after it
+        if stdp_on:
+            for j in range(n_plastic_targets):
+                post = plastic_targets[j]
+                if ((hist[post] >> post_fire_bit) & _U64_ONE) == _U64_ZERO:
+                    continue
+                for s in range(plastic_ptr[post], plastic_ptr[post + 1]):
+                    dl = plastic_delay[s]
+                    if dl >= 64:
+                        continue  # its arrivals are older than the 64-step history (as in NeMo)
+                    arrivals = (hist[plastic_source[s]] >> np.uint64(dl)) & window_bits
+                    if arrivals == _U64_ZERO:
+                        continue
+                    pot = arrivals & pot_bits
+                    dep = arrivals & dep_bits
+                    dw = _stdp_group(pot, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix)
+                    dw += _stdp_group(dep, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix)
+                    stdp_acc[s] += dw
+
+        # 4. report firings (ascending neuron index)
+        step_abs = np.int32(step_base + t)
+        for i in range(n):
+            if hist[i] & _U64_ONE:
+                spk_step[n_spk] = step_abs
+                spk_neuron[n_spk] = i
+                n_spk += 1
+
+        if bad:
+            for i in range(n):
+                if v[i] - v[i] != np.float32(0.0) or u[i] - u[i] != np.float32(0.0):
+                    return t + 1, n_spk, i
+    return t1, n_spk, -1
+
+
+@numba.njit(nogil=True)
+def _apply_kernel(wfix, plastic_index, stdp_acc, fx_reward, min_e, max_e, min_i, max_i):
+    """NeMo's ``applyStdp``: ``w += (fix(reward) * acc) >> 20`` (arithmetic shift, i.e. floor),
+    clamped per sign; a weight of exactly 0 stays 0; accumulators cleared. A reward of 0 still
+    re-clamps (NeMo 0.7.2 computes the update for every reward)."""
+    for s in range(plastic_index.shape[0]):
+        pos = plastic_index[s]
+        w_old = wfix[pos]
+        w_diff = np.int32((fx_reward * np.int64(stdp_acc[s])) >> 20)
+        w_sum = np.int32(np.int64(w_old) + np.int64(w_diff))  # int32 arithmetic, as fix_t in NeMo
+        w_new = np.int32(0)
+        if w_old > 0:
+            w_new = np.int32(min(max_e, max(np.int64(w_sum), min_e)))
+        elif w_old < 0:
+            w_new = np.int32(min(min_i, max(np.int64(w_sum), max_i)))
+        wfix[pos] = w_new
+        stdp_acc[s] = 0
+
+
+# --------------------------------------------------------------------------------------------------
+# Python front end
+# --------------------------------------------------------------------------------------------------
+
+
+def _owned(values, dtype) -> np.ndarray:
+    """A writable, C-contiguous copy with exactly ``dtype`` (one kernel signature; never a view)."""
+    return np.array(values, dtype=dtype, copy=True, order="C")
+
+
+def _as_kernel_array(values, dtype, shape: tuple[int, ...], name: str) -> np.ndarray:
+    """``values`` as a writable C-contiguous ``dtype`` array of ``shape``, copied only when needed.
+
+    Read-only, non-contiguous or broadcast (zero-stride) arrays would each be a new Numba type (a
+    second compiled signature) or alias memory, so they are copied.
+    """
+    array = np.asarray(values)
+    if array.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
+    zero_stride = any(st == 0 and ln > 1 for st, ln in zip(array.strides, array.shape, strict=True))
+    if array.dtype != dtype or not array.flags.c_contiguous or not array.flags.writeable or zero_stride:
+        array = np.array(array, dtype=dtype, copy=True, order="C")
+    return array
+
+
+class Simulation:
+    """A network of Izhikevich neurons with NeMo's exact update, delivery and STDP rules.
+
+    ``labels`` are ``(population, start, stop)`` ranges used only to name a neuron in error messages.
+    """
+
+    def __init__(
+        self,
+        neurons: NeuronArrays,
+        synapses: SynapseArrays,
+        stdp: StdpTable | None = None,
+        labels: Sequence[tuple[str, int, int]] = (),
+        csr: CsrSynapses | None = None,
+    ) -> None:
+        n = neurons.n
+        self._n = n
+        self._labels = tuple((str(name), int(start), int(stop)) for name, start, stop in labels)
+        weight = np.asarray(synapses.weight, dtype=np.float32)
+        if weight.size and not np.all(np.abs(weight) < MAX_ABS_WEIGHT):
+            bad = int(np.flatnonzero(~(np.abs(weight) < MAX_ABS_WEIGHT))[0])
+            raise ValueError(
+                f"synapse weight must be finite with |w| < {MAX_ABS_WEIGHT:g} (Q11.20); "
+                f"synapse {bad} has {weight[bad]!r}"
+            )
+        self._csr = build_csr(synapses, n) if csr is None else csr
+        if self._csr.n_neurons != n or self._csr.n_synapses != synapses.n:
+            raise ValueError("csr does not match the neuron and synapse arrays")
+        cs = self._csr
+
+        self._a = _owned(neurons.a, np.float32)
+        self._b = _owned(neurons.b, np.float32)
+        self._c = _owned(neurons.c, np.float32)
+        self._d = _owned(neurons.d, np.float32)
+        self._bias = _owned(neurons.bias, np.float32)
+        self._v = _owned(neurons.v0, np.float32)
+        self._u = _owned(neurons.u0, np.float32)
+        self._hist = np.zeros(n, np.uint64)
+        self._delay_mask = _owned(cs.delay_mask, np.uint64)
+        self._row_ptr = _owned(cs.row_ptr, np.int64)
+        self._target = _owned(cs.target, np.int32)
+        self._wfix = to_fixed(cs.weight)
+        self._isum = np.zeros(2 * n, np.int64)
+        self._current = np.zeros(n, np.float32)
+        self._step = 0
+
+        self._stdp_enabled = stdp is not None and stdp.enabled
+        if self._stdp_enabled:
+            prefire = np.asarray(stdp.prefire, np.float32)
+            postfire = np.asarray(stdp.postfire, np.float32)
+            if prefire.size + postfire.size > MAX_STDP_WINDOW:
+                raise ValueError(f"STDP window prefire + postfire must be <= {MAX_STDP_WINDOW}")
+            bounds = np.asarray(stdp.bounds, np.float32)
+            if bounds.shape != (4,) or not np.all(np.isfinite(bounds)):
+                raise ValueError("STDP bounds must be 4 finite values [minE, maxE, minI, maxI]")
+        else:
+            prefire = postfire = np.zeros(0, np.float32)
+            bounds = np.zeros(4, np.float32)
+        self._n_pre = int(prefire.size)
+        self._n_post = int(postfire.size)
+        self._pre_fix = np.zeros(MAX_STDP_WINDOW, np.int32)
+        self._post_fix = np.zeros(MAX_STDP_WINDOW, np.int32)
+        self._pre_fix[: self._n_pre] = to_fixed(prefire)
+        self._post_fix[: self._n_post] = to_fixed(postfire)
+        # NeMo's sign groups, from the float values: bit k (k < P) is postfire[P-1-k], bit P+j prefire[j]
+        window = np.concatenate([postfire[::-1], prefire])
+        bit_values = [1 << k for k in range(window.size)]
+        self._pot_bits = np.uint64(sum(bv for bv, x in zip(bit_values, window, strict=True) if x > 0))
+        self._dep_bits = np.uint64(sum(bv for bv, x in zip(bit_values, window, strict=True) if x < 0))
+        self._bounds_fix = [int(x) for x in to_fixed(bounds)]
+
+        self._plastic_targets = _owned(cs.plastic_targets, np.int32)
+        self._plastic_ptr = _owned(cs.plastic_ptr, np.int64)
+        self._plastic_index = _owned(cs.plastic_index, np.int64)
+        self._plastic_source = _owned(cs.plastic_source, np.int32)
+        self._plastic_delay = _owned(cs.plastic_delay, np.int32)
+        self._stdp_acc = np.zeros(cs.n_plastic, np.int32)
+        self._empty_istim = np.zeros((0, n), np.float32)
+        self._empty_fstim = np.zeros((0, n), np.bool_)
+
+    # ---- properties --------------------------------------------------------------------------------
+
+    @property
+    def n_neurons(self) -> int:
+        return self._n
+
+    @property
+    def n_synapses(self) -> int:
+        return self._csr.n_synapses
+
+    @property
+    def csr(self) -> CsrSynapses:
+        return self._csr
+
+    @property
+    def step(self) -> int:
+        """Absolute number of steps simulated so far."""
+        return self._step
+
+    @property
+    def v(self) -> np.ndarray:
+        return self._v.copy()
+
+    @property
+    def u(self) -> np.ndarray:
+        return self._u.copy()
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Current weights in input order, as NeMo's ``getSynapseWeight`` reports them."""
+        return from_fixed(self._wfix)[self._csr.position]
+
+    def set_weights(self, weights: np.ndarray) -> None:
+        """Replace all weights (input order), converted to Q11.20 as NeMo does when it adds a synapse."""
+        w = np.asarray(weights, dtype=np.float32)
+        if w.shape != (self._csr.n_synapses,):
+            raise ValueError(f"weights must have shape ({self._csr.n_synapses},), got {w.shape}")
+        if w.size and not np.all(np.abs(w) < MAX_ABS_WEIGHT):
+            bad = int(np.flatnonzero(~(np.abs(w) < MAX_ABS_WEIGHT))[0])
+            raise ValueError(
+                f"weights must be finite with |w| < {MAX_ABS_WEIGHT:g}; synapse {bad} has {w[bad]!r}"
+            )
+        self._wfix[:] = to_fixed(w[self._csr.order])
+
+    # ---- running -----------------------------------------------------------------------------------
+
+    def run(
+        self,
+        n_steps: int,
+        istim: np.ndarray | None = None,
+        fstim: np.ndarray | None = None,
+        learn: bool = True,
+    ) -> SpikeTrain:
+        """Advance ``n_steps`` steps inside one kernel call and return their spikes.
+
+        ``istim`` float32 [n_steps, N]: NaN = no current given that step (the bias applies), any
+        other value replaces the external current for that step. ``fstim`` bool [n_steps, N]: forced
+        firing. ``learn=False`` skips STDP bookkeeping (accumulators are left untouched).
+        Raises NonFiniteStateError right after the step in which a v or u became NaN or infinite.
+        """
+        n_steps = int(n_steps)
+        if n_steps < 0:
+            raise ValueError(f"n_steps must be >= 0, got {n_steps}")
+        n = self._n
+        if istim is None:
+            istim_k, has_istim = self._empty_istim, False
+        else:
+            istim_k, has_istim = _as_kernel_array(istim, np.float32, (n_steps, n), "istim"), True
+        if fstim is None:
+            fstim_k, has_fstim = self._empty_fstim, False
+        else:
+            fstim_k, has_fstim = _as_kernel_array(fstim, np.bool_, (n_steps, n), "fstim"), True
+        stdp_on = bool(learn) and self._stdp_enabled and self._stdp_acc.size > 0
+
+        cap = max(n, min(n_steps * n, 1 << 16))
+        spk_step = np.empty(cap, np.int32)
+        spk_neuron = np.empty(cap, np.int32)
+        t, n_spk, bad = 0, 0, -1
+        while True:
+            t, n_spk, bad = _run_kernel(
+                self._a, self._b, self._c, self._d, self._bias, self._v, self._u, self._hist,
+                self._delay_mask, self._row_ptr, self._target, self._wfix, self._isum, self._current,
+                self._plastic_targets, self._plastic_ptr, self._plastic_index, self._plastic_source,
+                self._plastic_delay, self._stdp_acc, self._pre_fix, self._post_fix,
+                self._pot_bits, self._dep_bits, self._n_post, self._n_pre, stdp_on,
+                istim_k, has_istim, fstim_k, has_fstim, t, n_steps,
+                spk_step, spk_neuron, n_spk, self._step,
+            )  # fmt: skip
+            if bad >= 0 or t >= n_steps:
+                break
+            grown = 2 * spk_step.shape[0]
+            spk_step = np.concatenate([spk_step[:n_spk], np.empty(grown - n_spk, np.int32)])
+            spk_neuron = np.concatenate([spk_neuron[:n_spk], np.empty(grown - n_spk, np.int32)])
+        start = self._step
+        self._step += int(t)
+        steps = spk_step[:n_spk].copy()
+        neurons = spk_neuron[:n_spk].copy()
+        if bad >= 0:
+            raise NonFiniteStateError(self._non_finite_message(int(bad), start + int(t) - 1))
+        counts = np.bincount(neurons, minlength=n).astype(np.int32)
+        return SpikeTrain(steps=steps, neurons=neurons, counts=counts, n_steps=int(t))
+
+    def _non_finite_message(self, neuron: int, step: int) -> str:
+        """``non-finite membrane state in population 'PC' (neuron 1101, v=nan) at step 123``."""
+        values = (("v", float(self._v[neuron])), ("u", float(self._u[neuron])))
+        state = ", ".join(f"{name}={value}" for name, value in values if not math.isfinite(value))
+        for name, start, stop in self._labels:
+            if start <= neuron < stop:
+                where = f"population {name!r} (neuron {neuron}, {state})"
+                return f"non-finite membrane state in {where} at step {step}"
+        return f"non-finite membrane state in neuron {neuron} ({state}) at step {step}"
+
+    def apply_stdp(self, reward: float) -> None:
+        """NeMo's ``applyStdp(reward)``: apply and clear the accumulated STDP changes."""
+        if not self._stdp_enabled:
+            raise RuntimeError("apply_stdp called, but the simulation has no STDP function")
+        reward32 = np.float32(reward)
+        if not np.isfinite(reward32):
+            raise ValueError(f"reward must be finite, got {reward!r}")
+        fx_reward = int(to_fixed(reward32))
+        min_e, max_e, min_i, max_i = self._bounds_fix
+        _apply_kernel(self._wfix, self._plastic_index, self._stdp_acc, fx_reward, min_e, max_e, min_i, max_i)
+
+    # ---- state -------------------------------------------------------------------------------------
+
+    def get_state(self) -> dict[str, np.ndarray]:
+        """Everything needed to resume bit-exactly, as plain arrays in input (not layout) order.
+
+        Pending STDP evaluations are implied by ``history`` (a postsynaptic spike is evaluated P
+        steps after it, from the firing history), so they need no array of their own.
+        """
+        acc = np.zeros(self._csr.n_synapses, np.int32)
+        acc[self._csr.order[self._plastic_index]] = self._stdp_acc
+        return {
+            "v": self._v.copy(),
+            "u": self._u.copy(),
+            "history": self._hist.copy(),
+            "weight_fixed": self._wfix[self._csr.position].copy(),
+            "stdp_accumulator": acc,
+            "step": np.array(self._step, np.int64),
+        }
+
+    def set_state(self, state: dict[str, np.ndarray]) -> None:
+        """Restore a state produced by ``get_state`` (of a simulation of the same network)."""
+        n, s = self._n, self._csr.n_synapses
+        expected = {
+            "v": ((n,), np.float32),
+            "u": ((n,), np.float32),
+            "history": ((n,), np.uint64),
+            "weight_fixed": ((s,), np.int32),
+            "stdp_accumulator": ((s,), np.int32),
+            "step": ((), np.int64),
+        }
+        arrays = {}
+        for key, (shape, dtype) in expected.items():
+            if key not in state:
+                raise KeyError(f"state has no {key!r}")
+            array = np.asarray(state[key])
+            if array.shape != shape:
+                raise ValueError(f"state {key!r} must have shape {shape}, got {array.shape}")
+            arrays[key] = array.astype(dtype, copy=False)
+        self._v[:] = arrays["v"]
+        self._u[:] = arrays["u"]
+        self._hist[:] = arrays["history"]
+        self._wfix[:] = arrays["weight_fixed"][self._csr.order]
+        self._stdp_acc[:] = arrays["stdp_accumulator"][self._csr.order[self._plastic_index]]
+        self._step = int(arrays["step"])
+
+
+#: The kernels, for benchmarks and signature checks.
+KERNELS = {"run": _run_kernel, "apply_stdp": _apply_kernel, "stdp_group": _stdp_group}
