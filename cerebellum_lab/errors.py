@@ -1,0 +1,70 @@
+"""One clear line for bad input, instead of a traceback.
+
+Hydra prints its own multi-line reports (or a traceback) for a failed job. The project's entry points
+instead set ``HYDRA_FULL_ERROR=1`` so every error reaches them as an exception, and turn the ones that
+come from bad input — a config key that does not exist, a value out of range, an unknown config group
+option — into a single line on stderr that names the config key and what is allowed, with exit code 2.
+Anything else is a bug and keeps its full traceback.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable
+from typing import TypeVar
+
+from hydra.errors import HydraException
+from omegaconf.errors import OmegaConfBaseException
+
+#: Exit code for bad input (argparse's convention).
+BAD_INPUT_EXIT_CODE = 2
+
+T = TypeVar("T")
+
+
+class ConfigError(ValueError):
+    """A config value that is not allowed; the message starts with the config key."""
+
+    def __init__(self, key: str, problem: str):
+        super().__init__(f"{key}: {problem}")
+        self.key = key
+        self.problem = problem
+
+
+def _bad_input_types() -> tuple[type[BaseException], ...]:
+    from cerebellum_lab.network.spec import SpecError
+
+    return (ConfigError, SpecError, OmegaConfBaseException, HydraException)
+
+
+def one_line(error: BaseException) -> str:
+    """A single line describing ``error`` and, where OmegaConf knows it, the full config key."""
+    full_key = None
+    chain: list[BaseException] = []
+    current: BaseException | None = error
+    while current is not None and current not in chain:
+        chain.append(current)
+        full_key = full_key or getattr(current, "full_key", None)
+        current = current.__cause__ or current.__context__
+    lines: list[str] = []
+    for item in chain:
+        for line in str(item).splitlines():
+            line = line.strip()
+            if line and not line.startswith(("full_key:", "object_type=", "reference_type=")) and line not in lines:
+                lines.append(line)
+    text = "; ".join(lines) or type(error).__name__
+    text = text.replace(":;", ":").replace("\t", "")
+    if full_key and not text.startswith(f"{full_key}:"):
+        text = f"{full_key}: {text}"
+    return f"error: {text}"
+
+
+def run_with_clear_errors(entry: Callable[[], T]) -> T:
+    """Run a Hydra entry point; bad input → one line on stderr and exit code 2."""
+    os.environ.setdefault("HYDRA_FULL_ERROR", "1")
+    try:
+        return entry()
+    except _bad_input_types() as error:
+        print(one_line(error), file=sys.stderr)
+        raise SystemExit(BAD_INPUT_EXIT_CODE) from None

@@ -1,0 +1,216 @@
+"""Compile a validated :class:`NetworkSpec` and a seed into flat, immutable arrays.
+
+The builder walks the spec once, in a fixed order (populations as declared, then projections as
+declared), and normalises every dtype, so that the same spec and seed give bit-identical arrays. Each
+projection's random wiring comes from a generator derived from the seed and the projection's name
+(:func:`named_rng`): adding a projection does not rewire the others.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from cerebellum_lab.network.arrays import NeuronArrays, StdpTable, SynapseArrays
+from cerebellum_lab.network.connectors import connect
+from cerebellum_lab.network.csr import CsrSynapses, build_csr
+from cerebellum_lab.network.plasticity import sample_stdp_table
+from cerebellum_lab.network.spec import NetworkSpec, PopulationSpec, ProjectionSpec, validate_network_spec
+
+
+def named_rng(seed: int, name: str) -> np.random.Generator:
+    """A generator that depends only on the run's seed and an object's name (stable across runs)."""
+    return np.random.default_rng([int(seed) & 0xFFFFFFFF, zlib.crc32(name.encode("utf-8"))])
+
+
+@dataclass(frozen=True)
+class Slice:
+    """A half-open index range [start, stop) into the network's neurons or synapses."""
+
+    start: int
+    stop: int
+
+    @property
+    def size(self) -> int:
+        return self.stop - self.start
+
+    def indices(self) -> np.ndarray:
+        return np.arange(self.start, self.stop, dtype=np.int32)
+
+    def as_slice(self) -> slice:
+        return slice(self.start, self.stop)
+
+
+@dataclass(frozen=True)
+class CompiledNetwork:
+    """Everything the engine needs, plus the names that let the layers above address it.
+
+    ``populations`` maps a population to its neuron range, ``assemblies[pop][assembly]`` to an
+    assembly's range, ``projections`` to the projection's range of synapses in input order.
+    ``plastic_synapses`` (int32) lists the input-order indices of the plastic synapses.
+    """
+
+    name: str
+    seed: int
+    neurons: NeuronArrays
+    synapses: SynapseArrays
+    csr: CsrSynapses
+    stdp: StdpTable
+    plastic_synapses: np.ndarray
+    populations: MappingProxyType
+    assemblies: MappingProxyType
+    projections: MappingProxyType
+
+    @property
+    def n_neurons(self) -> int:
+        return self.neurons.n
+
+    @property
+    def n_synapses(self) -> int:
+        return self.synapses.n
+
+    @property
+    def labels(self) -> tuple[tuple[str, int, int], ...]:
+        """(population, start, stop) triples, as the engine takes them for its error messages."""
+        return tuple((name, s.start, s.stop) for name, s in self.populations.items())
+
+    @property
+    def nbytes(self) -> int:
+        return (
+            self.neurons.nbytes
+            + self.synapses.nbytes
+            + self.csr.nbytes
+            + self.stdp.prefire.nbytes
+            + self.stdp.postfire.nbytes
+            + self.stdp.bounds.nbytes
+            + self.plastic_synapses.nbytes
+        )
+
+    def memory_report(self) -> dict[str, Any]:
+        """Sizes in bytes of each part, for logs and the README."""
+        return {
+            "neurons": self.neurons.nbytes,
+            "synapses_input_order": self.synapses.nbytes,
+            "csr": self.csr.nbytes,
+            "stdp_tables": self.stdp.prefire.nbytes + self.stdp.postfire.nbytes + self.stdp.bounds.nbytes,
+            "plastic_index": self.plastic_synapses.nbytes,
+            "total": self.nbytes,
+        }
+
+    def summary(self) -> dict[str, Any]:
+        """Sizes of populations and projections (and the weights), e.g. to check against a table."""
+        return {
+            "name": self.name,
+            "seed": self.seed,
+            "neurons": self.n_neurons,
+            "synapses": self.n_synapses,
+            "plastic_synapses": int(self.plastic_synapses.size),
+            "populations": {name: s.size for name, s in self.populations.items()},
+            "projections": {name: s.size for name, s in self.projections.items()},
+            "bytes": self.nbytes,
+        }
+
+    def population_of(self, neuron: int) -> str:
+        for name, s in self.populations.items():
+            if s.start <= neuron < s.stop:
+                return name
+        raise IndexError(f"neuron {neuron} is outside the network's {self.n_neurons} neurons")
+
+    def assembly(self, population: str, assembly: str) -> Slice:
+        try:
+            return self.assemblies[population][assembly]
+        except KeyError:
+            known = {p: list(a) for p, a in self.assemblies.items()}
+            raise KeyError(f"no assembly {population}.{assembly}; the network has {known}") from None
+
+
+def _population_arrays(population: PopulationSpec) -> dict[str, np.ndarray]:
+    n = population.size
+    neuron = population.neuron
+    u0 = population.u0 if population.u0 is not None else float(np.float32(neuron.b) * np.float32(population.v0))
+    return {
+        "a": np.full(n, neuron.a, np.float32),
+        "b": np.full(n, neuron.b, np.float32),
+        "c": np.full(n, neuron.c, np.float32),
+        "d": np.full(n, neuron.d, np.float32),
+        "v0": np.full(n, population.v0, np.float32),
+        "u0": np.full(n, u0, np.float32),
+        "bias": np.full(n, population.bias, np.float32),
+    }
+
+
+def _projection_weights(
+    projection: ProjectionSpec, pre: PopulationSpec, pre_local: np.ndarray, post_local: np.ndarray
+) -> np.ndarray:
+    weight = np.full(pre_local.shape, projection.weight, np.float64)
+    if projection.weight_profile == "assembly_distance":
+        size = pre.assembly_size
+        distance = np.abs(pre_local % size - post_local % size)
+        weight = weight * distance / max(size - 1, 1)
+    return weight.astype(np.float32)
+
+
+def compile_network(spec: NetworkSpec, seed: int) -> CompiledNetwork:
+    """Build ``spec`` with random draws derived from ``seed``; validates first."""
+    validate_network_spec(spec)
+    populations: dict[str, Slice] = {}
+    assemblies: dict[str, MappingProxyType] = {}
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("a", "b", "c", "d", "v0", "u0", "bias")}
+    start = 0
+    for name, population in spec.populations.items():
+        populations[name] = Slice(start, start + population.size)
+        assemblies[name] = MappingProxyType(
+            {
+                assembly: Slice(start + k * population.assembly_size, start + (k + 1) * population.assembly_size)
+                for k, assembly in enumerate(population.assembly_names)
+            }
+        )
+        for key, values in _population_arrays(population).items():
+            parts[key].append(values)
+        start += population.size
+    neurons = NeuronArrays.create(**{k: np.concatenate(v) for k, v in parts.items()})
+
+    sources, targets, delays, weights, plastic = [], [], [], [], []
+    projections: dict[str, Slice] = {}
+    n_synapses = 0
+    for name, projection in spec.projections.items():
+        pre, post = spec.populations[projection.pre], spec.populations[projection.post]
+        pre_local, post_local = connect(
+            projection.connector, pre, post, named_rng(seed, f"projection/{name}"),
+            same_population=projection.pre == projection.post,
+        )
+        sources.append(pre_local + populations[projection.pre].start)
+        targets.append(post_local + populations[projection.post].start)
+        delays.append(np.full(pre_local.size, projection.delay, np.int32))
+        weights.append(_projection_weights(projection, pre, pre_local, post_local))
+        plastic.append(np.full(pre_local.size, projection.plasticity is not None, np.bool_))
+        projections[name] = Slice(n_synapses, n_synapses + pre_local.size)
+        n_synapses += pre_local.size
+
+    def joined(chunks: list[np.ndarray], dtype) -> np.ndarray:
+        return np.concatenate(chunks).astype(dtype) if chunks else np.zeros(0, dtype)
+
+    synapses = SynapseArrays.create(
+        joined(sources, np.int32), joined(targets, np.int32), joined(delays, np.int32),
+        joined(weights, np.float32), joined(plastic, np.bool_),
+    )
+    rules = {p.plasticity for p in spec.projections.values() if p.plasticity is not None}
+    stdp = sample_stdp_table(spec.plasticity[rules.pop()]) if rules else StdpTable.empty()
+    plastic_synapses = np.flatnonzero(synapses.plastic).astype(np.int32)
+    plastic_synapses.setflags(write=False)
+    return CompiledNetwork(
+        name=spec.name,
+        seed=int(seed),
+        neurons=neurons,
+        synapses=synapses,
+        csr=build_csr(synapses, neurons.n),
+        stdp=stdp,
+        plastic_synapses=plastic_synapses,
+        populations=MappingProxyType(populations),
+        assemblies=MappingProxyType(assemblies),
+        projections=MappingProxyType(projections),
+    )

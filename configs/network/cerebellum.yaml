@@ -1,0 +1,140 @@
+# The paper's cellular cerebellum, Table "CB Network Parameters", row for row (Zahra, Navarro-Alarcon
+# & Tolu, "Vision-Based Control for Robots by a Fully Spiking Neural System Relying on Cerebellar
+# Predictive Learning"). Every number printed in the table appears here as printed; each reading the
+# table leaves open is written beside it. Weights are in NeMo's units (current per spike, Q11.20 fixed
+# point, |w| < 2048): the paper built the network with NeMo.
+#
+# Connector names are the paper's (Rand, Prob, A2A, O2O) plus GroupO2O for the group-wise one-to-one
+# the text describes; PyNN names (FixedNumberPre, FixedProbability, AllToAll, OneToOne,
+# AssemblyToAssembly) are accepted too. Override anything from the command line, e.g.
+#   cerebellum-lab-network network.projections.MF_GC.connector.n=6 network.populations.PC.bias=-80
+defaults:
+  - network_schema
+  - _self_
+
+name: cerebellum
+
+populations:
+  # MF: a 0.1, b 0.2, c -65, d 2, N 20.
+  # N is read as neurons PER ASSEMBLY: the text gives every encoded dimension its own assembly of MF
+  # ("each dimension of either the joint space or task space is encoded by an assembly"), and 20 is a
+  # population-code size, not a whole layer for 6 variables. The assemblies (J_MF = 6) are the
+  # forward model's inputs: MF_JS = joint angles θ and the DM's command θ̇_cmd (the "motor commands"),
+  # MF_TS = the desired task-space velocity ẋ_ref (the text: "based on the current robot states and the
+  # desired spatial velocity"). The MF group split (JS/TS) is kept in the names.
+  MF:
+    neuron: {a: 0.1, b: 0.2, c: -65.0, d: 2.0}
+    assembly_size: 20
+    assemblies: [JS_theta_1, JS_theta_2, JS_theta_dot_1, JS_theta_dot_2, TS_x_dot_ref_1, TS_x_dot_ref_2]
+    v0: -65.0
+  # GC: a 0.02, b 0.25, c -65, d 2, N 1000 — one population of 1000 (the granular layer has no
+  # assemblies; N here is the whole population).
+  GC:
+    neuron: {a: 0.02, b: 0.25, c: -65.0, d: 2.0}
+    assembly_size: 1000
+    v0: -65.0
+  # PC: a 1, b 1.5, c -60, d 0, N 8. PC, IO and DCN have n_TS = 2 groups (x, y) × 2 assemblies
+  # (positive, negative change); N is read as the WHOLE population, so 8 PC = 4 assemblies × 2.
+  # The constant inhibition ("an inhibiting signal is introduced all the time to the PC") is not in
+  # the table. With a = 1, b = 1.5 a PC has a resting point only for a constant input below about
+  # −63.4 (0.04v² + 3.5v + 140 + I = 0 needs 12.25 ≥ 0.16·(140 + I)); above that it fires at hundreds
+  # of Hz whatever its synapses do. −70 puts the PC just below that edge: it rests until its climbing
+  # fibre (IO → PC, 500) drives it, and parallel-fibre input of a few units can then keep it firing —
+  # the bistability the text asks for.
+  PC:
+    neuron: {a: 1.0, b: 1.5, c: -60.0, d: 0.0}
+    assembly_size: 2
+    assemblies: [x_pos, x_neg, y_pos, y_neg]
+    v0: -65.0
+    bias: -70.0
+  # IO: a 0.1, b 0.2, c -65, d 2, N 8 — 4 assemblies × 2, as PC. IO activity is set by the teaching
+  # rule (α_IO_max on the assembly chosen by the sign of e_pred): it is driven from outside.
+  IO:
+    neuron: {a: 0.1, b: 0.2, c: -65.0, d: 2.0}
+    assembly_size: 2
+    assemblies: [x_pos, x_neg, y_pos, y_neg]
+    v0: -65.0
+  # DCN: a 0.05, b 0.1, c -65, d 2, N 4 — read as the whole population: 4 assemblies × 1 neuron
+  # (n_DCN = 1 in the decode equation).
+  DCN:
+    neuron: {a: 0.05, b: 0.1, c: -65.0, d: 2.0}
+    assembly_size: 1
+    assemblies: [x_pos, x_neg, y_pos, y_neg]
+    v0: -65.0
+
+projections:
+  # MF → GC: Rand, P 4, ε_init 1.6. As printed: 4 random MF neurons per GC from the whole MF layer.
+  # The text says instead "one random MF neuron from each assembly" — with J_MF = 6 that is 6 inputs,
+  # so the two disagree. The table is kept here; the text's reading is
+  #   network.projections.MF_GC.connector={type: RandPerAssembly, n: 1}
+  MF_GC:
+    pre: MF
+    post: GC
+    connector: {type: Rand, n: 4}
+    weight: 1.6
+    delay: 1
+  # MF → DCN: A2A, P 1.0, ε_init 1.0. P = 1.0 for an all-to-all is redundant; read as all pairs.
+  MF_DCN:
+    pre: MF
+    post: DCN
+    connector: {type: A2A}
+    weight: 1.0
+    delay: 1
+  # GC → PC: Prob, P 0.8, ε_init 0.2, ε_max 8.0 — the parallel fibres, the only plastic synapses.
+  GC_PC:
+    pre: GC
+    post: PC
+    connector: {type: Prob, p: 0.8}
+    weight: 0.2
+    delay: 1
+    plasticity: pf_stdp
+  # IO → PC: O2O, ε_init 500 — the climbing fibres, "analogous to around 300 synapses" in one.
+  # IO and PC both have 8 neurons in the same 4 assemblies, so O2O (neuron i → neuron i) is the
+  # group-wise pairing of the text. NeMo saturates an input sum at the int32 range (≈ ±2048), so two
+  # coincident CF spikes into one PC cannot exceed that.
+  IO_PC:
+    pre: IO
+    post: PC
+    connector: {type: O2O}
+    weight: 500.0
+    delay: 1
+  # IO → DCN: O2O, ε_init 1.7. IO has 8 neurons and DCN 4, so a literal O2O is impossible; read as
+  # the group-wise one-to-one of the text (both IO neurons of an assembly → its DCN neuron).
+  IO_DCN:
+    pre: IO
+    post: DCN
+    connector: {type: GroupO2O}
+    weight: 1.7
+    delay: 1
+  # PC → DCN: O2O, ε_init −5.0 — the same group-wise reading (8 → 4). Which PC assembly inhibits
+  # which DCN assembly is matched by name here; the controller (issue 5) may cross them, see the
+  # cerebellum controller's config.
+  PC_DCN:
+    pre: PC
+    post: DCN
+    connector: {type: GroupO2O}
+    weight: -5.0
+    delay: 1
+
+plasticity:
+  # The antisymmetric rule of the paper (Δt = t_post − t_pre):
+  #   Δε = −S_a·exp(−|Δt|/τ_a) for Δt ≤ 0,  S_b·exp(−Δt/τ_b) for Δt > 0.
+  # The printed exponent exp(−Δt/τ_a) with Δt ≤ 0 grows without bound; it is read as decaying in
+  # |Δt|. The paper gives no S_a, S_b, τ_a, τ_b: τ = 20 ms is the classic window of pair-based STDP
+  # (Song, Miller & Abbott 2000), and S_a = S_b = 0.05 lets a PF weight travel its range 0.2 → 8 in
+  # ~150 well-timed pairings, i.e. "several iterations" of IO-driven PC bursts. Windows of 20 steps
+  # cover one τ each side (NeMo allows P + Q ≤ 64).
+  # ε_max 8.0: NeMo's four-argument setStdpFunction(pre, post, minW, maxW) means excitatory weights
+  # in [0, maxW], so PF weights live in [0, 8].
+  pf_stdp:
+    rule: antisymmetric
+    S_a: 0.05
+    S_b: 0.05
+    tau_a: 20.0
+    tau_b: 20.0
+    pre_window: 20
+    post_window: 20
+    w_min_exc: 0.0
+    w_max_exc: 8.0
+    w_min_inh: 0.0
+    w_max_inh: -8.0

@@ -1,0 +1,33 @@
+# `cerebellum-lab-network`: build a network from its YAML (configs/network/), drive it with a
+# stimulus for a number of control iterations and print the firing rate of every population.
+# It checks a network spec quickly (does the PC stay quiet until the IO drives it? can the DCN
+# fire?) without a robot in the loop.
+defaults:
+  - network: cerebellum
+  - _self_
+
+seed: 0
+iterations: 50            # control iterations (80 ms each by default): 4 s of network time
+steps_per_iteration: 80   # the paper's iteration: "introducing the inputs for 80 ms"
+learn: true               # STDP on (weights applied after each iteration with reward 1)
+progress: true            # a progress bar on stderr
+
+stimulus:
+  # Each assembly of these populations receives a Gaussian receptive-field current (the paper's MF
+  # equation) for a value drawn uniformly in [0, 1] at each iteration, scaled by `amplitude`.
+  gaussian:
+    MF: {amplitude: 20.0, width: 1.0}
+  # Each assembly of these populations is, at each iteration with probability `p_active`, forced to
+  # fire regularly at `rate_hz` (as the IO's teaching rule imposes α_IO_max on one assembly per DOF).
+  forced_rate:
+    IO: {rate_hz: 10.0, p_active: 0.5}
+  noise_std: 0.0          # Gaussian current noise (NeMo units) added to every neuron each step
+
+hydra:
+  run:
+    dir: runs/network/${network.name}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: runs/multirun/network/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra:job.num}
+  job:
+    chdir: false
