@@ -1,0 +1,500 @@
+"""Paper-style figures, drawn from arrays or from a run folder on disk.
+
+Every plot function takes positions in metres, draws in millimetres with equal aspect, accepts an
+existing ``ax`` (to overlay conditions or build multi-panel figures) and an optional ``save_to``
+path for a PNG (dpi 150); it returns the :class:`~matplotlib.figure.Figure`.
+
+Figures are built with the object-oriented API (``matplotlib.figure.Figure``, rendered by Agg)
+rather than ``pyplot``: no global backend switch, nothing kept alive in pyplot's figure registry
+during long sweeps, and the same code works headless, in the CLI report and in notebooks.
+
+Layout of this module: small private helpers (axes, saving, unit conversion) → one public
+function per figure kind → :func:`plot_run`, which dispatches on a run's task. A new figure is a
+new function plus, if a run should produce it, one line in :data:`_RUN_PLOTTERS`.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.transforms import blended_transform_factory
+from numpy.typing import ArrayLike
+
+from cerebellum_lab.recording import read_run
+
+#: The paper's colours: red without, green with the cerebellum.
+COLOR_WITHOUT_CB = "tab:red"
+COLOR_WITH_CB = "tab:green"
+REFERENCE_STYLE: dict[str, Any] = {"color": "0.35", "linestyle": "--", "linewidth": 0.9}
+DPI = 150
+
+# --- helpers ---------------------------------------------------------------------------------------
+
+
+def _axes(ax: Axes | None, figsize: tuple[float, float] = (5.0, 5.0)) -> tuple[Figure, Axes]:
+    if ax is not None:
+        return ax.figure, ax  # type: ignore[return-value]
+    fig = Figure(figsize=figsize, layout="constrained")
+    return fig, fig.add_subplot()
+
+
+def _save(fig: Figure, save_to: str | Path | None) -> Figure:
+    if save_to is not None:
+        save_to = Path(save_to)
+        save_to.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(save_to, dpi=DPI)
+    return fig
+
+
+def _mm(xy: ArrayLike) -> np.ndarray:
+    """Metres → millimetres, keeping only x and y (positions may carry z)."""
+    a = np.asarray(xy, dtype=float)
+    return a[..., :2] * 1000.0
+
+
+def _plane_axes(ax: Axes, title: str | None) -> None:
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    shared = len(ax.get_shared_x_axes().get_siblings(ax)) > 1 and len(ax.get_shared_y_axes().get_siblings(ax)) > 1
+    # 'datalim' keeps the box shape and widens limits; matplotlib forbids it on doubly shared axes
+    ax.set_aspect("equal", adjustable="box" if shared else "datalim")
+    if title:
+        ax.set_title(title)
+
+
+def _has_label(ax: Axes, label: str) -> bool:
+    return any(h.get_label() == label for h in [*ax.lines, *ax.collections])
+
+
+def _legend(ax: Axes) -> None:
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        ax.legend(handles, labels, fontsize="small", loc="best")
+
+
+def _reference_and_targets(ax: Axes, starts_mm: np.ndarray, targets_mm: np.ndarray, straight: bool = True) -> None:
+    """Dashed straight start→target lines and target/start markers, labelled once per axes."""
+    if straight:
+        for s, g in zip(starts_mm, targets_mm, strict=True):
+            lab = "straight path" if not _has_label(ax, "straight path") else "_nolegend_"
+            ax.plot([s[0], g[0]], [s[1], g[1]], label=lab, zorder=1, **REFERENCE_STYLE)
+    uniq_t = np.unique(np.round(targets_mm, 9), axis=0)
+    uniq_s = np.unique(np.round(starts_mm, 9), axis=0)
+    ax.scatter(
+        uniq_t[:, 0],
+        uniq_t[:, 1],
+        marker="x",
+        s=36,
+        color="k",
+        zorder=3,
+        label="target" if not _has_label(ax, "target") else "_nolegend_",
+    )
+    ax.scatter(
+        uniq_s[:, 0],
+        uniq_s[:, 1],
+        marker="o",
+        s=18,
+        facecolors="none",
+        edgecolors="k",
+        zorder=3,
+        label="start" if not _has_label(ax, "start") else "_nolegend_",
+    )
+
+
+def _paths(ax: Axes, paths: Sequence[ArrayLike], label: str, color: str | None) -> None:
+    for i, p in enumerate(paths):
+        q = _mm(p)
+        ax.plot(
+            q[:, 0], q[:, 1], color=color, linewidth=1.2, zorder=2, label=label if (i == 0 and label) else "_nolegend_"
+        )
+
+
+# --- reaching ---------------------------------------------------------------------------------------
+
+
+def plot_reaches(
+    paths: Sequence[ArrayLike],
+    starts: ArrayLike,
+    targets: ArrayLike,
+    ax: Axes | None = None,
+    label: str = "",
+    color: str | None = COLOR_WITHOUT_CB,
+    show_reference: bool = True,
+    title: str | None = "Random target reaching",
+    save_to: str | Path | None = None,
+) -> Figure:
+    """Straight-line reaches (the paper's random-reaching figure).
+
+    ``paths[i]`` [K_i, 2(+)] in m is drawn against the dashed straight line ``starts[i] → targets[i]``
+    with target (x) and start (o) markers. Overlay a second condition by passing the same ``ax``
+    (e.g. ``color=COLOR_WITH_CB``, ``show_reference=False`` so the references are not drawn twice).
+    """
+    starts_mm, targets_mm = _mm(starts).reshape(-1, 2), _mm(targets).reshape(-1, 2)
+    if not len(paths) == len(starts_mm) == len(targets_mm):
+        raise ValueError(f"{len(paths)} paths, {len(starts_mm)} starts, {len(targets_mm)} targets")
+    fig, ax = _axes(ax)
+    if show_reference:
+        _reference_and_targets(ax, starts_mm, targets_mm)
+    _paths(ax, paths, label, color)
+    _plane_axes(ax, title)
+    _legend(ax)
+    return _save(fig, save_to)
+
+
+def compare_reaches(
+    conditions: Mapping[str, Sequence[ArrayLike]],
+    starts: ArrayLike,
+    targets: ArrayLike,
+    colors: Sequence[str] = (COLOR_WITHOUT_CB, COLOR_WITH_CB, "tab:blue", "tab:orange"),
+    ax: Axes | None = None,
+    title: str | None = "Random target reaching",
+    save_to: str | Path | None = None,
+) -> Figure:
+    """Several conditions (e.g. ``{"without cerebellum": ..., "with cerebellum": ...}``) of the
+    same reaches on one axes; references drawn once."""
+    fig, ax = _axes(ax)
+    for i, (name, paths) in enumerate(conditions.items()):
+        plot_reaches(
+            paths,
+            starts,
+            targets,
+            ax=ax,
+            label=name,
+            color=colors[i % len(colors)],
+            show_reference=(i == 0),
+            title=title,
+        )
+    return _save(fig, save_to)
+
+
+def plot_star(
+    paths: Sequence[ArrayLike],
+    centre: ArrayLike,
+    targets: ArrayLike,
+    ax: Axes | None = None,
+    label: str = "",
+    color: str | None = COLOR_WITHOUT_CB,
+    show_reference: bool = True,
+    title: str | None = "Radial reaching",
+    save_to: str | Path | None = None,
+) -> Figure:
+    """The 8-point radial star: every path starts at ``centre``; ``targets`` [8, 2] in m.
+
+    ``paths`` may hold any number of reaches (one per target, or several repetitions)."""
+    c = np.asarray(centre, dtype=float).reshape(-1)[:2]
+    targets_mm = _mm(targets).reshape(-1, 2)
+    fig, ax = _axes(ax)
+    if show_reference:
+        _reference_and_targets(ax, np.repeat(_mm(c)[None], len(targets_mm), axis=0), targets_mm)
+    _paths(ax, paths, label, color)
+    _plane_axes(ax, title)
+    _legend(ax)
+    return _save(fig, save_to)
+
+
+def plot_star_series(
+    panels: Mapping[str, Sequence[ArrayLike]],
+    centre: ArrayLike,
+    targets: ArrayLike,
+    color: str | None = COLOR_WITH_CB,
+    save_to: str | Path | None = None,
+) -> Figure:
+    """Stars side by side, one per panel title (e.g. after 0, 4 and 8 repetitions), shared axes."""
+    n = max(len(panels), 1)
+    fig = Figure(figsize=(4.0 * n, 4.2), layout="constrained")
+    axes = fig.subplots(1, n, sharex=True, sharey=True, squeeze=False)[0]
+    for ax, (name, paths) in zip(axes, panels.items(), strict=False):
+        plot_star(paths, centre, targets, ax=ax, color=color, title=name)
+    for ax in axes[1:]:  # one legend is enough for identical panels
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()
+    return _save(fig, save_to)
+
+
+# --- contour ------------------------------------------------------------------------------------
+
+
+def distance_to_closed_polyline(points: ArrayLike, polyline: ArrayLike) -> np.ndarray:
+    """Distance of each point [K, 2] to the closed polyline [M, 2] (same units).
+
+    The paper's contour error: distance from the end-effector to the closest point on the contour.
+    Used here only to draw :func:`plot_run`'s error panel; the experiment metrics own the numbers.
+    """
+    p = np.asarray(points, dtype=float)[:, None, :2]
+    a = np.asarray(polyline, dtype=float)[:, :2]
+    b = np.roll(a, -1, axis=0)
+    ab = b - a
+    len2 = np.maximum((ab**2).sum(axis=1), 1e-300)
+    u = np.clip(((p - a) * ab).sum(axis=2) / len2, 0.0, 1.0)
+    closest = a + u[..., None] * ab
+    return np.sqrt(((p - closest) ** 2).sum(axis=2)).min(axis=1)
+
+
+def plot_contour(
+    path: ArrayLike,
+    contour_points: ArrayLike,
+    ax: Axes | None = None,
+    label: str = "end-effector",
+    color: str | None = COLOR_WITHOUT_CB,
+    show_reference: bool = True,
+    title: str | None = "Contour following",
+    save_to: str | Path | None = None,
+) -> Figure:
+    """The ∞ contour (dashed, closed, its target points as dots) against the path [K, 2] in m.
+
+    (The save location is ``save_to`` in every function here, because ``path`` is this argument.)"""
+    c = _mm(contour_points).reshape(-1, 2)
+    fig, ax = _axes(ax)
+    if show_reference:
+        closed = np.vstack([c, c[:1]])
+        ax.plot(closed[:, 0], closed[:, 1], label="contour", zorder=1, **REFERENCE_STYLE)
+        ax.scatter(c[:, 0], c[:, 1], s=6, color="k", zorder=3, label="contour points")
+    _paths(ax, [path], label, color)
+    _plane_axes(ax, title)
+    _legend(ax)
+    return _save(fig, save_to)
+
+
+def first_order_filter(t: ArrayLike, x: ArrayLike, tau_s: float) -> np.ndarray:
+    """Causal first-order low-pass (time constant ``tau_s``), exact for uneven sampling.
+
+    The paper shows the contour error "after filtering by a first order filter"."""
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    y = np.empty_like(x)
+    if x.size == 0:
+        return y
+    y[0] = x[0]
+    alpha = 1.0 - np.exp(-np.diff(t) / tau_s)
+    for k in range(1, x.size):
+        y[k] = y[k - 1] + alpha[k - 1] * (x[k] - y[k - 1])
+    return y
+
+
+def plot_error_over_time(
+    t: ArrayLike,
+    error_mm: ArrayLike,
+    label: str = "",
+    ax: Axes | None = None,
+    color: str | None = None,
+    smooth_tau_s: float | None = None,
+    title: str | None = "Contour error",
+    save_to: str | Path | None = None,
+) -> Figure:
+    """Error [mm] over time [s]; call again with the same ``ax`` to overlay conditions.
+
+    ``smooth_tau_s`` applies :func:`first_order_filter` as in the paper's error plot."""
+    t = np.asarray(t, dtype=float)
+    e = np.asarray(error_mm, dtype=float)
+    if smooth_tau_s:
+        e = first_order_filter(t, e, smooth_tau_s)
+    fig, ax = _axes(ax, figsize=(6.0, 3.0))
+    ax.plot(t, e, color=color, linewidth=1.2, label=label or "_nolegend_")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("error e [mm]")
+    if t.size and t.min() >= 0:
+        ax.set_xlim(left=0.0)
+    ax.set_ylim(bottom=0.0)
+    ax.grid(True, alpha=0.3)
+    if title:
+        ax.set_title(title)
+    _legend(ax)
+    return _save(fig, save_to)
+
+
+# --- spikes ---------------------------------------------------------------------------------------
+
+
+def spike_times_ms(spikes: Mapping[str, np.ndarray], dt_ms: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Absolute spike times [ms] and neurons from a ``read_run`` spike topic.
+
+    Each message is one network iteration starting at its ``t``; ``steps`` count from there in
+    steps of ``dt_ms``."""
+    t_ms = np.asarray(spikes["t"])[spikes["message"]] * 1000.0 + np.asarray(spikes["steps"]) * dt_ms
+    return t_ms, np.asarray(spikes["neurons"])
+
+
+def plot_raster(
+    steps: ArrayLike,
+    neurons: ArrayLike,
+    ax: Axes | None = None,
+    groups: Mapping[str, tuple[int, int]] | None = None,
+    dt_ms: float = 1.0,
+    t0_ms: float = 0.0,
+    color: str = "k",
+    title: str | None = "Spike raster",
+    save_to: str | Path | None = None,
+) -> Figure:
+    """Spike raster: neuron index against time ``t0_ms + steps * dt_ms``.
+
+    ``groups`` maps a name to its neuron range ``[start, stop)`` (e.g. DCN assemblies); each is
+    marked by a boundary line and its name at the right edge."""
+    x = t0_ms + np.asarray(steps, dtype=float) * dt_ms
+    y = np.asarray(neurons)
+    fig, ax = _axes(ax, figsize=(6.0, 4.0))
+    ax.plot(x, y, linestyle="none", marker="|", markersize=3, color=color, label="_nolegend_")
+    if groups:
+        trans = blended_transform_factory(ax.transAxes, ax.transData)
+        for name, (start, stop) in groups.items():
+            ax.axhline(start - 0.5, color="0.6", linewidth=0.6)
+            ax.axhline(stop - 0.5, color="0.6", linewidth=0.6)
+            ax.text(1.01, (start + stop - 1) / 2.0, name, transform=trans, va="center", ha="left", fontsize="small")
+        lo = min(s for s, _ in groups.values())
+        hi = max(e for _, e in groups.values())
+        ax.set_ylim(lo - 0.5, hi - 0.5)
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel("neuron index")
+    if title:
+        ax.set_title(title)
+    return _save(fig, save_to)
+
+
+# --- run folders ------------------------------------------------------------------------------------
+
+
+def _ee_xy(run: Mapping[str, Mapping[str, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    if "/ee/true" not in run:
+        raise KeyError("the run log has no /ee/true topic (true end-effector positions)")
+    ee = run["/ee/true"]
+    return ee["t"], ee["xyz"][:, :2]
+
+
+def _reach_paths(run: Mapping[str, Mapping[str, np.ndarray]], reaches: Sequence[Mapping[str, Any]]) -> list:
+    t, xy = _ee_xy(run)
+    out = []
+    for r in reaches:
+        sel = (t >= float(r["t_start"]) - 1e-9) & (t <= float(r["t_end"]) + 1e-9)
+        out.append(xy[sel])
+    return out
+
+
+def _plot_random(run: Any, summary: Mapping[str, Any], out: Path) -> None:
+    reaches = summary["reaches"]
+    paths = _reach_paths(run, reaches)
+    starts = np.array([r["start"] for r in reaches], dtype=float)
+    targets = np.array([r["target"] for r in reaches], dtype=float)
+    label = str(summary.get("label", summary.get("controller", "")))
+    plot_reaches(
+        paths,
+        starts,
+        targets,
+        label=label,
+        color=_run_color(summary),
+        title=_run_title(summary, "Random target reaching"),
+        save_to=out,
+    )
+
+
+def _plot_radial(run: Any, summary: Mapping[str, Any], out: Path) -> None:
+    reaches = summary["reaches"]
+    paths = _reach_paths(run, reaches)
+    centre = np.asarray(summary.get("centre", reaches[0]["start"]), dtype=float)
+    targets = np.unique(np.array([r["target"] for r in reaches], dtype=float), axis=0)
+    reps = [r.get("repetition") for r in reaches]
+    if all(rep is not None for rep in reps) and len(set(reps)) > 1:
+        levels = sorted(set(reps))
+        shown = sorted({levels[0], levels[len(levels) // 2], levels[-1]})
+        panels = {f"repetition {lv}": [p for p, rep in zip(paths, reps, strict=True) if rep == lv] for lv in shown}
+        plot_star_series(panels, centre, targets, color=_run_color(summary), save_to=out)
+    else:
+        plot_star(
+            paths,
+            centre,
+            targets,
+            label=str(summary.get("label", "")),
+            color=_run_color(summary),
+            title=_run_title(summary, "Radial reaching"),
+            save_to=out,
+        )
+
+
+def _plot_contour(run: Any, summary: Mapping[str, Any], out: Path) -> None:
+    contour = np.asarray(summary["contour_points"], dtype=float)
+    t, xy = _ee_xy(run)
+    if "t_start" in summary and "t_end" in summary:
+        sel = (t >= float(summary["t_start"]) - 1e-9) & (t <= float(summary["t_end"]) + 1e-9)
+        t, xy = t[sel], xy[sel]
+    fig = Figure(figsize=(10.0, 4.5), layout="constrained")
+    ax_path, ax_err = fig.subplots(1, 2, width_ratios=[1.0, 1.3])
+    color = _run_color(summary)
+    plot_contour(xy, contour, ax=ax_path, color=color, title=_run_title(summary, "Contour following"))
+    err_mm = distance_to_closed_polyline(xy, contour) * 1000.0
+    plot_error_over_time(
+        t - (t[0] if t.size else 0.0),
+        err_mm,
+        label=str(summary.get("label", "")),
+        ax=ax_err,
+        color=color,
+        smooth_tau_s=float(summary.get("error_filter_tau_s", 0.5)),
+    )
+    _save(fig, out)
+
+
+def _run_color(summary: Mapping[str, Any]) -> str:
+    cb = summary.get("cerebellum")
+    return COLOR_WITH_CB if cb is True else COLOR_WITHOUT_CB
+
+
+def _run_title(summary: Mapping[str, Any], default: str) -> str:
+    cb = summary.get("cerebellum")
+    suffix = "" if cb is None else (" (with cerebellum)" if cb else " (without cerebellum)")
+    return default + suffix
+
+
+#: task name in summary.json → figure drawer. Add a line here for a new task.
+_RUN_PLOTTERS: dict[str, Callable[[Any, Mapping[str, Any], Path], None]] = {
+    "random": _plot_random,
+    "radial": _plot_radial,
+    "contour": _plot_contour,
+}
+
+
+def plot_run(run_dir: str | Path) -> Path:
+    """Draw the task figure of a run folder and write it to ``run_dir/<task>.png``.
+
+    Reads ``run_dir/log.mcap`` (via :func:`cerebellum_lab.recording.read_run`) and
+    ``run_dir/summary.json``. Expected from the loop:
+
+    * log topic ``/ee/true``: true end-effector positions (``McapRecorder.point``, metres);
+    * summary ``task``: ``"random"``, ``"radial"`` or ``"contour"``;
+    * reaching tasks: ``reaches``: ``[{"start": [x, y], "target": [x, y], "t_start": s, "t_end": s,
+      ...}, ...]`` (m, simulated s); each path is ``/ee/true`` over ``[t_start, t_end]``. Optional per
+      reach ``repetition`` (radial: then the first, middle and last repetitions are drawn side by
+      side, like the paper's 0/4/8 panels); optional summary ``centre`` (radial, else the first start);
+    * contour: ``contour_points``: ``[[x, y], ...]`` (m); optional ``t_start``/``t_end`` to clip the
+      path, ``error_filter_tau_s`` (default 0.5 s) for the error panel's first-order filter;
+    * optional everywhere: ``cerebellum`` (bool: green if true, red if false, as in the paper) and
+      ``label`` (legend text).
+    """
+    run_dir = Path(run_dir)
+    summary = json.loads((run_dir / "summary.json").read_text())
+    task = summary.get("task")
+    if task not in _RUN_PLOTTERS:
+        raise ValueError(f"summary.json task {task!r} has no figure; known: {sorted(_RUN_PLOTTERS)}")
+    run = read_run(run_dir / "log.mcap")
+    out = run_dir / f"{task}.png"
+    _RUN_PLOTTERS[task](run, summary, out)
+    return out
+
+
+__all__ = [
+    "COLOR_WITHOUT_CB",
+    "COLOR_WITH_CB",
+    "compare_reaches",
+    "distance_to_closed_polyline",
+    "first_order_filter",
+    "plot_contour",
+    "plot_error_over_time",
+    "plot_raster",
+    "plot_reaches",
+    "plot_run",
+    "plot_star",
+    "plot_star_series",
+    "spike_times_ms",
+]
