@@ -121,6 +121,9 @@ def _read_stream(f: Any) -> tuple[list[_Item], dict[str, dict[str, str]], bool]:
 
 def _read_items(path: str | Path) -> tuple[list[_Item], dict[str, dict[str, str]]]:
     with open(path, "rb") as f:
+        head = f.read(len(_MAGIC))
+        if len(head) == len(_MAGIC) and head != _MAGIC:  # shorter: killed before the header was out
+            raise ValueError(f"{path} is not an MCAP file")
         got = _read_indexed(f)
         if got is not None:
             return got
@@ -246,9 +249,7 @@ def _decode_generic(msgs: list[dict[str, Any]]) -> dict[str, np.ndarray]:
     return out
 
 
-def _decode_topic(
-    schema: Schema | None, channel: Channel, msgs: list[dict[str, Any]]
-) -> dict[str, np.ndarray]:
+def _decode_topic(schema: Schema | None, channel: Channel, msgs: list[dict[str, Any]]) -> dict[str, np.ndarray]:
     name = schema.name if schema is not None else ""
     if name == sc.POSE_IN_FRAME["title"]:
         return _decode_pose(msgs)

@@ -29,9 +29,7 @@ def _ns_time(t: float) -> float:
 def _write_run(path: Path, n: int = 40) -> dict[str, Any]:
     """Log every kind of message over n iterations; return what was logged."""
     rng = np.random.default_rng(0)
-    log: dict[str, Any] = {
-        k: [] for k in ("t", "q", "qd", "tau", "ee", "tgt", "v2", "v6", "e", "k", "ok", "g")
-    }
+    log: dict[str, Any] = {k: [] for k in ("t", "q", "qd", "tau", "ee", "tgt", "v2", "v6", "e", "k", "ok", "g")}
     log["spikes"] = []
     log["events"] = []
     with McapRecorder(path, flush_every_s=0.5, metadata={"config": "random_reach", "seed": 7}) as rec:
@@ -265,9 +263,7 @@ def test_closed_file_is_valid_indexed_mcap_with_foxglove_schemas(tmp_path: Path)
         assert len(summary.chunk_indexes) > 1  # flushed (chunk closed) during the run, not only at the end
         seen: set[str] = set()
         for schema, channel, message in reader.iter_messages():
-            assert (
-                schema is not None and channel.message_encoding == "json" and schema.encoding == "jsonschema"
-            )
+            assert schema is not None and channel.message_encoding == "json" and schema.encoding == "jsonschema"
             assert schema.name == EXPECTED_SCHEMA[channel.topic]
             schema_dict = json.loads(schema.data)
             assert schema_dict["title"] == schema.name
@@ -360,3 +356,16 @@ def test_data_reaches_the_file_before_close(tmp_path: Path) -> None:
         assert run["/ee/true"]["t"][-1] >= 40 * DT - 1.0 - DT
     finally:
         rec.close()
+
+
+def test_empty_and_foreign_files(tmp_path: Path) -> None:
+    empty = tmp_path / "empty.mcap"  # killed before the header reached the disk
+    empty.write_bytes(b"")
+    assert read_run(empty) == {}
+    with McapRecorder(tmp_path / "none.mcap"):
+        pass
+    assert read_run(tmp_path / "none.mcap") == {}
+    foreign = tmp_path / "foreign.mcap"
+    foreign.write_text("definitely not an MCAP file")
+    with pytest.raises(ValueError, match="not an MCAP"):
+        read_run(foreign)
