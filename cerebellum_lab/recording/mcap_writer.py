@@ -278,9 +278,7 @@ class McapRecorder:
         else:
             raise ValueError("a vector needs at least one component")
 
-    def values(
-        self, topic: str, t_s: float, values: Mapping[str, float | int | bool | Sequence[float]]
-    ) -> None:
+    def values(self, topic: str, t_s: float, values: Mapping[str, float | int | bool | Sequence[float]]) -> None:
         """Controller internals: a JSON schema is built from the keys and kinds on first use; later
         calls on the topic must give the same keys with the same kinds (scalar vs array)."""
         ns = _ns(t_s)
