@@ -39,6 +39,11 @@ class CsrSynapses:
     ``plastic_index[plastic_ptr[n]:plastic_ptr[n+1]]``; ``plastic_source``, ``plastic_delay``
     (int32 [Sp]) repeat their source and delay so the STDP loop reads them contiguously;
     ``plastic_targets`` (int32): neurons with at least one plastic incoming synapse, ascending.
+
+    ``pair_source``, ``pair_delay`` (int32 [Np]): the distinct (source, delay) pairs of the plastic
+    synapses, and ``plastic_pair`` (int32 [Sp]) the pair of each plastic synapse. An STDP evaluation
+    at a given step depends only on the arrival history of a synapse, i.e. on its (source, delay),
+    so when several postsynaptic spikes are evaluated in one step the engine computes each pair once.
     """
 
     n_neurons: int
@@ -57,6 +62,9 @@ class CsrSynapses:
     plastic_source: np.ndarray
     plastic_delay: np.ndarray
     plastic_targets: np.ndarray
+    plastic_pair: np.ndarray
+    pair_source: np.ndarray
+    pair_delay: np.ndarray
     max_delay: int
 
     @property
@@ -126,6 +134,8 @@ def build_csr(synapses: SynapseArrays, n_neurons: int) -> CsrSynapses:
     plastic_ptr = np.zeros(n + 1, np.int64)
     np.cumsum(np.bincount(tgt_c[pl], minlength=n), out=plastic_ptr[1:])
     plastic_targets = np.flatnonzero(np.diff(plastic_ptr) > 0)
+    pair_key = src_c[pl] * MAX_DELAY + (del_c[pl] - 1)
+    pair_keys, plastic_pair = np.unique(pair_key, return_inverse=True)
 
     return CsrSynapses(
         n_neurons=n,
@@ -144,5 +154,8 @@ def build_csr(synapses: SynapseArrays, n_neurons: int) -> CsrSynapses:
         plastic_source=_frozen(src_c[pl], np.int32),
         plastic_delay=_frozen(del_c[pl], np.int32),
         plastic_targets=_frozen(plastic_targets, np.int32),
+        plastic_pair=_frozen(plastic_pair.reshape(-1), np.int32),
+        pair_source=_frozen(pair_keys // MAX_DELAY, np.int32),
+        pair_delay=_frozen(pair_keys % MAX_DELAY + 1, np.int32),
         max_delay=int(del_c.max()) if s else 0,
     )

@@ -57,6 +57,8 @@ _FIX_INV = np.float32(2.0**-FRACTIONAL_BITS)
 _INT32_MIN = np.int64(-(2**31))
 _INT32_MAX = np.int64(2**31 - 1)
 _F32_QUARTER = np.float32(0.25)
+_F32_THIRTY = np.float32(30.0)
+_F32_ZERO = np.float32(0.0)
 _U64_ZERO = np.uint64(0)
 _U64_ONE = np.uint64(1)
 
@@ -143,15 +145,17 @@ def _run_kernel(
     hist,
     delay_mask,
     row_ptr,
-    target,
+    slot,
     wfix,
     isum,
     current,
+    fired,
     plastic_targets,
     plastic_ptr,
-    plastic_index,
-    plastic_source,
-    plastic_delay,
+    plastic_pair,
+    pair_source,
+    pair_delay,
+    pair_dw,
     stdp_acc,
     pre_fix,
     post_fix,
@@ -188,92 +192,101 @@ def _run_kernel(
     post_fire_bit = np.uint64(n_post)
     window_bits = pre_post_bits | post_pre_bits
     n_plastic_targets = plastic_targets.shape[0]
+    n_pairs = pair_source.shape[0]
 
     for t in range(t0, t1):
         if n_spk + n > cap:
             return t, n_spk, -1
 
-        # 1. deliver the spikes that arrive in this step (weights as they are now)
+        # 1. deliver the spikes that arrive in this step (weights as they are now): ``slot`` is the
+        #    target in the excitatory (slot < n) or inhibitory (slot >= n) half of ``isum``
         for src in range(n):
             f = hist[src] & delay_mask[src]
             while f != _U64_ZERO:
                 row = src * 64 + np.int64(trailing_zeros(f))
                 f &= f - _U64_ONE
                 for k in range(row_ptr[row], row_ptr[row + 1]):
-                    w = wfix[k]
-                    slot = 2 * np.int64(target[k]) + (1 if w < 0 else 0)
-                    isum[slot] += w
+                    isum[slot[k]] += wfix[k]
 
-        # 2a. input current: saturated fixed-point sums + external current (istim replaces bias)
+        # 2a. input current: saturated fixed-point sums + external current (istim replaces bias;
+        #     without istim the kernel reads a row of NaN, so this loop has no branch and vectorises)
+        xs = istim[t] if has_istim else istim[0]
         for i in range(n):
-            e = isum[2 * i]
-            h = isum[2 * i + 1]
-            isum[2 * i] = 0
-            isum[2 * i + 1] = 0
-            e = min(max(e, _INT32_MIN), _INT32_MAX)
-            h = min(max(h, _INT32_MIN), _INT32_MAX)
-            ext = bias[i]
-            if has_istim:
-                x = istim[t, i]
-                if not np.isnan(x):
-                    ext = x
-            current[i] = (np.float32(e) * _FIX_INV + np.float32(h) * _FIX_INV) + ext
+            e = np.int32(min(max(isum[i], _INT32_MIN), _INT32_MAX))
+            h = np.int32(min(max(isum[n + i], _INT32_MIN), _INT32_MAX))
+            isum[i] = 0
+            isum[n + i] = 0
+            x = xs[i]
+            current[i] = (np.float32(e) * _FIX_INV + np.float32(h) * _FIX_INV) + (x if x == x else bias[i])
 
-        # 2b. Izhikevich update, branch-free so that LLVM can vectorise it across neurons
-        bad = False
+        # 2b. Izhikevich sub-steps: pure arithmetic with selects (no branches), vectorised
         for i in range(n):
             I = np.float64(current[i])
             vi = v[i]
             ui = u[i]
             ai = a[i]
             bi = b[i]
-            fired = False
+            fi = False
             for _ in range(4):
                 vd = np.float64(vi)
                 vn = np.float32(vd + 0.25 * ((0.04 * vd + 5.0) * vd + 140.0 - np.float64(ui) + I))
                 un = ui + _F32_QUARTER * (ai * (bi * vn - ui))
-                vi = vi if fired else vn
-                ui = ui if fired else un
-                fired = fired | (vn >= np.float32(30.0))
-            if has_fstim:
-                fired = fired | fstim[t, i]
-            hist[i] = (hist[i] << _U64_ONE) | (_U64_ONE if fired else _U64_ZERO)
-            vi = c[i] if fired else vi
-            ui = (ui + d[i]) if fired else ui
+                vi = vi if fi else vn
+                ui = ui if fi else un
+                fi = fi | (vn >= _F32_THIRTY)
             v[i] = vi
             u[i] = ui
-            bad = bad | (vi - vi != np.float32(0.0)) | (ui - ui != np.float32(0.0))
+            fired[i] = fi
+
+        # 2c. forced firing, reset, firing history, non-finite check (fstim: a row of False if none)
+        fs = fstim[t] if has_fstim else fstim[0]
+        bad = np.uint8(0)
+        for i in range(n):
+            fi = fired[i] | fs[i]
+            fired[i] = fi
+            hist[i] = (hist[i] << _U64_ONE) | (_U64_ONE if fi else _U64_ZERO)
+            vi = c[i] if fi else v[i]
+            ui = (u[i] + d[i]) if fi else u[i]
+            v[i] = vi
+            u[i] = ui
+            bad |= np.uint8((vi - vi != _F32_ZERO) | (ui - ui != _F32_ZERO))
 
         # 3. STDP: evaluate each postsynaptic spike n_post steps after it
         if stdp_on:
+            work = 0
             for j in range(n_plastic_targets):
                 post = plastic_targets[j]
-                if ((hist[post] >> post_fire_bit) & _U64_ONE) == _U64_ZERO:
-                    continue
-                for s in range(plastic_ptr[post], plastic_ptr[post + 1]):
-                    dl = plastic_delay[s]
-                    if dl >= 64:
-                        continue  # its arrivals are older than the 64-step history (as in NeMo)
-                    arrivals = (hist[plastic_source[s]] >> np.uint64(dl)) & window_bits
-                    if arrivals == _U64_ZERO:
-                        continue
-                    pot = arrivals & pot_bits
-                    dep = arrivals & dep_bits
-                    dw = _stdp_group(pot, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix)
-                    dw += _stdp_group(dep, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix)
-                    stdp_acc[s] += dw
+                if (hist[post] >> post_fire_bit) & _U64_ONE:
+                    work += plastic_ptr[post + 1] - plastic_ptr[post]
+            if work > 0:
+                # the change of a synapse depends only on its (source, delay) arrivals: one per pair
+                for p in range(n_pairs):
+                    dl = pair_delay[p]
+                    dw = np.int32(0)
+                    if dl < 64:  # older arrivals have left the 64-step history (as in NeMo)
+                        arrivals = (hist[pair_source[p]] >> np.uint64(dl)) & window_bits
+                        if arrivals != _U64_ZERO:
+                            pot = arrivals & pot_bits
+                            dep = arrivals & dep_bits
+                            dw = _stdp_group(pot, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix)
+                            dw += _stdp_group(dep, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix)
+                    pair_dw[p] = dw
+                for j in range(n_plastic_targets):
+                    post = plastic_targets[j]
+                    if (hist[post] >> post_fire_bit) & _U64_ONE:
+                        for s in range(plastic_ptr[post], plastic_ptr[post + 1]):
+                            stdp_acc[s] += pair_dw[plastic_pair[s]]
 
-        # 4. report firings (ascending neuron index)
+        # 4. report firings (ascending neuron index), branch-free compaction
         step_abs = np.int32(step_base + t)
         for i in range(n):
-            if hist[i] & _U64_ONE:
-                spk_step[n_spk] = step_abs
-                spk_neuron[n_spk] = i
-                n_spk += 1
+            spk_step[n_spk] = step_abs
+            spk_neuron[n_spk] = i
+            n_spk += 1 if fired[i] else 0
 
         if bad:
             for i in range(n):
-                if v[i] - v[i] != np.float32(0.0) or u[i] - u[i] != np.float32(0.0):
+                if v[i] - v[i] != _F32_ZERO or u[i] - u[i] != _F32_ZERO:
                     return t + 1, n_spk, i
     return t1, n_spk, -1
 
@@ -361,10 +374,12 @@ class Simulation:
         self._hist = np.zeros(n, np.uint64)
         self._delay_mask = _owned(cs.delay_mask, np.uint64)
         self._row_ptr = _owned(cs.row_ptr, np.int64)
-        self._target = _owned(cs.target, np.int32)
         self._wfix = to_fixed(cs.weight)
+        self._slot = np.zeros(cs.n_synapses, np.int32)
+        self._update_slots()
         self._isum = np.zeros(2 * n, np.int64)
         self._current = np.zeros(n, np.float32)
+        self._fired = np.zeros(n, np.bool_)
         self._step = 0
 
         self._stdp_enabled = stdp is not None and stdp.enabled
@@ -395,11 +410,23 @@ class Simulation:
         self._plastic_targets = _owned(cs.plastic_targets, np.int32)
         self._plastic_ptr = _owned(cs.plastic_ptr, np.int64)
         self._plastic_index = _owned(cs.plastic_index, np.int64)
-        self._plastic_source = _owned(cs.plastic_source, np.int32)
-        self._plastic_delay = _owned(cs.plastic_delay, np.int32)
+        self._plastic_pair = _owned(cs.plastic_pair, np.int32)
+        self._pair_source = _owned(cs.pair_source, np.int32)
+        self._pair_delay = _owned(cs.pair_delay, np.int32)
+        self._pair_dw = np.zeros(cs.pair_source.shape[0], np.int32)
         self._stdp_acc = np.zeros(cs.n_plastic, np.int32)
-        self._empty_istim = np.zeros((0, n), np.float32)
-        self._empty_fstim = np.zeros((0, n), np.bool_)
+        # read instead of a stimulus when none is given: "no current" (NaN) and "not forced"
+        self._empty_istim = np.full((1, n), np.nan, np.float32)
+        self._empty_fstim = np.zeros((1, n), np.bool_)
+
+    def _update_slots(self) -> None:
+        """Where each synapse delivers: its target in the excitatory (w >= 0) or inhibitory half.
+
+        The sign of a weight is fixed between ``set_weights``/``set_state`` calls (STDP never flips
+        it; a weight of 0 delivers nothing to either sum), so the half is chosen once here.
+        """
+        target = self._csr.target.astype(np.int64)
+        self._slot[:] = target + self._n * (self._wfix < 0)
 
     # ---- properties --------------------------------------------------------------------------------
 
@@ -444,6 +471,7 @@ class Simulation:
                 f"weights must be finite with |w| < {MAX_ABS_WEIGHT:g}; synapse {bad} has {w[bad]!r}"
             )
         self._wfix[:] = to_fixed(w[self._csr.order])
+        self._update_slots()
 
     # ---- running -----------------------------------------------------------------------------------
 
@@ -482,9 +510,9 @@ class Simulation:
         while True:
             t, n_spk, bad = _run_kernel(
                 self._a, self._b, self._c, self._d, self._bias, self._v, self._u, self._hist,
-                self._delay_mask, self._row_ptr, self._target, self._wfix, self._isum, self._current,
-                self._plastic_targets, self._plastic_ptr, self._plastic_index, self._plastic_source,
-                self._plastic_delay, self._stdp_acc, self._pre_fix, self._post_fix,
+                self._delay_mask, self._row_ptr, self._slot, self._wfix, self._isum, self._current,
+                self._fired, self._plastic_targets, self._plastic_ptr, self._plastic_pair,
+                self._pair_source, self._pair_delay, self._pair_dw, self._stdp_acc, self._pre_fix, self._post_fix,
                 self._pot_bits, self._dep_bits, self._n_post, self._n_pre, stdp_on,
                 istim_k, has_istim, fstim_k, has_fstim, t, n_steps,
                 spk_step, spk_neuron, n_spk, self._step,
@@ -566,6 +594,7 @@ class Simulation:
         self._u[:] = arrays["u"]
         self._hist[:] = arrays["history"]
         self._wfix[:] = arrays["weight_fixed"][self._csr.order]
+        self._update_slots()
         self._stdp_acc[:] = arrays["stdp_accumulator"][self._csr.order[self._plastic_index]]
         self._step = int(arrays["step"])
 
