@@ -1,0 +1,177 @@
+"""The one small interface every controller implements, classical or spiking, and the registry that builds them.
+
+How the closed loop uses a controller (``cerebellum_lab.experiments.loop``)::
+
+    ctrl = build_controller(cfg.controller, ctx)       # registry lookup by cfg.controller.name
+    ctrl.reset(obs0)                                    # start of the run and after every repositioning
+    every control period k (t = k * dt):
+        obs = Observation(...)                          # delayed sensors + target generator output
+        cmd = ctrl.step(obs)                            # exactly one call per period
+        plant.step(cmd.theta_dot, dt)                   # the command is held for the whole period
+        recorder.values("/controller/internals", t, cmd.internals)
+    ctrl.close()
+
+A controller sees only what a real one would: the delayed camera reading, the delayed encoders, the
+target, and the target generator's reference velocity.  The ``ControllerContext`` gives it construction
+-time facts (period, nominal delays, the target generator, a seeded generator factory, and the robot
+model, which only model-based baselines such as the classical Smith predictor may use).
+
+Later modules add their controllers with ``register_controller("dm", factory)``; a factory takes the
+controller's config node (a DictConfig or mapping, with at least ``name``) and the context.
+Controllers are never built from a user-supplied Hydra ``_target_``, so a YAML file cannot import and
+run arbitrary code.
+"""
+
+from __future__ import annotations
+
+import zlib
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from cerebellum_lab.control.target_generator import TargetGenerator
+
+
+def stable_rng(seed: int, name: str) -> np.random.Generator:
+    """The generator of the object called ``name`` in a run with ``seed``.
+
+    crc32 is stable across processes and Python versions (Python's ``hash()`` of a str is salted per
+    process), so the same config and seed draw the same numbers bit for bit.
+    """
+    return np.random.default_rng([int(seed), zlib.crc32(name.encode("utf-8"))])
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the controller receives at the start of control period ``k`` (SI units, plane coordinates).
+
+    Attributes
+    ----------
+    t: simulated time (s) = k * dt.
+    k: control iteration index.
+    x_s: camera position of the marker, delayed by the camera delay D (m, plane coordinates).
+    xdot_s: camera velocity estimate, (x_s[k] - x_s[k-1]) / dt (m/s); zero at k = 0 and after a reset.
+    theta, theta_dot: encoder joint angles (rad) and velocities (rad/s), delayed by the encoder delay.
+    x_d: current target (m).
+    xdot_ref: target generator's reference velocity computed from x_s (m/s).
+    episode_start: True on the first period after a reset (start or repositioning).
+    """
+
+    t: float
+    k: int
+    x_s: np.ndarray
+    xdot_s: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    x_d: np.ndarray
+    xdot_ref: np.ndarray
+    episode_start: bool = False
+
+
+@dataclass
+class Command:
+    """The controller's output for one period: joint velocities (rad/s) and internals to log.
+
+    ``internals`` maps a name to a float or a list of floats (e.g. ``"x_pred": [x, y]``); the loop writes
+    it to the ``/controller/internals`` topic unchanged.
+    """
+
+    theta_dot: np.ndarray
+    internals: dict[str, float | list[float]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ControllerContext:
+    """Construction-time facts a controller may use.
+
+    ``robot`` is the true planar model (``cerebellum_lab.robot.PlanarUR3``): model-based baselines use it,
+    learning controllers must not (they learn from the sensors).  ``camera_delay`` / ``encoder_delay`` are
+    the nominal delays in periods; ``speed_limit`` (rad/s) and ``lag_time_constant`` (s) describe the
+    joint drives, for baselines that model the plant.
+    """
+
+    dt: float
+    camera_delay: int
+    encoder_delay: int
+    target_generator: TargetGenerator
+    seed: int
+    robot: Any = None
+    speed_limit: float = float("inf")
+    lag_time_constant: float = 0.0
+
+    def rng(self, name: str) -> np.random.Generator:
+        return stable_rng(self.seed, name)
+
+
+class Controller(ABC):
+    """Base class: one ``step`` per control period.
+
+    ``learning`` tells whether the controller adapts online (a spiking CB learns from e_pred); the loop
+    never changes it behind the controller's back, experiments switch it with ``set_learning``.
+    """
+
+    name: str = "controller"
+    learning: bool = False
+
+    def reset(self, obs: Observation) -> None:  # noqa: B027 - optional hook
+        """Start an episode at ``obs`` (clears per-episode buffers; keeps whatever was learned)."""
+
+    @abstractmethod
+    def step(self, obs: Observation) -> Command:
+        """The command for this period."""
+
+    def set_learning(self, on: bool) -> None:
+        self.learning = bool(on)
+
+    def close(self) -> None:  # noqa: B027 - optional hook
+        """Release resources (files, devices); called once at the end of the run."""
+
+
+ControllerFactory = Callable[[Mapping[str, Any], ControllerContext], Controller]
+_REGISTRY: dict[str, ControllerFactory] = {}
+
+
+def register_controller(name: str, factory: ControllerFactory, *, replace: bool = False) -> None:
+    """Make ``controller.name == name`` build with ``factory(cfg, ctx)``."""
+    if name in _REGISTRY and not replace and _REGISTRY[name] is not factory:
+        raise ValueError(f"controller {name!r} is already registered")
+    _REGISTRY[name] = factory
+
+
+#: Modules that register further controllers (and their config schemas) when imported; a fixed list, so
+#: no config value can make the program import arbitrary code.  Missing ones are skipped.
+PLUGIN_MODULES: tuple[str, ...] = (
+    "cerebellum_lab.control.dm",
+    "cerebellum_lab.control.cerebellum",
+    "cerebellum_lab.control.smith",
+    "cerebellum_lab.control.spiking",
+)
+
+
+def load_plugins() -> None:
+    """Import the ``PLUGIN_MODULES`` that exist (each calls ``register_controller`` on import)."""
+    import importlib
+    import importlib.util
+
+    for mod in PLUGIN_MODULES:
+        try:
+            found = importlib.util.find_spec(mod) is not None
+        except ModuleNotFoundError:
+            found = False
+        if found:
+            importlib.import_module(mod)
+
+
+def available_controllers() -> list[str]:
+    return sorted(_REGISTRY)
+
+
+def build_controller(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
+    """Build the controller named by ``cfg["name"]``; KeyError (naming the choices) when unknown."""
+    name = cfg["name"]
+    if name not in _REGISTRY:
+        raise KeyError(f"unknown controller {name!r}; registered: {', '.join(available_controllers())}")
+    return _REGISTRY[name](cfg, ctx)

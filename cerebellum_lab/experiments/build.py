@@ -1,0 +1,99 @@
+"""From a validated config to the objects of one run: robot, plant, sensors, task plan, controller.
+
+Every random draw comes from ``stable_rng(seed, <object name>)``, so two runs with the same config and
+seed are identical bit for bit, and adding a new random object does not shift the others' draws.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from cerebellum_lab.control import Controller, ControllerContext, TargetGenerator, build_controller, stable_rng
+from cerebellum_lab.experiments import tasks
+from cerebellum_lab.experiments.validate import (
+    check_camera_view,
+    check_in_workspace,
+    validate_controller,
+    validate_robot,
+    validate_task_values,
+)
+from cerebellum_lab.robot import PinholeCamera, PlanarUR3, VelocityJointPlant
+
+
+@dataclass
+class RunSetup:
+    dt: float
+    robot: PlanarUR3
+    plant: VelocityJointPlant
+    camera: PinholeCamera
+    camera_delay: int
+    encoder_delay: int
+    target_generator: TargetGenerator
+    plan: tasks.TaskPlan
+    controller: Controller
+    margin: float
+
+
+_ROBOT_CACHE: dict[tuple, PlanarUR3] = {}
+
+
+def build_robot(r: Mapping[str, Any]) -> PlanarUR3:
+    """The planar UR3 for ``robot.*`` (cached: loading the URDF is the slow part of a short run)."""
+    posture = {k: float(np.radians(v)) for k, v in dict(r["locked_posture_deg"]).items()}
+    lower = np.radians([r["shoulder_range_deg"][0], r["elbow_range_deg"][0]])
+    upper = np.radians([r["shoulder_range_deg"][1], r["elbow_range_deg"][1]])
+    key = (tuple(sorted(posture.items())), tuple(lower), tuple(upper))
+    if key not in _ROBOT_CACHE:
+        _ROBOT_CACHE[key] = PlanarUR3(posture, lower, upper)
+    return _ROBOT_CACHE[key]
+
+
+def build_plan(t: Mapping[str, Any], robot: PlanarUR3, seed: int, margin: float) -> tasks.TaskPlan:
+    """The task's goals; raises ConfigError when a target or its path leaves the workspace."""
+    name = t["name"]
+    if name == "radial":
+        c = np.asarray(list(t["center"]), float)
+        check_in_workspace(robot, c, margin, "task.center", list(c), "the radial centre")
+        targets = tasks.radial_targets(c, t["radius"], t["n_targets"])
+        check_in_workspace(robot, targets, margin, "task.center", list(c),
+                           f"the radial star (radius {t['radius']:g} m)", segments_from=c)
+        return tasks.radial_plan(c, t["radius"], t["n_targets"], t["repetitions"], t["order"], t["return_mode"],
+                                 t["tolerance"], t["timeout_s"])
+    if name == "contour":
+        c = np.asarray(list(t["center"]), float)
+        dense = tasks.contour_curve(c, t["radius"], np.linspace(0, 2 * np.pi, 200))
+        check_in_workspace(robot, dense, margin, "task.center", list(c), f"the contour (R = {t['radius']:g} m)")
+        return tasks.contour_plan(c, t["radius"], t["n_points"], t["tolerance"], t["timeout_s"])
+    start = np.asarray(list(t["start"]), float)
+    check_in_workspace(robot, start, margin, "task.start", list(start), "the start point")
+    return tasks.random_plan(robot, stable_rng(seed, "task.random.targets"), start, t["n_targets"],
+                             t["min_distance"], t["max_distance"], margin, t["tolerance"], t["timeout_s"])
+
+
+def build_run(cfg: Mapping[str, Any]) -> RunSetup:
+    """Validate ``cfg`` (robot, task, controller, seed) and build the run; ConfigError on bad values."""
+    r, t, c = cfg["robot"], cfg["task"], cfg["controller"]
+    validate_robot(r)
+    validate_task_values(t)
+    validate_controller(c)
+    seed = int(cfg["seed"])
+    robot = build_robot(r)
+    margin = float(np.radians(r["workspace_margin_deg"]))
+    cam = r["camera"]
+    camera = PinholeCamera(cam["width"], cam["height"], cam["focal_px"], cam["distance"], list(cam["view_center"]),
+                           robot.plane_y, cam["noise_px"], cam["quantization_px"], stable_rng(seed, "robot.camera"))
+    check_camera_view(robot, camera)
+    plan = build_plan(t, robot, seed, margin)
+    tg = TargetGenerator(t["speed"])
+    dt = float(r["control_period"])
+    ctx = ControllerContext(dt=dt, camera_delay=int(cam["delay"]), encoder_delay=int(r["encoder"]["delay"]),
+                            target_generator=tg, seed=seed, robot=robot, speed_limit=float(r["speed_limit"]),
+                            lag_time_constant=float(r["lag_time_constant"]))
+    theta0 = robot.ik(plan.start)
+    plant = VelocityJointPlant(robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"], theta0)
+    controller = build_controller(c, ctx)
+    return RunSetup(dt, robot, plant, camera, ctx.camera_delay, ctx.encoder_delay, tg, plan, controller, margin)

@@ -1,0 +1,163 @@
+"""The closed loop: one control period per iteration, sensors → supervisor → controller → plant → log.
+
+Timing of period k (t = k·dt):
+1. the true state θ(k) gives the true marker position x(k) = FK(θ(k));
+2. the camera measures x(k) (noise, quantisation, calibration) into its delay line and the controller
+   receives the reading taken D periods ago; the encoders likewise with their delay;
+3. the supervisor checks the active goal against that camera reading (a real supervisor only has the
+   camera) and may switch goal or ask for a repositioning;
+4. the target generator turns (x_d, x_s) into ẋ_ref, the controller returns θ̇_cmd;
+5. the plant holds θ̇_cmd for dt (lag, speed limit, joint range) → θ(k+1).
+Everything is logged at t, the simulated time, so the MCAP timeline is the experiment's timeline.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from cerebellum_lab.control import Observation
+from cerebellum_lab.experiments.build import RunSetup
+from cerebellum_lab.experiments.tasks import ReachRecord, Supervisor
+from cerebellum_lab.robot import DelayLine
+
+
+@dataclass
+class LoopResult:
+    dt: float
+    t: np.ndarray
+    theta: np.ndarray
+    x_true: np.ndarray
+    x_camera: np.ndarray
+    target: np.ndarray
+    records: list[ReachRecord]
+    events: list[tuple[float, str]]
+    wall_s: float
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+class _Sensors:
+    """Camera and encoders with their delay lines; ``prime`` fills them after a (re)positioning."""
+
+    def __init__(self, setup: RunSetup):
+        self.camera = setup.camera
+        self.cam_line = DelayLine(setup.camera_delay, np.zeros(2))
+        self.enc_line = DelayLine(setup.encoder_delay, np.zeros(4))
+        self.last_reading = np.zeros(2)
+        self.x_s_prev = np.zeros(2)
+        self.lost = 0
+
+    def _reading(self, x_true: np.ndarray) -> np.ndarray:
+        uv = self.camera.measure(x_true)
+        if self.camera.in_view(uv):
+            self.last_reading = self.camera.to_plane(uv)
+        else:  # the tracker keeps its last detection while the marker is out of view
+            self.lost += 1
+        return self.last_reading
+
+    def prime(self, x_true: np.ndarray, theta: np.ndarray, theta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x = self._reading(x_true)
+        self.cam_line.prime(x)
+        self.enc_line.prime(np.concatenate([theta, theta_dot]))
+        self.x_s_prev = x.copy()
+        return x, np.concatenate([theta, theta_dot])
+
+    def read(self, x_true: np.ndarray, theta: np.ndarray, theta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x_s = self.cam_line.push(self._reading(x_true))
+        enc = self.enc_line.push(np.concatenate([theta, theta_dot]))
+        return x_s, enc
+
+
+def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = False,
+             max_iterations: int | None = None) -> LoopResult:
+    """Run the task's plan to the end (or ``max_iterations``); log through ``recorder`` when given."""
+    dt, robot, plant, ctrl, tg = setup.dt, setup.robot, setup.plant, setup.controller, setup.target_generator
+    plan = setup.plan
+    names = list(robot.joint_names)
+    sup = Supervisor(plan)
+    sensors = _Sensors(setup)
+    if max_iterations is None:
+        max_iterations = int(sum(np.ceil(g.timeout_s / dt) + 1 for g in plan.goals)) + 1
+    est = min(max_iterations, int(plan.nominal_duration(tg.speed) / dt) + len(plan.goals) * (setup.camera_delay + 3))
+    n_events = 0
+
+    def reposition(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        plant.reset(robot.ik(xy))
+        return sensors.prime(robot.fk(plant.theta), plant.theta, plant.theta_dot)
+
+    ts, thetas, xs_true, xs_cam, targets = [], [], [], [], []
+    t0 = time.perf_counter()
+    sup.start(0.0, 0, plan.start)
+    reposition(plan.start if sup.pending_reposition is None else sup.pending_reposition)
+    sup.pending_reposition = None
+    episode_start = True
+    bar = tqdm(total=est, disable=not progress, file=sys.stderr, unit="it", mininterval=0.5,
+               desc=f"{plan.name}/{ctrl.name}", leave=False)
+    k = 0
+    x_d = sup.goal.target
+    try:
+        while k < max_iterations:
+            t = k * dt
+            x_true = robot.fk(plant.theta)
+            x_s, enc = sensors.read(x_true, plant.theta, plant.theta_dot)
+            new_target = sup.update(t, k, x_s, x_true)
+            if new_target is None:
+                ts.append(t)
+                thetas.append(plant.theta.copy())
+                xs_true.append(x_true)
+                xs_cam.append(x_s)
+                targets.append(x_d.copy())
+                break
+            x_d = new_target
+            if sup.pending_reposition is not None:
+                x_s, enc = reposition(sup.pending_reposition)
+                sup.pending_reposition = None
+                x_true = robot.fk(plant.theta)
+                episode_start = True
+            xdot_s = np.zeros(2) if episode_start else (x_s - sensors.x_s_prev) / dt
+            sensors.x_s_prev = x_s
+            xdot_ref = tg.reference(x_d, x_s)
+            obs = Observation(t, k, x_s, xdot_s, enc[:2], enc[2:], x_d.copy(), xdot_ref, episode_start)
+            if episode_start:
+                ctrl.reset(obs)
+            episode_start = False
+            cmd = ctrl.step(obs)
+            u = np.asarray(cmd.theta_dot, dtype=float)
+            if recorder is not None:
+                recorder.joint_state(t, names, plant.theta, plant.theta_dot)
+                recorder.point("/ee/true", t, x_true)
+                recorder.point("/ee/camera", t, x_s)
+                recorder.point("/target", t, x_d)
+                recorder.vector("/velocity/reference", t, xdot_ref)
+                recorder.vector("/velocity/command", t, u)
+                recorder.vector("/velocity/camera", t, xdot_s)
+                if cmd.internals:
+                    recorder.values("/controller/internals", t, cmd.internals)
+                for te, text in sup.events[n_events:]:
+                    recorder.event(te, text)
+                n_events = len(sup.events)
+            ts.append(t)
+            thetas.append(plant.theta.copy())
+            xs_true.append(x_true)
+            xs_cam.append(x_s)
+            targets.append(x_d.copy())
+            plant.step(u, dt)
+            k += 1
+            bar.update(1)
+    finally:
+        bar.close()
+    t_end = k * dt
+    if recorder is not None:
+        for te, text in sup.events[n_events:]:
+            recorder.event(te, text)
+    if not sup.done:  # ran out of iterations: close the open goal as not reached
+        rec = sup.records[-1]
+        rec.t_end, rec.k_end, rec.reached, rec.x_end = t_end, k, False, robot.fk(plant.theta)
+    return LoopResult(dt, np.array(ts), np.array(thetas).reshape(-1, 2), np.array(xs_true).reshape(-1, 2),
+                      np.array(xs_cam).reshape(-1, 2), np.array(targets).reshape(-1, 2), sup.records, sup.events,
+                      time.perf_counter() - t0, {"marker_lost": sensors.lost, "iterations": k})

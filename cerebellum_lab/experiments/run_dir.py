@@ -1,0 +1,63 @@
+"""Files of a run folder: config.yaml (resolved), summary.json, log.mcap, figures.
+
+Writes are atomic (temporary file + rename) and never replace an existing run's results, so a failed
+or concurrent run cannot corrupt one that is already on disk.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+SUMMARY = "summary.json"
+CONFIG = "config.yaml"
+LOG = "log.mcap"
+
+
+class RunDirInUseError(RuntimeError):
+    pass
+
+
+def _clean(obj: Any) -> Any:
+    """JSON-safe copy: NaN/inf become null (NaN is not JSON)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def claim(run_dir: Path) -> None:
+    """Refuse a folder that already holds a run's results (two runs started in the same instant)."""
+    for name in (SUMMARY, LOG):
+        if (run_dir / name).exists():
+            raise RunDirInUseError(f"{run_dir / name} already exists; refusing to overwrite another run")
+
+
+def write_summary(run_dir: Path, summary: dict[str, Any]) -> Path:
+    path = run_dir / SUMMARY
+    write_text_atomic(path, json.dumps(_clean(summary), indent=2) + "\n")
+    return path
+
+
+def read_summary(run_dir: str | Path) -> dict[str, Any]:
+    return json.loads((Path(run_dir) / SUMMARY).read_text(encoding="utf-8"))

@@ -1,0 +1,131 @@
+"""Typed schemas for the robot, task and controller config groups, registered in Hydra's ConfigStore.
+
+Each YAML entry of ``configs/robot``, ``configs/task`` and ``configs/controller`` starts with
+``defaults: [<name>_schema, _self_]``, so Hydra merges it onto the dataclass: a misspelled key or a
+value of the wrong type fails at composition time, naming the key.  The defaults themselves (with the
+reasoning behind each value) live in the YAML files; fields here are ``MISSING`` so there is one place
+for every number.  Range checks that types cannot express are in ``validate.py``.
+
+Later modules add schemas for their controllers the same way, e.g.
+``ConfigStore.instance().store(group="controller", name="dm_schema", node=DMControllerConfig)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+
+@dataclass
+class CameraConfig:
+    width: int = MISSING
+    height: int = MISSING
+    focal_px: float = MISSING
+    distance: float = MISSING
+    view_center: list[float] = MISSING
+    noise_px: float = MISSING
+    quantization_px: float = MISSING
+    delay: int = MISSING
+
+
+@dataclass
+class EncoderConfig:
+    delay: int = MISSING
+
+
+@dataclass
+class RobotConfig:
+    name: str = MISSING
+    control_period: float = MISSING
+    locked_posture_deg: dict[str, float] = MISSING
+    shoulder_range_deg: list[float] = MISSING
+    elbow_range_deg: list[float] = MISSING
+    speed_limit: float = MISSING
+    lag_time_constant: float = MISSING
+    workspace_margin_deg: float = MISSING
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    encoder: EncoderConfig = field(default_factory=EncoderConfig)
+
+
+@dataclass
+class TaskConfig:
+    name: str = MISSING
+    speed: float = MISSING
+    tolerance: float = MISSING
+    timeout_s: float = MISSING
+
+
+@dataclass
+class RandomTaskConfig(TaskConfig):
+    n_targets: int = MISSING
+    start: list[float] = MISSING
+    min_distance: float = MISSING
+    max_distance: float = MISSING
+
+
+@dataclass
+class RadialTaskConfig(TaskConfig):
+    center: list[float] = MISSING
+    radius: float = MISSING
+    n_targets: int = MISSING
+    repetitions: int = MISSING
+    order: str = MISSING
+    return_mode: str = MISSING
+
+
+@dataclass
+class ContourTaskConfig(TaskConfig):
+    center: list[float] = MISSING
+    radius: float = MISSING
+    n_points: int = MISSING
+    filter_time_constant: float = MISSING
+
+
+@dataclass
+class ControllerConfig:
+    name: str = MISSING
+
+
+@dataclass
+class JacobianControllerConfig(ControllerConfig):
+    pass
+
+
+@dataclass
+class SmithControllerConfig(ControllerConfig):
+    delay: int = MISSING
+
+
+@dataclass
+class CoarseControllerConfig(ControllerConfig):
+    rotation_amplitude_deg: float = MISSING
+    gain_amplitude: float = MISSING
+    n_modes: int = MISSING
+    max_wavenumber: int = MISSING
+
+
+@dataclass
+class CoarseSmithControllerConfig(CoarseControllerConfig):
+    delay: int = MISSING
+
+
+SCHEMAS: dict[tuple[str, str], Any] = {
+    ("robot", "ur3_schema"): RobotConfig,
+    ("task", "random_schema"): RandomTaskConfig,
+    ("task", "radial_schema"): RadialTaskConfig,
+    ("task", "contour_schema"): ContourTaskConfig,
+    ("controller", "jacobian_schema"): JacobianControllerConfig,
+    ("controller", "smith_schema"): SmithControllerConfig,
+    ("controller", "coarse_schema"): CoarseControllerConfig,
+    ("controller", "coarse_smith_schema"): CoarseSmithControllerConfig,
+}
+
+
+def register_schemas() -> None:
+    """Store every schema in Hydra's ConfigStore (idempotent)."""
+    cs = ConfigStore.instance()
+    for (group, name), node in SCHEMAS.items():
+        cs.store(group=group, name=name, node=node)

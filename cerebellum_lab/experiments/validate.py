@@ -1,0 +1,142 @@
+"""Range checks the typed schemas cannot express; each failure is one ConfigError naming the key.
+
+The message format is ``<key>=<value>: <what is allowed>``, printed by the CLI as a single line.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from cerebellum_lab.control import available_controllers
+from cerebellum_lab.robot.ur3 import LOCKED_JOINTS, PlanarUR3
+
+TASK_NAMES = ("random", "radial", "contour")
+
+
+class ConfigError(ValueError):
+    """A config value out of range; ``str(err)`` is the one line shown to the user."""
+
+    def __init__(self, key: str, value: Any, allowed: str):
+        self.key, self.value, self.allowed = key, value, allowed
+        super().__init__(f"{key}={_fmt(value)}: {allowed}")
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+    if isinstance(v, float):
+        return f"{v:g}"
+    return str(v)
+
+
+def _positive(cfg: Mapping[str, Any], prefix: str, *keys: str) -> None:
+    for k in keys:
+        if not cfg[k] > 0:
+            raise ConfigError(f"{prefix}.{k}", cfg[k], "must be > 0")
+
+
+def _non_negative(cfg: Mapping[str, Any], prefix: str, *keys: str) -> None:
+    for k in keys:
+        if not cfg[k] >= 0:
+            raise ConfigError(f"{prefix}.{k}", cfg[k], "must be >= 0")
+
+
+def _delay(value: Any, key: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ConfigError(key, value, "must be an integer >= 0 (control periods)")
+
+
+def _pair(value: Any, key: str) -> np.ndarray:
+    a = np.asarray(list(value), dtype=float)
+    if a.shape != (2,) or not np.all(np.isfinite(a)):
+        raise ConfigError(key, value, "must be two finite numbers")
+    return a
+
+
+def validate_robot(r: Mapping[str, Any]) -> None:
+    """Checks of ``robot.*`` that need no model."""
+    _positive(r, "robot", "control_period", "speed_limit")
+    _non_negative(r, "robot", "lag_time_constant", "workspace_margin_deg")
+    posture = dict(r["locked_posture_deg"])
+    if sorted(posture) != sorted(LOCKED_JOINTS):
+        raise ConfigError("robot.locked_posture_deg", sorted(posture), f"must set exactly {list(LOCKED_JOINTS)}")
+    for key, (lo_min, hi_max) in {"shoulder_range_deg": (-360, 360), "elbow_range_deg": (-180, 180)}.items():
+        lo, hi = _pair(r[key], f"robot.{key}")
+        if not (lo_min <= lo < hi <= hi_max):
+            raise ConfigError(f"robot.{key}", r[key], f"must be [lower, upper] with {lo_min} <= lower < upper <= "
+                              f"{hi_max} (the URDF's limits)")
+    cam = r["camera"]
+    _positive(cam, "robot.camera", "width", "height", "focal_px", "distance")
+    _non_negative(cam, "robot.camera", "noise_px", "quantization_px")
+    _pair(cam["view_center"], "robot.camera.view_center")
+    _delay(cam["delay"], "robot.camera.delay")
+    _delay(r["encoder"]["delay"], "robot.encoder.delay")
+
+
+def validate_controller(c: Mapping[str, Any]) -> None:
+    if c["name"] not in available_controllers():
+        raise ConfigError("controller.name", c["name"], f"unknown controller; choose one of {available_controllers()}")
+    if "delay" in c and c["delay"] is not None:
+        _delay(c["delay"], "controller.delay")
+    if "rotation_amplitude_deg" in c:
+        if not 0 <= c["rotation_amplitude_deg"] < 90:
+            raise ConfigError("controller.rotation_amplitude_deg", c["rotation_amplitude_deg"],
+                              "must be in [0, 90) degrees (a larger rotation makes the loop diverge)")
+        if not 0 <= c["gain_amplitude"] < 1:
+            raise ConfigError("controller.gain_amplitude", c["gain_amplitude"], "must be in [0, 1)")
+        for k in ("n_modes", "max_wavenumber"):
+            if not c[k] >= 1:
+                raise ConfigError(f"controller.{k}", c[k], "must be an integer >= 1")
+
+
+def validate_task_values(t: Mapping[str, Any]) -> None:
+    """Checks of ``task.*`` that need no model."""
+    if t["name"] not in TASK_NAMES:
+        raise ConfigError("task.name", t["name"], f"unknown task; choose one of {list(TASK_NAMES)}")
+    _positive(t, "task", "speed", "tolerance", "timeout_s")
+    name = t["name"]
+    if name == "radial":
+        _positive(t, "task", "radius", "n_targets", "repetitions")
+        if t["order"] not in ("by_target", "by_round"):
+            raise ConfigError("task.order", t["order"], "must be by_target or by_round")
+        if t["return_mode"] not in ("reposition", "servo"):
+            raise ConfigError("task.return_mode", t["return_mode"], "must be reposition or servo")
+        _pair(t["center"], "task.center")
+    elif name == "contour":
+        _positive(t, "task", "radius")
+        _non_negative(t, "task", "filter_time_constant")
+        if not t["n_points"] >= 2:
+            raise ConfigError("task.n_points", t["n_points"], "must be an integer >= 2")
+        _pair(t["center"], "task.center")
+    else:
+        _positive(t, "task", "n_targets", "max_distance")
+        _non_negative(t, "task", "min_distance")
+        if not t["min_distance"] < t["max_distance"]:
+            raise ConfigError("task.min_distance", t["min_distance"], "must be < task.max_distance")
+        _pair(t["start"], "task.start")
+
+
+def check_in_workspace(robot: PlanarUR3, points: np.ndarray, margin: float, key: str, value: Any,
+                       what: str, segments_from: np.ndarray | None = None) -> None:
+    """ConfigError on ``key`` unless every point (and segment from ``segments_from``) is in the workspace."""
+    for p in np.atleast_2d(points):
+        ok = robot.in_workspace(p, margin) if segments_from is None else robot.segment_in_workspace(
+            segments_from, p, margin)
+        if not ok:
+            raise ConfigError(key, value, f"{what} leaves the joint-limited workspace at "
+                              f"({p[0]:.3f}, {p[1]:.3f}) m (margin {np.degrees(margin):g} deg); "
+                              "move it inside, e.g. near the default [0.32, 0.19]")
+
+
+def check_camera_view(robot: PlanarUR3, camera: Any) -> None:
+    """The whole joint-limited workspace must project inside the image (else the marker gets lost)."""
+    s = np.linspace(0.0, 1.0, 9)
+    for a in s:
+        for b in s:
+            q = robot.lower + np.array([a, b]) * (robot.upper - robot.lower)
+            if not camera.in_view(camera.project(robot.fk(q))):
+                raise ConfigError("robot.camera", "...", "the joint-limited workspace does not fit in the image; "
+                                  "increase robot.camera.distance or lower focal_px, or move view_center")

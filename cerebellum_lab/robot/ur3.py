@@ -1,0 +1,157 @@
+"""The UR3 as a planar two-joint arm, built with Pinocchio from example-robot-data's URDF.
+
+Frames and coordinates
+----------------------
+* The URDF's root is ``world`` = ``base_link`` (the robot's mounting flange on the table).
+  The URDF's ``base`` frame is the Denavit–Hartenberg base; it is ``base_link`` turned 180° about z.
+* Only ``shoulder_lift_joint`` and ``elbow_joint`` move; pan and the wrist are locked.  With the pan at 0
+  both free axes are parallel to world y, so the tracked marker (the ``tool0`` frame) moves in the
+  vertical plane ``y_world = plane_y`` (= d4 + d6 = 0.19425 m with wrist_2 = 0).
+* **Plane (task-space) coordinates** ``(x, y)`` used everywhere else in the project are
+  ``(x_world, z_world)`` of that plane: x horizontal (away from the robot), y vertical (up), metres,
+  origin at the ``base_link`` origin.  The camera's calibration maps pixels back to exactly these.
+
+Pinocchio is called once per query (no numba), which is cheap (a few µs) at one call per 80 ms.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+FREE_JOINTS: tuple[str, str] = ("shoulder_lift_joint", "elbow_joint")
+LOCKED_JOINTS: tuple[str, ...] = ("shoulder_pan_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")
+MARKER_FRAME = "tool0"
+_URDF_SUFFIX = "ur_description/urdf/ur3_robot.urdf"
+
+
+def ur3_urdf_path() -> Path:
+    """Locate ur3_robot.urdf inside the installed example-robot-data wheel.
+
+    The wheel ships no Python loader, and the separate ``example-robot-data-loaders`` package's "ur3"
+    actually loads the UR5, so the file is found through the distribution's file list.
+    """
+    dist = importlib.metadata.distribution("example-robot-data")
+    files = [f for f in (dist.files or []) if str(f).endswith(_URDF_SUFFIX)]
+    if not files:
+        raise FileNotFoundError(f"example-robot-data does not ship {_URDF_SUFFIX}")
+    path = Path(str(dist.locate_file(files[0])))
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} is listed by example-robot-data but missing on disk")
+    return path
+
+
+def load_full_model() -> pin.Model:
+    """The full 6-joint UR3 kinematic model (no geometry: kinematics is all the loop needs)."""
+    return pin.buildModelFromUrdf(str(ur3_urdf_path()))
+
+
+class PlanarUR3:
+    """Reduced UR3 model with shoulder_lift and elbow free; forward kinematics and Jacobian in plane coordinates.
+
+    Parameters
+    ----------
+    locked_posture:
+        Angle (rad) of every locked joint, keyed by joint name (all of ``LOCKED_JOINTS``).
+    lower, upper:
+        Joint range (rad) of (shoulder_lift, elbow); the plant never leaves it.
+    """
+
+    def __init__(self, locked_posture: Mapping[str, float], lower: Sequence[float], upper: Sequence[float]):
+        missing = [j for j in LOCKED_JOINTS if j not in locked_posture]
+        if missing:
+            raise ValueError(f"locked posture lacks {missing}")
+        full = load_full_model()
+        q_ref = pin.neutral(full)
+        for name, value in locked_posture.items():
+            if name not in LOCKED_JOINTS:
+                raise ValueError(f"{name} is not a lockable joint; lockable: {list(LOCKED_JOINTS)}")
+            q_ref[full.idx_qs[full.getJointId(name)]] = float(value)
+        lock_ids = [full.getJointId(j) for j in LOCKED_JOINTS]
+        self.full_model = full
+        self.model: pin.Model = pin.buildReducedModel(full, lock_ids, q_ref)
+        self.data = self.model.createData()
+        self.frame_id = self.model.getFrameId(MARKER_FRAME)
+        self.joint_names: tuple[str, ...] = tuple(self.model.names[1:])
+        assert self.joint_names == FREE_JOINTS, self.joint_names
+        self.locked_posture = {k: float(v) for k, v in locked_posture.items()}
+        self.lower = np.asarray(lower, dtype=float).copy()
+        self.upper = np.asarray(upper, dtype=float).copy()
+        if self.lower.shape != (2,) or self.upper.shape != (2,) or np.any(self.lower >= self.upper):
+            raise ValueError("joint limits must be two (lower < upper) pairs")
+        self.plane_y = float(self.position_3d(0.5 * (self.lower + self.upper))[1])
+
+    # --- kinematics ---------------------------------------------------------------------------------
+    def position_3d(self, theta: np.ndarray) -> np.ndarray:
+        """World position (m) of the marker frame."""
+        pin.framesForwardKinematics(self.model, self.data, np.asarray(theta, dtype=float))
+        return self.data.oMf[self.frame_id].translation.copy()
+
+    def fk(self, theta: np.ndarray) -> np.ndarray:
+        """Plane coordinates (x, y) = (x_world, z_world) of the marker, m."""
+        p = self.position_3d(theta)
+        return np.array([p[0], p[2]])
+
+    def fk_jacobian(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Plane position and its 2x2 Jacobian d(x, y)/d(theta) in one Pinocchio pass."""
+        q = np.asarray(theta, dtype=float)
+        J6 = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        pin.updateFramePlacement(self.model, self.data, self.frame_id)
+        p = self.data.oMf[self.frame_id].translation
+        return np.array([p[0], p[2]]), J6[[0, 2], :].copy()
+
+    def jacobian(self, theta: np.ndarray) -> np.ndarray:
+        """2x2 Jacobian of the plane position with respect to (shoulder_lift, elbow)."""
+        return self.fk_jacobian(theta)[1]
+
+    # --- joint range and workspace ------------------------------------------------------------------
+    def within_limits(self, theta: np.ndarray, margin: float = 0.0) -> bool:
+        theta = np.asarray(theta, dtype=float)
+        return bool(np.all(theta >= self.lower + margin) and np.all(theta <= self.upper - margin))
+
+    def ik(self, xy: np.ndarray, theta0: np.ndarray | None = None, tol: float = 1e-10,
+           max_iter: int = 50) -> np.ndarray | None:
+        """Joint angles that put the marker at ``xy`` (Newton on the 2x2 Jacobian), or None.
+
+        The elbow range [60°, 150°] holds only the elbow-up branch, so the solution inside the range is
+        unique; Newton starts from the middle of the range (and from ``theta0`` first when given).
+        Returns None when no solution inside the joint range is found.
+        """
+        xy = np.asarray(xy, dtype=float)
+        starts = [] if theta0 is None else [np.asarray(theta0, dtype=float)]
+        mid = 0.5 * (self.lower + self.upper)
+        half = 0.5 * (self.upper - self.lower)
+        starts += [mid, mid + 0.5 * half * np.array([1, -1]), mid + 0.5 * half * np.array([-1, 1])]
+        for q in starts:
+            q = q.copy()
+            for _ in range(max_iter):
+                p, J = self.fk_jacobian(q)
+                err = xy - p
+                if float(err @ err) < tol * tol:
+                    return q if self.within_limits(q, -1e-9) else None
+                try:
+                    q = q + np.linalg.solve(J, err)
+                except np.linalg.LinAlgError:
+                    break
+                q = np.clip(q, self.lower - 1.0, self.upper + 1.0)
+        return None
+
+    def in_workspace(self, xy: np.ndarray, margin: float = 0.0) -> bool:
+        """True when ``xy`` is reachable with every joint at least ``margin`` rad inside its range."""
+        q = self.ik(xy)
+        return q is not None and self.within_limits(q, margin)
+
+    def segment_in_workspace(self, a: np.ndarray, b: np.ndarray, margin: float = 0.0,
+                             step: float = 0.005) -> bool:
+        """True when every point of the straight segment a→b (sampled every ``step`` m) is in the workspace.
+
+        The joint-limited workspace is not convex, so two reachable points do not make a reachable line.
+        """
+        a = np.asarray(a, dtype=float)
+        b = np.asarray(b, dtype=float)
+        n = max(2, int(np.ceil(np.linalg.norm(b - a) / step)) + 1)
+        return all(self.in_workspace(a + s * (b - a), margin) for s in np.linspace(0.0, 1.0, n))

@@ -1,0 +1,11 @@
+# The coarse map with the true-model Smith predictor: the classical analogue of DM + CB.
+defaults:
+  - coarse_smith_schema
+  - _self_
+
+name: coarse_smith
+rotation_amplitude_deg: 25.0   # as controller/coarse.yaml
+gain_amplitude: 0.3            # as controller/coarse.yaml
+n_modes: 4                     # as controller/coarse.yaml
+max_wavenumber: 2              # as controller/coarse.yaml
+delay: ${robot.camera.delay}   # as controller/smith.yaml

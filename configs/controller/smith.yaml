@@ -1,0 +1,9 @@
+# Ideal map + classical Smith predictor with the true model:
+# x_fb = x_s(k) + x_model(k) - x_model(k - D)  (delayed reading + model displacement over the last D commands).
+defaults:
+  - smith_schema
+  - _self_
+
+name: smith
+delay: ${robot.camera.delay}   # periods the predictor compensates; follows the camera delay (override to study a
+                               # mismatched predictor)
