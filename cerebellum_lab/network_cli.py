@@ -25,7 +25,6 @@ from tqdm import tqdm
 from cerebellum_lab.errors import ConfigError, run_with_clear_errors
 from cerebellum_lab.network.coding import GaussianEncoder, firing_rates_hz, regular_spike_mask
 from cerebellum_lab.network.compiler import CompiledNetwork, compile_network, named_rng
-from cerebellum_lab.network.engine import Simulation
 from cerebellum_lab.network.spec import network_spec_from_config, register_configs
 from cerebellum_lab.paths import CONFIG_DIR
 
@@ -56,7 +55,7 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
     network = compile_network(spec, int(config.seed))
     compile_s = time.perf_counter() - started
     _check_stimulus(config, network)
-    simulation = Simulation(network.neurons, network.synapses, network.stdp, labels=network.labels)
+    simulation = network.new_simulation()
     n_steps, n = int(config.steps_per_iteration), network.n_neurons
     rng = named_rng(int(config.seed), "stimulus")
     encoders = {

@@ -1,0 +1,195 @@
+"""The DM as a controller (``controller=dm``), and the training-or-loading that precedes it.
+
+``controller=dm`` needs a trained map. With ``controller.checkpoint=PATH`` it loads those weights;
+without, it looks in ``controller.cache_dir`` for the checkpoint of the same DM config, babbling
+settings, robot and seed (the file name holds a fingerprint of all of them), and trains and caches
+it by motor babbling when there is none. It always says which file it used. An interrupted babbling
+run leaves ``<fingerprint>.partial.npz`` behind and the next run resumes from it.
+
+Control starts from the trained weights and the network's initial neuron state, whether the weights
+were just trained or loaded, so a cached and a fresh run give the same commands bit for bit.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
+from cerebellum_lab.control.differential_map import DifferentialMap, DMCoding
+from cerebellum_lab.control.dm_training import (
+    BabblingArm,
+    BabblingSettings,
+    BabblingTrainer,
+    CheckpointError,
+    fingerprint,
+    load_checkpoint,
+)
+from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
+from cerebellum_lab.network.spec import network_spec_from_config
+
+
+def _plain(node: Any) -> Any:
+    return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
+
+
+@dataclass
+class PreparedDM:
+    """A DM network with trained weights, and where they came from."""
+
+    network: CompiledNetwork
+    coding: DMCoding
+    weights: np.ndarray
+    source: str  # "checkpoint", "cache" or "trained"
+    path: Path
+    meta: dict[str, Any]
+
+    def fresh(self, seed: int) -> DifferentialMap:
+        """A DM at its initial neuron state carrying the trained weights."""
+        dm = DifferentialMap(self.network, self.coding, seed)
+        dm.simulation.set_weights(self.weights)
+        return dm
+
+
+def dm_coding(cfg: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: float) -> DMCoding:
+    c = dict(cfg["coding"])
+    for key in ("x_dot_max", "theta_dot_max", "input_amplitude", "output_amplitude", "width"):
+        if not float(c[key]) > 0:
+            raise ConfigError(f"controller.coding.{key}", f"{c[key]} is not allowed; must be > 0")
+    if float(c["noise_std"]) < 0 or float(c["reference_speed"]) < 0:
+        raise ConfigError("controller.coding", "noise_std and reference_speed must be ≥ 0")
+    return DMCoding(
+        x_dot_max=float(c["x_dot_max"]), theta_lower=tuple(float(x) for x in lower),
+        theta_upper=tuple(float(x) for x in upper), theta_dot_max=float(c["theta_dot_max"]),
+        input_amplitude=float(c["input_amplitude"]), output_amplitude=float(c["output_amplitude"]),
+        width=float(c["width"]), noise_std=float(c["noise_std"]), steps_per_iteration=int(round(dt * 1000)),
+        reference_speed=float(c["reference_speed"]),
+    )
+
+
+def babbling_settings(cfg: Mapping[str, Any]) -> BabblingSettings:
+    b = dict(cfg["babbling"])
+    settings = BabblingSettings(
+        strategy=str(b["strategy"]), iterations=int(b["iterations"]), theta_dot_max=float(b["theta_dot_max"]),
+        checkpoint_every=int(b["checkpoint_every"]), grid=int(b["grid"]), drift=float(b["drift"]),
+    )
+    if settings.strategy not in ("random", "coverage"):
+        raise ConfigError("controller.babbling.strategy", f"{settings.strategy!r}; choose 'random' or 'coverage'")
+    if settings.iterations < 0:
+        raise ConfigError("controller.babbling.iterations", f"{settings.iterations} is not allowed; must be ≥ 0")
+    if not settings.theta_dot_max > 0:
+        raise ConfigError("controller.babbling.theta_dot_max", "must be > 0 rad/s")
+    return settings
+
+
+def build_babbling_arm(ctx: ControllerContext) -> BabblingArm:
+    """A plant and camera like the run's, for babbling (same robot config, own generators)."""
+    from cerebellum_lab.control.base import stable_rng
+    from cerebellum_lab.robot import PinholeCamera, VelocityJointPlant
+
+    robot, r = ctx.robot, ctx.robot_config
+    if robot is None or r is None:
+        raise ValueError("babbling needs the run's robot and robot config in the controller context")
+    cam = r["camera"]
+    camera = PinholeCamera(cam["width"], cam["height"], cam["focal_px"], cam["distance"], list(cam["view_center"]),
+                           robot.plane_y, cam["noise_px"], cam["quantization_px"],
+                           stable_rng(ctx.seed, "dm/babbling/camera"))
+    plant = VelocityJointPlant(robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"],
+                               0.5 * (robot.lower + robot.upper))
+    return BabblingArm(plant, robot.fk, camera, ctx.dt)
+
+
+def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The robot settings that change what babbling sees (not the camera delay: babbling ignores it)."""
+    if r is None:
+        return {}
+    r = dict(r)
+    camera = {k: v for k, v in dict(r.get("camera", {})).items() if k != "delay"}
+    keep = ("control_period", "locked_posture_deg", "shoulder_range_deg", "elbow_range_deg", "speed_limit",
+            "lag_time_constant")
+    return {**{k: r.get(k) for k in keep}, "camera": camera}
+
+
+def prepare_dm(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = True,
+               run_dir: Path | None = None) -> PreparedDM:
+    """Load the DM of ``controller.checkpoint``, or the cached one, or train and cache it."""
+    cfg = _plain(cfg)
+    spec = network_spec_from_config(cfg["network"], key="controller.network")
+    network = compile_network(spec, ctx.seed)
+    coding = dm_coding(cfg, ctx.robot.lower, ctx.robot.upper, ctx.dt)
+    settings = babbling_settings(cfg)
+    fp = fingerprint({"network": cfg["network"], "coding": cfg["coding"], "babbling": cfg["babbling"],
+                      "robot": _robot_part(ctx.robot_config), "seed": ctx.seed})
+    meta = {
+        "fingerprint": fp, "n_neurons": network.n_neurons, "n_synapses": network.n_synapses,
+        "projections": {k: s.size for k, s in network.projections.items()}, "seed": ctx.seed,
+        "controller": {k: cfg[k] for k in ("network", "coding", "babbling")}, "robot": _robot_part(ctx.robot_config),
+    }
+    checkpoint = cfg.get("checkpoint")
+    if checkpoint:
+        path = Path(checkpoint)
+        arrays = load_checkpoint(path, meta)
+        print(f"DM: weights from checkpoint {path}", file=sys.stderr)
+        return PreparedDM(network, coding, arrays["weights"], "checkpoint", path, meta)
+    cache = Path(cfg.get("cache_dir") or "runs/cache/dm") / f"dm_{fp}.npz"
+    if cache.is_file():
+        arrays = load_checkpoint(cache, meta, require_same_fingerprint=True)
+        print(f"DM: weights from cache {cache}", file=sys.stderr)
+        return PreparedDM(network, coding, arrays["weights"], "cache", cache, meta)
+    trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed), build_babbling_arm(ctx), settings,
+                              ctx.seed, meta)
+    partial = cache.with_name(cache.stem + ".partial.npz")
+    if partial.is_file():
+        trainer.resume(partial)
+        print(f"DM: resuming babbling from {partial} at iteration {trainer.iteration}", file=sys.stderr)
+    else:
+        print(f"DM: no trained map for this config; babbling {settings.iterations} iterations", file=sys.stderr)
+    trainer.run(checkpoint_path=partial, progress=progress)
+    trainer.save(cache)
+    partial.unlink(missing_ok=True)
+    if run_dir is not None:
+        trainer.save(Path(run_dir) / "dm_checkpoint.npz")
+    print(f"DM: trained map cached at {cache}", file=sys.stderr)
+    return PreparedDM(network, coding, trainer.dm.simulation.weights, "trained", cache, meta)
+
+
+class DMController(Controller):
+    """θ̇_cmd = DM(ẋ_ref, θ): the spiking map alone, no delay compensation (the paper's "DM only")."""
+
+    name = "dm"
+
+    def __init__(self, dm: DifferentialMap, prepared: PreparedDM):
+        self.dm = dm
+        self.prepared = prepared
+
+    def command(self, x_dot: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, int]:
+        """The DM's θ̇ for (ẋ, θ) and the number of output spikes it was decoded from."""
+        if not np.any(x_dot):
+            return np.zeros(len(theta)), 0
+        theta_dot, counts = self.dm.infer(x_dot, theta)
+        return theta_dot, int(counts.sum())
+
+    def step(self, obs: Observation) -> Command:
+        theta_dot, spikes = self.command(obs.xdot_ref, obs.theta)
+        return Command(theta_dot, {"dm_theta_dot": theta_dot.tolist(), "dm_output_spikes": float(spikes)})
+
+
+def make_dm(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
+    try:
+        prepared = prepare_dm(cfg, ctx, progress=bool(_plain(cfg).get("progress", True)))
+    except CheckpointError as error:
+        text = str(error)
+        key, _, problem = text.partition(": ")
+        raise ConfigError(key if key.startswith("controller") else "controller.checkpoint",
+                          problem if key.startswith("controller") else text) from None
+    return DMController(prepared.fresh(ctx.seed), prepared)
+
+
+register_controller("dm", make_dm)

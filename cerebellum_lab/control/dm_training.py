@@ -1,0 +1,189 @@
+"""Train a differential map by motor babbling, with checkpoints that resume bit for bit.
+
+A checkpoint is one ``.npz`` (no pickle): the DM's weights, the whole engine state, the babbling
+schedule, the plant's joint state and the states of every random generator involved, plus a
+fingerprint of the configuration that made it. A run interrupted part-way resumes from its last
+checkpoint and ends with the same weights as an uninterrupted run of the same seed. A checkpoint of
+another network (other sizes) is refused with a message saying what differs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from cerebellum_lab.control.babbling import BabblingSchedule, restore_rng, rng_state_json
+from cerebellum_lab.control.differential_map import DifferentialMap
+from cerebellum_lab.network.compiler import named_rng
+
+CHECKPOINT_FORMAT = "cerebellum_lab.dm_checkpoint/1"
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be used with this configuration; the message says why."""
+
+
+@dataclass(frozen=True)
+class BabblingSettings:
+    strategy: str = "random"
+    iterations: int = 3000
+    theta_dot_max: float = 0.3
+    checkpoint_every: int = 500
+    grid: int = 6
+    drift: float = 0.5
+
+
+class BabblingArm:
+    """The physical side of babbling: a joint-velocity plant, its kinematics and the camera.
+
+    ``fk`` maps joint angles to the true marker position, ``camera`` measures it (noise, pixels) and
+    maps it back to plane coordinates; only the measured positions reach the DM.
+    """
+
+    def __init__(self, plant: Any, fk: Callable[[np.ndarray], np.ndarray], camera: Any, dt: float):
+        self.plant, self.fk, self.camera, self.dt = plant, fk, camera, float(dt)
+
+    def measure(self) -> np.ndarray:
+        return self.camera.to_plane(self.camera.measure(self.fk(self.plant.theta)))
+
+    def move(self, theta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Hold θ̇ for one period; returns (θ at the start, camera velocity over the period)."""
+        theta = self.plant.theta.copy()
+        before = self.measure()
+        self.plant.step(theta_dot, self.dt)
+        return theta, (self.measure() - before) / self.dt
+
+
+def fingerprint(parts: Mapping[str, Any]) -> str:
+    """A short stable hash of everything that determines the trained weights."""
+    text = json.dumps(parts, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+
+def _atomic_savez(path: Path, arrays: Mapping[str, np.ndarray]) -> None:
+    """Write an .npz next to ``path`` and rename it into place: a crash never leaves half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=path.name, suffix=".tmp.npz", dir=path.parent)
+    os.close(handle)
+    try:
+        np.savez(temporary, **arrays)
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.remove(temporary)
+
+
+class BabblingTrainer:
+    """Runs babbling on a DM and an arm; owns the schedule and the babbling generator."""
+
+    def __init__(self, dm: DifferentialMap, arm: BabblingArm, settings: BabblingSettings, seed: int,
+                 meta: Mapping[str, Any]):
+        self.dm, self.arm, self.settings = dm, arm, settings
+        self.rng = named_rng(seed, "dm/babbling")
+        self.schedule = BabblingSchedule(settings.strategy, arm.plant.lower, arm.plant.upper, settings.theta_dot_max,
+                                         arm.dt, grid=settings.grid, drift=settings.drift)
+        self.iteration = 0
+        self.meta = dict(meta)
+
+    # --- checkpoints ------------------------------------------------------------------------------
+    def checkpoint_arrays(self) -> dict[str, np.ndarray]:
+        arrays: dict[str, np.ndarray] = {
+            "format": np.array(CHECKPOINT_FORMAT),
+            "meta": np.array(json.dumps(self.meta, sort_keys=True)),
+            "iteration": np.array(self.iteration, np.int64),
+            "weights": self.dm.simulation.weights,
+            "plant_theta": self.arm.plant.theta.copy(),
+            "plant_theta_dot": self.arm.plant.theta_dot.copy(),
+            "rng_babbling": np.array(rng_state_json(self.rng)),
+            "rng_noise": np.array(rng_state_json(self.dm.noise_rng)),
+            "rng_camera": np.array(rng_state_json(self.arm.camera.rng)),
+        }
+        arrays.update({f"sim_{k}": v for k, v in self.dm.simulation.get_state().items()})
+        arrays.update({f"schedule_{k}": v for k, v in self.schedule.get_state().items()})
+        return arrays
+
+    def save(self, path: Path) -> Path:
+        _atomic_savez(Path(path), self.checkpoint_arrays())
+        return Path(path)
+
+    def resume(self, path: Path) -> None:
+        """Continue from a checkpoint of this same configuration."""
+        arrays = load_checkpoint(path, self.meta, require_same_fingerprint=True)
+        self.dm.simulation.set_state({k[4:]: v for k, v in arrays.items() if k.startswith("sim_")})
+        self.schedule.set_state({k[9:]: v for k, v in arrays.items() if k.startswith("schedule_")})
+        self.arm.plant.reset(arrays["plant_theta"], arrays["plant_theta_dot"])
+        restore_rng(self.rng, str(arrays["rng_babbling"]))
+        restore_rng(self.dm.noise_rng, str(arrays["rng_noise"]))
+        restore_rng(self.arm.camera.rng, str(arrays["rng_camera"]))
+        self.iteration = int(arrays["iteration"])
+
+    # --- training ---------------------------------------------------------------------------------
+    def run(self, until: int | None = None, checkpoint_path: Path | None = None, progress: bool = True,
+            on_iteration: Callable[[int], None] | None = None) -> None:
+        """Babble until ``until`` iterations in all (default: the configured number)."""
+        until = self.settings.iterations if until is None else int(until)
+        bar = tqdm(total=until, initial=self.iteration, desc="babbling", unit="it", disable=not progress,
+                   file=sys.stderr, mininterval=0.5)
+        try:
+            while self.iteration < until:
+                theta_dot = self.schedule.command(self.arm.plant.theta, self.rng)
+                theta, x_dot = self.arm.move(theta_dot)
+                self.dm.train(x_dot, theta, theta_dot)
+                self.iteration += 1
+                bar.update(1)
+                if on_iteration is not None:
+                    on_iteration(self.iteration)
+                every = self.settings.checkpoint_every
+                if checkpoint_path is not None and every > 0 and self.iteration % every == 0:
+                    self.save(checkpoint_path)
+        finally:
+            bar.close()
+        if checkpoint_path is not None:
+            self.save(checkpoint_path)
+
+
+def load_checkpoint(
+    path: Path, meta: Mapping[str, Any], require_same_fingerprint: bool = False
+) -> dict[str, np.ndarray]:
+    """Read and check a DM checkpoint against the network it is meant for.
+
+    Sizes must match (neurons, synapses, and the projections' sizes); with
+    ``require_same_fingerprint`` (resuming) the whole training configuration must match too.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"controller.checkpoint: no file {path}")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {key: data[key] for key in data.files}
+    except (OSError, ValueError) as error:
+        raise CheckpointError(f"controller.checkpoint: {path} is not a readable .npz ({error})") from None
+    if "format" not in arrays or str(arrays["format"]) != CHECKPOINT_FORMAT:
+        raise CheckpointError(f"controller.checkpoint: {path} is not a DM checkpoint ({CHECKPOINT_FORMAT})")
+    saved = json.loads(str(arrays["meta"]))
+    for key in ("n_neurons", "n_synapses", "projections"):
+        if saved.get(key) != meta.get(key):
+            raise CheckpointError(
+                f"controller.checkpoint: {path} was trained for a DM with {key} = {saved.get(key)}, "
+                f"but this config builds {meta.get(key)}; train a new one or pick a matching checkpoint"
+            )
+    if require_same_fingerprint and saved.get("fingerprint") != meta.get("fingerprint"):
+        raise CheckpointError(
+            f"cannot resume from {path}: it was made with another DM/babbling configuration or seed "
+            f"(fingerprint {saved.get('fingerprint')} ≠ {meta.get('fingerprint')})"
+        )
+    return arrays
+
+
+def describe(settings: BabblingSettings) -> dict[str, Any]:
+    return asdict(settings)

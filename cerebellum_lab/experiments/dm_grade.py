@@ -1,0 +1,104 @@
+"""How good is a differential map? Grade it against Pinocchio's exact inverse on a grid.
+
+For every joint configuration θ of a grid over the joint range and every direction of a fan of unit
+directions u, the DM is asked for θ̇_DM = DM(v·u, θ). The task-space velocity that command really
+produces, ẋ_DM = J(θ)·θ̇_DM, is compared with the requested v·u (equivalently θ̇_DM with the exact
+J⁻¹(θ)·v·u):
+
+- direction error: the angle between ẋ_DM and u, in degrees (180° when the DM commands nothing);
+- magnitude ratio: ‖ẋ_DM‖ / v.
+
+The summary gives the mean, median and 90th percentile over the grid, the fraction of silent answers,
+and per grid point the mean direction error, drawn as a heat map over the workspace (x, y) — the paper
+notes that some regions of its DM are worse than others.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class GradeResult:
+    theta: np.ndarray  # [G, 2] grid of joint configurations
+    position: np.ndarray  # [G, 2] marker position at each (m)
+    direction_error_deg: np.ndarray  # [G, D]
+    magnitude_ratio: np.ndarray  # [G, D]
+
+    def summary(self) -> dict[str, Any]:
+        errors = self.direction_error_deg
+        answered = self.magnitude_ratio > 0
+        return {
+            "grid_points": int(errors.shape[0]),
+            "directions": int(errors.shape[1]),
+            "direction_error_mean_deg": float(errors.mean()),
+            "direction_error_median_deg": float(np.median(errors)),
+            "direction_error_p90_deg": float(np.percentile(errors, 90)),
+            "magnitude_ratio_median": float(np.median(self.magnitude_ratio[answered])) if answered.any() else 0.0,
+            "magnitude_ratio_iqr": [float(np.percentile(self.magnitude_ratio[answered], q)) for q in (25, 75)]
+            if answered.any() else [0.0, 0.0],
+            "silent_fraction": float(1.0 - answered.mean()),
+        }
+
+
+def joint_grid(lower: np.ndarray, upper: np.ndarray, n: int, margin: float) -> np.ndarray:
+    """An n × n grid over the joint box, ``margin`` rad inside its limits."""
+    axes = [np.linspace(lo + margin, hi - margin, n) for lo, hi in zip(lower, upper, strict=True)]
+    return np.array([(a, b) for a in axes[0] for b in axes[1]])
+
+
+def grade_map(
+    command: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    jacobian: Callable[[np.ndarray], np.ndarray],
+    fk: Callable[[np.ndarray], np.ndarray],
+    theta_grid: np.ndarray,
+    n_directions: int = 8,
+    speed: float = 0.05,
+) -> GradeResult:
+    """Grade ``command(ẋ, θ) → θ̇`` against the exact Jacobian at every grid point and direction."""
+    angles = 2.0 * np.pi * np.arange(n_directions) / n_directions
+    directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    errors = np.empty((len(theta_grid), n_directions))
+    ratios = np.empty((len(theta_grid), n_directions))
+    positions = np.empty((len(theta_grid), 2))
+    for g, theta in enumerate(theta_grid):
+        J = jacobian(theta)
+        positions[g] = fk(theta)
+        for k, u in enumerate(directions):
+            produced = J @ np.asarray(command(speed * u, theta), dtype=np.float64)
+            norm = float(np.linalg.norm(produced))
+            ratios[g, k] = norm / speed
+            if norm == 0.0:
+                errors[g, k] = 180.0
+            else:
+                errors[g, k] = float(np.degrees(np.arccos(np.clip(produced @ u / norm, -1.0, 1.0))))
+    return GradeResult(np.asarray(theta_grid, float), positions, errors, ratios)
+
+
+def plot_grade(result: GradeResult, title: str, save_to: str | Path | None = None):
+    """Heat map of the mean direction error over the workspace, beside its distribution."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(10, 4.2))
+    ax_map, ax_hist = figure.subplots(1, 2, gridspec_kw={"width_ratios": [1.3, 1]})
+    mean_error = result.direction_error_deg.mean(axis=1)
+    points = ax_map.scatter(result.position[:, 0] * 1e3, result.position[:, 1] * 1e3, c=mean_error, cmap="viridis_r",
+                            s=90, marker="s", vmin=0, vmax=max(90.0, float(mean_error.max())))
+    figure.colorbar(points, ax=ax_map, label="mean direction error (°)")
+    ax_map.set(xlabel="x (mm)", ylabel="y (mm)", title="direction error over the workspace", aspect="equal")
+    ax_hist.hist(result.direction_error_deg.ravel(), bins=36, range=(0, 180), color="tab:blue")
+    summary = result.summary()
+    ax_hist.axvline(summary["direction_error_median_deg"], color="k", ls="--",
+                    label=f"median {summary['direction_error_median_deg']:.1f}°")
+    ax_hist.set(xlabel="direction error (°)", ylabel="count", title="all grid points × directions")
+    ax_hist.legend()
+    figure.suptitle(title)
+    figure.tight_layout()
+    if save_to is not None:
+        figure.savefig(save_to, dpi=150)
+    return figure
