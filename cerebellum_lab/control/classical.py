@@ -15,8 +15,9 @@ i.e. the delayed reading plus the model's displacement over the last D periods. 
 the sum of the true-model displacements J(θ_j) θ̇_cmd,j Δt over the last D commands, added to the delayed
 reading; integrating the model plant instead of the linearisation keeps it exact at any speed.  Model and
 plant start from the same encoder reading, so with a perfect model x_fb(k) equals the current position up
-to camera noise, and the delay drops out of the loop.  The predictor also supplies the model's current
-joint angles to the map, which removes the encoder delay too.  With D = 0 it reduces to ``jacobian``.
+to camera noise, and the delay drops out of the loop.  The joint angles given to the map are predicted the
+same way over the encoder delay E: θ_fb(k) = θ_enc(k) + θ_model(k) − θ_model(k − E).  With D = E = 0 it
+is exactly ``jacobian``.
 """
 
 from __future__ import annotations
@@ -101,11 +102,14 @@ class CoarseInverse:
 class SmithPredictor:
     """True-model Smith predictor: x_fb(k) = x_s(k) + x_model(k) − x_model(k − D) (see module docstring)."""
 
-    def __init__(self, robot: Any, delay: int, dt: float, speed_limit: float, lag_time_constant: float):
-        if int(delay) != delay or delay < 0:
-            raise ValueError("Smith predictor delay must be a non-negative integer")
+    def __init__(self, robot: Any, delay: int, dt: float, speed_limit: float, lag_time_constant: float,
+                 encoder_delay: int = 0):
+        if int(delay) != delay or delay < 0 or int(encoder_delay) != encoder_delay or encoder_delay < 0:
+            raise ValueError("Smith predictor delays must be non-negative integers")
         self.robot = robot
         self.delay = int(delay)
+        self.encoder_delay = int(encoder_delay)
+        self._q_hist: deque[np.ndarray] = deque(maxlen=self.encoder_delay + 1)
         self.dt = float(dt)
         self.model = VelocityJointPlant(robot.lower, robot.upper, speed_limit, lag_time_constant,
                                         0.5 * (robot.lower + robot.upper))
@@ -117,15 +121,20 @@ class SmithPredictor:
         self._x_hist.clear()
         for _ in range(self.delay + 1):
             self._x_hist.append(x0.copy())
+        self._q_hist.clear()
+        for _ in range(self.encoder_delay + 1):
+            self._q_hist.append(self.model.theta.copy())
 
     def feedback(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
-        """(x_fb, θ_model): predicted current position and the model's current joint angles."""
-        correction = self._x_hist[-1] - self._x_hist[0]
-        return obs.x_s + correction, self.model.theta.copy()
+        """(x_fb, θ_fb): predicted current position and joint angles."""
+        x_fb = obs.x_s + (self._x_hist[-1] - self._x_hist[0]) if self.delay else obs.x_s
+        theta_fb = obs.theta + (self._q_hist[-1] - self._q_hist[0]) if self.encoder_delay else obs.theta
+        return x_fb, theta_fb
 
     def advance(self, command: np.ndarray) -> None:
         self.model.step(command, self.dt)
         self._x_hist.append(self.robot.fk(self.model.theta))
+        self._q_hist.append(self.model.theta.copy())
 
 
 class ClassicalController(Controller):
@@ -164,7 +173,7 @@ class ClassicalController(Controller):
 def _smith(cfg: Mapping[str, Any], ctx: ControllerContext) -> SmithPredictor:
     delay = cfg.get("delay")
     return SmithPredictor(ctx.robot, ctx.camera_delay if delay is None else int(delay), ctx.dt,
-                          ctx.speed_limit, ctx.lag_time_constant)
+                          ctx.speed_limit, ctx.lag_time_constant, ctx.encoder_delay)
 
 
 def _coarse(cfg: Mapping[str, Any], ctx: ControllerContext) -> CoarseInverse:

@@ -1,0 +1,59 @@
+"""Every config group entry composes, typed schemas reject misspelled keys, validation names the key."""
+
+import pytest
+from hydra.errors import ConfigCompositionException
+from omegaconf.errors import ConfigKeyError
+
+from cerebellum_lab.cli import check_group_overrides, group_options
+from cerebellum_lab.experiments.build import build_run
+from cerebellum_lab.experiments.validate import ConfigError
+
+
+@pytest.mark.parametrize("task", group_options("task"))
+@pytest.mark.parametrize("controller", group_options("controller"))
+def test_every_task_and_controller_composes_and_builds(make_cfg, task, controller):
+    cfg = make_cfg(f"task={task}", f"controller={controller}")
+    assert cfg["task"]["name"] == task and cfg["controller"]["name"] == controller
+    setup = build_run(cfg)
+    assert setup.plan.goals
+
+
+@pytest.mark.parametrize("experiment", group_options("experiment"))
+def test_experiment_presets_compose(make_cfg, experiment):
+    make_cfg(f"experiment={experiment}")
+
+
+def test_smith_delay_follows_the_camera_delay(make_cfg):
+    assert make_cfg("controller=smith", "robot.camera.delay=4")["controller"]["delay"] == 4
+
+
+def test_misspelled_key_is_rejected_by_the_schema(make_cfg):
+    with pytest.raises((ConfigCompositionException, ConfigKeyError)):
+        make_cfg("task.repetitons=2")
+
+
+@pytest.mark.parametrize(
+    ("overrides", "key"),
+    [
+        (["robot.camera.delay=-1"], "robot.camera.delay"),
+        (["robot.encoder.delay=-2"], "robot.encoder.delay"),
+        (["task.center=[0.9,0.9]"], "task.center"),
+        (["task=contour", "task.center=[0.1,0.5]"], "task.center"),
+        (["task=random", "task.start=[0.0,0.0]"], "task.start"),
+        (["task.speed=0"], "task.speed"),
+        (["controller.name=bogus"], "controller.name"),
+        (["task.name=bogus"], "task.name"),
+        (["robot.camera.distance=0.2"], "robot.camera"),
+    ],
+)
+def test_bad_values_fail_with_the_key(make_cfg, overrides, key):
+    with pytest.raises(ConfigError) as e:
+        build_run(make_cfg(*overrides))
+    assert e.value.key == key
+    assert "\n" not in str(e.value)
+
+
+def test_unknown_group_choice_is_one_line():
+    msg = check_group_overrides(["task=foo"])
+    assert msg is not None and "task=foo" in msg and "radial" in msg and "\n" not in msg
+    assert check_group_overrides(["task=radial,contour", "controller=smith", "seed=3"]) is None
