@@ -292,22 +292,27 @@ def _run_kernel(
 
 
 @numba.njit(nogil=True)
-def _apply_kernel(wfix, plastic_index, stdp_acc, fx_reward, min_e, max_e, min_i, max_i):
+def _apply_kernel(wfix, plastic_index, plastic_ptr, stdp_acc, fx_reward, min_e, max_e, min_i, max_i):
     """NeMo's ``applyStdp``: ``w += (fix(reward) * acc) >> 20`` (arithmetic shift, i.e. floor),
     clamped per sign; a weight of exactly 0 stays 0; accumulators cleared. A reward of 0 still
-    re-clamps (NeMo 0.7.2 computes the update for every reward)."""
-    for s in range(plastic_index.shape[0]):
-        pos = plastic_index[s]
-        w_old = wfix[pos]
-        w_diff = np.int32((fx_reward * np.int64(stdp_acc[s])) >> 20)
-        w_sum = np.int32(np.int64(w_old) + np.int64(w_diff))  # int32 arithmetic, as fix_t in NeMo
-        w_new = np.int32(0)
-        if w_old > 0:
-            w_new = np.int32(min(max_e, max(np.int64(w_sum), min_e)))
-        elif w_old < 0:
-            w_new = np.int32(min(min_i, max(np.int64(w_sum), max_i)))
-        wfix[pos] = w_new
-        stdp_acc[s] = 0
+    re-clamps (NeMo 0.7.2 computes the update for every reward).
+
+    ``fx_reward`` holds one fixed-point reward per postsynaptic neuron (all equal for NeMo's global
+    reward); the plastic synapses onto neuron n are ``plastic_ptr[n] … plastic_ptr[n + 1]``."""
+    for post in range(plastic_ptr.shape[0] - 1):
+        fx = np.int64(fx_reward[post])
+        for s in range(plastic_ptr[post], plastic_ptr[post + 1]):
+            pos = plastic_index[s]
+            w_old = wfix[pos]
+            w_diff = np.int32((fx * np.int64(stdp_acc[s])) >> 20)
+            w_sum = np.int32(np.int64(w_old) + np.int64(w_diff))  # int32 arithmetic, as fix_t in NeMo
+            w_new = np.int32(0)
+            if w_old > 0:
+                w_new = np.int32(min(max_e, max(np.int64(w_sum), min_e)))
+            elif w_old < 0:
+                w_new = np.int32(min(min_i, max(np.int64(w_sum), max_i)))
+            wfix[pos] = w_new
+            stdp_acc[s] = 0
 
 
 # --------------------------------------------------------------------------------------------------
@@ -541,16 +546,26 @@ class Simulation:
                 return f"non-finite membrane state in {where} at step {step}"
         return f"non-finite membrane state in neuron {neuron} ({state}) at step {step}"
 
-    def apply_stdp(self, reward: float) -> None:
-        """NeMo's ``applyStdp(reward)``: apply and clear the accumulated STDP changes."""
+    def apply_stdp(self, reward: float | np.ndarray) -> None:
+        """NeMo's ``applyStdp(reward)``: apply and clear the accumulated STDP changes.
+
+        ``reward`` is NeMo's global reward, or a float32 [N] array of one reward per postsynaptic
+        neuron — a third factor that NeMo lacks, used where a teaching signal gates plasticity per
+        group of neurons (the cerebellum's climbing fibres). A uniform array equals the scalar form.
+        """
         if not self._stdp_enabled:
             raise RuntimeError("apply_stdp called, but the simulation has no STDP function")
-        reward32 = np.float32(reward)
-        if not np.isfinite(reward32):
+        rewards = np.asarray(reward, dtype=np.float32)
+        if rewards.ndim == 0:
+            rewards = np.full(self._n, rewards, np.float32)
+        if rewards.shape != (self._n,):
+            raise ValueError(f"reward must be a number or one value per neuron ({self._n}), got {rewards.shape}")
+        if not np.all(np.isfinite(rewards)):
             raise ValueError(f"reward must be finite, got {reward!r}")
-        fx_reward = int(to_fixed(reward32))
+        fx_reward = to_fixed(rewards).astype(np.int64)
         min_e, max_e, min_i, max_i = self._bounds_fix
-        _apply_kernel(self._wfix, self._plastic_index, self._stdp_acc, fx_reward, min_e, max_e, min_i, max_i)
+        _apply_kernel(self._wfix, self._plastic_index, self._plastic_ptr, self._stdp_acc, fx_reward,
+                      min_e, max_e, min_i, max_i)
 
     # ---- state -------------------------------------------------------------------------------------
 
