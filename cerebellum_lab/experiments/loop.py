@@ -113,12 +113,33 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                 xs_cam.append(x_s)
                 targets.append(x_d.copy())
                 break
-            x_d = new_target
             if sup.pending_reposition is not None:
+                # The period that ends a goal is logged with the arm held where the goal left it; the arm is
+                # moved during that period and the new goal starts one period later, so logs and plots
+                # never show the repositioning as a path.
+                if recorder is not None:
+                    recorder.joint_state(t, names, plant.theta, np.zeros(2))
+                    recorder.point("/ee/true", t, x_true)
+                    recorder.point("/ee/camera", t, x_s)
+                    recorder.point("/target", t, x_d)
+                    for te, text in sup.events[n_events:]:
+                        recorder.event(te, text)
+                    n_events = len(sup.events)
+                ts.append(t)
+                thetas.append(plant.theta.copy())
+                xs_true.append(x_true)
+                xs_cam.append(x_s)
+                targets.append(x_d.copy())
+                k += 1
+                bar.update(1)
+                t = k * dt
                 x_s, enc = reposition(sup.pending_reposition)
                 sup.pending_reposition = None
+                sup.records[-1].t_start, sup.records[-1].k_start = t, k
+                sup.events.append((t, "repositioned"))
                 x_true = robot.fk(plant.theta)
                 episode_start = True
+            x_d = new_target
             xdot_s = np.zeros(2) if episode_start else (x_s - sensors.x_s_prev) / dt
             sensors.x_s_prev = x_s
             xdot_ref = tg.reference(x_d, x_s)

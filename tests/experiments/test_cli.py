@@ -76,3 +76,10 @@ def test_sweep_with_joblib(tmp_path):
 
 def test_sweep_with_submitit_local(tmp_path):
     _sweep(tmp_path, ["hydra/launcher=submitit_local"])
+
+
+def test_figure_is_rendered_into_the_run_folder(tmp_path):
+    pytest.importorskip("cerebellum_lab.analysis.figures")
+    p = cli(["task=contour", "task.n_points=8", "figures=true", "progress=false"], tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert len(list(tmp_path.glob("runs/contour/jacobian/*/contour.png"))) == 1
