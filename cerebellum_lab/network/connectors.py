@@ -78,19 +78,24 @@ def one_to_one(n: int) -> Pairs:
     return _pairs(index, index)
 
 
-def group_one_to_one(pre: PopulationSpec, post: PopulationSpec) -> Pairs:
+def group_one_to_one(pre: PopulationSpec, post: PopulationSpec, assembly_map: dict[str, str] | None = None) -> Pairs:
     """``GroupO2O``: all of pre assembly k → all of post assembly k.
 
-    Assemblies are matched by name when the two populations name the same set of assemblies (so the
-    order in YAML cannot silently cross the wiring), otherwise by position.
+    Assemblies are paired by ``assembly_map`` ({pre: post}; unmapped pre assemblies connect nowhere)
+    when given, else by name when the two populations name the same set of assemblies (so the order
+    in YAML cannot silently cross the wiring), otherwise by position.
     """
     pre_names, post_names = pre.assembly_names, post.assembly_names
-    if set(pre_names) == set(post_names):
+    if assembly_map is not None:
+        post_of_pre = [post_names.index(assembly_map[name]) if name in assembly_map else None for name in pre_names]
+    elif set(pre_names) == set(post_names):
         post_of_pre = [post_names.index(name) for name in pre_names]
     else:
         post_of_pre = list(range(len(pre_names)))
     pre_rows, post_rows = [], []
     for pre_assembly, post_assembly in enumerate(post_of_pre):
+        if post_assembly is None:
+            continue
         pre_index = pre_assembly * pre.assembly_size + np.arange(pre.assembly_size)
         post_index = post_assembly * post.assembly_size + np.arange(post.assembly_size)
         grid_post, grid_pre = np.meshgrid(post_index, pre_index, indexing="ij")
@@ -119,7 +124,7 @@ def connect(
         "Prob": lambda: fixed_probability(pre.size, post.size, float(connector.p), rng),
         "A2A": lambda: all_to_all(pre.size, post.size),
         "O2O": lambda: one_to_one(pre.size),
-        "GroupO2O": lambda: group_one_to_one(pre, post),
+        "GroupO2O": lambda: group_one_to_one(pre, post, connector.assembly_map),
     }
     pre_index, post_index = builders[kind]()
     if kind != "Rand":

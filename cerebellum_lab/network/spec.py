@@ -68,7 +68,8 @@ class ConnectorSpec:
     - ``O2O`` (``OneToOne``): pre i → post i; both populations have the same size.
     - ``GroupO2O`` (``AssemblyToAssembly``): the one-to-one of *groups* that PC, IO and DCN need: every
       neuron of pre assembly k connects to every neuron of post assembly k. Assemblies are matched by
-      name when both populations use the same names, otherwise by position.
+      name when both populations use the same names, otherwise by position; ``assembly_map``
+      ({pre assembly: post assembly}) pairs them explicitly (e.g. crossed, x_pos → x_neg).
 
     ``allow_self`` matters only when pre and post are the same population.
     """
@@ -77,6 +78,7 @@ class ConnectorSpec:
     n: int | None = None
     p: float | None = None
     allow_self: bool = False
+    assembly_map: dict[str, str] | None = None
 
 
 # --- populations -------------------------------------------------------------------------------
@@ -340,6 +342,16 @@ def _validate_projection(spec: NetworkSpec, projection: ProjectionSpec, key: str
             f"GroupO2O needs as many assemblies in {projection.pre} ({pre.n_assemblies}) as in "
             f"{projection.post} ({post.n_assemblies})",
         )
+    if connector.assembly_map is not None:
+        if canonical != "GroupO2O":
+            raise SpecError(f"{key}.connector.assembly_map", f"only GroupO2O takes an assembly_map, not {connector.type}")
+        for pre_name, post_name in connector.assembly_map.items():
+            if pre_name not in pre.assembly_names:
+                raise SpecError(f"{key}.connector.assembly_map.{pre_name}",
+                                f"unknown assembly of {projection.pre}; it has {pre.assembly_names}")
+            if post_name not in post.assembly_names:
+                raise SpecError(f"{key}.connector.assembly_map.{pre_name}",
+                                f"unknown assembly {post_name!r} of {projection.post}; it has {post.assembly_names}")
     _require_finite(projection.weight, f"{key}.weight")
     if not abs(projection.weight) < MAX_ABS_WEIGHT:
         raise SpecError(

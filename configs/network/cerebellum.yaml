@@ -34,33 +34,42 @@ populations:
     assembly_size: 1000
     v0: -65.0
   # PC: a 1, b 1.5, c -60, d 0, N 8. PC, IO and DCN have n_TS = 2 groups (x, y) × 2 assemblies
-  # (positive, negative change); N is read as the WHOLE population, so 8 PC = 4 assemblies × 2.
+  # (positive, negative change). N is read, as for MF, as neurons PER ASSEMBLY: the column gives MF
+  # "20" per encoded dimension, and the decode equation speaks of "n_DCN the number of DCN neurons in
+  # each assembly". So 8 PC per assembly, 32 in all. (The other reading, N as the whole population —
+  # 2 PC, 2 IO, 1 DCN per assembly — leaves one DCN neuron per assembly, whose spike count over an
+  # 80-ms iteration quantises ẋ_cereb to α_DCN_max/12.5 Hz steps; set assembly_size 2, 2, 1 for it.)
   # The constant inhibition ("an inhibiting signal is introduced all the time to the PC") is not in
   # the table. With a = 1, b = 1.5 a PC has a resting point only for a constant input below about
   # −63.4 (0.04v² + 3.5v + 140 + I = 0 needs 12.25 ≥ 0.16·(140 + I)); above that it fires at hundreds
   # of Hz whatever its synapses do. −70 puts the PC just below that edge: it rests until its climbing
-  # fibre (IO → PC, 500) drives it, and parallel-fibre input of a few units can then keep it firing —
+  # fibre (IO → PC, 500) drives it, and parallel-fibre input of a few units can then make it fire —
   # the bistability the text asks for.
   PC:
     neuron: {a: 1.0, b: 1.5, c: -60.0, d: 0.0}
-    assembly_size: 2
+    assembly_size: 8
     assemblies: [x_pos, x_neg, y_pos, y_neg]
     v0: -65.0
     bias: -70.0
-  # IO: a 0.1, b 0.2, c -65, d 2, N 8 — 4 assemblies × 2, as PC. IO activity is set by the teaching
-  # rule (α_IO_max on the assembly chosen by the sign of e_pred): it is driven from outside.
+  # IO: a 0.1, b 0.2, c -65, d 2, N 8 — 8 per assembly, as PC. IO activity is set by the teaching
+  # rule (α_IO_max on the assembly chosen by the sign of e_pred): it is imposed from outside.
   IO:
     neuron: {a: 0.1, b: 0.2, c: -65.0, d: 2.0}
-    assembly_size: 2
+    assembly_size: 8
     assemblies: [x_pos, x_neg, y_pos, y_neg]
     v0: -65.0
-  # DCN: a 0.05, b 0.1, c -65, d 2, N 4 — read as the whole population: 4 assemblies × 1 neuron
-  # (n_DCN = 1 in the decode equation).
+  # DCN: a 0.05, b 0.1, c -65, d 2, N 4 — 4 per assembly (n_DCN = 4 in the decode equation).
+  # With b = 0.1 an Izhikevich neuron needs a constant input above ≈ 10 to fire ((5 − b)² ≥ 0.16·(140
+  # + I)), more than the all-to-all MF input (weight 1.0, a few MF spikes per ms) provides. Real DCN
+  # neurons are intrinsic pacemakers that fire tonically without input, so the DCN get a constant
+  # bias of 8 (not in the table): about 25 Hz with the MF drive, so that PC inhibition can lower and
+  # IO excitation raise the rate that ẋ_cereb is decoded from.
   DCN:
     neuron: {a: 0.05, b: 0.1, c: -65.0, d: 2.0}
-    assembly_size: 1
+    assembly_size: 4
     assemblies: [x_pos, x_neg, y_pos, y_neg]
     v0: -65.0
+    bias: 8.0
 
 projections:
   # MF → GC: Rand, P 4, ε_init 1.6. As printed: 4 random MF neurons per GC from the whole MF layer.
@@ -89,8 +98,8 @@ projections:
     delay: 1
     plasticity: pf_stdp
   # IO → PC: O2O, ε_init 500 — the climbing fibres, "analogous to around 300 synapses" in one.
-  # IO and PC both have 8 neurons in the same 4 assemblies, so O2O (neuron i → neuron i) is the
-  # group-wise pairing of the text. NeMo saturates an input sum at the int32 range (≈ ±2048), so two
+  # IO and PC both have 4 assemblies of 8 neurons in the same order, so O2O (neuron i → neuron i) is
+  # the group-wise pairing of the text. NeMo saturates an input sum at the int32 range (≈ ±2048), so two
   # coincident CF spikes into one PC cannot exceed that.
   IO_PC:
     pre: IO
@@ -98,21 +107,27 @@ projections:
     connector: {type: O2O}
     weight: 500.0
     delay: 1
-  # IO → DCN: O2O, ε_init 1.7. IO has 8 neurons and DCN 4, so a literal O2O is impossible; read as
-  # the group-wise one-to-one of the text (both IO neurons of an assembly → its DCN neuron).
+  # IO → DCN: O2O, ε_init 1.7. IO has 8 neurons per assembly and DCN 4, so a literal O2O is
+  # impossible; read as the group-wise one-to-one of the text (every IO neuron of an assembly → every
+  # DCN neuron of the same assembly).
   IO_DCN:
     pre: IO
     post: DCN
     connector: {type: GroupO2O}
     weight: 1.7
     delay: 1
-  # PC → DCN: O2O, ε_init −5.0 — the same group-wise reading (8 → 4). Which PC assembly inhibits
-  # which DCN assembly is matched by name here; the controller (issue 5) may cross them, see the
-  # cerebellum controller's config.
+  # PC → DCN: O2O, ε_init −5.0 — the same group-wise reading (8 → 4 per assembly), with the sign crossed: a PC
+  # taught by the POSITIVE IO (e_pred > 0: the prediction was too low) must raise ẋ_cereb when it later
+  # fires on its own, so it inhibits the NEGATIVE DCN of its DOF (and vice versa). The paper says only
+  # that "the connections between PC and DCN follow the same concept to enable the activation of the
+  # right group"; with name-matched wiring learning would increase |e_pred| (tests/control prove the
+  # crossed sign reduces it). For the uncrossed reading: network.projections.PC_DCN.connector.assembly_map=null
   PC_DCN:
     pre: PC
     post: DCN
-    connector: {type: GroupO2O}
+    connector:
+      type: GroupO2O
+      assembly_map: {x_pos: x_neg, x_neg: x_pos, y_pos: y_neg, y_neg: y_pos}
     weight: -5.0
     delay: 1
 

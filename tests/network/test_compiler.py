@@ -16,13 +16,14 @@ def cerebellum():
 
 def test_sizes_of_the_table(cerebellum) -> None:
     sizes = {name: s.size for name, s in cerebellum.populations.items()}
-    assert sizes == {"MF": 6 * 20, "GC": 1000, "PC": 8, "IO": 8, "DCN": 4}
-    assert cerebellum.n_neurons == 1140
+    assert sizes == {"MF": 6 * 20, "GC": 1000, "PC": 4 * 8, "IO": 4 * 8, "DCN": 4 * 4}
+    assert cerebellum.n_neurons == 1200
     p = cerebellum.projections
     assert p["MF_GC"].size == 1000 * 4  # Rand P = 4: four MF per GC
-    assert p["MF_DCN"].size == 120 * 4  # A2A
-    assert abs(p["GC_PC"].size - 0.8 * 8000) < 5 * np.sqrt(8000 * 0.16)  # Prob 0.8
-    assert p["IO_PC"].size == 8 and p["IO_DCN"].size == 8 and p["PC_DCN"].size == 8
+    assert p["MF_DCN"].size == 120 * 16  # A2A
+    assert abs(p["GC_PC"].size - 0.8 * 32000) < 5 * np.sqrt(32000 * 0.16)  # Prob 0.8
+    assert p["IO_PC"].size == 32  # O2O
+    assert p["IO_DCN"].size == 4 * 8 * 4 and p["PC_DCN"].size == 4 * 8 * 4  # group to group
 
 
 def test_weights_and_types_of_the_table(cerebellum) -> None:
@@ -45,11 +46,13 @@ def test_weights_and_types_of_the_table(cerebellum) -> None:
 def test_wiring_follows_the_groups(cerebellum) -> None:
     s = cerebellum.synapses
     io, pc, dcn = (cerebellum.assemblies[p] for p in ("IO", "PC", "DCN"))
-    for name, pre, post in (("IO_PC", io, pc), ("IO_DCN", io, dcn), ("PC_DCN", pc, dcn)):
+    same = {a: a for a in io}
+    crossed = {"x_pos": "x_neg", "x_neg": "x_pos", "y_pos": "y_neg", "y_neg": "y_pos"}
+    for name, pre, post, pairing in (("IO_PC", io, pc, same), ("IO_DCN", io, dcn, same), ("PC_DCN", pc, dcn, crossed)):
         part = cerebellum.projections[name].as_slice()
         for assembly, pre_range in pre.items():
             from_here = np.isin(s.source[part], pre_range.indices())
-            assert set(s.target[part][from_here]) <= set(post[assembly].indices()), (name, assembly)
+            assert set(s.target[part][from_here]) == set(post[pairing[assembly]].indices()), (name, assembly)
 
 
 def test_same_seed_same_arrays_other_seed_other_wiring() -> None:

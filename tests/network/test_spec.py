@@ -21,12 +21,14 @@ def test_cerebellum_yaml_holds_the_papers_table() -> None:
     for name, (a, b, c, d) in table.items():
         neuron = spec.populations[name].neuron
         assert (neuron.a, neuron.b, neuron.c, neuron.d) == (a, b, c, d), name
-    # N: 20 per MF assembly, 1000 GC, 8 PC, 8 IO, 4 DCN.
+    # N: 20 per MF assembly, 1000 GC, 8 PC, 8 IO and 4 DCN per assembly (the column read per assembly).
     assert spec.populations["MF"].assembly_size == 20
     assert spec.populations["GC"].size == 1000
-    assert spec.populations["PC"].size == 8
-    assert spec.populations["IO"].size == 8
-    assert spec.populations["DCN"].size == 4
+    assert spec.populations["PC"].assembly_size == 8
+    assert spec.populations["IO"].assembly_size == 8
+    assert spec.populations["DCN"].assembly_size == 4
+    for name in ("PC", "IO", "DCN"):  # n_TS = 2 DOF × (positive, negative)
+        assert spec.populations[name].assemblies == ["x_pos", "x_neg", "y_pos", "y_neg"]
     # Properties of synapses: type, P, ε_init.
     rows = {
         "MF_GC": ("MF", "GC", "Rand", 4, None, 1.6),

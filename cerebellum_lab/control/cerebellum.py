@@ -1,0 +1,151 @@
+"""The cellular cerebellum as a forward model: (θ, θ̇_cmd, ẋ_ref) → ẋ_cereb, learnt from e_pred.
+
+Mossy fibres (MF) carry Gaussian receptive-field currents for the joint angles θ and the DM's command
+θ̇_cmd (MF_JS) and the desired task velocity ẋ_ref (MF_TS); granule cells (GC) recode them sparsely;
+Purkinje cells (PC) learn, through the plastic parallel fibres (GC → PC, antisymmetric STDP), to fire
+in the states where the inferior olive (IO) signalled an error; PC inhibit the deep cerebellar nuclei
+(DCN), which also receive all MF, and the DCN rates are decoded with the paper's equation
+
+    ẋ_cereb_j = (Σ α_DCN+ − Σ α_DCN−) / (α_DCN_max · n_DCN) · ẋ_max_j.
+
+The teaching signal follows the paper's IO rule: for degree of freedom j, the positive IO assembly
+fires at α_IO_max when e_pred_j > 0 and the negative one when e_pred_j < 0 (IO firing is imposed,
+as a rate, by forced spikes). A climbing-fibre spike (IO → PC, 500) makes its PC fire, so the GC
+active just before potentiate (the antisymmetric rule's Δt > 0 branch).
+
+Two readings the paper leaves open, both config values (``controller.cb.*``):
+
+- ``teaching: push_pull`` (default) — plasticity is gated per PC by its climbing fibre ("PC synapses
+  are only modulated when neurons in IO are active"): the PC assembly whose IO fired gets reward +1,
+  the opposite PC assembly of the same DOF −1 (its GC-driven firing in that state is unlearnt), all
+  others 0. ``gate`` gives the opposite assembly 0 instead; ``global`` applies NeMo's reward 1 to all.
+  With ``gate``/``global`` both PC assemblies of a DOF only ever potentiate, drift to their bound and
+  cancel; push-pull makes the pair a signed error-driven (LMS-like) learner.
+- the sign of the PC → DCN wiring: a PC taught by the positive IO (prediction too low) must *raise*
+  the prediction once it fires on its own, so it inhibits the NEGATIVE DCN assembly of its DOF
+  (``projections.PC_DCN.connector.assembly_map`` in ``configs/network/cerebellum.yaml``). IO → DCN
+  excites the DCN of the same sign, which raises the prediction while the error is signalled.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cerebellum_lab.network.coding import GaussianEncoder, dcn_decode, firing_rates_hz, io_rates, regular_spike_mask
+from cerebellum_lab.network.compiler import CompiledNetwork, named_rng
+
+TEACHING_MODES = ("push_pull", "gate", "global")
+
+
+@dataclass(frozen=True)
+class CBCoding:
+    """Ranges and rates of the cerebellum's input and output coding (SI units, Hz, NeMo currents)."""
+
+    theta_lower: tuple[float, ...]
+    theta_upper: tuple[float, ...]
+    theta_dot_max: float  # rad/s coded by MF_JS θ̇ assemblies: [−max, max]
+    x_dot_ref_max: float  # m/s coded by MF_TS assemblies
+    x_dot_max: float  # m/s: ẋ_max_j of the DCN decode equation
+    mf_amplitude: float = 20.0
+    mf_width: float = 1.0
+    io_rate_hz: float = 10.0  # α_IO_max
+    dcn_rate_max_hz: float = 100.0  # α_DCN_max
+    teaching: str = "push_pull"
+    io_dead_zone: float = 0.0  # m/s: |e_pred| below this signals no error (0 = the paper's rule)
+    steps_per_iteration: int = 80
+
+    def __post_init__(self) -> None:
+        if self.teaching not in TEACHING_MODES:
+            raise ValueError(f"teaching {self.teaching!r}; choose one of {list(TEACHING_MODES)}")
+
+
+class CerebellarForwardModel:
+    """A compiled cerebellum network with its encoders; ``predict`` and ``teach`` run one iteration each."""
+
+    def __init__(self, network: CompiledNetwork, coding: CBCoding, seed: int):
+        self.network = network
+        self.coding = coding
+        m = len(coding.theta_lower)
+        for population in ("MF", "PC", "IO", "DCN"):
+            if population not in network.populations:
+                raise ValueError(f"a cerebellum needs populations MF, GC, PC, IO, DCN; got {list(network.populations)}")
+        mf = list(network.assemblies["MF"].values())
+        self.n_dof = len(network.assemblies["DCN"]) // 2
+        if len(mf) != 2 * m + self.n_dof:
+            raise ValueError(
+                f"MF needs {m} θ, {m} θ̇ and {self.n_dof} ẋ_ref assemblies (in that order); it has {len(mf)}"
+            )
+        size = mf[0].size
+        self.encoders = (
+            [GaussianEncoder(coding.theta_lower[j], coding.theta_upper[j], size, coding.mf_amplitude, coding.mf_width)
+             for j in range(m)]
+            + [GaussianEncoder(-coding.theta_dot_max, coding.theta_dot_max, size, coding.mf_amplitude, coding.mf_width)
+               for _ in range(m)]
+            + [GaussianEncoder(-coding.x_dot_ref_max, coding.x_dot_ref_max, size, coding.mf_amplitude,
+                               coding.mf_width) for _ in range(self.n_dof)]
+        )
+        self._mf = [a.as_slice() for a in mf]
+        self._io = [a for a in network.assemblies["IO"].values()]
+        self._pc = [a.as_slice() for a in network.assemblies["PC"].values()]
+        self._dcn = [a.as_slice() for a in network.assemblies["DCN"].values()]
+        self.simulation = network.new_simulation()
+        self._rng = named_rng(seed, "cb/io_phase")
+        steps = coding.steps_per_iteration
+        self._istim = np.full((steps, network.n_neurons), np.nan, np.float32)
+        self._fstim = np.zeros((steps, network.n_neurons), np.bool_)
+        self._reward = np.zeros(network.n_neurons, np.float32)
+        self.last_dcn_spikes: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int32), np.zeros(0, np.int32))
+
+    def _set_mossy_fibres(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray) -> None:
+        values = np.concatenate([theta, theta_dot, x_dot_ref])
+        for encoder, part, value in zip(self.encoders, self._mf, values, strict=True):
+            self._istim[:, part] = encoder.currents(float(value))
+
+    def predict(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """ẋ_cereb for the command θ̇ at θ (IO silent, no learning); returns (ẋ_cereb, DCN rates in Hz)."""
+        self._set_mossy_fibres(theta, theta_dot, x_dot_ref)
+        spikes = self.simulation.run(self.coding.steps_per_iteration, self._istim, None, learn=False)
+        rates = firing_rates_hz(spikes.counts, spikes.n_steps)
+        dcn = self.network.populations["DCN"]
+        in_dcn = (spikes.neurons >= dcn.start) & (spikes.neurons < dcn.stop)
+        self.last_dcn_spikes = (spikes.steps[in_dcn], spikes.neurons[in_dcn])
+        x_dot = np.array([
+            dcn_decode(rates[self._dcn[2 * j]], rates[self._dcn[2 * j + 1]], self.coding.dcn_rate_max_hz,
+                       self.coding.x_dot_max)
+            for j in range(self.n_dof)
+        ])
+        return x_dot, rates[dcn.as_slice()]
+
+    def io_signal(self, e_pred: np.ndarray) -> list[tuple[float, float]]:
+        """(α_IO+, α_IO−) per DOF by the paper's sign rule (with the optional dead zone)."""
+        e_pred = np.where(np.abs(e_pred) < self.coding.io_dead_zone, 0.0, e_pred)
+        return [io_rates(float(e), self.coding.io_rate_hz) for e in e_pred]
+
+    def teach(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray, e_pred: np.ndarray) -> None:
+        """One teaching iteration: the state that made the prediction, the IO rule for its error, STDP."""
+        self._set_mossy_fibres(theta, theta_dot, x_dot_ref)
+        self._fstim.fill(False)
+        self._reward.fill(0.0)
+        steps = self.coding.steps_per_iteration
+        for j, (rate_pos, rate_neg) in enumerate(self.io_signal(np.asarray(e_pred, float))):
+            for sign, rate in ((0, rate_pos), (1, rate_neg)):
+                if rate <= 0:
+                    continue
+                io = self._io[2 * j + sign]
+                phase = self._rng.random(io.size) * 1000.0 / rate
+                self._fstim[:, io.as_slice()] = regular_spike_mask(rate, steps, io.size, phase)
+                self._reward[self._pc[2 * j + sign]] = 1.0
+                opposite = self._pc[2 * j + 1 - sign]
+                if self.coding.teaching == "push_pull":
+                    self._reward[opposite] = -1.0
+        self.simulation.run(steps, self._istim, self._fstim, learn=True)
+        if self.coding.teaching == "global":
+            self.simulation.apply_stdp(1.0)
+        else:
+            self.simulation.apply_stdp(self._reward)
+
+    def pf_weights(self) -> np.ndarray:
+        """The parallel-fibre (GC → PC) weights, for monitoring learning."""
+        return self.simulation.weights[self.network.projections["GC_PC"].as_slice()]
