@@ -344,7 +344,9 @@ def _validate_projection(spec: NetworkSpec, projection: ProjectionSpec, key: str
         )
     if connector.assembly_map is not None:
         if canonical != "GroupO2O":
-            raise SpecError(f"{key}.connector.assembly_map", f"only GroupO2O takes an assembly_map, not {connector.type}")
+            raise SpecError(
+                f"{key}.connector.assembly_map", f"only GroupO2O takes an assembly_map, not {connector.type}"
+            )
         for pre_name, post_name in connector.assembly_map.items():
             if pre_name not in pre.assembly_names:
                 raise SpecError(f"{key}.connector.assembly_map.{pre_name}",
