@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable
-from typing import TypeVar
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any, TypeVar
 
 from hydra.errors import HydraException
 from omegaconf.errors import OmegaConfBaseException
@@ -24,12 +25,31 @@ T = TypeVar("T")
 
 
 class ConfigError(ValueError):
-    """A config value that is not allowed; the message starts with the config key."""
+    """A config value that is not allowed; ``str(err)`` is the one line shown to the user.
 
-    def __init__(self, key: str, problem: str):
-        super().__init__(f"{key}: {problem}")
+    ``ConfigError(key, value, allowed)`` reads ``<key>=<value>: <what is allowed>``;
+    ``ConfigError(key, problem)`` reads ``<key>: <problem>``.
+    """
+
+    def __init__(self, key: str, *detail: Any):
+        if len(detail) == 2:
+            self.value, self.allowed = detail
+            text = f"{key}={_format_value(self.value)}: {self.allowed}"
+        elif len(detail) == 1:
+            self.value, self.allowed = None, str(detail[0])
+            text = f"{key}: {self.allowed}"
+        else:
+            raise TypeError("ConfigError(key, problem) or ConfigError(key, value, allowed)")
+        super().__init__(text)
         self.key = key
-        self.problem = problem
+
+
+def _format_value(value: Any) -> str:
+    if isinstance(value, (list, tuple)) or (hasattr(value, "tolist") and hasattr(value, "ndim") and value.ndim):
+        return "[" + ", ".join(_format_value(x) for x in list(value)) + "]"
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
 
 
 def _bad_input_types() -> tuple[type[BaseException], ...]:
@@ -38,7 +58,7 @@ def _bad_input_types() -> tuple[type[BaseException], ...]:
     return (ConfigError, SpecError, OmegaConfBaseException, HydraException)
 
 
-def one_line(error: BaseException) -> str:
+def one_line(error: BaseException, prog: str = "error") -> str:
     """A single line describing ``error`` and, where OmegaConf knows it, the full config key."""
     full_key = None
     chain: list[BaseException] = []
@@ -57,14 +77,32 @@ def one_line(error: BaseException) -> str:
     text = text.replace(":;", ":").replace("\t", "")
     if full_key and not text.startswith(f"{full_key}:"):
         text = f"{full_key}: {text}"
-    return f"error: {text}"
+    return f"{prog}: error: {text}" if prog != "error" else f"error: {text}"
 
 
-def run_with_clear_errors(entry: Callable[[], T]) -> T:
-    """Run a Hydra entry point; bad input → one line on stderr and exit code 2."""
+@contextmanager
+def bad_input_exits(prog: str = "error") -> Iterator[None]:
+    """Inside a Hydra task function: bad input → one line on stderr and exit code 2.
+
+    Hydra logs "Error executing job with overrides …" for any exception a job raises; a SystemExit
+    passes through without that line.
+    """
+    try:
+        yield
+    except _bad_input_types() as error:
+        print(one_line(error, prog), file=sys.stderr)
+        raise SystemExit(BAD_INPUT_EXIT_CODE) from None
+
+
+def run_with_clear_errors(entry: Callable[[], T], prog: str = "error") -> T:
+    """Run a Hydra entry point; bad input → one line on stderr (``<prog>: error: …``) and exit code 2.
+
+    This catches what fails before a job starts (composition: an unknown key, a wrong type); the task
+    function itself uses :func:`bad_input_exits`.
+    """
     os.environ.setdefault("HYDRA_FULL_ERROR", "1")
     try:
         return entry()
     except _bad_input_types() as error:
-        print(one_line(error), file=sys.stderr)
+        print(one_line(error, prog), file=sys.stderr)
         raise SystemExit(BAD_INPUT_EXIT_CODE) from None

@@ -22,7 +22,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from cerebellum_lab.errors import ConfigError, run_with_clear_errors
+from cerebellum_lab.errors import ConfigError, bad_input_exits, run_with_clear_errors
 from cerebellum_lab.network.coding import GaussianEncoder, firing_rates_hz, regular_spike_mask
 from cerebellum_lab.network.compiler import CompiledNetwork, compile_network, named_rng
 from cerebellum_lab.network.spec import network_spec_from_config, register_configs
@@ -137,19 +137,21 @@ def format_rates(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+PROG = "cerebellum-lab-network"
 register_configs()
 
 
 @hydra.main(config_path=str(CONFIG_DIR), config_name="network_run", version_base="1.3")
 def _hydra_main(config: DictConfig) -> None:
     output_dir = Path(HydraConfig.get().runtime.output_dir)
-    summary = run_network(config, output_dir)
+    with bad_input_exits(PROG):
+        summary = run_network(config, output_dir)
     print(format_rates(summary))
     print(f"run folder: {output_dir}")
 
 
 def main() -> None:
-    run_with_clear_errors(_hydra_main)
+    run_with_clear_errors(_hydra_main, prog=PROG)
 
 
 if __name__ == "__main__":

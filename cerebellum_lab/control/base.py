@@ -90,7 +90,9 @@ class ControllerContext:
     ``robot`` is the true planar model (``cerebellum_lab.robot.PlanarUR3``): model-based baselines use it,
     learning controllers must not (they learn from the sensors).  ``camera_delay`` / ``encoder_delay`` are
     the nominal delays in periods; ``speed_limit`` (rad/s) and ``lag_time_constant`` (s) describe the
-    joint drives, for baselines that model the plant.
+    joint drives, for baselines that model the plant. ``robot_config`` is the run's ``robot.*`` node:
+    a learning controller that babbles builds its own plant and camera from it (interacting with the
+    arm, not reading a model).
     """
 
     dt: float
@@ -101,6 +103,7 @@ class ControllerContext:
     robot: Any = None
     speed_limit: float = float("inf")
     lag_time_constant: float = 0.0
+    robot_config: Mapping[str, Any] | None = None
 
     def rng(self, name: str) -> np.random.Generator:
         return stable_rng(self.seed, name)
@@ -143,26 +146,19 @@ def register_controller(name: str, factory: ControllerFactory, *, replace: bool 
 
 #: Modules that register further controllers (and their config schemas) when imported; a fixed list, so
 #: no config value can make the program import arbitrary code.  Missing ones are skipped.
+#: Modules whose import registers the spiking controllers (imported by the CLI, not at package import,
+#: so the classical baselines stay usable without compiling any kernel).
 PLUGIN_MODULES: tuple[str, ...] = (
-    "cerebellum_lab.control.dm",
-    "cerebellum_lab.control.cerebellum",
-    "cerebellum_lab.control.smith",
-    "cerebellum_lab.control.spiking",
+    "cerebellum_lab.control.dm_controller",
 )
 
 
 def load_plugins() -> None:
-    """Import the ``PLUGIN_MODULES`` that exist (each calls ``register_controller`` on import)."""
+    """Import the ``PLUGIN_MODULES`` (each calls ``register_controller`` on import)."""
     import importlib
-    import importlib.util
 
-    for mod in PLUGIN_MODULES:
-        try:
-            found = importlib.util.find_spec(mod) is not None
-        except ModuleNotFoundError:
-            found = False
-        if found:
-            importlib.import_module(mod)
+    for module in PLUGIN_MODULES:
+        importlib.import_module(module)
 
 
 def available_controllers() -> list[str]:

@@ -54,6 +54,7 @@ class CBCoding:
     dcn_rate_max_hz: float = 100.0  # α_DCN_max
     teaching: str = "push_pull"
     io_dead_zone: float = 0.0  # m/s: |e_pred| below this signals no error (0 = the paper's rule)
+    dcn_noise_std: float = 2.0  # background current noise of the DCN: decorrelates the neurons of an assembly
     steps_per_iteration: int = 80
 
     def __post_init__(self) -> None:
@@ -92,6 +93,9 @@ class CerebellarForwardModel:
         self._dcn = [a.as_slice() for a in network.assemblies["DCN"].values()]
         self.simulation = network.new_simulation()
         self._rng = named_rng(seed, "cb/io_phase")
+        self._noise = named_rng(seed, "cb/dcn_noise")
+        self._dcn_all = network.populations["DCN"].as_slice()
+        self._dcn_bias = network.neurons.bias[self._dcn_all]
         steps = coding.steps_per_iteration
         self._istim = np.full((steps, network.n_neurons), np.nan, np.float32)
         self._fstim = np.zeros((steps, network.n_neurons), np.bool_)
@@ -102,6 +106,9 @@ class CerebellarForwardModel:
         values = np.concatenate([theta, theta_dot, x_dot_ref])
         for encoder, part, value in zip(self.encoders, self._mf, values, strict=True):
             self._istim[:, part] = encoder.currents(float(value))
+        if self.coding.dcn_noise_std > 0:
+            noise = self._noise.normal(0.0, self.coding.dcn_noise_std, (self._istim.shape[0], self._dcn_bias.size))
+            self._istim[:, self._dcn_all] = self._dcn_bias[None, :] + noise.astype(np.float32)
 
     def predict(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """ẋ_cereb for the command θ̇ at θ (IO silent, no learning); returns (ẋ_cereb, DCN rates in Hz)."""

@@ -92,7 +92,7 @@ def build_run(cfg: Mapping[str, Any]) -> RunSetup:
     dt = float(r["control_period"])
     ctx = ControllerContext(dt=dt, camera_delay=int(cam["delay"]), encoder_delay=int(r["encoder"]["delay"]),
                             target_generator=tg, seed=seed, robot=robot, speed_limit=float(r["speed_limit"]),
-                            lag_time_constant=float(r["lag_time_constant"]))
+                            lag_time_constant=float(r["lag_time_constant"]), robot_config=r)
     theta0 = robot.ik(plan.start)
     plant = VelocityJointPlant(robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"], theta0)
     controller = build_controller(c, ctx)

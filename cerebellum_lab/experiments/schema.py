@@ -112,12 +112,46 @@ class CoarseSmithControllerConfig(CoarseControllerConfig):
     delay: int = MISSING
 
 
+@dataclass
+class DMCodingConfig:
+    x_dot_max: float = MISSING
+    theta_dot_max: float = MISSING
+    input_amplitude: float = MISSING
+    output_amplitude: float = MISSING
+    width: float = MISSING
+    noise_std: float = MISSING
+    reference_speed: float = MISSING
+
+
+@dataclass
+class BabblingConfig:
+    strategy: str = MISSING
+    iterations: int = MISSING
+    theta_dot_max: float = MISSING
+    checkpoint_every: int = MISSING
+    grid: int = MISSING
+    drift: float = MISSING
+
+
+@dataclass
+class DMControllerConfig(ControllerConfig):
+    # the network node is a network spec (configs/network/differential_map.yaml), type-checked by its own
+    # schema when composed and validated by cerebellum_lab.network.spec
+    network: Any = MISSING
+    coding: DMCodingConfig = field(default_factory=DMCodingConfig)
+    babbling: BabblingConfig = field(default_factory=BabblingConfig)
+    checkpoint: str | None = None
+    cache_dir: str = MISSING
+    progress: bool = True
+
+
 SCHEMAS: dict[tuple[str, str], Any] = {
     ("robot", "ur3_schema"): RobotConfig,
     ("task", "random_schema"): RandomTaskConfig,
     ("task", "radial_schema"): RadialTaskConfig,
     ("task", "contour_schema"): ContourTaskConfig,
     ("controller", "jacobian_schema"): JacobianControllerConfig,
+    ("controller", "dm_schema"): DMControllerConfig,
     ("controller", "smith_schema"): SmithControllerConfig,
     ("controller", "coarse_schema"): CoarseControllerConfig,
     ("controller", "coarse_smith_schema"): CoarseSmithControllerConfig,
@@ -126,6 +160,9 @@ SCHEMAS: dict[tuple[str, str], Any] = {
 
 def register_schemas() -> None:
     """Store every schema in Hydra's ConfigStore (idempotent)."""
+    from cerebellum_lab.network.spec import register_configs as register_network_schema
+
+    register_network_schema()
     cs = ConfigStore.instance()
     for (group, name), node in SCHEMAS.items():
         cs.store(group=group, name=name, node=node)

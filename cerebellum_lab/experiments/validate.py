@@ -11,25 +11,10 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.control import available_controllers
+from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot.ur3 import LOCKED_JOINTS, PlanarUR3
 
 TASK_NAMES = ("random", "radial", "contour")
-
-
-class ConfigError(ValueError):
-    """A config value out of range; ``str(err)`` is the one line shown to the user."""
-
-    def __init__(self, key: str, value: Any, allowed: str):
-        self.key, self.value, self.allowed = key, value, allowed
-        super().__init__(f"{key}={_fmt(value)}: {allowed}")
-
-
-def _fmt(v: Any) -> str:
-    if isinstance(v, (list, tuple, np.ndarray)):
-        return "[" + ", ".join(_fmt(x) for x in v) + "]"
-    if isinstance(v, float):
-        return f"{v:g}"
-    return str(v)
 
 
 def _positive(cfg: Mapping[str, Any], prefix: str, *keys: str) -> None:

@@ -1,0 +1,39 @@
+# The differential map alone (the paper's "DM only"): theta_dot = DM(xdot_ref, theta), no delay compensation.
+# Needs a trained map: controller.checkpoint=PATH, or the cached one for this config and seed, or it babbles
+# and caches one first (and says which file it used).
+defaults:
+  - dm_schema
+  - /network@network: differential_map   # the network spec: override as controller.network.<key>=...
+  - _self_
+
+name: dm
+checkpoint: null            # path to a DM checkpoint (.npz); null: use/train the cached one
+cache_dir: runs/cache/dm    # trained maps, one file per (DM config, babbling, robot, seed) fingerprint
+progress: ${progress}       # babbling progress bar
+
+coding:
+  # Babbling moves the marker at up to ~0.1 m/s (theta_dot_max 0.3 rad/s through a Jacobian of norm
+  # 0.2-0.45 m); 0.15 m/s covers it with room, so the ẋ code does not saturate.
+  x_dot_max: 0.15
+  # The output code spans the babbling commands.
+  theta_dot_max: 0.3
+  # 40 (NeMo units) drives a regular-spiking neuron at its receptive-field centre to ~75-110 Hz, i.e.
+  # 6-9 spikes per 80-ms iteration; with 10 only 1-2 spikes came, too few for STDP or decoding.
+  input_amplitude: 40.0
+  output_amplitude: 40.0
+  width: 1.0                # σ = one spacing of preferred values: ~3 neurons strongly active per value
+  # Weak background noise in both layers (Bouganis & Shanahan): it jitters spike times so co-driven
+  # neurons do not lock phase, and gives STDP the uncorrelated spikes that weaken unrelated synapses.
+  noise_std: 1.0
+  # The map is linear in |ẋ|: ẋ_ref (5-10 mm/s in the tasks) is presented scaled to a typical babbling
+  # speed and the decoded θ̇ scaled back, so the map serves any task speed.
+  reference_speed: 0.05
+
+babbling:
+  strategy: random          # the paper's independent random commands; `coverage` evens out joint space
+  iterations: 3000          # the paper: "around 3000 iterations ... 240 s in simulation time"
+  # "Random babbling commands of a few degrees" (Bouganis & Shanahan): 0.3 rad/s for 80 ms = 1.4°.
+  theta_dot_max: 0.3
+  checkpoint_every: 500     # iterations between resumable checkpoints
+  grid: 6                   # coverage schedule: joint-space cells per joint (visits are evened over 6x6)
+  drift: 0.5                # coverage schedule: weight of the pull toward the least-visited cell
