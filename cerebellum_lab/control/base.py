@@ -150,6 +150,7 @@ def register_controller(name: str, factory: ControllerFactory, *, replace: bool 
 #: so the classical baselines stay usable without compiling any kernel).
 PLUGIN_MODULES: tuple[str, ...] = (
     "cerebellum_lab.control.dm_controller",
+    "cerebellum_lab.control.cb_controller",
 )
 
 

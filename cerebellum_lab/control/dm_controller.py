@@ -79,7 +79,11 @@ def babbling_settings(cfg: Mapping[str, Any]) -> BabblingSettings:
     settings = BabblingSettings(
         strategy=str(b["strategy"]), iterations=int(b["iterations"]), theta_dot_max=float(b["theta_dot_max"]),
         checkpoint_every=int(b["checkpoint_every"]), grid=int(b["grid"]), drift=float(b["drift"]),
+        teach_velocity=str(b["teach_velocity"]),
     )
+    if settings.teach_velocity not in ("measured", "commanded"):
+        raise ConfigError("controller.babbling.teach_velocity", settings.teach_velocity,
+                          "choose 'measured' (encoder Δθ/Δt) or 'commanded'")
     if settings.strategy not in ("random", "coverage"):
         raise ConfigError("controller.babbling.strategy", f"{settings.strategy!r}; choose 'random' or 'coverage'")
     if settings.iterations < 0:

@@ -41,6 +41,7 @@ class BabblingSettings:
     checkpoint_every: int = 500
     grid: int = 6
     drift: float = 0.5
+    teach_velocity: str = "measured"
 
 
 class BabblingArm:
@@ -56,12 +57,16 @@ class BabblingArm:
     def measure(self) -> np.ndarray:
         return self.camera.to_plane(self.camera.measure(self.fk(self.plant.theta)))
 
-    def move(self, theta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Hold θ̇ for one period; returns (θ at the start, camera velocity over the period)."""
+    def move(self, theta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Hold θ̇ for one period; returns (θ at the start, camera velocity, encoder velocity Δθ/Δt).
+
+        The joints follow a command with a lag, so the motion the camera sees over the period is
+        J·Δθ/Δt, not J·θ̇_cmd: the encoders' Δθ/Δt is the joint velocity that goes with the camera's ẋ.
+        """
         theta = self.plant.theta.copy()
         before = self.measure()
         self.plant.step(theta_dot, self.dt)
-        return theta, (self.measure() - before) / self.dt
+        return theta, (self.measure() - before) / self.dt, (self.plant.theta - theta) / self.dt
 
 
 def fingerprint(parts: Mapping[str, Any]) -> str:
@@ -137,8 +142,9 @@ class BabblingTrainer:
         try:
             while self.iteration < until:
                 theta_dot = self.schedule.command(self.arm.plant.theta, self.rng)
-                theta, x_dot = self.arm.move(theta_dot)
-                self.dm.train(x_dot, theta, theta_dot)
+                theta, x_dot, theta_dot_measured = self.arm.move(theta_dot)
+                taught = theta_dot_measured if self.settings.teach_velocity == "measured" else theta_dot
+                self.dm.train(x_dot, theta, taught)
                 self.iteration += 1
                 bar.update(1)
                 if on_iteration is not None:

@@ -131,6 +131,7 @@ class BabblingConfig:
     checkpoint_every: int = MISSING
     grid: int = MISSING
     drift: float = MISSING
+    teach_velocity: str = MISSING
 
 
 @dataclass
@@ -145,6 +146,42 @@ class DMControllerConfig(ControllerConfig):
     progress: bool = True
 
 
+@dataclass
+class CBCodingConfig:
+    theta_dot_max: float = MISSING
+    x_dot_ref_max: float = MISSING
+    x_dot_max: float = MISSING
+    mf_amplitude: float = MISSING
+    mf_width: float = MISSING
+    io_rate_hz: float = MISSING
+    dcn_rate_max_hz: float = MISSING
+    teaching: str = MISSING
+    io_dead_zone: float = MISSING
+    dcn_noise_std: float = MISSING
+
+
+@dataclass
+class CBConfig:
+    network: Any = MISSING  # configs/network/cerebellum.yaml
+    coding: CBCodingConfig = field(default_factory=CBCodingConfig)
+
+
+@dataclass
+class SmithConfig:
+    correction: str = MISSING
+    gain: float = MISSING
+    position_prediction: bool = MISSING
+    teach_with: str = MISSING
+    learning: bool = MISSING
+
+
+@dataclass
+class DMCBControllerConfig(ControllerConfig):
+    dm: DMControllerConfig = field(default_factory=DMControllerConfig)
+    cb: CBConfig = field(default_factory=CBConfig)
+    smith: SmithConfig = field(default_factory=SmithConfig)
+
+
 SCHEMAS: dict[tuple[str, str], Any] = {
     ("robot", "ur3_schema"): RobotConfig,
     ("task", "random_schema"): RandomTaskConfig,
@@ -152,6 +189,7 @@ SCHEMAS: dict[tuple[str, str], Any] = {
     ("task", "contour_schema"): ContourTaskConfig,
     ("controller", "jacobian_schema"): JacobianControllerConfig,
     ("controller", "dm_schema"): DMControllerConfig,
+    ("controller", "dm_cb_schema"): DMCBControllerConfig,
     ("controller", "smith_schema"): SmithControllerConfig,
     ("controller", "coarse_schema"): CoarseControllerConfig,
     ("controller", "coarse_smith_schema"): CoarseSmithControllerConfig,

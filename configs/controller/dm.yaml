@@ -23,8 +23,10 @@ coding:
   output_amplitude: 40.0
   width: 1.0                # σ = one spacing of preferred values: ~3 neurons strongly active per value
   # Weak background noise in both layers (Bouganis & Shanahan): it jitters spike times so co-driven
-  # neurons do not lock phase, and gives STDP the uncorrelated spikes that weaken unrelated synapses.
-  noise_std: 1.0
+  # neurons do not lock phase, and gives weakly driven inputs occasional spikes, so the map starts to
+  # form earlier; the strong lateral inhibition keeps those spikes out of the read-out (σ ≥ 3 leaks
+  # them in and shrinks the decoded magnitude).
+  noise_std: 2.0
   # The map is linear in |ẋ|: ẋ_ref (5-10 mm/s in the tasks) is presented scaled to a typical babbling
   # speed and the decoded θ̇ scaled back, so the map serves any task speed.
   reference_speed: 0.05
@@ -32,8 +34,15 @@ coding:
 babbling:
   strategy: random          # the paper's independent random commands; `coverage` evens out joint space
   iterations: 3000          # the paper: "around 3000 iterations ... 240 s in simulation time"
-  # "Random babbling commands of a few degrees" (Bouganis & Shanahan): 0.3 rad/s for 80 ms = 1.4°.
-  theta_dot_max: 0.3
+  # "Random babbling commands of a few degrees" (Bouganis & Shanahan): 0.45 rad/s for 80 ms = 2°.
+  # Wider than the ±0.3 rad/s the output codes: the joints' lag makes the reached velocity ~0.6-0.7
+  # of the command, and bumps taught at the ends of the range offset the read-out's pull to the centre
+  # (3000 random iterations: 0.3 → 42°, magnitude ratio 0.37; 0.45 → 39°, 0.66).
+  theta_dot_max: 0.45
   checkpoint_every: 500     # iterations between resumable checkpoints
   grid: 6                   # coverage schedule: joint-space cells per joint (visits are evened over 6x6)
   drift: 0.5                # coverage schedule: weight of the pull toward the least-visited cell
+  # The output layer is taught the joint velocity the encoders measured over the period (Δθ/Δt), not the
+  # command: the joints lag the command, and the camera's ẋ is J·Δθ/Δt. Pairing ẋ with the command put
+  # the taught pairs 30-50° apart (the coverage schedule's turns made it worse). `commanded` for the other.
+  teach_velocity: measured

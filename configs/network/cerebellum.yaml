@@ -62,14 +62,15 @@ populations:
   # With b = 0.1 an Izhikevich neuron needs a constant input above ≈ 10 to fire ((5 − b)² ≥ 0.16·(140
   # + I)), more than the all-to-all MF input (weight 1.0, a few MF spikes per ms) provides. Real DCN
   # neurons are intrinsic pacemakers that fire tonically without input, so the DCN get a constant
-  # bias of 8 (not in the table): about 25 Hz with the MF drive, so that PC inhibition can lower and
-  # IO excitation raise the rate that ẋ_cereb is decoded from.
+  # bias of 10 (not in the table): about 50 Hz with the MF drive — half of α_DCN_max — so that PC
+  # inhibition can lower and IO excitation raise the rate that ẋ_cereb is decoded from (with 8 the rest
+  # rate was 25 Hz and the decoded prediction saturated at a third of the speed it had to predict).
   DCN:
     neuron: {a: 0.05, b: 0.1, c: -65.0, d: 2.0}
     assembly_size: 4
     assemblies: [x_pos, x_neg, y_pos, y_neg]
     v0: -65.0
-    bias: 8.0
+    bias: 10.0
 
 projections:
   # MF → GC: Rand, P 4, ε_init 1.6. As printed: 4 random MF neurons per GC from the whole MF layer.
@@ -135,16 +136,20 @@ plasticity:
   # The antisymmetric rule of the paper (Δt = t_post − t_pre):
   #   Δε = −S_a·exp(−|Δt|/τ_a) for Δt ≤ 0,  S_b·exp(−Δt/τ_b) for Δt > 0.
   # The printed exponent exp(−Δt/τ_a) with Δt ≤ 0 grows without bound; it is read as decaying in
-  # |Δt|. The paper gives no S_a, S_b, τ_a, τ_b: τ = 20 ms is the classic window of pair-based STDP
-  # (Song, Miller & Abbott 2000), and S_a = S_b = 0.05 lets a PF weight travel its range 0.2 → 8 in
-  # ~150 well-timed pairings, i.e. "several iterations" of IO-driven PC bursts. Windows of 20 steps
-  # cover one τ each side (NeMo allows P + Q ≤ 64).
+  # |Δt|. The paper gives no S_a, S_b, τ_a, τ_b. τ = 20 ms is the classic window of pair-based STDP
+  # (Song, Miller & Abbott 2000). S_b = 0.2 > S_a = 0.05: under NeMo's nearest-neighbour pairing a GC
+  # firing at a steady rate around an IO-evoked PC spike has arrivals on both sides, so with S_a = S_b
+  # the two branches cancel and nothing is learnt (measured: the prediction stayed at 0 while the
+  # motion was 5 mm/s); a potentiation four times the depression makes the PF weights of the GC active
+  # in a taught state grow by ~0.1 per climbing-fibre spike, i.e. from 0.2 to a PC-driving few units
+  # within one reach (~250 iterations), "reaching a certain value after several iterations".
+  # Windows of 20 steps cover one τ each side (NeMo allows P + Q ≤ 64).
   # ε_max 8.0: NeMo's four-argument setStdpFunction(pre, post, minW, maxW) means excitatory weights
   # in [0, maxW], so PF weights live in [0, 8].
   pf_stdp:
     rule: antisymmetric
     S_a: 0.05
-    S_b: 0.05
+    S_b: 0.2
     tau_a: 20.0
     tau_b: 20.0
     pre_window: 20

@@ -52,13 +52,18 @@ projections:
     delay: 1
     plasticity: dm_stdp
   # Lateral inhibition inside each output assembly, growing linearly with the distance |i − j| between
-  # preferred values up to −1.0 at the far end: neighbours cooperate, distant values compete, so an
-  # assembly settles on one bump (one commanded value) instead of a smear.
+  # preferred values up to −12 at the far end (≈ −0.25 per neighbour step): neighbours barely compete,
+  # distant values strongly, so an assembly settles on one bump — one commanded value — instead of a
+  # smear. It matters because the input → output weights carry a pedestal: the θ assemblies are
+  # independent of θ̇ during babbling and the rule only potentiates co-active pairs, so every output
+  # neuron receives much the same drive from them; without strong competition the population vector
+  # is pulled to the centre of the range (measured on a 4×4 grid × 8 directions after 3000 random
+  # iterations: −1 → 51° mean direction error, magnitude ratio 0.55; −12 → 39°, ratio ≈ 1).
   output_lateral:
     pre: output
     post: output
     connector: {type: GroupO2O, allow_self: false}
-    weight: -1.0
+    weight: -12.0
     weight_profile: assembly_distance
     delay: 1
 

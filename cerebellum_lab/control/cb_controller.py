@@ -1,0 +1,204 @@
+"""DM + cerebellum as a Smith predictor (``controller=dm_cb``): the paper's full spiking controller.
+
+One control period k (the camera reading x_s is D periods old; ẋ_s is the camera velocity over the
+period that reading closes, i.e. the motion caused by the command of period k − D − 1):
+
+1. ``e_pred = ẋ_s − ẋ_cereb(k − τ)`` with τ = D + 1 periods: the measured motion against what the
+   cerebellum predicted for the command that caused it (the paper's equation for e_pred).
+2. Learning (while ``learning``): the cerebellum is taught with the state it predicted from at k − τ
+   (θ, θ̇_cmd, ẋ_ref of that period) and the IO rule for that e_pred; replaying the past state keeps
+   the teaching signal paired with the activity that caused the error (``teach_with: current`` pairs
+   it with the current state instead, as a single-run reading of the paper would).
+3. ``ẋ_pred = ẋ_cereb + e_pred``, where ẋ_cereb is the prediction made one iteration earlier for the
+   previous command ("these predictions are provided ahead (one iteration earlier), it allows for the
+   modulation of the reference value sent to the DM before attempting the motion").
+4. The DM's input is corrected by the difference between the reference and the predicted motion:
+   ``correction: proportional``: ẋ_in = ẋ_ref + K·(ẋ_ref − ẋ_pred) (the paper's words, "the difference
+   between ẋ_ref and ẋ_pred shall provide the necessary correction"); ``integral``: ẋ_in(k) =
+   ẋ_in(k−1) + K·(ẋ_ref − ẋ_pred), which drives the predicted motion onto the reference (reset at
+   every new episode). With K·‖A‖ near 1 the proportional form oscillates; K < 1 keeps it stable.
+5. θ̇_cmd = DM(ẋ_in, θ), and the cerebellum predicts ẋ_cereb(k) for that command.
+6. ``position_prediction: true`` completes the Smith predictor on the position the target generator
+   sees: x̂ = x_s + Δt·Σ (ẋ_cereb + e_pred) over the D commands the camera has not seen yet, and ẋ_ref
+   is recomputed from x̂ (the classical Smith structure, with the cerebellum as the model). ``false``
+   uses the delayed reading as the paper's block diagram draws it.
+
+The cerebellum works in units of the task speed v (ẋ/v, θ̇/v): the forward model ẋ = J̃(θ)θ̇ is linear
+in the speed, so one trained cerebellum serves any reference speed, and its coding ranges are set
+once (``cb.coding``).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
+from cerebellum_lab.control.cerebellum import TEACHING_MODES, CBCoding, CerebellarForwardModel
+from cerebellum_lab.control.differential_map import DifferentialMap
+from cerebellum_lab.control.dm_controller import prepare_dm
+from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.network.compiler import compile_network
+from cerebellum_lab.network.spec import network_spec_from_config
+
+CORRECTIONS = ("proportional", "integral", "none")
+
+
+@dataclass(frozen=True)
+class SmithSettings:
+    correction: str = "integral"
+    gain: float = 0.5
+    position_prediction: bool = True
+    teach_with: str = "replay"
+    learning: bool = True
+
+
+@dataclass
+class _Period:
+    """What the controller remembers of one period, until its motion is seen by the camera."""
+
+    theta: np.ndarray
+    theta_dot: np.ndarray  # normalised by the speed
+    x_dot_ref: np.ndarray  # normalised
+    x_dot_cereb: np.ndarray  # m/s
+
+
+class CerebellarSmithController(Controller):
+    """θ̇_cmd = DM(ẋ_ref corrected by the cerebellum's prediction); the cerebellum learns online."""
+
+    name = "dm_cb"
+
+    def __init__(self, dm: DifferentialMap, cb: CerebellarForwardModel, settings: SmithSettings,
+                 ctx: ControllerContext):
+        self.dm, self.cb, self.settings = dm, cb, settings
+        self.speed = float(ctx.target_generator.speed)
+        self.tg = ctx.target_generator
+        self.dt = float(ctx.dt)
+        self.delay = int(ctx.camera_delay)
+        self.learning = settings.learning
+        self.history: deque[_Period] = deque(maxlen=self.delay + 2)
+        self.x_dot_in = np.zeros(2)
+        self.e_pred = np.zeros(2)
+        self.since_reset = 0
+        self.e_pred_log: list[np.ndarray] = []  # |e_pred| per period while learning, for the experiments
+
+    def reset(self, obs: Observation) -> None:
+        self.history.clear()
+        self.x_dot_in = obs.xdot_ref.copy()
+        self.e_pred = np.zeros(2)
+        self.since_reset = 0
+
+    def _state(self, obs: Observation, theta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return obs.theta.copy(), theta_dot / self.speed, obs.xdot_ref / self.speed
+
+    def step(self, obs: Observation) -> Command:
+        internals: dict[str, float | list[float]] = {}
+        tau = self.delay + 1
+        # 1-2. the prediction error of the motion the camera has just seen, and learning from it
+        seen = len(self.history) >= tau and self.since_reset >= tau
+        if seen:
+            past = self.history[-tau]
+            self.e_pred = obs.xdot_s - past.x_dot_cereb
+            if self.learning:
+                if self.settings.teach_with == "replay":
+                    self.cb.teach(past.theta, past.theta_dot, past.x_dot_ref, self.e_pred / self.speed)
+                else:
+                    theta, theta_dot, x_dot_ref = self._state(obs, past.theta_dot * self.speed)
+                    self.cb.teach(theta, theta_dot, x_dot_ref, self.e_pred / self.speed)
+                self.e_pred_log.append(self.e_pred.copy())
+        # 6. the position the target generator should see
+        x_dot_ref = obs.xdot_ref
+        if self.settings.position_prediction and self.delay > 0 and self.history:
+            unseen = list(self.history)[-self.delay:]
+            x_hat = obs.x_s + self.dt * sum(p.x_dot_cereb + self.e_pred for p in unseen)
+            x_dot_ref = self.tg.reference(obs.x_d, x_hat)
+            internals["x_hat"] = x_hat.tolist()
+        # 3-4. correct the DM's input by the predicted motion
+        x_dot_pred = (self.history[-1].x_dot_cereb if self.history else np.zeros(2)) + self.e_pred
+        if not np.any(x_dot_ref):
+            self.x_dot_in = np.zeros(2)
+        elif self.settings.correction == "proportional":
+            self.x_dot_in = x_dot_ref + self.settings.gain * (x_dot_ref - x_dot_pred)
+        elif self.settings.correction == "integral" and self.history:
+            self.x_dot_in = self.x_dot_in + self.settings.gain * (x_dot_ref - x_dot_pred)
+        else:
+            self.x_dot_in = x_dot_ref.copy()
+        # 5. command and prediction
+        if np.any(self.x_dot_in):
+            theta_dot, _ = self.dm.infer(self.x_dot_in, obs.theta)
+        else:
+            theta_dot = np.zeros(2)
+        theta, theta_dot_n, x_dot_ref_n = self._state(obs, theta_dot)
+        x_dot_cereb_n, _ = self.cb.predict(theta, theta_dot_n, x_dot_ref_n)
+        x_dot_cereb = x_dot_cereb_n * self.speed
+        self.history.append(_Period(theta, theta_dot_n, x_dot_ref_n, x_dot_cereb))
+        self.since_reset += 1
+        internals.update({
+            "x_dot_cereb": x_dot_cereb.tolist(), "e_pred": self.e_pred.tolist(), "x_dot_pred": x_dot_pred.tolist(),
+            "x_dot_dm_input": self.x_dot_in.tolist(), "learning": float(self.learning and seen),
+        })
+        internals.setdefault("x_hat", obs.x_s.tolist())
+        return Command(theta_dot, internals)
+
+
+def _plain(node: Any) -> Any:
+    return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
+
+
+def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: float) -> CBCoding:
+    c = dict(c)
+    for key in ("theta_dot_max", "x_dot_ref_max", "x_dot_max", "mf_amplitude", "mf_width", "io_rate_hz",
+                "dcn_rate_max_hz"):
+        if not float(c[key]) > 0:
+            raise ConfigError(f"controller.cb.coding.{key}", c[key], "must be > 0")
+    if c["teaching"] not in TEACHING_MODES:
+        raise ConfigError("controller.cb.coding.teaching", c["teaching"], f"choose one of {list(TEACHING_MODES)}")
+    if float(c["io_rate_hz"]) > 1000:
+        raise ConfigError("controller.cb.coding.io_rate_hz", c["io_rate_hz"], "at most one spike per 1-ms step")
+    return CBCoding(
+        theta_lower=tuple(float(x) for x in lower), theta_upper=tuple(float(x) for x in upper),
+        theta_dot_max=float(c["theta_dot_max"]), x_dot_ref_max=float(c["x_dot_ref_max"]),
+        x_dot_max=float(c["x_dot_max"]), mf_amplitude=float(c["mf_amplitude"]), mf_width=float(c["mf_width"]),
+        io_rate_hz=float(c["io_rate_hz"]), dcn_rate_max_hz=float(c["dcn_rate_max_hz"]), teaching=str(c["teaching"]),
+        io_dead_zone=float(c["io_dead_zone"]), dcn_noise_std=float(c["dcn_noise_std"]),
+        steps_per_iteration=int(round(dt * 1000)),
+    )
+
+
+def smith_settings(s: Mapping[str, Any]) -> SmithSettings:
+    settings = SmithSettings(correction=str(s["correction"]), gain=float(s["gain"]),
+                             position_prediction=bool(s["position_prediction"]), teach_with=str(s["teach_with"]),
+                             learning=bool(s["learning"]))
+    if settings.correction not in CORRECTIONS:
+        raise ConfigError("controller.smith.correction", settings.correction, f"choose one of {list(CORRECTIONS)}")
+    if settings.teach_with not in ("replay", "current"):
+        raise ConfigError("controller.smith.teach_with", settings.teach_with, "choose 'replay' or 'current'")
+    if not 0 < settings.gain <= 2:
+        raise ConfigError("controller.smith.gain", settings.gain, "must be in (0, 2]")
+    return settings
+
+
+def build_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext) -> CerebellarForwardModel:
+    spec = network_spec_from_config(cfg["network"], key="controller.cb.network")
+    network = compile_network(spec, ctx.seed)
+    return CerebellarForwardModel(network, cb_coding(cfg["coding"], ctx.robot.lower, ctx.robot.upper, ctx.dt),
+                                  ctx.seed)
+
+
+def make_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
+    cfg = _plain(cfg)
+    settings = smith_settings(cfg["smith"])
+    cb = build_cerebellum(cfg["cb"], ctx)
+    from cerebellum_lab.control.dm_controller import make_dm
+
+    dm_controller = make_dm(cfg["dm"], ctx)  # loads, finds in the cache or trains the DM
+    return CerebellarSmithController(dm_controller.dm, cb, settings, ctx)
+
+
+register_controller("dm_cb", make_dm_cb)
+__all__ = ["CerebellarSmithController", "SmithSettings", "build_cerebellum", "cb_coding", "prepare_dm"]

@@ -1,0 +1,68 @@
+# The paper's full system: the differential map (DM) with the cellular cerebellum (CB) as a Smith
+# predictor. The DM part is controller/dm.yaml (as controller.dm.*), the cerebellum's network is
+# configs/network/cerebellum.yaml (as controller.cb.network.*). See cerebellum_lab/control/cb_controller.py
+# for the loop, step by step.
+defaults:
+  - dm_cb_schema
+  - /controller@dm: dm
+  - /network@cb.network: cerebellum
+  - _self_
+
+name: dm_cb
+
+smith:
+  # How the difference ẋ_ref − ẋ_pred corrects the DM's input. The paper: "the difference between ẋ_ref
+  # and ẋ_pred shall provide the necessary correction". `proportional`: ẋ_in = ẋ_ref + K(ẋ_ref − ẋ_pred)
+  # removes only part of a map error (a rotation φ becomes ≈ φ/2 at K = 1) and at K·|map gain| ≈ 1 it
+  # oscillates; `integral`: ẋ_in += K(ẋ_ref − ẋ_pred) each period drives the predicted motion onto the
+  # reference, and is stable for K < 2cos φ. `none` = the DM alone, with the CB still learning.
+  correction: integral
+  # K = 0.25: with an untrained CB the feedback is the camera's velocity D + 1 periods late, and an
+  # integrator around a 4-period delay is stable only for K ≲ 0.35; once the CB predicts, the delay
+  # the loop sees shrinks to one period (the Smith predictor's point).
+  gain: 0.25
+  # The Smith predictor's position: the target generator sees x̂ = x_s + Δt·Σ(ẋ_cereb + e_pred) over the
+  # D commands the delayed camera has not yet seen. false: the delayed reading, as the paper's block
+  # diagram draws it (only the velocity is corrected).
+  position_prediction: true
+  # replay: teach the CB with the state it predicted from, τ = D + 1 periods ago; current: with the
+  # present state (one network run per period fewer, mismatched by τ).
+  teach_with: replay
+  learning: true            # the CB learns online from e_pred
+
+cb:
+  network:
+    projections:
+      # The table prints MF → GC "Rand, P 4" (4 random MF per GC); the text says "each neuron in the GC
+      # is connected to one random neuron from each assembly of neurons in the MF layer". With J_MF = 6
+      # the two differ, and the text's reading is used here: with 4 random MF most GC never see the
+      # command θ̇, and the prediction for a reach generalised with the wrong sign to the opposite reach
+      # (measured). configs/network/cerebellum.yaml keeps the table's value; delete this to use it.
+      MF_GC:
+        connector: {type: RandPerAssembly, n: 1}
+  # The cerebellum codes velocities in units of the task speed v (ẋ/v, θ̇/v): the forward model
+  # ẋ = J̃(θ)θ̇ is linear in v, so one trained CB serves every speed. Ranges below are in those units.
+  coding:
+    # |θ̇|/v = |J⁻¹ ẋ_ref|/v ≤ 1/σ_min(J) ≈ 1/0.15 m over the workspace, plus the DM's excess: 8 rad/m.
+    theta_dot_max: 8.0
+    x_dot_ref_max: 1.0      # ẋ_ref/v is a unit vector: its components lie in [−1, 1]
+    # ẋ_max_j of the DCN decode, in units of v. The DCN swing about ±50 Hz around their rest rate, i.e.
+    # ±(50·n_DCN)/(α_max·n_DCN) = ±0.5 of the full scale: 2.5 lets the prediction reach ±1.25 v.
+    x_dot_max: 2.5
+    # 40 (NeMo units) makes the MF at the centre of its field fire at ~110 Hz and GC respond sparsely
+    # (~14 % active per state, ~2 Hz mean); with 20, GC stayed almost silent and PF learning stalled.
+    mf_amplitude: 40.0
+    mf_width: 1.0
+    # α_IO_max, not in the paper. 50 Hz: each teaching iteration delivers ~4 climbing-fibre spikes per
+    # IO neuron (10 Hz gave < 1, too few PF pairings per iteration for learning within the paper's
+    # ~2400 iterations per direction).
+    io_rate_hz: 50.0
+    # α_DCN_max of the decode equation: the DCN's rate range with the MF drive and pacemaker bias
+    # (≈ 50 Hz at rest with the pacemaker bias of 10, up to ~100 Hz when excited).
+    dcn_rate_max_hz: 100.0
+    # push_pull: the PC assembly whose IO fired gets reward +1 and the opposite assembly of its DOF −1
+    # (plasticity gated per PC by its climbing fibre; see control/cerebellum.py); gate: opposite 0;
+    # global: NeMo's reward 1 for every synapse (measured: both PC assemblies drift to their bound).
+    teaching: push_pull
+    io_dead_zone: 0.0       # |e_pred|/v below which the IO stays silent; 0 = the paper's sign rule
+    dcn_noise_std: 2.0      # current noise of the DCN, decorrelating the neurons of an assembly
