@@ -5,17 +5,22 @@ Figures, all on ONE thread (``NUMBA_NUM_THREADS=1`` is set before numba is impor
 
 * wall seconds per simulated second for each shared NeMo case (the full replay: stimuli and
   ``applyStdp`` schedule as in the case);
-* wall seconds per 80-step control iteration (80 ms, STDP on, ``apply_stdp(1.0)`` after each) of a
-  ~1100-neuron network built from the paper's cerebellum table (``build_cerebellum_network``: swap
-  that one function for the compiler's YAML network when it is ready);
+* wall seconds per 80-step control iteration (80 ms, STDP on, ``apply_stdp(reward)`` after each with
+  the controller's per-neuron push-pull reward) of the paper's cerebellum, the real YAML network
+  ``compile_network(load_network_spec("cerebellum"), 0)`` (1200 neurons, ~25,600 plastic synapses),
+  MF driven by Gaussian currents (amplitude 40), IO forced at 50 Hz on half the assemblies; once
+  with the table's MF→GC wiring and once with controller=dm_cb's override (RandPerAssembly, n 1);
+* seconds per ``CerebellarForwardModel.predict`` / ``.teach`` call, the cerebellum as the dm_cb
+  controller uses it (built like ``build_cerebellum``);
 * first-call compile time of each kernel, and the number of compiled signatures of each kernel after
   everything ran (must be exactly 1).
 
 Every timing also comes with a baseline measured in the same process: a straightforward per-step
 pure-NumPy implementation of the same update and delivery rules (no STDP; exact, it checks itself
-against the engine), and, where STDP is on, the engine itself with ``learn=False``.
+against the engine), where STDP is on the engine itself with ``learn=False``, and for the forward
+model the bare engine iteration the call wraps.
 
-Run: ``python benchmarks/engine.py [--repeats 7] [--cases DIR]``.
+Run from the repository root: ``python benchmarks/engine.py [--repeats 7] [--cases DIR]``.
 """
 
 from __future__ import annotations
@@ -25,38 +30,26 @@ import os
 os.environ["NUMBA_NUM_THREADS"] = "1"  # before numba is imported (through the engine)
 
 import argparse  # noqa: E402
-import json  # noqa: E402
-import platform  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Callable  # noqa: E402
-from dataclasses import dataclass  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+from common import emit, environment, median_time  # noqa: E402
 
 from cerebellum_lab.network.arrays import NeuronArrays, StdpTable, SynapseArrays  # noqa: E402
+from cerebellum_lab.network.coding import GaussianEncoder, regular_spike_mask  # noqa: E402
+from cerebellum_lab.network.compiler import CompiledNetwork, compile_network  # noqa: E402
 from cerebellum_lab.network.csr import build_csr  # noqa: E402
 from cerebellum_lab.network.engine import KERNELS, Simulation  # noqa: E402
+from cerebellum_lab.network.loading import load_network_spec  # noqa: E402
 from cerebellum_lab.network.nemo_replay import INPUT_KEYS, load_case  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 CASE_DIR = REPO.parent / "shared" / "reference" / "nemo"
 TARGETS = {"izh2003": 0.010, "dm_symmetric": 0.005, "cerebellum": 1.5e-3}
 BASELINE_NUMPY = "numpy_per_step_reference (same delivery and neuron rules, no STDP, one process)"
-
-
-def emit(record: dict) -> None:
-    print(json.dumps(record), flush=True)
-
-
-def median_time(fn: Callable[[], object], repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -114,103 +107,51 @@ def numpy_reference(
 
 
 # --------------------------------------------------------------------------------------------------
-# The cerebellum-like network (synthetic for now; swap this one function for the compiler's network)
+# The paper's cerebellum: the YAML network (configs/network/cerebellum.yaml) through the compiler
 # --------------------------------------------------------------------------------------------------
 
-
-@dataclass(frozen=True)
-class Network:
-    neurons: NeuronArrays
-    synapses: SynapseArrays
-    stdp: StdpTable
-    populations: dict[str, slice]
-
-    @property
-    def labels(self) -> tuple[tuple[str, int, int], ...]:
-        return tuple((name, s.start, s.stop) for name, s in self.populations.items())
+MF_AMPLITUDE = 40.0  # controller.cb.coding.mf_amplitude of configs/controller/dm_cb.yaml
+IO_RATE_HZ = 50.0  # controller.cb.coding.io_rate_hz of configs/controller/dm_cb.yaml
+DM_CB_OVERRIDES = ("projections.MF_GC.connector.type=RandPerAssembly", "projections.MF_GC.connector.n=1")
 
 
-def build_cerebellum_network(seed: int = 0) -> Network:
-    """The paper's cerebellum table as flat arrays (MF 120, GC 1000, PC 8, IO 8, DCN 4; 1140 neurons).
+def build_cerebellum_network(seed: int = 0, overrides: tuple[str, ...] = ()) -> CompiledNetwork:
+    """The reference construction: ``compile_network(load_network_spec("cerebellum"), seed)``."""
+    return compile_network(load_network_spec("cerebellum", list(overrides)), seed)
 
-    MF→GC 4 random MF per GC (1.6); MF→DCN all-to-all (1.0); GC→PC probability 0.8 (0.2, plastic);
-    IO→PC one-to-one (500); IO→DCN and PC→DCN group-wise, 2 → 1 (1.7 and -5); all delays 1 ms.
-    PC bias -70. STDP: the antisymmetric rule of configs/network/cerebellum.yaml (S = 0.05, τ = 20,
-    windows of 20 steps each side, excitatory weights in [0, 8]).
 
-    This is the one function to replace by ``compile_network(load_network_spec("cerebellum"), seed)``
-    (cerebellum_lab.network.compiler) once that is the reference construction.
+def cerebellum_stimuli(
+    net: CompiledNetwork, n_iterations: int, seed: int = 1
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Per 80-step iteration (istim, fstim, reward), as ``CerebellarForwardModel.teach`` builds them.
+
+    MF: Gaussian receptive-field currents (amplitude 40, width 1), one value per MF assembly drawn
+    uniformly over the encoder's range [0, 1], held for the iteration; other neurons at their bias.
+    IO: one assembly of each DOF (x, y: half of the four) forced at 50 Hz, staggered phases, the sign
+    drawn per iteration. Reward (float32 per neuron, the push-pull rule): +1 on the PC assembly whose IO
+    fired, -1 on the opposite assembly of its DOF, 0 elsewhere.
     """
     rng = np.random.default_rng(seed)
-    sizes = {"MF": 120, "GC": 1000, "PC": 8, "IO": 8, "DCN": 4}
-    params = {
-        "MF": (0.1, 0.2, -65.0, 2.0),
-        "GC": (0.02, 0.25, -65.0, 2.0),
-        "PC": (1.0, 1.5, -60.0, 0.0),
-        "IO": (0.1, 0.2, -65.0, 2.0),
-        "DCN": (0.05, 0.1, -65.0, 2.0),
-    }
-    pops, start = {}, 0
-    for name, size in sizes.items():
-        pops[name] = slice(start, start + size)
-        start += size
-    n = start
-    p = np.concatenate([np.tile(params[k], (sizes[k], 1)) for k in sizes]).astype(np.float32)
-    v0 = np.full(n, -65.0, np.float32)
-    bias = np.zeros(n, np.float32)
-    bias[pops["PC"]] = -70.0
-    neurons = NeuronArrays.create(p[:, 0], p[:, 1], p[:, 2], p[:, 3], v0, p[:, 1] * v0, bias)
-
-    def idx(name: str) -> np.ndarray:
-        return np.arange(pops[name].start, pops[name].stop)
-
-    mf, gc, pc, io, dcn = (idx(k) for k in sizes)
-    src, tgt, w, plastic = [], [], [], []
-
-    def add(s: np.ndarray, t: np.ndarray, weight: float, is_plastic: bool = False) -> None:
-        src.append(s)
-        tgt.append(t)
-        w.append(np.full(s.size, weight, np.float32))
-        plastic.append(np.full(s.size, is_plastic))
-
-    add(np.concatenate([rng.choice(mf, 4, replace=False) for _ in gc]), np.repeat(gc, 4), 1.6)
-    add(np.repeat(mf, dcn.size), np.tile(dcn, mf.size), 1.0)
-    mask = rng.random((gc.size, pc.size)) < 0.8
-    gi, pi = np.nonzero(mask)
-    add(gc[gi], pc[pi], 0.2, True)
-    add(io, pc, 500.0)
-    add(io, dcn[np.arange(io.size) // 2], 1.7)
-    add(pc, dcn[np.arange(pc.size) // 2], -5.0)
-    source = np.concatenate(src)
-    synapses = SynapseArrays.create(
-        source, np.concatenate(tgt), np.ones(source.size, np.int32), np.concatenate(w), np.concatenate(plastic)
-    )
-    k = np.arange(20, dtype=np.float64)
-    prefire = np.where(k == 0, -0.05, 0.05 * np.exp(-k / 20.0))  # Δt = t_post - t_pre = k ≥ 0
-    postfire = -0.05 * np.exp(-(k + 1) / 20.0)  # Δt = -(k + 1)
-    stdp = StdpTable.create(prefire.astype(np.float32), postfire.astype(np.float32), [0.0, 8.0, 0.0, -8.0])
-    return Network(neurons, synapses, stdp, pops)
-
-
-def cerebellum_stimuli(net: Network, n_iterations: int, seed: int = 1) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Per 80-step iteration: MF Gaussian receptive-field currents (amplitude 20, 6 assemblies of 20,
-    each coding a value drawn in [0, 1]); IO assemblies (2 neurons) forced at 10 Hz with p = 0.5."""
-    rng = np.random.default_rng(seed)
-    n = net.neurons.n
-    mf, io = net.populations["MF"], net.populations["IO"]
-    centres = np.linspace(0.0, 1.0, 20)
+    n = net.n_neurons
+    mf = list(net.assemblies["MF"].values())
+    io = list(net.assemblies["IO"].values())
+    pc = list(net.assemblies["PC"].values())
+    encoders = [GaussianEncoder(0.0, 1.0, a.size, MF_AMPLITUDE, 1.0) for a in mf]
     out = []
-    for it in range(n_iterations):
+    for _ in range(n_iterations):
         istim = np.full((80, n), np.nan, np.float32)
-        x = rng.random(6)
-        mf_current = 20.0 * np.exp(-((x[:, None] - centres[None, :]) ** 2) / (2 * 0.25**2))
-        istim[:, mf] = mf_current.reshape(-1).astype(np.float32)
+        for encoder, part in zip(encoders, mf, strict=True):
+            istim[:, part.as_slice()] = encoder.currents(float(rng.random()))
         fstim = np.zeros((80, n), bool)
-        active = np.repeat(rng.random(4) < 0.5, 2)
-        steps = np.arange(80) + 80 * it
-        fire_now = (steps % 100) == 0
-        fstim[np.ix_(fire_now, np.arange(io.start, io.stop)[active])] = True
-        out.append((istim, fstim))
+        reward = np.zeros(n, np.float32)
+        for j in range(len(io) // 2):
+            sign = int(rng.integers(2))
+            assembly = io[2 * j + sign]
+            phase = rng.random(assembly.size) * 1000.0 / IO_RATE_HZ
+            fstim[:, assembly.as_slice()] = regular_spike_mask(IO_RATE_HZ, 80, assembly.size, phase)
+            reward[pc[2 * j + sign].as_slice()] = 1.0
+            reward[pc[2 * j + 1 - sign].as_slice()] = -1.0
+        out.append((istim, fstim, reward))
     return out
 
 
@@ -310,20 +251,21 @@ def case_figure(path: Path, repeats: int) -> dict:
     return record
 
 
-def cerebellum_figure(repeats: int, n_iterations: int = 25) -> dict:
-    net = build_cerebellum_network()
+def cerebellum_figure(repeats: int, n_iterations: int = 25, overrides: tuple[str, ...] = ()) -> dict:
+    """Engine seconds per 80-step iteration of the YAML cerebellum, STDP on, per-neuron reward after each."""
+    net = build_cerebellum_network(0, overrides)
     stimuli = cerebellum_stimuli(net, n_iterations)
 
     def make(learn: bool) -> Callable[[], None]:
-        sim = Simulation(net.neurons, net.synapses, net.stdp, labels=net.labels)
+        sim = net.new_simulation()
         initial = sim.get_state()
 
         def go() -> None:
             sim.set_state(initial)
-            for istim, fstim in stimuli:
+            for istim, fstim, reward in stimuli:
                 sim.run(80, istim, fstim, learn=learn)
                 if learn:
-                    sim.apply_stdp(1.0)
+                    sim.apply_stdp(reward)
 
         return go
 
@@ -338,29 +280,37 @@ def cerebellum_figure(repeats: int, n_iterations: int = 25) -> dict:
         lambda: numpy_reference(net.neurons, net.synapses, all_istim, all_fstim, 80 * n_iterations),
         max(3, min(repeats, 5)),
     ) / n_iterations
-    # activity, to show the network is doing something
-    probe = Simulation(net.neurons, net.synapses, net.stdp, labels=net.labels)
-    counts = np.zeros(net.neurons.n, np.int64)
-    for istim, fstim in stimuli:
+    # activity and learning, to show the network is doing something
+    probe = net.new_simulation()
+    counts = np.zeros(net.n_neurons, np.int64)
+    for istim, fstim, reward in stimuli:
         counts += probe.run(80, istim, fstim).counts
-        probe.apply_stdp(1.0)
+        probe.apply_stdp(reward)
+    pf = net.projections["GC_PC"].as_slice()
+    dw = probe.weights[pf] - net.synapses.weight[pf]
     seconds = 0.08 * n_iterations
-    rates = {name: round(float(counts[s].mean() / seconds), 1) for name, s in net.populations.items()}
+    rates = {name: round(float(counts[s.as_slice()].mean() / seconds), 1) for name, s in net.populations.items()}
     return {
         "figure": "cerebellum_wall_s_per_80_step_iteration",
         "value": round(engine, 6),
         "target": TARGETS["cerebellum"],
         "met": bool(engine <= TARGETS["cerebellum"]),
         "stdp": True,
-        "apply_stdp_each_iteration": True,
-        "neurons": net.neurons.n,
-        "synapses": net.synapses.n,
-        "plastic_synapses": int(net.synapses.plastic.sum()),
+        "apply_stdp_each_iteration": "per-neuron float32 reward (push-pull: +1 / -1 / 0)",
+        "network": "compile_network(load_network_spec('cerebellum'" + (f", {list(overrides)}" if overrides else "")
+        + "), 0)",
+        "neurons": net.n_neurons,
+        "synapses": net.n_synapses,
+        "plastic_synapses": int(net.plastic_synapses.size),
+        "populations": {name: s.size for name, s in net.populations.items()},
+        "stimulus": f"MF Gaussian amplitude {MF_AMPLITUDE:g}, one value per assembly per iteration; "
+        f"IO {IO_RATE_HZ:g} Hz on 2 of 4 assemblies",
         "iterations_per_repeat": n_iterations,
         "repeats": repeats,
         "threads": 1,
-        "network": "synthetic, from the paper's table (build_cerebellum_network)",
         "mean_rate_hz": rates,
+        "pf_weight_change": {"mean": round(float(dw.mean()), 5), "min": round(float(dw.min()), 4),
+                             "max": round(float(dw.max()), 4)},
         "learn_false_s_per_iteration": round(t_nolearn, 6),
         "ratio_vs_learn_false": round(engine / t_nolearn, 3),
         "baseline": BASELINE_NUMPY,
@@ -370,23 +320,120 @@ def cerebellum_figure(repeats: int, n_iterations: int = 25) -> dict:
     }
 
 
+def forward_model_figures(repeats: int, n_calls: int = 25) -> list[dict]:
+    """Seconds per ``CerebellarForwardModel.predict`` and ``.teach`` call, built as ``build_cerebellum``
+    (cerebellum_lab/control/cb_controller.py) builds it for ``controller=dm_cb``.
+
+    Coding: ``cb_coding(cfg["coding"], lower, upper, 0.08)`` with controller.cb.coding of the composed
+    ``controller=dm_cb`` config and the robot's joint limits; network: configs/network/cerebellum.yaml
+    with dm_cb.yaml's MF_GC override applied through load_network_spec (checked equal to the network
+    the composed config builds). Baseline, same process and network: the bare engine iteration the
+    call wraps (``run(80, learn=False)`` for predict; ``run(80, learn=True)`` + ``apply_stdp(reward)``
+    for teach) on the same stimuli.
+    """
+    from common import compose
+
+    from cerebellum_lab.control.cb_controller import cb_coding
+    from cerebellum_lab.control.cerebellum import CerebellarForwardModel
+    from cerebellum_lab.experiments.build import build_robot
+    from cerebellum_lab.network.spec import network_spec_from_config
+
+    cfg = compose(["controller=dm_cb"])
+    robot = build_robot(cfg["robot"])
+    dt = float(cfg["robot"]["control_period"])
+    coding = cb_coding(cfg["controller"]["cb"]["coding"], robot.lower, robot.upper, dt)
+    seed = int(cfg["seed"])
+    net = build_cerebellum_network(seed, DM_CB_OVERRIDES)
+    composed = compile_network(network_spec_from_config(cfg["controller"]["cb"]["network"]), seed)
+    same = net.summary() == composed.summary() and np.array_equal(net.synapses.source, composed.synapses.source)
+
+    rng = np.random.default_rng(2)
+    states = [
+        (rng.uniform(robot.lower, robot.upper), rng.uniform(-1.0, 1.0, 2) * coding.theta_dot_max,
+         (lambda a: np.array([np.cos(a), np.sin(a)]))(rng.uniform(0, 2 * np.pi)), rng.normal(0.0, 0.3, 2))
+        for _ in range(n_calls)
+    ]
+
+    def make_model() -> CerebellarForwardModel:
+        return CerebellarForwardModel(net, coding, seed)
+
+    model = make_model()
+    initial = model.simulation.get_state()
+
+    def predict_all() -> None:
+        model.simulation.set_state(initial)
+        for theta, theta_dot, x_dot_ref, _ in states:
+            model.predict(theta, theta_dot, x_dot_ref)
+
+    def teach_all() -> None:
+        model.simulation.set_state(initial)
+        for theta, theta_dot, x_dot_ref, e_pred in states:
+            model.teach(theta, theta_dot, x_dot_ref, e_pred)
+
+    # the baseline: the same stimuli, captured from the model, on a bare engine
+    capture = make_model()
+    recorded_predict, recorded_teach = [], []
+    for theta, theta_dot, x_dot_ref, e_pred in states:
+        capture.predict(theta, theta_dot, x_dot_ref)
+        recorded_predict.append(capture._istim.copy())
+        capture.teach(theta, theta_dot, x_dot_ref, e_pred)
+        recorded_teach.append((capture._istim.copy(), capture._fstim.copy(), capture._reward.copy()))
+    bare = net.new_simulation()
+    bare_initial = bare.get_state()
+
+    def bare_predict() -> None:
+        bare.set_state(bare_initial)
+        for istim in recorded_predict:
+            bare.run(80, istim, None, learn=False)
+
+    def bare_teach() -> None:
+        bare.set_state(bare_initial)
+        for istim, fstim, reward in recorded_teach:
+            bare.run(80, istim, fstim, learn=True)
+            bare.apply_stdp(reward)
+
+    for fn in (predict_all, teach_all, bare_predict, bare_teach):
+        fn()  # warm-up
+    out = []
+    common_fields = {
+        "network": "load_network_spec('cerebellum', " + str(list(DM_CB_OVERRIDES)) + ")",
+        "same_network_as_composed_dm_cb": bool(same),
+        "neurons": net.n_neurons,
+        "synapses": net.n_synapses,
+        "plastic_synapses": int(net.plastic_synapses.size),
+        "coding": "cb_coding(controller=dm_cb coding, robot limits, 0.08)",
+        "calls_per_repeat": n_calls,
+        "repeats": repeats,
+        "threads": 1,
+    }
+    for name, fn, base, base_name in (
+        ("predict", predict_all, bare_predict, "engine run(80, learn=False)"),
+        ("teach", teach_all, bare_teach, "engine run(80, learn=True) + apply_stdp(reward array)"),
+    ):
+        t = median_time(fn, repeats) / n_calls
+        t_base = median_time(base, repeats) / n_calls
+        record = {
+            "figure": f"cb_forward_model_{name}_s_per_call",
+            "value": round(t, 6),
+            **common_fields,
+            "baseline": base_name + " on the same stimuli",
+            "baseline_s_per_call": round(t_base, 6),
+            "ratio_vs_baseline": round(t / t_base, 3),
+        }
+        if name == "teach":
+            record["target"] = TARGETS["cerebellum"]
+            record["met"] = bool(t <= TARGETS["cerebellum"])
+        out.append(record)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7, help="timed repeats per figure (median; >= 5)")
     parser.add_argument("--cases", type=Path, default=CASE_DIR, help="folder of the NeMo reference cases")
     args = parser.parse_args(argv)
     repeats = max(5, args.repeats)
-    emit(
-        {
-            "figure": "environment",
-            "python": platform.python_version(),
-            "numpy": np.__version__,
-            "numba": __import__("numba").__version__,
-            "numba_num_threads": int(os.environ["NUMBA_NUM_THREADS"]),
-            "cpu_count": os.cpu_count(),
-            "machine": platform.processor() or platform.machine(),
-        }
-    )
+    emit(environment())
     for record in compile_times():
         emit(record)
     for name in ("izh2003", "dm_symmetric"):
@@ -396,6 +443,9 @@ def main(argv: list[str] | None = None) -> int:
         else:
             emit({"figure": f"{name}_wall_s_per_sim_s", "skipped": f"{path} not found"})
     emit(cerebellum_figure(repeats))
+    emit(cerebellum_figure(repeats, overrides=DM_CB_OVERRIDES))
+    for record in forward_model_figures(repeats):
+        emit(record)
     ok = True
     for name, kernel in KERNELS.items():
         count = len(kernel.signatures)
