@@ -133,6 +133,39 @@ def _stdp_group(arrivals, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fi
     return np.int32(0)
 
 
+#: row length of the STDP lookup table: a bit count of a uint64 is 0 ... 64
+_LUT_STRIDE = 65
+
+
+@numba.njit(nogil=True)
+def _stdp_lut_kernel(lut, n_post, n_pre, pre_fix, post_fix):
+    """Tabulate ``_stdp_group`` by bit counts: ``lut[tz * 65 + lz]`` is the value of a sign group
+    whose prefire arrivals (``group & pre_post_bits``) have ``tz`` trailing zeros and whose postfire
+    arrivals (``group & post_pre_bits``) have ``lz`` leading zeros (64 = none on that side).
+
+    ``_stdp_group`` reads a group only through those two counts, so a group with one arrival at bit
+    ``tz`` (if ``tz < 64``) and one at bit ``63 - lz`` (if ``lz < 64``) gives the value of every
+    group with the same counts. Entries for counts that cannot occur stay 0 (never read).
+    """
+    pre_post_bits = _U64_ZERO
+    for k in range(n_pre):
+        pre_post_bits |= _U64_ONE << np.uint64(n_post + k)
+    post_pre_bits = _U64_ZERO
+    for k in range(n_post):
+        post_pre_bits |= _U64_ONE << np.uint64(k)
+    for tz in range(n_post, n_post + n_pre + 1):
+        if tz < n_post + n_pre:
+            tz_c = tz
+        else:
+            tz_c = 64
+        pre_arrival = (_U64_ONE << np.uint64(tz_c)) if tz_c < 64 else _U64_ZERO
+        for lz in range(64 - n_post, 65):
+            post_arrival = (_U64_ONE << np.uint64(63 - lz)) if lz < 64 else _U64_ZERO
+            lut[tz_c * _LUT_STRIDE + lz] = _stdp_group(
+                pre_arrival | post_arrival, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix
+            )
+
+
 @numba.njit(nogil=True)
 def _run_kernel(
     a,
@@ -154,11 +187,11 @@ def _run_kernel(
     plastic_ptr,
     plastic_pair,
     pair_source,
-    pair_delay,
+    pair_shift,
+    pair_window,
     pair_dw,
     stdp_acc,
-    pre_fix,
-    post_fix,
+    stdp_lut,
     pot_bits,
     dep_bits,
     n_post,
@@ -190,7 +223,6 @@ def _run_kernel(
     for k in range(n_post):
         post_pre_bits |= _U64_ONE << np.uint64(k)
     post_fire_bit = np.uint64(n_post)
-    window_bits = pre_post_bits | post_pre_bits
     n_plastic_targets = plastic_targets.shape[0]
     n_pairs = pair_source.shape[0]
 
@@ -251,26 +283,27 @@ def _run_kernel(
             u[i] = ui
             bad |= np.uint8((vi - vi != _F32_ZERO) | (ui - ui != _F32_ZERO))
 
-        # 3. STDP: evaluate each postsynaptic spike n_post steps after it
+        # 3. STDP: evaluate each postsynaptic spike n_post steps after it. Nothing to do unless some
+        #    plastic target has its spike-P-steps-ago bit set (most steps of a sparse network).
         if stdp_on:
-            work = 0
+            any_post = _U64_ZERO
             for j in range(n_plastic_targets):
-                post = plastic_targets[j]
-                if (hist[post] >> post_fire_bit) & _U64_ONE:
-                    work += plastic_ptr[post + 1] - plastic_ptr[post]
-            if work > 0:
-                # the change of a synapse depends only on its (source, delay) arrivals: one per pair
+                any_post |= hist[plastic_targets[j]] >> post_fire_bit
+            if any_post & _U64_ONE:
+                # the change of a synapse depends only on its (source, delay) arrivals: one per pair,
+                # branch-free: the nearest arrival on each side of the post spike in each sign group
+                # is a bit count, and the group's value a lookup (``stdp_lut``, built by _stdp_group)
                 for p in range(n_pairs):
-                    dl = pair_delay[p]
-                    dw = np.int32(0)
-                    if dl < 64:  # older arrivals have left the 64-step history (as in NeMo)
-                        arrivals = (hist[pair_source[p]] >> np.uint64(dl)) & window_bits
-                        if arrivals != _U64_ZERO:
-                            pot = arrivals & pot_bits
-                            dep = arrivals & dep_bits
-                            dw = _stdp_group(pot, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix)
-                            dw += _stdp_group(dep, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix)
-                    pair_dw[p] = dw
+                    arrivals = (hist[pair_source[p]] >> pair_shift[p]) & pair_window[p]
+                    pot = arrivals & pot_bits
+                    dep = arrivals & dep_bits
+                    i_pot = np.int64(trailing_zeros(pot & pre_post_bits)) * _LUT_STRIDE + np.int64(
+                        leading_zeros(pot & post_pre_bits)
+                    )
+                    i_dep = np.int64(trailing_zeros(dep & pre_post_bits)) * _LUT_STRIDE + np.int64(
+                        leading_zeros(dep & post_pre_bits)
+                    )
+                    pair_dw[p] = stdp_lut[i_pot] + stdp_lut[i_dep]
                 for j in range(n_plastic_targets):
                     post = plastic_targets[j]
                     if (hist[post] >> post_fire_bit) & _U64_ONE:
@@ -418,6 +451,13 @@ class Simulation:
         self._plastic_pair = _owned(cs.plastic_pair, np.int32)
         self._pair_source = _owned(cs.pair_source, np.int32)
         self._pair_delay = _owned(cs.pair_delay, np.int32)
+        # arrivals of pair p = (history[source] >> shift) & window; a delay of 64 shifts every
+        # arrival out of the 64-step history (as in NeMo), so its window is empty
+        window_bits = np.uint64((1 << (self._n_pre + self._n_post)) - 1)
+        self._pair_shift = np.minimum(self._pair_delay, 63).astype(np.uint64)
+        self._pair_window = np.where(self._pair_delay < 64, window_bits, np.uint64(0)).astype(np.uint64)
+        self._stdp_lut = np.zeros(_LUT_STRIDE * _LUT_STRIDE, np.int32)
+        _stdp_lut_kernel(self._stdp_lut, self._n_post, self._n_pre, self._pre_fix, self._post_fix)
         self._pair_dw = np.zeros(cs.pair_source.shape[0], np.int32)
         self._stdp_acc = np.zeros(cs.n_plastic, np.int32)
         # read instead of a stimulus when none is given: "no current" (NaN) and "not forced"
@@ -517,7 +557,7 @@ class Simulation:
                 self._a, self._b, self._c, self._d, self._bias, self._v, self._u, self._hist,
                 self._delay_mask, self._row_ptr, self._slot, self._wfix, self._isum, self._current,
                 self._fired, self._plastic_targets, self._plastic_ptr, self._plastic_pair,
-                self._pair_source, self._pair_delay, self._pair_dw, self._stdp_acc, self._pre_fix, self._post_fix,
+                self._pair_source, self._pair_shift, self._pair_window, self._pair_dw, self._stdp_acc, self._stdp_lut,
                 self._pot_bits, self._dep_bits, self._n_post, self._n_pre, stdp_on,
                 istim_k, has_istim, fstim_k, has_fstim, t, n_steps,
                 spk_step, spk_neuron, n_spk, self._step,
@@ -615,4 +655,4 @@ class Simulation:
 
 
 #: The kernels, for benchmarks and signature checks.
-KERNELS = {"run": _run_kernel, "apply_stdp": _apply_kernel, "stdp_group": _stdp_group}
+KERNELS = {"run": _run_kernel, "apply_stdp": _apply_kernel, "stdp_group": _stdp_group, "stdp_lut": _stdp_lut_kernel}
