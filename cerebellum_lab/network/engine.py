@@ -133,19 +133,20 @@ def _stdp_group(arrivals, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fi
     return np.int32(0)
 
 
-#: row length of the STDP lookup table: a bit count of a uint64 is 0 ... 64
+#: row length of the STDP lookup table: a count of leading zeros of a uint64 is 0 ... 64
 _LUT_STRIDE = 65
 
 
 @numba.njit(nogil=True)
 def _stdp_lut_kernel(lut, n_post, n_pre, pre_fix, post_fix):
-    """Tabulate ``_stdp_group`` by bit counts: ``lut[tz * 65 + lz]`` is the value of a sign group
-    whose prefire arrivals (``group & pre_post_bits``) have ``tz`` trailing zeros and whose postfire
-    arrivals (``group & post_pre_bits``) have ``lz`` leading zeros (64 = none on that side).
+    """Tabulate ``_stdp_group`` by bit counts: ``lut[a * 65 + b]`` is the value of a sign group whose
+    nearest prefire arrival (lowest set bit of ``group & pre_post_bits``, isolated) has ``a`` leading
+    zeros and whose postfire arrivals (``group & post_pre_bits``) have ``b`` leading zeros (64: no
+    arrival on that side).
 
-    ``_stdp_group`` reads a group only through those two counts, so a group with one arrival at bit
-    ``tz`` (if ``tz < 64``) and one at bit ``63 - lz`` (if ``lz < 64``) gives the value of every
-    group with the same counts. Entries for counts that cannot occur stay 0 (never read).
+    ``_stdp_group`` reads a group only through its lowest prefire and highest postfire bit, so the
+    group made of just those two bits gives the value of every group with the same counts. Entries
+    for counts that cannot occur stay 0 (never read).
     """
     pre_post_bits = _U64_ZERO
     for k in range(n_pre):
@@ -153,17 +154,12 @@ def _stdp_lut_kernel(lut, n_post, n_pre, pre_fix, post_fix):
     post_pre_bits = _U64_ZERO
     for k in range(n_post):
         post_pre_bits |= _U64_ONE << np.uint64(k)
-    for tz in range(n_post, n_post + n_pre + 1):
-        if tz < n_post + n_pre:
-            tz_c = tz
-        else:
-            tz_c = 64
-        pre_arrival = (_U64_ONE << np.uint64(tz_c)) if tz_c < 64 else _U64_ZERO
-        for lz in range(64 - n_post, 65):
-            post_arrival = (_U64_ONE << np.uint64(63 - lz)) if lz < 64 else _U64_ZERO
-            lut[tz_c * _LUT_STRIDE + lz] = _stdp_group(
-                pre_arrival | post_arrival, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix
-            )
+    for i in range(n_pre + 1):  # prefire arrival at bit n_post + i, or none (i = n_pre)
+        pre_arrival = (_U64_ONE << np.uint64(n_post + i)) if i < n_pre else _U64_ZERO
+        for j in range(n_post + 1):  # postfire arrival at bit j, or none (j = n_post)
+            post_arrival = (_U64_ONE << np.uint64(j)) if j < n_post else _U64_ZERO
+            key = np.int64(leading_zeros(pre_arrival)) * _LUT_STRIDE + np.int64(leading_zeros(post_arrival))
+            lut[key] = _stdp_group(pre_arrival | post_arrival, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix)
 
 
 @numba.njit(nogil=True)
@@ -297,10 +293,12 @@ def _run_kernel(
                     arrivals = (hist[pair_source[p]] >> pair_shift[p]) & pair_window[p]
                     pot = arrivals & pot_bits
                     dep = arrivals & dep_bits
-                    i_pot = np.int64(trailing_zeros(pot & pre_post_bits)) * _LUT_STRIDE + np.int64(
+                    pot_pre = pot & pre_post_bits
+                    dep_pre = dep & pre_post_bits
+                    i_pot = np.int64(leading_zeros(pot_pre & (_U64_ZERO - pot_pre))) * _LUT_STRIDE + np.int64(
                         leading_zeros(pot & post_pre_bits)
                     )
-                    i_dep = np.int64(trailing_zeros(dep & pre_post_bits)) * _LUT_STRIDE + np.int64(
+                    i_dep = np.int64(leading_zeros(dep_pre & (_U64_ZERO - dep_pre))) * _LUT_STRIDE + np.int64(
                         leading_zeros(dep & post_pre_bits)
                     )
                     pair_dw[p] = stdp_lut[i_pot] + stdp_lut[i_dep]
