@@ -36,7 +36,7 @@ load_plugins()
 def group_options(group: str) -> list[str]:
     """The YAML entries of a config group (schemas in the ConfigStore are not user choices)."""
     d = CONFIG_DIR / group
-    return sorted(p.stem for p in d.glob("*.yaml")) if d.is_dir() else []
+    return sorted(p.relative_to(d).with_suffix("").as_posix() for p in d.rglob("*.yaml")) if d.is_dir() else []
 
 
 def check_group_overrides(argv: list[str]) -> str | None:
@@ -66,6 +66,16 @@ def _app(cfg: DictConfig) -> Any:
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     with bad_input_exits(PROG):
         summary = run_experiment(cfg, run_dir)
+    if summary.get("job") == "paper":
+        from cerebellum_lab.experiments.paper import describe_paper
+
+        print(describe_paper(summary), f"Run folder: {run_dir}", flush=True)
+        return {k: summary[k] for k in ("without_cb", "with_cb", "reduction")}
+    if summary.get("job") == "dm_babbling":
+        from cerebellum_lab.experiments.dm_babbling import describe_babbling
+
+        print(describe_babbling(summary), f"Run folder: {run_dir}", flush=True)
+        return summary["final_grade"]
     print(describe(summary), flush=True)
     keys = ("mean_max_deviation_mm", "mean_reach_time_s", "success_rate", "max_error_mm", "completion_time_s",
             "skipped_points")

@@ -8,6 +8,9 @@ defaults:
   - controller: jacobian
   - experiment: null        # e.g. experiment=classical_table (files in configs/experiment/, `# @package _global_`)
 
+job: servo                  # servo: run the task with the controller; dm_babbling: train + grade a DM;
+                            # paper: one of the paper's experiments with and without the cerebellum
+paper: null                 # the paper experiment's settings (configs/experiment/paper/*.yaml)
 seed: 0                     # every random draw comes from (seed, object name) -> same config + seed = same numbers
 figures: true               # render the paper-style plot of the task into the run folder (analysis.figures.plot_run)
 progress: true              # tqdm bar over control iterations on stderr; false for batch jobs / CI

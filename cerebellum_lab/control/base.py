@@ -129,6 +129,10 @@ class Controller(ABC):
     def set_learning(self, on: bool) -> None:
         self.learning = bool(on)
 
+    def spike_rasters(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Spikes of the period just run, {topic: (steps, neurons)}, for the loop to log (spiking only)."""
+        return {}
+
     def close(self) -> None:  # noqa: B027 - optional hook
         """Release resources (files, devices); called once at the end of the run."""
 

@@ -56,6 +56,8 @@ class SmithSettings:
     position_prediction: bool = True
     teach_with: str = "replay"
     learning: bool = True
+    max_input_ratio: float = 3.0
+    e_pred_filter_periods: float = 0.0
 
 
 @dataclass
@@ -84,13 +86,21 @@ class CerebellarSmithController(Controller):
         self.history: deque[_Period] = deque(maxlen=self.delay + 2)
         self.x_dot_in = np.zeros(2)
         self.e_pred = np.zeros(2)
+        self.e_pred_smooth = np.zeros(2)
         self.since_reset = 0
-        self.e_pred_log: list[np.ndarray] = []  # |e_pred| per period while learning, for the experiments
+        self.e_pred_log_t: list[tuple[float, float, float]] = []  # (t, e_x, e_y) of each learning period
+
+    def spike_rasters(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """The DCN spikes of this period's prediction (neurons numbered from the first DCN neuron)."""
+        steps, neurons = self.cb.last_dcn_spikes
+        first = self.cb.network.populations["DCN"].start
+        return {"/cerebellum/dcn_spikes": (steps, neurons - first)}
 
     def reset(self, obs: Observation) -> None:
         self.history.clear()
         self.x_dot_in = obs.xdot_ref.copy()
         self.e_pred = np.zeros(2)
+        self.e_pred_smooth = np.zeros(2)
         self.since_reset = 0
 
     def _state(self, obs: Observation, theta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -104,22 +114,25 @@ class CerebellarSmithController(Controller):
         if seen:
             past = self.history[-tau]
             self.e_pred = obs.xdot_s - past.x_dot_cereb
+            tau = self.settings.e_pred_filter_periods
+            alpha = 1.0 if tau <= 0 else 1.0 - np.exp(-1.0 / tau)
+            self.e_pred_smooth = self.e_pred_smooth + alpha * (self.e_pred - self.e_pred_smooth)
             if self.learning:
                 if self.settings.teach_with == "replay":
                     self.cb.teach(past.theta, past.theta_dot, past.x_dot_ref, self.e_pred / self.speed)
                 else:
                     theta, theta_dot, x_dot_ref = self._state(obs, past.theta_dot * self.speed)
                     self.cb.teach(theta, theta_dot, x_dot_ref, self.e_pred / self.speed)
-                self.e_pred_log.append(self.e_pred.copy())
+                self.e_pred_log_t.append((float(obs.t), float(self.e_pred[0]), float(self.e_pred[1])))
         # 6. the position the target generator should see
         x_dot_ref = obs.xdot_ref
         if self.settings.position_prediction and self.delay > 0 and self.history:
             unseen = list(self.history)[-self.delay:]
-            x_hat = obs.x_s + self.dt * sum(p.x_dot_cereb + self.e_pred for p in unseen)
+            x_hat = obs.x_s + self.dt * sum(p.x_dot_cereb + self.e_pred_smooth for p in unseen)
             x_dot_ref = self.tg.reference(obs.x_d, x_hat)
             internals["x_hat"] = x_hat.tolist()
         # 3-4. correct the DM's input by the predicted motion
-        x_dot_pred = (self.history[-1].x_dot_cereb if self.history else np.zeros(2)) + self.e_pred
+        x_dot_pred = (self.history[-1].x_dot_cereb if self.history else np.zeros(2)) + self.e_pred_smooth
         if not np.any(x_dot_ref):
             self.x_dot_in = np.zeros(2)
         elif self.settings.correction == "proportional":
@@ -128,6 +141,11 @@ class CerebellarSmithController(Controller):
             self.x_dot_in = self.x_dot_in + self.settings.gain * (x_dot_ref - x_dot_pred)
         else:
             self.x_dot_in = x_dot_ref.copy()
+        # anti-windup: where the map is too wrong to correct, the integral must not grow without bound
+        limit = self.settings.max_input_ratio * float(np.linalg.norm(x_dot_ref))
+        norm = float(np.linalg.norm(self.x_dot_in))
+        if norm > limit > 0:
+            self.x_dot_in *= limit / norm
         # 5. command and prediction
         if np.any(self.x_dot_in):
             theta_dot, _ = self.dm.infer(self.x_dot_in, obs.theta)
@@ -173,11 +191,14 @@ def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: fl
 def smith_settings(s: Mapping[str, Any]) -> SmithSettings:
     settings = SmithSettings(correction=str(s["correction"]), gain=float(s["gain"]),
                              position_prediction=bool(s["position_prediction"]), teach_with=str(s["teach_with"]),
-                             learning=bool(s["learning"]))
+                             learning=bool(s["learning"]), max_input_ratio=float(s["max_input_ratio"]),
+                             e_pred_filter_periods=float(s["e_pred_filter_periods"]))
     if settings.correction not in CORRECTIONS:
         raise ConfigError("controller.smith.correction", settings.correction, f"choose one of {list(CORRECTIONS)}")
     if settings.teach_with not in ("replay", "current"):
         raise ConfigError("controller.smith.teach_with", settings.teach_with, "choose 'replay' or 'current'")
+    if not settings.max_input_ratio >= 1:
+        raise ConfigError("controller.smith.max_input_ratio", settings.max_input_ratio, "must be ≥ 1")
     if not 0 < settings.gain <= 2:
         raise ConfigError("controller.smith.gain", settings.gain, "must be in (0, 2]")
     return settings

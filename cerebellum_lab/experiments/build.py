@@ -70,12 +70,21 @@ def build_plan(t: Mapping[str, Any], robot: PlanarUR3, seed: int, margin: float)
         return tasks.contour_plan(c, t["radius"], t["n_points"], t["tolerance"], t["timeout_s"])
     start = np.asarray(list(t["start"]), float)
     check_in_workspace(robot, start, margin, "task.start", list(start), "the start point")
+    region = t.get("region") or {}
+    if region.get("radius") is not None:
+        check_in_workspace(robot, np.asarray(list(region["center"]), float), margin, "task.region.center",
+                           list(region["center"]), "the random targets' region centre")
     return tasks.random_plan(robot, stable_rng(seed, "task.random.targets"), start, t["n_targets"],
-                             t["min_distance"], t["max_distance"], margin, t["tolerance"], t["timeout_s"])
+                             t["min_distance"], t["max_distance"], margin, t["tolerance"], t["timeout_s"],
+                             region_center=region.get("center"), region_radius=region.get("radius"))
 
 
-def build_run(cfg: Mapping[str, Any]) -> RunSetup:
-    """Validate ``cfg`` (robot, task, controller, seed) and build the run; ConfigError on bad values."""
+def build_run(cfg: Mapping[str, Any], controller: Controller | None = None) -> RunSetup:
+    """Validate ``cfg`` (robot, task, controller, seed) and build the run; ConfigError on bad values.
+
+    ``controller`` reuses an existing controller (with what it has learnt) instead of building one
+    from ``cfg["controller"]``: experiments carry a learning controller from phase to phase.
+    """
     r, t, c = cfg["robot"], cfg["task"], cfg["controller"]
     validate_robot(r)
     validate_task_values(t)
@@ -95,5 +104,6 @@ def build_run(cfg: Mapping[str, Any]) -> RunSetup:
                             lag_time_constant=float(r["lag_time_constant"]), robot_config=r)
     theta0 = robot.ik(plan.start)
     plant = VelocityJointPlant(robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"], theta0)
-    controller = build_controller(c, ctx)
+    if controller is None:
+        controller = build_controller(c, ctx)
     return RunSetup(dt, robot, plant, camera, ctx.camera_delay, ctx.encoder_delay, tg, plan, controller, margin)

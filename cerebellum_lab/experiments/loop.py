@@ -159,6 +159,8 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                 recorder.vector("/velocity/camera", t, xdot_s)
                 if cmd.internals:
                     recorder.values("/controller/internals", t, cmd.internals)
+                for topic, (steps, neurons) in ctrl.spike_rasters().items():
+                    recorder.spikes(topic, t, steps, neurons)
                 for te, text in sup.events[n_events:]:
                     recorder.event(te, text)
                 n_events = len(sup.events)

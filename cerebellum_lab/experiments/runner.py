@@ -25,13 +25,39 @@ def _plain(cfg: Any) -> dict[str, Any]:
 
 
 def run_experiment(cfg: Any, run_dir: str | Path) -> dict[str, Any]:
-    """Run the configured task with the configured controller; write config.yaml, log.mcap, summary.json.
+    """Run the configured job and leave its files in ``run_dir``.
 
-    Raises ``ConfigError`` (before writing anything) when a value is out of range.
+    ``job: servo`` (the default) runs the task with the controller; ``dm_babbling`` trains a
+    differential map and grades it; ``paper`` runs one of the paper's experiments with and without the
+    cerebellum. Raises ``ConfigError`` (before writing anything) when a value is out of range.
     """
     plain = _plain(cfg)
-    out = Path(run_dir)
-    setup = build_run(plain)
+    job = plain.get("job", "servo")
+    if job == "dm_babbling":
+        from cerebellum_lab.experiments.dm_babbling import run_dm_babbling
+
+        return run_dm_babbling(plain, Path(run_dir))
+    if job == "paper":
+        from cerebellum_lab.experiments.paper import run_paper_experiment
+
+        return run_paper_experiment(plain, Path(run_dir))
+    if job != "servo":
+        from cerebellum_lab.errors import ConfigError
+
+        raise ConfigError("job", job, "choose one of servo, dm_babbling, paper")
+    summary, _, setup = run_phase(plain, Path(run_dir))
+    setup.controller.close()
+    return summary
+
+
+def run_phase(plain: dict[str, Any], out: Path, controller: Any = None, setup: Any = None,
+              figures: bool | None = None) -> tuple[dict[str, Any], Any, Any]:
+    """One closed-loop run of ``plain``'s task into ``out`` (config.yaml, log.mcap, summary.json, figure).
+
+    ``controller`` carries a controller over from an earlier phase (keeping what it learnt); ``setup``
+    a run already built (validated) by the caller. Returns (summary, loop result, setup).
+    """
+    setup = setup if setup is not None else build_run(plain, controller)
     out.mkdir(parents=True, exist_ok=True)
     rd.claim(out)
     rd.write_text_atomic(out / rd.CONFIG, OmegaConf.to_yaml(OmegaConf.create(plain)))
@@ -48,14 +74,13 @@ def run_experiment(cfg: Any, run_dir: str | Path) -> dict[str, Any]:
     finally:
         if recorder is not None:
             recorder.close()
-        setup.controller.close()
     summary = build_summary(plain, result, setup.plan.meta, setup.plan.contour_points, str(out))
     rd.write_summary(out, summary)
-    if plain.get("figures", False):
+    if plain.get("figures", False) if figures is None else figures:
         try:
             from cerebellum_lab.analysis.figures import plot_run
         except ImportError as e:  # the figure module is optional at this layer
             print(f"cerebellum-lab: figures skipped ({e})", file=sys.stderr)
         else:
             plot_run(out)
-    return summary
+    return summary, result, setup

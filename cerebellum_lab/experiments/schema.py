@@ -59,11 +59,18 @@ class TaskConfig:
 
 
 @dataclass
+class TargetRegionConfig:
+    center: list[float] | None = None
+    radius: float | None = None
+
+
+@dataclass
 class RandomTaskConfig(TaskConfig):
     n_targets: int = MISSING
     start: list[float] = MISSING
     min_distance: float = MISSING
     max_distance: float = MISSING
+    region: TargetRegionConfig = field(default_factory=TargetRegionConfig)
 
 
 @dataclass
@@ -173,6 +180,8 @@ class SmithConfig:
     position_prediction: bool = MISSING
     teach_with: str = MISSING
     learning: bool = MISSING
+    max_input_ratio: float = MISSING
+    e_pred_filter_periods: float = MISSING
 
 
 @dataclass

@@ -98,6 +98,7 @@ def build_summary(cfg: Any, result: LoopResult, plan_meta: dict[str, Any], conto
     s: dict[str, Any] = {
         "task": task["name"],
         "controller": cfg["controller"]["name"],
+        "cerebellum": cfg["controller"]["name"] == "dm_cb",  # figures draw with-CB paths green, as the paper
         "seed": int(cfg["seed"]),
         "camera_delay": int(cfg["robot"]["camera"]["delay"]),
         "encoder_delay": int(cfg["robot"]["encoder"]["delay"]),

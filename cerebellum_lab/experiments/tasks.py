@@ -106,14 +106,20 @@ def contour_plan(center: Sequence[float], radius: float, n_points: int, toleranc
 
 def random_plan(robot: PlanarUR3, rng: np.random.Generator, start: Sequence[float], n_targets: int,
                 min_distance: float, max_distance: float, margin: float, tolerance: float, timeout_s: float,
-                max_tries: int = 10000) -> TaskPlan:
+                max_tries: int = 10000, region_center: Sequence[float] | None = None,
+                region_radius: float | None = None) -> TaskPlan:
+    """Random reachable targets, each ``min_distance``…``max_distance`` from the previous one, with the
+    straight path inside the workspace; with a region, also within ``region_radius`` of its centre."""
     lo, hi = robot.lower + margin, robot.upper - margin
+    centre = None if region_center is None or region_radius is None else np.asarray(region_center, float)
     prev = np.asarray(start, float)
     goals: list[Goal] = []
     for i in range(n_targets):
         for _ in range(max_tries):
             x = robot.fk(rng.uniform(lo, hi))
             d = float(np.linalg.norm(x - prev))
+            if centre is not None and float(np.linalg.norm(x - centre)) > region_radius:
+                continue
             if min_distance <= d <= max_distance and robot.segment_in_workspace(prev, x, margin):
                 break
         else:

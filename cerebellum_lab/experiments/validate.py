@@ -102,6 +102,11 @@ def validate_task_values(t: Mapping[str, Any]) -> None:
         if not t["min_distance"] < t["max_distance"]:
             raise ConfigError("task.min_distance", t["min_distance"], "must be < task.max_distance")
         _pair(t["start"], "task.start")
+        region = t.get("region") or {}
+        if region.get("radius") is not None:
+            if not region["radius"] > 0:
+                raise ConfigError("task.region.radius", region["radius"], "must be > 0 m (or null: no region)")
+            _pair(region.get("center"), "task.region.center")
 
 
 def check_in_workspace(robot: PlanarUR3, points: np.ndarray, margin: float, key: str, value: Any,

@@ -29,6 +29,15 @@ smith:
   # present state (one network run per period fewer, mismatched by τ).
   teach_with: replay
   learning: true            # the CB learns online from e_pred
+  # Anti-windup: |ẋ_in| ≤ 3·|ẋ_ref|. Where the DM is off by more than ~90° no correction of its input
+  # converges and the integral would wind up into an orbit around the target (measured); the bound
+  # keeps the command finite there.
+  max_input_ratio: 3.0
+  # First-order filter (time constant in periods) on e_pred where it enters ẋ_pred and x̂ (teaching
+  # uses the raw e_pred). The camera velocity is noisy (0.2 px on a 0.69 mm pixel → ≈ 2.5 mm/s per
+  # reading at 80 ms, half the reaching speed); unfiltered, that noise is fed straight into the DM's
+  # input. 0 = no filter (the paper's equation as written).
+  e_pred_filter_periods: 0.0
 
 cb:
   network:

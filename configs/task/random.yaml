@@ -13,3 +13,7 @@ tolerance: 0.001            # m, as the radial task
 timeout_s: 120.0            # s; 3x the nominal time of the longest allowed reach (0.2 m / 5 mm/s = 40 s)
 # Targets are FK images of joint angles drawn uniformly inside the range shrunk by robot.workspace_margin_deg,
 # redrawn until the whole straight path from the previous target stays inside that margin workspace.
+# region: optionally keep the targets within `radius` m of `center` (null: the whole margin workspace).
+region:
+  center: null
+  radius: null

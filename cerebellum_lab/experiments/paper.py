@@ -1,0 +1,300 @@
+"""The paper's three experiments, each with and without the cerebellum on the same targets and seed.
+
+``job: paper`` with ``paper.experiment`` one of:
+
+- ``random_reach`` — random target reaching. The DM alone reaches the random targets
+  (``without_cb/``); then DM + CB repeats the same reaches, learning, for at least
+  ``paper.training_iterations`` iterations (the paper: "after ca. 10000 training iterations") in
+  ``training/epoch_NN/``; then the same reaches once more with the trained CB (``with_cb/``).
+- ``radial`` — the 8-target star. The DM alone reaches each target once (``without_cb/``); DM + CB
+  reaches every target ``paper.rounds`` times in rounds (``with_cb/``, learning throughout); the
+  snapshots are the DM alone (0) and the k-th repetition with the CB (the paper's 0, 4 and 8).
+  ``with_cb`` reports the last round.
+- ``contour`` — the ∞ contour. The DM alone follows it once; DM + CB follows it
+  ``paper.training_laps`` times learning (``training/lap_NN/``), then once more (``with_cb/``).
+
+The cerebellum learns online in every DM + CB phase, as in the paper's closed loop. With
+``paper.ablation_frozen_cb`` a last phase (``frozen_cb/``) runs the same Smith loop with a cerebellum
+that never learns, separating what the learning adds from what the loop's use of e_pred does. ``summary.json``
+holds ``without_cb`` and ``with_cb`` (the task metrics, with standard deviations over reaches), the
+reductions, ``e_pred_per_cycle`` (mean |e_pred| per training cycle: per reach, per round or per lap)
+and where the DCN rasters at the beginning and the end of training are (``dcn_rasters.npz``).
+"""
+
+from __future__ import annotations
+
+import copy
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.experiments import run_dir as rd
+from cerebellum_lab.experiments.build import build_run
+from cerebellum_lab.experiments.runner import run_phase
+
+EXPERIMENTS = ("random_reach", "radial", "contour")
+REACHING_KEYS = ("mean_max_deviation_mm", "std_max_deviation_mm", "mean_reach_time_s", "success_rate")
+CONTOUR_KEYS = ("max_error_mm", "max_error_raw_mm", "mean_error_mm", "completion_time_s", "skipped_points")
+
+#: The paper's figures, for the report (as printed; the radial reaching time reads "ca. 120 %").
+PAPER_RESULTS = {
+    "random_reach": {"max_deviation_reduction_pct": 31.0, "max_deviation_reduction_sd_pct": 18.0,
+                     "reach_time_reduction_pct": 75.0},
+    "radial": {"max_deviation_reduction_pct": 55.0, "max_deviation_reduction_sd_pct": 35.0,
+               "reach_time_reduction_pct": 120.0},
+    "contour": {"max_error_mm": [8.0, 2.5], "completion_time_s": [46.0, 33.0]},
+}
+
+
+def _metrics(summary: dict[str, Any], reaches: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+    """The task metrics of a phase (of a subset of its reaches, when given)."""
+    if summary["task"] == "contour":
+        return {k: summary.get(k) for k in CONTOUR_KEYS}
+    reaches = summary["reaches"] if reaches is None else reaches
+    deviation = [r["max_deviation_mm"] for r in reaches]
+    times = [r["reach_time_s"] for r in reaches]
+    return {
+        "n_reaches": len(reaches),
+        "mean_max_deviation_mm": float(np.mean(deviation)),
+        "std_max_deviation_mm": float(np.std(deviation)),
+        "mean_reach_time_s": float(np.mean(times)),
+        "std_reach_time_s": float(np.std(times)),
+        "success_rate": float(np.mean([r["reached"] for r in reaches])),
+    }
+
+
+def _reductions(without: list[dict[str, Any]], with_: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per-reach reductions of the maximum deviation, and of the mean reaching time.
+
+    Reaches are paired by target (radial: the same target; random: the same plan, so the same order).
+    """
+    before = {tuple(np.round(r["target"], 6)): r for r in without}
+    pairs = [(before[tuple(np.round(r["target"], 6))], r) for r in with_ if tuple(np.round(r["target"], 6)) in before]
+    if not pairs:
+        return {}
+    dev = np.array([100.0 * (a["max_deviation_mm"] - b["max_deviation_mm"]) / a["max_deviation_mm"]
+                    for a, b in pairs if a["max_deviation_mm"] > 0])
+    t_without = float(np.mean([a["reach_time_s"] for a, _ in pairs]))
+    t_with = float(np.mean([b["reach_time_s"] for _, b in pairs]))
+    return {
+        "paired_reaches": len(pairs),
+        "max_deviation_reduction_pct": float(dev.mean()),
+        "max_deviation_reduction_sd_pct": float(dev.std()),
+        "reach_time_reduction_pct": 100.0 * (t_without - t_with) / t_without,
+        # the paper's radial "120 %" cannot be a fraction of the time without the CB; the same change
+        # relative to the time with the CB is given for comparison
+        "reach_time_change_relative_to_with_cb_pct": 100.0 * (t_without - t_with) / t_with,
+    }
+
+
+def _e_pred_cycles(controller: Any, summary: dict[str, Any], cycle_offset: int, per: str) -> list[dict[str, Any]]:
+    """Mean |e_pred| (mm/s) per training cycle of one phase, from the controller's log of the phase."""
+    log = np.array(controller.e_pred_log_t, dtype=float).reshape(-1, 3)
+    if summary["task"] == "contour" or per == "phase":
+        spans = [(0.0, float("inf"), {})]
+    else:
+        spans = [(r["t_start"], r["t_end"], {"target_index": r.get("target_index"), "repetition": r.get("repetition")})
+                 for r in summary["reaches"]]
+    cycles = []
+    for n, (t0, t1, extra) in enumerate(spans):
+        inside = log[(log[:, 0] >= t0) & (log[:, 0] <= t1)]
+        if not len(inside):
+            continue
+        mean_abs = np.abs(inside[:, 1:]).mean(axis=0) * 1000.0
+        cycles.append({"cycle": cycle_offset + n, "e_pred_mm_s": mean_abs.tolist(),
+                       "e_pred_norm_mm_s": float(np.linalg.norm(mean_abs)), **{k: v for k, v in extra.items()
+                                                                              if v is not None}})
+    return cycles
+
+
+def _dm_only(plain: dict[str, Any]) -> dict[str, Any]:
+    """The same run with the DM alone (the DM part of the dm_cb controller, same weights)."""
+    config = copy.deepcopy(plain)
+    config["controller"] = copy.deepcopy(plain["controller"]["dm"])
+    return config
+
+
+def _with_task(plain: dict[str, Any], **task: Any) -> dict[str, Any]:
+    config = copy.deepcopy(plain)
+    config["task"].update(task)
+    return config
+
+
+def _check(plain: dict[str, Any]) -> dict[str, Any]:
+    paper = plain.get("paper") or {}
+    if paper.get("experiment") not in EXPERIMENTS:
+        raise ConfigError("paper.experiment", paper.get("experiment"), f"choose one of {list(EXPERIMENTS)}")
+    if plain["controller"]["name"] != "dm_cb":
+        raise ConfigError("controller", plain["controller"]["name"], "the paper's experiments need controller=dm_cb")
+    task = {"random_reach": "random", "radial": "radial", "contour": "contour"}[paper["experiment"]]
+    if plain["task"]["name"] != task:
+        raise ConfigError("task", plain["task"]["name"], f"paper.experiment={paper['experiment']} needs task={task}")
+    for key in ("training_iterations", "rounds", "training_laps"):
+        if key in paper and not int(paper[key]) >= 0:
+            raise ConfigError(f"paper.{key}", paper[key], "must be an integer ≥ 0")
+    return paper
+
+
+def _dcn_rasters(out: Path, first: Path, last: Path, window_s: float = 4.0) -> str | None:
+    """Save the DCN spikes of the first ``window_s`` of training (in ``first``) and of its last
+    ``window_s`` (in ``last``) to dcn_rasters.npz: the paper's rasters "at the beginning and the end"."""
+    from cerebellum_lab.recording import read_run
+
+    arrays: dict[str, np.ndarray] = {}
+    for name, folder in (("start", first), ("end", last)):
+        log = read_run(folder / rd.LOG).get("/cerebellum/dcn_spikes")
+        if not log or not len(log["t"]):
+            return None
+        message_t = np.asarray(log["t"])[np.asarray(log["message"], dtype=int)]
+        if name == "start":
+            keep = message_t <= message_t.min() + window_s
+        else:
+            keep = message_t >= message_t.max() - window_s
+        arrays[f"{name}_t_s"] = message_t[keep]
+        arrays[f"{name}_step"] = np.asarray(log["steps"])[keep].astype(np.int64)
+        arrays[f"{name}_neuron"] = np.asarray(log["neurons"])[keep].astype(np.int32)
+    np.savez_compressed(out / "dcn_rasters.npz", **arrays)
+    return "dcn_rasters.npz"
+
+
+def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
+    """Run ``paper.experiment`` and write its folder; returns the summary."""
+    paper = _check(plain)
+    experiment = paper["experiment"]
+    started = time.perf_counter()
+    setup = build_run(plain)  # validates everything and trains or loads the DM before any file is written
+    controller = setup.controller
+    out.mkdir(parents=True, exist_ok=True)
+    rd.claim(out)
+    from omegaconf import OmegaConf
+
+    rd.write_text_atomic(out / rd.CONFIG, OmegaConf.to_yaml(OmegaConf.create(plain)))
+    phases: dict[str, Any] = {}
+    cycles: list[dict[str, Any]] = []
+    controller.e_pred_log_t = []
+
+    def phase(name: str, config: dict[str, Any], learning: bool | None = None, carry: bool = True,
+              figures: bool | None = None) -> dict[str, Any]:
+        print(f"paper/{experiment}: {name}", file=sys.stderr, flush=True)
+        t0 = time.perf_counter()
+        if carry:
+            controller.e_pred_log_t = []
+            summary, _, _ = run_phase(config, out / name, controller=controller, figures=figures)
+        else:
+            summary, _, phase_setup = run_phase(config, out / name, figures=figures)
+            phase_setup.controller.close()
+        phases[name] = {"folder": name, "wall_s": time.perf_counter() - t0, "iterations": summary["iterations"]}
+        return summary
+
+    alone = _dm_only(plain)
+    if experiment == "radial":  # the DM alone does not learn: one reach per target is its measurement
+        alone["task"]["repetitions"] = 1
+    without = phase("without_cb", alone, carry=False)
+    training_folders: list[Path] = []
+    snapshots: dict[str, Any] = {}
+    if experiment == "random_reach":
+        done, epoch = 0, 0
+        while done < int(paper["training_iterations"]):
+            name = f"training/epoch_{epoch:02d}"
+            s = phase(name, plain, figures=False)
+            cycles += _e_pred_cycles(controller, s, len(cycles), per="reach")
+            training_folders.append(out / name)
+            done += s["iterations"]
+            epoch += 1
+        with_cb = phase("with_cb", plain)
+        cycles += _e_pred_cycles(controller, with_cb, len(cycles), per="reach")
+        with_metrics = _metrics(with_cb)
+        reductions = _reductions(without["reaches"], with_cb["reaches"])
+    elif experiment == "radial":
+        rounds = int(paper["rounds"])
+        with_cb = phase("with_cb", _with_task(plain, repetitions=rounds, order="by_round"))
+        training_folders = [out / "with_cb"]
+        reaches = with_cb["reaches"]
+        per_round = [[r for r in reaches if r["repetition"] == k] for k in range(rounds)]
+        cycles = _e_pred_cycles(controller, with_cb, 0, per="reach")
+        snapshots_e_pred = _round_means(cycles, rounds)
+        snapshots = {"0": {"source": "without_cb", **_metrics(without)}, "e_pred_per_round": snapshots_e_pred}
+        for k in paper.get("snapshots", [4, 8]):
+            if 1 <= int(k) <= rounds:
+                snapshots[str(k)] = {"source": "with_cb", "repetition": int(k) - 1,
+                                     **_metrics(with_cb, per_round[int(k) - 1])}
+        with_metrics = _metrics(with_cb, per_round[-1])
+        reductions = _reductions(without["reaches"], per_round[-1])
+    else:
+        for lap in range(int(paper["training_laps"])):
+            name = f"training/lap_{lap:02d}"
+            s = phase(name, plain, figures=False)
+            cycles += _e_pred_cycles(controller, s, len(cycles), per="phase")
+            training_folders.append(out / name)
+        with_cb = phase("with_cb", plain)
+        cycles += _e_pred_cycles(controller, with_cb, len(cycles), per="phase")
+        with_metrics = _metrics(with_cb)
+        reductions = {
+            "max_error_reduction_pct": 100.0 * (without["max_error_mm"] - with_cb["max_error_mm"])
+            / without["max_error_mm"],
+            "completion_time_reduction_pct": 100.0 * (without["completion_time_s"] - with_cb["completion_time_s"])
+            / without["completion_time_s"],
+        }
+    frozen = None
+    if paper.get("ablation_frozen_cb", False):
+        # the same Smith loop with a cerebellum that never learns: what the learning itself adds
+        config = copy.deepcopy(plain)
+        config["controller"]["smith"]["learning"] = False
+        if experiment == "radial":
+            config["task"]["repetitions"] = 1
+        frozen = _metrics(phase("frozen_cb", config, carry=False))
+    first_training = training_folders[0] if training_folders else out / "with_cb"
+    rasters = _dcn_rasters(out, first_training, out / "with_cb") if plain.get("log_mcap", True) else None
+    summary = {
+        "job": "paper",
+        "experiment": experiment,
+        "task": plain["task"]["name"],
+        "controller": "dm_cb",
+        "seed": int(plain["seed"]),
+        "camera_delay": int(plain["robot"]["camera"]["delay"]),
+        "without_cb": _metrics(without),
+        "with_cb": with_metrics,
+        "frozen_cb": frozen,
+        "reduction": reductions,
+        "e_pred_per_cycle": cycles,
+        "snapshots": snapshots,
+        "phases": phases,
+        "dcn_rasters": rasters,
+        "paper": PAPER_RESULTS[experiment],
+        "wall_time_s": time.perf_counter() - started,
+        "dm_source": str(getattr(getattr(controller, "prepared", None), "path", "")),
+    }
+    rd.write_summary(out, summary)
+    controller.close()
+    return summary
+
+
+def _round_means(cycles: list[dict[str, Any]], rounds: int) -> list[dict[str, Any]]:
+    """Radial: the mean |e_pred| over the reaches of each round."""
+    out = []
+    for k in range(rounds):
+        inside = [c["e_pred_mm_s"] for c in cycles if c.get("repetition") == k]
+        if inside:
+            mean = np.mean(inside, axis=0)
+            out.append({"e_pred_mm_s": mean.tolist(), "e_pred_norm_mm_s": float(np.linalg.norm(mean))})
+    return out
+
+
+def describe_paper(summary: dict[str, Any]) -> str:
+    """The lines printed at the end of a paper experiment."""
+    w, c, r = summary["without_cb"], summary["with_cb"], summary["reduction"]
+    head = f"paper/{summary['experiment']} (seed {summary['seed']}, camera delay {summary['camera_delay']})"
+    if summary["task"] == "contour":
+        return (f"{head}: max error {w['max_error_mm']:.2f} → {c['max_error_mm']:.2f} mm, completion "
+                f"{w['completion_time_s']:.1f} → {c['completion_time_s']:.1f} s, skipped {w['skipped_points']} → "
+                f"{c['skipped_points']}; {summary['wall_time_s']:.0f} s wall")
+    return (f"{head}: max deviation {w['mean_max_deviation_mm']:.2f} ± {w['std_max_deviation_mm']:.2f} → "
+            f"{c['mean_max_deviation_mm']:.2f} ± {c['std_max_deviation_mm']:.2f} mm "
+            f"({r.get('max_deviation_reduction_pct', float('nan')):.0f} % ± "
+            f"{r.get('max_deviation_reduction_sd_pct', float('nan')):.0f} %), reach time "
+            f"{w['mean_reach_time_s']:.1f} → {c['mean_reach_time_s']:.1f} s "
+            f"({r.get('reach_time_reduction_pct', float('nan')):.0f} %); {summary['wall_time_s']:.0f} s wall")

@@ -1,0 +1,31 @@
+# @package _global_
+# The paper's random target reaching (section "Random Target Reaching"): the DM alone, then DM + CB
+# after ca. 10 000 training iterations on the same motions.
+#   cerebellum-lab experiment=paper/random_reach
+defaults:
+  - override /task: random
+  - override /controller: dm_cb
+
+job: paper
+paper:
+  experiment: random_reach
+  ablation_frozen_cb: true   # also run the Smith loop with a CB that never learns (frozen_cb/)
+  # "After ca. 10000 training iterations, the same motions are repeated with the active cerebellum":
+  # the reaches of the task are repeated (learning) until at least this many iterations have run.
+  training_iterations: 10000
+robot:
+  camera:
+    # The paper does not give its dead time D ("the delay in sensor readings and the time needed for the
+    # robot to take action"). 2 periods = 160 ms: a 30-fps camera with marker tracking and the robot's
+    # command latency. Sweep it: robot.camera.delay=0,1,2,3,5
+    delay: 2
+task:
+  n_targets: 10             # the paper's figure shows a handful of random reaches; 10 give a mean ± sd
+  # Targets within 15 cm of the centre shared with the radial star and the contour. Above y ≈ 0.38 m
+  # (shoulder raised beyond −90°) the Jacobian turns with the shoulder angle, which a two-layer map
+  # whose θ inputs add to its output cannot follow: the trained DM's direction error there is 70–90°
+  # (cerebellum-lab-grade-dm heat map), and there neither the DM nor the CB's correction (which needs
+  # the map within 90° of the truth) reach the targets. The paper notes such weak regions of its DM.
+  region:
+    center: [0.315, 0.2]
+    radius: 0.15
