@@ -24,6 +24,7 @@ from omegaconf import DictConfig, OmegaConf
 from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
 from cerebellum_lab.control.differential_map import DifferentialMap, DMCoding
 from cerebellum_lab.control.dm_training import (
+    CHECKPOINT_FORMAT,
     BabblingArm,
     BabblingSettings,
     BabblingTrainer,
@@ -121,28 +122,41 @@ def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
     return {**{k: r.get(k) for k in keep}, "camera": camera}
 
 
-def prepare_dm(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = True,
-               run_dir: Path | None = None) -> PreparedDM:
-    """Load the DM of ``controller.checkpoint``, or the cached one, or train and cache it."""
+def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNetwork, DMCoding, BabblingSettings,
+                                                                       dict[str, Any]]:
+    """The DM's network, coding and babbling settings, and the metadata its checkpoints carry."""
     cfg = _plain(cfg)
     spec = network_spec_from_config(cfg["network"], key="controller.network")
     network = compile_network(spec, ctx.seed)
     coding = dm_coding(cfg, ctx.robot.lower, ctx.robot.upper, ctx.dt)
     settings = babbling_settings(cfg)
-    fp = fingerprint({"network": cfg["network"], "coding": cfg["coding"], "babbling": cfg["babbling"],
-                      "robot": _robot_part(ctx.robot_config), "seed": ctx.seed})
+    fp = fingerprint({"format": CHECKPOINT_FORMAT, "network": cfg["network"], "coding": cfg["coding"],
+                      "babbling": cfg["babbling"], "robot": _robot_part(ctx.robot_config), "seed": ctx.seed})
     meta = {
         "fingerprint": fp, "n_neurons": network.n_neurons, "n_synapses": network.n_synapses,
         "projections": {k: s.size for k, s in network.projections.items()}, "seed": ctx.seed,
         "controller": {k: cfg[k] for k in ("network", "coding", "babbling")}, "robot": _robot_part(ctx.robot_config),
     }
+    return network, coding, settings, meta
+
+
+def cache_path(cfg: Mapping[str, Any], meta: Mapping[str, Any]) -> Path:
+    """Where the trained map of this configuration is cached."""
+    return Path(_plain(cfg).get("cache_dir") or "runs/cache/dm") / f"dm_{meta['fingerprint']}.npz"
+
+
+def prepare_dm(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = True,
+               run_dir: Path | None = None) -> PreparedDM:
+    """Load the DM of ``controller.checkpoint``, or the cached one, or train and cache it."""
+    cfg = _plain(cfg)
+    network, coding, settings, meta = dm_setup(cfg, ctx)
     checkpoint = cfg.get("checkpoint")
     if checkpoint:
         path = Path(checkpoint)
         arrays = load_checkpoint(path, meta)
         print(f"DM: weights from checkpoint {path}", file=sys.stderr)
         return PreparedDM(network, coding, arrays["weights"], "checkpoint", path, meta)
-    cache = Path(cfg.get("cache_dir") or "runs/cache/dm") / f"dm_{fp}.npz"
+    cache = cache_path(cfg, meta)
     if cache.is_file():
         arrays = load_checkpoint(cache, meta, require_same_fingerprint=True)
         print(f"DM: weights from cache {cache}", file=sys.stderr)

@@ -102,3 +102,55 @@ def plot_grade(result: GradeResult, title: str, save_to: str | Path | None = Non
     if save_to is not None:
         figure.savefig(save_to, dpi=150)
     return figure
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``cerebellum-lab-grade-dm CHECKPOINT [--grid N] [--directions D] [--out DIR]``.
+
+    Rebuilds the DM a checkpoint was trained for (its network, coding and robot are stored in it),
+    grades it and writes ``grade.json`` and ``dm_grade.png`` (default: next to the checkpoint).
+    """
+    import argparse
+    import json
+    import sys
+
+    from cerebellum_lab.control.dm_controller import dm_coding
+    from cerebellum_lab.control.dm_training import CheckpointError
+    from cerebellum_lab.experiments.build import build_robot
+    from cerebellum_lab.experiments.dm_babbling import grade_weights
+    from cerebellum_lab.network.compiler import compile_network
+    from cerebellum_lab.network.spec import SpecError, network_spec_from_config
+
+    parser = argparse.ArgumentParser(prog="cerebellum-lab-grade-dm", description=main.__doc__.splitlines()[0])
+    parser.add_argument("checkpoint", type=Path)
+    parser.add_argument("--grid", type=int, default=7, help="grid points per joint (default 7)")
+    parser.add_argument("--directions", type=int, default=8, help="directions per grid point (default 8)")
+    parser.add_argument("--speed", type=float, default=0.05, help="requested speed in m/s (default 0.05)")
+    parser.add_argument("--out", type=Path, default=None, help="output folder (default: the checkpoint's)")
+    args = parser.parse_args(argv)
+    if args.grid < 2 or args.directions < 1 or not args.speed > 0:
+        parser.error("need --grid ≥ 2, --directions ≥ 1 and --speed > 0")
+    try:
+        with np.load(args.checkpoint, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            weights = data["weights"]
+        robot_cfg = meta["robot"]
+        robot = build_robot(robot_cfg)
+        network = compile_network(network_spec_from_config(meta["controller"]["network"]), int(meta["seed"]))
+        if network.n_synapses != weights.size:
+            raise CheckpointError(f"{args.checkpoint}: {weights.size} weights for a network of {network.n_synapses}")
+        coding = dm_coding(meta["controller"], robot.lower, robot.upper, float(robot_cfg["control_period"]))
+    except (OSError, KeyError, ValueError, SpecError, CheckpointError) as error:
+        print(f"cerebellum-lab-grade-dm: error: {args.checkpoint}: not a usable DM checkpoint ({error})",
+              file=sys.stderr)
+        raise SystemExit(2) from None
+    result = grade_weights(network, coding, weights, robot, int(meta["seed"]), args.grid, args.directions, args.speed)
+    out = args.out or args.checkpoint.parent
+    out.mkdir(parents=True, exist_ok=True)
+    summary = result.summary()
+    (out / "grade.json").write_text(json.dumps({"checkpoint": str(args.checkpoint), **summary}, indent=2) + "\n")
+    plot_grade(result, f"DM {args.checkpoint.name}", out / "dm_grade.png")
+    print(f"direction error: mean {summary['direction_error_mean_deg']:.1f}°, median "
+          f"{summary['direction_error_median_deg']:.1f}°, 90th percentile {summary['direction_error_p90_deg']:.1f}°; "
+          f"magnitude ratio median {summary['magnitude_ratio_median']:.2f}; silent {summary['silent_fraction']:.0%}")
+    print(f"wrote {out / 'grade.json'} and {out / 'dm_grade.png'}")

@@ -1,0 +1,379 @@
+"""The paper's figures, drawn from a paper run folder on disk (``cerebellum-lab experiment=paper/...``).
+
+Everything here reads files only — ``summary.json``, the phase folders' ``summary.json`` and
+``log.mcap`` (via :func:`cerebellum_lab.recording.read_run`) and ``dcn_rasters.npz`` — never live
+controller objects, so a figure can be redrawn from an archived run, in the CLI report
+(:mod:`cerebellum_lab.analysis.report`) and in ``notebooks/paper_figures.ipynb`` alike.
+
+=========================  ==============================================  =========================
+function                    what                                            paper
+=========================  ==============================================  =========================
+:func:`reach_comparison`    reach paths without (red) / with (green) CB     Figs. 3 and 4
+:func:`star_snapshots`      the radial star at 0 and after k repetitions    Fig. 6 a/b/c
+:func:`contour_comparison`  ∞ contour without / with CB, filtered error     Fig. 7 a/b/c
+:func:`e_pred_over_cycles`  mean |e_pred| in x and y per training cycle     Fig. 5a
+:func:`dcn_rasters`         DCN spikes, beginning vs end of training        Fig. 5b
+=========================  ==============================================  =========================
+
+Each takes the run folder and an optional ``save_to`` PNG path and returns the matplotlib
+:class:`~matplotlib.figure.Figure`; :func:`draw_all` draws the ones that belong to the run's
+experiment. A folder that is not a paper run, or lacks a file a figure needs, raises
+:class:`PaperRunError` naming the folder and the file, so callers can report it in one line.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from cerebellum_lab.analysis import figures as fg
+from cerebellum_lab.experiments.run_dir import LOG, SUMMARY, read_summary
+from cerebellum_lab.recording import read_run
+
+#: DCN assemblies (neuron ranges within the 16 DCN neurons), in the order the experiment writes them.
+DCN_ASSEMBLIES: dict[str, tuple[int, int]] = {"x+": (0, 4), "x−": (4, 8), "y+": (8, 12), "y−": (12, 16)}
+DCN_COLORS = ("tab:blue", "tab:cyan", "tab:purple", "tab:pink")
+COLOR_FROZEN_CB = "tab:blue"
+#: The servo loop's default error filter, used only when a contour summary does not say its own.
+DEFAULT_FILTER_TAU_S = 0.5
+
+RunPath = str | Path
+
+
+class PaperRunError(ValueError):
+    """A folder is not a paper run, or misses a file a figure needs (message names both)."""
+
+
+# --- reading ------------------------------------------------------------------------------------------
+
+_LOG_CACHE: dict[tuple[str, int, int], dict[str, dict[str, np.ndarray]]] = {}
+_LOG_CACHE_SIZE = 4
+
+
+def paper_summary(run: RunPath) -> dict[str, Any]:
+    """The run's top-level ``summary.json``, checked to be a paper run (``job: paper``)."""
+    run = Path(run)
+    if not (run / SUMMARY).is_file():
+        raise PaperRunError(f"{run}: no {SUMMARY} (not a run folder, or the run did not finish)")
+    try:
+        summary = read_summary(run)
+    except ValueError as exc:  # JSONDecodeError
+        raise PaperRunError(f"{run}: {SUMMARY} is not valid JSON ({exc})") from exc
+    if summary.get("job") != "paper":
+        raise PaperRunError(f"{run}: not a paper run folder ({SUMMARY} job is {summary.get('job')!r}, "
+                            "expected 'paper'; make one with `cerebellum-lab experiment=paper/radial`)")
+    return summary
+
+
+def phase_summary(run: RunPath, phase: str) -> dict[str, Any]:
+    """The servo summary of one phase (``without_cb``, ``with_cb``, ``frozen_cb``, ``training/...``)."""
+    path = Path(run) / phase / SUMMARY
+    if not path.is_file():
+        raise PaperRunError(f"{run}: missing {phase}/{SUMMARY}")
+    return read_summary(path.parent)
+
+
+def phase_log(run: RunPath, phase: str) -> dict[str, dict[str, np.ndarray]]:
+    """``read_run`` of a phase's ``log.mcap``, cached by (path, mtime, size).
+
+    The radial figures read the same with_cb log twice (comparison and star); a long run's log takes
+    seconds to parse, so the last few are kept."""
+    path = Path(run) / phase / LOG
+    if not path.is_file():
+        raise PaperRunError(f"{run}: missing {phase}/{LOG} (was the run made with log_mcap=false?)")
+    stat = path.stat()
+    key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+    if key not in _LOG_CACHE:
+        if len(_LOG_CACHE) >= _LOG_CACHE_SIZE:
+            _LOG_CACHE.pop(next(iter(_LOG_CACHE)))
+        _LOG_CACHE[key] = read_run(path)
+    return _LOG_CACHE[key]
+
+
+def reach_paths(log: Mapping[str, Mapping[str, np.ndarray]], reaches: Sequence[Mapping[str, Any]]) -> list[np.ndarray]:
+    """True end-effector xy [K, 2] (m) between each reach's ``t_start`` and ``t_end``."""
+    if "/ee/true" not in log:
+        raise PaperRunError("the run log has no /ee/true topic")
+    t, xy = log["/ee/true"]["t"], log["/ee/true"]["xyz"][:, :2]
+    return [xy[(t >= float(r["t_start"]) - 1e-9) & (t <= float(r["t_end"]) + 1e-9)] for r in reaches]
+
+
+def _select_repetition(reaches: Sequence[Mapping[str, Any]], repetition: int | None) -> list[Mapping[str, Any]]:
+    """The reaches of one repetition (radial), or all when reaches carry no repetition."""
+    if repetition is None or not any("repetition" in r for r in reaches):
+        return list(reaches)
+    return [r for r in reaches if r.get("repetition") == repetition]
+
+
+def _starts_targets(reaches: Sequence[Mapping[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
+    return (np.array([r["start"] for r in reaches], dtype=float).reshape(-1, 2),
+            np.array([r["target"] for r in reaches], dtype=float).reshape(-1, 2))
+
+
+def _save(fig: Figure, save_to: RunPath | None) -> Figure:
+    if save_to is not None:
+        save_to = Path(save_to)
+        save_to.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(save_to, dpi=fg.DPI)
+    return fig
+
+
+def _run_label(run: RunPath, summary: Mapping[str, Any]) -> str:
+    return f"{summary.get('experiment')} · seed {summary.get('seed')} · camera delay {summary.get('camera_delay')}"
+
+
+# --- reaching -------------------------------------------------------------------------------------------
+
+
+def _comparison_reaches(run: RunPath, summary: Mapping[str, Any]) -> dict[str, list[Mapping[str, Any]]]:
+    """The reaches each condition is judged on: radial uses the first DM-alone repetition and the
+    last CB round (what ``summary.with_cb`` reports); random reaching uses every reach."""
+    without = phase_summary(run, "without_cb")["reaches"]
+    with_cb = phase_summary(run, "with_cb")["reaches"]
+    if summary.get("experiment") == "radial":
+        reps = [r.get("repetition") for r in with_cb if r.get("repetition") is not None]
+        without = _select_repetition(without, 0)
+        with_cb = _select_repetition(with_cb, max(reps) if reps else None)
+    return {"without_cb": without, "with_cb": with_cb}
+
+
+def reach_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
+    """Reach paths without (red) and with (green) the cerebellum against the straight lines.
+
+    Left: every reach (the paper's Fig. 3, random target reaching); right: the reach the DM alone
+    deviated most on, both conditions (the paper's Fig. 4, "an example of the reaching process").
+    Radial runs are drawn the same way with the last CB round. Legends carry the mean max deviation
+    from ``summary.json`` so the picture and the report's numbers can be matched at a glance."""
+    summary = paper_summary(run)
+    if summary.get("task") not in ("random", "radial"):
+        raise PaperRunError(f"{run}: reach_comparison needs a reaching experiment, not {summary.get('experiment')!r}")
+    sel = _comparison_reaches(run, summary)
+    paths = {name: reach_paths(phase_log(run, name), reaches) for name, reaches in sel.items()}
+    fig = Figure(figsize=(11.0, 5.0), layout="constrained")
+    ax_all, ax_one = fig.subplots(1, 2)
+    styles = {"without_cb": ("without CB", fg.COLOR_WITHOUT_CB), "with_cb": ("with CB", fg.COLOR_WITH_CB)}
+    for i, (name, reaches) in enumerate(sel.items()):
+        label, color = styles[name]
+        dev = summary.get(name, {}).get("mean_max_deviation_mm")
+        if dev is not None:
+            label += f" (mean max dev. {dev:.1f} mm)"
+        starts, targets = _starts_targets(reaches)
+        fg.plot_reaches(paths[name], starts, targets, ax=ax_all, label=label, color=color, show_reference=(i == 0),
+                        title="All reaches")
+    # the example: the target the DM alone deviated most on, matched by target position
+    worst = max(sel["without_cb"], key=lambda r: r["max_deviation_mm"])
+    key = tuple(np.round(worst["target"], 6))
+    for i, (name, reaches) in enumerate(sel.items()):
+        label, color = styles[name]
+        match = [(r, p) for r, p in zip(reaches, paths[name], strict=True) if tuple(np.round(r["target"], 6)) == key]
+        if not match:
+            continue
+        r, p = match[0]
+        starts, targets = _starts_targets([r])
+        text = f"{label.split(' (')[0]}: max dev. {r['max_deviation_mm']:.1f} mm, {r['reach_time_s']:.1f} s"
+        fg.plot_reaches([p], starts, targets, ax=ax_one, color=color, show_reference=(i == 0), label=text,
+                        title="Example reach")
+    title = "Random target reaching" if summary.get("task") == "random" else "Radial reaching (last round)"
+    fig.suptitle(f"{title} — {_run_label(run, summary)}")
+    return _save(fig, save_to)
+
+
+def star_snapshots(run: RunPath, save_to: RunPath | None = None) -> Figure:
+    """The radial star before training (the DM alone, red) and at each snapshot repetition with the
+    cerebellum (green): the paper's Fig. 6 a/b/c (0, 4 and 8 repetitions).
+
+    The snapshot keys and repetitions come from ``summary.json["snapshots"]``; the paths are
+    ``with_cb/log.mcap`` between ``t_start`` and ``t_end`` of the reaches with that repetition."""
+    summary = paper_summary(run)
+    if summary.get("experiment") != "radial":
+        raise PaperRunError(f"{run}: star_snapshots needs a radial run, not {summary.get('experiment')!r}")
+    snapshots = summary.get("snapshots") or {}
+    without = _select_repetition(phase_summary(run, "without_cb")["reaches"], 0)
+    with_cb = phase_summary(run, "with_cb")["reaches"]
+    panels: list[tuple[str, str, list[np.ndarray], list[Mapping[str, Any]], str]] = [
+        ("0", "0: DM alone", reach_paths(phase_log(run, "without_cb"), without), without, fg.COLOR_WITHOUT_CB)]
+    for key in sorted((k for k in snapshots if k.isdigit() and k != "0"), key=int):
+        reaches = _select_repetition(with_cb, int(snapshots[key]["repetition"]))
+        panels.append((key, f"{key} repetition{'s' if int(key) > 1 else ''} with CB",
+                       reach_paths(phase_log(run, "with_cb"), reaches), reaches, fg.COLOR_WITH_CB))
+    centre = np.asarray((with_cb or without)[0]["start"], dtype=float)
+    fig = Figure(figsize=(4.0 * len(panels), 4.4), layout="constrained")
+    axes = fig.subplots(1, len(panels), sharex=True, sharey=True, squeeze=False)[0]
+    for n, (ax, (key, name, paths, reaches, color)) in enumerate(zip(axes, panels, strict=True)):
+        metrics = snapshots.get(key, {})
+        dev = metrics.get("mean_max_deviation_mm")
+        title = f"({chr(ord('a') + n)}) {name}" + (f"\nmean max dev. {dev:.1f} mm" if dev is not None else "")
+        _, targets = _starts_targets(reaches)
+        fg.plot_star(paths, centre, targets, ax=ax, color=color, title=title)
+        if n and ax.get_legend() is not None:
+            ax.get_legend().remove()
+    fig.suptitle(f"Radial reaching — {_run_label(run, summary)}")
+    return _save(fig, save_to)
+
+
+# --- contour ---------------------------------------------------------------------------------------------
+
+
+def contour_error(run: RunPath, phase: str) -> tuple[np.ndarray, np.ndarray, float]:
+    """(t from the phase start [s], distance of /ee/true to the closed contour [mm], the phase's
+    filter time constant [s]) — the paper's contour error before its first-order filter."""
+    s = phase_summary(run, phase)
+    log = phase_log(run, phase)
+    t, xy = log["/ee/true"]["t"], log["/ee/true"]["xyz"][:, :2]
+    err = fg.distance_to_closed_polyline(xy, np.asarray(s["contour_points"], dtype=float)) * 1000.0
+    tau = float(s.get("filter_time_constant_s") or s.get("error_filter_tau_s") or DEFAULT_FILTER_TAU_S)
+    return t - (t[0] if t.size else 0.0), err, tau
+
+
+def contour_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
+    """The ∞ contour (a) without and (b) with the cerebellum, and (c) the contour error over time
+    for both, filtered with the run's own first-order filter constant (the paper's Fig. 7).
+
+    The frozen-CB ablation, when the run has one, is added to (c) in blue. Legends quote the
+    summary's max error and completion time, the numbers the report compares with the paper's."""
+    summary = paper_summary(run)
+    if summary.get("experiment") != "contour":
+        raise PaperRunError(f"{run}: contour_comparison needs a contour run, not {summary.get('experiment')!r}")
+    fig = Figure(figsize=(11.0, 8.0), layout="constrained")
+    grid = fig.add_gridspec(2, 2, height_ratios=[1.2, 1.0])
+    ax_a, ax_b = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
+    ax_c = fig.add_subplot(grid[1, :])
+    phases = [("without_cb", "without CB", fg.COLOR_WITHOUT_CB, ax_a), ("with_cb", "with CB", fg.COLOR_WITH_CB, ax_b)]
+    if summary.get("frozen_cb") and (Path(run) / "frozen_cb" / LOG).is_file():
+        phases.append(("frozen_cb", "frozen CB", COLOR_FROZEN_CB, None))
+    for n, (phase, label, color, ax) in enumerate(phases):
+        s = phase_summary(run, phase)
+        log = phase_log(run, phase)
+        if ax is not None:
+            fg.plot_contour(log["/ee/true"]["xyz"][:, :2], s["contour_points"], ax=ax, label=label, color=color,
+                            title=f"({chr(ord('a') + n)}) {label}: {s.get('skipped_points', '?')} points skipped")
+        t, err, tau = contour_error(run, phase)
+        m = summary.get(phase) or {}
+        text = label
+        if m.get("max_error_mm") is not None and m.get("completion_time_s") is not None:
+            text += f" (max {m['max_error_mm']:.1f} mm, {m['completion_time_s']:.1f} s)"
+        fg.plot_error_over_time(t, err, label=text, ax=ax_c, color=color, smooth_tau_s=tau,
+                                title=f"(c) contour error, first-order filter τ = {tau:g} s")
+    fig.suptitle(f"Contour following — {_run_label(run, summary)}")
+    return _save(fig, save_to)
+
+
+# --- learning ---------------------------------------------------------------------------------------------
+
+
+def e_pred_over_cycles(run: RunPath, save_to: RunPath | None = None) -> Figure:
+    """Mean |e_pred| in x and y (mm/s) per training cycle, from ``summary.json["e_pred_per_cycle"]``
+    (the paper's Fig. 5a: the discrepancy between prediction and real motion falling with training).
+
+    A cycle is one reach (random, radial) or one lap (contour)."""
+    summary = paper_summary(run)
+    cycles = summary.get("e_pred_per_cycle") or []
+    if not cycles:
+        raise PaperRunError(f"{run}: {SUMMARY} has no e_pred_per_cycle entries")
+    c = np.array([k["cycle"] for k in cycles], dtype=float)
+    e = np.array([k["e_pred_mm_s"] for k in cycles], dtype=float).reshape(-1, 2)
+    fig = Figure(figsize=(7.0, 3.6), layout="constrained")
+    ax: Axes = fig.add_subplot()
+    marker = "o" if len(c) <= 60 else None
+    ax.plot(c, e[:, 0], marker=marker, markersize=3, color="tab:blue", label=r"$|e^{x}_{pred}|$")
+    ax.plot(c, e[:, 1], marker=marker, markersize=3, color="tab:orange", label=r"$|e^{y}_{pred}|$")
+    ax.set_xlabel("training cycle (lap)" if summary.get("task") == "contour" else "training cycle (reach)")
+    ax.set_ylabel("mean |e_pred| [mm/s]")
+    ax.set_ylim(bottom=0.0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    ax.set_title(f"Sensory prediction error per cycle — {_run_label(run, summary)}", fontsize="medium")
+    return _save(fig, save_to)
+
+
+def load_dcn_rasters(run: RunPath) -> dict[str, np.ndarray]:
+    """The arrays of ``dcn_rasters.npz`` (``start_*`` / ``end_*``: ``t_s``, ``step``, ``neuron``)."""
+    summary = paper_summary(run)
+    name = summary.get("dcn_rasters")
+    if not name:
+        raise PaperRunError(f"{run}: the run saved no DCN rasters (summary dcn_rasters is null; log_mcap=false?)")
+    path = Path(run) / name
+    if not path.is_file():
+        raise PaperRunError(f"{run}: missing {name}")
+    with np.load(path) as data:
+        return {k: data[k] for k in data.files}
+
+
+def dcn_rasters(run: RunPath, save_to: RunPath | None = None) -> Figure:
+    """DCN spike rasters at the beginning and at the end of training, neurons grouped (and
+    coloured) by the four assemblies x+, x−, y+, y− (the paper's Fig. 5b).
+
+    Time is the network's 1-ms step counted from the first step of each window, so both panels
+    share one axis; the panel titles give the simulated time each window covers."""
+    summary = paper_summary(run)
+    data = load_dcn_rasters(run)
+    fig = Figure(figsize=(11.0, 4.0), layout="constrained")
+    axes = fig.subplots(1, 2, sharey=True)
+    for ax, (key, name) in zip(axes, (("start", "beginning"), ("end", "end")), strict=True):
+        steps, neurons, t_s = data[f"{key}_step"], data[f"{key}_neuron"], data[f"{key}_t_s"]
+        rel = steps - (steps.min() if steps.size else 0)
+        span = f" (t = {t_s.min():.1f}–{t_s.max():.1f} s)" if t_s.size else " (no spikes)"
+        title = f"{name} of training{span}"
+        for (lo, hi), color in zip(DCN_ASSEMBLIES.values(), DCN_COLORS, strict=True):
+            sel = (neurons >= lo) & (neurons < hi)
+            fg.plot_raster(rel[sel], neurons[sel], ax=ax, color=color, title=title)
+        fg.plot_raster([], [], ax=ax, groups=DCN_ASSEMBLIES, title=title)
+        ax.set_xlabel("network time from window start [ms]")
+    fig.suptitle(f"DCN spikes — {_run_label(run, summary)}")
+    return _save(fig, save_to)
+
+
+# --- all of a run -------------------------------------------------------------------------------------------
+
+#: experiment → the figures that belong to it, in the paper's order (file stem → drawer).
+FIGURES: dict[str, dict[str, Callable[..., Figure]]] = {
+    "random_reach": {"reach_comparison": reach_comparison, "e_pred_over_cycles": e_pred_over_cycles,
+                     "dcn_rasters": dcn_rasters},
+    "radial": {"star_snapshots": star_snapshots, "reach_comparison": reach_comparison,
+               "e_pred_over_cycles": e_pred_over_cycles, "dcn_rasters": dcn_rasters},
+    "contour": {"contour_comparison": contour_comparison, "e_pred_over_cycles": e_pred_over_cycles,
+                "dcn_rasters": dcn_rasters},
+}
+
+
+def draw_all(run: RunPath, out_dir: RunPath) -> list[Path]:
+    """Draw every figure of the run's experiment into ``out_dir/<name>.png``; returns the paths.
+
+    Figures are closed after saving (they are plain ``Figure`` objects, so dropping them frees them)."""
+    summary = paper_summary(run)
+    experiment = summary.get("experiment")
+    if experiment not in FIGURES:
+        raise PaperRunError(f"{run}: unknown paper experiment {experiment!r}; known: {sorted(FIGURES)}")
+    out_dir = Path(out_dir)
+    written = []
+    for name, draw in FIGURES[experiment].items():
+        if name == "dcn_rasters" and not summary.get("dcn_rasters"):
+            continue  # the run did not record spikes: nothing to draw, not an error
+        path = out_dir / f"{name}.png"
+        draw(run, save_to=path)
+        written.append(path)
+    return written
+
+
+__all__ = [
+    "DCN_ASSEMBLIES",
+    "FIGURES",
+    "PaperRunError",
+    "contour_comparison",
+    "contour_error",
+    "dcn_rasters",
+    "draw_all",
+    "e_pred_over_cycles",
+    "load_dcn_rasters",
+    "paper_summary",
+    "phase_log",
+    "phase_summary",
+    "reach_comparison",
+    "reach_paths",
+    "star_snapshots",
+]

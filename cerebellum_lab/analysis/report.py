@@ -1,0 +1,322 @@
+"""``cerebellum-lab-report RUN_DIR... [--out DIR]``: the paper's figures beside ours, from paper run folders.
+
+For each paper run folder (``cerebellum-lab experiment=paper/...``) the report reads ``summary.json``
+and writes to ``--out`` (default ``runs/report/<time>/``):
+
+- ``report.md``: per run a comparison table (ours vs the paper's printed numbers), the absolute
+  metrics without / with / frozen CB, the radial snapshots, the wall time per phase and links to the
+  figures;
+- ``report.json``: the same tables as data (values copied from ``summary.json`` unchanged, so a
+  number in the report can always be traced back to the run);
+- ``<experiment>_<run folder name>/*.png``: every figure of :func:`~cerebellum_lab.analysis.paper_figures.draw_all`.
+
+Sign convention: the paper says "reduced by 31 %", the summaries store ``*_reduction_pct`` (positive
+= smaller with the CB). The tables show the *change* with the CB, ``−reduction``, so "−31 %" reads as
+in the paper's sentences, and a positive number is a worsening.
+
+All folders are checked before anything is written: a folder that is not a paper run, or lacks a
+file the report needs, is named in one line on stderr and the exit code is 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from cerebellum_lab.analysis import paper_figures as pf
+from cerebellum_lab.experiments.run_dir import LOG, SUMMARY, write_text_atomic
+from cerebellum_lab.paths import REPO_ROOT
+
+#: Phase folders a paper run must have, for the figures and the per-phase numbers.
+REQUIRED_PHASES = ("without_cb", "with_cb")
+
+Row = dict[str, Any]
+
+
+def _neg(x: float | None) -> float | None:
+    return None if x is None else -float(x)
+
+
+def _pct(x: float | None, sd: float | None = None) -> str:
+    if x is None:
+        return "–"
+    if round(x, 1) == 0:
+        x = 0.0  # no "−0.0 %"
+    text = f"{x:+.1f} %".replace("-", "−")
+    if sd is not None:
+        text += f" ± {sd:.1f} %"
+    return text
+
+
+def _num(x: Any, fmt: str = ".2f") -> str:
+    if x is None:
+        return "–"
+    if isinstance(x, (bool, int)):
+        return str(x)
+    return format(float(x), fmt)
+
+
+def check_run(run: Path) -> dict[str, Any]:
+    """The run's summary, after checking that everything the report reads is on disk.
+
+    Raises :class:`~cerebellum_lab.analysis.paper_figures.PaperRunError` naming the folder."""
+    summary = pf.paper_summary(run)
+    if summary.get("experiment") not in pf.FIGURES:
+        raise pf.PaperRunError(f"{run}: unknown paper experiment {summary.get('experiment')!r}")
+    phases = list(REQUIRED_PHASES) + (["frozen_cb"] if summary.get("frozen_cb") else [])
+    for phase in phases:
+        for name in (SUMMARY, LOG):
+            if not (run / phase / name).is_file():
+                raise pf.PaperRunError(f"{run}: missing {phase}/{name}")
+    if summary.get("dcn_rasters") and not (run / summary["dcn_rasters"]).is_file():
+        raise pf.PaperRunError(f"{run}: missing {summary['dcn_rasters']}")
+    for key in ("without_cb", "with_cb", "reduction"):
+        if not isinstance(summary.get(key), dict):
+            raise pf.PaperRunError(f"{run}: {SUMMARY} has no {key!r} table (an unfinished or older run?)")
+    return summary
+
+
+# --- the tables ------------------------------------------------------------------------------------------
+
+
+def _reaching_comparison(summary: dict[str, Any]) -> list[Row]:
+    """Ours vs the paper for random and radial reaching (changes in %, negative = reduction)."""
+    r, p = summary["reduction"], summary.get("paper") or {}
+    rel_without = r.get("reach_time_reduction_pct")
+    rel_with = r.get("reach_time_change_relative_to_with_cb_pct")
+    paper_t = p.get("reach_time_reduction_pct")
+    closer = None
+    if None not in (rel_without, rel_with, paper_t):
+        d_with, d_without = abs(rel_with - paper_t), abs(rel_without - paper_t)
+        closer = "with CB" if d_with < d_without else "without CB" if d_without < d_with else "with or without (equal)"
+    if summary["experiment"] == "radial":
+        convention = ("the paper's −120 % cannot be a fraction of the time without the CB (that would be a negative "
+                      "time), so its apparent convention is (t_without − t_with) / t_with, the row above; "
+                      f"for this run our number closer to the paper's is the one relative to the time {closer}")
+    else:
+        convention = ("the paper's −75 % is possible under either convention; the radial figure suggests "
+                      "(t_without − t_with) / t_with; for this run our number closer to the paper's is the one "
+                      f"relative to the time {closer}")
+    return [
+        {"quantity": "max deviation change (mean ± sd over reaches)", "unit": "%",
+         "measured": _neg(r.get("max_deviation_reduction_pct")), "measured_sd": r.get("max_deviation_reduction_sd_pct"),
+         "paper": _neg(p.get("max_deviation_reduction_pct")), "paper_sd": p.get("max_deviation_reduction_sd_pct"),
+         "source": "reduction.max_deviation_reduction_pct", "note": f"{r.get('paired_reaches')} paired reaches"},
+        {"quantity": "reaching time change, relative to the time without CB", "unit": "%",
+         "measured": _neg(rel_without), "measured_sd": None, "paper": _neg(paper_t), "paper_sd": None,
+         "source": "reduction.reach_time_reduction_pct", "note": "(t_without − t_with) / t_without"},
+        {"quantity": "reaching time change, relative to the time with CB", "unit": "%",
+         "measured": _neg(rel_with), "measured_sd": None, "paper": _neg(paper_t), "paper_sd": None,
+         "source": "reduction.reach_time_change_relative_to_with_cb_pct",
+         "note": "(t_without − t_with) / t_with"},
+        {"quantity": "reaching time: convention", "unit": "", "measured": None, "measured_sd": None, "paper": None,
+         "paper_sd": None, "source": None, "note": convention, "closer_convention": closer},
+    ]
+
+
+def _contour_comparison(summary: dict[str, Any]) -> list[Row]:
+    """Ours vs the paper for the ∞ contour: before → after pairs (the paper prints no change in %)."""
+    w, c, r, p = summary["without_cb"], summary["with_cb"], summary["reduction"], summary.get("paper") or {}
+    paper_err = p.get("max_error_mm") or [None, None]
+    paper_time = p.get("completion_time_s") or [None, None]
+
+    def change(pair: Sequence[float | None]) -> float | None:
+        return None if None in pair or not pair[0] else 100.0 * (pair[1] - pair[0]) / pair[0]
+
+    return [
+        {"quantity": "max contour error (filtered), without → with CB", "unit": "mm",
+         "measured": [w.get("max_error_mm"), c.get("max_error_mm")], "paper": list(paper_err),
+         "measured_change_pct": _neg(r.get("max_error_reduction_pct")), "paper_change_pct": change(paper_err),
+         "source": "without_cb.max_error_mm, with_cb.max_error_mm", "note": "paper: 'approximately 8 mm to 2.5 mm'"},
+        {"quantity": "contour completion time, without → with CB", "unit": "s",
+         "measured": [w.get("completion_time_s"), c.get("completion_time_s")], "paper": list(paper_time),
+         "measured_change_pct": _neg(r.get("completion_time_reduction_pct")), "paper_change_pct": change(paper_time),
+         "source": "without_cb.completion_time_s, with_cb.completion_time_s",
+         "note": "paper: 'approximately 46 s to 33 s'"},
+        {"quantity": "skipped contour points, without → with CB", "unit": "points",
+         "measured": [w.get("skipped_points"), c.get("skipped_points")], "paper": None,
+         "measured_change_pct": None, "paper_change_pct": None,
+         "source": "without_cb.skipped_points, with_cb.skipped_points",
+         "note": "not reported in the paper (a point is skipped after 1 s without reaching it)"},
+    ]
+
+
+def run_report(run: Path, summary: dict[str, Any], figures: list[Path], out: Path) -> dict[str, Any]:
+    """One run's entry of report.json."""
+    comparison = _contour_comparison(summary) if summary["task"] == "contour" else _reaching_comparison(summary)
+    snapshots = {k: v for k, v in (summary.get("snapshots") or {}).items() if k.isdigit()}
+    cycles = summary.get("e_pred_per_cycle") or []
+    return {
+        "run_dir": str(run),
+        "experiment": summary["experiment"],
+        "task": summary["task"],
+        "seed": summary.get("seed"),
+        "camera_delay": summary.get("camera_delay"),
+        "wall_time_s": summary.get("wall_time_s"),
+        "phases": summary.get("phases") or {},
+        "comparison": comparison,
+        "absolute": {k: summary.get(k) for k in ("without_cb", "with_cb", "frozen_cb")},
+        "snapshots": snapshots,
+        "e_pred_first_last_mm_s": ([cycles[0]["e_pred_norm_mm_s"], cycles[-1]["e_pred_norm_mm_s"]] if cycles else None),
+        "n_cycles": len(cycles),
+        "figures": [str(f.relative_to(out)) for f in figures],
+    }
+
+
+# --- markdown -------------------------------------------------------------------------------------------
+
+
+def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return lines
+
+
+def comparison_cells(entry: dict[str, Any]) -> list[list[str]]:
+    """[quantity, ours, paper, note] per comparison row, formatted (also the printed summary table)."""
+    cells = []
+    for row in entry["comparison"]:
+        if row["unit"] == "%":
+            ours, paper = _pct(row["measured"], row["measured_sd"]), _pct(row["paper"], row["paper_sd"])
+            if entry["experiment"] == "radial" and "time" in row["quantity"]:
+                paper += " (as printed)"
+        elif row["unit"] in ("mm", "s", "points"):
+            m, p = row["measured"], row["paper"]
+            ours = f"{_num(m[0], '.1f')} → {_num(m[1], '.1f')}"
+            if row.get("measured_change_pct") is not None:
+                ours += f" ({_pct(row['measured_change_pct'])})"
+            paper = "–" if p is None else f"{_num(p[0], 'g')} → {_num(p[1], 'g')} ({_pct(row['paper_change_pct'])})"
+        else:
+            ours, paper = "", ""
+        cells.append([row["quantity"] + (f" [{row['unit']}]" if row["unit"] not in ("", "%") else ""), ours, paper,
+                      row["note"]])
+    return cells
+
+
+def _absolute_rows(entry: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
+    a = entry["absolute"]
+    conditions = [k for k in ("without_cb", "with_cb", "frozen_cb") if a.get(k)]
+    header = ["metric", *[k.replace("_cb", " CB").replace("_", " ") for k in conditions]]
+    if entry["task"] == "contour":
+        keys = [("max_error_mm", "max error, filtered [mm]"), ("max_error_raw_mm", "max error, raw [mm]"),
+                ("mean_error_mm", "mean error [mm]"), ("completion_time_s", "completion time [s]"),
+                ("skipped_points", "skipped points")]
+        rows = [[label, *[_num(a[c].get(k)) for c in conditions]] for k, label in keys]
+    else:
+        rows = [
+            ["reaches", *[_num(a[c].get("n_reaches")) for c in conditions]],
+            ["max deviation, mean ± sd [mm]",
+             *[f"{_num(a[c].get('mean_max_deviation_mm'))} ± {_num(a[c].get('std_max_deviation_mm'))}"
+               for c in conditions]],
+            ["reaching time, mean ± sd [s]",
+             *[f"{_num(a[c].get('mean_reach_time_s'))} ± {_num(a[c].get('std_reach_time_s'))}" for c in conditions]],
+            ["success rate", *[_num(a[c].get("success_rate")) for c in conditions]],
+        ]
+    return header, rows
+
+
+def render_markdown(entries: list[dict[str, Any]], created: str) -> str:
+    """report.md: an overview table over all runs, then one section per run."""
+    lines = [f"# Paper report ({created})", "",
+             "Changes are with the cerebellum relative to the DM alone; negative = smaller with the CB "
+             "(the paper's \"reduced by 31 %\" reads −31 %).", "", "## Overview", ""]
+    overview = [[f"{e['experiment']} ({Path(e['run_dir']).name})", *c[:3]]
+                for e in entries for c in comparison_cells(e) if c[1] or c[2]]
+    lines += _md_table(["run", "quantity", "ours", "paper"], overview)
+    for e in entries:
+        lines += ["", f"## {e['experiment']} — `{e['run_dir']}`", "",
+                  f"Seed {e['seed']}, camera delay {e['camera_delay']} control periods, wall time "
+                  f"{_num(e['wall_time_s'], '.1f')} s.", "", "### Compared with the paper", ""]
+        lines += _md_table(["quantity", "ours", "paper", "note"], comparison_cells(e))
+        header, rows = _absolute_rows(e)
+        lines += ["", "### Absolute numbers", ""] + _md_table(header, rows)
+        if e["snapshots"]:
+            lines += ["", "### Radial snapshots (the paper's Fig. 6: 0, 4, 8 repetitions)", ""]
+            lines += _md_table(
+                ["repetitions", "source", "max deviation, mean ± sd [mm]", "reaching time [s]", "success rate"],
+                [[k, s.get("source", ""), f"{_num(s.get('mean_max_deviation_mm'))} ± "
+                  f"{_num(s.get('std_max_deviation_mm'))}", _num(s.get("mean_reach_time_s")),
+                  _num(s.get("success_rate"))] for k, s in sorted(e["snapshots"].items(), key=lambda kv: int(kv[0]))])
+        if e["e_pred_first_last_mm_s"]:
+            first, last = e["e_pred_first_last_mm_s"]
+            lines += ["", f"|e_pred| over {e['n_cycles']} training cycles: {first:.2f} → {last:.2f} mm/s "
+                      "(norm of the mean |e_pred| in x and y, first and last cycle)."]
+        lines += ["", "### Wall time per phase", ""]
+        lines += _md_table(["phase", "wall [s]", "iterations"],
+                           [[k, _num(v.get("wall_s"), ".1f"), _num(v.get("iterations"))]
+                            for k, v in e["phases"].items()] + [["total", _num(e["wall_time_s"], ".1f"), ""]])
+        lines += ["", "### Figures", ""]
+        lines += [f"![{Path(f).stem}]({f})" for f in e["figures"]]
+    return "\n".join(lines) + "\n"
+
+
+def render_text(entries: list[dict[str, Any]]) -> str:
+    """The overview as plain text (what the command prints)."""
+    rows = [[f"{e['experiment']} ({Path(e['run_dir']).name})", *c[:3]]
+            for e in entries for c in comparison_cells(e) if c[1] or c[2]]
+    header = ["run", "quantity", "ours", "paper"]
+    widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
+    fmt = "  ".join(f"{{:<{w}}}" for w in widths)
+    return "\n".join([fmt.format(*header), fmt.format(*("-" * w for w in widths)), *(fmt.format(*r) for r in rows)])
+
+
+def comparison_table(run_dirs: Sequence[str | Path]) -> str:
+    """The printed overview for some run folders, without writing anything (for notebooks)."""
+    entries = []
+    for run in map(Path, run_dirs):
+        entries.append(run_report(run, check_run(run), [], run))
+    return render_text(entries)
+
+
+# --- command ---------------------------------------------------------------------------------------------
+
+
+def _figure_folder(out: Path, summary: dict[str, Any], run: Path, taken: set[str]) -> Path:
+    name = f"{summary['experiment']}_{run.resolve().name}"
+    base, n = name, 1
+    while name in taken:
+        n += 1
+        name = f"{base}_{n}"
+    taken.add(name)
+    return out / name
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``cerebellum-lab-report``; returns the exit code (0, or 2 for a bad folder)."""
+    parser = argparse.ArgumentParser(prog="cerebellum-lab-report", description=__doc__.split("\n")[0])
+    parser.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR", help="paper run folders")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="output folder (default: runs/report/<time>/ in the repository)")
+    args = parser.parse_args(argv)
+    runs: list[tuple[Path, dict[str, Any]]] = []
+    for run in args.run_dirs:
+        try:
+            runs.append((run, check_run(run)))
+        except pf.PaperRunError as exc:
+            print(f"cerebellum-lab-report: {exc}", file=sys.stderr)
+            return 2
+    created = time.strftime("%Y-%m-%d %H:%M:%S")
+    out: Path = args.out or REPO_ROOT / "runs" / "report" / time.strftime("%Y-%m-%d_%H-%M-%S")
+    out.mkdir(parents=True, exist_ok=True)
+    entries, taken = [], set()
+    for run, summary in runs:
+        try:
+            figures = pf.draw_all(run, _figure_folder(out, summary, run, taken))
+        except pf.PaperRunError as exc:  # a log without the topics a figure needs
+            print(f"cerebellum-lab-report: {exc}", file=sys.stderr)
+            return 2
+        entries.append(run_report(run, summary, figures, out))
+    write_text_atomic(out / "report.json", json.dumps({"created": created, "runs": entries}, indent=2) + "\n")
+    write_text_atomic(out / "report.md", render_markdown(entries, created))
+    print(render_text(entries))
+    print(f"Report folder: {out}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,136 @@
+"""``job: dm_babbling`` (``cerebellum-lab experiment=dm_babbling``): train a DM by motor babbling and grade it.
+
+The run folder gets ``dm_checkpoint.npz`` (written every ``controller.babbling.checkpoint_every``
+iterations, so an interrupted run resumes with ``babbling_job.resume=<run>/dm_checkpoint.npz``),
+``summary.json`` (map quality at each ``babbling_job.grade_at`` iteration, final grade, timing,
+joint-space coverage) and ``dm_grade.png`` (the workspace heat map of the final map) and
+``dm_learning.png`` (direction error against iterations). The trained map is also put in the DM
+cache, so a later ``controller=dm`` with the same config and seed uses it.
+
+Grading part-way uses a copy of the DM (its weights in a fresh network), so grading does not
+change the training run: the final weights equal those of an ungraded run.
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import OmegaConf
+
+from cerebellum_lab.control import ControllerContext, TargetGenerator
+from cerebellum_lab.control.differential_map import DifferentialMap
+from cerebellum_lab.control.dm_controller import build_babbling_arm, cache_path, dm_setup
+from cerebellum_lab.control.dm_training import BabblingTrainer
+from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.experiments import run_dir as rd
+from cerebellum_lab.experiments.build import build_robot
+from cerebellum_lab.experiments.dm_grade import GradeResult, grade_map, joint_grid, plot_grade
+from cerebellum_lab.experiments.validate import validate_robot
+
+
+def grade_weights(network: Any, coding: Any, weights: np.ndarray, robot: Any, seed: int, grid_n: int,
+                  directions: int, speed: float) -> GradeResult:
+    """Grade the map with ``weights`` in a fresh DM (the training run is left untouched)."""
+    dm = DifferentialMap(network, coding, seed)
+    dm.simulation.set_weights(weights)
+    grid = joint_grid(robot.lower, robot.upper, grid_n, np.radians(5.0))
+    return grade_map(lambda x_dot, theta: dm.infer(x_dot, theta)[0], robot.jacobian, robot.fk, grid, directions, speed)
+
+
+def _context(plain: dict[str, Any]) -> ControllerContext:
+    r = plain["robot"]
+    validate_robot(r)
+    robot = build_robot(r)
+    return ControllerContext(dt=float(r["control_period"]), camera_delay=int(r["camera"]["delay"]),
+                             encoder_delay=int(r["encoder"]["delay"]), target_generator=TargetGenerator(1.0),
+                             seed=int(plain["seed"]), robot=robot, speed_limit=float(r["speed_limit"]),
+                             lag_time_constant=float(r["lag_time_constant"]), robot_config=r)
+
+
+def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
+    if plain["controller"]["name"] != "dm":
+        raise ConfigError("controller", plain["controller"]["name"], "job=dm_babbling trains controller=dm")
+    job = plain.get("babbling_job") or {}
+    grade_at = sorted(int(k) for k in job.get("grade_at", []))
+    grid_n, directions = int(job.get("grid", 7)), int(job.get("directions", 8))
+    if grid_n < 2 or directions < 1:
+        raise ConfigError("babbling_job.grid", grid_n, "grid ≥ 2 points per joint and directions ≥ 1")
+    ctx = _context(plain)
+    network, coding, settings, meta = dm_setup(plain["controller"], ctx)
+    trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed), build_babbling_arm(ctx), settings, ctx.seed,
+                              meta)
+    resume = job.get("resume")
+    if resume:
+        trainer.resume(Path(resume))  # refuses a checkpoint of another config (CheckpointError)
+    out.mkdir(parents=True, exist_ok=True)
+    rd.claim(out)
+    rd.write_text_atomic(out / rd.CONFIG, OmegaConf.to_yaml(OmegaConf.create(plain)))
+    checkpoint = out / "dm_checkpoint.npz"
+    speed = float(coding.reference_speed or 0.05)
+    grades: list[dict[str, Any]] = []
+
+    def on_iteration(iteration: int) -> None:
+        if iteration in grade_at:
+            result = grade_weights(network, coding, trainer.dm.simulation.weights, ctx.robot, ctx.seed, grid_n,
+                                   directions, speed)
+            grades.append({"iteration": iteration, **result.summary()})
+            print(f"DM after {iteration} iterations: mean direction error "
+                  f"{grades[-1]['direction_error_mean_deg']:.1f}°", file=sys.stderr)
+
+    started = time.perf_counter()
+    trainer.run(checkpoint_path=checkpoint, progress=bool(plain.get("progress", True)), on_iteration=on_iteration)
+    wall = time.perf_counter() - started
+    cache = cache_path(plain["controller"], meta)
+    cache.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(checkpoint, cache)
+    final = grade_weights(network, coding, trainer.dm.simulation.weights, ctx.robot, ctx.seed, grid_n, directions,
+                          speed)
+    plot_grade(final, f"DM after {trainer.iteration} babbling iterations ({settings.strategy})", out / "dm_grade.png")
+    if grades:
+        _plot_learning(grades, settings.strategy, out / "dm_learning.png")
+    summary = {
+        "job": "dm_babbling",
+        "strategy": settings.strategy,
+        "iterations": trainer.iteration,
+        "resumed_from": str(resume) if resume else None,
+        "wall_time_s": wall,
+        "simulated_time_s": trainer.iteration * ctx.dt,
+        "joint_space_coverage": trainer.schedule.coverage(),
+        "grades": grades,
+        "final_grade": {"iteration": trainer.iteration, **final.summary()},
+        "checkpoint": str(checkpoint),
+        "cache": str(cache),
+        "fingerprint": meta["fingerprint"],
+        "seed": ctx.seed,
+    }
+    rd.write_summary(out, summary)
+    return summary
+
+
+def _plot_learning(grades: list[dict[str, Any]], strategy: str, save_to: Path) -> None:
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(5, 3.5))
+    ax = figure.subplots()
+    its = [g["iteration"] for g in grades]
+    ax.plot(its, [g["direction_error_mean_deg"] for g in grades], "o-", label="mean")
+    ax.plot(its, [g["direction_error_median_deg"] for g in grades], "s--", label="median")
+    ax.set(xlabel="babbling iterations", ylabel="direction error (°)", title=f"DM map quality ({strategy})",
+           ylim=(0, 180))
+    ax.legend()
+    figure.tight_layout()
+    figure.savefig(save_to, dpi=150)
+
+
+def describe_babbling(summary: dict[str, Any]) -> str:
+    g = summary["final_grade"]
+    return (f"DM babbling ({summary['strategy']}): {summary['iterations']} iterations "
+            f"({summary['simulated_time_s']:.0f} s network time) in {summary['wall_time_s']:.1f} s; mean direction "
+            f"error {g['direction_error_mean_deg']:.1f}° (median {g['direction_error_median_deg']:.1f}°), magnitude "
+            f"ratio {g['magnitude_ratio_median']:.2f}; checkpoint {summary['checkpoint']} "
+            f"(cached as {summary['cache']})")

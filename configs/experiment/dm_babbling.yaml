@@ -1,0 +1,18 @@
+# @package _global_
+# Train the differential map by motor babbling and grade it against the exact inverse Jacobian:
+#   cerebellum-lab experiment=dm_babbling
+#   cerebellum-lab experiment=dm_babbling controller.babbling.strategy=coverage
+#   cerebellum-lab experiment=dm_babbling babbling_job.resume=runs/dm_babbling/<time>/dm_checkpoint.npz
+defaults:
+  - override /controller: dm
+
+job: dm_babbling
+babbling_job:
+  grade_at: [500, 1000, 3000]   # iterations at which the map is graded (on a copy: training is unchanged)
+  grid: 7                        # joint-space grid points per joint for grading (5° inside the limits)
+  directions: 8                  # task-space directions per grid point
+  resume: null                   # a dm_checkpoint.npz of an interrupted run of the same config and seed
+
+hydra:
+  run:
+    dir: runs/dm_babbling/${now:%Y-%m-%d_%H-%M-%S-%f}

@@ -1,0 +1,73 @@
+"""The cerebellar forward model learns ẋ = J(θ)·θ̇ from the IO's sign rule, with the sign wired right."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cerebellum_lab.control.cerebellum import CBCoding, CerebellarForwardModel
+from cerebellum_lab.network.compiler import compile_network
+from cerebellum_lab.network.loading import load_network_spec
+from cerebellum_lab.robot import PlanarUR3
+
+LOWER, UPPER = np.radians([-110.0, 60.0]), np.radians([-30.0, 150.0])
+POSTURE = {"shoulder_pan_joint": 0.0, "wrist_1_joint": -np.pi / 2, "wrist_2_joint": 0.0, "wrist_3_joint": 0.0}
+# the controller's wiring choice for MF → GC (configs/controller/dm_cb.yaml)
+PER_ASSEMBLY = ["projections.MF_GC.connector.type=RandPerAssembly", "projections.MF_GC.connector.n=1"]
+
+
+def forward_model(overrides: list[str], teaching: str = "push_pull") -> CerebellarForwardModel:
+    spec = load_network_spec("cerebellum", PER_ASSEMBLY + overrides)
+    coding = CBCoding(theta_lower=tuple(LOWER), theta_upper=tuple(UPPER), theta_dot_max=8.0, x_dot_ref_max=1.0,
+                      x_dot_max=2.5, mf_amplitude=40.0, io_rate_hz=50.0, dcn_rate_max_hz=100.0, teaching=teaching)
+    return CerebellarForwardModel(compile_network(spec, 0), coding, 0)
+
+
+def learn(cb: CerebellarForwardModel, iterations: int) -> np.ndarray:
+    """Reach-like trajectories (units of the speed): |e_pred| per iteration, predict → teach."""
+    robot = PlanarUR3(POSTURE, LOWER, UPPER)
+    rng = np.random.default_rng(0)
+    theta, angle = 0.5 * (LOWER + UPPER), 0.0
+    errors = []
+    for _ in range(iterations):
+        angle += rng.normal(0.0, 0.1)
+        x_dot_ref = np.array([np.cos(angle), np.sin(angle)])
+        J = robot.jacobian(theta)
+        rotation = np.array([[np.cos(0.5), -np.sin(0.5)], [np.sin(0.5), np.cos(0.5)]])  # a DM 29° off
+        theta_dot = np.linalg.solve(J, rotation @ x_dot_ref)
+        x_dot_true = J @ theta_dot
+        predicted, _ = cb.predict(theta, theta_dot, x_dot_ref)
+        e_pred = x_dot_true - predicted
+        errors.append(np.abs(e_pred).sum())
+        cb.teach(theta, theta_dot, x_dot_ref, e_pred)
+        theta = np.clip(theta + theta_dot * 0.005 * 0.08, LOWER + 0.05, UPPER - 0.05)
+    return np.array(errors)
+
+
+@pytest.fixture(scope="module")
+def crossed_errors() -> np.ndarray:
+    return learn(forward_model([]), 300)
+
+
+def test_prediction_error_falls_with_learning(crossed_errors) -> None:
+    first, last = crossed_errors[:30].mean(), crossed_errors[-100:].mean()
+    # At the start the prediction is ~0, so |e_pred| (x + y, in units of the speed) ≈ |ẋ| ≈ 1.2.
+    assert first > 0.9
+    assert last < 0.6 * first, (first, last)
+
+
+def test_uncrossed_pc_to_dcn_wiring_does_not_learn(crossed_errors) -> None:
+    # The PC taught by the positive IO inhibiting the POSITIVE DCN pushes the prediction the wrong way.
+    errors = learn(forward_model(["projections.PC_DCN.connector.assembly_map=null"]), 300)
+    assert errors[-100:].mean() > 1.5 * crossed_errors[-100:].mean()
+
+
+def test_push_pull_learns_better_than_gating_alone(crossed_errors) -> None:
+    gated = learn(forward_model([], teaching="gate"), 300)
+    assert gated[-100:].mean() > crossed_errors[-100:].mean()
+
+
+def test_io_rule_imposes_the_rate_on_the_signed_assembly() -> None:
+    cb = forward_model([])
+    assert cb.io_signal(np.array([0.3, -0.2])) == [(50.0, 0.0), (0.0, 50.0)]
+    assert cb.io_signal(np.array([0.0, 0.0])) == [(0.0, 0.0), (0.0, 0.0)]

@@ -1,0 +1,95 @@
+"""controller=dm and controller=dm_cb end to end: training or loading the map, and what the CB adds."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cerebellum_lab.control import load_plugins
+from cerebellum_lab.experiments.runner import run_experiment
+
+load_plugins()
+
+EXE = shutil.which("cerebellum-lab", path=str(Path(sys.executable).parent)) or "cerebellum-lab"
+SMALL_DM = ["controller.babbling.iterations=3000", "controller.babbling.checkpoint_every=1000"]
+RADIAL = ["task=radial", "task.n_targets=2", "task.repetitions=2", "figures=false", "progress=false"]
+DELAYED = [*RADIAL, "robot.camera.delay=2"]
+
+
+def cli(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
+    return subprocess.run([EXE, *args], cwd=cwd, capture_output=True, text=True, timeout=300, env=env)
+
+
+@pytest.fixture(scope="module")
+def dm_runs(tmp_path_factory) -> dict:
+    """One DM trained through the CLI, then reused from the cache and from an explicit checkpoint."""
+    cwd = tmp_path_factory.mktemp("dm")
+    first = cli(["controller=dm", *SMALL_DM, *RADIAL], cwd)
+    second = cli(["controller=dm", *SMALL_DM, *RADIAL], cwd)
+    cached = sorted(cwd.glob("runs/cache/dm/dm_*.npz"))
+    third = cli(["controller=dm", *SMALL_DM, *RADIAL, f"controller.checkpoint={cached[0]}"], cwd) if cached else None
+    summaries = [json.loads(p.read_text()) for p in sorted(cwd.glob("runs/radial/dm/*/summary.json"))]
+    return {"cwd": cwd, "runs": (first, second, third), "cached": cached, "summaries": summaries}
+
+
+def test_dm_trains_caches_and_says_which_file(dm_runs) -> None:
+    first, second, third = dm_runs["runs"]
+    assert first.returncode == 0, first.stderr[-2000:]
+    assert "babbling 3000 iterations" in first.stderr and "cached at" in first.stderr
+    assert len(dm_runs["cached"]) == 1
+    assert second.returncode == 0 and "weights from cache" in second.stderr
+    assert third is not None and third.returncode == 0 and "weights from checkpoint" in third.stderr
+    assert not list(dm_runs["cwd"].glob("runs/cache/dm/*.partial.npz"))  # a finished run leaves no partial
+
+
+def test_dm_reaches_and_reuse_is_exact(dm_runs) -> None:
+    summaries = dm_runs["summaries"]
+    assert len(summaries) == 3
+    assert summaries[0]["success_rate"] == 1.0
+    for other in summaries[1:]:  # trained, cached, checkpoint: the same commands bit for bit
+        assert other["mean_max_deviation_mm"] == summaries[0]["mean_max_deviation_mm"]
+        assert other["iterations"] == summaries[0]["iterations"]
+
+
+def test_mismatched_checkpoint_is_refused_in_one_line(dm_runs) -> None:
+    p = cli(["controller=dm", *RADIAL, "controller.network.populations.input.assembly_size=20",
+             f"controller.checkpoint={dm_runs['cached'][0]}"], dm_runs["cwd"])
+    lines = [line for line in p.stderr.splitlines() if line.strip()]
+    assert p.returncode == 2
+    assert len(lines) == 1 and "controller.checkpoint" in lines[0] and "n_neurons" in lines[0], p.stderr
+
+
+def test_cerebellum_lowers_the_deviation_under_camera_delay(make_cfg, dm_runs, tmp_path) -> None:
+    cache = dm_runs["cwd"] / "runs" / "cache" / "dm"
+    common = [*DELAYED, "controller.smith.learning=true"]
+    dm_part = [f"controller.dm.{o.split('.', 1)[1]}" for o in SMALL_DM] + [f"controller.dm.cache_dir={cache}"]
+    alone = run_experiment(make_cfg("controller=dm", *DELAYED, *SMALL_DM, f"controller.cache_dir={cache}"),
+                           tmp_path / "alone")
+    with_cb = run_experiment(make_cfg("controller=dm_cb", *common, *dm_part), tmp_path / "with_cb")
+    assert with_cb["success_rate"] == 1.0
+    assert with_cb["mean_max_deviation_mm"] < 0.5 * alone["mean_max_deviation_mm"], (alone, with_cb)
+    assert with_cb["mean_reach_time_s"] < alone["mean_reach_time_s"]
+
+
+def test_dm_babbling_job_grades_and_saves(make_cfg, tmp_path) -> None:
+    summary = run_experiment(
+        make_cfg("experiment=dm_babbling", "controller.babbling.iterations=400", "controller.babbling.checkpoint_every=200",
+                 "babbling_job.grade_at=[200,400]", "babbling_job.grid=3", "babbling_job.directions=4",
+                 f"controller.cache_dir={tmp_path / 'cache'}"),
+        tmp_path / "babble",
+    )
+    assert [g["iteration"] for g in summary["grades"]] == [200, 400]
+    assert summary["final_grade"]["direction_error_mean_deg"] == summary["grades"][-1]["direction_error_mean_deg"]
+    for name in ("dm_checkpoint.npz", "summary.json", "dm_grade.png", "dm_learning.png", "config.yaml"):
+        assert (tmp_path / "babble" / name).is_file(), name
+    with np.load(tmp_path / "babble" / "dm_checkpoint.npz", allow_pickle=False) as data:
+        assert int(data["iteration"]) == 400
+    assert Path(summary["cache"]).is_file()
