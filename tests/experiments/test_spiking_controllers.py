@@ -81,7 +81,8 @@ def test_cerebellum_lowers_the_deviation_under_camera_delay(make_cfg, dm_runs, t
 
 def test_dm_babbling_job_grades_and_saves(make_cfg, tmp_path) -> None:
     summary = run_experiment(
-        make_cfg("experiment=dm_babbling", "controller.babbling.iterations=400", "controller.babbling.checkpoint_every=200",
+        make_cfg("experiment=dm_babbling", "controller.babbling.iterations=400",
+                 "controller.babbling.checkpoint_every=200",
                  "babbling_job.grade_at=[200,400]", "babbling_job.grid=3", "babbling_job.directions=4",
                  f"controller.cache_dir={tmp_path / 'cache'}"),
         tmp_path / "babble",
