@@ -24,9 +24,10 @@ from tqdm import tqdm
 
 from cerebellum_lab.errors import ConfigError, bad_input_exits, run_with_clear_errors
 from cerebellum_lab.network.coding import GaussianEncoder, firing_rates_hz, regular_spike_mask
-from cerebellum_lab.network.compiler import CompiledNetwork, compile_network, named_rng
+from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
 from cerebellum_lab.network.spec import network_spec_from_config, register_configs
 from cerebellum_lab.paths import CONFIG_DIR
+from cerebellum_lab.rng import named_rng
 
 
 def _check_stimulus(config: DictConfig, network: CompiledNetwork) -> None:

@@ -24,7 +24,6 @@ run arbitrary code.
 
 from __future__ import annotations
 
-import zlib
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -33,15 +32,7 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.control.target_generator import TargetGenerator
-
-
-def stable_rng(seed: int, name: str) -> np.random.Generator:
-    """The generator of the object called ``name`` in a run with ``seed``.
-
-    crc32 is stable across processes and Python versions (Python's ``hash()`` of a str is salted per
-    process), so the same config and seed draw the same numbers bit for bit.
-    """
-    return np.random.default_rng([int(seed), zlib.crc32(name.encode("utf-8"))])
+from cerebellum_lab.rng import named_rng as stable_rng
 
 
 @dataclass(frozen=True)

@@ -34,7 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from cerebellum_lab.network.coding import GaussianEncoder, dcn_decode, firing_rates_hz, io_rates, regular_spike_mask
-from cerebellum_lab.network.compiler import CompiledNetwork, named_rng
+from cerebellum_lab.network.compiler import CompiledNetwork
+from cerebellum_lab.rng import named_rng
 
 TEACHING_MODES = ("push_pull", "gate", "global")
 

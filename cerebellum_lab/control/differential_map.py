@@ -20,7 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from cerebellum_lab.network.coding import GaussianEncoder
-from cerebellum_lab.network.compiler import CompiledNetwork, named_rng
+from cerebellum_lab.network.compiler import CompiledNetwork
+from cerebellum_lab.rng import named_rng
 
 
 @dataclass(frozen=True)

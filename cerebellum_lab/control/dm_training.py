@@ -24,7 +24,7 @@ from tqdm import tqdm
 
 from cerebellum_lab.control.babbling import BabblingSchedule, restore_rng, rng_state_json
 from cerebellum_lab.control.differential_map import DifferentialMap
-from cerebellum_lab.network.compiler import named_rng
+from cerebellum_lab.rng import named_rng
 
 CHECKPOINT_FORMAT = "cerebellum_lab.dm_checkpoint/1"
 

@@ -8,7 +8,6 @@ projection's random wiring comes from a generator derived from the seed and the 
 
 from __future__ import annotations
 
-import zlib
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
@@ -21,11 +20,7 @@ from cerebellum_lab.network.csr import CsrSynapses, build_csr
 from cerebellum_lab.network.engine import Simulation
 from cerebellum_lab.network.plasticity import sample_stdp_table
 from cerebellum_lab.network.spec import NetworkSpec, PopulationSpec, ProjectionSpec, validate_network_spec
-
-
-def named_rng(seed: int, name: str) -> np.random.Generator:
-    """A generator that depends only on the run's seed and an object's name (stable across runs)."""
-    return np.random.default_rng([int(seed) & 0xFFFFFFFF, zlib.crc32(name.encode("utf-8"))])
+from cerebellum_lab.rng import named_rng
 
 
 @dataclass(frozen=True)
