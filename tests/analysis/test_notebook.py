@@ -1,0 +1,48 @@
+"""notebooks/paper_figures.ipynb runs top to bottom on a real (small) paper run and draws figures."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+from cerebellum_lab.paths import REPO_ROOT
+
+NOTEBOOK = REPO_ROOT / "notebooks" / "paper_figures.ipynb"
+
+
+def test_notebook_is_committed_without_outputs() -> None:
+    nb = nbformat.read(NOTEBOOK, as_version=4)
+    nbformat.validate(nb)
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert code and all(not c.outputs and c.execution_count is None for c in code)
+    assert "CEREBELLUM_LAB_RUNS" in code[0].source and "RUN_DIRS" in code[0].source
+
+
+def test_notebook_executes_on_a_paper_run(
+    small_paper_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # a kernelspec named python3 for *this* interpreter, found first via JUPYTER_PATH, so the kernel
+    # imports the same (editable) cerebellum_lab as the test whatever other kernels are installed
+    spec = tmp_path / "jupyter" / "kernels" / "python3"
+    spec.mkdir(parents=True)
+    (spec / "kernel.json").write_text(json.dumps({
+        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+        "display_name": "test python", "language": "python"}))
+    monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
+    monkeypatch.setenv("CEREBELLUM_LAB_RUNS", str(small_paper_run))  # the kernel inherits os.environ
+    monkeypatch.setenv("MPLBACKEND", "agg")
+    nb = nbformat.read(NOTEBOOK, as_version=4)
+    NotebookClient(nb, kernel_name="python3", timeout=180,
+                   resources={"metadata": {"path": str(NOTEBOOK.parent)}}).execute()  # raises on a cell error
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+    assert not [o for o in outputs if o.output_type == "error"]
+    assert str(small_paper_run) in outputs[0]["data"]["text/plain"]  # RUN_DIRS came from the environment
+    pngs = [o for o in outputs if o.output_type == "display_data" and "image/png" in o.get("data", {})]
+    assert len(pngs) >= 5  # 4 radial figures + the raw e_pred trace
+    text = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
+    assert "max deviation change" in text and "e_pred" in text

@@ -1,0 +1,95 @@
+"""cerebellum-lab-report on a real (small) paper run: tables traceable to summary.json, figures, bad folders."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from cerebellum_lab.analysis import paper_figures as pf
+from cerebellum_lab.analysis.report import main
+from cerebellum_lab.experiments.run_dir import read_summary
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def report(small_paper_run: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int, str]:
+    """(output folder, exit code, stdout) of one report over the small run."""
+    import contextlib
+    import io
+
+    out = tmp_path_factory.mktemp("report")
+    stdout = io.StringIO()
+    with contextlib.redirect_stdout(stdout):
+        rc = main([str(small_paper_run), "--out", str(out)])
+    return out, rc, stdout.getvalue()
+
+
+def test_report_tables_carry_the_summary_numbers(small_paper_run: Path, report: tuple[Path, int, str]) -> None:
+    out, rc, stdout = report
+    assert rc == 0
+    summary = read_summary(small_paper_run)
+    data = json.loads((out / "report.json").read_text())
+    (entry,) = data["runs"]
+    assert entry["experiment"] == "radial"
+    assert entry["seed"] == summary["seed"] and entry["camera_delay"] == summary["camera_delay"]
+    assert entry["wall_time_s"] == summary["wall_time_s"]
+    # absolute numbers copied unchanged; the comparison shows the change (−reduction) beside the paper's
+    assert entry["absolute"]["with_cb"]["mean_max_deviation_mm"] == summary["with_cb"]["mean_max_deviation_mm"]
+    assert entry["absolute"]["without_cb"] == summary["without_cb"]
+    rows = {r["source"]: r for r in entry["comparison"]}
+    dev = rows["reduction.max_deviation_reduction_pct"]
+    assert dev["measured"] == -summary["reduction"]["max_deviation_reduction_pct"]
+    assert dev["paper"] == -55.0 and dev["paper_sd"] == 35.0
+    assert rows["reduction.reach_time_change_relative_to_with_cb_pct"]["measured"] == \
+        -summary["reduction"]["reach_time_change_relative_to_with_cb_pct"]
+    assert set(entry["snapshots"]) == {"0", "1", "2"}
+    md = (out / "report.md").read_text()
+    assert f"{summary['without_cb']['mean_max_deviation_mm']:.2f}" in md
+    assert "−55.0 % ± 35.0 %" in md and "−120.0 % (as printed)" in md and "apparent convention" in md
+    assert "Report folder:" in stdout and "max deviation change" in stdout
+
+
+def test_report_draws_and_links_every_figure(report: tuple[Path, int, str]) -> None:
+    out, rc, _ = report
+    assert rc == 0
+    entry = json.loads((out / "report.json").read_text())["runs"][0]
+    assert [Path(f).stem for f in entry["figures"]] == list(pf.FIGURES["radial"])
+    md = (out / "report.md").read_text()
+    for f in entry["figures"]:
+        path = out / f
+        assert path.read_bytes()[:8] == PNG_MAGIC and path.stat().st_size > 10_000
+        assert f"]({f})" in md
+
+
+def test_non_paper_folder_exits_2_with_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    servo = tmp_path / "servo_run"
+    servo.mkdir()
+    (servo / "summary.json").write_text(json.dumps({"task": "radial", "controller": "dm"}))
+    assert main([str(servo), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(servo) in err[0] and "not a paper run" in err[0]
+    assert not (tmp_path / "out").exists()  # checked before anything is written
+
+
+def test_missing_files_exit_2(small_paper_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main([str(tmp_path / "nowhere")]) == 2
+    assert str(tmp_path / "nowhere") in capsys.readouterr().err
+    broken = tmp_path / "broken"
+    shutil.copytree(small_paper_run, broken, ignore=shutil.ignore_patterns("log.mcap", "cache"))
+    assert main([str(small_paper_run), str(broken), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(broken) in err[0] and "log.mcap" in err[0]
+
+
+def test_console_script_is_installed(tmp_path: Path) -> None:
+    exe = Path(sys.executable).parent / "cerebellum-lab-report"  # the venv's, not whatever PATH finds
+    if not exe.is_file():
+        pytest.skip("cerebellum-lab-report not on PATH (pip install -e .)")
+    done = subprocess.run([str(exe), str(tmp_path)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and str(tmp_path) in done.stderr
