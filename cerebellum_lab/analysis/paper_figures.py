@@ -277,17 +277,34 @@ def e_pred_over_cycles(run: RunPath, save_to: RunPath | None = None) -> Figure:
         raise PaperRunError(f"{run}: {SUMMARY} has no e_pred_per_cycle entries")
     c = np.array([k["cycle"] for k in cycles], dtype=float)
     e = np.array([k["e_pred_mm_s"] for k in cycles], dtype=float).reshape(-1, 2)
-    fig = Figure(figsize=(7.0, 3.6), layout="constrained")
-    ax: Axes = fig.add_subplot()
+    trace = np.array(summary.get("learning_trace") or [], dtype=float).reshape(-1, 3)
+    fig = Figure(figsize=(11.0 if len(trace) else 7.0, 3.6), layout="constrained")
+    axes = fig.subplots(1, 2 if len(trace) else 1, squeeze=False)[0]
+    ax: Axes = axes[0]
     marker = "o" if len(c) <= 60 else None
-    ax.plot(c, e[:, 0], marker=marker, markersize=3, color="tab:blue", label=r"$|e^{x}_{pred}|$")
-    ax.plot(c, e[:, 1], marker=marker, markersize=3, color="tab:orange", label=r"$|e^{y}_{pred}|$")
+    ax.plot(c, e[:, 0], marker=marker, markersize=3, color="tab:blue", label=r"$|e^{x}_{pred}|$ (camera)")
+    ax.plot(c, e[:, 1], marker=marker, markersize=3, color="tab:orange", label=r"$|e^{y}_{pred}|$ (camera)")
+    with_true = [k for k in cycles if "prediction_error_true_mm_s" in k]
+    if with_true:
+        ct = np.array([k["cycle"] for k in with_true], dtype=float)
+        et = np.array([k["prediction_error_true_mm_s"] for k in with_true], dtype=float).reshape(-1, 2)
+        ax.plot(ct, et[:, 0], ls="--", color="tab:blue", label=r"$|\dot x_{cereb} - \dot x_{true}|$, x")
+        ax.plot(ct, et[:, 1], ls="--", color="tab:orange", label=r"$|\dot x_{cereb} - \dot x_{true}|$, y")
     ax.set_xlabel("training cycle (lap)" if summary.get("task") == "contour" else "training cycle (reach)")
-    ax.set_ylabel("mean |e_pred| [mm/s]")
+    ax.set_ylabel("mean error [mm/s]")
     ax.set_ylim(bottom=0.0)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")
     ax.set_title(f"Sensory prediction error per cycle — {_run_label(run, summary)}", fontsize="medium")
+    if len(trace):
+        ax2: Axes = axes[1]
+        ax2.plot(trace[:, 0], trace[:, 1], color="tab:blue", label="x")
+        ax2.plot(trace[:, 0], trace[:, 2], color="tab:orange", label="y")
+        ax2.set(xlabel="simulated time from the start of training [s]",
+                ylabel=r"$|\dot x_{cereb} - \dot x_{true}|$ [mm/s]", ylim=(0.0, None))
+        ax2.grid(True, alpha=0.3)
+        ax2.legend(fontsize="small")
+        ax2.set_title("Prediction against the true motion, first periods (moving mean)", fontsize="medium")
     return _save(fig, save_to)
 
 

@@ -89,6 +89,7 @@ class CerebellarSmithController(Controller):
         self.e_pred_smooth = np.zeros(2)
         self.since_reset = 0
         self.e_pred_log_t: list[tuple[float, float, float]] = []  # (t, e_x, e_y) of each learning period
+        self.prediction_log_t: list[tuple[float, float, float]] = []  # (t, ẋ_cereb x, y) of every period
 
     def spike_rasters(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """The DCN spikes of this period's prediction (neurons numbered from the first DCN neuron)."""
@@ -155,6 +156,7 @@ class CerebellarSmithController(Controller):
         x_dot_cereb_n, _ = self.cb.predict(theta, theta_dot_n, x_dot_ref_n)
         x_dot_cereb = x_dot_cereb_n * self.speed
         self.history.append(_Period(theta, theta_dot_n, x_dot_ref_n, x_dot_cereb))
+        self.prediction_log_t.append((float(obs.t), float(x_dot_cereb[0]), float(x_dot_cereb[1])))
         self.since_reset += 1
         internals.update({
             "x_dot_cereb": x_dot_cereb.tolist(), "e_pred": self.e_pred.tolist(), "x_dot_pred": x_dot_pred.tolist(),

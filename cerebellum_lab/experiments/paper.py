@@ -91,8 +91,29 @@ def _reductions(without: list[dict[str, Any]], with_: list[dict[str, Any]]) -> d
     }
 
 
-def _e_pred_cycles(controller: Any, summary: dict[str, Any], cycle_offset: int, per: str) -> list[dict[str, Any]]:
-    """Mean |e_pred| (mm/s) per training cycle of one phase, from the controller's log of the phase."""
+def _true_prediction_error(controller: Any, result: Any) -> np.ndarray:
+    """[K, 3] rows (t, |ẋ_cereb − ẋ_true| in x, y): the prediction against the true motion of its period.
+
+    An analysis quantity the controller never sees: ẋ_true = (x(k+1) − x(k))/Δt from the plant's true
+    path, free of the camera noise that e_pred carries (≈ 2.5 mm/s per reading), so it shows what
+    the cerebellum has learnt.
+    """
+    predictions = np.array(controller.prediction_log_t, dtype=float).reshape(-1, 3)
+    index = {round(float(t), 6): k for k, t in enumerate(result.t)}
+    rows = []
+    for t, px, py in predictions:
+        k = index.get(round(t, 6))
+        if k is None or k + 1 >= len(result.t) or abs(result.t[k + 1] - t - result.dt) > 1e-9:
+            continue  # the last period of a goal (no next true position before a repositioning)
+        true = (result.x_true[k + 1] - result.x_true[k]) / result.dt
+        rows.append((t, abs(px - true[0]), abs(py - true[1])))
+    return np.array(rows, dtype=float).reshape(-1, 3)
+
+
+def _e_pred_cycles(controller: Any, summary: dict[str, Any], cycle_offset: int, per: str,
+                   true_error: np.ndarray | None = None) -> list[dict[str, Any]]:
+    """Mean |e_pred| (mm/s) per training cycle of one phase, from the controller's log of the phase,
+    and the mean error of the prediction against the true motion in the same cycle."""
     log = np.array(controller.e_pred_log_t, dtype=float).reshape(-1, 3)
     if summary["task"] == "contour" or per == "phase":
         spans = [(0.0, float("inf"), {})]
@@ -105,10 +126,29 @@ def _e_pred_cycles(controller: Any, summary: dict[str, Any], cycle_offset: int, 
         if not len(inside):
             continue
         mean_abs = np.abs(inside[:, 1:]).mean(axis=0) * 1000.0
-        cycles.append({"cycle": cycle_offset + n, "e_pred_mm_s": mean_abs.tolist(),
-                       "e_pred_norm_mm_s": float(np.linalg.norm(mean_abs)), **{k: v for k, v in extra.items()
-                                                                              if v is not None}})
+        cycle = {"cycle": cycle_offset + n, "e_pred_mm_s": mean_abs.tolist(),
+                 "e_pred_norm_mm_s": float(np.linalg.norm(mean_abs)),
+                 **{k: v for k, v in extra.items() if v is not None}}
+        if true_error is not None and len(true_error):
+            true_inside = true_error[(true_error[:, 0] >= t0) & (true_error[:, 0] <= t1)]
+            if len(true_inside):
+                cycle["prediction_error_true_mm_s"] = (true_inside[:, 1:].mean(axis=0) * 1000.0).tolist()
+        cycles.append(cycle)
     return cycles
+
+
+def _learning_trace(true_error: np.ndarray, window: int = 25, limit: int = 1500) -> list[list[float]]:
+    """A moving average (``window`` periods) of the true prediction error over the first ``limit``
+    periods of training: learning is fast, so this shows what per-cycle means hide."""
+    if not len(true_error):
+        return []
+    head = true_error[:limit]
+    kernel = np.ones(window) / window
+    smoothed = [np.convolve(head[:, j], kernel, mode="valid") for j in (1, 2)]
+    t = head[window - 1:, 0]
+    step = max(1, len(t) // 300)
+    return [[float(t[i]), float(smoothed[0][i]) * 1000.0, float(smoothed[1][i]) * 1000.0]
+            for i in range(0, len(t), step)]
 
 
 def _dm_only(plain: dict[str, Any]) -> dict[str, Any]:
@@ -176,6 +216,7 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     phases: dict[str, Any] = {}
     cycles: list[dict[str, Any]] = []
     controller.e_pred_log_t = []
+    true_errors: dict[str, np.ndarray] = {}
 
     def phase(name: str, config: dict[str, Any], learning: bool | None = None, carry: bool = True,
               figures: bool | None = None) -> dict[str, Any]:
@@ -183,11 +224,14 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         t0 = time.perf_counter()
         if carry:
             controller.e_pred_log_t = []
-            summary, _, _ = run_phase(config, out / name, controller=controller, figures=figures)
+            controller.prediction_log_t = []
+            summary, result, _ = run_phase(config, out / name, controller=controller, figures=figures)
         else:
             summary, _, phase_setup = run_phase(config, out / name, figures=figures)
             phase_setup.controller.close()
         phases[name] = {"folder": name, "wall_s": time.perf_counter() - t0, "iterations": summary["iterations"]}
+        if carry:
+            true_errors[name] = _true_prediction_error(controller, result)
         return summary
 
     alone = _dm_only(plain)
@@ -201,12 +245,12 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         while done < int(paper["training_iterations"]):
             name = f"training/epoch_{epoch:02d}"
             s = phase(name, plain, figures=False)
-            cycles += _e_pred_cycles(controller, s, len(cycles), per="reach")
+            cycles += _e_pred_cycles(controller, s, len(cycles), per="reach", true_error=true_errors[name])
             training_folders.append(out / name)
             done += s["iterations"]
             epoch += 1
         with_cb = phase("with_cb", plain)
-        cycles += _e_pred_cycles(controller, with_cb, len(cycles), per="reach")
+        cycles += _e_pred_cycles(controller, with_cb, len(cycles), per="reach", true_error=true_errors["with_cb"])
         with_metrics = _metrics(with_cb)
         reductions = _reductions(without["reaches"], with_cb["reaches"])
     elif experiment == "radial":
@@ -215,7 +259,7 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         training_folders = [out / "with_cb"]
         reaches = with_cb["reaches"]
         per_round = [[r for r in reaches if r["repetition"] == k] for k in range(rounds)]
-        cycles = _e_pred_cycles(controller, with_cb, 0, per="reach")
+        cycles = _e_pred_cycles(controller, with_cb, 0, per="reach", true_error=true_errors["with_cb"])
         snapshots_e_pred = _round_means(cycles, rounds)
         snapshots = {"0": {"source": "without_cb", **_metrics(without)}, "e_pred_per_round": snapshots_e_pred}
         for k in paper.get("snapshots", [4, 8]):
@@ -228,10 +272,10 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         for lap in range(int(paper["training_laps"])):
             name = f"training/lap_{lap:02d}"
             s = phase(name, plain, figures=False)
-            cycles += _e_pred_cycles(controller, s, len(cycles), per="phase")
+            cycles += _e_pred_cycles(controller, s, len(cycles), per="phase", true_error=true_errors[name])
             training_folders.append(out / name)
         with_cb = phase("with_cb", plain)
-        cycles += _e_pred_cycles(controller, with_cb, len(cycles), per="phase")
+        cycles += _e_pred_cycles(controller, with_cb, len(cycles), per="phase", true_error=true_errors["with_cb"])
         with_metrics = _metrics(with_cb)
         reductions = {
             "max_error_reduction_pct": 100.0 * (without["max_error_mm"] - with_cb["max_error_mm"])
@@ -261,6 +305,8 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         "frozen_cb": frozen,
         "reduction": reductions,
         "e_pred_per_cycle": cycles,
+        # the true prediction error over the first periods of training (t, x, y in mm/s), smoothed
+        "learning_trace": _learning_trace(next(iter(true_errors.values()), np.zeros((0, 3)))),
         "snapshots": snapshots,
         "phases": phases,
         "dcn_rasters": rasters,
