@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from cerebellum_lab.control.babbling import BABBLING_VERSION
 from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
 from cerebellum_lab.control.differential_map import DifferentialMap, DMCoding
 from cerebellum_lab.control.dm_training import (
@@ -79,7 +80,7 @@ def babbling_settings(cfg: Mapping[str, Any]) -> BabblingSettings:
     b = dict(cfg["babbling"])
     settings = BabblingSettings(
         strategy=str(b["strategy"]), iterations=int(b["iterations"]), theta_dot_max=float(b["theta_dot_max"]),
-        checkpoint_every=int(b["checkpoint_every"]), grid=int(b["grid"]), drift=float(b["drift"]),
+        checkpoint_every=int(b["checkpoint_every"]), grid=int(b["grid"]),
         teach_velocity=str(b["teach_velocity"]),
     )
     if settings.teach_velocity not in ("measured", "commanded"):
@@ -130,8 +131,9 @@ def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNe
     network = compile_network(spec, ctx.seed)
     coding = dm_coding(cfg, ctx.robot.lower, ctx.robot.upper, ctx.dt)
     settings = babbling_settings(cfg)
-    fp = fingerprint({"format": CHECKPOINT_FORMAT, "network": cfg["network"], "coding": cfg["coding"],
-                      "babbling": cfg["babbling"], "robot": _robot_part(ctx.robot_config), "seed": ctx.seed})
+    fp = fingerprint({"format": CHECKPOINT_FORMAT, "babbling_version": BABBLING_VERSION, "network": cfg["network"],
+                      "coding": cfg["coding"], "babbling": cfg["babbling"], "robot": _robot_part(ctx.robot_config),
+                      "seed": ctx.seed})
     meta = {
         "fingerprint": fp, "n_neurons": network.n_neurons, "n_synapses": network.n_synapses,
         "projections": {k: s.size for k, s in network.projections.items()}, "seed": ctx.seed,

@@ -40,7 +40,6 @@ class BabblingSettings:
     theta_dot_max: float = 0.3
     checkpoint_every: int = 500
     grid: int = 6
-    drift: float = 0.5
     teach_velocity: str = "measured"
 
 
@@ -96,7 +95,7 @@ class BabblingTrainer:
         self.dm, self.arm, self.settings = dm, arm, settings
         self.rng = named_rng(seed, "dm/babbling")
         self.schedule = BabblingSchedule(settings.strategy, arm.plant.lower, arm.plant.upper, settings.theta_dot_max,
-                                         arm.dt, grid=settings.grid, drift=settings.drift)
+                                         arm.dt, grid=settings.grid)
         self.iteration = 0
         self.meta = dict(meta)
 

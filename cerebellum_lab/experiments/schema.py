@@ -137,7 +137,6 @@ class BabblingConfig:
     theta_dot_max: float = MISSING
     checkpoint_every: int = MISSING
     grid: int = MISSING
-    drift: float = MISSING
     teach_velocity: str = MISSING
 
 

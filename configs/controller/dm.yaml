@@ -40,8 +40,7 @@ babbling:
   # (3000 random iterations: 0.3 → 42°, magnitude ratio 0.37; 0.45 → 39°, 0.66).
   theta_dot_max: 0.45
   checkpoint_every: 500     # iterations between resumable checkpoints
-  grid: 6                   # coverage schedule: joint-space cells per joint (visits are evened over 6x6)
-  drift: 0.5                # coverage schedule: weight of the pull toward the least-visited cell
+  grid: 6                   # coverage schedule: joint-space cells per joint (waypoints go to the least-visited of 6x6)
   # The output layer is taught the joint velocity the encoders measured over the period (Δθ/Δt), not the
   # command: the joints lag the command, and the camera's ẋ is J·Δθ/Δt. Pairing ẋ with the command put
   # the taught pairs 30-50° apart (the coverage schedule's turns made it worse). `commanded` for the other.
