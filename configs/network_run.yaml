@@ -16,11 +16,11 @@ stimulus:
   # Each assembly of these populations receives a Gaussian receptive-field current (the paper's MF
   # equation) for a value drawn uniformly in [0, 1] at each iteration, scaled by `amplitude`.
   gaussian:
-    MF: {amplitude: 20.0, width: 1.0}
+    MF: {amplitude: 40.0, width: 1.0}   # as controller dm_cb (cb.coding.mf_amplitude)
   # Each assembly of these populations is, at each iteration with probability `p_active`, forced to
   # fire regularly at `rate_hz` (as the IO's teaching rule imposes α_IO_max on one assembly per DOF).
   forced_rate:
-    IO: {rate_hz: 10.0, p_active: 0.5}
+    IO: {rate_hz: 50.0, p_active: 0.5}  # α_IO_max of controller dm_cb
   noise_std: 0.0          # Gaussian current noise (NeMo units) added to every neuron each step
 
 hydra:
