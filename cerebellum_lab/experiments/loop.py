@@ -91,6 +91,14 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
         return sensors.prime(robot.fk(plant.theta), plant.theta, plant.theta_dot)
 
     ts, thetas, xs_true, xs_cam, targets = [], [], [], [], []
+
+    def keep(t: float, x_true: np.ndarray, x_s: np.ndarray, x_d: np.ndarray) -> None:
+        """Store one period of the true path, the camera reading and the target for the metrics."""
+        ts.append(t)
+        thetas.append(plant.theta.copy())
+        xs_true.append(x_true)
+        xs_cam.append(x_s)
+        targets.append(x_d.copy())
     t0 = time.perf_counter()
     sup.start(0.0, 0, plan.start)
     reposition(plan.start if sup.pending_reposition is None else sup.pending_reposition)
@@ -107,11 +115,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
             x_s, enc = sensors.read(x_true, plant.theta, plant.theta_dot)
             new_target = sup.update(t, k, x_s, x_true)
             if new_target is None:
-                ts.append(t)
-                thetas.append(plant.theta.copy())
-                xs_true.append(x_true)
-                xs_cam.append(x_s)
-                targets.append(x_d.copy())
+                keep(t, x_true, x_s, x_d)
                 break
             if sup.pending_reposition is not None:
                 # The period that ends a goal is logged with the arm held where the goal left it; the arm is
@@ -125,11 +129,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                     for te, text in sup.events[n_events:]:
                         recorder.event(te, text)
                     n_events = len(sup.events)
-                ts.append(t)
-                thetas.append(plant.theta.copy())
-                xs_true.append(x_true)
-                xs_cam.append(x_s)
-                targets.append(x_d.copy())
+                keep(t, x_true, x_s, x_d)
                 k += 1
                 bar.update(1)
                 t = k * dt
@@ -164,11 +164,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                 for te, text in sup.events[n_events:]:
                     recorder.event(te, text)
                 n_events = len(sup.events)
-            ts.append(t)
-            thetas.append(plant.theta.copy())
-            xs_true.append(x_true)
-            xs_cam.append(x_s)
-            targets.append(x_d.copy())
+            keep(t, x_true, x_s, x_d)
             plant.step(u, dt)
             k += 1
             bar.update(1)
