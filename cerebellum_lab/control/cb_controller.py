@@ -58,6 +58,7 @@ class SmithSettings:
     learning: bool = True
     max_input_ratio: float = 3.0
     e_pred_filter_periods: float = 0.0
+    use_e_pred: bool = True
 
 
 @dataclass
@@ -129,11 +130,13 @@ class CerebellarSmithController(Controller):
         x_dot_ref = obs.xdot_ref
         if self.settings.position_prediction and self.delay > 0 and self.history:
             unseen = list(self.history)[-self.delay:]
-            x_hat = obs.x_s + self.dt * sum(p.x_dot_cereb + self.e_pred_smooth for p in unseen)
+            e_term = self.e_pred_smooth if self.settings.use_e_pred else np.zeros(2)
+            x_hat = obs.x_s + self.dt * sum(p.x_dot_cereb + e_term for p in unseen)
             x_dot_ref = self.tg.reference(obs.x_d, x_hat)
             internals["x_hat"] = x_hat.tolist()
         # 3-4. correct the DM's input by the predicted motion
-        x_dot_pred = (self.history[-1].x_dot_cereb if self.history else np.zeros(2)) + self.e_pred_smooth
+        e_term = self.e_pred_smooth if self.settings.use_e_pred else np.zeros(2)
+        x_dot_pred = (self.history[-1].x_dot_cereb if self.history else np.zeros(2)) + e_term
         if not np.any(x_dot_ref):
             self.x_dot_in = np.zeros(2)
         elif self.settings.correction == "proportional":
@@ -194,7 +197,7 @@ def smith_settings(s: Mapping[str, Any]) -> SmithSettings:
     settings = SmithSettings(correction=str(s["correction"]), gain=float(s["gain"]),
                              position_prediction=bool(s["position_prediction"]), teach_with=str(s["teach_with"]),
                              learning=bool(s["learning"]), max_input_ratio=float(s["max_input_ratio"]),
-                             e_pred_filter_periods=float(s["e_pred_filter_periods"]))
+                             e_pred_filter_periods=float(s["e_pred_filter_periods"]), use_e_pred=bool(s["use_e_pred"]))
     if settings.correction not in CORRECTIONS:
         raise ConfigError("controller.smith.correction", settings.correction, f"choose one of {list(CORRECTIONS)}")
     if settings.teach_with not in ("replay", "current"):

@@ -181,6 +181,7 @@ class SmithConfig:
     learning: bool = MISSING
     max_input_ratio: float = MISSING
     e_pred_filter_periods: float = MISSING
+    use_e_pred: bool = MISSING
 
 
 @dataclass

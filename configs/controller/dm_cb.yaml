@@ -38,6 +38,9 @@ smith:
   # reading at 80 ms, half the reaching speed); unfiltered, that noise is fed straight into the DM's
   # input. 0 = no filter (the paper's equation as written).
   e_pred_filter_periods: 0.0
+  # true: ẋ_pred = ẋ_cereb + e_pred (the paper's equation). false: ẋ_pred = ẋ_cereb, the cerebellum's
+  # forward model alone drives the correction (an ablation: then the learning is what makes it work).
+  use_e_pred: true
 
 cb:
   network:
