@@ -71,3 +71,21 @@ def test_io_rule_imposes_the_rate_on_the_signed_assembly() -> None:
     cb = forward_model([])
     assert cb.io_signal(np.array([0.3, -0.2])) == [(50.0, 0.0), (0.0, 50.0)]
     assert cb.io_signal(np.array([0.0, 0.0])) == [(0.0, 0.0), (0.0, 0.0)]
+
+
+def test_pc_silent_until_its_io_drives_it_and_dcn_fire() -> None:
+    cb = forward_model([])
+    network = cb.network
+    pc, dcn = network.populations["PC"], network.populations["DCN"]
+    # MF driven, IO silent, initial PF weights: the constant inhibition keeps every PC at rest
+    _, dcn_rates = cb.predict(np.array([-1.2, 1.8]), np.array([1.0, -2.0]), np.array([0.6, 0.8]))
+    spikes = cb.simulation.run(80, cb._istim, None, learn=False)
+    assert spikes.counts[pc.as_slice()].sum() == 0
+    assert np.all(dcn_rates > 10.0)  # the pacemaking DCN fire without PC input
+    # the positive x IO assembly at α_IO_max makes its PC fire (each climbing-fibre spike evokes one)
+    fstim = np.zeros((80, network.n_neurons), np.bool_)
+    io_x_pos = network.assembly("IO", "x_pos")
+    fstim[::20, io_x_pos.as_slice()] = True
+    spikes = cb.simulation.run(80, cb._istim, fstim, learn=False)
+    assert spikes.counts[network.assembly("PC", "x_pos").as_slice()].min() >= 4
+    assert spikes.counts[network.assembly("PC", "y_pos").as_slice()].sum() == 0
