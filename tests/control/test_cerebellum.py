@@ -76,7 +76,7 @@ def test_io_rule_imposes_the_rate_on_the_signed_assembly() -> None:
 def test_pc_silent_until_its_io_drives_it_and_dcn_fire() -> None:
     cb = forward_model([])
     network = cb.network
-    pc, dcn = network.populations["PC"], network.populations["DCN"]
+    pc = network.populations["PC"]
     # MF driven, IO silent, initial PF weights: the constant inhibition keeps every PC at rest
     _, dcn_rates = cb.predict(np.array([-1.2, 1.8]), np.array([1.0, -2.0]), np.array([0.6, 0.8]))
     spikes = cb.simulation.run(80, cb._istim, None, learn=False)
