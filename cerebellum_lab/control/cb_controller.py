@@ -41,7 +41,6 @@ from omegaconf import DictConfig, OmegaConf
 from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
 from cerebellum_lab.control.cerebellum import TEACHING_MODES, CBCoding, CerebellarForwardModel
 from cerebellum_lab.control.differential_map import DifferentialMap
-from cerebellum_lab.control.dm_controller import prepare_dm
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.spec import network_spec_from_config
@@ -227,4 +226,4 @@ def make_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
 
 
 register_controller("dm_cb", make_dm_cb)
-__all__ = ["CerebellarSmithController", "SmithSettings", "build_cerebellum", "cb_coding", "prepare_dm"]
+__all__ = ["CerebellarSmithController", "SmithSettings", "build_cerebellum", "cb_coding", "smith_settings"]

@@ -42,7 +42,8 @@ def grade_weights(network: Any, coding: Any, weights: np.ndarray, robot: Any, se
     return grade_map(lambda x_dot, theta: dm.infer(x_dot, theta)[0], robot.jacobian, robot.fk, grid, directions, speed)
 
 
-def _context(plain: dict[str, Any]) -> ControllerContext:
+def babbling_context(plain: dict[str, Any]) -> ControllerContext:
+    """A controller context for babbling outside a closed-loop run (no task: the robot config is all)."""
     r = plain["robot"]
     validate_robot(r)
     robot = build_robot(r)
@@ -60,7 +61,7 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     grid_n, directions = int(job.get("grid", 7)), int(job.get("directions", 8))
     if grid_n < 2 or directions < 1:
         raise ConfigError("babbling_job.grid", grid_n, "grid ≥ 2 points per joint and directions ≥ 1")
-    ctx = _context(plain)
+    ctx = babbling_context(plain)
     network, coding, settings, meta = dm_setup(plain["controller"], ctx)
     trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed), build_babbling_arm(ctx), settings, ctx.seed,
                               meta)

@@ -53,10 +53,10 @@ def _run_one(name: str, overrides: list[str], out: str) -> tuple[str, str, float
 def _prepare_dm(overrides: list[str]) -> None:
     """Train (or find) the DM once, so the parallel experiments do not all babble."""
     from cerebellum_lab.control.dm_controller import prepare_dm
-    from cerebellum_lab.experiments.dm_babbling import _context
+    from cerebellum_lab.experiments.dm_babbling import babbling_context
 
     plain = compose_experiment(EXPERIMENTS[0], overrides)
-    prepare_dm(plain["controller"]["dm"], _context(plain), progress=True)
+    prepare_dm(plain["controller"]["dm"], babbling_context(plain), progress=True)
 
 
 def main(argv: list[str] | None = None) -> None:
