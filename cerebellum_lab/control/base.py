@@ -158,12 +158,14 @@ def load_plugins() -> None:
 
 
 def available_controllers() -> list[str]:
+    load_plugins()  # also in processes that never ran the CLI's import (sweep workers)
     return sorted(_REGISTRY)
 
 
 def build_controller(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
     """Build the controller named by ``cfg["name"]``; KeyError (naming the choices) when unknown."""
     name = cfg["name"]
+    load_plugins()
     if name not in _REGISTRY:
         raise KeyError(f"unknown controller {name!r}; registered: {', '.join(available_controllers())}")
     return _REGISTRY[name](cfg, ctx)

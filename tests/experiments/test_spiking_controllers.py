@@ -94,3 +94,13 @@ def test_dm_babbling_job_grades_and_saves(make_cfg, tmp_path) -> None:
     with np.load(tmp_path / "babble" / "dm_checkpoint.npz", allow_pickle=False) as data:
         assert int(data["iteration"]) == 400
     assert Path(summary["cache"]).is_file()
+
+
+def test_sweep_of_a_spiking_controller_with_joblib(dm_runs) -> None:
+    # joblib workers never import the CLI's plugin list: the registry must load the spiking controllers itself
+    p = cli(["-m", "controller=dm", *SMALL_DM, *RADIAL, "task.n_targets=1", "task.repetitions=1",
+             "robot.camera.delay=0,1", "hydra/launcher=joblib"], dm_runs["cwd"])
+    assert p.returncode == 0, p.stderr[-2000:]
+    summaries = [json.loads(f.read_text()) for f in dm_runs["cwd"].glob("runs/multirun/*/*/summary.json")]
+    assert sorted(s["camera_delay"] for s in summaries) == [0, 1]
+    assert all(s["controller"] == "dm" for s in summaries)
