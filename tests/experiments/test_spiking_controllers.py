@@ -104,3 +104,18 @@ def test_sweep_of_a_spiking_controller_with_joblib(dm_runs) -> None:
     summaries = [json.loads(f.read_text()) for f in dm_runs["cwd"].glob("runs/multirun/*/*/summary.json")]
     assert sorted(s["camera_delay"] for s in summaries) == [0, 1]
     assert all(s["controller"] == "dm" for s in summaries)
+
+
+def test_dm_cb_is_reproducible_bit_for_bit(make_cfg, dm_runs, tmp_path) -> None:
+    cache = dm_runs["cwd"] / "runs" / "cache" / "dm"
+    dm_part = [f"controller.dm.{o.split('.', 1)[1]}" for o in SMALL_DM] + [f"controller.dm.cache_dir={cache}"]
+    config = make_cfg("controller=dm_cb", *DELAYED, "task.n_targets=1", *dm_part)
+    first = run_experiment(config, tmp_path / "a")
+    second = run_experiment(config, tmp_path / "b")
+    for key in ("iterations", "mean_max_deviation_mm", "mean_reach_time_s"):
+        assert first[key] == second[key], key
+    from cerebellum_lab.recording import read_run
+
+    a, b = (read_run(tmp_path / n / "log.mcap") for n in ("a", "b"))
+    assert np.array_equal(a["/cerebellum/dcn_spikes"]["neurons"], b["/cerebellum/dcn_spikes"]["neurons"])
+    assert np.array_equal(a["/controller/internals"]["x_dot_cereb"], b["/controller/internals"]["x_dot_cereb"])
