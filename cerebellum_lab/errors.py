@@ -42,6 +42,10 @@ class ConfigError(ValueError):
             raise TypeError("ConfigError(key, problem) or ConfigError(key, value, allowed)")
         super().__init__(text)
         self.key = key
+        self._detail = detail
+
+    def __reduce__(self):  # rebuilt from its arguments, so it survives a trip through a process pool
+        return (type(self), (self.key, *self._detail))
 
 
 def _format_value(value: Any) -> str:

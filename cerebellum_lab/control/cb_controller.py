@@ -76,8 +76,9 @@ class CerebellarSmithController(Controller):
     name = "dm_cb"
 
     def __init__(self, dm: DifferentialMap, cb: CerebellarForwardModel, settings: SmithSettings,
-                 ctx: ControllerContext):
+                 ctx: ControllerContext, prepared: Any = None):
         self.dm, self.cb, self.settings = dm, cb, settings
+        self.prepared = prepared  # where the DM's weights came from (PreparedDM), for the run's summary
         self.speed = float(ctx.target_generator.speed)
         self.tg = ctx.target_generator
         self.dt = float(ctx.dt)
@@ -115,8 +116,8 @@ class CerebellarSmithController(Controller):
         if seen:
             past = self.history[-tau]
             self.e_pred = obs.xdot_s - past.x_dot_cereb
-            tau = self.settings.e_pred_filter_periods
-            alpha = 1.0 if tau <= 0 else 1.0 - np.exp(-1.0 / tau)
+            filter_periods = self.settings.e_pred_filter_periods
+            alpha = 1.0 if filter_periods <= 0 else 1.0 - np.exp(-1.0 / filter_periods)
             self.e_pred_smooth = self.e_pred_smooth + alpha * (self.e_pred - self.e_pred_smooth)
             if self.learning:
                 if self.settings.teach_with == "replay":
@@ -222,7 +223,7 @@ def make_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
     from cerebellum_lab.control.dm_controller import make_dm
 
     dm_controller = make_dm(cfg["dm"], ctx)  # loads, finds in the cache or trains the DM
-    return CerebellarSmithController(dm_controller.dm, cb, settings, ctx)
+    return CerebellarSmithController(dm_controller.dm, cb, settings, ctx, prepared=dm_controller.prepared)
 
 
 register_controller("dm_cb", make_dm_cb)

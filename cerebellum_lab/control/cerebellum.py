@@ -54,7 +54,7 @@ class CBCoding:
     io_rate_hz: float = 10.0  # α_IO_max
     dcn_rate_max_hz: float = 100.0  # α_DCN_max
     teaching: str = "push_pull"
-    io_dead_zone: float = 0.0  # m/s: |e_pred| below this signals no error (0 = the paper's rule)
+    io_dead_zone: float = 0.0  # |e_pred| (in the CB's units: of the task speed) below this signals no error
     dcn_noise_std: float = 2.0  # background current noise of the DCN: decorrelates the neurons of an assembly
     steps_per_iteration: int = 80
 

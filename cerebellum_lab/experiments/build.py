@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.control import Controller, ControllerContext, TargetGenerator, build_controller, stable_rng
+from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.experiments import tasks
 from cerebellum_lab.experiments.validate import (
     check_camera_view,
@@ -106,4 +107,10 @@ def build_run(cfg: Mapping[str, Any], controller: Controller | None = None) -> R
     plant = VelocityJointPlant(robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"], theta0)
     if controller is None:
         controller = build_controller(c, ctx)
+    else:  # a carried controller was built for a period, delay and speed: the new run must have them
+        for attr, value, key in (("dt", dt, "robot.control_period"), ("delay", ctx.camera_delay, "robot.camera.delay"),
+                                 ("speed", tg.speed, "task.speed")):
+            if hasattr(controller, attr) and getattr(controller, attr) != value:
+                raise ConfigError(key, value, f"a controller carried over from an earlier phase was built for "
+                                              f"{getattr(controller, attr)}; it cannot change between phases")
     return RunSetup(dt, robot, plant, camera, ctx.camera_delay, ctx.encoder_delay, tg, plan, controller, margin)

@@ -82,13 +82,20 @@ def _reductions(without: list[dict[str, Any]], with_: list[dict[str, Any]]) -> d
     t_with = float(np.mean([b["reach_time_s"] for _, b in pairs]))
     return {
         "paired_reaches": len(pairs),
-        "max_deviation_reduction_pct": float(dev.mean()),
-        "max_deviation_reduction_sd_pct": float(dev.std()),
-        "reach_time_reduction_pct": 100.0 * (t_without - t_with) / t_without,
+        "max_deviation_reduction_pct": float(dev.mean()) if dev.size else None,
+        "max_deviation_reduction_sd_pct": float(dev.std()) if dev.size else None,
+        "reach_time_reduction_pct": _percent(t_without - t_with, t_without),
         # the paper's radial "120 %" cannot be a fraction of the time without the CB; the same change
         # relative to the time with the CB is given for comparison
-        "reach_time_change_relative_to_with_cb_pct": 100.0 * (t_without - t_with) / t_with,
+        "reach_time_change_relative_to_with_cb_pct": _percent(t_without - t_with, t_with),
     }
+
+
+def _percent(change: float | None, reference: float | None) -> float | None:
+    """100 · change / reference, or None where it is undefined (a zero or missing reference)."""
+    if change is None or not reference:
+        return None
+    return 100.0 * change / reference
 
 
 def _true_prediction_error(controller: Any, result: Any) -> np.ndarray:
@@ -113,24 +120,30 @@ def _true_prediction_error(controller: Any, result: Any) -> np.ndarray:
 def _e_pred_cycles(controller: Any, summary: dict[str, Any], cycle_offset: int, per: str,
                    true_error: np.ndarray | None = None) -> list[dict[str, Any]]:
     """Mean |e_pred| (mm/s) per training cycle of one phase, from the controller's log of the phase,
-    and the mean error of the prediction against the true motion in the same cycle."""
+    and the mean error of the prediction against the true motion in the same cycle.
+
+    An e_pred logged at t measures the motion of the period τ = D + 1 periods earlier, so it is
+    credited to the cycle that motion belongs to; cycles are half-open [t_start, t_end).
+    """
     log = np.array(controller.e_pred_log_t, dtype=float).reshape(-1, 3)
+    if len(log):
+        log[:, 0] -= (controller.delay + 1) * controller.dt
     if summary["task"] == "contour" or per == "phase":
         spans = [(0.0, float("inf"), {})]
     else:
         spans = [(r["t_start"], r["t_end"], {"target_index": r.get("target_index"), "repetition": r.get("repetition")})
                  for r in summary["reaches"]]
     cycles = []
-    for n, (t0, t1, extra) in enumerate(spans):
-        inside = log[(log[:, 0] >= t0) & (log[:, 0] <= t1)]
+    for t0, t1, extra in spans:
+        inside = log[(log[:, 0] >= t0) & (log[:, 0] < t1)]
         if not len(inside):
             continue
         mean_abs = np.abs(inside[:, 1:]).mean(axis=0) * 1000.0
-        cycle = {"cycle": cycle_offset + n, "e_pred_mm_s": mean_abs.tolist(),
+        cycle = {"cycle": cycle_offset + len(cycles), "e_pred_mm_s": mean_abs.tolist(),
                  "e_pred_norm_mm_s": float(np.linalg.norm(mean_abs)),
                  **{k: v for k, v in extra.items() if v is not None}}
         if true_error is not None and len(true_error):
-            true_inside = true_error[(true_error[:, 0] >= t0) & (true_error[:, 0] <= t1)]
+            true_inside = true_error[(true_error[:, 0] >= t0) & (true_error[:, 0] < t1)]
             if len(true_inside):
                 cycle["prediction_error_true_mm_s"] = (true_inside[:, 1:].mean(axis=0) * 1000.0).tolist()
         cycles.append(cycle)
@@ -165,6 +178,7 @@ def _with_task(plain: dict[str, Any], **task: Any) -> dict[str, Any]:
 
 
 def _check(plain: dict[str, Any]) -> dict[str, Any]:
+    """Check ``paper.*`` and every phase's config before the experiment builds or writes anything."""
     paper = plain.get("paper") or {}
     if paper.get("experiment") not in EXPERIMENTS:
         raise ConfigError("paper.experiment", paper.get("experiment"), f"choose one of {list(EXPERIMENTS)}")
@@ -173,10 +187,21 @@ def _check(plain: dict[str, Any]) -> dict[str, Any]:
     task = {"random_reach": "random", "radial": "radial", "contour": "contour"}[paper["experiment"]]
     if plain["task"]["name"] != task:
         raise ConfigError("task", plain["task"]["name"], f"paper.experiment={paper['experiment']} needs task={task}")
-    for key in ("training_iterations", "rounds", "training_laps"):
+    for key in ("training_iterations", "training_laps"):
         if key in paper and not int(paper[key]) >= 0:
             raise ConfigError(f"paper.{key}", paper[key], "must be an integer ≥ 0")
+    if paper["experiment"] == "radial" and not int(paper.get("rounds", 0)) >= 1:
+        raise ConfigError("paper.rounds", paper.get("rounds"), "must be an integer ≥ 1 (rounds with the CB)")
+    from cerebellum_lab.experiments.validate import validate_controller, validate_robot, validate_task_values
+
+    validate_robot(plain["robot"])
+    for config in (plain, _dm_only(plain)):
+        validate_task_values(config["task"])
+        validate_controller(config["controller"])
     return paper
+
+
+validate_paper_config = _check
 
 
 def _dcn_rasters(out: Path, first: Path, last: Path, window_s: float = 4.0) -> str | None:
@@ -203,7 +228,7 @@ def _dcn_rasters(out: Path, first: Path, last: Path, window_s: float = 4.0) -> s
 
 def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     """Run ``paper.experiment`` and write its folder; returns the summary."""
-    paper = _check(plain)
+    paper = validate_paper_config(plain)
     experiment = paper["experiment"]
     started = time.perf_counter()
     setup = build_run(plain)  # validates everything and trains or loads the DM before any file is written
@@ -277,11 +302,14 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         with_cb = phase("with_cb", plain)
         cycles += _e_pred_cycles(controller, with_cb, len(cycles), per="phase", true_error=true_errors["with_cb"])
         with_metrics = _metrics(with_cb)
+        def change(key: str) -> float | None:
+            if without.get(key) is None or with_cb.get(key) is None:
+                return None
+            return without[key] - with_cb[key]
+
         reductions = {
-            "max_error_reduction_pct": 100.0 * (without["max_error_mm"] - with_cb["max_error_mm"])
-            / without["max_error_mm"],
-            "completion_time_reduction_pct": 100.0 * (without["completion_time_s"] - with_cb["completion_time_s"])
-            / without["completion_time_s"],
+            "max_error_reduction_pct": _percent(change("max_error_mm"), without.get("max_error_mm")),
+            "completion_time_reduction_pct": _percent(change("completion_time_s"), without.get("completion_time_s")),
         }
     frozen = None
     if paper.get("ablation_frozen_cb", False):

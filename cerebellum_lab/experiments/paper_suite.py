@@ -73,14 +73,15 @@ def main(argv: list[str] | None = None) -> None:
     out = args.out or Path("runs") / "paper" / datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
     names = tuple(args.only) if args.only else EXPERIMENTS
     started = time.perf_counter()
+    from cerebellum_lab.experiments.paper import validate_paper_config
+
     with bad_input_exits("cerebellum-lab-paper"):
-        for name in names:  # fail on a bad override before anything runs
-            compose_experiment(name, args.overrides)
+        for name in names:  # fail on a bad override or value before anything runs or is written
+            validate_paper_config(compose_experiment(name, args.overrides))
         _prepare_dm(args.overrides)
-    out.mkdir(parents=True, exist_ok=True)
     folders: dict[str, str] = {}
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool, tqdm(total=len(names), desc="paper experiments",
-                                                                   unit="exp", file=sys.stderr) as bar:
+    with bad_input_exits("cerebellum-lab-paper"), ProcessPoolExecutor(max_workers=args.jobs) as pool, \
+            tqdm(total=len(names), desc="paper experiments", unit="exp", file=sys.stderr) as bar:
         futures = [pool.submit(_run_one, name, args.overrides, str(out / name)) for name in names]
         for future in as_completed(futures):
             name, folder, wall = future.result()

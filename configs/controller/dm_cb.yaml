@@ -15,7 +15,8 @@ smith:
   # and ẋ_pred shall provide the necessary correction". `proportional`: ẋ_in = ẋ_ref + K(ẋ_ref − ẋ_pred)
   # removes only part of a map error (a rotation φ becomes ≈ φ/2 at K = 1) and at K·|map gain| ≈ 1 it
   # oscillates; `integral`: ẋ_in += K(ẋ_ref − ẋ_pred) each period drives the predicted motion onto the
-  # reference, and is stable for K < 2cos φ. `none` = the DM alone, with the CB still learning.
+  # reference, and is stable for K < 2cos φ. `none` leaves the DM's input uncorrected (the CB still
+  # learns, and with position_prediction the target generator still sees the predicted position).
   correction: integral
   # K = 0.25: with an untrained CB the feedback is the camera's velocity D + 1 periods late, and an
   # integrator around a 4-period delay is stable only for K ≲ 0.35; once the CB predicts, the delay

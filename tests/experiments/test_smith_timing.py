@@ -1,0 +1,68 @@
+"""The Smith loop compares each camera velocity with the prediction made for the motion it measures.
+
+With a perfect forward model and an exact inverse in place of the networks, no camera noise and no
+joint lag, e_pred must vanish for every camera delay; pairing the reading with the prediction of a
+neighbouring period must not.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cerebellum_lab.control.base import ControllerContext
+from cerebellum_lab.control.cb_controller import CerebellarSmithController, SmithSettings
+from cerebellum_lab.experiments.build import build_run
+from cerebellum_lab.experiments.loop import run_loop
+
+
+class ExactInverse:
+    """Stands in for the DM: θ̇ = J⁻¹(θ)·ẋ."""
+
+    def __init__(self, robot):
+        self.robot = robot
+
+    def infer(self, x_dot, theta):
+        return np.linalg.solve(self.robot.jacobian(theta), x_dot), None
+
+
+class PerfectForwardModel:
+    """Stands in for the cerebellum: ẋ = J(θ)·θ̇ (in units of the speed, as the CB works)."""
+
+    def __init__(self, robot):
+        self.robot = robot
+        self.last_dcn_spikes = (np.zeros(0, np.int32), np.zeros(0, np.int32))
+
+    def predict(self, theta, theta_dot, x_dot_ref):
+        return self.robot.jacobian(theta) @ theta_dot, None
+
+    def teach(self, *args):
+        pass
+
+
+def e_pred_max(make_cfg, delay: int, shift: int = 0) -> float:
+    # the contour: its direction turns all the time, so a reading paired with a neighbouring period's
+    # prediction differs from it (on a straight reach at constant speed consecutive periods are alike)
+    cfg = make_cfg("task=contour", "controller=jacobian", f"robot.camera.delay={delay}", "robot.camera.noise_px=0",
+                   "robot.camera.quantization_px=0", "robot.lag_time_constant=0", "task.n_points=20")
+    setup = build_run(cfg)
+    ctx = ControllerContext(dt=setup.dt, camera_delay=delay + shift, encoder_delay=0,
+                            target_generator=setup.target_generator, seed=0, robot=setup.robot)
+    controller = CerebellarSmithController(ExactInverse(setup.robot), PerfectForwardModel(setup.robot),
+                                           SmithSettings(position_prediction=False), ctx)
+    controller.spike_rasters = lambda: {}
+    setup.controller = controller
+    run_loop(setup)
+    e = np.array(controller.e_pred_log_t)
+    return float(np.abs(e[:, 1:]).max())
+
+
+@pytest.mark.parametrize("delay", [0, 2])
+def test_e_pred_vanishes_with_a_perfect_model(make_cfg, delay: int) -> None:
+    assert e_pred_max(make_cfg, delay) < 1e-4  # m/s, 1 % of the contour speed (J·θ̇ vs the chord)
+
+
+def test_a_pairing_off_by_one_period_is_caught(make_cfg) -> None:
+    # the controller believes the delay is one period longer than it is: the pairing is shifted
+    assert e_pred_max(make_cfg, 1, shift=1) > 1e-3
+    assert e_pred_max(make_cfg, 2, shift=-1) > 1e-3
