@@ -108,6 +108,18 @@ class SpikeTrain:
 
 
 @numba.njit(nogil=True)
+def _window_masks(n_pre, n_post):
+    """NeMo's STDP window masks: bits n_post … n_post+n_pre−1 are prefire arrivals, 0 … n_post−1 postfire."""
+    pre_post_bits = _U64_ZERO
+    for k in range(n_pre):
+        pre_post_bits |= _U64_ONE << np.uint64(n_post + k)
+    post_pre_bits = _U64_ZERO
+    for k in range(n_post):
+        post_pre_bits |= _U64_ONE << np.uint64(k)
+    return pre_post_bits, post_pre_bits
+
+
+@numba.njit(nogil=True)
 def _stdp_group(arrivals, n_post, pre_post_bits, post_pre_bits, pre_fix, post_fix):
     """NeMo's ``updateRegion``: the table value of the arrival nearest the postsynaptic spike.
 
@@ -148,12 +160,7 @@ def _stdp_lut_kernel(lut, n_post, n_pre, pre_fix, post_fix):
     group made of just those two bits gives the value of every group with the same counts. Entries
     for counts that cannot occur stay 0 (never read).
     """
-    pre_post_bits = _U64_ZERO
-    for k in range(n_pre):
-        pre_post_bits |= _U64_ONE << np.uint64(n_post + k)
-    post_pre_bits = _U64_ZERO
-    for k in range(n_post):
-        post_pre_bits |= _U64_ONE << np.uint64(k)
+    pre_post_bits, post_pre_bits = _window_masks(n_pre, n_post)
     for i in range(n_pre + 1):  # prefire arrival at bit n_post + i, or none (i = n_pre)
         pre_arrival = (_U64_ONE << np.uint64(n_post + i)) if i < n_pre else _U64_ZERO
         for j in range(n_post + 1):  # postfire arrival at bit j, or none (j = n_post)
@@ -212,12 +219,7 @@ def _run_kernel(
     n = v.shape[0]
     cap = spk_step.shape[0]
     # NeMo's STDP windows: bits n_post ... n_post+n_pre-1 are prefire arrivals, 0 ... n_post-1 postfire.
-    pre_post_bits = _U64_ZERO
-    for k in range(n_pre):
-        pre_post_bits |= _U64_ONE << np.uint64(n_post + k)
-    post_pre_bits = _U64_ZERO
-    for k in range(n_post):
-        post_pre_bits |= _U64_ONE << np.uint64(k)
+    pre_post_bits, post_pre_bits = _window_masks(n_pre, n_post)
     post_fire_bit = np.uint64(n_post)
     n_plastic_targets = plastic_targets.shape[0]
     n_pairs = pair_source.shape[0]
@@ -653,4 +655,5 @@ class Simulation:
 
 
 #: The kernels, for benchmarks and signature checks.
-KERNELS = {"run": _run_kernel, "apply_stdp": _apply_kernel, "stdp_group": _stdp_group, "stdp_lut": _stdp_lut_kernel}
+KERNELS = {"run": _run_kernel, "apply_stdp": _apply_kernel, "stdp_group": _stdp_group, "stdp_lut": _stdp_lut_kernel,
+           "window_masks": _window_masks}
