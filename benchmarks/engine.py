@@ -47,7 +47,7 @@ from cerebellum_lab.network.loading import load_network_spec  # noqa: E402
 from cerebellum_lab.network.nemo_replay import INPUT_KEYS, load_case  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-CASE_DIR = REPO.parent / "shared" / "reference" / "nemo"
+CASE_DIR = REPO / "tests" / "data" / "nemo"  # NeMo's own cases, copied from shared/reference/nemo/
 TARGETS = {"izh2003": 0.010, "dm_symmetric": 0.005, "cerebellum": 1.5e-3}
 BASELINE_NUMPY = "numpy_per_step_reference (same delivery and neuron rules, no STDP, one process)"
 

@@ -7,12 +7,11 @@ from pathlib import Path
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-SHARED = REPO_ROOT.parent / "shared"
-NEMO_CASES = SHARED / "reference" / "nemo"
+#: The two cases made by NeMo itself (from shared/reference/nemo/, copied so that a plain clone checks
+#: exactness): the networks, their stimuli and NeMo's own spikes, final state and weights.
+NEMO_CASES = Path(__file__).resolve().parent / "data" / "nemo"
 
 
 @pytest.fixture
 def nemo_case_dir() -> Path:
-    if not NEMO_CASES.is_dir():
-        pytest.skip(f"NeMo reference cases not found at {NEMO_CASES}")
     return NEMO_CASES

@@ -38,7 +38,8 @@ from cerebellum_lab.recording import read_run
 #: DCN assemblies (neuron ranges within the 16 DCN neurons), in the order the experiment writes them.
 DCN_ASSEMBLIES: dict[str, tuple[int, int]] = {"x+": (0, 4), "x−": (4, 8), "y+": (8, 12), "y−": (12, 16)}
 DCN_COLORS = ("tab:blue", "tab:cyan", "tab:purple", "tab:pink")
-COLOR_FROZEN_CB = "tab:blue"
+COLOR_UNTRAINED_CB = "tab:blue"
+COLOR_TRAINED_CB = "tab:purple"
 #: The servo loop's default error filter, used only when a contour summary does not say its own.
 DEFAULT_FILTER_TAU_S = 0.5
 
@@ -71,7 +72,8 @@ def paper_summary(run: RunPath) -> dict[str, Any]:
 
 
 def phase_summary(run: RunPath, phase: str) -> dict[str, Any]:
-    """The servo summary of one phase (``without_cb``, ``with_cb``, ``frozen_cb``, ``training/...``)."""
+    """The servo summary of one phase (``without_cb``, ``with_cb``, ``untrained_cb``, ``trained_cb``,
+    ``training/...``)."""
     path = Path(run) / phase / SUMMARY
     if not path.is_file():
         raise PaperRunError(f"{run}: missing {phase}/{SUMMARY}")
@@ -234,7 +236,8 @@ def contour_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
     """The ∞ contour (a) without and (b) with the cerebellum, and (c) the contour error over time
     for both, filtered with the run's own first-order filter constant (the paper's Fig. 7).
 
-    The frozen-CB ablation, when the run has one, is added to (c) in blue. Legends quote the
+    The held-out pair (the ∞ traversed the other way round: the same curve), untrained CB in blue and
+    trained-then-frozen CB in purple, is added to (c) when the run has it. Legends quote the
     summary's max error and completion time, the numbers the report compares with the paper's."""
     summary = paper_summary(run)
     if summary.get("experiment") != "contour":
@@ -244,8 +247,10 @@ def contour_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
     ax_a, ax_b = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
     ax_c = fig.add_subplot(grid[1, :])
     phases = [("without_cb", "without CB", fg.COLOR_WITHOUT_CB, ax_a), ("with_cb", "with CB", fg.COLOR_WITH_CB, ax_b)]
-    if summary.get("frozen_cb") and (Path(run) / "frozen_cb" / LOG).is_file():
-        phases.append(("frozen_cb", "frozen CB", COLOR_FROZEN_CB, None))
+    for phase, label, color in (("untrained_cb", "untrained CB, held-out", COLOR_UNTRAINED_CB),
+                                ("trained_cb", "trained CB, held-out", COLOR_TRAINED_CB)):
+        if summary.get(phase) and (Path(run) / phase / LOG).is_file():
+            phases.append((phase, label, color, None))
     for n, (phase, label, color, ax) in enumerate(phases):
         s = phase_summary(run, phase)
         log = phase_log(run, phase)

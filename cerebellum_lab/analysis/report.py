@@ -3,9 +3,11 @@
 For each paper run folder (``cerebellum-lab experiment=paper/...``) the report reads ``summary.json``
 and writes to ``--out`` (default ``runs/report/<time>/``):
 
-- ``report.md``: per run a comparison table (ours vs the paper's printed numbers), the absolute
-  metrics without / with / frozen CB, the radial snapshots, the wall time per phase and links to the
-  figures;
+- ``report.md``: per run a comparison table (ours vs the paper's printed numbers, and the headline
+  that decides whether the cerebellum's *learning* helps: trained_cb / untrained_cb on held-out
+  targets), the absolute metrics of the four conditions (DM alone, DM + CB learning online, untrained
+  and trained-then-frozen CB on held-out targets), the forward-model probe, the radial snapshots,
+  the wall time per phase and links to the figures;
 - ``report.json``: the same tables as data (values copied from ``summary.json`` unchanged, so a
   number in the report can always be traced back to the run);
 - ``<experiment>_<run folder name>/*.png``: every figure of :func:`~cerebellum_lab.analysis.paper_figures.draw_all`.
@@ -34,6 +36,10 @@ from cerebellum_lab.paths import REPO_ROOT
 
 #: Phase folders a paper run must have, for the figures and the per-phase numbers.
 REQUIRED_PHASES = ("without_cb", "with_cb")
+#: The four conditions of a paper run's summary (the held-out pair is absent from older runs).
+CONDITIONS = ("without_cb", "with_cb", "untrained_cb", "trained_cb")
+CONDITION_LABELS = {"without_cb": "DM alone", "with_cb": "DM + CB (learning)",
+                    "untrained_cb": "untrained CB (held-out)", "trained_cb": "trained CB, frozen (held-out)"}
 
 Row = dict[str, Any]
 
@@ -68,7 +74,7 @@ def check_run(run: Path) -> dict[str, Any]:
     summary = pf.paper_summary(run)
     if summary.get("experiment") not in pf.FIGURES:
         raise pf.PaperRunError(f"{run}: unknown paper experiment {summary.get('experiment')!r}")
-    phases = list(REQUIRED_PHASES) + (["frozen_cb"] if summary.get("frozen_cb") else [])
+    phases = list(REQUIRED_PHASES) + [c for c in ("untrained_cb", "trained_cb") if summary.get(c)]
     for phase in phases:
         for name in (SUMMARY, LOG):
             if not (run / phase / name).is_file():
@@ -116,7 +122,24 @@ def _reaching_comparison(summary: dict[str, Any]) -> list[Row]:
          "note": "(t_without − t_with) / t_with"},
         {"quantity": "reaching time: convention", "unit": "", "measured": None, "measured_sd": None, "paper": None,
          "paper_sd": None, "source": None, "note": convention, "closer_convention": closer},
+        *_learning_rows(summary),
     ]
+
+
+def _learning_rows(summary: dict[str, Any]) -> list[Row]:
+    """The headline: what the cerebellum's learning does, trained_cb against untrained_cb on the same
+    held-out targets (a ratio below 1 = better after learning)."""
+    effect = summary.get("learning_effect") or {}
+    if not effect:
+        return []
+    key, label = (("max_error_ratio", "max contour error") if summary["task"] == "contour"
+                  else ("mean_max_deviation_ratio", "mean max deviation"))
+    ratio = effect.get(key)
+    held = ", ".join(f"{k}={v}" for k, v in (summary.get("held_out") or {}).items())
+    return [{"quantity": f"learning effect: {label}, trained / untrained CB (held-out)", "unit": "%",
+             "measured": None if ratio is None else 100.0 * (ratio - 1.0), "measured_sd": None,
+             "paper": None, "paper_sd": None, "source": f"learning_effect.{key}",
+             "note": f"both frozen, on held-out targets ({held}); the paper has no such control"}]
 
 
 def _contour_comparison(summary: dict[str, Any]) -> list[Row]:
@@ -143,6 +166,7 @@ def _contour_comparison(summary: dict[str, Any]) -> list[Row]:
          "measured_change_pct": None, "paper_change_pct": None,
          "source": "without_cb.skipped_points, with_cb.skipped_points",
          "note": "not reported in the paper (a point is skipped after 1 s without reaching it)"},
+        *_learning_rows(summary),
     ]
 
 
@@ -160,7 +184,11 @@ def run_report(run: Path, summary: dict[str, Any], figures: list[Path], out: Pat
         "wall_time_s": summary.get("wall_time_s"),
         "phases": summary.get("phases") or {},
         "comparison": comparison,
-        "absolute": {k: summary.get(k) for k in ("without_cb", "with_cb", "frozen_cb")},
+        "absolute": {k: summary.get(k) for k in CONDITIONS},
+        "learning_effect": summary.get("learning_effect"),
+        "held_out": summary.get("held_out"),
+        "forward_model": summary.get("forward_model"),
+        "parallel_fibres": summary.get("parallel_fibres"),
         "snapshots": snapshots,
         "e_pred_first_last_mm_s": ([cycles[0]["e_pred_norm_mm_s"], cycles[-1]["e_pred_norm_mm_s"]] if cycles else None),
         "n_cycles": len(cycles),
@@ -175,6 +203,13 @@ def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return lines
+
+
+def run_label(entry: dict[str, Any]) -> str:
+    """``radial (2026-…)`` or, for one seed of ``--seeds``, ``radial (seed_3/radial)``."""
+    path = Path(entry["run_dir"])
+    name = f"{path.parent.name}/{path.name}" if path.parent.name.startswith("seed_") else path.name
+    return f"{entry['experiment']} ({name})"
 
 
 def comparison_cells(entry: dict[str, Any]) -> list[list[str]]:
@@ -200,8 +235,8 @@ def comparison_cells(entry: dict[str, Any]) -> list[list[str]]:
 
 def _absolute_rows(entry: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
     a = entry["absolute"]
-    conditions = [k for k in ("without_cb", "with_cb", "frozen_cb") if a.get(k)]
-    header = ["metric", *[k.replace("_cb", " CB").replace("_", " ") for k in conditions]]
+    conditions = [k for k in CONDITIONS if a.get(k)]
+    header = ["metric", *[CONDITION_LABELS[k] for k in conditions]]
     if entry["task"] == "contour":
         keys = [("max_error_mm", "max error, filtered [mm]"), ("max_error_raw_mm", "max error, raw [mm]"),
                 ("mean_error_mm", "mean error [mm]"), ("completion_time_s", "completion time [s]"),
@@ -225,7 +260,7 @@ def render_markdown(entries: list[dict[str, Any]], created: str) -> str:
     lines = [f"# Paper report ({created})", "",
              "Changes are with the cerebellum relative to the DM alone; negative = smaller with the CB "
              "(the paper's \"reduced by 31 %\" reads −31 %).", "", "## Overview", ""]
-    overview = [[f"{e['experiment']} ({Path(e['run_dir']).name})", *c[:3]]
+    overview = [[run_label(e), *c[:3]]
                 for e in entries for c in comparison_cells(e) if c[1] or c[2]]
     lines += _md_table(["run", "quantity", "ours", "paper"], overview)
     for e in entries:
@@ -235,6 +270,23 @@ def render_markdown(entries: list[dict[str, Any]], created: str) -> str:
         lines += _md_table(["quantity", "ours", "paper", "note"], comparison_cells(e))
         header, rows = _absolute_rows(e)
         lines += ["", "### Absolute numbers", ""] + _md_table(header, rows)
+        probe = e.get("forward_model") or {}
+        if probe:
+            lines += ["", "### Is the cerebellum a forward model? (held-out probe)", "",
+                      f"{probe.get('n_questions')} held-out commands (states over the task's workspace, all "
+                      "directions, the DM's command perturbed): the prediction against the true motion "
+                      "J(θ)·θ̇ (least-squares slope and R² per axis; the goal is R² ≥ 0.85, slope in "
+                      "[0.8, 1.25]), and the trivial predictor ẋ = ẋ_ref.", ""]
+            lines += _md_table(["predictor", "slope x", "slope y", "R² x", "R² y", "rmse x, y [mm/s]"], [
+                [name, *[_num(v) for v in probe[name]["slope"]], *[_num(v) for v in probe[name]["r2"]],
+                 ", ".join(_num(v) for v in probe[name]["rmse_mm_s"])]
+                for name in ("untrained", "trained", "reference_only") if name in probe])
+        fibres = e.get("parallel_fibres") or {}
+        if fibres.get("trained"):
+            t = fibres["trained"]
+            lines += ["", f"Parallel fibres after training: {100 * t['dead_fraction']:.1f} % dead (weight 0), "
+                      f"{100 * t['saturated_fraction']:.1f} % at the upper bound, mean weight "
+                      f"{t['mean_weight']:.2f}."]
         if e["snapshots"]:
             lines += ["", "### Radial snapshots (the paper's Fig. 6: 0, 4, 8 repetitions)", ""]
             lines += _md_table(
@@ -257,7 +309,7 @@ def render_markdown(entries: list[dict[str, Any]], created: str) -> str:
 
 def render_text(entries: list[dict[str, Any]]) -> str:
     """The overview as plain text (what the command prints)."""
-    rows = [[f"{e['experiment']} ({Path(e['run_dir']).name})", *c[:3]]
+    rows = [[run_label(e), *c[:3]]
             for e in entries for c in comparison_cells(e) if c[1] or c[2]]
     header = ["run", "quantity", "ours", "paper"]
     widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]

@@ -39,7 +39,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
-from cerebellum_lab.control.cerebellum import TEACHING_MODES, CBCoding, CerebellarForwardModel
+from cerebellum_lab.control.cerebellum import MF_INPUTS, TEACHING_MODES, CBCoding, CerebellarForwardModel
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.network.compiler import compile_network
@@ -48,16 +48,23 @@ from cerebellum_lab.network.spec import network_spec_from_config
 CORRECTIONS = ("proportional", "integral", "none")
 
 
+PREDICTIONS = ("issued", "previous")
+
+
 @dataclass(frozen=True)
 class SmithSettings:
-    correction: str = "integral"
-    gain: float = 0.5
-    position_prediction: bool = True
-    teach_with: str = "replay"
-    learning: bool = True
-    max_input_ratio: float = 3.0
-    e_pred_filter_periods: float = 0.0
-    use_e_pred: bool = True
+    """How the Smith loop uses the cerebellum (``controller.smith`` in configs/controller/dm_cb.yaml,
+    where each value's reason is written). No field has a default: the YAML is the one source."""
+
+    correction: str
+    gain: float
+    position_prediction: bool
+    teach_with: str
+    learning: bool
+    max_input_ratio: float
+    e_pred_filter_periods: float
+    use_e_pred: bool
+    predict: str  # "issued": the prediction for the command being issued; "previous": for the last one
 
 
 @dataclass
@@ -108,6 +115,20 @@ class CerebellarSmithController(Controller):
     def _state(self, obs: Observation, theta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return obs.theta.copy(), theta_dot / self.speed, obs.xdot_ref / self.speed
 
+    def _bounded(self, x_dot_in: np.ndarray, x_dot_ref: np.ndarray) -> np.ndarray:
+        """Anti-windup: where the map is too wrong to correct, the integral must not grow without bound."""
+        limit = self.settings.max_input_ratio * float(np.linalg.norm(x_dot_ref))
+        norm = float(np.linalg.norm(x_dot_in))
+        return x_dot_in * (limit / norm) if norm > limit > 0 else x_dot_in
+
+    def _command(self, x_dot_in: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        return self.dm.infer(x_dot_in, theta)[0] if np.any(x_dot_in) else np.zeros(2)
+
+    def _predict(self, obs: Observation, theta_dot: np.ndarray) -> np.ndarray:
+        """ẋ_cereb (m/s) for the command θ̇ at the observed state."""
+        theta, theta_dot_n, x_dot_ref_n = self._state(obs, theta_dot)
+        return self.cb.predict(theta, theta_dot_n, x_dot_ref_n)[0] * self.speed
+
     def step(self, obs: Observation) -> Command:
         internals: dict[str, float | list[float]] = {}
         tau = self.delay + 1
@@ -134,30 +155,33 @@ class CerebellarSmithController(Controller):
             x_hat = obs.x_s + self.dt * sum(p.x_dot_cereb + e_term for p in unseen)
             x_dot_ref = self.tg.reference(obs.x_d, x_hat)
             internals["x_hat"] = x_hat.tolist()
-        # 3-4. correct the DM's input by the predicted motion
+        # 3-5. correct the DM's input by the predicted motion, then command and prediction
         e_term = self.e_pred_smooth if self.settings.use_e_pred else np.zeros(2)
-        x_dot_pred = (self.history[-1].x_dot_cereb if self.history else np.zeros(2)) + e_term
+        previous_input = self.x_dot_in.copy()
+        if self.settings.predict == "issued" and np.any(x_dot_ref):
+            # the motion the command about to be issued would cause: a provisional command from the
+            # uncorrected input, its prediction, then the corrected command (the Smith predictor's model
+            # acts before the camera has seen anything, from the first period of every episode)
+            provisional = x_dot_ref if self.settings.correction != "integral" else previous_input
+            theta_dot_0 = self._command(self._bounded(provisional, x_dot_ref), obs.theta)
+            x_dot_cereb_0 = self._predict(obs, theta_dot_0)
+            x_dot_pred = x_dot_cereb_0 + e_term
+            internals["x_dot_cereb_provisional"] = x_dot_cereb_0.tolist()
+        else:
+            x_dot_pred = (self.history[-1].x_dot_cereb if self.history else np.zeros(2)) + e_term
+        have_prediction = self.settings.predict == "issued" or bool(self.history)
         if not np.any(x_dot_ref):
             self.x_dot_in = np.zeros(2)
         elif self.settings.correction == "proportional":
             self.x_dot_in = x_dot_ref + self.settings.gain * (x_dot_ref - x_dot_pred)
-        elif self.settings.correction == "integral" and self.history:
-            self.x_dot_in = self.x_dot_in + self.settings.gain * (x_dot_ref - x_dot_pred)
+        elif self.settings.correction == "integral" and have_prediction:
+            self.x_dot_in = previous_input + self.settings.gain * (x_dot_ref - x_dot_pred)
         else:
             self.x_dot_in = x_dot_ref.copy()
-        # anti-windup: where the map is too wrong to correct, the integral must not grow without bound
-        limit = self.settings.max_input_ratio * float(np.linalg.norm(x_dot_ref))
-        norm = float(np.linalg.norm(self.x_dot_in))
-        if norm > limit > 0:
-            self.x_dot_in *= limit / norm
-        # 5. command and prediction
-        if np.any(self.x_dot_in):
-            theta_dot, _ = self.dm.infer(self.x_dot_in, obs.theta)
-        else:
-            theta_dot = np.zeros(2)
+        self.x_dot_in = self._bounded(self.x_dot_in, x_dot_ref)
+        theta_dot = self._command(self.x_dot_in, obs.theta)
         theta, theta_dot_n, x_dot_ref_n = self._state(obs, theta_dot)
-        x_dot_cereb_n, _ = self.cb.predict(theta, theta_dot_n, x_dot_ref_n)
-        x_dot_cereb = x_dot_cereb_n * self.speed
+        x_dot_cereb = self._predict(obs, theta_dot)
         self.history.append(_Period(theta, theta_dot_n, x_dot_ref_n, x_dot_cereb))
         self.prediction_log_t.append((float(obs.t), float(x_dot_cereb[0]), float(x_dot_cereb[1])))
         self.since_reset += 1
@@ -175,21 +199,27 @@ def _plain(node: Any) -> Any:
 
 def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: float) -> CBCoding:
     c = dict(c)
+    inputs = tuple(str(x) for x in c["inputs"])
+    if not inputs or any(x not in MF_INPUTS for x in inputs) or len(set(inputs)) != len(inputs):
+        raise ConfigError("controller.cb.coding.inputs", list(inputs), f"distinct names from {list(MF_INPUTS)}")
     for key in ("theta_dot_max", "x_dot_ref_max", "x_dot_max", "mf_amplitude", "mf_width", "io_rate_hz",
                 "dcn_rate_max_hz"):
         if not float(c[key]) > 0:
             raise ConfigError(f"controller.cb.coding.{key}", c[key], "must be > 0")
     if c["teaching"] not in TEACHING_MODES:
         raise ConfigError("controller.cb.coding.teaching", c["teaching"], f"choose one of {list(TEACHING_MODES)}")
+    if not -10.0 <= float(c["opposite_reward"]) <= 0.0:
+        raise ConfigError("controller.cb.coding.opposite_reward", c["opposite_reward"], "must be in [-10, 0]")
     if float(c["io_rate_hz"]) > 1000:
         raise ConfigError("controller.cb.coding.io_rate_hz", c["io_rate_hz"], "at most one spike per 1-ms step")
     return CBCoding(
-        theta_lower=tuple(float(x) for x in lower), theta_upper=tuple(float(x) for x in upper),
+        theta_lower=tuple(float(x) for x in lower), theta_upper=tuple(float(x) for x in upper), inputs=inputs,
         theta_dot_max=float(c["theta_dot_max"]), x_dot_ref_max=float(c["x_dot_ref_max"]),
         x_dot_max=float(c["x_dot_max"]), mf_amplitude=float(c["mf_amplitude"]), mf_width=float(c["mf_width"]),
         io_rate_hz=float(c["io_rate_hz"]), dcn_rate_max_hz=float(c["dcn_rate_max_hz"]), teaching=str(c["teaching"]),
+        opposite_reward=float(c["opposite_reward"]),
         io_dead_zone=float(c["io_dead_zone"]), dcn_noise_std=float(c["dcn_noise_std"]),
-        steps_per_iteration=int(round(dt * 1000)),
+        steps_per_iteration=int(round(dt * 1000)), closed_window=bool(c["closed_window"]),
     )
 
 
@@ -197,7 +227,10 @@ def smith_settings(s: Mapping[str, Any]) -> SmithSettings:
     settings = SmithSettings(correction=str(s["correction"]), gain=float(s["gain"]),
                              position_prediction=bool(s["position_prediction"]), teach_with=str(s["teach_with"]),
                              learning=bool(s["learning"]), max_input_ratio=float(s["max_input_ratio"]),
-                             e_pred_filter_periods=float(s["e_pred_filter_periods"]), use_e_pred=bool(s["use_e_pred"]))
+                             e_pred_filter_periods=float(s["e_pred_filter_periods"]), use_e_pred=bool(s["use_e_pred"]),
+                             predict=str(s["predict"]))
+    if settings.predict not in PREDICTIONS:
+        raise ConfigError("controller.smith.predict", settings.predict, f"choose one of {list(PREDICTIONS)}")
     if settings.correction not in CORRECTIONS:
         raise ConfigError("controller.smith.correction", settings.correction, f"choose one of {list(CORRECTIONS)}")
     if settings.teach_with not in ("replay", "current"):

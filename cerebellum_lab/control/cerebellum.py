@@ -38,29 +38,38 @@ from cerebellum_lab.network.compiler import CompiledNetwork
 from cerebellum_lab.rng import named_rng
 
 TEACHING_MODES = ("push_pull", "gate", "global")
+#: The variables the mossy fibres can carry, in the order of the MF assemblies: the joint angles θ
+#: (m assemblies), the command θ̇_cmd (m) and the desired task velocity ẋ_ref (one per task DOF).
+MF_INPUTS = ("theta", "theta_dot", "x_dot_ref")
 
 
 @dataclass(frozen=True)
 class CBCoding:
-    """Ranges and rates of the cerebellum's input and output coding (SI units, Hz, NeMo currents)."""
+    """Ranges and rates of the cerebellum's input and output coding (units of the task speed, Hz, NeMo
+    currents). No field has a default: every value comes from ``controller.cb.coding`` in the YAML."""
 
     theta_lower: tuple[float, ...]
     theta_upper: tuple[float, ...]
-    theta_dot_max: float  # rad/s coded by MF_JS θ̇ assemblies: [−max, max]
-    x_dot_ref_max: float  # m/s coded by MF_TS assemblies
-    x_dot_max: float  # m/s: ẋ_max_j of the DCN decode equation
-    mf_amplitude: float = 20.0
-    mf_width: float = 1.0
-    io_rate_hz: float = 10.0  # α_IO_max
-    dcn_rate_max_hz: float = 100.0  # α_DCN_max
-    teaching: str = "push_pull"
-    io_dead_zone: float = 0.0  # |e_pred| (in the CB's units: of the task speed) below this signals no error
-    dcn_noise_std: float = 2.0  # background current noise of the DCN: decorrelates the neurons of an assembly
-    steps_per_iteration: int = 80
+    inputs: tuple[str, ...]  # which of MF_INPUTS the MF carry, in assembly order
+    theta_dot_max: float  # θ̇/v coded by the MF θ̇ assemblies: [−max, max]
+    x_dot_ref_max: float  # ẋ_ref/v coded by the MF ẋ_ref assemblies
+    x_dot_max: float  # ẋ_max_j of the DCN decode equation
+    mf_amplitude: float
+    mf_width: float
+    io_rate_hz: float  # α_IO_max
+    dcn_rate_max_hz: float  # α_DCN_max
+    teaching: str
+    opposite_reward: float  # push_pull: the reward of the opposite PC assembly of the taught DOF (≤ 0)
+    io_dead_zone: float  # |e_pred| (in the CB's units: of the task speed) below this signals no error
+    dcn_noise_std: float  # background current noise of the DCN: decorrelates the neurons of an assembly
+    steps_per_iteration: int
+    closed_window: bool  # teaching counts exactly the pairings of its own iteration (engine closed window)
 
     def __post_init__(self) -> None:
         if self.teaching not in TEACHING_MODES:
             raise ValueError(f"teaching {self.teaching!r}; choose one of {list(TEACHING_MODES)}")
+        if not self.inputs or any(x not in MF_INPUTS for x in self.inputs) or len(set(self.inputs)) != len(self.inputs):
+            raise ValueError(f"inputs {list(self.inputs)}; choose distinct names from {list(MF_INPUTS)}")
 
 
 class CerebellarForwardModel:
@@ -75,19 +84,23 @@ class CerebellarForwardModel:
                 raise ValueError(f"a cerebellum needs populations MF, GC, PC, IO, DCN; got {list(network.populations)}")
         mf = list(network.assemblies["MF"].values())
         self.n_dof = len(network.assemblies["DCN"]) // 2
-        if len(mf) != 2 * m + self.n_dof:
-            raise ValueError(
-                f"MF needs {m} θ, {m} θ̇ and {self.n_dof} ẋ_ref assemblies (in that order); it has {len(mf)}"
-            )
+        dims = {"theta": m, "theta_dot": m, "x_dot_ref": self.n_dof}
+        expected = sum(dims[x] for x in coding.inputs)
+        if len(mf) != expected:
+            layout = ", ".join(f"{dims[x]} {x}" for x in coding.inputs)
+            raise ValueError(f"MF needs {layout} assemblies (in that order) for inputs {list(coding.inputs)}; "
+                             f"it has {len(mf)}")
         size = mf[0].size
-        self.encoders = (
-            [GaussianEncoder(coding.theta_lower[j], coding.theta_upper[j], size, coding.mf_amplitude, coding.mf_width)
-             for j in range(m)]
-            + [GaussianEncoder(-coding.theta_dot_max, coding.theta_dot_max, size, coding.mf_amplitude, coding.mf_width)
-               for _ in range(m)]
-            + [GaussianEncoder(-coding.x_dot_ref_max, coding.x_dot_ref_max, size, coding.mf_amplitude,
-                               coding.mf_width) for _ in range(self.n_dof)]
-        )
+
+        def encoder(lo: float, hi: float) -> GaussianEncoder:
+            return GaussianEncoder(lo, hi, size, coding.mf_amplitude, coding.mf_width)
+
+        ranges = {
+            "theta": [(coding.theta_lower[j], coding.theta_upper[j]) for j in range(m)],
+            "theta_dot": [(-coding.theta_dot_max, coding.theta_dot_max)] * m,
+            "x_dot_ref": [(-coding.x_dot_ref_max, coding.x_dot_ref_max)] * self.n_dof,
+        }
+        self.encoders = [encoder(lo, hi) for name in coding.inputs for lo, hi in ranges[name]]
         self._mf = [a.as_slice() for a in mf]
         self._io = [a for a in network.assemblies["IO"].values()]
         self._pc = [a.as_slice() for a in network.assemblies["PC"].values()]
@@ -104,7 +117,8 @@ class CerebellarForwardModel:
         self.last_dcn_spikes: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int32), np.zeros(0, np.int32))
 
     def _set_mossy_fibres(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray) -> None:
-        values = np.concatenate([theta, theta_dot, x_dot_ref])
+        given = {"theta": theta, "theta_dot": theta_dot, "x_dot_ref": x_dot_ref}
+        values = np.concatenate([np.asarray(given[name], float) for name in self.coding.inputs])
         for encoder, part, value in zip(self.encoders, self._mf, values, strict=True):
             self._istim[:, part] = encoder.currents(float(value))
         if self.coding.dcn_noise_std > 0:
@@ -147,8 +161,8 @@ class CerebellarForwardModel:
                 self._reward[self._pc[2 * j + sign]] = 1.0
                 opposite = self._pc[2 * j + 1 - sign]
                 if self.coding.teaching == "push_pull":
-                    self._reward[opposite] = -1.0
-        self.simulation.run(steps, self._istim, self._fstim, learn=True)
+                    self._reward[opposite] = self.coding.opposite_reward
+        self.simulation.run(steps, self._istim, self._fstim, learn=True, closed_window=self.coding.closed_window)
         if self.coding.teaching == "global":
             self.simulation.apply_stdp(1.0)
         else:
@@ -157,3 +171,28 @@ class CerebellarForwardModel:
     def pf_weights(self) -> np.ndarray:
         """The parallel-fibre (GC → PC) weights, for monitoring learning."""
         return self.simulation.weights[self.network.projections["GC_PC"].as_slice()]
+
+    def pf_report(self) -> dict[str, float]:
+        """The state of the parallel fibres: how many are dead (weight exactly 0, which NeMo's rule never
+        revives), how many sit at the upper bound, and their mean weight."""
+        w = self.pf_weights()
+        upper = float(np.max(w)) if w.size else 0.0
+        bound = self._pf_upper_bound()
+        return {"n": int(w.size), "dead_fraction": float(np.mean(w == 0.0)) if w.size else 0.0,
+                "saturated_fraction": float(np.mean(w >= bound)) if w.size and bound > 0 else 0.0,
+                "mean_weight": float(np.mean(w)) if w.size else 0.0, "max_weight": upper}
+
+    def _pf_upper_bound(self) -> float:
+        table = self.network.stdp
+        return float(table.bounds[1]) if table is not None else 0.0
+
+    # --- leaving the network as it was (for probes that must not change a run) ---------------------
+    def snapshot(self) -> dict[str, object]:
+        """Everything a prediction changes: the network's state and the noise generator's position."""
+        return {"simulation": self.simulation.get_state(), "noise": self._noise.bit_generator.state,
+                "io_phase": self._rng.bit_generator.state}
+
+    def restore(self, snapshot: dict[str, object]) -> None:
+        self.simulation.set_state(snapshot["simulation"])  # type: ignore[arg-type]
+        self._noise.bit_generator.state = snapshot["noise"]
+        self._rng.bit_generator.state = snapshot["io_phase"]

@@ -13,12 +13,21 @@
 - ``contour`` — the ∞ contour. The DM alone follows it once; DM + CB follows it
   ``paper.training_laps`` times learning (``training/lap_NN/``), then once more (``with_cb/``).
 
-The cerebellum learns online in every DM + CB phase, as in the paper's closed loop. With
-``paper.ablation_frozen_cb`` a last phase (``frozen_cb/``) runs the same Smith loop with a cerebellum
-that never learns, separating what the learning adds from what the loop's use of e_pred does. ``summary.json``
-holds ``without_cb`` and ``with_cb`` (the task metrics, with standard deviations over reaches), the
-reductions, ``e_pred_per_cycle`` (mean |e_pred| per training cycle: per reach, per round or per lap)
-and where the DCN rasters at the beginning and the end of training are (``dcn_rasters.npz``).
+The cerebellum learns online in every DM + CB phase, as in the paper's closed loop. Two more
+conditions decide whether its *learning* is what helps, both on held-out targets it never trained on
+(``paper.held_out``: the radial star rotated by 22.5°, a fresh draw of random targets, the ∞
+traversed the other way round):
+
+- ``untrained_cb/``: the same Smith loop with a cerebellum that never learned (a fresh network of the
+  same seed, learning off): neutral, its predictions near zero;
+- ``trained_cb/``: the cerebellum as ``with_cb`` left it, frozen (learning off).
+
+The forward-model probe (``cerebellum_lab.experiments.forward_probe``) asks the untrained and the
+trained cerebellum for the motion of held-out commands, against the truth J(θ)·θ̇ and the trivial
+predictor ẋ = ẋ_ref. ``summary.json`` holds the four conditions' task metrics (same flat keys), the
+reductions, ``learning_effect`` (trained vs untrained), ``forward_model``, ``parallel_fibres`` (dead,
+saturated fractions), ``e_pred_per_cycle`` (mean |e_pred| per training cycle: per reach, per round or
+per lap) and where the DCN rasters at the beginning and the end of training are (``dcn_rasters.npz``).
 """
 
 from __future__ import annotations
@@ -34,9 +43,18 @@ import numpy as np
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.experiments import run_dir as rd
 from cerebellum_lab.experiments.build import build_run
+from cerebellum_lab.experiments.forward_probe import (
+    ProbeSettings,
+    draw_probe,
+    probe_cerebellum,
+    probe_reference_only,
+    probe_region,
+)
 from cerebellum_lab.experiments.runner import run_phase
 
 EXPERIMENTS = ("random_reach", "radial", "contour")
+#: The conditions every paper experiment reports, each with the same flat metric keys.
+CONDITIONS = ("without_cb", "with_cb", "untrained_cb", "trained_cb")
 REACHING_KEYS = ("mean_max_deviation_mm", "std_max_deviation_mm", "mean_reach_time_s", "success_rate")
 CONTOUR_KEYS = ("max_error_mm", "max_error_raw_mm", "mean_error_mm", "completion_time_s", "skipped_points")
 
@@ -177,6 +195,45 @@ def _with_task(plain: dict[str, Any], **task: Any) -> dict[str, Any]:
     return config
 
 
+def _held_out(plain: dict[str, Any], paper: dict[str, Any], learning: bool) -> dict[str, Any]:
+    """The held-out test: ``paper.held_out`` applied to the task (radial: one reach per target)."""
+    config = _with_task(plain, **dict(paper["held_out"]))
+    if plain["task"]["name"] == "radial":
+        config["task"]["repetitions"] = 1
+    config["controller"]["smith"]["learning"] = learning
+    return config
+
+
+#: Classical controllers a paper experiment can add on the held-out targets (``paper.baselines``): the
+#: ideal inverse Jacobian without a predictor, and the Smith predictor on the true model (the upper bound).
+BASELINES = ("jacobian", "smith")
+
+
+def _baseline(plain: dict[str, Any], paper: dict[str, Any], name: str) -> dict[str, Any]:
+    config = _held_out(plain, paper, learning=False)
+    config["controller"] = {"name": name}
+    if name == "smith":
+        config["controller"]["delay"] = int(plain["robot"]["camera"]["delay"])
+    return config
+
+
+def _learning_effect(untrained: dict[str, Any], trained: dict[str, Any], task: str,
+                     untrained_reaches: list[dict[str, Any]] | None = None,
+                     trained_reaches: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+    """trained_cb / untrained_cb on the same held-out targets: the effect of the cerebellum's learning."""
+    def ratio(key: str) -> float | None:
+        a, b = untrained.get(key), trained.get(key)
+        return float(b) / float(a) if a not in (None, 0) and b is not None else None
+
+    if task == "contour":
+        return {"max_error_ratio": ratio("max_error_mm"), "completion_time_ratio": ratio("completion_time_s")}
+    effect: dict[str, Any] = {"mean_max_deviation_ratio": ratio("mean_max_deviation_mm"),
+                              "mean_reach_time_ratio": ratio("mean_reach_time_s")}
+    if untrained_reaches and trained_reaches:
+        effect["paired"] = _reductions(untrained_reaches, trained_reaches)
+    return effect
+
+
 def _check(plain: dict[str, Any]) -> dict[str, Any]:
     """Check ``paper.*`` and every phase's config before the experiment builds or writes anything."""
     paper = plain.get("paper") or {}
@@ -192,10 +249,27 @@ def _check(plain: dict[str, Any]) -> dict[str, Any]:
             raise ConfigError(f"paper.{key}", paper[key], "must be an integer ≥ 0")
     if paper["experiment"] == "radial" and not int(paper.get("rounds", 0)) >= 1:
         raise ConfigError("paper.rounds", paper.get("rounds"), "must be an integer ≥ 1 (rounds with the CB)")
+    held_out = paper.get("held_out")
+    if not isinstance(held_out, dict):
+        raise ConfigError("paper.held_out", held_out, "a mapping of task keys for the held-out test "
+                          "(e.g. {rotation_deg: 22.5})")
+    unknown = sorted(set(held_out) - set(plain["task"]))
+    if unknown:
+        raise ConfigError(f"paper.held_out.{unknown[0]}", held_out[unknown[0]],
+                          f"not a key of task={plain['task']['name']}; choose from {sorted(plain['task'])}")
+    for name in paper.get("baselines") or []:
+        if name not in BASELINES:
+            raise ConfigError("paper.baselines", name, f"choose from {list(BASELINES)}")
+    probe = paper.get("probe") or {}
+    for key in ("n_states", "n_directions"):
+        if not int(probe.get(key, 0)) >= 1:
+            raise ConfigError(f"paper.probe.{key}", probe.get(key), "must be an integer ≥ 1")
+    if not 0.0 <= float(probe.get("perturbation", -1)) <= 2.0:
+        raise ConfigError("paper.probe.perturbation", probe.get("perturbation"), "must be in [0, 2]")
     from cerebellum_lab.experiments.validate import validate_controller, validate_robot, validate_task_values
 
     validate_robot(plain["robot"])
-    for config in (plain, _dm_only(plain)):
+    for config in (plain, _dm_only(plain), _held_out(plain, paper, learning=False)):
         validate_task_values(config["task"])
         validate_controller(config["controller"])
     return paper
@@ -242,6 +316,14 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     cycles: list[dict[str, Any]] = []
     controller.e_pred_log_t = []
     true_errors: dict[str, np.ndarray] = {}
+    # the forward-model probe: held-out questions, asked of the cerebellum before and after training
+    centre, radius = probe_region(plain["task"])
+    probe_set = draw_probe(setup.robot, controller.dm, centre, radius, float(plain["task"]["speed"]),
+                           ProbeSettings.from_config(paper["probe"]), int(plain["seed"]), setup.margin)
+    forward_model: dict[str, Any] = {"reference_only": probe_reference_only(probe_set),
+                                     "untrained": probe_cerebellum(controller.cb, probe_set),
+                                     "n_questions": int(len(probe_set.theta)), "settings": dict(paper["probe"])}
+    parallel_fibres = {"untrained": controller.cb.pf_report()}
 
     def phase(name: str, config: dict[str, Any], learning: bool | None = None, carry: bool = True,
               figures: bool | None = None) -> dict[str, Any]:
@@ -311,14 +393,18 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
             "max_error_reduction_pct": _percent(change("max_error_mm"), without.get("max_error_mm")),
             "completion_time_reduction_pct": _percent(change("completion_time_s"), without.get("completion_time_s")),
         }
-    frozen = None
-    if paper.get("ablation_frozen_cb", False):
-        # the same Smith loop with a cerebellum that never learns: what the learning itself adds
-        config = copy.deepcopy(plain)
-        config["controller"]["smith"]["learning"] = False
-        if experiment == "radial":
-            config["task"]["repetitions"] = 1
-        frozen = _metrics(phase("frozen_cb", config, carry=False))
+    forward_model["trained"] = probe_cerebellum(controller.cb, probe_set)
+    parallel_fibres["trained"] = controller.cb.pf_report()
+    # the deciding comparison, on held-out targets: the cerebellum as training left it, frozen, against
+    # one that never learned (built afresh from the same seed: the network as it was before training)
+    controller.set_learning(False)
+    trained = phase("trained_cb", _held_out(plain, paper, learning=False))
+    untrained = phase("untrained_cb", _held_out(plain, paper, learning=False), carry=False)
+    controller.set_learning(bool(plain["controller"]["smith"]["learning"]))
+    baselines = {name: _metrics(phase(f"baselines/{name}", _baseline(plain, paper, name), carry=False))
+                 for name in paper.get("baselines") or []}
+    learning_effect = _learning_effect(_metrics(untrained), _metrics(trained), plain["task"]["name"],
+                                       untrained.get("reaches"), trained.get("reaches"))
     first_training = training_folders[0] if training_folders else out / "with_cb"
     rasters = _dcn_rasters(out, first_training, out / "with_cb") if plain.get("log_mcap", True) else None
     summary = {
@@ -330,8 +416,14 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         "camera_delay": int(plain["robot"]["camera"]["delay"]),
         "without_cb": _metrics(without),
         "with_cb": with_metrics,
-        "frozen_cb": frozen,
+        "untrained_cb": _metrics(untrained),
+        "trained_cb": _metrics(trained),
+        "held_out": dict(paper["held_out"]),
         "reduction": reductions,
+        "learning_effect": learning_effect,
+        "baselines": baselines,
+        "forward_model": forward_model,
+        "parallel_fibres": parallel_fibres,
         "e_pred_per_cycle": cycles,
         # the true prediction error over the first periods of training (t, x, y in mm/s), smoothed
         "learning_trace": _learning_trace(next(iter(true_errors.values()), np.zeros((0, 3)))),

@@ -2,11 +2,16 @@
 
     cerebellum-lab-paper                         # defaults: seed 0, camera delay 2, 2 parallel jobs
     cerebellum-lab-paper seed=1 robot.camera.delay=3 --jobs 1
+    cerebellum-lab-paper --seeds 5               # seeds 0 … 4: every number as mean ± 95 % CI
 
 Every argument that is not an option is a Hydra override given to all three experiments. The DM is
 trained (or found in the cache) once, before the experiments start in parallel processes; each
 experiment writes its folder under ``runs/paper/<time>/`` and the report goes to
-``runs/paper/<time>/report/``.
+``runs/paper/<time>/report/``. With ``--seeds N`` the experiments run for seeds s, s + 1, …, s + N − 1
+(s from ``seed=``, default 0) in ``runs/paper/<time>/seed_<k>/<experiment>/``, the report covers
+every run, and ``aggregate.json`` (``cerebellum_lab.analysis.aggregate``) and ``seeds.md`` hold each
+metric's mean, sd and 95 % t-interval over the seeds, with the paired differences trained − untrained
+and with − without CB.
 """
 
 from __future__ import annotations
@@ -50,13 +55,24 @@ def _run_one(name: str, overrides: list[str], out: str) -> tuple[str, str, float
     return name, out, time.perf_counter() - started
 
 
-def _prepare_dm(overrides: list[str]) -> None:
+def _prepare_dm(name: str, overrides: list[str]) -> None:
     """Train (or find) the DM once, so the parallel experiments do not all babble."""
     from cerebellum_lab.control.dm_controller import prepare_dm
     from cerebellum_lab.experiments.dm_babbling import babbling_context
 
-    plain = compose_experiment(EXPERIMENTS[0], overrides)
+    plain = compose_experiment(name, overrides)
     prepare_dm(plain["controller"]["dm"], babbling_context(plain), progress=True)
+
+
+def _base_seed(overrides: list[str]) -> tuple[int, list[str]]:
+    """The ``seed=`` override (default 0) and the overrides without it."""
+    seed, rest = 0, []
+    for item in overrides:
+        if item.startswith("seed="):
+            seed = int(item.split("=", 1)[1])
+        else:
+            rest.append(item)
+    return seed, rest
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -67,31 +83,44 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="parallel experiments")
     parser.add_argument("--out", type=Path, default=None, help="folder (default runs/paper/<time>)")
     parser.add_argument("--only", choices=EXPERIMENTS, action="append", help="run only these experiments")
+    parser.add_argument("--seeds", type=int, default=1, help="run every experiment for this many seeds")
     args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error("--jobs must be ≥ 1")
+    if args.seeds < 1:
+        parser.error(f"--seeds: {args.seeds} is not allowed; it must be an integer ≥ 1")
     out = args.out or Path("runs") / "paper" / datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
     names = tuple(args.only) if args.only else EXPERIMENTS
     started = time.perf_counter()
     from cerebellum_lab.experiments.paper import validate_paper_config
 
     with bad_input_exits("cerebellum-lab-paper"):
-        for name in names:  # fail on a bad override or value before anything runs or is written
-            validate_paper_config(compose_experiment(name, args.overrides))
-        _prepare_dm(args.overrides)
-    folders: dict[str, str] = {}
+        base, rest = _base_seed(args.overrides)
+        seeds = [base + k for k in range(args.seeds)]
+        runs = [(name, seed, [*rest, f"seed={seed}"],
+                 out / name if args.seeds == 1 else out / f"seed_{seed}" / name) for seed in seeds for name in names]
+        for name, _, overrides, _ in runs:  # fail on a bad override or value before anything runs or is written
+            validate_paper_config(compose_experiment(name, overrides))
+        for seed in seeds:  # each seed has its own DM (the DM's babbling is seeded too)
+            _prepare_dm(names[0], [*rest, f"seed={seed}"])
+    folders: dict[tuple[str, int], str] = {}
     with bad_input_exits("cerebellum-lab-paper"), ProcessPoolExecutor(max_workers=args.jobs) as pool, \
-            tqdm(total=len(names), desc="paper experiments", unit="exp", file=sys.stderr) as bar:
-        futures = [pool.submit(_run_one, name, args.overrides, str(out / name)) for name in names]
+            tqdm(total=len(runs), desc="paper experiments", unit="exp", file=sys.stderr) as bar:
+        futures = {pool.submit(_run_one, name, overrides, str(folder)): seed for name, seed, overrides, folder in runs}
         for future in as_completed(futures):
             name, folder, wall = future.result()
-            folders[name] = folder
-            bar.write(f"paper/{name}: done in {wall:.0f} s → {folder}")
+            folders[(name, futures[future])] = folder
+            bar.write(f"paper/{name} (seed {futures[future]}): done in {wall:.0f} s → {folder}")
             bar.update(1)
     from cerebellum_lab.analysis.report import main as report_main
 
-    report_main([*(folders[n] for n in names), "--out", str(out / "report")])
-    print(f"all {len(names)} experiments in {time.perf_counter() - started:.0f} s wall; folder {out}")
+    report_main([*(folders[(n, s)] for s in seeds for n in names), "--out", str(out / "report")])
+    if args.seeds > 1:
+        from cerebellum_lab.analysis.aggregate import write_seed_aggregate
+
+        table = write_seed_aggregate(out, [(n, s, Path(folders[(n, s)])) for s in seeds for n in names])
+        print(table)
+    print(f"all {len(runs)} experiments in {time.perf_counter() - started:.0f} s wall; folder {out}")
 
 
 if __name__ == "__main__":

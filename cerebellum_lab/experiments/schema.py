@@ -70,6 +70,7 @@ class RandomTaskConfig(TaskConfig):
     start: list[float] = MISSING
     min_distance: float = MISSING
     max_distance: float = MISSING
+    target_set: int = MISSING
     region: TargetRegionConfig = field(default_factory=TargetRegionConfig)
 
 
@@ -81,6 +82,7 @@ class RadialTaskConfig(TaskConfig):
     repetitions: int = MISSING
     order: str = MISSING
     return_mode: str = MISSING
+    rotation_deg: float = MISSING
 
 
 @dataclass
@@ -89,6 +91,7 @@ class ContourTaskConfig(TaskConfig):
     radius: float = MISSING
     n_points: int = MISSING
     filter_time_constant: float = MISSING
+    mirror: bool = MISSING
 
 
 @dataclass
@@ -154,6 +157,8 @@ class DMControllerConfig(ControllerConfig):
 
 @dataclass
 class CBCodingConfig:
+    inputs: list[str] = MISSING
+    closed_window: bool = MISSING
     theta_dot_max: float = MISSING
     x_dot_ref_max: float = MISSING
     x_dot_max: float = MISSING
@@ -162,6 +167,7 @@ class CBCodingConfig:
     io_rate_hz: float = MISSING
     dcn_rate_max_hz: float = MISSING
     teaching: str = MISSING
+    opposite_reward: float = MISSING
     io_dead_zone: float = MISSING
     dcn_noise_std: float = MISSING
 
@@ -182,6 +188,7 @@ class SmithConfig:
     max_input_ratio: float = MISSING
     e_pred_filter_periods: float = MISSING
     use_e_pred: bool = MISSING
+    predict: str = MISSING
 
 
 @dataclass

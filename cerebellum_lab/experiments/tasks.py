@@ -57,26 +57,32 @@ class TaskPlan:
         return total
 
 
-def radial_targets(center: Sequence[float], radius: float, n_targets: int) -> np.ndarray:
-    angles = 2.0 * np.pi * np.arange(n_targets) / n_targets
+def radial_targets(center: Sequence[float], radius: float, n_targets: int, rotation_deg: float = 0.0) -> np.ndarray:
+    """The star's targets, target 0 at ``rotation_deg`` from +x, counter-clockwise."""
+    angles = 2.0 * np.pi * np.arange(n_targets) / n_targets + np.radians(rotation_deg)
     return np.asarray(center, float) + radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
 
 
-def contour_points(center: Sequence[float], radius: float, n_points: int, include_start: bool = False) -> np.ndarray:
+def contour_points(center: Sequence[float], radius: float, n_points: int, include_start: bool = False,
+                   mirror: bool = False) -> np.ndarray:
     """Points of the ∞ contour at γ_k = 2πk/n (k = 1..n, or 0..n with the start)."""
     k = np.arange(0 if include_start else 1, n_points + 1)
-    return contour_curve(center, radius, 2.0 * np.pi * k / n_points)
+    return contour_curve(center, radius, 2.0 * np.pi * k / n_points, mirror)
 
 
-def contour_curve(center: Sequence[float], radius: float, gamma: np.ndarray) -> np.ndarray:
+def contour_curve(center: Sequence[float], radius: float, gamma: np.ndarray, mirror: bool = False) -> np.ndarray:
+    """x = cx ± 0.5 R sin 2γ, y = cy + R cos γ. The mirror image (x ↦ 2cx − x, the minus sign) is the same
+    curve traversed the other way round: every segment is followed in the opposite direction, so a
+    controller trained on one is tested on motions it never made, over the same path."""
     c = np.asarray(center, float)
-    return np.stack([c[0] + 0.5 * radius * np.sin(2.0 * gamma), c[1] + radius * np.cos(gamma)], axis=1)
+    sign = -1.0 if mirror else 1.0
+    return np.stack([c[0] + sign * 0.5 * radius * np.sin(2.0 * gamma), c[1] + radius * np.cos(gamma)], axis=1)
 
 
 def radial_plan(center: Sequence[float], radius: float, n_targets: int, repetitions: int, order: str,
-                return_mode: str, tolerance: float, timeout_s: float) -> TaskPlan:
+                return_mode: str, tolerance: float, timeout_s: float, rotation_deg: float = 0.0) -> TaskPlan:
     c = np.asarray(center, float)
-    targets = radial_targets(c, radius, n_targets)
+    targets = radial_targets(c, radius, n_targets, rotation_deg)
     if order == "by_target":
         seq = [(i, r) for i in range(n_targets) for r in range(repetitions)]
     elif order == "by_round":
@@ -98,8 +104,8 @@ def radial_plan(center: Sequence[float], radius: float, n_targets: int, repetiti
 
 
 def contour_plan(center: Sequence[float], radius: float, n_points: int, tolerance: float,
-                 timeout_s: float) -> TaskPlan:
-    pts = contour_points(center, radius, n_points, include_start=True)
+                 timeout_s: float, mirror: bool = False) -> TaskPlan:
+    pts = contour_points(center, radius, n_points, include_start=True, mirror=mirror)
     goals = [Goal(p, tolerance, timeout_s, label=f"point {k}") for k, p in enumerate(pts[1:], start=1)]
     return TaskPlan("contour", pts[0], goals, contour_points=pts[1:])
 

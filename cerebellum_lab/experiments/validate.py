@@ -89,6 +89,8 @@ def validate_task_values(t: Mapping[str, Any]) -> None:
             raise ConfigError("task.order", t["order"], "must be by_target or by_round")
         if t["return_mode"] not in ("reposition", "servo"):
             raise ConfigError("task.return_mode", t["return_mode"], "must be reposition or servo")
+        if not -360.0 <= t["rotation_deg"] <= 360.0:
+            raise ConfigError("task.rotation_deg", t["rotation_deg"], "must be a finite angle in [-360, 360] degrees")
         _pair(t["center"], "task.center")
     elif name == "contour":
         _positive(t, "task", "radius")
@@ -101,6 +103,8 @@ def validate_task_values(t: Mapping[str, Any]) -> None:
         _non_negative(t, "task", "min_distance")
         if not t["min_distance"] < t["max_distance"]:
             raise ConfigError("task.min_distance", t["min_distance"], "must be < task.max_distance")
+        if not t["target_set"] >= 0:
+            raise ConfigError("task.target_set", t["target_set"], "must be an integer >= 0")
         _pair(t["start"], "task.start")
         region = t.get("region") or {}
         if region.get("radius") is not None:

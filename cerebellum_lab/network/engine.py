@@ -61,6 +61,8 @@ _F32_THIRTY = np.float32(30.0)
 _F32_ZERO = np.float32(0.0)
 _U64_ZERO = np.uint64(0)
 _U64_ONE = np.uint64(1)
+#: the window start of NeMo's rule: always open (a start this far back never excludes a spike)
+_ALWAYS_OPEN = np.int64(-(2**62))
 
 
 class NonFiniteStateError(FloatingPointError):
@@ -170,6 +172,64 @@ def _stdp_lut_kernel(lut, n_post, n_pre, pre_fix, post_fix):
 
 
 @numba.njit(nogil=True)
+def _bits_since(age):
+    """Bits 0 … ``age`` set (all 64 when ``age`` ≥ 63): arrivals bit k = an arrival k steps ago, so
+    these are the arrivals no older than ``age`` steps."""
+    if age >= 63:
+        return ~_U64_ZERO
+    if age < 0:
+        return _U64_ZERO
+    return (_U64_ONE << np.uint64(age + 1)) - _U64_ONE
+
+
+@numba.njit(nogil=True)
+def _close_window_kernel(hist, plastic_targets, plastic_ptr, plastic_pair, pair_source, pair_shift, pair_window,
+                         pair_dw, stdp_acc, stdp_lut, pot_bits, dep_bits, n_post, n_pre, t_last, stdp_t_start):
+    """Evaluate now the postsynaptic spikes of a closed window's last ``n_post`` steps.
+
+    NeMo evaluates a postsynaptic spike ``n_post`` steps after it; at the end of a closed window
+    those of its last ``n_post`` steps are still pending. Each is evaluated here with the arrivals
+    the window holds: the prefire side complete, the postfire side up to the window's last step
+    ``t_last`` (the arrivals after it belong to the next window). Spikes before ``stdp_t_start`` and
+    arrivals before it are left out, as in the run.
+    """
+    pre_post_bits, post_pre_bits = _window_masks(n_pre, n_post)
+    n_pairs = pair_source.shape[0]
+    for age in range(n_post):  # the postsynaptic spike fired ``age`` steps before t_last
+        s_post = t_last - age
+        if s_post < stdp_t_start:
+            break
+        fired_bit = np.uint64(age)
+        any_post = _U64_ZERO
+        for j in range(plastic_targets.shape[0]):
+            any_post |= hist[plastic_targets[j]] >> fired_bit
+        if not any_post & _U64_ONE:
+            continue
+        # in the run's frame the post spike is at bit n_post; here the newest arrival (t_last) is
+        # at bit n_post − age, so arrivals shift up by that much and bits below it stay empty
+        lift = np.uint64(n_post - age)
+        in_window = _bits_since(s_post + n_post - stdp_t_start)
+        for p in range(n_pairs):
+            arrivals = ((hist[pair_source[p]] >> pair_shift[p]) << lift) & pair_window[p] & in_window
+            pot = arrivals & pot_bits
+            dep = arrivals & dep_bits
+            pot_pre = pot & pre_post_bits
+            dep_pre = dep & pre_post_bits
+            i_pot = np.int64(leading_zeros(pot_pre & (_U64_ZERO - pot_pre))) * _LUT_STRIDE + np.int64(
+                leading_zeros(pot & post_pre_bits)
+            )
+            i_dep = np.int64(leading_zeros(dep_pre & (_U64_ZERO - dep_pre))) * _LUT_STRIDE + np.int64(
+                leading_zeros(dep & post_pre_bits)
+            )
+            pair_dw[p] = stdp_lut[i_pot] + stdp_lut[i_dep]
+        for j in range(plastic_targets.shape[0]):
+            post = plastic_targets[j]
+            if (hist[post] >> fired_bit) & _U64_ONE:
+                for s in range(plastic_ptr[post], plastic_ptr[post + 1]):
+                    stdp_acc[s] += pair_dw[plastic_pair[s]]
+
+
+@numba.njit(nogil=True)
 def _run_kernel(
     a,
     b,
@@ -210,8 +270,13 @@ def _run_kernel(
     spk_neuron,
     n_spk,
     step_base,
+    stdp_t_start,
 ):
     """Run steps ``t0 ... t1-1`` of a call; return (steps done, spikes stored, bad neuron or -1).
+
+    ``stdp_t_start`` (absolute step) opens a closed STDP window: a postsynaptic spike before it is
+    not evaluated and an arrival before it is not paired. NeMo's rule is the window that is always
+    open (``stdp_t_start`` far in the past), and then the kernel is NeMo's, bit for bit.
 
     Stops early, at a step boundary, when the spike buffer might overflow (the caller grows it and
     calls again) or right after the step in which some neuron's v or u became non-finite.
@@ -283,16 +348,18 @@ def _run_kernel(
 
         # 3. STDP: evaluate each postsynaptic spike n_post steps after it. Nothing to do unless some
         #    plastic target has its spike-P-steps-ago bit set (most steps of a sparse network).
-        if stdp_on:
+        t_abs = np.int64(step_base + t)
+        if stdp_on and t_abs - n_post >= stdp_t_start:
             any_post = _U64_ZERO
             for j in range(n_plastic_targets):
                 any_post |= hist[plastic_targets[j]] >> post_fire_bit
+            in_window = _bits_since(t_abs - stdp_t_start)
             if any_post & _U64_ONE:
                 # the change of a synapse depends only on its (source, delay) arrivals: one per pair,
                 # branch-free: the nearest arrival on each side of the post spike in each sign group
                 # is a bit count, and the group's value a lookup (``stdp_lut``, built by _stdp_group)
                 for p in range(n_pairs):
-                    arrivals = (hist[pair_source[p]] >> pair_shift[p]) & pair_window[p]
+                    arrivals = (hist[pair_source[p]] >> pair_shift[p]) & pair_window[p] & in_window
                     pot = arrivals & pot_bits
                     dep = arrivals & dep_bits
                     pot_pre = pot & pre_post_bits
@@ -526,12 +593,20 @@ class Simulation:
         istim: np.ndarray | None = None,
         fstim: np.ndarray | None = None,
         learn: bool = True,
+        closed_window: bool = False,
     ) -> SpikeTrain:
         """Advance ``n_steps`` steps inside one kernel call and return their spikes.
 
         ``istim`` float32 [n_steps, N]: NaN = no current given that step (the bias applies), any
         other value replaces the external current for that step. ``fstim`` bool [n_steps, N]: forced
         firing. ``learn=False`` skips STDP bookkeeping (accumulators are left untouched).
+
+        ``closed_window=True`` (with ``learn``) makes this call's steps one STDP window, for a
+        teaching signal that belongs to exactly these steps: only pairs with both spikes inside it
+        are counted, and the postsynaptic spikes of its last P steps are evaluated at its end, with
+        the arrivals up to its last step. NeMo's rule (``False``, the default) evaluates a spike P
+        steps after it, so a call's last P steps would be credited to the next ``apply_stdp`` and
+        the previous call's to this one.
         Raises NonFiniteStateError right after the step in which a v or u became NaN or infinite.
         """
         n_steps = int(n_steps)
@@ -552,6 +627,7 @@ class Simulation:
         spk_step = np.empty(cap, np.int32)
         spk_neuron = np.empty(cap, np.int32)
         t, n_spk, bad = 0, 0, -1
+        stdp_t_start = np.int64(self._step) if closed_window else _ALWAYS_OPEN
         while True:
             t, n_spk, bad = _run_kernel(
                 self._a, self._b, self._c, self._d, self._bias, self._v, self._u, self._hist,
@@ -560,7 +636,7 @@ class Simulation:
                 self._pair_source, self._pair_shift, self._pair_window, self._pair_dw, self._stdp_acc, self._stdp_lut,
                 self._pot_bits, self._dep_bits, self._n_post, self._n_pre, stdp_on,
                 istim_k, has_istim, fstim_k, has_fstim, t, n_steps,
-                spk_step, spk_neuron, n_spk, self._step,
+                spk_step, spk_neuron, n_spk, self._step, stdp_t_start,
             )  # fmt: skip
             if bad >= 0 or t >= n_steps:
                 break
@@ -569,6 +645,12 @@ class Simulation:
             spk_neuron = np.concatenate([spk_neuron[:n_spk], np.empty(grown - n_spk, np.int32)])
         start = self._step
         self._step += int(t)
+        if stdp_on and closed_window and bad < 0 and t > 0:
+            _close_window_kernel(
+                self._hist, self._plastic_targets, self._plastic_ptr, self._plastic_pair, self._pair_source,
+                self._pair_shift, self._pair_window, self._pair_dw, self._stdp_acc, self._stdp_lut, self._pot_bits,
+                self._dep_bits, self._n_post, self._n_pre, np.int64(self._step - 1), stdp_t_start,
+            )  # fmt: skip
         steps = spk_step[:n_spk].copy()
         neurons = spk_neuron[:n_spk].copy()
         if bad >= 0:
@@ -655,5 +737,6 @@ class Simulation:
 
 
 #: The kernels, for benchmarks and signature checks.
-KERNELS = {"run": _run_kernel, "apply_stdp": _apply_kernel, "stdp_group": _stdp_group, "stdp_lut": _stdp_lut_kernel,
+KERNELS = {"run": _run_kernel, "apply_stdp": _apply_kernel, "close_window": _close_window_kernel,
+           "stdp_group": _stdp_group, "stdp_lut": _stdp_lut_kernel,
            "window_masks": _window_masks}

@@ -42,6 +42,14 @@ smith:
   # true: ẋ_pred = ẋ_cereb + e_pred (the paper's equation). false: ẋ_pred = ẋ_cereb, the cerebellum's
   # forward model alone drives the correction (an ablation: then the learning is what makes it work).
   use_e_pred: true
+  # Which command the forward model's prediction ẋ_pred is for. `issued`: the one being issued now —
+  # a provisional command from the uncorrected input, the cerebellum's prediction for it, then the
+  # corrected command (one more DM and CB run per period). A Smith predictor's model must act before
+  # the camera sees the motion, from the first period of every reach: this is the paper's "these
+  # predictions are provided ahead … allows for the modulation of the reference value sent to the DM
+  # before attempting the motion". `previous`: the prediction made one period earlier for the previous
+  # command (the first wave's reading; at D = 0 it made learning change nothing at all).
+  predict: issued
 
 cb:
   network:
@@ -56,6 +64,12 @@ cb:
   # The cerebellum codes velocities in units of the task speed v (ẋ/v, θ̇/v): the forward model
   # ẋ = J̃(θ)θ̇ is linear in v, so one trained CB serves every speed. Ranges below are in those units.
   coding:
+    # What the mossy fibres carry, in the order of the MF assemblies (network.populations.MF.assemblies).
+    inputs: [theta, theta_dot, x_dot_ref]
+    # Teaching iterations count exactly the pairings of their own 80 ms (the engine's closed STDP
+    # window). NeMo's rule evaluates a PC spike 20 ms after it, so the last quarter of each teaching
+    # window would be lost and the next prediction run's last 20 ms credited to the next reward.
+    closed_window: true
     # |θ̇|/v = |J⁻¹ ẋ_ref|/v ≤ 1/σ_min(J) ≈ 1/0.15 m over the workspace, plus the DM's excess: 8 rad/m.
     theta_dot_max: 8.0
     x_dot_ref_max: 1.0      # ẋ_ref/v is a unit vector: its components lie in [−1, 1]
@@ -77,5 +91,18 @@ cb:
     # (plasticity gated per PC by its climbing fibre; see control/cerebellum.py); gate: opposite 0;
     # global: NeMo's reward 1 for every synapse (measured: both PC assemblies drift to their bound).
     teaching: push_pull
+    # The reward of the opposite PC assembly under push_pull. A climbing-fibre spike makes its PC fire,
+    # so the taught assembly always potentiates (its CF-evoked spikes follow the active parallel fibres),
+    # while the opposite assembly depresses only through the spikes its parallel fibres drive. With −1
+    # the two cannot balance when errors of both signs are equally likely: both assemblies' weights
+    # climb until every PC fires at ~190 Hz in every state (measured: mean PF weight 4.8 of 8 with
+    # w_min_exc 0.01) and the DCN that decode ẋ_cereb are pushed to the bottom of their range. With −2
+    # the pair settles where potentiation and depression balance: with c ≈ 4 CF-evoked spikes per
+    # teaching iteration, f PF-driven ones and errors of either sign equally likely, p·(c + f) =
+    # κ·(1 − p)·f gives f = c/(κ − 1) = 4 spikes per iteration (50 Hz) instead of no balance at κ = 1;
+    # measured: mean PF weight 1.3, no fibre saturated or dead. Held-out probe after 4000 offline
+    # teaching iterations (benchmarks/cerebellum_probe.py): R² 0.50/0.68 (x/y) against 0.48/0.50 with −1 and
+    # the floor of 0 (53 % dead).
+    opposite_reward: -2.0
     io_dead_zone: 0.0       # |e_pred|/v below which the IO stays silent; 0 = the paper's sign rule
     dcn_noise_std: 2.0      # current noise of the DCN, decorrelating the neurons of an assembly

@@ -62,15 +62,18 @@ populations:
   # With b = 0.1 an Izhikevich neuron needs a constant input above ≈ 10 to fire ((5 − b)² ≥ 0.16·(140
   # + I)), more than the all-to-all MF input (weight 1.0, a few MF spikes per ms) provides. Real DCN
   # neurons are intrinsic pacemakers that fire tonically without input, so the DCN get a constant
-  # bias of 10 (not in the table): about 50 Hz with the MF drive — half of α_DCN_max — so that PC
-  # inhibition can lower and IO excitation raise the rate that ẋ_cereb is decoded from (with 8 the rest
-  # rate was 25 Hz and the decoded prediction saturated at a third of the speed it had to predict).
+  # bias (not in the table) so that PC inhibition can lower and IO excitation raise the rate that
+  # ẋ_cereb is decoded from. 20: a trained cerebellum's PC fire at 100–200 Hz, and with a bias of 10
+  # they pushed the DCN down to ~35 Hz, where 4 neurons × 80 ms give ~12 spikes per assembly and the
+  # decode lost a third of what the PC knew (corr(PC+ − PC−, ẋ_true) 0.875, corr(DCN+ − DCN−, ẋ_true)
+  # 0.71); at 20 the DCN keep ~140 Hz and the decode keeps more (0.77). Measured with
+  # `python benchmarks/cerebellum_probe.py --stages` (held-out probe R² 0.50/0.68 → see there).
   DCN:
     neuron: {a: 0.05, b: 0.1, c: -65.0, d: 2.0}
     assembly_size: 4
     assemblies: [x_pos, x_neg, y_pos, y_neg]
     v0: -65.0
-    bias: 10.0
+    bias: 20.0
 
 projections:
   # MF → GC: Rand, P 4, ε_init 1.6. As printed: 4 random MF neurons per GC from the whole MF layer.
@@ -143,18 +146,28 @@ plasticity:
   # motion was 5 mm/s); a potentiation four times the depression makes the PF weights of the GC active
   # in a taught state grow by ~0.1 per climbing-fibre spike, i.e. from 0.2 to a PC-driving few units
   # within one reach (~250 iterations), "reaching a certain value after several iterations".
+  # Halved (S_a 0.025, S_b 0.1) together with the lower bound and the push-pull balance below: the
+  # steady-state jitter of a sign-driven learner grows with its step, and with the full step the
+  # trained weights hovered around values 0.2 apart.
   # Windows of 20 steps cover one τ each side (NeMo allows P + Q ≤ 64).
   # ε_max 8.0: NeMo's four-argument setStdpFunction(pre, post, minW, maxW) means excitatory weights
-  # in [0, maxW], so PF weights live in [0, 8].
+  # in [0, maxW], so PF weights live in [w_min_exc, 8].
+  # w_min_exc 0.01, not NeMo's 0: under NeMo's rule a weight of exactly 0 stays 0, and with a floor of 0
+  # the depressing rewards killed the parallel fibres for good (53 % of GC → PC synapses dead after
+  # 2000 teaching iterations, 86 % with the stronger push-pull below; the paper trains > 10 000). At
+  # 0.01 a silenced fibre adds 1/20 of its initial weight per spike and can be potentiated again. The
+  # bound alone let the weights drift up and saturate (mean 4.8 of 8: every PC firing at ~190 Hz in
+  # every state); the balance that holds them is the push-pull reward of the opposite PC assembly,
+  # controller.cb.coding.opposite_reward = −2 (configs/controller/dm_cb.yaml).
   pf_stdp:
     rule: antisymmetric
-    S_a: 0.05
-    S_b: 0.2
+    S_a: 0.025
+    S_b: 0.1
     tau_a: 20.0
     tau_b: 20.0
     pre_window: 20
     post_window: 20
-    w_min_exc: 0.0
+    w_min_exc: 0.01
     w_max_exc: 8.0
     w_min_inh: 0.0
     w_max_inh: -8.0

@@ -12,6 +12,8 @@ n_targets: 8                # 45 deg apart, target 0 along +x, counter-clockwise
 repetitions: 8              # the paper repeats each reach 8 times (learning curve of the cerebellum)
 order: by_target            # by_target: the R repeats of a target in a row ("2400 iterations ... to reach in a
                             # specific direction" = 8 x 300); by_round: the 8 targets, then again
+rotation_deg: 0.0           # deg; the star turned counter-clockwise (22.5: the held-out star halfway between
+                            # the trained directions, used to test a trained cerebellum on reaches it never made)
 return_mode: reposition     # reposition: the arm is moved back to the centre between reaches (each target "tested
                             # independently"); servo: the controller drives it back (an unmeasured reach)
 speed: 0.005                # m/s of the target generator; 10 cm in 20 s = 250 iterations, close to the paper's

@@ -24,7 +24,7 @@ def small_paper_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     load_plugins()
     with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
         overrides = ["experiment=paper/radial", "task.n_targets=2", "paper.rounds=2", "paper.snapshots=[1,2]",
-                     "paper.ablation_frozen_cb=false", "controller.dm.babbling.iterations=300",
+                     "controller.dm.babbling.iterations=300",
                      f"controller.dm.cache_dir={tmp_path / 'cache'}", "figures=false", "progress=false"]
         cfg = compose("config", overrides)
     run_experiment(OmegaConf.to_container(cfg, resolve=True), tmp_path / "run")

@@ -4,23 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from cerebellum_factory import LOWER, POSTURE, UPPER
+from cerebellum_factory import forward_model as yaml_forward_model
 
-from cerebellum_lab.control.cerebellum import CBCoding, CerebellarForwardModel
-from cerebellum_lab.network.compiler import compile_network
-from cerebellum_lab.network.loading import load_network_spec
+from cerebellum_lab.control.cerebellum import CerebellarForwardModel
 from cerebellum_lab.robot import PlanarUR3
-
-LOWER, UPPER = np.radians([-110.0, 60.0]), np.radians([-30.0, 150.0])
-POSTURE = {"shoulder_pan_joint": 0.0, "wrist_1_joint": -np.pi / 2, "wrist_2_joint": 0.0, "wrist_3_joint": 0.0}
-# the controller's wiring choice for MF → GC (configs/controller/dm_cb.yaml)
-PER_ASSEMBLY = ["projections.MF_GC.connector.type=RandPerAssembly", "projections.MF_GC.connector.n=1"]
 
 
 def forward_model(overrides: list[str], teaching: str = "push_pull") -> CerebellarForwardModel:
-    spec = load_network_spec("cerebellum", PER_ASSEMBLY + overrides)
-    coding = CBCoding(theta_lower=tuple(LOWER), theta_upper=tuple(UPPER), theta_dot_max=8.0, x_dot_ref_max=1.0,
-                      x_dot_max=2.5, mf_amplitude=40.0, io_rate_hz=50.0, dcn_rate_max_hz=100.0, teaching=teaching)
-    return CerebellarForwardModel(compile_network(spec, 0), coding, 0)
+    """The controller's cerebellum from configs/controller/dm_cb.yaml, network overrides below cb.network."""
+    return yaml_forward_model(*(f"cb.network.{o}" for o in overrides), f"cb.coding.teaching={teaching}")
 
 
 def learn(cb: CerebellarForwardModel, iterations: int) -> np.ndarray:

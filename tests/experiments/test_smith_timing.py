@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from cerebellum_lab.control.base import ControllerContext
-from cerebellum_lab.control.cb_controller import CerebellarSmithController, SmithSettings
+from cerebellum_lab.control.cb_controller import CerebellarSmithController, smith_settings
 from cerebellum_lab.experiments.build import build_run
 from cerebellum_lab.experiments.loop import run_loop
 
@@ -40,7 +40,7 @@ class PerfectForwardModel:
         pass
 
 
-def e_pred_max(make_cfg, delay: int, shift: int = 0) -> float:
+def e_pred_max(make_cfg, delay: int, shift: int = 0, predict: str = "issued") -> float:
     # the contour: its direction turns all the time, so a reading paired with a neighbouring period's
     # prediction differs from it (on a straight reach at constant speed consecutive periods are alike)
     cfg = make_cfg("task=contour", "controller=jacobian", f"robot.camera.delay={delay}", "robot.camera.noise_px=0",
@@ -48,8 +48,9 @@ def e_pred_max(make_cfg, delay: int, shift: int = 0) -> float:
     setup = build_run(cfg)
     ctx = ControllerContext(dt=setup.dt, camera_delay=delay + shift, encoder_delay=0,
                             target_generator=setup.target_generator, seed=0, robot=setup.robot)
+    smith = {**make_cfg("controller=dm_cb")["controller"]["smith"], "position_prediction": False, "predict": predict}
     controller = CerebellarSmithController(ExactInverse(setup.robot), PerfectForwardModel(setup.robot),
-                                           SmithSettings(position_prediction=False), ctx)
+                                           smith_settings(smith), ctx)
     controller.spike_rasters = lambda: {}
     setup.controller = controller
     run_loop(setup)
@@ -57,9 +58,10 @@ def e_pred_max(make_cfg, delay: int, shift: int = 0) -> float:
     return float(np.abs(e[:, 1:]).max())
 
 
+@pytest.mark.parametrize("predict", ["issued", "previous"])
 @pytest.mark.parametrize("delay", [0, 2])
-def test_e_pred_vanishes_with_a_perfect_model(make_cfg, delay: int) -> None:
-    assert e_pred_max(make_cfg, delay) < 1e-4  # m/s, 1 % of the contour speed (J·θ̇ vs the chord)
+def test_e_pred_vanishes_with_a_perfect_model(make_cfg, delay: int, predict: str) -> None:
+    assert e_pred_max(make_cfg, delay, predict=predict) < 1e-4  # m/s, 1 % of the contour speed (J·θ̇ vs the chord)
 
 
 def test_a_pairing_off_by_one_period_is_caught(make_cfg) -> None:

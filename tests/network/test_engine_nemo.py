@@ -1,8 +1,8 @@
 """The engine against NeMo itself: the shared reference cases must replay bit for bit.
 
-The cases (``shared/reference/nemo/*.npz``) hold NeMo 0.7.2's own output; the replay reads only
-their inputs. Also: the replay CLI's file and exit codes, and the delay-64 rule (NeMo's defect of
-delivering nothing when the largest delay is 64 is deliberately not copied).
+The cases (``tests/data/nemo/*.npz``, copied from ``shared/reference/nemo/``) hold NeMo 0.7.2's own
+output; the replay reads only their inputs. Also: the replay CLI's file and exit codes, and the
+delay-64 rule (NeMo's defect of delivering nothing when the largest delay is 64 is deliberately not copied).
 """
 
 from __future__ import annotations
@@ -16,14 +16,13 @@ import pytest
 
 from cerebellum_lab.network.nemo_replay import EXPECTED_KEYS, INPUT_KEYS, main, replay_case
 
-CASE_DIR = Path(__file__).parents[3] / "shared" / "reference" / "nemo"
+CASE_DIR = Path(__file__).parents[1] / "data" / "nemo"
 CASES = ("izh2003", "dm_symmetric")
 
 
 def _case_path(name: str) -> Path:
     path = CASE_DIR / f"{name}.npz"
-    if not path.is_file():
-        pytest.skip(f"NeMo reference case {path} is not present (shared/reference/nemo/ beside the repo)")
+    assert path.is_file(), f"NeMo reference case {path} is missing from the repository"
     return path
 
 

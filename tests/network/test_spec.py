@@ -45,7 +45,9 @@ def test_cerebellum_yaml_holds_the_papers_table() -> None:
         assert projection.weight == weight, name
     # ε_max 8.0 of GC→PC, read as NeMo's [0, maxW] excitatory range.
     rule = spec.plasticity[spec.projections["GC_PC"].plasticity]
-    assert (rule.w_min_exc, rule.w_max_exc) == (0.0, 8.0)
+    # The lower bound is not the table's: NeMo's 0 lets parallel fibres die for good (a weight of exactly
+    # 0 never changes), so the YAML keeps them at ≥ 0.01 (its comment gives the measurements).
+    assert rule.w_max_exc == 8.0 and 0.0 < rule.w_min_exc <= 0.01
     assert [p.plasticity for p in spec.projections.values()].count(None) == 5
 
 

@@ -9,7 +9,17 @@ defaults:
 job: paper
 paper:
   experiment: random_reach
-  ablation_frozen_cb: true   # also run the Smith loop with a CB that never learns (frozen_cb/)
+  # untrained_cb and trained_cb are tested on held-out targets the cerebellum never trained on:
+  # a fresh draw of random targets (the experiment trains on set 0).
+  held_out: {target_set: 1}
+  # The forward-model probe (cerebellum_lab/experiments/forward_probe.py): 200 held-out states over the
+  # task's disc × 8 reference directions; the DM's command for each is perturbed by 30 % of its size
+  # (Gaussian, per joint) so that the command is not a function of ẋ_ref alone and the probe can tell
+  # a forward model of the arm from "what follows when this reference is asked for".
+  probe: {n_states: 200, n_directions: 8, perturbation: 0.3}
+  # Classical controllers to run on the held-out targets too (jacobian: the ideal inverse Jacobian, no
+  # predictor; smith: the Smith predictor on the true model, the upper bound). The delay study sets both.
+  baselines: []
   # "After ca. 10000 training iterations, the same motions are repeated with the active cerebellum":
   # the reaches of the task are repeated (learning) until at least this many iterations have run.
   training_iterations: 10000

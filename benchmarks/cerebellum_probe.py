@@ -1,0 +1,119 @@
+"""The cerebellum's learning, offline: teach it the arm's forward model, then probe it on held-out states.
+
+    python benchmarks/cerebellum_probe.py [--iterations 4000] [--stages] [overrides ...]
+
+Outside the closed loop, so that what the network *can* learn is measured apart from what a task's
+schedule gives it: ``--iterations`` teaching iterations on states and perturbed DM commands drawn over
+the radial task's disc (the probe's draw, another seed), each taught with e_pred = J(θ)·θ̇ − ẋ_cereb;
+the forward-model probe (``experiments/forward_probe.py``, 800 held-out questions) before, during and
+after. ``--stages`` also reports where information is lost on its way out: how well the granule
+cells' spike counts could give ẋ by the best linear readout (ridge regression, an upper bound for any
+PC layer), how well the PC assemblies' count difference follows the truth, and how well the DCN's
+does (the decoded output). Overrides are Hydra overrides of ``controller=dm_cb`` (e.g.
+``controller.cb.coding.opposite_reward=-1``). Prints JSON lines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+from cerebellum_lab.experiments.forward_probe import (
+    ProbeSettings,
+    draw_probe,
+    fit,
+    probe_cerebellum,
+    probe_reference_only,
+    probe_region,
+)
+
+
+def compose(overrides: list[str]) -> dict[str, Any]:
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from cerebellum_lab.control import load_plugins
+    from cerebellum_lab.experiments.schema import register_schemas
+    from cerebellum_lab.paths import CONFIG_DIR
+
+    register_schemas()
+    load_plugins()
+    with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
+        cfg = hydra_compose("config", ["task=radial", "controller=dm_cb", "progress=false", *overrides])
+    return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]
+
+
+def _counts(cb: Any, probe: Any, k: int) -> np.ndarray:
+    v = probe.speed
+    cb._set_mossy_fibres(probe.theta[k], probe.theta_dot[k] / v, probe.x_dot_ref[k] / v)
+    return cb.simulation.run(cb.coding.steps_per_iteration, cb._istim, None, learn=False).counts
+
+
+def stages(cb: Any, train: Any, test: Any, n_train: int = 2000) -> dict[str, list[float]]:
+    """corr² with the truth at each stage: best linear GC readout, PC difference, DCN difference."""
+    network = cb.network
+    snapshot = cb.snapshot()
+    gc = network.populations["GC"].as_slice()
+    pc = [a.as_slice() for a in network.assemblies["PC"].values()]
+    dcn = [a.as_slice() for a in network.assemblies["DCN"].values()]
+    try:
+        x_train = np.array([_counts(cb, train, k)[gc] for k in range(min(n_train, len(train.theta)))], float)
+        rows = [_counts(cb, test, k) for k in range(len(test.theta))]
+    finally:
+        cb.restore(snapshot)
+    x_test = np.array([r[gc] for r in rows], float)
+    design = np.c_[x_train, np.ones(len(x_train))]
+    ridge = np.linalg.solve(design.T @ design + 100.0 * np.eye(design.shape[1]),
+                            design.T @ train.x_dot_true[: len(x_train)])
+    gc_fit = fit(np.c_[x_test, np.ones(len(x_test))] @ ridge, test.x_dot_true)["r2"]
+    truth = test.x_dot_true
+    pc_diff = np.array([[r[pc[2 * j]].sum() - r[pc[2 * j + 1]].sum() for j in range(2)] for r in rows], float)
+    dcn_diff = np.array([[r[dcn[2 * j]].sum() - r[dcn[2 * j + 1]].sum() for j in range(2)] for r in rows], float)
+    return {"gc_linear_readout_r2": gc_fit, "pc_difference_r2": fit(pc_diff, truth)["r2"],
+            "dcn_difference_r2": fit(dcn_diff, truth)["r2"]}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--iterations", type=int, default=4000)
+    parser.add_argument("--stages", action="store_true", help="also report the information at each stage")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("overrides", nargs="*")
+    args = parser.parse_args(argv)
+    from cerebellum_lab.experiments.build import build_run
+
+    cfg = compose([f"seed={args.seed}", *args.overrides])
+    setup = build_run(cfg)
+    controller, speed = setup.controller, float(cfg["task"]["speed"])
+    centre, radius = probe_region(cfg["task"])
+    draw = lambda n, seed: draw_probe(setup.robot, controller.dm, centre, radius, speed,  # noqa: E731
+                                      ProbeSettings(n, 8, 0.3), seed, setup.margin)
+    test, train = draw(100, args.seed + 1000), draw(args.iterations // 8 + 1, args.seed + 2000)
+    cb = controller.cb
+
+    def emit(record: dict[str, Any]) -> None:
+        print(json.dumps(record), flush=True)
+
+    emit({"figure": "reference_only", **probe_reference_only(test)})
+    emit({"figure": "probe", "iterations": 0, **probe_cerebellum(cb, test), **cb.pf_report()})
+    started = time.perf_counter()
+    for k in range(args.iterations):
+        theta, theta_dot, x_dot_ref = train.theta[k], train.theta_dot[k] / speed, train.x_dot_ref[k] / speed
+        predicted, _ = cb.predict(theta, theta_dot, x_dot_ref)
+        cb.teach(theta, theta_dot, x_dot_ref, train.x_dot_true[k] / speed - predicted)
+        if (k + 1) % max(1, args.iterations // 4) == 0:
+            emit({"figure": "probe", "iterations": k + 1, **probe_cerebellum(cb, test), **cb.pf_report(),
+                  "wall_s": time.perf_counter() - started})
+    if args.stages:
+        emit({"figure": "stages", "iterations": args.iterations, **stages(cb, train, test)})
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

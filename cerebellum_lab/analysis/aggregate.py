@@ -1,0 +1,232 @@
+"""Statistics over seeds: one module for ``cerebellum-lab-paper --seeds N`` and for Hydra sweeps.
+
+A *record* is one job: its overrides (``{"robot.camera.delay": "4", "seed": "1", ...}``) and its
+``summary.json``. Records are grouped by their overrides less ``seed``; within a group every numeric
+metric of the summary (flattened to dotted names: ``trained_cb.mean_max_deviation_mm``,
+``forward_model.trained.r2.x``, ``learning_effect.max_error_ratio``) gets n, mean, sd and a 95 %
+t-interval of the mean. Paired conditions (``trained_cb`` vs ``untrained_cb``, ``with_cb`` vs
+``without_cb``) also get the per-seed difference with its own interval: the seeds are the pairs, so
+the spread of the seeds cancels.
+
+``aggregate_sweep(folder)`` reads every job folder below a Hydra sweep folder (``.hydra/overrides.yaml``
++ ``summary.json``) and writes ``aggregate.json`` into it, replacing an earlier one (it is derived
+data). ``AggregateCallback`` does this at the end of a ``-m`` run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: Two-sided 97.5 % quantiles of Student's t for 1 … 30 degrees of freedom (then the normal's 1.96).
+_T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
+         2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048,
+         2.045, 2.042)
+#: (condition, baseline) pairs whose per-seed differences are reported.
+PAIRS = (("trained_cb", "untrained_cb"), ("with_cb", "without_cb"))
+AXES = ("x", "y")
+
+
+def t_quantile(df: int) -> float:
+    return _T975[df - 1] if 1 <= df <= len(_T975) else 1.96
+
+
+def describe(values: Sequence[float]) -> dict[str, Any]:
+    """n, mean, sd (n − 1) and the 95 % t-interval of the mean (None where undefined)."""
+    x = np.asarray([v for v in values if v is not None and math.isfinite(v)], float)
+    if not x.size:
+        return {"n": 0, "mean": None, "sd": None, "ci95": None}
+    mean = float(x.mean())
+    if x.size == 1:
+        return {"n": 1, "mean": mean, "sd": None, "ci95": None}
+    sd = float(x.std(ddof=1))
+    half = t_quantile(x.size - 1) * sd / math.sqrt(x.size)
+    return {"n": int(x.size), "mean": mean, "sd": sd, "ci95": [mean - half, mean + half]}
+
+
+def flatten(summary: Mapping[str, Any], prefix: str = "") -> dict[str, float]:
+    """Every number of a summary by dotted name; per-axis lists [x, y] become ``.x`` and ``.y``."""
+    out: dict[str, float] = {}
+    for key, value in summary.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, (bool, int, float)):
+            out[name] = float(value)
+        elif isinstance(value, Mapping):
+            out.update(flatten(value, name + "."))
+        elif (isinstance(value, list) and len(value) == len(AXES)
+              and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+            out.update({f"{name}.{axis}": float(v) for axis, v in zip(AXES, value, strict=True)})
+    return out
+
+
+#: Parts of a paper summary that are metrics (the rest is bookkeeping: phases, cycles, paths).
+METRIC_PARTS = ("without_cb", "with_cb", "untrained_cb", "trained_cb", "reduction", "learning_effect",
+                "forward_model", "parallel_fibres", "baselines")
+
+
+def metrics_of(summary: Mapping[str, Any]) -> dict[str, float]:
+    """The numeric metrics of one job's summary: a paper summary's parts, or a servo run's top level."""
+    parts = {k: summary[k] for k in METRIC_PARTS if isinstance(summary.get(k), Mapping)}
+    if not parts:
+        return {k: v for k, v in flatten(summary).items() if not k.startswith(("reaches", "seed"))}
+    metrics = flatten(parts)
+    return {k: v for k, v in metrics.items() if ".settings." not in k}
+
+
+def group_key(overrides: Mapping[str, str]) -> tuple[tuple[str, str], ...]:
+    return tuple(sorted((k, str(v)) for k, v in overrides.items() if k not in ("seed", "+seed")))
+
+
+def aggregate(records: Iterable[tuple[Mapping[str, str], Mapping[str, Any]]]) -> dict[str, Any]:
+    """Group the records by overrides less seed; describe every metric and every paired difference."""
+    groups: dict[tuple[tuple[str, str], ...], list[tuple[str, dict[str, float]]]] = {}
+    for overrides, summary in records:
+        seed = str(overrides.get("seed", summary.get("seed", "")))
+        groups.setdefault(group_key(overrides), []).append((seed, metrics_of(summary)))
+    out = []
+    for key, members in sorted(groups.items()):
+        names = sorted({name for _, m in members for name in m})
+        metrics = {name: describe([m.get(name) for _, m in members]) for name in names}  # type: ignore[misc]
+        paired: dict[str, Any] = {}
+        for condition, baseline in PAIRS:
+            for name in names:
+                if not name.startswith(condition + "."):
+                    continue
+                other = baseline + name[len(condition):]
+                diffs = [m[name] - m[other] for _, m in members if name in m and other in m]
+                if diffs:
+                    paired[f"{condition} - {baseline}{name[len(condition):]}"] = describe(diffs)
+        out.append({"overrides": dict(key), "seeds": sorted(seed for seed, _ in members), "n": len(members),
+                    "metrics": metrics, "paired": paired})
+    return {"groups": out}
+
+
+# --- sweep folders ---------------------------------------------------------------------------------------
+
+
+def _overrides(job: Path) -> dict[str, str]:
+    """A Hydra job's command-line overrides (``.hydra/overrides.yaml``), as key → value."""
+    import yaml
+
+    path = job / ".hydra" / "overrides.yaml"
+    items = yaml.safe_load(path.read_text()) if path.is_file() else []
+    out = {}
+    for item in items or []:
+        key, _, value = str(item).partition("=")
+        out[key.lstrip("+~")] = value
+    return out
+
+
+def sweep_records(folder: Path) -> list[tuple[dict[str, str], dict[str, Any]]]:
+    """(overrides, summary) of every finished job below ``folder`` (jobs without a summary are left out)."""
+    records = []
+    for summary_path in sorted(folder.glob("*/summary.json")):
+        job = summary_path.parent
+        records.append((_overrides(job), json.loads(summary_path.read_text())))
+    return records
+
+
+def aggregate_sweep(folder: Path, figure_x: str | None = None) -> Path:
+    """Write ``aggregate.json`` (and, with ``figure_x``, ``aggregate_<x>.png``) into a sweep folder."""
+    from cerebellum_lab.experiments.run_dir import write_text_atomic
+
+    result = aggregate(sweep_records(folder))
+    result["folder"] = str(folder)
+    path = folder / "aggregate.json"
+    write_text_atomic(path, json.dumps(result, indent=2) + "\n")
+    if figure_x:
+        from cerebellum_lab.analysis.aggregate_figure import plot_conditions_against
+
+        plot_conditions_against(result, figure_x, folder / f"aggregate_{figure_x.replace('.', '_')}.png")
+    return path
+
+
+# --- paper runs over seeds ------------------------------------------------------------------------------
+
+#: The rows of the seed table: (label, metric name; {metric} = the task's headline metric).
+_SEED_ROWS = (
+    ("DM alone", "without_cb.{metric}"),
+    ("DM + CB, learning online", "with_cb.{metric}"),
+    ("untrained CB, held-out", "untrained_cb.{metric}"),
+    ("trained CB (frozen), held-out", "trained_cb.{metric}"),
+    ("trained / untrained", "learning_effect.{ratio}"),
+    ("trained − untrained (paired)", "trained_cb - untrained_cb.{metric}"),
+    ("probe R² x, trained", "forward_model.trained.r2.x"),
+    ("probe R² y, trained", "forward_model.trained.r2.y"),
+    ("probe slope x, trained", "forward_model.trained.slope.x"),
+    ("probe slope y, trained", "forward_model.trained.slope.y"),
+    ("probe R² x / y, ẋ = ẋ_ref", "forward_model.reference_only.r2.{axis}"),
+)
+
+
+def _fmt(stats: Mapping[str, Any] | None, digits: int = 2) -> str:
+    if not stats or stats.get("mean") is None:
+        return "–"
+    text = f"{stats['mean']:.{digits}f}"
+    if stats.get("ci95"):
+        lo, hi = stats["ci95"]
+        text += f" [{lo:.{digits}f}, {hi:.{digits}f}]"
+    return text.replace("-", "−")
+
+
+def seed_table(result: Mapping[str, Any]) -> str:
+    """A markdown table per experiment: mean [95 % CI] over seeds of the headline numbers."""
+    lines = []
+    for group in result["groups"]:
+        experiment = group["overrides"].get("experiment", "?")
+        contour = any(k.endswith(".max_error_mm") for k in group["metrics"])
+        metric, ratio = ("max_error_mm", "max_error_ratio") if contour else ("mean_max_deviation_mm",
+                                                                              "mean_max_deviation_ratio")
+        unit = "max contour error [mm]" if contour else "mean max deviation [mm]"
+        lines += [f"{experiment} (n = {group['n']} seeds: {', '.join(group['seeds'])})", "",
+                  f"| quantity | {unit}: mean [95 % CI] |", "|---|---|"]
+        for label, name in _SEED_ROWS:
+            if "{axis}" in name:
+                cells = [_fmt(group["metrics"].get(name.format(axis=a))) for a in AXES]
+                lines.append(f"| {label} | {' / '.join(cells)} |")
+                continue
+            key = name.format(metric=metric, ratio=ratio)
+            stats = group["paired"].get(key) if " - " in key else group["metrics"].get(key)
+            lines.append(f"| {label} | {_fmt(stats)} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def write_seed_aggregate(out: Path, runs: Sequence[tuple[str, int, Path]]) -> str:
+    """aggregate.json and seeds.md for paper runs (experiment, seed, folder); returns the table."""
+    from cerebellum_lab.experiments.run_dir import write_text_atomic
+
+    records = [({"experiment": name, "seed": str(seed)}, json.loads((folder / "summary.json").read_text()))
+               for name, seed, folder in runs]
+    result = aggregate(records)
+    write_text_atomic(out / "aggregate.json", json.dumps(result, indent=2) + "\n")
+    table = seed_table(result)
+    write_text_atomic(out / "seeds.md", "# Paper experiments over seeds\n\n" + table + "\n")
+    return table
+
+
+try:  # the callback needs Hydra; the statistics above do not
+    from hydra.experimental.callback import Callback as _HydraCallback
+except ImportError:  # pragma: no cover
+    _HydraCallback = object  # type: ignore[assignment,misc]
+
+
+class AggregateCallback(_HydraCallback):  # type: ignore[misc,valid-type]
+    """``hydra.callbacks``: aggregate a ``-m`` sweep into its folder when the sweep ends."""
+
+    def __init__(self, figure_x: str | None = None) -> None:
+        self.figure_x = figure_x
+
+    def on_multirun_end(self, config: Any, **kwargs: Any) -> None:
+        folder = Path(str(config.hydra.sweep.dir))
+        path = aggregate_sweep(folder, self.figure_x)
+        print(f"aggregate: {path}")
+
+
+__all__ = ["AggregateCallback", "aggregate", "aggregate_sweep", "describe", "flatten", "metrics_of",
+           "seed_table", "sweep_records", "t_quantile", "write_seed_aggregate"]

@@ -1,0 +1,74 @@
+"""The figure of an aggregated study: a task metric against one swept value, one line per condition.
+
+One panel per combination of the other swept values (e.g. task × speed); in each, the mean over
+seeds and its 95 % t-interval for every condition the summaries hold: the DM alone, the untrained
+and the trained-then-frozen cerebellum (held-out targets), the cerebellum learning online, and the
+classical baselines (the ideal Jacobian without a predictor, the Smith predictor on the true model).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+#: (metric prefix, label, colour) of each condition, in drawing order.
+CONDITIONS = (
+    ("without_cb", "DM alone", "tab:red"),
+    ("untrained_cb", "untrained CB (held-out)", "tab:blue"),
+    ("trained_cb", "trained CB, frozen (held-out)", "tab:purple"),
+    ("with_cb", "CB learning online", "tab:green"),
+    ("baselines.jacobian", "ideal Jacobian, no predictor", "0.4"),
+    ("baselines.smith", "Smith predictor, true model", "k"),
+)
+#: The headline metric of a task: reaching deviation or contour error.
+METRICS = ("mean_max_deviation_mm", "max_error_mm")
+
+
+def _metric(group: dict[str, Any]) -> str:
+    for name in METRICS:
+        if any(key.endswith("." + name) for key in group["metrics"]):
+            return name
+    return METRICS[0]
+
+
+def plot_conditions_against(result: dict[str, Any], x_key: str, path: Path | None = None) -> Figure:
+    """Draw ``result`` (``aggregate.aggregate``'s output) against the override ``x_key``."""
+    panels: dict[tuple[tuple[str, str], ...], list[dict[str, Any]]] = {}
+    for group in result["groups"]:
+        if x_key not in group["overrides"]:
+            continue
+        rest = tuple(sorted((k, v) for k, v in group["overrides"].items() if k != x_key))
+        panels.setdefault(rest, []).append(group)
+    n = max(1, len(panels))
+    cols = min(3, n)
+    rows = int(np.ceil(n / cols))
+    fig = Figure(figsize=(5.0 * cols, 3.8 * rows), layout="constrained")
+    axes = fig.subplots(rows, cols, squeeze=False).ravel()
+    for ax, (rest, groups) in zip(axes, sorted(panels.items()), strict=False):
+        groups = sorted(groups, key=lambda g: float(g["overrides"][x_key]))
+        metric = _metric(groups[0])
+        xs = np.array([float(g["overrides"][x_key]) for g in groups])
+        for prefix, label, colour in CONDITIONS:
+            stats = [g["metrics"].get(f"{prefix}.{metric}") for g in groups]
+            if not any(s and s["mean"] is not None for s in stats):
+                continue
+            mean = np.array([s["mean"] if s and s["mean"] is not None else np.nan for s in stats])
+            lo = np.array([s["ci95"][0] if s and s.get("ci95") else np.nan for s in stats])
+            hi = np.array([s["ci95"][1] if s and s.get("ci95") else np.nan for s in stats])
+            ax.plot(xs, mean, "o-", color=colour, label=label, lw=1.5, ms=4)
+            ax.fill_between(xs, lo, hi, color=colour, alpha=0.15, lw=0)
+        ax.set_xlabel(x_key)
+        ax.set_ylabel(metric.replace("_", " "))
+        ax.set_title(", ".join(f"{k}={v}" for k, v in rest) or "all jobs", fontsize=9)
+        ax.grid(alpha=0.3)
+    for ax in axes[len(panels):]:
+        ax.set_visible(False)
+    if panels:
+        axes[0].legend(fontsize=7)
+    fig.suptitle("mean and 95 % CI over seeds")
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
