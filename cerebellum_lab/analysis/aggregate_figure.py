@@ -42,6 +42,8 @@ def plot_conditions_against(result: dict[str, Any], x_key: str, path: Path | Non
             continue
         rest = tuple(sorted((k, v) for k, v in group["overrides"].items() if k != x_key))
         panels.setdefault(rest, []).append(group)
+    # a panel is named by the values that tell it from the others (and the task, always)
+    varying = {k for rest in panels for k, v in rest if any(dict(o).get(k) != v for o in panels)} | {"task"}
     n = max(1, len(panels))
     cols = min(3, n)
     rows = int(np.ceil(n / cols))
@@ -59,10 +61,10 @@ def plot_conditions_against(result: dict[str, Any], x_key: str, path: Path | Non
             lo = np.array([s["ci95"][0] if s and s.get("ci95") else np.nan for s in stats])
             hi = np.array([s["ci95"][1] if s and s.get("ci95") else np.nan for s in stats])
             ax.plot(xs, mean, "o-", color=colour, label=label, lw=1.5, ms=4)
-            ax.fill_between(xs, lo, hi, color=colour, alpha=0.15, lw=0)
+            ax.fill_between(xs, np.maximum(lo, 0.0), hi, color=colour, alpha=0.15, lw=0)  # ≥ 0: a distance
         ax.set_xlabel(x_key)
         ax.set_ylabel(metric.replace("_", " "))
-        ax.set_title(", ".join(f"{k}={v}" for k, v in rest) or "all jobs", fontsize=9)
+        ax.set_title(", ".join(f"{k}={v}" for k, v in rest if k in varying) or "all jobs", fontsize=9)
         ax.grid(alpha=0.3)
     for ax in axes[len(panels):]:
         ax.set_visible(False)

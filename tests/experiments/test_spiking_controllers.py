@@ -67,7 +67,10 @@ def test_mismatched_checkpoint_is_refused_in_one_line(dm_runs) -> None:
     assert len(lines) == 1 and "controller.checkpoint" in lines[0] and "n_neurons" in lines[0], p.stderr
 
 
-def test_cerebellum_lowers_the_deviation_under_camera_delay(make_cfg, dm_runs, tmp_path) -> None:
+def test_the_smith_loop_lowers_the_deviation_under_camera_delay(make_cfg, dm_runs, tmp_path) -> None:
+    """DM + CB against the DM alone. This is the Smith loop's doing (its integral feedback on e_pred): it
+    would pass with a cerebellum that never learns. What the learning adds is tested against an
+    untrained cerebellum on held-out targets (test_cerebellum_learning.py)."""
     cache = dm_runs["cwd"] / "runs" / "cache" / "dm"
     common = [*DELAYED, "controller.smith.learning=true"]
     dm_part = [f"controller.dm.{o.split('.', 1)[1]}" for o in SMALL_DM] + [f"controller.dm.cache_dir={cache}"]
