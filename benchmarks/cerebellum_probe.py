@@ -51,8 +51,8 @@ def compose(overrides: list[str]) -> dict[str, Any]:
 
 def _counts(cb: Any, probe: Any, k: int) -> np.ndarray:
     v = probe.speed
-    cb._set_mossy_fibres(probe.theta[k], probe.theta_dot[k] / v, probe.x_dot_ref[k] / v)
-    return cb.simulation.run(cb.coding.steps_per_iteration, cb._istim, None, learn=False).counts
+    cb.drive(probe.theta[k], probe.theta_dot[k] / v, probe.x_dot_ref[k] / v)
+    return cb.simulation.run(cb.coding.steps_per_iteration, cb.window_currents, None, learn=False).counts
 
 
 def stages(cb: Any, train: Any, test: Any, n_train: int = 2000) -> dict[str, list[float]]:

@@ -378,18 +378,21 @@ def forward_model_figures(repeats: int, n_calls: int = 25) -> list[dict]:
         recorded_predict.append(capture._istim.copy())
         capture.teach(theta, theta_dot, x_dot_ref, e_pred)
         recorded_teach.append((capture._istim.copy(), capture._fstim.copy(), capture._reward.copy()))
+    settle = coding.settle_steps
     bare = net.new_simulation()
     bare_initial = bare.get_state()
 
     def bare_predict() -> None:
         bare.set_state(bare_initial)
         for istim in recorded_predict:
-            bare.run(80, istim, None, learn=False)
+            bare.run(settle, istim[:settle], None, learn=False)
+            bare.run(80, istim[settle:], None, learn=False)
 
     def bare_teach() -> None:
         bare.set_state(bare_initial)
         for istim, fstim, reward in recorded_teach:
-            bare.run(80, istim, fstim, learn=True)
+            bare.run(settle, istim[:settle], None, learn=False)
+            bare.run(80, istim[settle:], fstim, learn=True, closed_window=coding.closed_window)
             bare.apply_stdp(reward)
 
     for fn in (predict_all, teach_all, bare_predict, bare_teach):
@@ -407,8 +410,9 @@ def forward_model_figures(repeats: int, n_calls: int = 25) -> list[dict]:
         "threads": 1,
     }
     for name, fn, base, base_name in (
-        ("predict", predict_all, bare_predict, "engine run(80, learn=False)"),
-        ("teach", teach_all, bare_teach, "engine run(80, learn=True) + apply_stdp(reward array)"),
+        ("predict", predict_all, bare_predict, "engine run(settle) + run(80, learn=False)"),
+        ("teach", teach_all, bare_teach,
+         "engine run(settle) + run(80, learn=True, closed window) + apply_stdp(reward array)"),
     ):
         t = median_time(fn, repeats) / n_calls
         t_base = median_time(base, repeats) / n_calls

@@ -208,6 +208,10 @@ def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: fl
             raise ConfigError(f"controller.cb.coding.{key}", c[key], "must be > 0")
     if c["teaching"] not in TEACHING_MODES:
         raise ConfigError("controller.cb.coding.teaching", c["teaching"], f"choose one of {list(TEACHING_MODES)}")
+    if not 0 <= int(c["settle_steps"]) <= 1000 or int(c["settle_steps"]) != c["settle_steps"]:
+        raise ConfigError("controller.cb.coding.settle_steps", c["settle_steps"], "must be an integer in [0, 1000]")
+    if not 0.0 <= float(c["io_full_scale"]) <= 10.0:
+        raise ConfigError("controller.cb.coding.io_full_scale", c["io_full_scale"], "must be in [0, 10] (0: sign rule)")
     if not -10.0 <= float(c["opposite_reward"]) <= 0.0:
         raise ConfigError("controller.cb.coding.opposite_reward", c["opposite_reward"], "must be in [-10, 0]")
     if float(c["io_rate_hz"]) > 1000:
@@ -218,8 +222,10 @@ def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: fl
         x_dot_max=float(c["x_dot_max"]), mf_amplitude=float(c["mf_amplitude"]), mf_width=float(c["mf_width"]),
         io_rate_hz=float(c["io_rate_hz"]), dcn_rate_max_hz=float(c["dcn_rate_max_hz"]), teaching=str(c["teaching"]),
         opposite_reward=float(c["opposite_reward"]),
-        io_dead_zone=float(c["io_dead_zone"]), dcn_noise_std=float(c["dcn_noise_std"]),
+        io_dead_zone=float(c["io_dead_zone"]), io_full_scale=float(c["io_full_scale"]),
+        dcn_noise_std=float(c["dcn_noise_std"]),
         steps_per_iteration=int(round(dt * 1000)), closed_window=bool(c["closed_window"]),
+        settle_steps=int(c["settle_steps"]),
     )
 
 

@@ -61,8 +61,10 @@ class CBCoding:
     teaching: str
     opposite_reward: float  # push_pull: the reward of the opposite PC assembly of the taught DOF (≤ 0)
     io_dead_zone: float  # |e_pred| (in the CB's units: of the task speed) below this signals no error
+    io_full_scale: float  # 0: the paper's sign rule (α_IO_max for any error); > 0: α_IO_max·min(1, |e|/this)
     dcn_noise_std: float  # background current noise of the DCN: decorrelates the neurons of an assembly
     steps_per_iteration: int
+    settle_steps: int  # steps run on a new input before each prediction or teaching window (no IO, no learning)
     closed_window: bool  # teaching counts exactly the pairings of its own iteration (engine closed window)
 
     def __post_init__(self) -> None:
@@ -111,7 +113,9 @@ class CerebellarForwardModel:
         self._dcn_all = network.populations["DCN"].as_slice()
         self._dcn_bias = network.neurons.bias[self._dcn_all]
         steps = coding.steps_per_iteration
-        self._istim = np.full((steps, network.n_neurons), np.nan, np.float32)
+        self._settle = int(coding.settle_steps)
+        # rows 0 … settle−1: the settling steps; the window's steps follow
+        self._istim = np.full((self._settle + steps, network.n_neurons), np.nan, np.float32)
         self._fstim = np.zeros((steps, network.n_neurons), np.bool_)
         self._reward = np.zeros(network.n_neurons, np.float32)
         self.last_dcn_spikes: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int32), np.zeros(0, np.int32))
@@ -125,10 +129,25 @@ class CerebellarForwardModel:
             noise = self._noise.normal(0.0, self.coding.dcn_noise_std, (self._istim.shape[0], self._dcn_bias.size))
             self._istim[:, self._dcn_all] = self._dcn_bias[None, :] + noise.astype(np.float32)
 
+    @property
+    def window_currents(self) -> np.ndarray:
+        """The external currents of the last window's steps (float32 [steps, N]), after its settling."""
+        return self._istim[self._settle:]
+
+    def drive(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray) -> None:
+        """Set the mossy fibres to a state and let the network settle on it (IO silent, no learning).
+
+        The network carries over from the previous window, which was another state (or a teaching
+        window with the IO firing); without settling, the first tens of ms of a window decode, or are
+        paired with a teaching signal, while the GC and PC still answer the previous input."""
+        self._set_mossy_fibres(theta, theta_dot, x_dot_ref)
+        if self._settle:
+            self.simulation.run(self._settle, self._istim[: self._settle], None, learn=False)
+
     def predict(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """ẋ_cereb for the command θ̇ at θ (IO silent, no learning); returns (ẋ_cereb, DCN rates in Hz)."""
-        self._set_mossy_fibres(theta, theta_dot, x_dot_ref)
-        spikes = self.simulation.run(self.coding.steps_per_iteration, self._istim, None, learn=False)
+        self.drive(theta, theta_dot, x_dot_ref)
+        spikes = self.simulation.run(self.coding.steps_per_iteration, self.window_currents, None, learn=False)
         rates = firing_rates_hz(spikes.counts, spikes.n_steps)
         dcn = self.network.populations["DCN"]
         in_dcn = (spikes.neurons >= dcn.start) & (spikes.neurons < dcn.stop)
@@ -143,11 +162,13 @@ class CerebellarForwardModel:
     def io_signal(self, e_pred: np.ndarray) -> list[tuple[float, float]]:
         """(α_IO+, α_IO−) per DOF by the paper's sign rule (with the optional dead zone)."""
         e_pred = np.where(np.abs(e_pred) < self.coding.io_dead_zone, 0.0, e_pred)
-        return [io_rates(float(e), self.coding.io_rate_hz) for e in e_pred]
+        scale = self.coding.io_full_scale
+        return [io_rates(float(e), self.coding.io_rate_hz * (1.0 if scale <= 0 else min(1.0, abs(float(e)) / scale)))
+                for e in e_pred]
 
     def teach(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray, e_pred: np.ndarray) -> None:
         """One teaching iteration: the state that made the prediction, the IO rule for its error, STDP."""
-        self._set_mossy_fibres(theta, theta_dot, x_dot_ref)
+        self.drive(theta, theta_dot, x_dot_ref)
         self._fstim.fill(False)
         self._reward.fill(0.0)
         steps = self.coding.steps_per_iteration
@@ -162,7 +183,8 @@ class CerebellarForwardModel:
                 opposite = self._pc[2 * j + 1 - sign]
                 if self.coding.teaching == "push_pull":
                     self._reward[opposite] = self.coding.opposite_reward
-        self.simulation.run(steps, self._istim, self._fstim, learn=True, closed_window=self.coding.closed_window)
+        self.simulation.run(steps, self.window_currents, self._fstim, learn=True,
+                            closed_window=self.coding.closed_window)
         if self.coding.teaching == "global":
             self.simulation.apply_stdp(1.0)
         else:

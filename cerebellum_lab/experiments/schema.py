@@ -159,6 +159,7 @@ class DMControllerConfig(ControllerConfig):
 class CBCodingConfig:
     inputs: list[str] = MISSING
     closed_window: bool = MISSING
+    settle_steps: int = MISSING
     theta_dot_max: float = MISSING
     x_dot_ref_max: float = MISSING
     x_dot_max: float = MISSING
@@ -169,6 +170,7 @@ class CBCodingConfig:
     teaching: str = MISSING
     opposite_reward: float = MISSING
     io_dead_zone: float = MISSING
+    io_full_scale: float = MISSING
     dcn_noise_std: float = MISSING
 
 

@@ -70,6 +70,13 @@ cb:
     # window). NeMo's rule evaluates a PC spike 20 ms after it, so the last quarter of each teaching
     # window would be lost and the next prediction run's last 20 ms credited to the next reward.
     closed_window: true
+    # Steps (ms) each prediction and each teaching window first runs on its new input, IO silent and no
+    # learning: the network comes from another state (the previous command, or a teaching window with
+    # the IO firing), and the GC/PC need ~20 ms to answer the new one. Without it that transient is
+    # decoded, and paired with the teaching signal. Measured: probe R² 0.565/0.644 → 0.589/0.689,
+    # r2_identity 0.44/0.45 → 0.57/0.61 (benchmarks/cerebellum_probe.py, 3000 iterations); costs
+    # 20/80 more network time. 0: the first wave's back-to-back windows.
+    settle_steps: 20
     # |θ̇|/v = |J⁻¹ ẋ_ref|/v ≤ 1/σ_min(J) ≈ 1/0.15 m over the workspace, plus the DM's excess: 8 rad/m.
     theta_dot_max: 8.0
     x_dot_ref_max: 1.0      # ẋ_ref/v is a unit vector: its components lie in [−1, 1]
@@ -105,4 +112,10 @@ cb:
     # the floor of 0 (53 % dead).
     opposite_reward: -2.0
     io_dead_zone: 0.0       # |e_pred|/v below which the IO stays silent; 0 = the paper's sign rule
+    # 0: the paper's IO rule, α_IO_max for an error of either size (its sign picks the assembly). > 0: a
+    # graded olive, α_IO_max·min(1, |e_pred|/v / io_full_scale), which makes the learning an LMS
+    # (a step in proportion to the error) rather than a sign-LMS; an alternative the paper does not take.
+    io_full_scale: 0.0
+    # Measured (benchmarks/cerebellum_probe.py, 3000 iterations): probe R² 0.53/0.65 at 0.5 against
+    # 0.56/0.64 with the sign rule: no gain, so the paper's rule stays.
     dcn_noise_std: 2.0      # current noise of the DCN, decorrelating the neurons of an assembly

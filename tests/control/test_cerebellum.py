@@ -72,13 +72,13 @@ def test_pc_silent_until_its_io_drives_it_and_dcn_fire() -> None:
     pc = network.populations["PC"]
     # MF driven, IO silent, initial PF weights: the constant inhibition keeps every PC at rest
     _, dcn_rates = cb.predict(np.array([-1.2, 1.8]), np.array([1.0, -2.0]), np.array([0.6, 0.8]))
-    spikes = cb.simulation.run(80, cb._istim, None, learn=False)
+    spikes = cb.simulation.run(80, cb.window_currents, None, learn=False)
     assert spikes.counts[pc.as_slice()].sum() == 0
     assert np.all(dcn_rates > 10.0)  # the pacemaking DCN fire without PC input
     # the positive x IO assembly at α_IO_max makes its PC fire (each climbing-fibre spike evokes one)
     fstim = np.zeros((80, network.n_neurons), np.bool_)
     io_x_pos = network.assembly("IO", "x_pos")
     fstim[::20, io_x_pos.as_slice()] = True
-    spikes = cb.simulation.run(80, cb._istim, fstim, learn=False)
+    spikes = cb.simulation.run(80, cb.window_currents, fstim, learn=False)
     assert spikes.counts[network.assembly("PC", "x_pos").as_slice()].min() >= 4
     assert spikes.counts[network.assembly("PC", "y_pos").as_slice()].sum() == 0
