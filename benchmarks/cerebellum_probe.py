@@ -84,6 +84,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--iterations", type=int, default=4000)
     parser.add_argument("--stages", action="store_true", help="also report the information at each stage")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--noise", type=float, default=0.0,
+                        help="sd of Gaussian noise on the taught motion, in units of the speed (the camera's "
+                             "velocity noise is ≈ 0.5 at 5 mm/s)")
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args(argv)
     from cerebellum_lab.experiments.build import build_run
@@ -96,6 +99,7 @@ def main(argv: list[str] | None = None) -> int:
                                       ProbeSettings(n, 8, 0.3), seed, setup.margin)
     test, train = draw(100, args.seed + 1000), draw(args.iterations // 8 + 1, args.seed + 2000)
     cb = controller.cb
+    noise = np.random.default_rng(args.seed + 3000).normal(0.0, args.noise, train.x_dot_true.shape)
 
     def emit(record: dict[str, Any]) -> None:
         print(json.dumps(record), flush=True)
@@ -106,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     for k in range(args.iterations):
         theta, theta_dot, x_dot_ref = train.theta[k], train.theta_dot[k] / speed, train.x_dot_ref[k] / speed
         predicted, _ = cb.predict(theta, theta_dot, x_dot_ref)
-        cb.teach(theta, theta_dot, x_dot_ref, train.x_dot_true[k] / speed - predicted)
+        cb.teach(theta, theta_dot, x_dot_ref, train.x_dot_true[k] / speed + noise[k] - predicted)
         if (k + 1) % max(1, args.iterations // 4) == 0:
             emit({"figure": "probe", "iterations": k + 1, **probe_cerebellum(cb, test), **cb.pf_report(),
                   "wall_s": time.perf_counter() - started})

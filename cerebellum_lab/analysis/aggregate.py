@@ -197,6 +197,30 @@ def seed_table(result: Mapping[str, Any]) -> str:
     return "\n".join(lines)
 
 
+#: The conditions of a study table, in its column order: (metric prefix, column head).
+STUDY_COLUMNS = (("without_cb", "DM alone"), ("untrained_cb", "untrained CB"), ("trained_cb", "trained CB"),
+                 ("with_cb", "CB online"), ("baselines.jacobian", "Jacobian"), ("baselines.smith", "Smith (true model)"))
+
+
+def study_table(result: Mapping[str, Any], x_key: str) -> str:
+    """Markdown: one row per value of ``x_key`` (and of the other swept keys), the task metric of every
+    condition (mean [95 % CI] over seeds) and trained / untrained."""
+    rows = []
+    for group in sorted(result["groups"], key=lambda g: (sorted((k, v) for k, v in g["overrides"].items()
+                                                                 if k != x_key),
+                                                          float(g["overrides"].get(x_key, 0)))):
+        contour = any(k.endswith(".max_error_mm") for k in group["metrics"])
+        metric, ratio = ("max_error_mm", "max_error_ratio") if contour else ("mean_max_deviation_mm",
+                                                                              "mean_max_deviation_ratio")
+        cells = [_fmt(group["metrics"].get(f"{prefix}.{metric}"), 1) for prefix, _ in STUDY_COLUMNS]
+        rest = ", ".join(f"{k}={v}" for k, v in sorted(group["overrides"].items()) if k not in (x_key, "experiment"))
+        rows.append(f"| {rest} | {group['overrides'].get(x_key, '')} | {group['n']} | " + " | ".join(cells)
+                    + f" | {_fmt(group['metrics'].get('learning_effect.' + ratio))} |")
+    head = ("| sweep | " + x_key + " | seeds | " + " | ".join(h for _, h in STUDY_COLUMNS)
+            + " | trained / untrained |")
+    return "\n".join([head, "|" + "---|" * (len(STUDY_COLUMNS) + 4), *rows])
+
+
 def write_seed_aggregate(out: Path, runs: Sequence[tuple[str, int, Path]]) -> str:
     """aggregate.json and seeds.md for paper runs (experiment, seed, folder); returns the table."""
     from cerebellum_lab.experiments.run_dir import write_text_atomic
@@ -229,4 +253,4 @@ class AggregateCallback(_HydraCallback):  # type: ignore[misc,valid-type]
 
 
 __all__ = ["AggregateCallback", "aggregate", "aggregate_sweep", "describe", "flatten", "metrics_of",
-           "seed_table", "sweep_records", "t_quantile", "write_seed_aggregate"]
+           "seed_table", "study_table", "sweep_records", "t_quantile", "write_seed_aggregate"]

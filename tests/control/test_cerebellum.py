@@ -82,3 +82,18 @@ def test_pc_silent_until_its_io_drives_it_and_dcn_fire() -> None:
     spikes = cb.simulation.run(80, cb.window_currents, fstim, learn=False)
     assert spikes.counts[network.assembly("PC", "x_pos").as_slice()].min() >= 4
     assert spikes.counts[network.assembly("PC", "y_pos").as_slice()].sum() == 0
+
+
+def test_the_yaml_is_the_only_source_of_the_cerebellum_and_smith_numbers() -> None:
+    """The runtime settings have no defaults of their own that could contradict configs/controller/dm_cb.yaml."""
+    import dataclasses
+
+    from cerebellum_lab.control.cb_controller import SmithSettings
+    from cerebellum_lab.control.cerebellum import CBCoding
+
+    for settings in (CBCoding, SmithSettings):
+        defaults = [f.name for f in dataclasses.fields(settings)
+                    if f.default is not dataclasses.MISSING or f.default_factory is not dataclasses.MISSING]
+        assert defaults == [], (settings.__name__, defaults)
+    cb = forward_model([])
+    assert (cb.coding.mf_amplitude, cb.coding.io_rate_hz) == (40.0, 50.0)  # dm_cb.yaml's, not 20 / 10

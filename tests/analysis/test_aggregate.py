@@ -1,0 +1,84 @@
+"""Statistics over seeds: the t-interval against its textbook values, grouping and paired differences."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from cerebellum_lab.analysis.aggregate import (
+    aggregate,
+    aggregate_sweep,
+    describe,
+    flatten,
+    seed_table,
+    study_table,
+    t_quantile,
+)
+
+
+def test_t_quantiles_are_students() -> None:
+    # two-sided 95 % critical values of Student's t (any statistics table)
+    assert t_quantile(1) == pytest.approx(12.706, abs=1e-3)
+    assert t_quantile(4) == pytest.approx(2.776, abs=1e-3)
+    assert t_quantile(10) == pytest.approx(2.228, abs=1e-3)
+    assert t_quantile(1000) == pytest.approx(1.96, abs=1e-3)
+
+
+def test_describe_gives_the_mean_sd_and_t_interval() -> None:
+    stats = describe([1.0, 2.0, 3.0, 4.0, 5.0])
+    assert stats["n"] == 5 and stats["mean"] == 3.0
+    assert stats["sd"] == pytest.approx(np.sqrt(2.5))
+    half = 2.776 * np.sqrt(2.5) / np.sqrt(5)
+    assert stats["ci95"] == pytest.approx([3.0 - half, 3.0 + half], abs=1e-3)
+    assert describe([7.0]) == {"n": 1, "mean": 7.0, "sd": None, "ci95": None}
+    assert describe([None, float("nan")])["n"] == 0
+
+
+def test_flatten_names_every_number_and_the_axes() -> None:
+    flat = flatten({"with_cb": {"max_error_mm": 2.5, "skipped_points": 3},
+                    "forward_model": {"trained": {"r2": [0.8, 0.9], "note": "text"}}})
+    assert flat == {"with_cb.max_error_mm": 2.5, "with_cb.skipped_points": 3.0,
+                    "forward_model.trained.r2.x": 0.8, "forward_model.trained.r2.y": 0.9}
+
+
+def _summary(untrained: float, trained: float) -> dict:
+    return {"without_cb": {"max_error_mm": 8.0}, "with_cb": {"max_error_mm": 3.0},
+            "untrained_cb": {"max_error_mm": untrained}, "trained_cb": {"max_error_mm": trained},
+            "phases": {"with_cb": {"wall_s": 1.0}}}
+
+
+def test_groups_ignore_the_seed_and_pair_conditions_within_a_seed() -> None:
+    records = [({"robot.camera.delay": "4", "seed": str(s)}, _summary(10.0 + s, 5.0 + s)) for s in range(3)]
+    records += [({"robot.camera.delay": "0", "seed": "0"}, _summary(4.0, 4.0))]
+    result = aggregate(records)
+    assert [g["overrides"] for g in result["groups"]] == [{"robot.camera.delay": "0"}, {"robot.camera.delay": "4"}]
+    delayed = result["groups"][1]
+    assert delayed["n"] == 3 and delayed["seeds"] == ["0", "1", "2"]
+    assert delayed["metrics"]["trained_cb.max_error_mm"]["mean"] == 6.0
+    paired = delayed["paired"]["trained_cb - untrained_cb.max_error_mm"]
+    # the seeds' spread cancels in the pairs: every difference is −5
+    assert paired["mean"] == -5.0 and paired["sd"] == 0.0 and paired["ci95"] == [-5.0, -5.0]
+    assert "phases.with_cb.wall_s" not in delayed["metrics"]  # bookkeeping is not a metric
+    assert "trained − untrained (paired) | −5.00 [−5.00, −5.00]" in seed_table(result)
+    rows = study_table(result, "robot.camera.delay").splitlines()
+    assert rows[2].startswith("|  | 0 | 1 | 8.0 | 4.0 | 4.0 | 3.0 |")  # D = 0 first, one seed: no interval
+    assert "| 4 | 3 | 8.0" in rows[3] and "6.0 [" in rows[3]
+
+
+def test_a_sweep_folder_is_aggregated_and_re_aggregated(tmp_path) -> None:
+    for job, seed in enumerate((0, 1)):
+        folder = tmp_path / f"{job}_radial"
+        (folder / ".hydra").mkdir(parents=True)
+        (folder / ".hydra" / "overrides.yaml").write_text(f"- robot.camera.delay=2\n- seed={seed}\n")
+        (folder / "summary.json").write_text(json.dumps(_summary(9.0, 6.0 + seed)))
+    (tmp_path / "2_unfinished" / ".hydra").mkdir(parents=True)  # a job without a summary is left out
+    path = aggregate_sweep(tmp_path, figure_x="robot.camera.delay")
+    result = json.loads(path.read_text())
+    assert result["groups"][0]["n"] == 2
+    assert result["groups"][0]["metrics"]["trained_cb.max_error_mm"]["mean"] == 6.5
+    assert (tmp_path / "aggregate_robot_camera_delay.png").stat().st_size > 10_000
+    (tmp_path / "0_radial" / "summary.json").write_text(json.dumps(_summary(9.0, 1.0)))
+    again = json.loads(aggregate_sweep(tmp_path).read_text())  # derived data: replaced, not appended
+    assert again["groups"][0]["metrics"]["trained_cb.max_error_mm"]["mean"] == 4.0
