@@ -198,8 +198,9 @@ def seed_table(result: Mapping[str, Any]) -> str:
 
 
 #: The conditions of a study table, in its column order: (metric prefix, column head).
-STUDY_COLUMNS = (("without_cb", "DM alone"), ("untrained_cb", "untrained CB"), ("trained_cb", "trained CB"),
-                 ("with_cb", "CB online"), ("baselines.jacobian", "Jacobian"), ("baselines.smith", "Smith (true model)"))
+STUDY_COLUMNS = (("without_cb", "DM alone"), ("untrained_cb", "untrained CB"),
+                 ("trained_cb", "trained CB"), ("with_cb", "CB online"), ("baselines.jacobian", "Jacobian"),
+                 ("baselines.smith", "Smith (true model)"))
 
 
 def study_table(result: Mapping[str, Any], x_key: str) -> str:
