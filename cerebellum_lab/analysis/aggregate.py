@@ -23,7 +23,8 @@ from typing import Any
 
 import numpy as np
 
-#: Two-sided 97.5 % quantiles of Student's t for 1 … 30 degrees of freedom (then the normal's 1.96).
+#: 97.5 % quantiles of Student's t (two-sided 95 %) for 1 … 30 degrees of freedom; beyond, the
+#: Cornish–Fisher expansion about the normal's 1.96 (2.042 at 30, within 0.001 of the table).
 _T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
          2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048,
          2.045, 2.042)
@@ -33,7 +34,10 @@ AXES = ("x", "y")
 
 
 def t_quantile(df: int) -> float:
-    return _T975[df - 1] if 1 <= df <= len(_T975) else 1.96
+    if 1 <= df <= len(_T975):
+        return _T975[df - 1]
+    z = 1.959964
+    return z + (z**3 + z) / (4 * df) + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * df**2)
 
 
 def describe(values: Sequence[float]) -> dict[str, Any]:
@@ -207,9 +211,15 @@ def study_table(result: Mapping[str, Any], x_key: str) -> str:
     """Markdown: one row per value of ``x_key`` (and of the other swept keys), the task metric of every
     condition (mean [95 % CI] over seeds) and trained / untrained."""
     rows = []
-    for group in sorted(result["groups"], key=lambda g: (sorted((k, v) for k, v in g["overrides"].items()
-                                                                 if k != x_key),
-                                                          float(g["overrides"].get(x_key, 0)))):
+    def order(group: Mapping[str, Any]) -> tuple[Any, ...]:
+        value = str(group["overrides"].get(x_key, ""))
+        try:
+            number, text = float(value), ""
+        except ValueError:
+            number, text = 0.0, value
+        return sorted((k, v) for k, v in group["overrides"].items() if k != x_key), number, text
+
+    for group in sorted(result["groups"], key=order):
         contour = any(k.endswith(".max_error_mm") for k in group["metrics"])
         metric, ratio = ("max_error_mm", "max_error_ratio") if contour else ("mean_max_deviation_mm",
                                                                               "mean_max_deviation_ratio")

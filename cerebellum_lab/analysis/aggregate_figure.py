@@ -50,9 +50,13 @@ def plot_conditions_against(result: dict[str, Any], x_key: str, path: Path | Non
     fig = Figure(figsize=(5.0 * cols, 3.8 * rows), layout="constrained")
     axes = fig.subplots(rows, cols, squeeze=False).ravel()
     for ax, (rest, groups) in zip(axes, sorted(panels.items()), strict=False):
-        groups = sorted(groups, key=lambda g: float(g["overrides"][x_key]))
+        try:
+            groups = sorted(groups, key=lambda g: float(g["overrides"][x_key]))
+            xs = np.array([float(g["overrides"][x_key]) for g in groups])
+        except ValueError:  # a swept value that is not a number: categories, in sweep order
+            xs = np.arange(len(groups), dtype=float)
+            ax.set_xticks(xs, [str(g["overrides"][x_key]) for g in groups])
         metric = _metric(groups[0])
-        xs = np.array([float(g["overrides"][x_key]) for g in groups])
         for prefix, label, colour in CONDITIONS:
             stats = [g["metrics"].get(f"{prefix}.{metric}") for g in groups]
             if not any(s and s["mean"] is not None for s in stats):

@@ -158,7 +158,7 @@ class CerebellarSmithController(Controller):
         # 3-5. correct the DM's input by the predicted motion, then command and prediction
         e_term = self.e_pred_smooth if self.settings.use_e_pred else np.zeros(2)
         previous_input = self.x_dot_in.copy()
-        if self.settings.predict == "issued" and np.any(x_dot_ref):
+        if self.settings.predict == "issued" and self.settings.correction != "none" and np.any(x_dot_ref):
             # the motion the command about to be issued would cause: a provisional command from the
             # uncorrected input, its prediction, then the corrected command (the Smith predictor's model
             # acts before the camera has seen anything, from the first period of every episode)
@@ -251,8 +251,11 @@ def smith_settings(s: Mapping[str, Any]) -> SmithSettings:
 def build_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext) -> CerebellarForwardModel:
     spec = network_spec_from_config(cfg["network"], key="controller.cb.network")
     network = compile_network(spec, ctx.seed)
-    return CerebellarForwardModel(network, cb_coding(cfg["coding"], ctx.robot.lower, ctx.robot.upper, ctx.dt),
-                                  ctx.seed)
+    coding = cb_coding(cfg["coding"], ctx.robot.lower, ctx.robot.upper, ctx.dt)
+    try:
+        return CerebellarForwardModel(network, coding, ctx.seed)
+    except ValueError as e:  # the MF assemblies do not match the inputs named
+        raise ConfigError("controller.cb.coding.inputs", list(coding.inputs), str(e)) from None
 
 
 def make_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:

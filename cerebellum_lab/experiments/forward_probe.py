@@ -72,8 +72,13 @@ def draw_probe(robot: Any, dm: Any, centre: np.ndarray, radius: float, speed: fl
     """The probe's states, references, perturbed DM commands and true motions."""
     rng = named_rng(seed, "probe/forward_model")
     thetas, commands, references, truths = [], [], [], []
+    tries = 0
     with _untouched(dm.simulation, dm.noise_rng):
         while len(thetas) < settings.n_states * settings.n_directions:
+            tries += 1
+            if tries > 1000 * settings.n_states:
+                raise ValueError(f"the probe's disc (centre {list(centre)}, radius {radius} m) hardly meets the "
+                                 "workspace: no states to draw")
             r, phi = radius * np.sqrt(rng.random()), 2.0 * np.pi * rng.random()
             point = np.asarray(centre, float) + r * np.array([np.cos(phi), np.sin(phi)])
             if not robot.in_workspace(point, margin):

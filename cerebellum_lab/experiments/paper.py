@@ -234,6 +234,21 @@ def _learning_effect(untrained: dict[str, Any], trained: dict[str, Any], task: s
     return effect
 
 
+def _same_kind(key: str, value: Any, like: Any) -> None:
+    """ConfigError unless ``value`` is of the kind of ``like`` (bool, integer, or finite number)."""
+    if isinstance(like, bool):
+        ok, kind = isinstance(value, bool), "true or false"
+    elif isinstance(like, int):
+        ok, kind = isinstance(value, int) and not isinstance(value, bool), "an integer"
+    elif isinstance(like, float):
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value)
+        kind = "a finite number"
+    else:
+        ok, kind = type(value) is type(like), f"of the kind of the task's value {like!r}"
+    if not ok:
+        raise ConfigError(key, value, f"must be {kind}")
+
+
 def _check(plain: dict[str, Any]) -> dict[str, Any]:
     """Check ``paper.*`` and every phase's config before the experiment builds or writes anything."""
     paper = plain.get("paper") or {}
@@ -257,15 +272,19 @@ def _check(plain: dict[str, Any]) -> dict[str, Any]:
     if unknown:
         raise ConfigError(f"paper.held_out.{unknown[0]}", held_out[unknown[0]],
                           f"not a key of task={plain['task']['name']}; choose from {sorted(plain['task'])}")
+    for key, value in held_out.items():  # paper.* is not typed by a schema: the task's own value is the type
+        _same_kind(f"paper.held_out.{key}", value, plain["task"][key])
     for name in paper.get("baselines") or []:
         if name not in BASELINES:
             raise ConfigError("paper.baselines", name, f"choose from {list(BASELINES)}")
     probe = paper.get("probe") or {}
     for key in ("n_states", "n_directions"):
-        if not int(probe.get(key, 0)) >= 1:
-            raise ConfigError(f"paper.probe.{key}", probe.get(key), "must be an integer ≥ 1")
-    if not 0.0 <= float(probe.get("perturbation", -1)) <= 2.0:
-        raise ConfigError("paper.probe.perturbation", probe.get("perturbation"), "must be in [0, 2]")
+        value = probe.get(key)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ConfigError(f"paper.probe.{key}", value, "must be an integer ≥ 1")
+    value = probe.get("perturbation")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 2.0:
+        raise ConfigError("paper.probe.perturbation", value, "must be a number in [0, 2]")
     from cerebellum_lab.experiments.validate import validate_controller, validate_robot, validate_task_values
 
     validate_robot(plain["robot"])
@@ -306,6 +325,10 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     experiment = paper["experiment"]
     started = time.perf_counter()
     setup = build_run(plain)  # validates everything and trains or loads the DM before any file is written
+    from cerebellum_lab.experiments.build import build_plan
+
+    # the held-out targets must lie in the workspace too: found now, not after hours of training
+    build_plan(_held_out(plain, paper, learning=False)["task"], setup.robot, int(plain["seed"]), setup.margin)
     controller = setup.controller
     out.mkdir(parents=True, exist_ok=True)
     rd.claim(out)

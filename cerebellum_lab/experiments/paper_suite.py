@@ -66,10 +66,18 @@ def _prepare_dm(name: str, overrides: list[str]) -> None:
 
 def _base_seed(overrides: list[str]) -> tuple[int, list[str]]:
     """The ``seed=`` override (default 0) and the overrides without it."""
+    from cerebellum_lab.errors import ConfigError
+
     seed, rest = 0, []
     for item in overrides:
-        if item.startswith("seed="):
-            seed = int(item.split("=", 1)[1])
+        key, _, value = item.partition("=")
+        if key.lstrip("+~") == "seed":
+            try:
+                seed = int(value)
+            except ValueError:
+                raise ConfigError("seed", value, "an integer ≥ 0") from None
+            if seed < 0 or str(seed) != value.strip():
+                raise ConfigError("seed", value, "an integer ≥ 0")
         else:
             rest.append(item)
     return seed, rest

@@ -501,6 +501,9 @@ class Simulation:
             bounds = np.zeros(4, np.float32)
         self._n_pre = int(prefire.size)
         self._n_post = int(postfire.size)
+        if self._n_post >= 64:
+            raise ValueError(f"STDP postfire window must be shorter than 64 steps, got {self._n_post}")
+        self._open_from = _ALWAYS_OPEN  # NeMo's rule until a closed window is run
         self._pre_fix = np.zeros(MAX_STDP_WINDOW, np.int32)
         self._post_fix = np.zeros(MAX_STDP_WINDOW, np.int32)
         self._pre_fix[: self._n_pre] = to_fixed(prefire)
@@ -627,7 +630,9 @@ class Simulation:
         spk_step = np.empty(cap, np.int32)
         spk_neuron = np.empty(cap, np.int32)
         t, n_spk, bad = 0, 0, -1
-        stdp_t_start = np.int64(self._step) if closed_window else _ALWAYS_OPEN
+        # an open run after a closed window starts where that window ended: the window has already
+        # evaluated its last P steps' postsynaptic spikes, which would otherwise be counted twice
+        stdp_t_start = np.int64(self._step) if closed_window else self._open_from
         while True:
             t, n_spk, bad = _run_kernel(
                 self._a, self._b, self._c, self._d, self._bias, self._v, self._u, self._hist,
@@ -645,6 +650,8 @@ class Simulation:
             spk_neuron = np.concatenate([spk_neuron[:n_spk], np.empty(grown - n_spk, np.int32)])
         start = self._step
         self._step += int(t)
+        if stdp_on and closed_window:
+            self._open_from = np.int64(self._step)
         if stdp_on and closed_window and bad < 0 and t > 0:
             _close_window_kernel(
                 self._hist, self._plastic_targets, self._plastic_ptr, self._plastic_pair, self._pair_source,

@@ -23,7 +23,10 @@ def test_t_quantiles_are_students() -> None:
     assert t_quantile(1) == pytest.approx(12.706, abs=1e-3)
     assert t_quantile(4) == pytest.approx(2.776, abs=1e-3)
     assert t_quantile(10) == pytest.approx(2.228, abs=1e-3)
-    assert t_quantile(1000) == pytest.approx(1.96, abs=1e-3)
+    assert t_quantile(30) == pytest.approx(2.042, abs=1e-3)
+    assert t_quantile(40) == pytest.approx(2.021, abs=1e-3)
+    assert t_quantile(120) == pytest.approx(1.980, abs=1e-3)
+    assert t_quantile(1000) == pytest.approx(1.962, abs=1e-3)
 
 
 def test_describe_gives_the_mean_sd_and_t_interval() -> None:

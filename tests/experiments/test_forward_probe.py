@@ -76,8 +76,9 @@ def test_the_probe_leaves_the_networks_as_they_were(make_cfg, setup) -> None:
             probe_cerebellum(run.controller.cb, probe)
         theta = np.radians([-70.0, 100.0])
         x_dot, _ = run.controller.dm.infer(np.array([0.005, 0.0]), theta)
+        run.controller.cb.teach(theta, x_dot / 0.005, np.array([1.0, 0.0]), np.array([0.3, -0.2]))
         prediction, dcn = run.controller.cb.predict(theta, x_dot / 0.005, np.array([1.0, 0.0]))
-        outputs.append((x_dot, prediction, dcn))
+        outputs.append((x_dot, prediction, dcn, run.controller.cb.pf_weights()))
     for a, b in zip(*outputs, strict=True):
         assert np.array_equal(a, b)
 

@@ -145,7 +145,10 @@ def test_small_network_mixed_delays_signs_and_windows() -> None:
     _single_calls_equal_one_run(make, stimuli, rewards, spikes, state)
     for name, kernel in KERNELS.items():
         # the closed-window kernel runs only for closed windows (tests/network/test_stdp_window.py)
-        assert len(kernel.signatures) == (1 if name != "close_window" else len(kernel.signatures) and 1), name
+        if name == "close_window":
+            assert len(kernel.signatures) <= 1, name
+        else:
+            assert len(kernel.signatures) == 1, name
 
 
 @pytest.mark.parametrize(

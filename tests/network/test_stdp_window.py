@@ -87,3 +87,34 @@ def test_closed_windows_in_a_row_each_count_their_own_pairings() -> None:
     second = float(sim.weights[0]) - W0 - first
     assert first == pytest.approx(PREFIRE[4], abs=1e-5)
     assert second == pytest.approx(PREFIRE[79 - 78], abs=1e-5)
+
+
+def test_a_short_window_pairs_nothing_from_before_it_also_at_its_end() -> None:
+    """A 10-step window whose post spike (step 8) falls in its last P steps: the close kernel must
+    still leave out an arrival before the window (prefire) and keep one inside it."""
+    sim = _pair()
+    sim.run(STEPS, fstim=_forced(STEPS - 3, None), learn=False)  # arrives at 78, before the window (80)
+    fstim = np.zeros((10, 2), np.bool_)
+    fstim[8, 1] = True
+    sim.run(10, fstim=fstim, learn=True, closed_window=True)
+    assert _change(sim) == 0.0
+    sim = _pair()
+    fstim = np.zeros((10, 2), np.bool_)
+    fstim[2, 0], fstim[8, 1] = True, True  # arrival at 3, post at 8: Δ = 5, inside
+    sim.run(STEPS, learn=False)
+    sim.run(10, fstim=fstim, learn=True, closed_window=True)
+    assert _change(sim) == pytest.approx(PREFIRE[5], abs=1e-5)
+
+
+def test_an_open_run_after_a_closed_window_does_not_count_its_spikes_twice() -> None:
+    sim = _pair()
+    sim.run(STEPS, fstim=_forced(70, 75), learn=True, closed_window=True)  # evaluated at the window's end
+    sim.run(STEPS, learn=True)  # NeMo's rule would evaluate the post spike at 75 again, at step 95
+    assert _change(sim) == pytest.approx(PREFIRE[4], abs=1e-5)
+
+
+def test_a_postfire_window_of_64_steps_is_refused() -> None:
+    neurons = NeuronArrays.create([0.02] * 2, [0.2] * 2, [-65.0] * 2, [8.0] * 2, [-65.0] * 2, [-13.0] * 2)
+    synapses = SynapseArrays.create([0], [1], [1], [W0], [True])
+    with pytest.raises(ValueError, match="shorter than 64"):
+        Simulation(neurons, synapses, StdpTable.create([], -0.001 * np.ones(64), [0.0, 8.0, 0.0, -8.0]))
