@@ -57,3 +57,13 @@ def test_unknown_group_choice_is_one_line():
     msg = check_group_overrides(["task=foo"])
     assert msg is not None and "task=foo" in msg and "radial" in msg and "\n" not in msg
     assert check_group_overrides(["task=radial,contour", "controller=smith", "seed=3"]) is None
+
+
+@pytest.mark.parametrize("task, held_out", [("radial", {"rotation_deg": 22.5}), ("contour", {"mirror": True})])
+def test_the_delay_study_is_a_valid_paper_experiment_for_each_task(make_cfg, task, held_out):
+    from cerebellum_lab.experiments.paper import validate_paper_config
+
+    cfg = make_cfg("experiment=study/delay", f"task={task}")
+    paper = validate_paper_config(cfg)
+    assert paper["experiment"] == task and paper["held_out"] == held_out
+    assert paper["baselines"] == ["jacobian", "smith"]
