@@ -251,6 +251,9 @@ def _same_kind(key: str, value: Any, like: Any) -> None:
 
 def _check(plain: dict[str, Any]) -> dict[str, Any]:
     """Check ``paper.*`` and every phase's config before the experiment builds or writes anything."""
+    from cerebellum_lab.experiments.validate import validate_seed
+
+    validate_seed(plain.get("seed"))
     paper = plain.get("paper") or {}
     if paper.get("experiment") not in EXPERIMENTS:
         raise ConfigError("paper.experiment", paper.get("experiment"), f"choose one of {list(EXPERIMENTS)}")

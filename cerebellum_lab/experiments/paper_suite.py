@@ -72,12 +72,10 @@ def _base_seed(overrides: list[str]) -> tuple[int, list[str]]:
     for item in overrides:
         key, _, value = item.partition("=")
         if key.lstrip("+~") == "seed":
-            try:
-                seed = int(value)
-            except ValueError:
-                raise ConfigError("seed", value, "an integer ≥ 0") from None
-            if seed < 0 or str(seed) != value.strip():
-                raise ConfigError("seed", value, "an integer ≥ 0")
+            text = value.strip()
+            if not text.isdigit():  # a whole number ≥ 0, as validate_seed requires of the composed value
+                raise ConfigError("seed", value, "must be an integer ≥ 0")
+            seed = int(text)
         else:
             rest.append(item)
     return seed, rest

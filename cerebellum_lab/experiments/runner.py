@@ -32,6 +32,9 @@ def run_experiment(cfg: Any, run_dir: str | Path) -> dict[str, Any]:
     cerebellum. Raises ``ConfigError`` (before writing anything) when a value is out of range.
     """
     plain = _plain(cfg)
+    from cerebellum_lab.experiments.validate import validate_seed
+
+    validate_seed(plain.get("seed"))
     job = plain.get("job", "servo")
     if job == "dm_babbling":
         from cerebellum_lab.experiments.dm_babbling import run_dm_babbling

@@ -5,6 +5,7 @@ The message format is ``<key>=<value>: <what is allowed>``, printed by the CLI a
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -17,14 +18,30 @@ from cerebellum_lab.robot.ur3 import LOCKED_JOINTS, PlanarUR3
 TASK_NAMES = ("random", "radial", "contour")
 
 
+def _finite(cfg: Mapping[str, Any], prefix: str, k: str) -> None:
+    value = cfg[k]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ConfigError(f"{prefix}.{k}", value, "must be a finite number")
+
+
 def _positive(cfg: Mapping[str, Any], prefix: str, *keys: str) -> None:
     for k in keys:
+        _finite(cfg, prefix, k)
         if not cfg[k] > 0:
             raise ConfigError(f"{prefix}.{k}", cfg[k], "must be > 0")
 
 
+def validate_seed(seed: Any) -> int:
+    """The run's seed as an int; ConfigError for anything but a whole number ≥ 0 (``seed=1.5`` must not
+    silently run seed 1, nor ``seed=abc`` end in a traceback)."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ConfigError("seed", seed, "must be an integer ≥ 0")
+    return seed
+
+
 def _non_negative(cfg: Mapping[str, Any], prefix: str, *keys: str) -> None:
     for k in keys:
+        _finite(cfg, prefix, k)
         if not cfg[k] >= 0:
             raise ConfigError(f"{prefix}.{k}", cfg[k], "must be >= 0")
 

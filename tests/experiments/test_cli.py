@@ -49,6 +49,10 @@ def test_single_run_writes_one_run_folder(tmp_path):
         (["task.center=[0.9,0.9]"], "task.center"),
         (["task.repetitons=2"], "task.repetitons"),
         (["controller=nope"], "controller=nope"),
+        (["seed=1.5"], "seed=1.5: must be an integer"),  # not silently seed 1
+        (["seed=abc"], "seed=abc: must be an integer"),
+        (["task.speed=inf"], "task.speed=inf: must be a finite number"),
+        (["task=contour", "task.timeout_s=nan"], "task.timeout_s=nan"),
     ],
 )
 def test_bad_config_fails_with_one_clear_line(tmp_path, args, needle):
