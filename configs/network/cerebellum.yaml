@@ -66,8 +66,8 @@ populations:
   # ẋ_cereb is decoded from. 20: a trained cerebellum's PC fire at 100–200 Hz, and with a bias of 10
   # they pushed the DCN down to ~35 Hz, where 4 neurons × 80 ms give ~12 spikes per assembly and the
   # decode lost a third of what the PC knew (corr(PC+ − PC−, ẋ_true) 0.875, corr(DCN+ − DCN−, ẋ_true)
-  # 0.71); at 20 the DCN keep ~140 Hz and the decode keeps more (0.77). Measured with
-  # `python benchmarks/cerebellum_probe.py --stages` (held-out probe R² 0.50/0.68 → see there).
+  # 0.71); at 20 the DCN keep ~140 Hz and the decode keeps more (0.77). Measured with the offline
+  # teaching of `python benchmarks/cerebellum_probe.py --stages` (before settle_steps was added).
   DCN:
     neuron: {a: 0.05, b: 0.1, c: -65.0, d: 2.0}
     assembly_size: 4
