@@ -181,7 +181,7 @@ class CerebellarSmithController(Controller):
         self.x_dot_in = self._bounded(self.x_dot_in, x_dot_ref)
         theta_dot = self._command(self.x_dot_in, obs.theta)
         theta, theta_dot_n, x_dot_ref_n = self._state(obs, theta_dot)
-        x_dot_cereb = self._predict(obs, theta_dot)
+        x_dot_cereb = self.cb.predict(theta, theta_dot_n, x_dot_ref_n)[0] * self.speed
         self.history.append(_Period(theta, theta_dot_n, x_dot_ref_n, x_dot_cereb))
         self.prediction_log_t.append((float(obs.t), float(x_dot_cereb[0]), float(x_dot_cereb[1])))
         self.since_reset += 1

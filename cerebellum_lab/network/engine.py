@@ -182,6 +182,45 @@ def _bits_since(age):
     return (_U64_ONE << np.uint64(age + 1)) - _U64_ONE
 
 
+@numba.njit(nogil=True, inline="always")  # inlined: in the run kernel ``lift`` = 0 folds away
+def _evaluate_post_spikes(hist, fired_bit, lift, in_window, plastic_targets, plastic_ptr, plastic_pair, pair_source,
+                          pair_shift, pair_window, pair_dw, stdp_acc, stdp_lut, pot_bits, dep_bits, pre_post_bits,
+                          post_pre_bits):
+    """Add the STDP change of every plastic synapse whose target fired ``fired_bit`` steps ago.
+
+    Arrivals of pair p are ``(history[source] >> delay) << lift``, masked to the STDP window and to
+    ``in_window``; the run evaluates a spike P steps after it (``fired_bit`` = P, ``lift`` = 0), a closed
+    window's end evaluates its last P steps' spikes early (``lift`` = P − age). Nothing to do unless some
+    plastic target fired then (most steps of a sparse network).
+    """
+    any_post = _U64_ZERO
+    for j in range(plastic_targets.shape[0]):
+        any_post |= hist[plastic_targets[j]] >> fired_bit
+    if not any_post & _U64_ONE:
+        return
+    # the change of a synapse depends only on its (source, delay) arrivals: one per pair,
+    # branch-free: the nearest arrival on each side of the post spike in each sign group
+    # is a bit count, and the group's value a lookup (``stdp_lut``, built by _stdp_group)
+    for p in range(pair_source.shape[0]):
+        arrivals = ((hist[pair_source[p]] >> pair_shift[p]) << lift) & pair_window[p] & in_window
+        pot = arrivals & pot_bits
+        dep = arrivals & dep_bits
+        pot_pre = pot & pre_post_bits
+        dep_pre = dep & pre_post_bits
+        i_pot = np.int64(leading_zeros(pot_pre & (_U64_ZERO - pot_pre))) * _LUT_STRIDE + np.int64(
+            leading_zeros(pot & post_pre_bits)
+        )
+        i_dep = np.int64(leading_zeros(dep_pre & (_U64_ZERO - dep_pre))) * _LUT_STRIDE + np.int64(
+            leading_zeros(dep & post_pre_bits)
+        )
+        pair_dw[p] = stdp_lut[i_pot] + stdp_lut[i_dep]
+    for j in range(plastic_targets.shape[0]):
+        post = plastic_targets[j]
+        if (hist[post] >> fired_bit) & _U64_ONE:
+            for s in range(plastic_ptr[post], plastic_ptr[post + 1]):
+                stdp_acc[s] += pair_dw[plastic_pair[s]]
+
+
 @numba.njit(nogil=True)
 def _close_window_kernel(hist, plastic_targets, plastic_ptr, plastic_pair, pair_source, pair_shift, pair_window,
                          pair_dw, stdp_acc, stdp_lut, pot_bits, dep_bits, n_post, n_pre, t_last, stdp_t_start):
@@ -194,39 +233,16 @@ def _close_window_kernel(hist, plastic_targets, plastic_ptr, plastic_pair, pair_
     arrivals before it are left out, as in the run.
     """
     pre_post_bits, post_pre_bits = _window_masks(n_pre, n_post)
-    n_pairs = pair_source.shape[0]
     for age in range(n_post):  # the postsynaptic spike fired ``age`` steps before t_last
         s_post = t_last - age
         if s_post < stdp_t_start:
             break
-        fired_bit = np.uint64(age)
-        any_post = _U64_ZERO
-        for j in range(plastic_targets.shape[0]):
-            any_post |= hist[plastic_targets[j]] >> fired_bit
-        if not any_post & _U64_ONE:
-            continue
         # in the run's frame the post spike is at bit n_post; here the newest arrival (t_last) is
         # at bit n_post − age, so arrivals shift up by that much and bits below it stay empty
-        lift = np.uint64(n_post - age)
-        in_window = _bits_since(s_post + n_post - stdp_t_start)
-        for p in range(n_pairs):
-            arrivals = ((hist[pair_source[p]] >> pair_shift[p]) << lift) & pair_window[p] & in_window
-            pot = arrivals & pot_bits
-            dep = arrivals & dep_bits
-            pot_pre = pot & pre_post_bits
-            dep_pre = dep & pre_post_bits
-            i_pot = np.int64(leading_zeros(pot_pre & (_U64_ZERO - pot_pre))) * _LUT_STRIDE + np.int64(
-                leading_zeros(pot & post_pre_bits)
-            )
-            i_dep = np.int64(leading_zeros(dep_pre & (_U64_ZERO - dep_pre))) * _LUT_STRIDE + np.int64(
-                leading_zeros(dep & post_pre_bits)
-            )
-            pair_dw[p] = stdp_lut[i_pot] + stdp_lut[i_dep]
-        for j in range(plastic_targets.shape[0]):
-            post = plastic_targets[j]
-            if (hist[post] >> fired_bit) & _U64_ONE:
-                for s in range(plastic_ptr[post], plastic_ptr[post + 1]):
-                    stdp_acc[s] += pair_dw[plastic_pair[s]]
+        _evaluate_post_spikes(hist, np.uint64(age), np.uint64(n_post - age),
+                              _bits_since(s_post + n_post - stdp_t_start), plastic_targets, plastic_ptr,
+                              plastic_pair, pair_source, pair_shift, pair_window, pair_dw, stdp_acc, stdp_lut,
+                              pot_bits, dep_bits, pre_post_bits, post_pre_bits)
 
 
 @numba.njit(nogil=True)
@@ -286,8 +302,6 @@ def _run_kernel(
     # NeMo's STDP windows: bits n_post ... n_post+n_pre-1 are prefire arrivals, 0 ... n_post-1 postfire.
     pre_post_bits, post_pre_bits = _window_masks(n_pre, n_post)
     post_fire_bit = np.uint64(n_post)
-    n_plastic_targets = plastic_targets.shape[0]
-    n_pairs = pair_source.shape[0]
 
     for t in range(t0, t1):
         if n_spk + n > cap:
@@ -350,32 +364,9 @@ def _run_kernel(
         #    plastic target has its spike-P-steps-ago bit set (most steps of a sparse network).
         t_abs = np.int64(step_base + t)
         if stdp_on and t_abs - n_post >= stdp_t_start:
-            any_post = _U64_ZERO
-            for j in range(n_plastic_targets):
-                any_post |= hist[plastic_targets[j]] >> post_fire_bit
-            in_window = _bits_since(t_abs - stdp_t_start)
-            if any_post & _U64_ONE:
-                # the change of a synapse depends only on its (source, delay) arrivals: one per pair,
-                # branch-free: the nearest arrival on each side of the post spike in each sign group
-                # is a bit count, and the group's value a lookup (``stdp_lut``, built by _stdp_group)
-                for p in range(n_pairs):
-                    arrivals = (hist[pair_source[p]] >> pair_shift[p]) & pair_window[p] & in_window
-                    pot = arrivals & pot_bits
-                    dep = arrivals & dep_bits
-                    pot_pre = pot & pre_post_bits
-                    dep_pre = dep & pre_post_bits
-                    i_pot = np.int64(leading_zeros(pot_pre & (_U64_ZERO - pot_pre))) * _LUT_STRIDE + np.int64(
-                        leading_zeros(pot & post_pre_bits)
-                    )
-                    i_dep = np.int64(leading_zeros(dep_pre & (_U64_ZERO - dep_pre))) * _LUT_STRIDE + np.int64(
-                        leading_zeros(dep & post_pre_bits)
-                    )
-                    pair_dw[p] = stdp_lut[i_pot] + stdp_lut[i_dep]
-                for j in range(n_plastic_targets):
-                    post = plastic_targets[j]
-                    if (hist[post] >> post_fire_bit) & _U64_ONE:
-                        for s in range(plastic_ptr[post], plastic_ptr[post + 1]):
-                            stdp_acc[s] += pair_dw[plastic_pair[s]]
+            _evaluate_post_spikes(hist, post_fire_bit, _U64_ZERO, _bits_since(t_abs - stdp_t_start),
+                                  plastic_targets, plastic_ptr, plastic_pair, pair_source, pair_shift, pair_window,
+                                  pair_dw, stdp_acc, stdp_lut, pot_bits, dep_bits, pre_post_bits, post_pre_bits)
 
         # 4. report firings (ascending neuron index), branch-free compaction
         step_abs = np.int32(step_base + t)
