@@ -11,6 +11,7 @@ range errors (``ConfigError``) inside the job.
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -20,10 +21,14 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from cerebellum_lab.control import load_plugins
-from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE, bad_input_exits, run_with_clear_errors
+from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE
+from cerebellum_lab.experiments.job_checks import OPEN_MAPPINGS, check_job
 from cerebellum_lab.experiments.runner import run_experiment
 from cerebellum_lab.experiments.schema import register_schemas
 from cerebellum_lab.experiments.summary import describe
+from cerebellum_lab.guards.interrupt import stop_at_safe_points
+from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_errors
+from cerebellum_lab.guards.preflight import preflight
 from cerebellum_lab.paths import CONFIG_DIR
 
 CHECKED_GROUPS = ("task", "controller", "robot", "experiment")
@@ -33,14 +38,23 @@ register_schemas()
 load_plugins()
 
 
-def group_options(group: str) -> list[str]:
-    """The YAML entries of a config group (schemas in the ConfigStore are not user choices)."""
-    d = CONFIG_DIR / group
-    return sorted(p.relative_to(d).with_suffix("").as_posix() for p in d.rglob("*.yaml")) if d.is_dir() else []
+def group_options(group: str, extra_dirs: tuple[Path, ...] = ()) -> list[str]:
+    """The YAML entries of a config group (schemas in the ConfigStore are not user choices), also those of
+    a user's ``--config-dir``."""
+    options: set[str] = set()
+    for root in (CONFIG_DIR, *extra_dirs):
+        d = root / group
+        if d.is_dir():
+            options.update(p.relative_to(d).with_suffix("").as_posix() for p in d.rglob("*.yaml"))
+    return sorted(options)
 
 
 def check_group_overrides(argv: list[str]) -> str | None:
     """The one-line error for an override that picks an unknown group entry, or None."""
+    from cerebellum_lab.guards.preflight import split_argv
+
+    user_dir = split_argv(argv).config_dir
+    extra = (Path(user_dir),) if user_dir else ()
     for arg in argv:
         if arg.startswith("-") or "=" not in arg:
             continue
@@ -51,7 +65,7 @@ def check_group_overrides(argv: list[str]) -> str | None:
         key = key.lstrip("/")
         if key not in CHECKED_GROUPS or "(" in value:
             continue
-        options = group_options(key)
+        options = group_options(key, extra)
         for v in value.split(","):
             v = v.strip()
             if key == "experiment" and v in ("null", ""):
@@ -64,7 +78,7 @@ def check_group_overrides(argv: list[str]) -> str | None:
 @hydra.main(config_path=str(CONFIG_DIR), config_name="config", version_base="1.3")
 def _app(cfg: DictConfig) -> Any:
     run_dir = Path(HydraConfig.get().runtime.output_dir)
-    with bad_input_exits(PROG):
+    with bad_input_exits(PROG, run_folder=run_dir), stop_at_safe_points():
         summary = run_experiment(cfg, run_dir)
     if summary.get("job") == "paper":
         from cerebellum_lab.experiments.paper import describe_paper
@@ -88,6 +102,10 @@ def main() -> None:
     if err is not None:
         print(err, file=sys.stderr)
         sys.exit(BAD_INPUT_EXIT_CODE)
+    os.environ.setdefault("HYDRA_FULL_ERROR", "1")
+    with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
+        argv = preflight(sys.argv[1:], CONFIG_DIR, "config", check_job, job_name="cli", open_mappings=OPEN_MAPPINGS)
+    sys.argv = [sys.argv[0], *argv]
     run_with_clear_errors(_app, prog=PROG)
 
 

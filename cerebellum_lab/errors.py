@@ -1,30 +1,25 @@
-"""One clear line for bad input, instead of a traceback.
+"""The project's exception for bad input, free of any framework.
 
-Hydra prints its own multi-line reports (or a traceback) for a failed job. The project's entry points
-instead set ``HYDRA_FULL_ERROR=1`` so every error reaches them as an exception, and turn the ones that
-come from bad input — a config key that does not exist, a value out of range, an unknown config group
-option — into a single line on stderr that names the config key and what is allowed, with exit code 2.
-Anything else is a bug and keeps its full traceback.
+Every error that a user's input causes (a config value, a file, an argument) is a :class:`BadInputError`;
+its ``str()`` is the one line the command line prints.  The entry points (``cerebellum_lab.guards``)
+turn a ``BadInputError`` into that line on stderr and exit code 2; anything else is a bug and keeps its
+traceback.  This module imports neither Hydra nor OmegaConf, so the core packages (network, robot,
+control) can raise these errors and stay usable from a notebook or another framework.
 """
 
 from __future__ import annotations
 
-import os
-import sys
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
-from typing import Any, TypeVar
-
-from hydra.errors import HydraException
-from omegaconf.errors import OmegaConfBaseException
+from typing import Any
 
 #: Exit code for bad input (argparse's convention).
 BAD_INPUT_EXIT_CODE = 2
 
-T = TypeVar("T")
+
+class BadInputError(ValueError):
+    """Input that the project refuses; ``str(err)`` is one line naming what is wrong and what is allowed."""
 
 
-class ConfigError(ValueError):
+class ConfigError(BadInputError):
     """A config value that is not allowed; ``str(err)`` is the one line shown to the user.
 
     ``ConfigError(key, value, allowed)`` reads ``<key>=<value>: <what is allowed>``;
@@ -34,7 +29,7 @@ class ConfigError(ValueError):
     def __init__(self, key: str, *detail: Any):
         if len(detail) == 2:
             self.value, self.allowed = detail
-            text = f"{key}={_format_value(self.value)}: {self.allowed}"
+            text = f"{key}={format_value(self.value)}: {self.allowed}"
         elif len(detail) == 1:
             self.value, self.allowed = None, str(detail[0])
             text = f"{key}: {self.allowed}"
@@ -48,65 +43,25 @@ class ConfigError(ValueError):
         return (type(self), (self.key, *self._detail))
 
 
-def _format_value(value: Any) -> str:
+class FileFormatError(BadInputError):
+    """A file that is not what it should be (format, version, keys, dtypes, shapes); names the file."""
+
+    def __init__(self, path: Any, problem: str):
+        super().__init__(f"{path}: {problem}")
+        self.path, self.problem = path, problem
+
+    def __reduce__(self):
+        return (type(self), (self.path, self.problem))
+
+
+class ResourceError(BadInputError):
+    """A config whose estimated memory or time does not fit the limits; names the key to raise."""
+
+
+def format_value(value: Any) -> str:
+    """A config value as the user typed it (lists in brackets, floats without trailing zeros)."""
     if isinstance(value, (list, tuple)) or (hasattr(value, "tolist") and hasattr(value, "ndim") and value.ndim):
-        return "[" + ", ".join(_format_value(x) for x in list(value)) + "]"
+        return "[" + ", ".join(format_value(x) for x in list(value)) + "]"
     if isinstance(value, float):
         return f"{value:g}"
     return str(value)
-
-
-def _bad_input_types() -> tuple[type[BaseException], ...]:
-    from cerebellum_lab.network.spec import SpecError
-
-    return (ConfigError, SpecError, OmegaConfBaseException, HydraException)
-
-
-def one_line(error: BaseException, prog: str = "error") -> str:
-    """A single line describing ``error`` and, where OmegaConf knows it, the full config key."""
-    full_key = None
-    chain: list[BaseException] = []
-    current: BaseException | None = error
-    while current is not None and current not in chain:
-        chain.append(current)
-        full_key = full_key or getattr(current, "full_key", None)
-        current = current.__cause__ or current.__context__
-    lines: list[str] = []
-    for item in chain:
-        for line in str(item).splitlines():
-            line = line.strip()
-            if line and not line.startswith(("full_key:", "object_type=", "reference_type=")) and line not in lines:
-                lines.append(line)
-    text = "; ".join(lines) or type(error).__name__
-    text = text.replace(":;", ":").replace("\t", "")
-    if full_key and not text.startswith(f"{full_key}:"):
-        text = f"{full_key}: {text}"
-    return f"{prog}: error: {text}" if prog != "error" else f"error: {text}"
-
-
-@contextmanager
-def bad_input_exits(prog: str = "error") -> Iterator[None]:
-    """Inside a Hydra task function: bad input → one line on stderr and exit code 2.
-
-    Hydra logs "Error executing job with overrides …" for any exception a job raises; a SystemExit
-    passes through without that line.
-    """
-    try:
-        yield
-    except _bad_input_types() as error:
-        print(one_line(error, prog), file=sys.stderr)
-        raise SystemExit(BAD_INPUT_EXIT_CODE) from None
-
-
-def run_with_clear_errors(entry: Callable[[], T], prog: str = "error") -> T:
-    """Run a Hydra entry point; bad input → one line on stderr (``<prog>: error: …``) and exit code 2.
-
-    This catches what fails before a job starts (composition: an unknown key, a wrong type); the task
-    function itself uses :func:`bad_input_exits`.
-    """
-    os.environ.setdefault("HYDRA_FULL_ERROR", "1")
-    try:
-        return entry()
-    except _bad_input_types() as error:
-        print(one_line(error, prog), file=sys.stderr)
-        raise SystemExit(BAD_INPUT_EXIT_CODE) from None

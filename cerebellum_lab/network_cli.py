@@ -10,7 +10,6 @@ Each run writes ``config.yaml`` (the resolved config), ``summary.json`` (rates, 
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
@@ -22,31 +21,77 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from cerebellum_lab.errors import ConfigError, bad_input_exits, run_with_clear_errors
+from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.experiments import run_dir as rd
+from cerebellum_lab.experiments.job_checks import add_networks
+from cerebellum_lab.experiments.validate import validate_seed
+from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError, stop_at_safe_points
+from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_errors
+from cerebellum_lab.guards.preflight import preflight
+from cerebellum_lab.guards.resources import Footprint, limits_from_config
 from cerebellum_lab.network.coding import GaussianEncoder, firing_rates_hz, regular_spike_mask
-from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
+from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.spec import network_spec_from_config, register_configs
 from cerebellum_lab.paths import CONFIG_DIR
 from cerebellum_lab.rng import named_rng
 
 
-def _check_stimulus(config: DictConfig, network: CompiledNetwork) -> None:
+def _whole(value: Any, key: str, low: int, high: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+        raise ConfigError(key, value, f"must be an integer in {low} … {high}")
+    return value
+
+
+def _in_range(value: Any, key: str, low: float, high: float, unit: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not low <= value <= high:
+        raise ConfigError(key, value, f"must be a number in [{low:g}, {high:g}]{unit}")
+
+
+def check_network_job(plain: dict[str, Any]) -> None:
+    """Everything ``run_network`` needs of its config, checked before any work (the preflight calls it)."""
+    validate_seed(plain.get("seed"))
+    for switch in ("learn", "progress"):
+        if not isinstance(plain.get(switch), bool):
+            raise ConfigError(switch, plain.get(switch), "must be true or false")
+    limits = limits_from_config(plain.get("limits"))
+    iterations = _whole(plain.get("iterations"), "iterations", 1, 10**9)
+    steps = _whole(plain.get("steps_per_iteration"), "steps_per_iteration", 1, 10_000)
+    spec = network_spec_from_config(plain["network"])
+    stimulus = plain.get("stimulus")
+    if not isinstance(stimulus, dict):
+        raise ConfigError("stimulus", stimulus, "must be a mapping with gaussian, forced_rate and noise_std")
     for kind in ("gaussian", "forced_rate"):
-        for population in config.stimulus.get(kind) or {}:
-            if population not in network.populations:
-                raise ConfigError(
-                    f"stimulus.{kind}.{population}",
-                    f"unknown population; the network has {sorted(network.populations)}",
-                )
-    for population, settings in (config.stimulus.get("forced_rate") or {}).items():
-        if not 0.0 <= float(settings.p_active) <= 1.0:
-            raise ConfigError(f"stimulus.forced_rate.{population}.p_active", "a probability must be in [0, 1]")
-        if not 0.0 <= float(settings.rate_hz) <= 1000.0:
-            raise ConfigError(f"stimulus.forced_rate.{population}.rate_hz", "a rate must be in [0, 1000] Hz")
-    if int(config.iterations) < 1:
-        raise ConfigError("iterations", f"{config.iterations} is not allowed; at least 1 iteration")
-    if not 1 <= int(config.steps_per_iteration) <= 10_000:
-        raise ConfigError("steps_per_iteration", "must be in 1 … 10000 steps")
+        entries = stimulus.get(kind) or {}
+        if not isinstance(entries, dict):
+            raise ConfigError(f"stimulus.{kind}", entries, "must be a mapping {population: settings}")
+        for population, settings in entries.items():
+            if population not in spec.populations:
+                raise ConfigError(f"stimulus.{kind}.{population}",
+                                  f"unknown population; the network has {sorted(spec.populations)}")
+            if not isinstance(settings, dict):
+                raise ConfigError(f"stimulus.{kind}.{population}", settings, "must be a mapping of settings")
+            names = ("amplitude", "width") if kind == "gaussian" else ("rate_hz", "p_active")
+            unknown = sorted(set(settings) - set(names))
+            if unknown:
+                raise ConfigError(f"stimulus.{kind}.{population}.{unknown[0]}", settings[unknown[0]],
+                                  f"unknown key; choose from {', '.join(names)}")
+            for name in names:
+                if name not in settings:
+                    raise ConfigError(f"stimulus.{kind}.{population}.{name}", "is missing")
+    for population, settings in (stimulus.get("gaussian") or {}).items():
+        _in_range(settings["amplitude"], f"stimulus.gaussian.{population}.amplitude", -1e4, 1e4, "")
+        _in_range(settings["width"], f"stimulus.gaussian.{population}.width", 1e-6, 1e6, "")
+    for population, settings in (stimulus.get("forced_rate") or {}).items():
+        _in_range(settings["p_active"], f"stimulus.forced_rate.{population}.p_active", 0.0, 1.0, " (a probability)")
+        _in_range(settings["rate_hz"], f"stimulus.forced_rate.{population}.rate_hz", 0.0, 1000.0, " Hz")
+    _in_range(stimulus.get("noise_std"), "stimulus.noise_std", 0.0, 1e4, " (NeMo current units)")
+    fp = Footprint()
+    add_networks({"network": plain["network"]}, float(iterations) * steps, fp, ("iterations", iterations))
+    n = sum(p.size for p in spec.populations.values())
+    # per-iteration stimulus buffers (float32 + bool per neuron and step) and the spikes kept (≤ 1 per ms)
+    fp.add_memory("steps_per_iteration", steps, steps * n * 5.0, "the stimulus buffers of one iteration")
+    fp.add_memory("iterations", iterations, float(iterations) * steps * n * 8.0 * 0.1, "the spikes kept")
+    fp.check(limits)
 
 
 def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str, Any]:
@@ -55,7 +100,6 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
     started = time.perf_counter()
     network = compile_network(spec, int(config.seed))
     compile_s = time.perf_counter() - started
-    _check_stimulus(config, network)
     simulation = network.new_simulation()
     n_steps, n = int(config.steps_per_iteration), network.n_neurons
     rng = named_rng(int(config.seed), "stimulus")
@@ -68,8 +112,11 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
     istim = np.empty((n_steps, n), np.float32)
     fstim = np.zeros((n_steps, n), np.bool_)
     started = time.perf_counter()
+    done = 0
     for _ in tqdm(range(int(config.iterations)), desc=f"{spec.name}", unit="it", disable=not config.progress,
                   file=sys.stderr):
+        if STOP:  # SIGINT / SIGTERM: keep the iterations done so far
+            break
         istim.fill(np.nan)
         fstim.fill(False)
         for name, encoder in encoders.items():
@@ -91,13 +138,15 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
         counts += spikes.counts
         steps.append(spikes.steps)
         neurons.append(spikes.neurons)
+        done += 1
     run_s = time.perf_counter() - started
-    total_steps = n_steps * int(config.iterations)
+    total_steps = n_steps * max(done, 1)
     rates = firing_rates_hz(counts, total_steps)
     summary = {
         "network": network.summary(),
         "seed": int(config.seed),
-        "iterations": int(config.iterations),
+        "iterations": done,
+        "interrupted": STOP.signum is not None and done < int(config.iterations),
         "simulated_s": total_steps * 1e-3,
         "compile_s": compile_s,
         "wall_s": run_s,
@@ -114,14 +163,11 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
         },
     }
     if output_dir is not None:
-        output_dir.mkdir(parents=True, exist_ok=True)
-        (output_dir / "config.yaml").write_text(OmegaConf.to_yaml(config, resolve=True))
-        (output_dir / "summary.json").write_text(json.dumps(summary, indent=2))
-        np.savez_compressed(
-            output_dir / "spikes.npz",
-            steps=np.concatenate(steps).astype(np.int32),
-            neurons=np.concatenate(neurons).astype(np.int32),
-        )
+        rd.write_text_atomic(output_dir / "config.yaml", OmegaConf.to_yaml(config, resolve=True))
+        rd.write_npz_atomic(output_dir / "spikes.npz", {
+            "steps": np.concatenate(steps).astype(np.int32) if steps else np.zeros(0, np.int32),
+            "neurons": np.concatenate(neurons).astype(np.int32) if neurons else np.zeros(0, np.int32)})
+        rd.write_summary(output_dir, summary)
     return summary
 
 
@@ -145,13 +191,21 @@ register_configs()
 @hydra.main(config_path=str(CONFIG_DIR), config_name="network_run", version_base="1.3")
 def _hydra_main(config: DictConfig) -> None:
     output_dir = Path(HydraConfig.get().runtime.output_dir)
-    with bad_input_exits(PROG):
+    with bad_input_exits(PROG, run_folder=output_dir), stop_at_safe_points():
         summary = run_network(config, output_dir)
-    print(format_rates(summary))
-    print(f"run folder: {output_dir}")
+        print(format_rates(summary))
+        print(f"run folder: {output_dir}")
+        if summary["interrupted"]:
+            raise RunInterruptedError(STOP.signum or 2, f"{summary['iterations']} iterations kept in {output_dir}")
 
 
 def main() -> None:
+    import os
+
+    os.environ.setdefault("HYDRA_FULL_ERROR", "1")
+    with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
+        argv = preflight(sys.argv[1:], CONFIG_DIR, "network_run", check_network_job, job_name="network_cli")
+    sys.argv = [sys.argv[0], *argv]
     run_with_clear_errors(_hydra_main, prog=PROG)
 
 

@@ -15,11 +15,14 @@ seed: 0                     # every random draw comes from (seed, object name) -
 figures: true               # render the paper-style plot of the task into the run folder (analysis.figures.plot_run)
 progress: true              # tqdm bar over control iterations on stderr; false for batch jobs / CI
 log_mcap: true              # write log.mcap (simulated-time log of states, targets, commands, internals)
+limits:                     # a config that needs more is refused up front, naming the key that makes it big
+  memory_gb: null           # null: this machine's physical memory; raise it only if the machine has more
+  max_hours: 168            # estimated run time (every goal timing out) above which a run is refused: a week
 
 hydra:
   run:
-    # %f (microseconds) keeps two runs started in the same second apart; the runner also refuses to
-    # overwrite a folder that already holds a summary.json or log.mcap.
+    # The preflight creates this folder atomically before Hydra starts; if the name is taken (two runs
+    # in the same microsecond) it takes <name>-1, -2, … An explicit hydra.run.dir must not hold files.
     dir: runs/${task.name}/${controller.name}/${now:%Y-%m-%d_%H-%M-%S-%f}
   sweep:
     dir: runs/multirun/${now:%Y-%m-%d_%H-%M-%S-%f}

@@ -11,6 +11,9 @@ iterations: 50            # control iterations (80 ms each by default): 4 s of n
 steps_per_iteration: 80   # the paper's iteration: "introducing the inputs for 80 ms"
 learn: true               # STDP on (weights applied after each iteration with reward 1)
 progress: true            # a progress bar on stderr
+limits:                   # a config that needs more is refused up front, naming the key that makes it big
+  memory_gb: null         # null: this machine's physical memory
+  max_hours: 168          # estimated run time above which a run is refused: a week
 
 stimulus:
   # Each assembly of these populations receives a Gaussian receptive-field current (the paper's MF
@@ -25,9 +28,9 @@ stimulus:
 
 hydra:
   run:
-    dir: runs/network/${network.name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: runs/network/${network.name}/${now:%Y-%m-%d_%H-%M-%S-%f}   # claimed atomically; a taken name gets -1, -2, …
   sweep:
-    dir: runs/multirun/network/${now:%Y-%m-%d_%H-%M-%S}
+    dir: runs/multirun/network/${now:%Y-%m-%d_%H-%M-%S-%f}
     subdir: ${hydra:job.num}
   job:
     chdir: false

@@ -431,7 +431,7 @@ def _plot_contour(run: Any, summary: Mapping[str, Any], out: Path) -> None:
         label=str(summary.get("label", "")),
         ax=ax_err,
         color=color,
-        smooth_tau_s=float(summary.get("error_filter_tau_s", 0.5)),
+        smooth_tau_s=float(summary["filter_time_constant_s"]),  # the filter the metric used
     )
     _save(fig, out)
 
@@ -468,7 +468,7 @@ def plot_run(run_dir: str | Path) -> Path:
       reach ``repetition`` (radial: then the first, middle and last repetitions are drawn side by
       side, like the paper's 0/4/8 panels); optional summary ``centre`` (radial, else the first start);
     * contour: ``contour_points``: ``[[x, y], ...]`` (m); optional ``t_start``/``t_end`` to clip the
-      path, ``error_filter_tau_s`` (default 0.5 s) for the error panel's first-order filter;
+      path, ``filter_time_constant_s`` (the metric's own) for the error panel's first-order filter;
     * optional everywhere: ``cerebellum`` (bool: green if true, red if false, as in the paper) and
       ``label`` (legend text).
     """

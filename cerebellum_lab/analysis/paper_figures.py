@@ -32,7 +32,9 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from cerebellum_lab.analysis import figures as fg
+from cerebellum_lab.errors import BadInputError, FileFormatError
 from cerebellum_lab.experiments.run_dir import LOG, SUMMARY, read_summary
+from cerebellum_lab.file_checks import inside, read_npz
 from cerebellum_lab.recording import read_run
 
 #: DCN assemblies (neuron ranges within the 16 DCN neurons), in the order the experiment writes them.
@@ -41,12 +43,11 @@ DCN_COLORS = ("tab:blue", "tab:cyan", "tab:purple", "tab:pink")
 COLOR_UNTRAINED_CB = "tab:blue"
 COLOR_TRAINED_CB = "tab:purple"
 #: The servo loop's default error filter, used only when a contour summary does not say its own.
-DEFAULT_FILTER_TAU_S = 0.5
 
 RunPath = str | Path
 
 
-class PaperRunError(ValueError):
+class PaperRunError(BadInputError):
     """A folder is not a paper run, or misses a file a figure needs (message names both)."""
 
 
@@ -63,8 +64,10 @@ def paper_summary(run: RunPath) -> dict[str, Any]:
         raise PaperRunError(f"{run}: no {SUMMARY} (not a run folder, or the run did not finish)")
     try:
         summary = read_summary(run)
-    except ValueError as exc:  # JSONDecodeError
-        raise PaperRunError(f"{run}: {SUMMARY} is not valid JSON ({exc})") from exc
+    except (ValueError, UnicodeDecodeError) as exc:  # JSONDecodeError
+        raise PaperRunError(f"{run / SUMMARY}: not valid JSON ({exc})") from None
+    if not isinstance(summary, dict):
+        raise PaperRunError(f"{run / SUMMARY}: not a JSON object")
     if summary.get("job") != "paper":
         raise PaperRunError(f"{run}: not a paper run folder ({SUMMARY} job is {summary.get('job')!r}, "
                             "expected 'paper'; make one with `cerebellum-lab experiment=paper/radial`)")
@@ -93,7 +96,13 @@ def phase_log(run: RunPath, phase: str) -> dict[str, dict[str, np.ndarray]]:
     if key not in _LOG_CACHE:
         if len(_LOG_CACHE) >= _LOG_CACHE_SIZE:
             _LOG_CACHE.pop(next(iter(_LOG_CACHE)))
-        _LOG_CACHE[key] = read_run(path)
+        try:
+            log = read_run(path)
+        except Exception as error:  # noqa: BLE001 - whatever a foreign or damaged file makes the reader raise
+            raise PaperRunError(f"{path}: not a readable MCAP log ({type(error).__name__}: {error})") from None
+        if not log:
+            raise PaperRunError(f"{path}: not an MCAP log of a run (no complete message in it)")
+        _LOG_CACHE[key] = log
     return _LOG_CACHE[key]
 
 
@@ -228,7 +237,9 @@ def contour_error(run: RunPath, phase: str) -> tuple[np.ndarray, np.ndarray, flo
     log = phase_log(run, phase)
     t, xy = log["/ee/true"]["t"], log["/ee/true"]["xyz"][:, :2]
     err = fg.distance_to_closed_polyline(xy, np.asarray(s["contour_points"], dtype=float)) * 1000.0
-    tau = float(s.get("filter_time_constant_s") or s.get("error_filter_tau_s") or DEFAULT_FILTER_TAU_S)
+    if "filter_time_constant_s" not in s:
+        raise PaperRunError(f"{run}: {phase}/{SUMMARY} has no filter_time_constant_s (not a contour run?)")
+    tau = float(s["filter_time_constant_s"])  # the filter the run's metric used
     return t - (t[0] if t.size else 0.0), err, tau
 
 
@@ -319,11 +330,13 @@ def load_dcn_rasters(run: RunPath) -> dict[str, np.ndarray]:
     name = summary.get("dcn_rasters")
     if not name:
         raise PaperRunError(f"{run}: the run saved no DCN rasters (summary dcn_rasters is null; log_mcap=false?)")
-    path = Path(run) / name
-    if not path.is_file():
-        raise PaperRunError(f"{run}: missing {name}")
-    with np.load(path) as data:
-        return {k: data[k] for k in data.files}
+    try:
+        path = inside(run, name, "summary.json dcn_rasters")
+        if not path.is_file():
+            raise PaperRunError(f"{run}: missing {name}")
+        return read_npz(path, {})
+    except FileFormatError as error:
+        raise PaperRunError(str(error)) from None
 
 
 def dcn_rasters(run: RunPath, save_to: RunPath | None = None) -> Figure:

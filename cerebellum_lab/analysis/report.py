@@ -22,8 +22,8 @@ file the report needs, is named in one line on stderr and the exit code is 2.
 
 from __future__ import annotations
 
-import argparse
 import json
+import shutil
 import sys
 import time
 from collections.abc import Sequence
@@ -31,7 +31,10 @@ from pathlib import Path
 from typing import Any
 
 from cerebellum_lab.analysis import paper_figures as pf
+from cerebellum_lab.errors import BadInputError, FileFormatError
 from cerebellum_lab.experiments.run_dir import LOG, SUMMARY, write_text_atomic
+from cerebellum_lab.file_checks import inside
+from cerebellum_lab.guards.run_folder import check_output_folder
 from cerebellum_lab.paths import REPO_ROOT
 
 #: Phase folders a paper run must have, for the figures and the per-phase numbers.
@@ -79,8 +82,13 @@ def check_run(run: Path) -> dict[str, Any]:
         for name in (SUMMARY, LOG):
             if not (run / phase / name).is_file():
                 raise pf.PaperRunError(f"{run}: missing {phase}/{name}")
-    if summary.get("dcn_rasters") and not (run / summary["dcn_rasters"]).is_file():
-        raise pf.PaperRunError(f"{run}: missing {summary['dcn_rasters']}")
+    if summary.get("dcn_rasters"):
+        try:
+            rasters = inside(run, summary["dcn_rasters"], "summary.json dcn_rasters")
+        except FileFormatError as error:
+            raise pf.PaperRunError(str(error)) from None
+        if not rasters.is_file():
+            raise pf.PaperRunError(f"{run}: missing {summary['dcn_rasters']}")
     for key in ("without_cb", "with_cb", "reduction"):
         if not isinstance(summary.get(key), dict):
             raise pf.PaperRunError(f"{run}: {SUMMARY} has no {key!r} table (an unfinished or older run?)")
@@ -340,7 +348,9 @@ def _figure_folder(out: Path, summary: dict[str, Any], run: Path, taken: set[str
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``cerebellum-lab-report``; returns the exit code (0, or 2 for a bad folder)."""
-    parser = argparse.ArgumentParser(prog="cerebellum-lab-report", description=__doc__.split("\n")[0])
+    from cerebellum_lab.guards.arguments import OneLineArgumentParser
+
+    parser = OneLineArgumentParser(prog="cerebellum-lab-report", description=__doc__.split("\n")[0])
     parser.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR", help="paper run folders")
     parser.add_argument("--out", type=Path, default=None,
                         help="output folder (default: runs/report/<time>/ in the repository)")
@@ -350,17 +360,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             runs.append((run, check_run(run)))
         except pf.PaperRunError as exc:
-            print(f"cerebellum-lab-report: {exc}", file=sys.stderr)
+            print(f"cerebellum-lab-report: error: {exc}", file=sys.stderr)
             return 2
     created = time.strftime("%Y-%m-%d %H:%M:%S")
-    out: Path = args.out or REPO_ROOT / "runs" / "report" / time.strftime("%Y-%m-%d_%H-%M-%S")
-    out.mkdir(parents=True, exist_ok=True)
+    out: Path = args.out or REPO_ROOT / "runs" / "report" / time.strftime("%Y-%m-%d_%H-%M-%S-%f")
+    existed = out.exists()
+    try:
+        out = check_output_folder(out, "--out")
+    except BadInputError as exc:
+        print(f"cerebellum-lab-report: error: {exc}", file=sys.stderr)
+        return 2
     entries, taken = [], set()
     for run, summary in runs:
         try:
             figures = pf.draw_all(run, _figure_folder(out, summary, run, taken))
-        except pf.PaperRunError as exc:  # a log without the topics a figure needs
-            print(f"cerebellum-lab-report: {exc}", file=sys.stderr)
+        except pf.PaperRunError as exc:  # a log without the topics a figure needs, or not a log at all
+            print(f"cerebellum-lab-report: error: {exc}", file=sys.stderr)
+            if not existed:  # a refused report leaves nothing behind
+                shutil.rmtree(out, ignore_errors=True)
             return 2
         entries.append(run_report(run, summary, figures, out))
     write_text_atomic(out / "report.json", json.dumps({"created": created, "runs": entries}, indent=2) + "\n")

@@ -144,7 +144,7 @@ def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNe
 
 def cache_path(cfg: Mapping[str, Any], meta: Mapping[str, Any]) -> Path:
     """Where the trained map of this configuration is cached."""
-    return Path(_plain(cfg).get("cache_dir") or "runs/cache/dm") / f"dm_{meta['fingerprint']}.npz"
+    return Path(_plain(cfg)["cache_dir"]) / f"dm_{meta['fingerprint']}.npz"
 
 
 def prepare_dm(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = True,

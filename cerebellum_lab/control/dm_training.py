@@ -11,9 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import sys
-import tempfile
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -22,14 +20,17 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from cerebellum_lab.atomic_files import write_npz_atomic
 from cerebellum_lab.control.babbling import BabblingSchedule, restore_rng, rng_state_json
 from cerebellum_lab.control.differential_map import DifferentialMap
+from cerebellum_lab.errors import BadInputError, FileFormatError
+from cerebellum_lab.file_checks import json_text, read_npz
 from cerebellum_lab.rng import named_rng
 
 CHECKPOINT_FORMAT = "cerebellum_lab.dm_checkpoint/1"
 
 
-class CheckpointError(ValueError):
+class CheckpointError(BadInputError):
     """A checkpoint that cannot be used with this configuration; the message says why."""
 
 
@@ -74,19 +75,6 @@ def fingerprint(parts: Mapping[str, Any]) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
-def _atomic_savez(path: Path, arrays: Mapping[str, np.ndarray]) -> None:
-    """Write an .npz next to ``path`` and rename it into place: a crash never leaves half a file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=path.name, suffix=".tmp.npz", dir=path.parent)
-    os.close(handle)
-    try:
-        np.savez(temporary, **arrays)
-        os.replace(temporary, path)
-    finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
-
-
 class BabblingTrainer:
     """Runs babbling on a DM and an arm; owns the schedule and the babbling generator."""
 
@@ -117,29 +105,42 @@ class BabblingTrainer:
         return arrays
 
     def save(self, path: Path) -> Path:
-        _atomic_savez(Path(path), self.checkpoint_arrays())
+        write_npz_atomic(Path(path), self.checkpoint_arrays())
         return Path(path)
 
     def resume(self, path: Path) -> None:
         """Continue from a checkpoint of this same configuration."""
         arrays = load_checkpoint(path, self.meta, require_same_fingerprint=True)
-        self.dm.simulation.set_state({k[4:]: v for k, v in arrays.items() if k.startswith("sim_")})
-        self.schedule.set_state({k[9:]: v for k, v in arrays.items() if k.startswith("schedule_")})
-        self.arm.plant.reset(arrays["plant_theta"], arrays["plant_theta_dot"])
-        restore_rng(self.rng, str(arrays["rng_babbling"]))
-        restore_rng(self.dm.noise_rng, str(arrays["rng_noise"]))
-        restore_rng(self.arm.camera.rng, str(arrays["rng_camera"]))
+        try:
+            self.dm.simulation.set_state({k[4:]: v for k, v in arrays.items() if k.startswith("sim_")})
+            self.schedule.set_state({k[9:]: v for k, v in arrays.items() if k.startswith("schedule_")})
+            self.arm.plant.reset(arrays["plant_theta"], arrays["plant_theta_dot"])
+            restore_rng(self.rng, str(arrays["rng_babbling"]))
+            restore_rng(self.dm.noise_rng, str(arrays["rng_noise"]))
+            restore_rng(self.arm.camera.rng, str(arrays["rng_camera"]))
+        except (KeyError, ValueError, TypeError) as error:  # a damaged or hand-made checkpoint
+            raise CheckpointError(f"cannot resume from {path}: {error}") from None
         self.iteration = int(arrays["iteration"])
 
     # --- training ---------------------------------------------------------------------------------
     def run(self, until: int | None = None, checkpoint_path: Path | None = None, progress: bool = True,
-            on_iteration: Callable[[int], None] | None = None) -> None:
-        """Babble until ``until`` iterations in all (default: the configured number)."""
+            on_iteration: Callable[[int], None] | None = None,
+            should_stop: Callable[[], bool] | None = None) -> bool:
+        """Babble until ``until`` iterations in all (default: the configured number).
+
+        ``should_stop`` is polled after every iteration (a signal handler's flag): when it says yes,
+        the run stops there and writes its checkpoint, so a resume continues exactly where it left
+        off. Returns True if it ran to the end, False if it was stopped.
+        """
         until = self.settings.iterations if until is None else int(until)
         bar = tqdm(total=until, initial=self.iteration, desc="babbling", unit="it", disable=not progress,
                    file=sys.stderr, mininterval=0.5)
+        stopped = False
         try:
             while self.iteration < until:
+                if should_stop is not None and should_stop():
+                    stopped = True
+                    break
                 theta_dot = self.schedule.command(self.arm.plant.theta, self.rng)
                 theta, x_dot, theta_dot_measured = self.arm.move(theta_dot)
                 taught = theta_dot_measured if self.settings.teach_velocity == "measured" else theta_dot
@@ -155,6 +156,21 @@ class BabblingTrainer:
             bar.close()
         if checkpoint_path is not None:
             self.save(checkpoint_path)
+        return not stopped
+
+
+#: What every DM checkpoint holds (kinds and dimensions; sizes are checked against the config).
+CHECKPOINT_ARRAYS = {"format": ("U", 0), "meta": ("U", 0), "iteration": ("iu", 0), "weights": ("f", 1),
+                     "plant_theta": ("f", 1), "plant_theta_dot": ("f", 1), "rng_babbling": ("U", 0),
+                     "rng_noise": ("U", 0), "rng_camera": ("U", 0)}
+
+
+def read_checkpoint(path: Path, max_bytes: float | None = None) -> dict[str, np.ndarray]:
+    """A DM checkpoint's arrays, checked for format, keys, kinds and dimensions (FileFormatError)."""
+    arrays = read_npz(path, {"format": ("U", 0)}, max_bytes=max_bytes)
+    if str(arrays["format"]) != CHECKPOINT_FORMAT:
+        raise FileFormatError(path, f"format {str(arrays['format'])!r} is not a DM checkpoint ({CHECKPOINT_FORMAT})")
+    return read_npz(path, CHECKPOINT_ARRAYS, max_bytes=max_bytes)
 
 
 def load_checkpoint(
@@ -168,20 +184,22 @@ def load_checkpoint(
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"controller.checkpoint: no file {path}")
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {key: data[key] for key in data.files}
-    except (OSError, ValueError) as error:
-        raise CheckpointError(f"controller.checkpoint: {path} is not a readable .npz ({error})") from None
-    if "format" not in arrays or str(arrays["format"]) != CHECKPOINT_FORMAT:
-        raise CheckpointError(f"controller.checkpoint: {path} is not a DM checkpoint ({CHECKPOINT_FORMAT})")
-    saved = json.loads(str(arrays["meta"]))
+    arrays = read_checkpoint(path)
+    saved = json_text(path, arrays, "meta")
+    if not isinstance(saved, dict):
+        raise CheckpointError(f"{path}: its meta is not a mapping")
     for key in ("n_neurons", "n_synapses", "projections"):
         if saved.get(key) != meta.get(key):
             raise CheckpointError(
                 f"controller.checkpoint: {path} was trained for a DM with {key} = {saved.get(key)}, "
                 f"but this config builds {meta.get(key)}; train a new one or pick a matching checkpoint"
             )
+    if arrays["weights"].shape != (int(meta.get("n_synapses", -1)),):
+        raise CheckpointError(f"{path}: {arrays['weights'].shape[0]} weights, but the network it names has "
+                              f"{meta.get('n_synapses')} synapses (a damaged checkpoint)")
+    for key in ("plant_theta", "plant_theta_dot"):
+        if arrays[key].shape != (2,):
+            raise CheckpointError(f"{path}: {key} has shape {arrays[key].shape}; a planar arm has 2 joints")
     if require_same_fingerprint and saved.get("fingerprint") != meta.get("fingerprint"):
         raise CheckpointError(
             f"cannot resume from {path}: it was made with another DM/babbling configuration or seed "

@@ -53,6 +53,13 @@ def build_robot(r: Mapping[str, Any]) -> PlanarUR3:
     return _ROBOT_CACHE[key]
 
 
+def build_camera(r: Mapping[str, Any], robot: PlanarUR3, seed: int) -> PinholeCamera:
+    """The camera of ``robot.camera.*``, with its noise drawn from the run's seed."""
+    cam = r["camera"]
+    return PinholeCamera(cam["width"], cam["height"], cam["focal_px"], cam["distance"], list(cam["view_center"]),
+                         robot.plane_y, cam["noise_px"], cam["quantization_px"], stable_rng(seed, "robot.camera"))
+
+
 def build_plan(t: Mapping[str, Any], robot: PlanarUR3, seed: int, margin: float) -> tasks.TaskPlan:
     """The task's goals; raises ConfigError when a target or its path leaves the workspace."""
     name = t["name"]
@@ -96,8 +103,7 @@ def build_run(cfg: Mapping[str, Any], controller: Controller | None = None) -> R
     robot = build_robot(r)
     margin = float(np.radians(r["workspace_margin_deg"]))
     cam = r["camera"]
-    camera = PinholeCamera(cam["width"], cam["height"], cam["focal_px"], cam["distance"], list(cam["view_center"]),
-                           robot.plane_y, cam["noise_px"], cam["quantization_px"], stable_rng(seed, "robot.camera"))
+    camera = build_camera(r, robot, seed)
     check_camera_view(robot, camera)
     plan = build_plan(t, robot, seed, margin)
     tg = TargetGenerator(t["speed"])
@@ -105,7 +111,10 @@ def build_run(cfg: Mapping[str, Any], controller: Controller | None = None) -> R
     ctx = ControllerContext(dt=dt, camera_delay=int(cam["delay"]), encoder_delay=int(r["encoder"]["delay"]),
                             target_generator=tg, seed=seed, robot=robot, speed_limit=float(r["speed_limit"]),
                             lag_time_constant=float(r["lag_time_constant"]), robot_config=r)
-    theta0 = robot.ik(plan.start)
+    try:
+        theta0 = robot.ik_or_raise(plan.start, "the task's start")
+    except ValueError as error:
+        raise ConfigError("task", str(error)) from None
     plant = VelocityJointPlant(robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"], theta0)
     if controller is None:
         controller = build_controller(c, ctx)

@@ -31,6 +31,7 @@ from cerebellum_lab.experiments import run_dir as rd
 from cerebellum_lab.experiments.build import build_robot
 from cerebellum_lab.experiments.dm_grade import GradeResult, grade_map, joint_grid, plot_grade
 from cerebellum_lab.experiments.validate import validate_robot
+from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
 
 
 def grade_weights(network: Any, coding: Any, weights: np.ndarray, robot: Any, seed: int, grid_n: int,
@@ -53,14 +54,40 @@ def babbling_context(plain: dict[str, Any]) -> ControllerContext:
                              lag_time_constant=float(r["lag_time_constant"]), robot_config=r)
 
 
-def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
+def _whole(value: Any, key: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ConfigError(key, value, f"must be an integer ≥ {minimum}")
+    return value
+
+
+def check_babbling_job(plain: dict[str, Any]) -> int:
+    """Check ``babbling_job.*`` and the DM's babbling settings; returns the number of iterations."""
     if plain["controller"]["name"] != "dm":
         raise ConfigError("controller", plain["controller"]["name"], "job=dm_babbling trains controller=dm")
-    job = plain.get("babbling_job") or {}
-    grade_at = sorted(int(k) for k in job.get("grade_at", []))
-    grid_n, directions = int(job.get("grid", 7)), int(job.get("directions", 8))
-    if grid_n < 2 or directions < 1:
-        raise ConfigError("babbling_job.grid", grid_n, "grid ≥ 2 points per joint and directions ≥ 1")
+    job = plain.get("babbling_job")
+    if not isinstance(job, dict):
+        raise ConfigError("babbling_job", job, "must be a mapping (see configs/experiment/dm_babbling.yaml)")
+    iterations = _whole(plain["controller"]["babbling"]["iterations"], "controller.babbling.iterations", 1)
+    if not isinstance(job.get("grade_at"), list):
+        raise ConfigError("babbling_job.grade_at", job.get("grade_at"), "must be a list of iteration numbers")
+    for k, value in enumerate(job["grade_at"]):
+        _whole(value, f"babbling_job.grade_at.{k}", 1)
+    _whole(job.get("grid"), "babbling_job.grid", 2)
+    _whole(job.get("directions"), "babbling_job.directions", 1)
+    speed = job.get("grade_speed")
+    if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not 0 < speed < 10:
+        raise ConfigError("babbling_job.grade_speed", speed, "must be a speed in (0, 10) m/s")
+    resume = job.get("resume")
+    if resume is not None and not (isinstance(resume, str) and Path(resume).is_file()):
+        raise ConfigError("babbling_job.resume", resume, "must be the path of a DM checkpoint (.npz) or null")
+    return iterations
+
+
+def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
+    check_babbling_job(plain)
+    job = plain["babbling_job"]
+    grade_at = sorted(int(k) for k in job["grade_at"])
+    grid_n, directions = int(job["grid"]), int(job["directions"])
     ctx = babbling_context(plain)
     network, coding, settings, meta = dm_setup(plain["controller"], ctx)
     trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed), build_babbling_arm(ctx), settings, ctx.seed,
@@ -72,7 +99,7 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     rd.claim(out)
     rd.write_text_atomic(out / rd.CONFIG, OmegaConf.to_yaml(OmegaConf.create(plain)))
     checkpoint = out / "dm_checkpoint.npz"
-    speed = float(coding.reference_speed or 0.05)
+    speed = float(job["grade_speed"])
     grades: list[dict[str, Any]] = []
 
     def on_iteration(iteration: int) -> None:
@@ -84,8 +111,15 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
                   f"{grades[-1]['direction_error_mean_deg']:.1f}°", file=sys.stderr)
 
     started = time.perf_counter()
-    trainer.run(checkpoint_path=checkpoint, progress=bool(plain.get("progress", True)), on_iteration=on_iteration)
+    finished = trainer.run(checkpoint_path=checkpoint, progress=bool(plain.get("progress", True)),
+                           on_iteration=on_iteration, should_stop=STOP)
     wall = time.perf_counter() - started
+    if not finished:  # SIGINT / SIGTERM: the checkpoint is written; say how to go on
+        rd.write_summary(out, {"job": "dm_babbling", "interrupted": STOP.signal_name, "iterations": trainer.iteration,
+                               "checkpoint": str(checkpoint), "grades": grades, "seed": ctx.seed,
+                               "fingerprint": meta["fingerprint"], "wall_time_s": wall})
+        raise RunInterruptedError(STOP.signum or 2, f"checkpoint after {trainer.iteration} iterations in {checkpoint};"
+                                  f" go on with babbling_job.resume={checkpoint}")
     cache = cache_path(plain["controller"], meta)
     cache.parent.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(checkpoint, cache)

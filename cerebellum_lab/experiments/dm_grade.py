@@ -109,46 +109,71 @@ def main(argv: list[str] | None = None) -> None:
 
     Rebuilds the DM a checkpoint was trained for (its network, coding and robot are stored in it),
     grades it and writes ``grade.json`` and ``dm_grade.png`` (default: next to the checkpoint).
+    Everything is checked before the work: the checkpoint's format, arrays and the size of the
+    network it names (against ``--memory-gb``), and that the output folder can be written.
     """
-    import argparse
     import json
-    import sys
 
+    from cerebellum_lab.atomic_files import write_text_atomic
     from cerebellum_lab.control.dm_controller import dm_coding
-    from cerebellum_lab.control.dm_training import CheckpointError
+    from cerebellum_lab.control.dm_training import CheckpointError, read_checkpoint
     from cerebellum_lab.experiments.build import build_robot
     from cerebellum_lab.experiments.dm_babbling import grade_weights
+    from cerebellum_lab.experiments.validate import validate_seed
+    from cerebellum_lab.file_checks import json_text
+    from cerebellum_lab.guards.arguments import OneLineArgumentParser, positive_float, positive_int
+    from cerebellum_lab.guards.one_line import bad_input_exits
+    from cerebellum_lab.guards.resources import GB, Footprint, Limits, machine_memory_bytes
+    from cerebellum_lab.guards.run_folder import check_output_folder
     from cerebellum_lab.network.compiler import compile_network
-    from cerebellum_lab.network.spec import SpecError, network_spec_from_config
+    from cerebellum_lab.network.footprint import footprint
+    from cerebellum_lab.network.spec import network_spec_from_config
 
-    parser = argparse.ArgumentParser(prog="cerebellum-lab-grade-dm", description=main.__doc__.splitlines()[0])
+    prog = "cerebellum-lab-grade-dm"
+    parser = OneLineArgumentParser(prog=prog, description=main.__doc__.splitlines()[0])
     parser.add_argument("checkpoint", type=Path)
-    parser.add_argument("--grid", type=int, default=7, help="grid points per joint (default 7)")
-    parser.add_argument("--directions", type=int, default=8, help="directions per grid point (default 8)")
-    parser.add_argument("--speed", type=float, default=0.05, help="requested speed in m/s (default 0.05)")
+    parser.add_argument("--grid", type=positive_int, default=7, help="grid points per joint, ≥ 2 (default 7)")
+    parser.add_argument("--directions", type=positive_int, default=8, help="directions per grid point (default 8)")
+    parser.add_argument("--speed", type=positive_float, default=0.05, help="requested speed in m/s (default 0.05)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (default: the checkpoint's)")
+    parser.add_argument("--memory-gb", type=positive_float, default=None,
+                        help="refuse a checkpoint whose network needs more (default: this machine's memory)")
     args = parser.parse_args(argv)
-    if args.grid < 2 or args.directions < 1 or not args.speed > 0:
-        parser.error("need --grid ≥ 2, --directions ≥ 1 and --speed > 0")
-    try:
-        with np.load(args.checkpoint, allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-            weights = data["weights"]
-        robot_cfg = meta["robot"]
-        robot = build_robot(robot_cfg)
-        network = compile_network(network_spec_from_config(meta["controller"]["network"]), int(meta["seed"]))
+    if args.grid < 2:
+        parser.error(f"argument --grid: {args.grid} is not allowed; it must be an integer ≥ 2")
+    if args.grid * args.grid * args.directions > 10**7:
+        parser.error("arguments --grid/--directions: more than 10^7 probes; make them smaller")
+    limit = float(args.memory_gb * GB) if args.memory_gb else float(machine_memory_bytes())
+    with bad_input_exits(prog):
+        arrays = read_checkpoint(args.checkpoint, max_bytes=limit)
+        meta = json_text(args.checkpoint, arrays, "meta")
+        if not isinstance(meta, dict) or not all(k in meta for k in ("robot", "controller", "seed")):
+            raise CheckpointError(f"{args.checkpoint}: its meta lacks robot, controller or seed")
+        seed = validate_seed(meta["seed"])
+        if not isinstance(meta["controller"], dict) or "network" not in meta["controller"]:
+            raise CheckpointError(f"{args.checkpoint}: its meta has no controller.network")
+        spec = network_spec_from_config(meta["controller"]["network"], "meta.controller.network")
+        size = footprint(spec)
+        fp = Footprint()
+        fp.add_memory("meta.controller.network", f"{size.neurons} neurons", size.peak_bytes,
+                      f"the network the checkpoint names ({size.synapses} synapses)")
+        fp.check(Limits(limit, float("inf"), args.memory_gb is None))
+        weights = arrays["weights"]
+        out = check_output_folder(args.out or args.checkpoint.parent, "--out")
+        try:  # the robot part of the meta (posture, joint ranges, period) and the coding
+            robot_cfg = meta["robot"]
+            robot = build_robot(robot_cfg)
+            coding = dm_coding(meta["controller"], robot.lower, robot.upper, float(robot_cfg["control_period"]))
+        except (KeyError, TypeError, ValueError) as error:
+            raise CheckpointError(f"{args.checkpoint}: its meta's robot or controller.coding is unusable "
+                                  f"({type(error).__name__}: {error})") from None
+        network = compile_network(spec, seed)
         if network.n_synapses != weights.size:
-            raise CheckpointError(f"{args.checkpoint}: {weights.size} weights for a network of {network.n_synapses}")
-        coding = dm_coding(meta["controller"], robot.lower, robot.upper, float(robot_cfg["control_period"]))
-    except (OSError, KeyError, ValueError, SpecError, CheckpointError) as error:
-        print(f"cerebellum-lab-grade-dm: error: {args.checkpoint}: not a usable DM checkpoint ({error})",
-              file=sys.stderr)
-        raise SystemExit(2) from None
-    result = grade_weights(network, coding, weights, robot, int(meta["seed"]), args.grid, args.directions, args.speed)
-    out = args.out or args.checkpoint.parent
-    out.mkdir(parents=True, exist_ok=True)
+            raise CheckpointError(f"{args.checkpoint}: {weights.size} weights for a network of {network.n_synapses} "
+                                  "synapses (a damaged checkpoint)")
+    result = grade_weights(network, coding, weights, robot, seed, args.grid, args.directions, args.speed)
     summary = result.summary()
-    (out / "grade.json").write_text(json.dumps({"checkpoint": str(args.checkpoint), **summary}, indent=2) + "\n")
+    write_text_atomic(out / "grade.json", json.dumps({"checkpoint": str(args.checkpoint), **summary}, indent=2) + "\n")
     plot_grade(result, f"DM {args.checkpoint.name}", out / "dm_grade.png")
     print(f"direction error: mean {summary['direction_error_mean_deg']:.1f}°, median "
           f"{summary['direction_error_median_deg']:.1f}°, 90th percentile {summary['direction_error_p90_deg']:.1f}°; "

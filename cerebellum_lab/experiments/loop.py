@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -74,8 +75,12 @@ class _Sensors:
 
 
 def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = False,
-             max_iterations: int | None = None) -> LoopResult:
-    """Run the task's plan to the end (or ``max_iterations``); log through ``recorder`` when given."""
+             max_iterations: int | None = None, should_stop: Callable[[], bool] | None = None) -> LoopResult:
+    """Run the task's plan to the end (or ``max_iterations``); log through ``recorder`` when given.
+
+    ``should_stop`` is polled once per control period (a signal handler's flag); when it says yes the
+    loop ends there as if it had run out of iterations, and ``extra["interrupted"]`` is True.
+    """
     dt, robot, plant, ctrl, tg = setup.dt, setup.robot, setup.plant, setup.controller, setup.target_generator
     plan = setup.plan
     names = list(robot.joint_names)
@@ -87,7 +92,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
     n_events = 0
 
     def reposition(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        plant.reset(robot.ik(xy))
+        plant.reset(robot.ik_or_raise(xy, "the repositioning target"))
         return sensors.prime(robot.fk(plant.theta), plant.theta, plant.theta_dot)
 
     ts, thetas, xs_true, xs_cam, targets = [], [], [], [], []
@@ -108,8 +113,12 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                desc=f"{plan.name}/{ctrl.name}", leave=False)
     k = 0
     x_d = sup.goal.target
+    interrupted = False
     try:
         while k < max_iterations:
+            if should_stop is not None and should_stop():
+                interrupted = True
+                break
             t = k * dt
             x_true = robot.fk(plant.theta)
             x_s, enc = sensors.read(x_true, plant.theta, plant.theta_dot)
@@ -179,4 +188,5 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
         rec.t_end, rec.k_end, rec.reached, rec.x_end = t_end, k, False, robot.fk(plant.theta)
     return LoopResult(dt, np.array(ts), np.array(thetas).reshape(-1, 2), np.array(xs_true).reshape(-1, 2),
                       np.array(xs_cam).reshape(-1, 2), np.array(targets).reshape(-1, 2), sup.records, sup.events,
-                      time.perf_counter() - t0, {"marker_lost": sensors.lost, "iterations": k})
+                      time.perf_counter() - t0, {"marker_lost": sensors.lost, "iterations": k,
+                                                   "interrupted": interrupted})

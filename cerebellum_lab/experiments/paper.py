@@ -51,6 +51,7 @@ from cerebellum_lab.experiments.forward_probe import (
     probe_region,
 )
 from cerebellum_lab.experiments.runner import run_phase
+from cerebellum_lab.guards.interrupt import RunInterruptedError
 
 EXPERIMENTS = ("random_reach", "radial", "contour")
 #: The conditions every paper experiment reports, each with the same flat metric keys.
@@ -204,6 +205,11 @@ def _held_out(plain: dict[str, Any], paper: dict[str, Any], learning: bool) -> d
     return config
 
 
+def held_out_config(plain: dict[str, Any], paper: dict[str, Any]) -> dict[str, Any]:
+    """The held-out test's config (frozen CB) of ``plain``."""
+    return _held_out(plain, paper, learning=False)
+
+
 #: Classical controllers a paper experiment can add on the held-out targets (``paper.baselines``): the
 #: ideal inverse Jacobian without a predictor, and the Smith predictor on the true model (the upper bound).
 BASELINES = ("jacobian", "smith")
@@ -318,7 +324,7 @@ def _dcn_rasters(out: Path, first: Path, last: Path, window_s: float = 4.0) -> s
         arrays[f"{name}_t_s"] = message_t[keep]
         arrays[f"{name}_step"] = np.asarray(log["steps"])[keep].astype(np.int64)
         arrays[f"{name}_neuron"] = np.asarray(log["neurons"])[keep].astype(np.int32)
-    np.savez_compressed(out / "dcn_rasters.npz", **arrays)
+    rd.write_npz_atomic(out / "dcn_rasters.npz", arrays, compressed=True)
     return "dcn_rasters.npz"
 
 
@@ -355,13 +361,18 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
               figures: bool | None = None) -> dict[str, Any]:
         print(f"paper/{experiment}: {name}", file=sys.stderr, flush=True)
         t0 = time.perf_counter()
-        if carry:
-            controller.e_pred_log_t = []
-            controller.prediction_log_t = []
-            summary, result, _ = run_phase(config, out / name, controller=controller, figures=figures)
-        else:
-            summary, _, phase_setup = run_phase(config, out / name, figures=figures)
-            phase_setup.controller.close()
+        try:
+            if carry:
+                controller.e_pred_log_t = []
+                controller.prediction_log_t = []
+                summary, result, _ = run_phase(config, out / name, controller=controller, figures=figures)
+            else:
+                summary, _, phase_setup = run_phase(config, out / name, figures=figures)
+                phase_setup.controller.close()
+        except RunInterruptedError as stop:  # the phases done so far, and this one's partial run, are kept
+            rd.write_summary(out, {"job": "paper", "experiment": experiment, "interrupted": stop.signal_name,
+                                   "interrupted_phase": name, "phases": phases, "seed": plain["seed"]})
+            raise RunInterruptedError(stop.signum, f"the finished phases and the partial {name} are in {out}") from None
         phases[name] = {"folder": name, "wall_s": time.perf_counter() - t0, "iterations": summary["iterations"]}
         if carry:
             true_errors[name] = _true_prediction_error(controller, result)

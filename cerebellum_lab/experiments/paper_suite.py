@@ -16,7 +16,6 @@ and with − without CB.
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 import time
@@ -41,8 +40,13 @@ def compose_experiment(name: str, overrides: list[str]) -> dict[str, Any]:
 
     register_schemas()
     load_plugins()
+    from cerebellum_lab.experiments.job_checks import OPEN_MAPPINGS
+    from cerebellum_lab.guards.preflight import check_added_keys
+
+    overrides = [f"experiment=paper/{name}", "progress=false", *overrides]
     with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
-        config = compose("config", [f"experiment=paper/{name}", "progress=false", *overrides])
+        check_added_keys("config", overrides, open_mappings=OPEN_MAPPINGS)
+        config = compose("config", overrides)
     return OmegaConf.to_container(config, resolve=True)  # type: ignore[return-value]
 
 
@@ -82,31 +86,31 @@ def _base_seed(overrides: list[str]) -> tuple[int, list[str]]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    from cerebellum_lab.errors import bad_input_exits
+    from cerebellum_lab.guards.arguments import OneLineArgumentParser, positive_int
+    from cerebellum_lab.guards.one_line import bad_input_exits
 
-    parser = argparse.ArgumentParser(prog="cerebellum-lab-paper", description=__doc__.splitlines()[0])
+    parser = OneLineArgumentParser(prog="cerebellum-lab-paper", description=__doc__.splitlines()[0])
     parser.add_argument("overrides", nargs="*", help="Hydra overrides for every experiment (e.g. seed=1)")
-    parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), help="parallel experiments")
+    parser.add_argument("--jobs", type=positive_int, default=min(2, os.cpu_count() or 1), help="parallel experiments")
     parser.add_argument("--out", type=Path, default=None, help="folder (default runs/paper/<time>)")
     parser.add_argument("--only", choices=EXPERIMENTS, action="append", help="run only these experiments")
-    parser.add_argument("--seeds", type=int, default=1, help="run every experiment for this many seeds")
+    parser.add_argument("--seeds", type=positive_int, default=1, help="run every experiment for this many seeds")
     args = parser.parse_args(argv)
-    if args.jobs < 1:
-        parser.error("--jobs must be ≥ 1")
-    if args.seeds < 1:
-        parser.error(f"--seeds: {args.seeds} is not allowed; it must be an integer ≥ 1")
-    out = args.out or Path("runs") / "paper" / datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
     names = tuple(args.only) if args.only else EXPERIMENTS
     started = time.perf_counter()
-    from cerebellum_lab.experiments.paper import validate_paper_config
+    from cerebellum_lab.experiments.job_checks import check_job
+    from cerebellum_lab.guards.run_folder import claim_run_folder
 
     with bad_input_exits("cerebellum-lab-paper"):
         base, rest = _base_seed(args.overrides)
         seeds = [base + k for k in range(args.seeds)]
+        for name in names:  # fail on a bad override or value before anything runs or is written
+            for seed in seeds:
+                check_job(compose_experiment(name, [*rest, f"seed={seed}"]))
+        default = Path("runs") / "paper" / datetime.now().strftime("%Y-%m-%d_%H-%M-%S-%f")
+        out = claim_run_folder(args.out or default, "--out", explicit=args.out is not None)
         runs = [(name, seed, [*rest, f"seed={seed}"],
                  out / name if args.seeds == 1 else out / f"seed_{seed}" / name) for seed in seeds for name in names]
-        for name, _, overrides, _ in runs:  # fail on a bad override or value before anything runs or is written
-            validate_paper_config(compose_experiment(name, overrides))
         for seed in seeds:  # each seed has its own DM (the DM's babbling is seeded too)
             _prepare_dm(names[0], [*rest, f"seed={seed}"])
     folders: dict[tuple[str, int], str] = {}

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
+
+from cerebellum_lab.atomic_files import write_npz_atomic, write_text_atomic
+
+__all__ = ["write_npz_atomic", "write_text_atomic", "claim", "write_summary", "read_summary"]
 
 SUMMARY = "summary.json"
 CONFIG = "config.yaml"
@@ -31,19 +33,6 @@ def _clean(obj: Any) -> Any:
     if isinstance(obj, (list, tuple)):
         return [_clean(v) for v in obj]
     return obj
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def claim(run_dir: Path) -> None:

@@ -6,7 +6,6 @@ so a bad config leaves nothing behind but Hydra's own ``.hydra/`` folder.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -16,6 +15,7 @@ from cerebellum_lab.experiments import run_dir as rd
 from cerebellum_lab.experiments.build import build_run
 from cerebellum_lab.experiments.loop import run_loop
 from cerebellum_lab.experiments.summary import build_summary
+from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
 
 
 def _plain(cfg: Any) -> dict[str, Any]:
@@ -73,17 +73,19 @@ def run_phase(plain: dict[str, Any], out: Path, controller: Any = None, setup: A
                     "seed": plain["seed"], "camera_delay": plain["robot"]["camera"]["delay"],
                     "control_period_s": plain["robot"]["control_period"], "plane": "x = x_world, y = z_world (m)"}
             recorder = McapRecorder(out / rd.LOG, flush_every_s=1.0, metadata=meta)
-        result = run_loop(setup, recorder, progress=bool(plain.get("progress", False)))
+        result = run_loop(setup, recorder, progress=bool(plain.get("progress", False)), should_stop=STOP)
     finally:
         if recorder is not None:
             recorder.close()
     summary = build_summary(plain, result, setup.plan.meta, setup.plan.contour_points, str(out))
+    if result.extra.get("interrupted"):  # SIGINT / SIGTERM: keep what the run did, marked as such
+        summary["interrupted"] = STOP.signal_name
+        rd.write_summary(out, summary)
+        raise RunInterruptedError(STOP.signum or 2, f"the run so far ({result.extra['iterations']} control periods: "
+                                  f"{rd.SUMMARY}, {rd.LOG}) is in {out}")
     rd.write_summary(out, summary)
     if plain.get("figures", False) if figures is None else figures:
-        try:
-            from cerebellum_lab.analysis.figures import plot_run
-        except ImportError as e:  # the figure module is optional at this layer
-            print(f"cerebellum-lab: figures skipped ({e})", file=sys.stderr)
-        else:
-            plot_run(out)
+        from cerebellum_lab.analysis.figures import plot_run
+
+        plot_run(out)
     return summary, result, setup

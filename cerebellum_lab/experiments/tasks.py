@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot.ur3 import PlanarUR3
 
 
@@ -129,7 +130,10 @@ def random_plan(robot: PlanarUR3, rng: np.random.Generator, start: Sequence[floa
             if min_distance <= d <= max_distance and robot.segment_in_workspace(prev, x, margin):
                 break
         else:
-            raise ValueError(f"no random target {i} within [{min_distance}, {max_distance}] m of {prev.tolist()}")
+            raise ConfigError("task.min_distance", min_distance,
+                              f"no reachable random target {i} within [{min_distance:g}, {max_distance:g}] m of "
+                              f"[{prev[0]:.3f}, {prev[1]:.3f}] in {max_tries} draws (the workspace and task.region "
+                              "are smaller); lower task.min_distance or task.max_distance")
         goals.append(Goal(x, tolerance, timeout_s, label=f"target {i}"))
         prev = x
     return TaskPlan("random", np.asarray(start, float), goals)

@@ -683,6 +683,10 @@ class Simulation:
         if not np.all(np.isfinite(rewards)):
             raise ValueError(f"reward must be finite, got {reward!r}")
         fx_reward = to_fixed(rewards).astype(np.int64)
+        lost = (rewards != 0) & (fx_reward == 0)
+        if np.any(lost):  # it would only clear the accumulators: a caller's scaling bug, not a choice
+            raise ValueError(f"reward {float(rewards[np.argmax(lost)])!r} rounds to 0 in NeMo's Q11.20 fixed point "
+                             "(|reward| < 2^-21); give 0 to clear the accumulated changes, or a larger reward")
         min_e, max_e, min_i, max_i = self._bounds_fix
         _apply_kernel(self._wfix, self._plastic_index, self._plastic_ptr, self._stdp_acc, fx_reward,
                       min_e, max_e, min_i, max_i)

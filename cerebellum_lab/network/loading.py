@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+import yaml
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
@@ -36,4 +37,9 @@ def load_network_spec(name_or_path: str | Path, overrides: Sequence[str] = ()) -
             config = OmegaConf.merge(config, OmegaConf.from_dotlist(list(overrides)))
     except OmegaConfBaseException as error:
         raise SpecError("network", f"cannot read {path}: {str(error).splitlines()[0]}") from None
+    except yaml.YAMLError as error:  # syntax, a duplicate key, a !!python tag: one line with the place
+        mark = getattr(error, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark is not None else str(path)
+        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+        raise SpecError("network", f"{where}: invalid YAML ({problem})") from None
     return network_spec_from_config(config)

@@ -13,16 +13,15 @@ run.
 
 from __future__ import annotations
 
-import argparse
-import os
 import sys
-import tempfile
-import zipfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
+from cerebellum_lab.atomic_files import write_npz_atomic
+from cerebellum_lab.errors import BadInputError, FileFormatError
+from cerebellum_lab.file_checks import read_npz
 from cerebellum_lab.network.arrays import (
     MAX_ABS_WEIGHT,
     MAX_DELAY,
@@ -44,7 +43,7 @@ INPUT_KEYS = (
 EXPECTED_KEYS = ("spikes", "final_v", "final_u", "final_weight")
 
 
-class CaseError(ValueError):
+class CaseError(BadInputError):
     """A case that does not follow the reference format; the message names the key."""
 
 
@@ -179,20 +178,14 @@ def replay_case(arrays: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
 
 def _write_atomic(path: Path, result: Mapping[str, np.ndarray]) -> None:
     """Write ``result`` as .npz to a temporary file beside ``path``, then rename it over ``path``."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            np.savez(handle, **result)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_npz_atomic(path, result)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point; returns the exit code (0 ok, 2 bad input)."""
-    parser = argparse.ArgumentParser(
+    from cerebellum_lab.guards.arguments import OneLineArgumentParser
+
+    parser = OneLineArgumentParser(
         prog="cerebellum-lab-replay",
         description="Replay a NeMo reference case (.npz) with the cerebellum_lab engine.",
     )
@@ -210,18 +203,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not args.out.parent.is_dir():
         return fail(f"output folder {str(args.out.parent)!r} does not exist")
     try:
-        with np.load(args.case, allow_pickle=False) as npz:
-            present = set(npz.files)
-            # Copy only the input keys: the expected outputs are never touched.
-            arrays = {}
-            for key in INPUT_KEYS:
-                if key in present:
-                    try:
-                        arrays[key] = npz[key]
-                    except ValueError as exc:  # an object array, refused without pickle
-                        return fail(f"key {key!r} cannot be read without pickle ({exc})")
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        return fail(f"cannot read {str(args.case)!r} as a numpy .npz file: {exc}")
+        loaded = read_npz(args.case, {})
+    except FileFormatError as exc:
+        return fail(str(exc))
+    arrays = {key: loaded[key] for key in INPUT_KEYS if key in loaded}  # the expected outputs are never used
     try:
         result = replay_case(arrays)
     except CaseError as exc:

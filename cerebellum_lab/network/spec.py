@@ -22,10 +22,11 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from cerebellum_lab.errors import BadInputError
 from cerebellum_lab.network.arrays import MAX_ABS_WEIGHT, MAX_DELAY, MAX_STDP_WINDOW
 
 
-class SpecError(ValueError):
+class SpecError(BadInputError):
     """A network description that cannot be built; the message names the config key."""
 
     def __init__(self, key: str, problem: str):

@@ -36,7 +36,9 @@ class VelocityJointPlant:
 
     def saturate(self, command: np.ndarray) -> np.ndarray:
         """Scale the command so no joint exceeds the speed limit (keeps its direction in joint space)."""
-        u = np.nan_to_num(np.asarray(command, dtype=float), nan=0.0, posinf=0.0, neginf=0.0)
+        u = np.asarray(command, dtype=float)
+        if not np.all(np.isfinite(u)):  # a controller fault: never turned silently into "stand still"
+            raise FloatingPointError(f"the joint velocity command {u.tolist()} is not finite; the controller failed")
         peak = float(np.max(np.abs(u))) if u.size else 0.0
         return u * (self.speed_limit / peak) if peak > self.speed_limit else u
 

@@ -113,6 +113,13 @@ class PlanarUR3:
         theta = np.asarray(theta, dtype=float)
         return bool(np.all(theta >= self.lower + margin) and np.all(theta <= self.upper - margin))
 
+    def ik_or_raise(self, xy: np.ndarray, what: str) -> np.ndarray:
+        """``ik(xy)``, or a ValueError naming ``what`` (a point that has no joint angles in the range)."""
+        q = self.ik(xy)
+        if q is None:
+            raise ValueError(f"{what} ({float(xy[0]):.3f}, {float(xy[1]):.3f}) m has no joint angles inside the range")
+        return q
+
     def ik(self, xy: np.ndarray, theta0: np.ndarray | None = None, tol: float = 1e-10,
            max_iter: int = 50) -> np.ndarray | None:
         """Joint angles that put the marker at ``xy`` (Newton on the 2x2 Jacobian), or None.

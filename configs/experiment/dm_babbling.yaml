@@ -11,6 +11,8 @@ babbling_job:
   grade_at: [500, 1000, 3000]   # iterations at which the map is graded (on a copy: training is unchanged)
   grid: 7                        # joint-space grid points per joint for grading (5° inside the limits)
   directions: 8                  # task-space directions per grid point
+  grade_speed: 0.05              # m/s asked of the map when grading: the DM's coding.reference_speed, and
+                                 # cerebellum-lab-grade-dm's default --speed, so the two grades agree
   resume: null                   # a dm_checkpoint.npz of an interrupted run of the same config and seed
 
 hydra:

@@ -14,6 +14,7 @@ from cerebellum_lab.control.dm_training import (
     CheckpointError,
     load_checkpoint,
 )
+from cerebellum_lab.errors import FileFormatError
 from cerebellum_lab.experiments.dm_grade import grade_map, joint_grid
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.loading import load_network_spec
@@ -114,7 +115,7 @@ def test_mismatched_checkpoint_is_refused(robot, tmp_path) -> None:
     with pytest.raises(CheckpointError, match="cannot resume"):
         trainer(robot, 5, seed=1).resume(path)
     (tmp_path / "junk.npz").write_bytes(b"not a checkpoint")
-    with pytest.raises(CheckpointError, match="not a readable"):
+    with pytest.raises(FileFormatError, match="not an .npz archive"):
         load_checkpoint(tmp_path / "junk.npz", t.meta)
 
 

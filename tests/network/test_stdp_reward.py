@@ -46,3 +46,18 @@ def test_reward_per_postsynaptic_neuron(nemo_case_dir) -> None:
     assert changed.any()
     # reversed: the change has the opposite sign (floor rounding may differ by one unit of 2^-20)
     assert np.all(np.sign(weights[changed] - initial[changed]) == -np.sign(plus[changed] - initial[changed]))
+
+
+def test_a_reward_that_rounds_to_zero_in_fixed_point_is_refused(nemo_case_dir) -> None:
+    """A nonzero reward below NeMo's resolution (2^-20) would only clear the accumulators: refused."""
+    import pytest
+
+    case, neurons, synapses, stdp = _case(nemo_case_dir)
+    sim = Simulation(neurons, synapses, stdp)
+    sim.run(200, case["istim"][:200])
+    before = sim.weights.copy()
+    with pytest.raises(ValueError, match="rounds to 0"):
+        sim.apply_stdp(1e-7)
+    assert np.array_equal(sim.weights, before)
+    sim.apply_stdp(0.0)  # zero stays NeMo's "clear the accumulators"
+    assert np.array_equal(sim.weights, before)

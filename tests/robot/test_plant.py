@@ -14,8 +14,6 @@ def test_saturating_commands_never_leave_the_joint_range():
         plant.step(cmd, 0.08)
         assert np.all(plant.theta >= LOWER) and np.all(plant.theta <= UPPER)
         assert np.all(np.abs(plant.theta_dot) <= 1.0 + 1e-12)
-    plant.step(np.array([np.nan, np.inf]), 0.08)
-    assert np.all(np.isfinite(plant.theta))
 
 
 def test_speed_limit_keeps_the_command_direction():
@@ -31,3 +29,12 @@ def test_first_order_lag_is_exact():
     plant.step(u, dt)
     assert np.allclose(plant.theta_dot, u * (1 - np.exp(-dt / tau)))
     assert np.allclose(plant.theta - th0, u * dt - u * tau * (1 - np.exp(-dt / tau)))
+
+
+def test_a_non_finite_command_fails_loudly_instead_of_standing_still():
+    import pytest
+
+    plant = VelocityJointPlant(LOWER, UPPER, speed_limit=1.0, lag_time_constant=0.04, theta0=0.5 * (LOWER + UPPER))
+    for bad in ([np.nan, 0.0], [0.0, np.inf]):
+        with pytest.raises(FloatingPointError, match="not finite"):
+            plant.step(np.array(bad), 0.08)

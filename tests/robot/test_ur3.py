@@ -83,3 +83,10 @@ def test_ik_round_trip_and_workspace(robot):
         assert q_ik is not None and np.allclose(q_ik, q, atol=1e-8)
     assert robot.in_workspace(np.array([0.315, 0.175]), np.radians(5))
     assert not robot.in_workspace(np.array([0.9, 0.9]))
+
+
+def test_ik_or_raise_names_a_point_without_joint_angles(robot):
+    inside = robot.fk(0.5 * (robot.lower + robot.upper))
+    assert np.allclose(robot.fk(robot.ik_or_raise(inside, "target")), inside, atol=1e-8)
+    with pytest.raises(ValueError, match="the target .* has no joint angles"):
+        robot.ik_or_raise(np.array([5.0, 5.0]), "the target")

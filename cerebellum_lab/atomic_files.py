@@ -1,0 +1,59 @@
+"""Files written whole or not at all: a temporary file in the same folder, then ``os.replace``.
+
+A crash or a kill never leaves half a file, and a reader never sees one. The final file gets the
+mode any other file of the user gets (``0666`` less the umask), not ``mkstemp``'s private ``0600``.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+#: The mode of a new file under the user's umask (read when the process starts).
+FILE_MODE = 0o666 & ~_umask()
+
+
+def _temporary(path: Path, suffix: str) -> str:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
+    os.close(handle)
+    os.chmod(temporary, FILE_MODE)
+    return temporary
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    path = Path(path)
+    temporary = _temporary(path, ".tmp")
+    try:
+        with open(temporary, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+
+
+def write_npz_atomic(path: Path, arrays: Mapping[str, np.ndarray], compressed: bool = False) -> None:
+    """``np.savez`` (or ``savez_compressed``) into place; object arrays are refused (no pickle)."""
+    path = Path(path)
+    temporary = _temporary(path, ".tmp.npz")
+    try:
+        for key, value in arrays.items():
+            if np.asarray(value).dtype == object:
+                raise TypeError(f"{key}: object arrays need pickle; store numbers or strings")
+        (np.savez_compressed if compressed else np.savez)(temporary, **arrays)
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)

@@ -1,0 +1,158 @@
+"""Every check a ``cerebellum-lab`` job needs before it starts, cheap enough to run for every job of a sweep.
+
+The preflight (``cerebellum_lab.guards.preflight``) calls :func:`check_job` on each job's plain
+config before Hydra creates a folder; the job itself calls it again (a programmatic caller gets the
+same checks). Order: the values (types, ranges, finiteness), then the memory and time the config
+implies (before anything large is built), then the geometry (targets inside the workspace, the
+workspace inside the camera image). Nothing here writes a file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from typing import Any
+
+import numpy as np
+
+from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.experiments.build import build_camera, build_plan, build_robot
+from cerebellum_lab.experiments.validate import (
+    check_camera_view,
+    validate_controller,
+    validate_robot,
+    validate_seed,
+    validate_task_values,
+)
+from cerebellum_lab.guards.resources import Footprint, limits_from_config
+from cerebellum_lab.network.footprint import footprint
+from cerebellum_lab.network.spec import network_spec_from_config
+
+JOBS = ("servo", "dm_babbling", "paper")
+#: Mappings whose keys a job checks itself, so ``+<mapping>.<key>=`` may add one (paper.held_out takes
+#: any task key; validate_paper_config refuses the others).
+OPEN_MAPPINGS = ("paper.held_out",)
+#: Python and plant cost of one control period without networks (measured: ~0.1 ms, jacobian).
+SECONDS_PER_PERIOD = 3e-4
+#: Memory kept per control period (true path, camera reading, target, joint angles) and per goal.
+BYTES_PER_PERIOD = 1_000
+BYTES_PER_GOAL = 2_000
+#: A delay line keeps one small array per period of delay (camera: 2 values, encoders: 4).
+BYTES_PER_DELAY_PERIOD = 150
+
+
+def networks_in(config: Any, path: str = "") -> Iterator[tuple[str, Mapping[str, Any]]]:
+    """Every network description (a mapping with populations and projections) in a plain config."""
+    if isinstance(config, Mapping):
+        if "populations" in config and "projections" in config:
+            yield path, config
+            return
+        for key, value in config.items():
+            yield from networks_in(value, f"{path}.{key}" if path else str(key))
+
+
+def add_networks(plain: Mapping[str, Any], steps: float, fp: Footprint,
+                 duration: tuple[str, Any] | None = None) -> float:
+    """Add each network's memory and the time of ``steps`` simulated steps; returns seconds per step.
+
+    ``duration`` (key, value): the config key that sets how long the networks run, named when the time
+    is too long (the network's size is named when its memory is).
+    """
+    per_step = 0.0
+    for path, node in networks_in({k: v for k, v in plain.items() if k not in ("hydra", "paper")}):
+        spec = network_spec_from_config(node, path)
+        size = footprint(spec)
+        biggest = max(spec.populations, key=lambda name: spec.populations[name].size)
+        key = f"{path}.populations.{biggest}.assembly_size"
+        what = f"{path}: {size.neurons} neurons, {size.synapses} synapses"
+        fp.add_memory(key, spec.populations[biggest].assembly_size, size.peak_bytes, what)
+        time_key, time_value = duration or (key, spec.populations[biggest].assembly_size)
+        fp.add_time(time_key, time_value, size.seconds_per_step * steps, f"{what}, {steps:.3g} steps")
+        per_step += size.seconds_per_step
+    return per_step
+
+
+def _goals(t: Mapping[str, Any]) -> tuple[str, float]:
+    """The key that sets the number of goals, and that number."""
+    if t["name"] == "radial":
+        per_target = 2 if t["return_mode"] == "servo" else 1
+        key = "task.n_targets" if t["n_targets"] >= t["repetitions"] else "task.repetitions"
+        return key, float(t["n_targets"]) * float(t["repetitions"]) * per_target
+    if t["name"] == "contour":
+        return "task.n_points", float(t["n_points"])
+    return "task.n_targets", float(t["n_targets"])
+
+
+def add_servo(plain: Mapping[str, Any], fp: Footprint) -> None:
+    """Memory and time of one closed-loop run of ``plain``'s task (an upper bound: every goal times out)."""
+    r, t = plain["robot"], plain["task"]
+    key, goals = _goals(t)
+    value = t[key.split(".")[1]]
+    dt = float(r["control_period"])
+    periods = goals * (float(t["timeout_s"]) / dt + 1.0)
+    fp.add_memory(key, value, goals * BYTES_PER_GOAL + periods * BYTES_PER_PERIOD, f"{goals:.3g} goals")
+    fp.add_memory("robot.camera.delay", r["camera"]["delay"], (float(r["camera"]["delay"]) + 1) *
+                  BYTES_PER_DELAY_PERIOD, "the camera's delay line")
+    fp.add_memory("robot.encoder.delay", r["encoder"]["delay"], (float(r["encoder"]["delay"]) + 1) *
+                  BYTES_PER_DELAY_PERIOD, "the encoders' delay line")
+    steps = periods * max(1.0, round(dt * 1000.0)) * 2.0  # a cerebellum runs its network twice per period
+    fp.add_time(key, value, periods * SECONDS_PER_PERIOD, f"{periods:.3g} control periods")
+    add_networks(plain, steps, fp, (key, value))
+
+
+def check_servo_values(plain: Mapping[str, Any]) -> None:
+    validate_robot(plain["robot"])
+    validate_task_values(plain["task"])
+    validate_controller(plain["controller"])
+
+
+def check_geometry(plain: Mapping[str, Any]) -> None:
+    """The task's targets and paths inside the workspace, and the workspace inside the image."""
+    r = plain["robot"]
+    robot = build_robot(r)
+    check_camera_view(robot, build_camera(r, robot, int(plain["seed"])))
+    build_plan(plain["task"], robot, int(plain["seed"]), float(np.radians(r["workspace_margin_deg"])))
+
+
+#: Switches of every job: each must be true or false (an untyped "maybe" would read as true).
+SWITCHES = ("figures", "progress", "log_mcap")
+
+
+def check_switches(plain: Mapping[str, Any]) -> None:
+    for key in SWITCHES:
+        if key in plain and not isinstance(plain[key], bool):
+            raise ConfigError(key, plain[key], "must be true or false")
+
+
+def check_job(plain: Mapping[str, Any]) -> None:
+    """Refuse (BadInputError naming the key) anything in ``plain`` that the job would fail on."""
+    validate_seed(plain.get("seed"))
+    check_switches(plain)
+    limits = limits_from_config(plain.get("limits"))
+    job = plain.get("job", "servo")
+    if job not in JOBS:
+        raise ConfigError("job", job, f"choose one of {', '.join(JOBS)}")
+    fp = Footprint()
+    if job == "dm_babbling":
+        from cerebellum_lab.experiments.dm_babbling import check_babbling_job
+
+        iterations = check_babbling_job(plain)
+        validate_robot(plain["robot"])
+        steps = iterations * max(1.0, round(float(plain["robot"]["control_period"]) * 1000.0))
+        fp.add_time("controller.babbling.iterations", iterations, iterations * SECONDS_PER_PERIOD, "babbling")
+        add_networks(plain, steps, fp, ("controller.babbling.iterations", iterations))
+        fp.check(limits)
+        return
+    if job == "paper":
+        from cerebellum_lab.experiments.paper import held_out_config, validate_paper_config
+
+        paper = validate_paper_config(plain)
+        check_servo_values(plain)
+        add_servo(plain, fp)
+        fp.check(limits)
+        check_geometry(plain)
+        check_geometry(held_out_config(plain, paper))
+        return
+    check_servo_values(plain)
+    add_servo(plain, fp)
+    fp.check(limits)
+    check_geometry(plain)

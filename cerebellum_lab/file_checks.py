@@ -1,0 +1,93 @@
+"""Readers that check what they read: format, version, keys, dtypes and shapes, in one line per fault.
+
+A file a user points at may be anything: a ``.npy`` named ``.npz``, a truncated download, an array of
+the wrong shape, another program's archive. Each reader here refuses such a file with a
+:class:`~cerebellum_lab.errors.FileFormatError` that names the file and what is wrong with it, before
+anything is built from it — and never unpickles (``allow_pickle=False``).
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cerebellum_lab.errors import FileFormatError
+
+#: ``{key: (dtype kinds, ndim)}``: kinds as numpy's ``dtype.kind`` letters (``"f"`` float, ``"iu"``
+#: integer, ``"U"`` text, ``"b"`` bool); ndim ``None`` for any.
+ArraySchema = Mapping[str, tuple[str, int | None]]
+
+
+def read_npz(path: str | Path, schema: ArraySchema, *, max_bytes: float | None = None) -> dict[str, np.ndarray]:
+    """The arrays of the ``.npz`` at ``path``, each checked against ``schema`` (extra keys are kept).
+
+    ``max_bytes`` refuses an archive whose arrays would unpack to more than that (a crafted header).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileFormatError(path, "no such file")
+    if not zipfile.is_zipfile(path):
+        raise FileFormatError(path, "not an .npz archive (not a zip file; a .npy or a truncated file?)")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if not isinstance(data, np.lib.npyio.NpzFile):
+                raise FileFormatError(path, "not an .npz archive")
+            with zipfile.ZipFile(path) as archive:
+                unpacked = sum(info.file_size for info in archive.infolist())
+            if max_bytes is not None and unpacked > max_bytes:
+                raise FileFormatError(path, f"unpacks to {unpacked / 1e9:.3g} GB, more than {max_bytes / 1e9:.3g} GB")
+            missing = sorted(set(schema) - set(data.files))
+            if missing:
+                raise FileFormatError(path, f"lacks the arrays {missing} (it has {sorted(data.files)})")
+            arrays = {key: data[key] for key in data.files}
+    except FileFormatError:
+        raise
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
+        raise FileFormatError(path, f"cannot be read as an .npz archive ({type(error).__name__}: "
+                              f"{str(error).splitlines()[0] if str(error) else ''})") from None
+    for key, (kinds, ndim) in schema.items():
+        array = arrays[key]
+        if array.dtype.kind not in kinds:
+            raise FileFormatError(path, f"array {key!r} has dtype {array.dtype}; expected kind {kinds!r}")
+        if ndim is not None and array.ndim != ndim:
+            raise FileFormatError(path, f"array {key!r} has shape {array.shape}; expected {ndim} dimension(s)")
+    return arrays
+
+
+def require_shape(path: str | Path, arrays: Mapping[str, np.ndarray], key: str, shape: tuple[int, ...]) -> None:
+    if arrays[key].shape != tuple(shape):
+        raise FileFormatError(path, f"array {key!r} has shape {arrays[key].shape}; this config needs {tuple(shape)}")
+
+
+def json_text(path: str | Path, arrays: Mapping[str, np.ndarray], key: str) -> Any:
+    """A JSON document stored as a 0-d text array (a checkpoint's ``meta``)."""
+    try:
+        return json.loads(str(arrays[key]))
+    except (json.JSONDecodeError, KeyError) as error:
+        raise FileFormatError(path, f"array {key!r} is not valid JSON ({error})") from None
+
+
+def read_json(path: str | Path, what: str = "JSON file") -> Any:
+    path = Path(path)
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileFormatError(path, "no such file") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise FileFormatError(path, f"not a readable {what} ({type(error).__name__}: {error})") from None
+
+
+def inside(folder: str | Path, relative: Any, key: str) -> Path:
+    """``folder / relative``, refused unless it stays inside ``folder`` (a path read from a file)."""
+    folder = Path(folder).resolve()
+    if not isinstance(relative, str) or not relative:
+        raise FileFormatError(folder, f"{key} is {relative!r}; expected a path inside the folder")
+    target = (folder / relative).resolve()
+    if target != folder and folder not in target.parents:
+        raise FileFormatError(folder, f"{key} = {relative!r} points outside the run folder")
+    return target

@@ -1,0 +1,77 @@
+"""SIGINT / SIGTERM ask a run to stop at the next safe point, where it keeps what it has done.
+
+The handler only sets a flag: the loops (a control period, a babbling iteration) poll it through a
+``should_stop`` callable and end cleanly, so a checkpoint is written whole, the MCAP log is finished
+and the summary says ``interrupted``. A second signal stops at once (Python's default behaviour).
+The exit codes are the shell's: 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from types import FrameType
+
+
+class RunInterruptedError(Exception):
+    """Raised after a run stopped at a safe point because of a signal; ``kept`` says what was saved."""
+
+    def __init__(self, signum: int, kept: str = "nothing was saved"):
+        super().__init__(f"interrupted by {signal.Signals(signum).name}")
+        self.signum, self.kept = signum, kept
+
+    @property
+    def signal_name(self) -> str:
+        return signal.Signals(self.signum).name
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + self.signum
+
+
+class StopRequest:
+    """The flag the signal handlers set; ``bool(request)`` is True once a stop was asked for."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+
+    def __bool__(self) -> bool:
+        return self.signum is not None
+
+    def __call__(self) -> bool:  # usable as a ``should_stop`` callable
+        return self.signum is not None
+
+    @property
+    def signal_name(self) -> str | None:
+        return signal.Signals(self.signum).name if self.signum is not None else None
+
+    def raise_if_set(self, kept: str) -> None:
+        if self.signum is not None:
+            raise RunInterruptedError(self.signum, kept)
+
+
+#: The process's stop request (a run polls it; tests may set ``signum`` directly).
+STOP = StopRequest()
+
+
+def _handler(signum: int, frame: FrameType | None) -> None:
+    if STOP.signum is not None:  # a second signal: stop now
+        signal.signal(signum, signal.SIG_DFL)
+        raise KeyboardInterrupt
+    STOP.signum = signum
+
+
+@contextmanager
+def stop_at_safe_points() -> Iterator[StopRequest]:
+    """Install the handlers for SIGINT and SIGTERM for the duration (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield STOP
+        return
+    previous = {s: signal.signal(s, _handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield STOP
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)

@@ -1,0 +1,98 @@
+"""Bad input → one line on stderr and exit code 2; an interrupt → one line and exit 130 / 143.
+
+Hydra prints its own multi-line reports (or a traceback) for a failed job. The project's entry points
+instead set ``HYDRA_FULL_ERROR=1`` so every error reaches them as an exception, and turn the ones that
+come from bad input — a :class:`~cerebellum_lab.errors.BadInputError`, an OmegaConf/Hydra composition
+error, a YAML file that does not parse — into a single line that names the config key (or the file)
+and what is allowed. Anything else is a bug and keeps its full traceback.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import TypeVar
+
+import yaml
+from hydra.errors import HydraException
+from omegaconf.errors import OmegaConfBaseException
+
+from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE, BadInputError
+from cerebellum_lab.guards.interrupt import RunInterruptedError
+from cerebellum_lab.guards.run_folder import remove_unfinished
+
+T = TypeVar("T")
+
+BAD_INPUT_TYPES: tuple[type[BaseException], ...] = (BadInputError, OmegaConfBaseException, HydraException,
+                                                     yaml.YAMLError)
+
+#: Lines of OmegaConf's messages that are context, not the error (and its unformatted templates).
+_NOISE = ("full_key:", "object_type=", "reference_type=", "$VALUE", "$KEY", "$FULL_KEY", "$OBJECT_TYPE")
+
+
+def _yaml_line(error: yaml.YAMLError) -> str:
+    """``file:line:column: problem`` for a YAML error (PyYAML prints a multi-line context)."""
+    mark = getattr(error, "problem_mark", None) or getattr(error, "context_mark", None)
+    problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+    context = getattr(error, "context", None)
+    where = f"{mark.name}:{mark.line + 1}:{mark.column + 1}" if mark is not None else "YAML"
+    text = f"{context} {problem}" if context and "duplicate" in str(problem) else str(problem)
+    return f"{where}: invalid YAML ({text.strip()})"
+
+
+def one_line(error: BaseException, prog: str = "error") -> str:
+    """A single line describing ``error`` and, where OmegaConf knows it, the full config key."""
+    full_key = None
+    chain: list[BaseException] = []
+    current: BaseException | None = error
+    while current is not None and current not in chain:
+        chain.append(current)
+        full_key = full_key or getattr(current, "full_key", None)
+        current = current.__cause__ or current.__context__
+    yaml_errors = [e for e in chain if isinstance(e, yaml.YAMLError)]
+    if yaml_errors:
+        text = _yaml_line(yaml_errors[0])
+    else:
+        lines: list[str] = []
+        for item in chain:
+            for line in str(item).splitlines():
+                line = line.strip()
+                if line and not any(n in line for n in _NOISE) and line not in lines:
+                    lines.append(line)
+        text = "; ".join(lines) or type(error).__name__
+        text = text.replace(":;", ":").replace("\t", "")
+        if text.startswith("Error merging override "):  # Hydra: "Error merging override k=v; <why>"
+            override, _, why = text[len("Error merging override "):].partition("; ")
+            text = f"{override}: {why}" if why else override
+        elif full_key and not text.startswith(f"{full_key}"):
+            text = f"{full_key}: {text}"
+    return f"{prog}: error: {text}"
+
+
+@contextmanager
+def bad_input_exits(prog: str = "error", run_folder: Path | None = None) -> Iterator[None]:
+    """Inside a job: bad input → one line and exit code 2 (``run_folder`` removed if still empty);
+    an interrupt → one line naming what was kept, and exit code 130 (SIGINT) or 143 (SIGTERM).
+
+    Hydra logs "Error executing job with overrides …" for any exception a job raises; a SystemExit
+    passes through without that line.
+    """
+    try:
+        yield
+    except BAD_INPUT_TYPES as error:
+        print(one_line(error, prog), file=sys.stderr, flush=True)
+        remove_unfinished(run_folder)
+        raise SystemExit(BAD_INPUT_EXIT_CODE) from None
+    except RunInterruptedError as stop:
+        print(f"{prog}: interrupted by {stop.signal_name}; {stop.kept}", file=sys.stderr, flush=True)
+        raise SystemExit(stop.exit_code) from None
+
+
+def run_with_clear_errors(entry: Callable[[], T], prog: str = "error") -> T:
+    """Run an entry point; bad input → one line on stderr (``<prog>: error: …``) and exit code 2."""
+    os.environ.setdefault("HYDRA_FULL_ERROR", "1")
+    with bad_input_exits(prog):
+        return entry()

@@ -1,0 +1,181 @@
+"""Check every job of a Hydra command before Hydra starts: nothing is written for a refused input.
+
+Hydra creates the run folder, writes ``.hydra/*.yaml`` into it and only then calls the task function,
+so a refusal inside the job is too late: it leaves a half-made folder, and with an explicit
+``hydra.run.dir=<an earlier run>`` it has already overwritten that run's files. The preflight runs
+before: it composes the config of every job the command would launch (the basic sweeper's expansion
+of ``-m`` sweeps, ``hydra.sweeper.params`` of an experiment file included) with Hydra's compose API,
+refuses a key that an ``+key=`` override invents, hands each job's plain config to the command's own
+``check`` (types, ranges, geometry, memory and time), and only then claims a fresh run folder
+(:mod:`cerebellum_lab.guards.run_folder`) that it gives to Hydra as ``hydra.run.dir`` (or
+``hydra.sweep.dir``). Informational calls (``--help``, ``--cfg``, ``--info``, shell completion) pass
+through unchecked: they run nothing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hydra import compose, initialize_config_dir
+from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import DictConfig, OmegaConf
+
+from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.guards.run_folder import claim_run_folder
+
+#: Hydra flags that only print something; the command runs no job.
+_INFORMATIONAL = {"-h", "--help", "--hydra-help", "--version", "-c", "--cfg", "-i", "--info", "-sc",
+                  "--shell-completion", "--experimental-rerun", "-p", "--package", "--resolve"}
+#: Hydra flags followed by a value.
+_WITH_VALUE = {"-cp", "--config-path", "-cn", "--config-name", "-cd", "--config-dir"}
+#: Characters a run folder given to Hydra cannot hold (they would need escaping in its grammar).
+_UNSAFE_PATH_CHARACTERS = set("'\"$\\,=[]{}()")
+
+
+@dataclass
+class HydraArgv:
+    """A Hydra command line split into flags and overrides."""
+
+    flags: list[str] = field(default_factory=list)
+    overrides: list[str] = field(default_factory=list)
+    multirun: bool = False
+    informational: bool = False
+    config_name: str | None = None
+    config_dir: str | None = None
+
+
+def split_argv(argv: Sequence[str]) -> HydraArgv:
+    parsed = HydraArgv()
+    items = list(argv)
+    i = 0
+    while i < len(items):
+        item = items[i]
+        name, has_value, value = item.partition("=") if item.startswith("--") else (item, False, "")
+        if item.startswith("-") and not item.startswith("--") and "=" in item:
+            name = item  # a short flag never carries "=value"
+        if not item.startswith("-"):
+            parsed.overrides.append(item)
+        elif name in ("-m", "--multirun"):
+            parsed.multirun = True
+            parsed.flags.append(item)
+        elif name in _INFORMATIONAL:
+            parsed.informational = True
+            parsed.flags.append(item)
+        elif name in _WITH_VALUE:
+            if not has_value:
+                i += 1
+                value = items[i] if i < len(items) else ""
+                parsed.flags.extend([item, value])
+            else:
+                parsed.flags.append(item)
+            if name in ("-cn", "--config-name"):
+                parsed.config_name = value
+            elif name in ("-cd", "--config-dir"):
+                parsed.config_dir = value
+        else:
+            parsed.flags.append(item)
+        i += 1
+    return parsed
+
+
+def _is_group(key: str) -> bool:
+    return bool(GlobalHydra.instance().config_loader().get_group_options(key.replace(".", "/")))
+
+
+def check_added_keys(config_name: str, job: list[str], parser: OverridesParser | None = None,
+                     open_mappings: Sequence[str] = ()) -> None:
+    """Refuse ``+key=value`` for a key the config does not have, unless its parent is a table of entries
+    (``network.populations``: a new population is a new entry; ``task``: a new key is a typo) or one of
+    ``open_mappings`` (mappings whose keys the job checks itself, e.g. ``paper.held_out``)."""
+    parser = parser or OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
+    parsed = parser.parse_overrides(job)
+    adds = [o for o in parsed if (o.is_add() or o.is_force_add()) and not o.key_or_group.startswith("hydra")
+            and not _is_group(o.key_or_group)]
+    if not adds:
+        return
+    base = compose(config_name, [o.input_line for o in parsed if o not in adds and not o.is_delete()])
+    for override in adds:
+        key = override.key_or_group
+        if OmegaConf.select(base, key, default=_ABSENT) is not _ABSENT:
+            continue
+        parent_key, _, leaf = key.rpartition(".")
+        if parent_key in open_mappings:
+            continue
+        parent = OmegaConf.select(base, parent_key) if parent_key else base
+        if isinstance(parent, DictConfig) and len(parent) and all(
+                isinstance(parent._get_node(k), DictConfig) for k in parent):
+            continue  # a table of named entries: adding one is allowed (the entry is checked by its schema)
+        known = sorted(str(k) for k in parent) if isinstance(parent, DictConfig) else []
+        where = parent_key or "the config"
+        allowed = f"unknown key; {where} has: {', '.join(known)}" if known else f"unknown key; {where} has no keys"
+        raise ConfigError(key, override.get_value_element_as_str(), allowed)
+
+
+_ABSENT = object()
+
+
+def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser) -> tuple[DictConfig, list[list[str]]]:
+    """The base config (with the hydra node) and every job's override list, as the basic sweeper makes them."""
+    parsed = parser.parse_overrides(argv.overrides)
+    fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
+    base = compose(config_name, fixed, return_hydra_config=True)
+    if not argv.multirun:
+        if any(o.is_sweep_override() for o in parsed):
+            sweep = next(o for o in parsed if o.is_sweep_override())
+            raise ConfigError(sweep.key_or_group, sweep.input_line.partition("=")[2],
+                              "a list of values is a sweep: add -m (--multirun), or give one value")
+        return base, [argv.overrides]
+    target = str(OmegaConf.select(base, "hydra.sweeper._target_", default=""))
+    params = OmegaConf.select(base, "hydra.sweeper.params", default=None) or {}
+    arguments = [f"{k}={v}" for k, v in params.items()] + list(argv.overrides)
+    if not target.endswith("BasicSweeper"):
+        return base, [fixed]  # another sweeper chooses its own jobs: check the fixed part
+    batches = BasicSweeper.split_arguments(parser.parse_overrides(arguments), None)
+    return base, [list(job) for batch in batches for job in batch]
+
+
+def _safe_path(key: str, path: Path) -> str:
+    if _UNSAFE_PATH_CHARACTERS & set(str(path)):
+        characters = "".join(sorted(_UNSAFE_PATH_CHARACTERS))
+        raise ConfigError(key, str(path), f"a run folder path cannot contain any of {characters}")
+    return str(path)
+
+
+def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Callable[[dict[str, Any]], None],
+              job_name: str, open_mappings: Sequence[str] = ()) -> list[str]:
+    """Check every job of ``argv``; claim its run (or sweep) folder; return the argv to give Hydra.
+
+    Raises a ``BadInputError`` (or Hydra's/OmegaConf's composition error) for the first bad job,
+    before anything is written.
+    """
+    args = split_argv(argv)
+    if args.informational:
+        return list(argv)
+    name = args.config_name or config_name
+    overrides = list(args.overrides)
+    search = [f"hydra.searchpath=[file://{Path(args.config_dir).absolute()}]"] if args.config_dir else []
+    args.overrides = overrides + search
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(str(Path(config_dir).absolute()), version_base="1.3", job_name=job_name):
+        parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
+        base, jobs = _job_configs(name, args, parser)
+        for job in jobs:
+            check_added_keys(name, job, parser, open_mappings)
+            config = compose(name, job, return_hydra_config=True)
+            HydraConfig.instance().set_config(config)
+            job_part = OmegaConf.masked_copy(config, [k for k in config if k != "hydra"])
+            check(OmegaConf.to_container(job_part, resolve=True))  # type: ignore[arg-type]
+        HydraConfig.instance().set_config(base)
+        key = "hydra.sweep.dir" if args.multirun else "hydra.run.dir"
+        folder = Path(str(OmegaConf.select(base, key)))
+    explicit = any(o.partition("=")[0].lstrip("+") == key for o in overrides)
+    claimed = claim_run_folder(_safe_path(key, folder.absolute()), key, explicit=explicit)
+    kept = [o for o in overrides if o.partition("=")[0].lstrip("+") != key]
+    return [*args.flags, *kept, f"{key}={_safe_path(key, claimed)}"]
+

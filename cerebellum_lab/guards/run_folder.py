@@ -1,0 +1,146 @@
+"""Run folders that are never reused: claimed atomically before any work, removed again if refused.
+
+A run's folder is created with ``os.mkdir`` — atomic on every file system the project targets — so
+two runs started in the same instant (two processes, two machines on a shared disk) can never share
+one: the second finds the name taken and takes the next free one (``<name>-1``, ``<name>-2``, …).
+An explicit ``hydra.run.dir`` is used as given if it does not exist yet (or is an empty folder) and
+refused if it holds anything. Writability is proved by writing and removing a probe file, which also
+holds for root, for whom ``os.access`` always says yes.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import shutil
+from pathlib import Path
+
+from cerebellum_lab.errors import ConfigError
+
+#: Files a refused job may leave that are not results (Hydra's bookkeeping, logs, the resolved config).
+_NOT_RESULTS = (".hydra", "multirun.yaml", "config.yaml")
+
+#: Folder claimed in this process → the topmost folder the claim had to create (removed on refusal).
+_CREATED: dict[Path, Path] = {}
+
+
+def holds_results(folder: Path) -> bool:
+    """Whether ``folder`` holds anything but Hydra's bookkeeping, logs and the resolved config."""
+    for entry in folder.iterdir():
+        if entry.name in _NOT_RESULTS or (entry.suffix == ".log" and entry.is_file()):
+            continue
+        return True
+    return False
+
+
+def remove_unfinished(folder: Path | None) -> None:
+    """Undo the run folder of a refused job, unless it holds a result (then it is left as it is).
+
+    A folder this process claimed goes with the parents the claim created; a sweep's job folder
+    goes; a folder the user made beforehand stays, emptied of what the refused job put there.
+    """
+    if folder is None or not folder.is_dir() or holds_results(folder):
+        return
+    folder = folder.resolve()
+    if folder in _CREATED or (folder.parent / "multirun.yaml").is_file():
+        remove_tree(folder)
+        return
+    for entry in folder.iterdir():
+        shutil.rmtree(entry, ignore_errors=True) if entry.is_dir() else entry.unlink(missing_ok=True)
+
+
+def remove_tree(folder: Path) -> None:
+    """Remove ``folder`` and, if this process created them for it, its now empty parents."""
+    folder = folder.resolve()
+    shutil.rmtree(folder, ignore_errors=True)
+    top = _CREATED.pop(folder, None)
+    if top is None:
+        return
+    parent = folder.parent
+    while top in (parent, *parent.parents) and parent.is_dir() and not any(parent.iterdir()):
+        parent.rmdir()
+        if parent == top:
+            break
+        parent = parent.parent
+
+
+def _describe(error: OSError) -> str:
+    if error.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
+        return "cannot write there (permission denied or read-only)"
+    if error.errno == errno.ENOTDIR:
+        return "a part of the path is a file, not a folder"
+    if error.errno == errno.ENOSPC:
+        return "no space left on the device"
+    return error.strerror or str(error)
+
+
+def _missing_parents(path: Path) -> list[Path]:
+    missing = []
+    for p in (path, *path.parents):
+        if p.exists():
+            if not p.is_dir():
+                raise NotADirectoryError(errno.ENOTDIR, "not a folder", str(p))
+            break
+        missing.append(p)
+    return missing
+
+
+def _probe_writable(folder: Path) -> None:
+    probe = folder / ".cerebellum_lab_write_probe"
+    with open(probe, "w", encoding="utf-8") as f:
+        f.write("probe")
+    probe.unlink()
+
+
+def claim_run_folder(path: str | Path, key: str = "hydra.run.dir", explicit: bool = False) -> Path:
+    """Create a fresh, writable run folder at ``path`` (or the next free ``path-<n>``) and return it.
+
+    ``explicit``: the user named the folder, so it is used as given or refused, never renamed.
+    Raises ConfigError (naming ``key``) when the folder cannot be made or written.
+    """
+    path = Path(path).expanduser().absolute()
+    try:
+        missing = _missing_parents(path.parent)
+        if explicit and path.exists():
+            if not path.is_dir():
+                raise ConfigError(key, str(path), "is a file; give a folder that does not exist yet")
+            if any(path.iterdir()):
+                raise ConfigError(key, str(path), "already holds files (an earlier run?); a run folder is never "
+                                  "reused: give a new folder")
+            _probe_writable(path)
+            return path
+        path.parent.mkdir(parents=True, exist_ok=True)
+        candidate, n = path, 0
+        while True:
+            try:
+                os.mkdir(candidate)
+                break
+            except FileExistsError:
+                if explicit:
+                    raise ConfigError(key, str(path), "was taken by another run just now; give a new folder") from None
+                n += 1
+                candidate = path.with_name(f"{path.name}-{n}")
+        try:
+            _probe_writable(candidate)
+        except OSError:
+            candidate.rmdir()
+            raise
+    except OSError as error:
+        raise ConfigError(key, str(path), _describe(error)) from None
+    top = missing[-1] if missing else candidate
+    _CREATED[candidate.resolve()] = top.resolve() if top.exists() else candidate.resolve()
+    return candidate
+
+
+def check_output_folder(path: str | Path, key: str) -> Path:
+    """An output folder (``--out``) that exists or can be made, and can be written; checked before any work."""
+    path = Path(path).expanduser().absolute()
+    if path.exists() and not path.is_dir():
+        raise ConfigError(key, str(path), "is a file; give a folder")
+    try:
+        _missing_parents(path)
+        path.mkdir(parents=True, exist_ok=True)
+        _probe_writable(path)
+    except OSError as error:
+        raise ConfigError(key, str(path), _describe(error)) from None
+    return path

@@ -1,0 +1,204 @@
+# The bad-input corpus: every case must be refused with exit code 2, exactly one line on stderr, no
+# traceback, the given key (a substring) named in that line, nothing on disk changed and no new
+# folder. Run by tests/bad_input/test_corpus.py, each case in its own empty folder (the command's
+# working directory, so its default run folders would land there).
+#
+#   id:    a name for the case
+#   prog:  the console script (cerebellum-lab, -network, -paper, -grade-dm, -report, -replay)
+#   args:  its arguments; {name} is replaced by the path of the file or folder `make` made as name
+#   make:  files to make first, {name: maker} (makers in tests/bad_input/makers.py)
+#   key:   what the one line must name
+#
+# Categories: run folders (data loss), types and ranges, geometry, resources, files, filesystem,
+# sweeps, argument errors.
+
+# --- run folders: never reused, never overwritten -----------------------------------------------
+- {id: run_dir_earlier_run, prog: cerebellum-lab, make: {old: earlier_run}, args: ["hydra.run.dir={old}"], key: hydra.run.dir}
+- {id: network_run_dir_earlier_run, prog: cerebellum-lab-network, make: {old: earlier_run}, args: ["hydra.run.dir={old}"], key: hydra.run.dir}
+- {id: run_dir_is_a_file, prog: cerebellum-lab, make: {f: text_file}, args: ["hydra.run.dir={f}"], key: hydra.run.dir}
+- {id: run_dir_under_a_file, prog: cerebellum-lab, make: {f: text_file}, args: ["hydra.run.dir={f}/run"], key: hydra.run.dir}
+- {id: network_run_dir_under_a_file, prog: cerebellum-lab-network, make: {f: text_file}, args: ["hydra.run.dir={f}/run"], key: hydra.run.dir}
+- {id: run_dir_unwritable, prog: cerebellum-lab, args: ["hydra.run.dir=/sys/cerebellum_lab_run"], key: hydra.run.dir}
+- {id: network_run_dir_unwritable, prog: cerebellum-lab-network, args: ["hydra.run.dir=/sys/cerebellum_lab_run"], key: hydra.run.dir}
+- {id: sweep_dir_earlier_sweep, prog: cerebellum-lab, make: {old: earlier_sweep}, args: ["-m", "seed=0,1", "hydra.sweep.dir={old}"], key: hydra.sweep.dir}
+- {id: sweep_dir_under_a_file, prog: cerebellum-lab, make: {f: text_file}, args: ["-m", "seed=0,1", "hydra.sweep.dir={f}/sweep"], key: hydra.sweep.dir}
+- {id: run_dir_with_quote, prog: cerebellum-lab, args: ["hydra.run.dir='it''s'"], key: hydra.run.dir}
+- {id: paper_out_earlier_run, prog: cerebellum-lab-paper, make: {old: earlier_run}, args: ["--out", "{old}"], key: "--out"}
+- {id: paper_out_is_a_file, prog: cerebellum-lab-paper, make: {f: text_file}, args: ["--out", "{f}"], key: "--out"}
+- {id: grade_out_is_a_file, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint, f: text_file}, args: ["{c}", "--out", "{f}"], key: "--out"}
+- {id: grade_out_under_a_file, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint, f: text_file}, args: ["{c}", "--out", "{f}/grades"], key: "--out"}
+- {id: grade_out_unwritable, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--out", "/sys/cerebellum_lab_grades"], key: "--out"}
+- {id: report_out_is_a_file, prog: cerebellum-lab-report, make: {run: paper_run, f: text_file}, args: ["{run}", "--out", "{f}"], key: "--out"}
+- {id: replay_out_folder_missing, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}", "--out", "nowhere/result.npz"], key: "nowhere"}
+
+# --- types and ranges ------------------------------------------------------------------------------
+- {id: seed_text, prog: cerebellum-lab, args: [seed=abc], key: seed}
+- {id: seed_fraction, prog: cerebellum-lab, args: [seed=1.5], key: seed}
+- {id: seed_negative, prog: cerebellum-lab, args: [seed=-1], key: seed}
+- {id: seed_null, prog: cerebellum-lab, args: [seed=null], key: seed}
+- {id: seed_bool, prog: cerebellum-lab, args: [seed=true], key: seed}
+- {id: network_seed_text, prog: cerebellum-lab-network, args: [seed=abc], key: seed}
+- {id: camera_delay_fraction, prog: cerebellum-lab, args: [robot.camera.delay=1.5], key: robot.camera.delay}
+- {id: camera_delay_negative, prog: cerebellum-lab, args: [robot.camera.delay=-1], key: robot.camera.delay}
+- {id: camera_delay_text, prog: cerebellum-lab, args: [robot.camera.delay=abc], key: robot.camera.delay}
+- {id: encoder_delay_negative, prog: cerebellum-lab, args: [robot.encoder.delay=-2], key: robot.encoder.delay}
+- {id: control_period_zero, prog: cerebellum-lab, args: [robot.control_period=0], key: robot.control_period}
+- {id: control_period_nan, prog: cerebellum-lab, args: [robot.control_period=nan], key: robot.control_period}
+- {id: speed_limit_inf, prog: cerebellum-lab, args: [robot.speed_limit=inf], key: robot.speed_limit}
+- {id: lag_negative, prog: cerebellum-lab, args: [robot.lag_time_constant=-1], key: robot.lag_time_constant}
+- {id: margin_nan, prog: cerebellum-lab, args: [robot.workspace_margin_deg=nan], key: robot.workspace_margin_deg}
+- {id: shoulder_range_reversed, prog: cerebellum-lab, args: ["robot.shoulder_range_deg=[0,-10]"], key: robot.shoulder_range_deg}
+- {id: elbow_range_beyond_urdf, prog: cerebellum-lab, args: ["robot.elbow_range_deg=[0,400]"], key: robot.elbow_range_deg}
+- {id: elbow_range_one_value, prog: cerebellum-lab, args: ["robot.elbow_range_deg=[60]"], key: robot.elbow_range_deg}
+- {id: locked_posture_extra_joint, prog: cerebellum-lab, args: ["+robot.locked_posture_deg.elbow_joint=3"], key: robot.locked_posture_deg}
+- {id: camera_width_zero, prog: cerebellum-lab, args: [robot.camera.width=0], key: robot.camera.width}
+- {id: camera_focal_negative, prog: cerebellum-lab, args: [robot.camera.focal_px=-5], key: robot.camera.focal_px}
+- {id: camera_noise_negative, prog: cerebellum-lab, args: [robot.camera.noise_px=-1], key: robot.camera.noise_px}
+- {id: camera_view_centre_one_value, prog: cerebellum-lab, args: ["robot.camera.view_center=[1]"], key: robot.camera.view_center}
+- {id: camera_too_close, prog: cerebellum-lab, args: [robot.camera.distance=0.01], key: robot.camera}
+- {id: speed_inf, prog: cerebellum-lab, args: [task.speed=inf], key: task.speed}
+- {id: speed_zero, prog: cerebellum-lab, args: [task.speed=0], key: task.speed}
+- {id: speed_negative, prog: cerebellum-lab, args: [task.speed=-1], key: task.speed}
+- {id: speed_text, prog: cerebellum-lab, args: [task.speed=fast], key: task.speed}
+- {id: tolerance_zero, prog: cerebellum-lab, args: [task.tolerance=0], key: task.tolerance}
+- {id: timeout_nan, prog: cerebellum-lab, args: [task.timeout_s=nan], key: task.timeout_s}
+- {id: radius_zero, prog: cerebellum-lab, args: [task.radius=0], key: task.radius}
+- {id: n_targets_zero, prog: cerebellum-lab, args: [task.n_targets=0], key: task.n_targets}
+- {id: n_targets_fraction, prog: cerebellum-lab, args: [task.n_targets=1.5], key: task.n_targets}
+- {id: n_targets_exponent, prog: cerebellum-lab, args: [task.n_targets=1e9], key: task.n_targets}
+- {id: repetitions_zero, prog: cerebellum-lab, args: [task.repetitions=0], key: task.repetitions}
+- {id: order_unknown, prog: cerebellum-lab, args: [task.order=sideways], key: task.order}
+- {id: return_mode_unknown, prog: cerebellum-lab, args: [task.return_mode=fly], key: task.return_mode}
+- {id: rotation_too_large, prog: cerebellum-lab, args: [task.rotation_deg=1000], key: task.rotation_deg}
+- {id: centre_one_value, prog: cerebellum-lab, args: ["task.center=[0.3]"], key: task.center}
+- {id: unknown_key_added, prog: cerebellum-lab, args: [+task.nonexistent_key=1], key: task.nonexistent_key}
+- {id: unknown_key_force_added, prog: cerebellum-lab, args: [++task.typo=1], key: task.typo}
+- {id: unknown_key_not_added, prog: cerebellum-lab, args: [task.nonexistent_key=1], key: task.nonexistent_key}
+- {id: unknown_camera_key_added, prog: cerebellum-lab, args: [+robot.camera.zoom=2], key: robot.camera.zoom}
+- {id: unknown_top_key_added, prog: cerebellum-lab, args: [+sed=1], key: sed}
+- {id: network_unknown_key_added, prog: cerebellum-lab-network, args: [+network.populations.PC.gain=2], key: network.populations.PC}
+- {id: network_unknown_top_key_added, prog: cerebellum-lab-network, args: [+iteration=2], key: iteration}
+- {id: contour_one_point, prog: cerebellum-lab, args: [task=contour, task.n_points=1], key: task.n_points}
+- {id: contour_negative_radius, prog: cerebellum-lab, args: [task=contour, task.radius=-0.1], key: task.radius}
+- {id: contour_negative_filter, prog: cerebellum-lab, args: [task=contour, task.filter_time_constant=-1], key: task.filter_time_constant}
+- {id: random_max_distance_zero, prog: cerebellum-lab, args: [task=random, task.max_distance=0], key: task.max_distance}
+- {id: random_min_above_max, prog: cerebellum-lab, args: [task=random, task.min_distance=0.3, task.max_distance=0.2], key: task.min_distance}
+- {id: random_target_set_negative, prog: cerebellum-lab, args: [task=random, task.target_set=-1], key: task.target_set}
+- {id: random_region_radius_negative, prog: cerebellum-lab, args: [task=random, task.region.radius=-1], key: task.region.radius}
+- {id: task_unknown, prog: cerebellum-lab, args: [task=sideways], key: task}
+- {id: controller_unknown, prog: cerebellum-lab, args: [controller=magic], key: controller}
+- {id: controller_schema_entry, prog: cerebellum-lab, args: [controller=dm_schema], key: controller}
+- {id: robot_unknown, prog: cerebellum-lab, args: [robot=ur5], key: robot}
+- {id: experiment_unknown, prog: cerebellum-lab, args: [experiment=nonexistent], key: experiment}
+- {id: job_unknown, prog: cerebellum-lab, args: [job=fly], key: job}
+- {id: coarse_rotation_too_large, prog: cerebellum-lab, args: [controller=coarse, controller.rotation_amplitude_deg=95], key: controller.rotation_amplitude_deg}
+- {id: coarse_gain_too_large, prog: cerebellum-lab, args: [controller=coarse, controller.gain_amplitude=1.5], key: controller.gain_amplitude}
+- {id: figures_not_bool, prog: cerebellum-lab, args: [figures=maybe], key: figures}
+- {id: limits_memory_negative, prog: cerebellum-lab, args: [limits.memory_gb=-1], key: limits.memory_gb}
+- {id: limits_hours_zero, prog: cerebellum-lab, args: [limits.max_hours=0], key: limits.max_hours}
+- {id: limits_memory_text, prog: cerebellum-lab, args: [limits.memory_gb=abc], key: limits.memory_gb}
+- {id: dm_network_negative_size, prog: cerebellum-lab, args: [controller=dm, controller.network.populations.TS.assembly_size=-1], key: controller.network.populations.TS}
+- {id: cb_network_zero_gc, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.network.populations.GC.assembly_size=0], key: controller.cb.network.populations.GC}
+- {id: paper_training_negative, prog: cerebellum-lab, args: [experiment=paper/radial, paper.training_iterations=-1], key: paper.training_iterations}
+- {id: paper_held_out_unknown, prog: cerebellum-lab, args: [experiment=paper/radial, +paper.held_out.nonexistent=1], key: paper.held_out}
+- {id: paper_held_out_wrong_kind, prog: cerebellum-lab, args: [experiment=paper/radial, paper.held_out.rotation_deg=abc], key: paper.held_out.rotation_deg}
+- {id: paper_baseline_unknown, prog: cerebellum-lab, args: [experiment=paper/radial, "paper.baselines=[magic]"], key: paper.baselines}
+- {id: paper_probe_zero_states, prog: cerebellum-lab, args: [experiment=paper/radial, paper.probe.n_states=0], key: paper.probe.n_states}
+- {id: paper_probe_perturbation, prog: cerebellum-lab, args: [experiment=paper/radial, paper.probe.perturbation=5], key: paper.probe.perturbation}
+- {id: paper_wrong_controller, prog: cerebellum-lab, args: [experiment=paper/radial, controller=jacobian], key: controller}
+- {id: babbling_grid_one, prog: cerebellum-lab, args: [experiment=dm_babbling, babbling_job.grid=1], key: babbling_job.grid}
+- {id: babbling_directions_zero, prog: cerebellum-lab, args: [experiment=dm_babbling, babbling_job.directions=0], key: babbling_job.directions}
+- {id: babbling_grade_at_text, prog: cerebellum-lab, args: [experiment=dm_babbling, "babbling_job.grade_at=[abc]"], key: babbling_job.grade_at}
+- {id: babbling_iterations_zero, prog: cerebellum-lab, args: [experiment=dm_babbling, controller.babbling.iterations=0], key: controller.babbling.iterations}
+- {id: babbling_grade_speed_zero, prog: cerebellum-lab, args: [experiment=dm_babbling, babbling_job.grade_speed=0], key: babbling_job.grade_speed}
+- {id: network_iterations_zero, prog: cerebellum-lab-network, args: [iterations=0], key: iterations}
+- {id: network_steps_zero, prog: cerebellum-lab-network, args: [steps_per_iteration=0], key: steps_per_iteration}
+- {id: network_p_active_above_one, prog: cerebellum-lab-network, args: [stimulus.forced_rate.IO.p_active=2], key: stimulus.forced_rate.IO.p_active}
+- {id: network_rate_negative, prog: cerebellum-lab-network, args: [stimulus.forced_rate.IO.rate_hz=-5], key: stimulus.forced_rate.IO.rate_hz}
+- {id: network_noise_negative, prog: cerebellum-lab-network, args: [stimulus.noise_std=-1], key: stimulus.noise_std}
+- {id: network_stimulus_unknown_population, prog: cerebellum-lab-network, args: ["+stimulus.gaussian.XX={amplitude: 1, width: 1}"], key: stimulus.gaussian.XX}
+- {id: network_delay_too_long, prog: cerebellum-lab-network, args: [network.projections.MF_GC.delay=1000], key: network.projections.MF_GC}
+- {id: network_connector_unknown, prog: cerebellum-lab-network, args: [network.projections.MF_GC.connector.type=Magic], key: network.projections.MF_GC}
+- {id: network_neuron_nan, prog: cerebellum-lab-network, args: [network.populations.PC.neuron.a=nan], key: network.populations.PC}
+
+# --- geometry: impossible tasks ---------------------------------------------------------------------
+- {id: radial_centre_outside, prog: cerebellum-lab, args: ["task.center=[5,5]"], key: task.center}
+- {id: radial_star_too_big, prog: cerebellum-lab, args: [task.radius=0.5], key: task.center}
+- {id: contour_too_big, prog: cerebellum-lab, args: [task=contour, task.radius=5], key: task.center}
+- {id: random_targets_unreachable, prog: cerebellum-lab, args: [task=random, task.min_distance=0.5, task.max_distance=0.9], key: task.min_distance}
+- {id: random_start_outside, prog: cerebellum-lab, args: [task=random, "task.start=[9,9]"], key: task.start}
+- {id: paper_held_out_outside, prog: cerebellum-lab, args: [experiment=paper/contour, "+paper.held_out.center=[5,5]"], key: task.center}
+
+# --- resources: refused up front, not after minutes of allocation ----------------------------------
+- {id: camera_delay_huge, prog: cerebellum-lab, args: [robot.camera.delay=1000000000], key: robot.camera.delay}
+- {id: radial_targets_huge, prog: cerebellum-lab, args: [task.n_targets=1000000000], key: task.n_targets}
+- {id: radial_repetitions_huge, prog: cerebellum-lab, args: [task.repetitions=1000000000], key: task.repetitions}
+- {id: random_targets_huge, prog: cerebellum-lab, args: [task=random, task.n_targets=1000000000], key: task.n_targets}
+- {id: contour_points_huge, prog: cerebellum-lab, args: [task=contour, task.n_points=1000000000], key: task.n_points}
+- {id: timeout_huge, prog: cerebellum-lab, args: [task.timeout_s=1e12], key: task.n_targets}
+- {id: cb_gc_huge, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.network.populations.GC.assembly_size=1000000000], key: controller.cb.network.populations.GC.assembly_size}
+- {id: network_gc_huge, prog: cerebellum-lab-network, args: [network.populations.GC.assembly_size=1000000000], key: network.populations.GC.assembly_size}
+- {id: network_prob_huge, prog: cerebellum-lab-network, args: [network.populations.GC.assembly_size=20000000, "network.projections.MF_GC.connector={type: Prob, p: 0.001}"], key: network.populations.GC.assembly_size}
+- {id: network_iterations_forever, prog: cerebellum-lab-network, args: [iterations=1000000000], key: iterations}
+- {id: memory_limit_tiny, prog: cerebellum-lab, args: [limits.memory_gb=0.000001], key: limits.memory_gb}
+- {id: hours_limit_tiny, prog: cerebellum-lab, args: [limits.max_hours=0.0000001], key: limits.max_hours}
+- {id: babbling_forever, prog: cerebellum-lab, args: [experiment=dm_babbling, controller.babbling.iterations=100000000000], key: controller.babbling.iterations}
+- {id: grade_crafted_huge_network, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint_huge_network}, args: ["{c}"], key: meta.controller.network}
+
+# --- files: every reader checks format, keys, dtypes and shapes -------------------------------------
+- {id: network_yaml_syntax_error, prog: cerebellum-lab-network, make: {cfg: user_configs}, args: ["--config-dir", "{cfg}", network=broken], key: broken.yaml}
+- {id: network_yaml_duplicate_key, prog: cerebellum-lab-network, make: {cfg: user_configs}, args: ["--config-dir", "{cfg}", network=duplicate], key: duplicate.yaml}
+- {id: network_yaml_python_tag, prog: cerebellum-lab-network, make: {cfg: user_configs}, args: ["--config-dir", "{cfg}", network=python_tag], key: python_tag.yaml}
+- {id: task_yaml_syntax_error, prog: cerebellum-lab, make: {cfg: user_configs}, args: ["--config-dir", "{cfg}", task=broken], key: broken.yaml}
+- {id: grade_missing_file, prog: cerebellum-lab-grade-dm, args: [nothing.npz], key: nothing.npz}
+- {id: grade_npy_named_npz, prog: cerebellum-lab-grade-dm, make: {c: npy_named_npz}, args: ["{c}"], key: "{c}"}
+- {id: grade_truncated, prog: cerebellum-lab-grade-dm, make: {c: truncated_checkpoint}, args: ["{c}"], key: "{c}"}
+- {id: grade_text_file, prog: cerebellum-lab-grade-dm, make: {c: text_file}, args: ["{c}"], key: "{c}"}
+- {id: grade_other_format, prog: cerebellum-lab-grade-dm, make: {c: other_format_checkpoint}, args: ["{c}"], key: format}
+- {id: grade_wrong_weight_shape, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint_wrong_shape}, args: ["{c}"], key: weights}
+- {id: grade_meta_not_json, prog: cerebellum-lab-grade-dm, make: {c: checkpoint_bad_meta}, args: ["{c}"], key: meta}
+- {id: grade_object_array, prog: cerebellum-lab-grade-dm, make: {c: checkpoint_object_array}, args: ["{c}"], key: "{c}"}
+- {id: resume_text_file, prog: cerebellum-lab, make: {c: text_file}, args: [experiment=dm_babbling, "babbling_job.resume={c}"], key: "{c}"}
+- {id: resume_missing, prog: cerebellum-lab, args: [experiment=dm_babbling, babbling_job.resume=nothing.npz], key: babbling_job.resume}
+- {id: resume_other_config, prog: cerebellum-lab, make: {c: other_config_checkpoint}, args: [experiment=dm_babbling, controller.babbling.iterations=5, "babbling_job.grade_at=[5]", "babbling_job.resume={c}"], key: "{c}"}
+- {id: dm_checkpoint_npy, prog: cerebellum-lab, make: {c: npy_named_npz}, args: [controller=dm, "controller.checkpoint={c}"], key: "{c}"}
+- {id: dm_checkpoint_missing, prog: cerebellum-lab, args: [controller=dm, controller.checkpoint=nothing.npz], key: controller.checkpoint}
+- {id: report_garbage_mcap, prog: cerebellum-lab-report, make: {run: paper_run_garbage_mcap}, args: ["{run}", "--out", "report"], key: log.mcap}
+- {id: report_not_a_run, prog: cerebellum-lab-report, make: {run: empty_folder}, args: ["{run}", "--out", "report"], key: "{run}"}
+- {id: report_garbage_summary, prog: cerebellum-lab-report, make: {run: paper_run_garbage_summary}, args: ["{run}", "--out", "report"], key: summary.json}
+- {id: report_rasters_outside, prog: cerebellum-lab-report, make: {run: paper_run_rasters_outside}, args: ["{run}", "--out", "report"], key: dcn_rasters}
+- {id: report_missing_folder, prog: cerebellum-lab-report, args: [nowhere, "--out", "report"], key: nowhere}
+- {id: replay_npy_named_npz, prog: cerebellum-lab-replay, make: {c: npy_named_npz}, args: ["{c}", "--out", "result.npz"], key: "{c}"}
+- {id: replay_truncated, prog: cerebellum-lab-replay, make: {c: truncated_nemo_case}, args: ["{c}", "--out", "result.npz"], key: "{c}"}
+- {id: replay_missing_keys, prog: cerebellum-lab-replay, make: {c: nemo_case_missing_keys}, args: ["{c}", "--out", "result.npz"], key: "'a'"}
+- {id: replay_missing_case, prog: cerebellum-lab-replay, args: [nothing.npz, "--out", "result.npz"], key: nothing.npz}
+
+# --- sweeps: a bad value anywhere refuses the whole sweep before any job starts --------------------
+- {id: sweep_bad_seed, prog: cerebellum-lab, args: ["-m", "seed=0,abc"], key: seed}
+- {id: sweep_bad_speed, prog: cerebellum-lab, args: ["-m", "task.speed=0.02,inf"], key: task.speed}
+- {id: sweep_huge_delay, prog: cerebellum-lab, args: ["-m", "robot.camera.delay=0,1000000000"], key: robot.camera.delay}
+- {id: sweep_bad_task, prog: cerebellum-lab, args: ["-m", "task=radial,sideways"], key: task}
+- {id: sweep_bad_geometry, prog: cerebellum-lab, args: ["-m", "task.radius=0.05,0.5"], key: task.center}
+- {id: sweep_without_multirun, prog: cerebellum-lab, args: ["seed=0,1"], key: seed}
+- {id: network_sweep_bad_seed, prog: cerebellum-lab-network, args: ["-m", "seed=0,-1"], key: seed}
+- {id: experiment_sweep_bad_value, prog: cerebellum-lab, args: ["-m", experiment=classical_table, task.speed=-1], key: task.speed}
+- {id: paper_bad_override, prog: cerebellum-lab-paper, args: [task.speed=inf], key: task.speed}
+- {id: paper_unknown_key, prog: cerebellum-lab-paper, args: [+task.typo=1], key: task.typo}
+- {id: paper_seed_text, prog: cerebellum-lab-paper, args: [seed=abc], key: seed}
+
+# --- argument errors: one line, like the rest -------------------------------------------------------
+- {id: replay_no_out, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}"], key: "--out"}
+- {id: replay_no_arguments, prog: cerebellum-lab-replay, args: [], key: case}
+- {id: grade_no_arguments, prog: cerebellum-lab-grade-dm, args: [], key: checkpoint}
+- {id: grade_grid_one, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--grid", "1"], key: "--grid"}
+- {id: grade_grid_text, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--grid", "many"], key: "--grid"}
+- {id: grade_directions_zero, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--directions", "0"], key: "--directions"}
+- {id: grade_speed_negative, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--speed=-1"], key: "--speed"}
+- {id: grade_speed_nan, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--speed", "nan"], key: "--speed"}
+- {id: grade_memory_limit_zero, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--memory-gb", "0"], key: "--memory-gb"}
+- {id: paper_jobs_zero, prog: cerebellum-lab-paper, args: ["--jobs", "0"], key: "--jobs"}
+- {id: paper_seeds_zero, prog: cerebellum-lab-paper, args: ["--seeds", "0"], key: "--seeds"}
+- {id: paper_seeds_text, prog: cerebellum-lab-paper, args: ["--seeds", "abc"], key: "--seeds"}
+- {id: paper_only_unknown, prog: cerebellum-lab-paper, args: ["--only", "juggling"], key: "--only"}
+- {id: paper_unknown_option, prog: cerebellum-lab-paper, args: ["--fast"], key: "--fast"}
+- {id: report_no_arguments, prog: cerebellum-lab-report, args: [], key: RUN_DIR}

@@ -1,0 +1,210 @@
+"""The files a bad-input case needs, made in the case's empty folder: ``MAKERS[name](folder) -> path``.
+
+Checkpoints are made from a real (untrained) DM of the default config, so that each damaged variant
+differs from a good one in exactly the way its name says.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from collections.abc import Callable
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from tests.conftest import NEMO_CASES
+
+
+def _write(path: Path, text: str) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def text_file(folder: Path) -> Path:
+    return _write(folder / "notes.txt", "not a folder, not a checkpoint\n")
+
+
+def empty_folder(folder: Path) -> Path:
+    (folder / "empty").mkdir()
+    return folder / "empty"
+
+
+def earlier_run(folder: Path) -> Path:
+    run = folder / "earlier"
+    _write(run / "summary.json", json.dumps({"job": "servo", "mean_max_deviation_mm": 1.0}) + "\n")
+    _write(run / "config.yaml", "seed: 0\n")
+    _write(run / ".hydra" / "config.yaml", "seed: 0\n")
+    (run / "log.mcap").write_bytes(b"\x89MCAP0\r\n" + b"\0" * 64)
+    return run
+
+
+def earlier_sweep(folder: Path) -> Path:
+    sweep = folder / "sweep"
+    _write(sweep / "multirun.yaml", "hydra: {}\n")
+    _write(sweep / "0_radial_jacobian_seed0" / "summary.json", "{}\n")
+    return sweep
+
+
+def user_configs(folder: Path) -> Path:
+    """A user's config folder with broken YAML files in the network and task groups."""
+    root = folder / "user_configs"
+    _write(root / "network" / "broken.yaml", "name: broken\npopulations:\n  PC: {neuron: [a: 1\n")
+    _write(root / "network" / "duplicate.yaml", "name: duplicate\npopulations: {}\npopulations: {}\n")
+    _write(root / "network" / "python_tag.yaml", "name: !!python/object/apply:os.system ['true']\n")
+    _write(root / "task" / "broken.yaml", "name: radial\nspeed: : 0.02\n")
+    return root
+
+
+@lru_cache(maxsize=1)
+def _dm_checkpoint_arrays() -> dict[str, np.ndarray]:
+    """The arrays of an untrained DM's checkpoint for the default config (made once per session)."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from cerebellum_lab.control import load_plugins
+    from cerebellum_lab.control.differential_map import DifferentialMap
+    from cerebellum_lab.control.dm_controller import build_babbling_arm, dm_setup
+    from cerebellum_lab.control.dm_training import BabblingTrainer
+    from cerebellum_lab.experiments.dm_babbling import babbling_context
+    from cerebellum_lab.experiments.schema import register_schemas
+    from cerebellum_lab.paths import CONFIG_DIR
+
+    register_schemas()
+    load_plugins()
+    with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
+        plain = OmegaConf.to_container(compose("config", ["controller=dm", "progress=false"]), resolve=True)
+    ctx = babbling_context(plain)
+    network, coding, settings, meta = dm_setup(plain["controller"], ctx)
+    trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed), build_babbling_arm(ctx), settings, ctx.seed,
+                              meta)
+    return trainer.checkpoint_arrays()
+
+
+def _checkpoint(folder: Path, name: str, change: Callable[[dict[str, np.ndarray]], None] | None = None,
+) -> Path:
+    arrays = dict(_dm_checkpoint_arrays())
+    if change is not None:
+        change(arrays)
+    path = folder / name
+    np.savez(path, **arrays)  # np.savez pickles object arrays: the object-array case relies on it
+    return path
+
+
+def _meta(arrays: dict[str, np.ndarray]) -> dict:
+    return json.loads(str(arrays["meta"]))
+
+
+def dm_checkpoint(folder: Path) -> Path:
+    return _checkpoint(folder, "dm.npz")
+
+
+def dm_checkpoint_huge_network(folder: Path) -> Path:
+    """25 kB that name a DM of 10⁹ neurons per assembly: must be refused before it is built."""
+    def change(arrays):
+        meta = _meta(arrays)
+        population = next(iter(meta["controller"]["network"]["populations"]))
+        meta["controller"]["network"]["populations"][population]["assembly_size"] = 10**9
+        arrays["meta"] = np.array(json.dumps(meta))
+    return _checkpoint(folder, "huge.npz", change)
+
+
+def dm_checkpoint_wrong_shape(folder: Path) -> Path:
+    def change(arrays):
+        arrays["weights"] = arrays["weights"][:-3]
+    return _checkpoint(folder, "short.npz", change)
+
+
+def other_format_checkpoint(folder: Path) -> Path:
+    def change(arrays):
+        arrays["format"] = np.array("someone_else.weights/7")
+    return _checkpoint(folder, "other.npz", change)
+
+
+def checkpoint_bad_meta(folder: Path) -> Path:
+    def change(arrays):
+        arrays["meta"] = np.array("{not json")
+    return _checkpoint(folder, "bad_meta.npz", change)
+
+
+def checkpoint_object_array(folder: Path) -> Path:
+    def change(arrays):
+        arrays["weights"] = np.array([{"w": 1}], dtype=object)
+    return _checkpoint(folder, "objects.npz", change)
+
+
+def other_config_checkpoint(folder: Path) -> Path:
+    """A checkpoint of the same network made with another babbling configuration (fingerprint)."""
+    def change(arrays):
+        meta = _meta(arrays)
+        meta["fingerprint"] = "0123456789abcdef"
+        arrays["meta"] = np.array(json.dumps(meta))
+    return _checkpoint(folder, "other_config.npz", change)
+
+
+def npy_named_npz(folder: Path) -> Path:
+    path = folder / "weights.npz"
+    with open(path, "wb") as f:
+        np.save(f, np.zeros(10))
+    return path
+
+
+def truncated_checkpoint(folder: Path) -> Path:
+    path = dm_checkpoint(folder)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    return path
+
+
+def nemo_case(folder: Path) -> Path:
+    return Path(shutil.copy(NEMO_CASES / "izh2003.npz", folder / "case.npz"))
+
+
+def truncated_nemo_case(folder: Path) -> Path:
+    path = nemo_case(folder)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 3])
+    return path
+
+
+def nemo_case_missing_keys(folder: Path) -> Path:
+    path = folder / "case.npz"
+    np.savez(path, steps=np.array(10))
+    return path
+
+
+def _paper_run(folder: Path, summary_text: str | None = None, rasters: str | None = None) -> Path:
+    run = folder / "paper_run"
+    summary = {"job": "paper", "experiment": "radial", "without_cb": {}, "with_cb": {}, "reduction": {},
+               "dcn_rasters": rasters}
+    _write(run / "summary.json", summary_text if summary_text is not None else json.dumps(summary))
+    for phase in ("without_cb", "with_cb"):
+        _write(run / phase / "summary.json", json.dumps({"job": "servo", "reaches": []}))
+        (run / phase / "log.mcap").write_bytes(b"this is not an mcap file" * 10)
+    return run
+
+
+def paper_run(folder: Path) -> Path:
+    return _paper_run(folder)
+
+
+paper_run_garbage_mcap = paper_run
+
+
+def paper_run_garbage_summary(folder: Path) -> Path:
+    return _paper_run(folder, summary_text="{not json")
+
+
+def paper_run_rasters_outside(folder: Path) -> Path:
+    _write(folder / "outside.npz", "secret")
+    return _paper_run(folder, rasters="../outside.npz")
+
+
+MAKERS: dict[str, Callable[[Path], Path]] = {
+    name: f for name, f in globals().items()
+    if callable(f) and not name.startswith("_") and name not in ("lru_cache", "Callable", "Path", "json", "shutil")
+    and getattr(f, "__module__", None) == __name__
+}
+MAKERS["paper_run_garbage_mcap"] = paper_run_garbage_mcap

@@ -1,0 +1,107 @@
+"""The bad-input corpus (cases.yaml): each case refused in one line, exit 2, nothing on disk changed.
+
+Every case runs its real console script in a fresh empty folder (its working directory), after the
+files it needs are made there. The folder's contents — every path and every file's SHA-256 — are
+taken before and after: a refusal must not write, change or remove anything, nor leave a run
+folder. The cases run in parallel (a few processes at a time) once per session; each test checks one.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import resource
+import shutil
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+import yaml
+
+from tests.bad_input.makers import MAKERS
+
+CASES = yaml.safe_load((Path(__file__).with_name("cases.yaml")).read_text(encoding="utf-8"))
+BIN = Path(sys.executable).parent
+#: Memory a refusal may take: a regression that starts allocating fails the case, not the machine.
+MEMORY_LIMIT_BYTES = 6 * 2**30
+
+
+@dataclass
+class Outcome:
+    returncode: int
+    stdout: str
+    stderr: str
+    before: dict[str, str]
+    after: dict[str, str]
+    key: str
+
+
+def _tree(folder: Path) -> dict[str, str]:
+    """Every path under ``folder`` → the SHA-256 of its bytes ('dir' for a folder)."""
+    listing = {}
+    for path in sorted(folder.rglob("*")):
+        name = str(path.relative_to(folder))
+        listing[name] = "dir" if path.is_dir() else hashlib.sha256(path.read_bytes()).hexdigest()
+    return listing
+
+
+def _limit_memory() -> None:
+    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT_BYTES, MEMORY_LIMIT_BYTES))
+
+
+def _run_case(case: dict, root: Path) -> Outcome:
+    folder = root / case["id"]
+    folder.mkdir()
+    made = {name: MAKERS[maker](folder) for name, maker in (case.get("make") or {}).items()}
+
+    def fill(text: str) -> str:
+        for name, path in made.items():
+            text = text.replace("{" + name + "}", str(path.relative_to(folder)))
+        return text
+
+    args = [fill(str(a)) for a in case["args"]]
+    before = _tree(folder)
+    env = {**os.environ, "HYDRA_FULL_ERROR": "1", "PYTHONWARNINGS": "ignore", "NUMBA_NUM_THREADS": "1"}
+    env.pop("PYTEST_CURRENT_TEST", None)
+    done = subprocess.run([str(BIN / case["prog"]), *args], cwd=folder, capture_output=True, text=True, timeout=300,
+                          env=env, preexec_fn=_limit_memory)
+    return Outcome(done.returncode, done.stdout, done.stderr, before, _tree(folder), fill(str(case["key"])))
+
+
+@pytest.fixture(scope="session")
+def outcomes(tmp_path_factory) -> dict[str, Outcome]:
+    root = tmp_path_factory.mktemp("bad_input")
+    # checkpoints are made here once, before the parallel runs (the makers cache the DM's arrays)
+    MAKERS["dm_checkpoint"](tmp_path_factory.mktemp("warm"))
+    workers = max(2, min(4, (os.cpu_count() or 2) + 1))
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        futures = {case["id"]: pool.submit(_run_case, case, root) for case in CASES}
+        results = {name: future.result() for name, future in futures.items()}
+    shutil.rmtree(root, ignore_errors=True)
+    return results
+
+
+def test_the_corpus_covers_every_category_with_at_least_100_cases():
+    ids = [case["id"] for case in CASES]
+    assert len(ids) >= 100 and len(set(ids)) == len(ids)
+    programs = {case["prog"] for case in CASES}
+    assert programs == {"cerebellum-lab", "cerebellum-lab-network", "cerebellum-lab-paper", "cerebellum-lab-grade-dm",
+                        "cerebellum-lab-report", "cerebellum-lab-replay"}
+    for maker in {m for case in CASES for m in (case.get("make") or {}).values()}:
+        assert maker in MAKERS, maker
+
+
+@pytest.mark.parametrize("case", CASES, ids=[case["id"] for case in CASES])
+def test_refused_in_one_line_and_nothing_changes(case, outcomes):
+    outcome = outcomes[case["id"]]
+    lines = [line for line in outcome.stderr.splitlines() if line.strip()]
+    assert outcome.returncode == 2, f"exit {outcome.returncode}\n{outcome.stderr[-3000:]}"
+    assert "Traceback" not in outcome.stderr
+    assert len(lines) == 1, outcome.stderr
+    assert lines[0].startswith(f"{case['prog']}: error: "), lines[0]
+    assert outcome.key in lines[0], f"{outcome.key!r} not named in: {lines[0]}"
+    assert outcome.after == outcome.before, "files changed on disk: " + str(
+        sorted(set(outcome.after.items()) ^ set(outcome.before.items())))
