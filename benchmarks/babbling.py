@@ -33,6 +33,7 @@ from collections.abc import Callable  # noqa: E402
 import numpy as np  # noqa: E402
 from common import REPO, compose, emit, environment  # noqa: E402
 
+from cerebellum_lab.closed_loop.build import build_robot  # noqa: E402
 from cerebellum_lab.control.base import ControllerContext  # noqa: E402
 from cerebellum_lab.control.differential_map import DifferentialMap  # noqa: E402
 from cerebellum_lab.control.dm_controller import (  # noqa: E402
@@ -43,7 +44,6 @@ from cerebellum_lab.control.dm_controller import (  # noqa: E402
 )
 from cerebellum_lab.control.dm_training import BabblingTrainer, fingerprint  # noqa: E402
 from cerebellum_lab.control.target_generator import TargetGenerator  # noqa: E402
-from cerebellum_lab.experiments.build import build_robot  # noqa: E402
 from cerebellum_lab.network.compiler import compile_network  # noqa: E402
 from cerebellum_lab.network.spec import network_spec_from_config  # noqa: E402
 

@@ -5,7 +5,7 @@
 Outside the closed loop, so that what the network *can* learn is measured apart from what a task's
 schedule gives it: ``--iterations`` teaching iterations on states and perturbed DM commands drawn over
 the radial task's disc (the probe's draw, another seed), each taught with e_pred = J(θ)·θ̇ − ẋ_cereb;
-the forward-model probe (``experiments/forward_probe.py``, 800 held-out questions) before, during and
+the forward-model probe (``jobs/forward_probe.py``, 800 held-out questions) before, during and
 after. ``--stages`` also reports where information is lost on its way out: how well the granule
 cells' spike counts could give ẋ by the best linear readout (ridge regression, an upper bound for any
 PC layer), how well the PC assemblies' count difference follows the truth, and how well the DCN's
@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.experiments.forward_probe import (
+from cerebellum_lab.jobs.forward_probe import (
     ProbeSettings,
     draw_probe,
     fit,
@@ -38,8 +38,8 @@ def compose(overrides: list[str]) -> dict[str, Any]:
     from hydra import initialize_config_dir
     from omegaconf import OmegaConf
 
+    from cerebellum_lab.config.schema import register_schemas
     from cerebellum_lab.control import load_plugins
-    from cerebellum_lab.experiments.schema import register_schemas
     from cerebellum_lab.paths import CONFIG_DIR
 
     register_schemas()
@@ -89,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
                              "velocity noise is ≈ 0.5 at 5 mm/s)")
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args(argv)
-    from cerebellum_lab.experiments.build import build_run
+    from cerebellum_lab.closed_loop.build import build_run
 
     cfg = compose([f"seed={args.seed}", *args.overrides])
     setup = build_run(cfg)

@@ -62,7 +62,7 @@ def compose(overrides: Sequence[str] = ()) -> dict[str, Any]:
     from omegaconf import OmegaConf
 
     import cerebellum_lab.paths
-    from cerebellum_lab.experiments.schema import register_schemas
+    from cerebellum_lab.config.schema import register_schemas
 
     register_schemas()
     with initialize_config_dir(str(cerebellum_lab.paths.CONFIG_DIR), version_base="1.3"):

@@ -257,7 +257,7 @@ def cerebellum_figure(repeats: int, n_iterations: int = 25, overrides: tuple[str
     stimuli = cerebellum_stimuli(net, n_iterations)
 
     def make(learn: bool) -> Callable[[], None]:
-        sim = net.new_simulation()
+        sim = Simulation.from_network(net)
         initial = sim.get_state()
 
         def go() -> None:
@@ -281,7 +281,7 @@ def cerebellum_figure(repeats: int, n_iterations: int = 25, overrides: tuple[str
         max(3, min(repeats, 5)),
     ) / n_iterations
     # activity and learning, to show the network is doing something
-    probe = net.new_simulation()
+    probe = Simulation.from_network(net)
     counts = np.zeros(net.n_neurons, np.int64)
     for istim, fstim, reward in stimuli:
         counts += probe.run(80, istim, fstim).counts
@@ -333,9 +333,9 @@ def forward_model_figures(repeats: int, n_calls: int = 25) -> list[dict]:
     """
     from common import compose
 
+    from cerebellum_lab.closed_loop.build import build_robot
     from cerebellum_lab.control.cb_controller import cb_coding
     from cerebellum_lab.control.cerebellum import CerebellarForwardModel
-    from cerebellum_lab.experiments.build import build_robot
     from cerebellum_lab.network.spec import network_spec_from_config
 
     cfg = compose(["controller=dm_cb"])
@@ -379,7 +379,7 @@ def forward_model_figures(repeats: int, n_calls: int = 25) -> list[dict]:
         capture.teach(theta, theta_dot, x_dot_ref, e_pred)
         recorded_teach.append((capture._istim.copy(), capture._fstim.copy(), capture._reward.copy()))
     settle = coding.settle_steps
-    bare = net.new_simulation()
+    bare = Simulation.from_network(net)
     bare_initial = bare.get_state()
 
     def bare_predict() -> None:

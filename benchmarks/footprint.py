@@ -20,6 +20,7 @@ import json, resource, sys
 import numpy as np
 from tests.control.cerebellum_factory import dm_cb_config
 from cerebellum_lab.network.compiler import compile_network
+from cerebellum_lab.network.engine import Simulation
 from cerebellum_lab.network.footprint import footprint
 from cerebellum_lab.network.spec import network_spec_from_config
 gc = int(sys.argv[1])
@@ -31,7 +32,7 @@ if gc:
     spec = network_spec_from_config(config)
     estimate = footprint(spec)
     network = compile_network(spec, 0)
-    sim = network.new_simulation()
+    sim = Simulation.from_network(network)
     istim = np.full((80, network.n_neurons), np.nan, np.float32)
     for _ in range(10):
         sim.run(80, istim, learn=True)

@@ -3,7 +3,7 @@
 For each controller — ``jacobian`` (the baseline), ``dm`` and ``dm_cb`` (the DM and the cerebellum both
 running, the cerebellum learning online) — the radial task with camera delay 3, shortened to
 ``task.repetitions=1 task.n_targets=2`` (``figures=false progress=false log_mcap=false``), through
-``cerebellum_lab.experiments.runner.run_experiment(cfg, tmpdir)`` exactly as the ``cerebellum-lab`` app
+``cerebellum_lab.jobs.runner.run_experiment(cfg, tmpdir)`` exactly as the ``cerebellum-lab`` app
 runs it. Each controller is run once untimed first: that compiles the engine's kernels, loads the URDF
 and, for dm/dm_cb, finds (or the first time trains and caches) the DM in ``runs/cache/dm/`` — the only
 thing written outside the temporary run folders. Then ``--repeats`` timed runs, each in a fresh
@@ -38,7 +38,7 @@ import numpy as np  # noqa: E402
 from common import REPO, compose, emit, environment  # noqa: E402
 
 from cerebellum_lab.control.base import load_plugins  # noqa: E402
-from cerebellum_lab.experiments.runner import run_experiment  # noqa: E402
+from cerebellum_lab.jobs.runner import run_experiment  # noqa: E402
 
 CONTROLLERS = ("jacobian", "dm", "dm_cb")
 

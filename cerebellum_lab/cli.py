@@ -20,15 +20,15 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from cerebellum_lab.closed_loop.summary import describe
+from cerebellum_lab.config.schema import register_schemas
 from cerebellum_lab.control import load_plugins
 from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE
-from cerebellum_lab.experiments.job_checks import OPEN_MAPPINGS, check_job
-from cerebellum_lab.experiments.runner import run_experiment
-from cerebellum_lab.experiments.schema import register_schemas
-from cerebellum_lab.experiments.summary import describe
 from cerebellum_lab.guards.interrupt import stop_at_safe_points
 from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_errors
 from cerebellum_lab.guards.preflight import preflight
+from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
+from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.paths import CONFIG_DIR
 
 CHECKED_GROUPS = ("task", "controller", "robot", "experiment")
@@ -81,12 +81,12 @@ def _app(cfg: DictConfig) -> Any:
     with bad_input_exits(PROG, run_folder=run_dir), stop_at_safe_points():
         summary = run_experiment(cfg, run_dir)
     if summary.get("job") == "paper":
-        from cerebellum_lab.experiments.paper import describe_paper
+        from cerebellum_lab.jobs.paper import describe_paper
 
         print(describe_paper(summary), f"Run folder: {run_dir}", flush=True)
         return {k: summary[k] for k in ("without_cb", "with_cb", "reduction")}
     if summary.get("job") == "dm_babbling":
-        from cerebellum_lab.experiments.dm_babbling import describe_babbling
+        from cerebellum_lab.jobs.dm_babbling import describe_babbling
 
         print(describe_babbling(summary), f"Run folder: {run_dir}", flush=True)
         return summary["final_grade"]

@@ -21,19 +21,21 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
+from cerebellum_lab.config.schema import register_schemas
+from cerebellum_lab.config.validate import validate_seed
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.experiments import run_dir as rd
-from cerebellum_lab.experiments.job_checks import add_networks
-from cerebellum_lab.experiments.validate import validate_seed
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError, stop_at_safe_points
 from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_errors
 from cerebellum_lab.guards.preflight import preflight
 from cerebellum_lab.guards.resources import Footprint, limits_from_config
+from cerebellum_lab.jobs.job_checks import add_networks
 from cerebellum_lab.network.coding import GaussianEncoder, firing_rates_hz, regular_spike_mask
 from cerebellum_lab.network.compiler import compile_network
-from cerebellum_lab.network.spec import network_spec_from_config, register_configs
+from cerebellum_lab.network.engine import Simulation
+from cerebellum_lab.network.spec import network_spec_from_config
 from cerebellum_lab.paths import CONFIG_DIR
 from cerebellum_lab.rng import named_rng
+from cerebellum_lab.storage import run_dir as rd
 
 
 def _whole(value: Any, key: str, low: int, high: int) -> int:
@@ -100,7 +102,7 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
     started = time.perf_counter()
     network = compile_network(spec, int(config.seed))
     compile_s = time.perf_counter() - started
-    simulation = network.new_simulation()
+    simulation = Simulation.from_network(network)
     n_steps, n = int(config.steps_per_iteration), network.n_neurons
     rng = named_rng(int(config.seed), "stimulus")
     encoders = {
@@ -185,7 +187,7 @@ def format_rates(summary: dict[str, Any]) -> str:
 
 
 PROG = "cerebellum-lab-network"
-register_configs()
+register_schemas()
 
 
 @hydra.main(config_path=str(CONFIG_DIR), config_name="network_run", version_base="1.3")

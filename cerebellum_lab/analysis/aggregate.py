@@ -137,7 +137,7 @@ def sweep_records(folder: Path) -> list[tuple[dict[str, str], dict[str, Any]]]:
 
 def aggregate_sweep(folder: Path, figure_x: str | None = None) -> Path:
     """Write ``aggregate.json`` (and, with ``figure_x``, ``aggregate_<x>.png``) into a sweep folder."""
-    from cerebellum_lab.experiments.run_dir import write_text_atomic
+    from cerebellum_lab.storage.run_dir import write_text_atomic
 
     result = aggregate(sweep_records(folder))
     result["folder"] = str(folder)
@@ -234,7 +234,7 @@ def study_table(result: Mapping[str, Any], x_key: str) -> str:
 
 def write_seed_aggregate(out: Path, runs: Sequence[tuple[str, int, Path]]) -> str:
     """aggregate.json and seeds.md for paper runs (experiment, seed, folder); returns the table."""
-    from cerebellum_lab.experiments.run_dir import write_text_atomic
+    from cerebellum_lab.storage.run_dir import write_text_atomic
 
     records = [({"experiment": name, "seed": str(seed)}, json.loads((folder / "summary.json").read_text()))
                for name, seed, folder in runs]

@@ -32,10 +32,10 @@ from typing import Any
 
 from cerebellum_lab.analysis import paper_figures as pf
 from cerebellum_lab.errors import BadInputError, FileFormatError
-from cerebellum_lab.experiments.run_dir import LOG, SUMMARY, write_text_atomic
-from cerebellum_lab.file_checks import inside
 from cerebellum_lab.guards.run_folder import check_output_folder
 from cerebellum_lab.paths import REPO_ROOT
+from cerebellum_lab.storage.file_checks import inside
+from cerebellum_lab.storage.run_dir import LOG, SUMMARY, write_text_atomic
 
 #: Phase folders a paper run must have, for the figures and the per-phase numbers.
 REQUIRED_PHASES = ("without_cb", "with_cb")

@@ -1,6 +1,6 @@
 """The one small interface every controller implements, classical or spiking, and the registry that builds them.
 
-How the closed loop uses a controller (``cerebellum_lab.experiments.loop``)::
+How the closed loop uses a controller (``cerebellum_lab.closed_loop.loop``)::
 
     ctrl = build_controller(cfg.controller, ctx)       # registry lookup by cfg.controller.name
     ctrl.reset(obs0)                                    # start of the run and after every repositioning

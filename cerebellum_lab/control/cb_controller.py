@@ -36,12 +36,12 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
 
 from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
 from cerebellum_lab.control.cerebellum import MF_INPUTS, TEACHING_MODES, CBCoding, CerebellarForwardModel
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.mappings import plain
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.spec import network_spec_from_config
 
@@ -193,10 +193,6 @@ class CerebellarSmithController(Controller):
         return Command(theta_dot, internals)
 
 
-def _plain(node: Any) -> Any:
-    return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
-
-
 def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: float) -> CBCoding:
     c = dict(c)
     inputs = tuple(str(x) for x in c["inputs"])
@@ -259,7 +255,7 @@ def build_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext) -> Cerebell
 
 
 def make_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
-    cfg = _plain(cfg)
+    cfg = plain(cfg)
     settings = smith_settings(cfg["smith"])
     cb = build_cerebellum(cfg["cb"], ctx)
     from cerebellum_lab.control.dm_controller import make_dm

@@ -35,6 +35,7 @@ import numpy as np
 
 from cerebellum_lab.network.coding import GaussianEncoder, dcn_decode, firing_rates_hz, io_rates, regular_spike_mask
 from cerebellum_lab.network.compiler import CompiledNetwork
+from cerebellum_lab.network.engine import Simulation
 from cerebellum_lab.rng import named_rng
 
 TEACHING_MODES = ("push_pull", "gate", "global")
@@ -107,7 +108,7 @@ class CerebellarForwardModel:
         self._io = [a for a in network.assemblies["IO"].values()]
         self._pc = [a.as_slice() for a in network.assemblies["PC"].values()]
         self._dcn = [a.as_slice() for a in network.assemblies["DCN"].values()]
-        self.simulation = network.new_simulation()
+        self.simulation = Simulation.from_network(network)
         self._rng = named_rng(seed, "cb/io_phase")
         self._noise = named_rng(seed, "cb/dcn_noise")
         self._dcn_all = network.populations["DCN"].as_slice()

@@ -21,6 +21,7 @@ import numpy as np
 
 from cerebellum_lab.network.coding import GaussianEncoder
 from cerebellum_lab.network.compiler import CompiledNetwork
+from cerebellum_lab.network.engine import Simulation
 from cerebellum_lab.rng import named_rng
 
 
@@ -62,7 +63,7 @@ class DifferentialMap:
             GaussianEncoder(-coding.theta_dot_max, coding.theta_dot_max, self._size(self.OUTPUT),
                             coding.output_amplitude, coding.width) for _ in range(n_dims)
         ]
-        self.simulation = network.new_simulation()
+        self.simulation = Simulation.from_network(network)
         self.noise_rng = named_rng(seed, "dm/background_noise")
         self._istim = np.empty((coding.steps_per_iteration, network.n_neurons), np.float32)
         self._input_slices = [a.as_slice() for a in network.assemblies[self.INPUT].values()]

@@ -19,7 +19,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
 
 from cerebellum_lab.control.babbling import BABBLING_VERSION
 from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
@@ -34,12 +33,9 @@ from cerebellum_lab.control.dm_training import (
     load_checkpoint,
 )
 from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.mappings import plain
 from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
 from cerebellum_lab.network.spec import network_spec_from_config
-
-
-def _plain(node: Any) -> Any:
-    return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
 
 
 @dataclass
@@ -126,7 +122,7 @@ def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
 def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNetwork, DMCoding, BabblingSettings,
                                                                        dict[str, Any]]:
     """The DM's network, coding and babbling settings, and the metadata its checkpoints carry."""
-    cfg = _plain(cfg)
+    cfg = plain(cfg)
     spec = network_spec_from_config(cfg["network"], key="controller.network")
     network = compile_network(spec, ctx.seed)
     coding = dm_coding(cfg, ctx.robot.lower, ctx.robot.upper, ctx.dt)
@@ -144,13 +140,13 @@ def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNe
 
 def cache_path(cfg: Mapping[str, Any], meta: Mapping[str, Any]) -> Path:
     """Where the trained map of this configuration is cached."""
-    return Path(_plain(cfg)["cache_dir"]) / f"dm_{meta['fingerprint']}.npz"
+    return Path(plain(cfg)["cache_dir"]) / f"dm_{meta['fingerprint']}.npz"
 
 
 def prepare_dm(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = True,
                run_dir: Path | None = None) -> PreparedDM:
     """Load the DM of ``controller.checkpoint``, or the cached one, or train and cache it."""
-    cfg = _plain(cfg)
+    cfg = plain(cfg)
     network, coding, settings, meta = dm_setup(cfg, ctx)
     checkpoint = cfg.get("checkpoint")
     if checkpoint:
@@ -203,7 +199,7 @@ class DMController(Controller):
 
 def make_dm(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
     try:
-        prepared = prepare_dm(cfg, ctx, progress=bool(_plain(cfg).get("progress", True)))
+        prepared = prepare_dm(cfg, ctx, progress=bool(plain(cfg).get("progress", True)))
     except CheckpointError as error:
         text = str(error)
         key, _, problem = text.partition(": ")

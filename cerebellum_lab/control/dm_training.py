@@ -20,12 +20,12 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from cerebellum_lab.atomic_files import write_npz_atomic
 from cerebellum_lab.control.babbling import BabblingSchedule, restore_rng, rng_state_json
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.errors import BadInputError, FileFormatError
-from cerebellum_lab.file_checks import json_text, read_npz
 from cerebellum_lab.rng import named_rng
+from cerebellum_lab.storage.atomic_files import write_npz_atomic
+from cerebellum_lab.storage.file_checks import json_text, read_npz
 
 CHECKPOINT_FORMAT = "cerebellum_lab.dm_checkpoint/1"
 

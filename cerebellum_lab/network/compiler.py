@@ -17,7 +17,6 @@ import numpy as np
 from cerebellum_lab.network.arrays import NeuronArrays, StdpTable, SynapseArrays
 from cerebellum_lab.network.connectors import connect
 from cerebellum_lab.network.csr import CsrSynapses, build_csr
-from cerebellum_lab.network.engine import Simulation
 from cerebellum_lab.network.plasticity import sample_stdp_table
 from cerebellum_lab.network.spec import NetworkSpec, PopulationSpec, ProjectionSpec, validate_network_spec
 from cerebellum_lab.rng import named_rng
@@ -109,16 +108,6 @@ class CompiledNetwork:
             "projections": {name: s.size for name, s in self.projections.items()},
             "bytes": self.nbytes,
         }
-
-    def new_simulation(self) -> Simulation:
-        """A fresh engine for this network (initial state, initial weights), reusing its CSR layout."""
-        return Simulation(self.neurons, self.synapses, self.stdp, labels=self.labels, csr=self.csr)
-
-    def population_of(self, neuron: int) -> str:
-        for name, s in self.populations.items():
-            if s.start <= neuron < s.stop:
-                return name
-        raise IndexError(f"neuron {neuron} is outside the network's {self.n_neurons} neurons")
 
     def assembly(self, population: str, assembly: str) -> Slice:
         try:

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
@@ -436,6 +437,15 @@ class Simulation:
 
     ``labels`` are ``(population, start, stop)`` ranges used only to name a neuron in error messages.
     """
+
+    @classmethod
+    def from_network(cls, network: Any) -> Simulation:
+        """A fresh engine for a compiled network (its initial state and weights, reusing its CSR layout).
+
+        ``network`` is anything with ``neurons``, ``synapses``, ``stdp``, ``labels`` and ``csr`` (a
+        :class:`~cerebellum_lab.network.compiler.CompiledNetwork`): the compiler knows no backend.
+        """
+        return cls(network.neurons, network.synapses, network.stdp, labels=network.labels, csr=network.csr)
 
     def __init__(
         self,

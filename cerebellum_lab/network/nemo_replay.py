@@ -19,9 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cerebellum_lab.atomic_files import write_npz_atomic
 from cerebellum_lab.errors import BadInputError, FileFormatError
-from cerebellum_lab.file_checks import read_npz
 from cerebellum_lab.network.arrays import (
     MAX_ABS_WEIGHT,
     MAX_DELAY,
@@ -31,6 +29,8 @@ from cerebellum_lab.network.arrays import (
     SynapseArrays,
 )
 from cerebellum_lab.network.engine import NonFiniteStateError, Simulation
+from cerebellum_lab.storage.atomic_files import write_npz_atomic
+from cerebellum_lab.storage.file_checks import read_npz
 
 #: The keys a case must have (the expected outputs are deliberately not among them).
 INPUT_KEYS = (

@@ -16,14 +16,13 @@ Connector names may be written as in the paper's table or as in PyNN (see ``CONN
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
-from omegaconf.errors import OmegaConfBaseException
-
 from cerebellum_lab.errors import BadInputError
 from cerebellum_lab.network.arrays import MAX_ABS_WEIGHT, MAX_DELAY, MAX_STDP_WINDOW
+from cerebellum_lab.typed_config import from_mapping
 
 
 class SpecError(BadInputError):
@@ -202,44 +201,25 @@ class NetworkSpec:
     plasticity: dict[str, PlasticitySpec] = field(default_factory=dict)
 
 
-def register_configs() -> None:
-    """Register the schema so YAML files can start with ``defaults: [network_schema, _self_]``."""
-    from hydra.core.config_store import ConfigStore
-
-    ConfigStore.instance().store(group="network", name="network_schema", node=NetworkSpec)
-
-
-# --- building a spec from a config -------------------------------------------------------------
-
-
 def network_spec_from_config(config: Any, key: str = "network") -> NetworkSpec:
-    """Type-check ``config`` (a DictConfig or mapping) against :class:`NetworkSpec`, then validate.
+    """Type-check ``config`` (a mapping: a plain dict or a composed DictConfig) against :class:`NetworkSpec`,
+    then validate it.
 
     ``key`` is the config path of the node, used in error messages (``network.projections.X.delay``).
     Raises :class:`SpecError` with a one-line message.
     """
-    if isinstance(config, DictConfig):
-        config = OmegaConf.to_container(config, resolve=True)
-    if not isinstance(config, dict):
+    if not isinstance(config, Mapping):
         raise SpecError(key, f"expected a mapping describing a network, got {type(config).__name__}")
-    config = {k: v for k, v in config.items() if k != "defaults"}
-    try:
-        merged = OmegaConf.merge(OmegaConf.structured(NetworkSpec), config)
-        spec = OmegaConf.to_object(merged)
-    except OmegaConfBaseException as error:
-        raise _spec_error_from_omegaconf(error, key) from None
+    config = {k: v for k, v in config.items() if k != "defaults"}  # Hydra's defaults list, if composed by hand
+    spec = from_mapping(NetworkSpec, config, key, _unknown_key_error)
     validate_network_spec(spec, key)
     return spec
 
 
-def _spec_error_from_omegaconf(error: OmegaConfBaseException, key: str) -> SpecError:
-    full_key = getattr(error, "full_key", None) or ""
-    first_line = str(error).splitlines()[0] if str(error) else type(error).__name__
-    if "not in" in first_line and "Key" in first_line:
-        problem = f"unknown key ({first_line}); check the spelling against the schema in cerebellum_lab.network.spec"
-    else:
-        problem = first_line
-    return SpecError(f"{key}.{full_key}" if full_key else key, problem)
+def _unknown_key_error(key: str, problem: str) -> SpecError:
+    if problem.startswith("unknown key"):
+        problem += "; check the spelling against the schema in cerebellum_lab.network.spec"
+    return SpecError(key, problem)
 
 
 def validate_network_spec(spec: NetworkSpec, key: str = "network") -> None:

@@ -14,9 +14,9 @@ def small_paper_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
+    from cerebellum_lab.config.schema import register_schemas
     from cerebellum_lab.control import load_plugins
-    from cerebellum_lab.experiments.runner import run_experiment
-    from cerebellum_lab.experiments.schema import register_schemas
+    from cerebellum_lab.jobs.runner import run_experiment
     from cerebellum_lab.paths import CONFIG_DIR
 
     tmp_path = tmp_path_factory.mktemp("paper_run")

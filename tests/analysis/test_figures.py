@@ -247,7 +247,8 @@ def test_plot_run_contour(tmp_path: Path) -> None:
             xy = np.array([0.5 * 0.071 * np.sin(2 * g), 0.071 * np.cos(g)]) + [0.3, 0.1]
             rec.point("/ee/true", k * 0.08, xy)
     (run_dir / "summary.json").write_text(
-        json.dumps({"task": "contour", "contour_points": contour.tolist(), "cerebellum": False})
+        json.dumps({"task": "contour", "contour_points": contour.tolist(), "cerebellum": False,
+                    "filter_time_constant_s": 0.5})
     )
     out = fg.plot_run(run_dir)
     assert out == run_dir / "contour.png"

@@ -12,7 +12,7 @@ import pytest
 
 from cerebellum_lab.analysis import paper_figures as pf
 from cerebellum_lab.analysis.report import main
-from cerebellum_lab.experiments.run_dir import read_summary
+from cerebellum_lab.storage.run_dir import read_summary
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

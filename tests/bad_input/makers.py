@@ -64,12 +64,12 @@ def _dm_checkpoint_arrays() -> dict[str, np.ndarray]:
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
+    from cerebellum_lab.config.schema import register_schemas
     from cerebellum_lab.control import load_plugins
     from cerebellum_lab.control.differential_map import DifferentialMap
     from cerebellum_lab.control.dm_controller import build_babbling_arm, dm_setup
     from cerebellum_lab.control.dm_training import BabblingTrainer
-    from cerebellum_lab.experiments.dm_babbling import babbling_context
-    from cerebellum_lab.experiments.schema import register_schemas
+    from cerebellum_lab.jobs.dm_babbling import babbling_context
     from cerebellum_lab.paths import CONFIG_DIR
 
     register_schemas()

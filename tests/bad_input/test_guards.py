@@ -132,7 +132,7 @@ def test_a_yaml_error_is_one_line_naming_the_file_and_line(tmp_path):
 
 
 def test_files_are_written_with_the_users_umask(tmp_path):
-    from cerebellum_lab.atomic_files import FILE_MODE, write_npz_atomic, write_text_atomic
+    from cerebellum_lab.storage.atomic_files import FILE_MODE, write_npz_atomic, write_text_atomic
 
     write_text_atomic(tmp_path / "a.json", "{}")
     write_npz_atomic(tmp_path / "b.npz", {"x": np.zeros(2)})

@@ -15,7 +15,7 @@ from cerebellum_lab.control.dm_training import (
     load_checkpoint,
 )
 from cerebellum_lab.errors import FileFormatError
-from cerebellum_lab.experiments.dm_grade import grade_map, joint_grid
+from cerebellum_lab.jobs.dm_grade import grade_map, joint_grid
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.loading import load_network_spec
 from cerebellum_lab.robot import PinholeCamera, PlanarUR3, VelocityJointPlant

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cerebellum_lab.experiments.paper import CONDITIONS, run_paper_experiment
+from cerebellum_lab.jobs.paper import CONDITIONS, run_paper_experiment
 
 SEEDS = (0, 1, 2)
 

@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from cerebellum_lab.experiments import metrics
-from cerebellum_lab.experiments.runner import run_experiment
-from cerebellum_lab.experiments.tasks import contour_points
+from cerebellum_lab.closed_loop import metrics
+from cerebellum_lab.closed_loop.tasks import contour_points
+from cerebellum_lab.jobs.runner import run_experiment
 
 SHORT_RADIAL = ("task=radial", "task.repetitions=1")
 

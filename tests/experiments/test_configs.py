@@ -5,8 +5,8 @@ from hydra.errors import ConfigCompositionException
 from omegaconf.errors import ConfigKeyError
 
 from cerebellum_lab.cli import check_group_overrides, group_options
-from cerebellum_lab.experiments.build import build_run
-from cerebellum_lab.experiments.validate import ConfigError
+from cerebellum_lab.closed_loop.build import build_run
+from cerebellum_lab.config.validate import ConfigError
 
 
 @pytest.mark.parametrize("task", group_options("task"))
@@ -61,7 +61,7 @@ def test_unknown_group_choice_is_one_line():
 
 @pytest.mark.parametrize("task, held_out", [("radial", {"rotation_deg": 22.5}), ("contour", {"mirror": True})])
 def test_the_delay_study_is_a_valid_paper_experiment_for_each_task(make_cfg, task, held_out):
-    from cerebellum_lab.experiments.paper import validate_paper_config
+    from cerebellum_lab.jobs.paper import validate_paper_config
 
     cfg = make_cfg("experiment=study/delay", f"task={task}")
     paper = validate_paper_config(cfg)

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cerebellum_lab.experiments.build import build_run
-from cerebellum_lab.experiments.forward_probe import (
+from cerebellum_lab.closed_loop.build import build_run
+from cerebellum_lab.jobs.forward_probe import (
     ProbeSettings,
     draw_probe,
     fit,

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from cerebellum_lab.experiments.build import build_run
-from cerebellum_lab.experiments.loop import run_loop
+from cerebellum_lab.closed_loop.build import build_run
+from cerebellum_lab.closed_loop.loop import run_loop
 
 
 def _path(make_cfg, cache, *overrides: str) -> np.ndarray:

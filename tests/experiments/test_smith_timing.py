@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cerebellum_lab.closed_loop.build import build_run
+from cerebellum_lab.closed_loop.loop import run_loop
 from cerebellum_lab.control.base import ControllerContext
 from cerebellum_lab.control.cb_controller import CerebellarSmithController, smith_settings
-from cerebellum_lab.experiments.build import build_run
-from cerebellum_lab.experiments.loop import run_loop
 
 
 class ExactInverse:

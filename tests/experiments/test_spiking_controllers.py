@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from cerebellum_lab.control import load_plugins
-from cerebellum_lab.experiments.runner import run_experiment
+from cerebellum_lab.jobs.runner import run_experiment
 
 load_plugins()
 

@@ -171,8 +171,8 @@ def test_paper_cerebellum_against_reference(overrides) -> None:
         stimuli.append((istim, fstim))
         rewards.append(reward)
     ref = ReferenceStdp(net.synapses, net.stdp)
-    spikes, state = _check_against_reference(net.new_simulation(), ref, stimuli, rewards)
+    spikes, state = _check_against_reference(Simulation.from_network(net), ref, stimuli, rewards)
     fired = np.concatenate(spikes)[:, 1]
     assert np.isin(fired, np.arange(pc.start, pc.stop)).sum() > 20  # PC spikes were evaluated
-    assert not np.array_equal(state["weight_fixed"], net.new_simulation().get_state()["weight_fixed"])
-    _single_calls_equal_one_run(net.new_simulation, stimuli, rewards, spikes, state)
+    assert not np.array_equal(state["weight_fixed"], Simulation.from_network(net).get_state()["weight_fixed"])
+    _single_calls_equal_one_run(lambda: Simulation.from_network(net), stimuli, rewards, spikes, state)

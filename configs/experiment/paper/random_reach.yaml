@@ -12,7 +12,7 @@ paper:
   # untrained_cb and trained_cb are tested on held-out targets the cerebellum never trained on:
   # a fresh draw of random targets (the experiment trains on set 0).
   held_out: {target_set: 1}
-  # The forward-model probe (cerebellum_lab/experiments/forward_probe.py): 200 held-out states over the
+  # The forward-model probe (cerebellum_lab/jobs/forward_probe.py): 200 held-out states over the
   # task's disc × 8 reference directions; the DM's command for each is perturbed by 30 % of its size
   # (Gaussian, per joint) so that the command is not a function of ẋ_ref alone and the probe can tell
   # a forward model of the arm from "what follows when this reference is asked for".

@@ -1,6 +1,6 @@
 # @package _global_
 # Where prediction matters: the camera delay D × the reference speed, on radial reaching and the ∞
-# contour, over seeds. Every job is one paper experiment (cerebellum_lab/experiments/paper.py) at its
+# contour, over seeds. Every job is one paper experiment (cerebellum_lab/jobs/paper.py) at its
 # (task, D, speed, seed): the DM alone, the CB learning online, and, on held-out targets, the untrained
 # and the trained-then-frozen CB and the two classical baselines (the ideal Jacobian without a
 # predictor, and the Smith predictor on the true model: the upper bound). When the sweep ends the

@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.control.differential_map import DifferentialMap
+
 
 @dataclass(frozen=True)
 class GradeResult:
@@ -104,6 +106,15 @@ def plot_grade(result: GradeResult, title: str, save_to: str | Path | None = Non
     return figure
 
 
+def grade_weights(network: Any, coding: Any, weights: np.ndarray, robot: Any, seed: int, grid_n: int,
+                  directions: int, speed: float) -> GradeResult:
+    """Grade the map with ``weights`` in a fresh DM (the training run is left untouched)."""
+    dm = DifferentialMap(network, coding, seed)
+    dm.simulation.set_weights(weights)
+    grid = joint_grid(robot.lower, robot.upper, grid_n, np.radians(5.0))
+    return grade_map(lambda x_dot, theta: dm.infer(x_dot, theta)[0], robot.jacobian, robot.fk, grid, directions, speed)
+
+
 def main(argv: list[str] | None = None) -> None:
     """``cerebellum-lab-grade-dm CHECKPOINT [--grid N] [--directions D] [--out DIR]``.
 
@@ -114,13 +125,10 @@ def main(argv: list[str] | None = None) -> None:
     """
     import json
 
-    from cerebellum_lab.atomic_files import write_text_atomic
+    from cerebellum_lab.closed_loop.build import build_robot
+    from cerebellum_lab.config.validate import validate_seed
     from cerebellum_lab.control.dm_controller import dm_coding
     from cerebellum_lab.control.dm_training import CheckpointError, read_checkpoint
-    from cerebellum_lab.experiments.build import build_robot
-    from cerebellum_lab.experiments.dm_babbling import grade_weights
-    from cerebellum_lab.experiments.validate import validate_seed
-    from cerebellum_lab.file_checks import json_text
     from cerebellum_lab.guards.arguments import OneLineArgumentParser, positive_float, positive_int
     from cerebellum_lab.guards.one_line import bad_input_exits
     from cerebellum_lab.guards.resources import GB, Footprint, Limits, machine_memory_bytes
@@ -128,6 +136,8 @@ def main(argv: list[str] | None = None) -> None:
     from cerebellum_lab.network.compiler import compile_network
     from cerebellum_lab.network.footprint import footprint
     from cerebellum_lab.network.spec import network_spec_from_config
+    from cerebellum_lab.storage.atomic_files import write_text_atomic
+    from cerebellum_lab.storage.file_checks import json_text
 
     prog = "cerebellum-lab-grade-dm"
     parser = OneLineArgumentParser(prog=prog, description=main.__doc__.splitlines()[0])

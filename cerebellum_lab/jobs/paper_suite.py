@@ -34,14 +34,14 @@ def compose_experiment(name: str, overrides: list[str]) -> dict[str, Any]:
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
+    from cerebellum_lab.config.schema import register_schemas
     from cerebellum_lab.control import load_plugins
-    from cerebellum_lab.experiments.schema import register_schemas
     from cerebellum_lab.paths import CONFIG_DIR
 
     register_schemas()
     load_plugins()
-    from cerebellum_lab.experiments.job_checks import OPEN_MAPPINGS
     from cerebellum_lab.guards.preflight import check_added_keys
+    from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS
 
     overrides = [f"experiment=paper/{name}", "progress=false", *overrides]
     with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
@@ -52,7 +52,7 @@ def compose_experiment(name: str, overrides: list[str]) -> dict[str, Any]:
 
 def _run_one(name: str, overrides: list[str], out: str) -> tuple[str, str, float]:
     """One experiment in a worker process; returns (name, its folder, wall seconds)."""
-    from cerebellum_lab.experiments.runner import run_experiment
+    from cerebellum_lab.jobs.runner import run_experiment
 
     started = time.perf_counter()
     run_experiment(compose_experiment(name, overrides), Path(out))
@@ -62,7 +62,7 @@ def _run_one(name: str, overrides: list[str], out: str) -> tuple[str, str, float
 def _prepare_dm(name: str, overrides: list[str]) -> None:
     """Train (or find) the DM once, so the parallel experiments do not all babble."""
     from cerebellum_lab.control.dm_controller import prepare_dm
-    from cerebellum_lab.experiments.dm_babbling import babbling_context
+    from cerebellum_lab.jobs.dm_babbling import babbling_context
 
     plain = compose_experiment(name, overrides)
     prepare_dm(plain["controller"]["dm"], babbling_context(plain), progress=True)
@@ -98,8 +98,8 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     names = tuple(args.only) if args.only else EXPERIMENTS
     started = time.perf_counter()
-    from cerebellum_lab.experiments.job_checks import check_job
     from cerebellum_lab.guards.run_folder import claim_run_folder
+    from cerebellum_lab.jobs.job_checks import check_job
 
     with bad_input_exits("cerebellum-lab-paper"):
         base, rest = _base_seed(args.overrides)

@@ -19,28 +19,18 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from omegaconf import OmegaConf
 
+from cerebellum_lab.closed_loop.build import build_robot
+from cerebellum_lab.config.validate import validate_robot
 from cerebellum_lab.control import ControllerContext, TargetGenerator
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.control.dm_controller import build_babbling_arm, cache_path, dm_setup
 from cerebellum_lab.control.dm_training import BabblingTrainer
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.experiments import run_dir as rd
-from cerebellum_lab.experiments.build import build_robot
-from cerebellum_lab.experiments.dm_grade import GradeResult, grade_map, joint_grid, plot_grade
-from cerebellum_lab.experiments.validate import validate_robot
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
-
-
-def grade_weights(network: Any, coding: Any, weights: np.ndarray, robot: Any, seed: int, grid_n: int,
-                  directions: int, speed: float) -> GradeResult:
-    """Grade the map with ``weights`` in a fresh DM (the training run is left untouched)."""
-    dm = DifferentialMap(network, coding, seed)
-    dm.simulation.set_weights(weights)
-    grid = joint_grid(robot.lower, robot.upper, grid_n, np.radians(5.0))
-    return grade_map(lambda x_dot, theta: dm.infer(x_dot, theta)[0], robot.jacobian, robot.fk, grid, directions, speed)
+from cerebellum_lab.jobs.dm_grade import grade_weights, plot_grade
+from cerebellum_lab.storage import run_dir as rd
 
 
 def babbling_context(plain: dict[str, Any]) -> ControllerContext:

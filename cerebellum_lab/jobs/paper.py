@@ -22,7 +22,7 @@ traversed the other way round):
   same seed, learning off): neutral, its predictions near zero;
 - ``trained_cb/``: the cerebellum as ``with_cb`` left it, frozen (learning off).
 
-The forward-model probe (``cerebellum_lab.experiments.forward_probe``) asks the untrained and the
+The forward-model probe (``cerebellum_lab.jobs.forward_probe``) asks the untrained and the
 trained cerebellum for the motion of held-out commands, against the truth J(θ)·θ̇ and the trivial
 predictor ẋ = ẋ_ref. ``summary.json`` holds the four conditions' task metrics (same flat keys), the
 reductions, ``learning_effect`` (trained vs untrained), ``forward_model``, ``parallel_fibres`` (dead,
@@ -40,18 +40,18 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.closed_loop.build import build_run
+from cerebellum_lab.closed_loop.phase import run_phase
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.experiments import run_dir as rd
-from cerebellum_lab.experiments.build import build_run
-from cerebellum_lab.experiments.forward_probe import (
+from cerebellum_lab.guards.interrupt import RunInterruptedError
+from cerebellum_lab.jobs.forward_probe import (
     ProbeSettings,
     draw_probe,
     probe_cerebellum,
     probe_reference_only,
     probe_region,
 )
-from cerebellum_lab.experiments.runner import run_phase
-from cerebellum_lab.guards.interrupt import RunInterruptedError
+from cerebellum_lab.storage import run_dir as rd
 
 EXPERIMENTS = ("random_reach", "radial", "contour")
 #: The conditions every paper experiment reports, each with the same flat metric keys.
@@ -257,7 +257,7 @@ def _same_kind(key: str, value: Any, like: Any) -> None:
 
 def _check(plain: dict[str, Any]) -> dict[str, Any]:
     """Check ``paper.*`` and every phase's config before the experiment builds or writes anything."""
-    from cerebellum_lab.experiments.validate import validate_seed
+    from cerebellum_lab.config.validate import validate_seed
 
     validate_seed(plain.get("seed"))
     paper = plain.get("paper") or {}
@@ -294,7 +294,7 @@ def _check(plain: dict[str, Any]) -> dict[str, Any]:
     value = probe.get("perturbation")
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 2.0:
         raise ConfigError("paper.probe.perturbation", value, "must be a number in [0, 2]")
-    from cerebellum_lab.experiments.validate import validate_controller, validate_robot, validate_task_values
+    from cerebellum_lab.config.validate import validate_controller, validate_robot, validate_task_values
 
     validate_robot(plain["robot"])
     for config in (plain, _dm_only(plain), _held_out(plain, paper, learning=False)):
@@ -334,7 +334,7 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     experiment = paper["experiment"]
     started = time.perf_counter()
     setup = build_run(plain)  # validates everything and trains or loads the DM before any file is written
-    from cerebellum_lab.experiments.build import build_plan
+    from cerebellum_lab.closed_loop.build import build_plan
 
     # the held-out targets must lie in the workspace too: found now, not after hours of training
     build_plan(_held_out(plain, paper, learning=False)["task"], setup.robot, int(plain["seed"]), setup.margin)

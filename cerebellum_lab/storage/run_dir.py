@@ -11,7 +11,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from cerebellum_lab.atomic_files import write_npz_atomic, write_text_atomic
+from cerebellum_lab.storage.atomic_files import write_npz_atomic, write_text_atomic
 
 __all__ = ["write_npz_atomic", "write_text_atomic", "claim", "write_summary", "read_summary"]
 

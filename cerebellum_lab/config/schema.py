@@ -216,9 +216,10 @@ SCHEMAS: dict[tuple[str, str], Any] = {
 
 def register_schemas() -> None:
     """Store every schema in Hydra's ConfigStore (idempotent)."""
-    from cerebellum_lab.network.spec import register_configs as register_network_schema
+    from cerebellum_lab.network.spec import NetworkSpec
 
-    register_network_schema()
     cs = ConfigStore.instance()
+    # configs/network/*.yaml start with `defaults: [network_schema, _self_]`: typed at composition
+    cs.store(group="network", name="network_schema", node=NetworkSpec)
     for (group, name), node in SCHEMAS.items():
         cs.store(group=group, name=name, node=node)

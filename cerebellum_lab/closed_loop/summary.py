@@ -11,9 +11,9 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.experiments import metrics
-from cerebellum_lab.experiments.loop import LoopResult
-from cerebellum_lab.experiments.tasks import ReachRecord, contour_curve
+from cerebellum_lab.closed_loop import metrics
+from cerebellum_lab.closed_loop.loop import LoopResult
+from cerebellum_lab.closed_loop.tasks import ReachRecord, contour_curve
 
 _MM = 1000.0
 

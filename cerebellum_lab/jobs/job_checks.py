@@ -14,15 +14,15 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.experiments.build import build_camera, build_plan, build_robot
-from cerebellum_lab.experiments.validate import (
+from cerebellum_lab.closed_loop.build import build_camera, build_plan, build_robot
+from cerebellum_lab.config.validate import (
     check_camera_view,
     validate_controller,
     validate_robot,
     validate_seed,
     validate_task_values,
 )
+from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.resources import Footprint, limits_from_config
 from cerebellum_lab.network.footprint import footprint
 from cerebellum_lab.network.spec import network_spec_from_config
@@ -133,7 +133,7 @@ def check_job(plain: Mapping[str, Any]) -> None:
         raise ConfigError("job", job, f"choose one of {', '.join(JOBS)}")
     fp = Footprint()
     if job == "dm_babbling":
-        from cerebellum_lab.experiments.dm_babbling import check_babbling_job
+        from cerebellum_lab.jobs.dm_babbling import check_babbling_job
 
         iterations = check_babbling_job(plain)
         validate_robot(plain["robot"])
@@ -143,7 +143,7 @@ def check_job(plain: Mapping[str, Any]) -> None:
         fp.check(limits)
         return
     if job == "paper":
-        from cerebellum_lab.experiments.paper import held_out_config, validate_paper_config
+        from cerebellum_lab.jobs.paper import held_out_config, validate_paper_config
 
         paper = validate_paper_config(plain)
         check_servo_values(plain)

@@ -12,16 +12,16 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.control import Controller, ControllerContext, TargetGenerator, build_controller, stable_rng
-from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.experiments import tasks
-from cerebellum_lab.experiments.validate import (
+from cerebellum_lab.closed_loop import tasks
+from cerebellum_lab.config.validate import (
     check_camera_view,
     check_in_workspace,
     validate_controller,
     validate_robot,
     validate_task_values,
 )
+from cerebellum_lab.control import Controller, ControllerContext, TargetGenerator, build_controller, stable_rng
+from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot import PinholeCamera, PlanarUR3, VelocityJointPlant
 
 

@@ -1,7 +1,7 @@
-"""One experiment from a composed config to a finished run folder.
+"""One closed-loop run into a folder: config.yaml, log.mcap, summary.json and the task's figure.
 
-Order matters for robustness: everything is validated and built *before* the first file is written,
-so a bad config leaves nothing behind but Hydra's own ``.hydra/`` folder.
+The servo job is one phase; a paper experiment is several, carrying its learning controller from one
+to the next. Everything is validated and built before the first file is written.
 """
 
 from __future__ import annotations
@@ -9,48 +9,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import OmegaConf
 
-from cerebellum_lab.experiments import run_dir as rd
-from cerebellum_lab.experiments.build import build_run
-from cerebellum_lab.experiments.loop import run_loop
-from cerebellum_lab.experiments.summary import build_summary
+from cerebellum_lab.closed_loop.build import build_run
+from cerebellum_lab.closed_loop.loop import run_loop
+from cerebellum_lab.closed_loop.summary import build_summary
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
-
-
-def _plain(cfg: Any) -> dict[str, Any]:
-    if isinstance(cfg, DictConfig):
-        return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]
-    return dict(cfg)
-
-
-def run_experiment(cfg: Any, run_dir: str | Path) -> dict[str, Any]:
-    """Run the configured job and leave its files in ``run_dir``.
-
-    ``job: servo`` (the default) runs the task with the controller; ``dm_babbling`` trains a
-    differential map and grades it; ``paper`` runs one of the paper's experiments with and without the
-    cerebellum. Raises ``ConfigError`` (before writing anything) when a value is out of range.
-    """
-    plain = _plain(cfg)
-    from cerebellum_lab.experiments.validate import validate_seed
-
-    validate_seed(plain.get("seed"))
-    job = plain.get("job", "servo")
-    if job == "dm_babbling":
-        from cerebellum_lab.experiments.dm_babbling import run_dm_babbling
-
-        return run_dm_babbling(plain, Path(run_dir))
-    if job == "paper":
-        from cerebellum_lab.experiments.paper import run_paper_experiment
-
-        return run_paper_experiment(plain, Path(run_dir))
-    if job != "servo":
-        from cerebellum_lab.errors import ConfigError
-
-        raise ConfigError("job", job, "choose one of servo, dm_babbling, paper")
-    summary, _, setup = run_phase(plain, Path(run_dir))
-    setup.controller.close()
-    return summary
+from cerebellum_lab.storage import run_dir as rd
 
 
 def run_phase(plain: dict[str, Any], out: Path, controller: Any = None, setup: Any = None,

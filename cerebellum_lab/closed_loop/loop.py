@@ -22,9 +22,9 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from cerebellum_lab.closed_loop.build import RunSetup
+from cerebellum_lab.closed_loop.tasks import ReachRecord, Supervisor
 from cerebellum_lab.control import Observation
-from cerebellum_lab.experiments.build import RunSetup
-from cerebellum_lab.experiments.tasks import ReachRecord, Supervisor
 from cerebellum_lab.robot import DelayLine
 
 

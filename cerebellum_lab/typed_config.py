@@ -1,0 +1,102 @@
+"""Dataclasses from plain mappings, type-checked field by field, with the key path in every error.
+
+The core packages (network, robot, control) describe their settings as dataclasses and must not
+depend on Hydra or OmegaConf, so that a notebook or another framework can build them from a dict.
+:func:`from_mapping` is the one converter they share: unknown keys are refused (a typo must not be
+ignored), every value is checked against the field's type (``int``, ``float``, ``bool``, ``str``,
+``X | None``, ``list[X]``, ``dict[str, X]``, nested dataclasses), and a field without a default must be
+given. OmegaConf's ``DictConfig``/``ListConfig`` are mappings and sequences, so a composed config
+works as it is.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, TypeVar, Union
+
+T = TypeVar("T")
+
+#: A field whose default is this string must be given (OmegaConf's spelling of "missing").
+REQUIRED = "???"
+
+ErrorFactory = Callable[[str, str], Exception]
+
+
+def _kind(value: Any) -> str:
+    return f"{type(value).__name__} {value!r}"
+
+
+def from_mapping(cls: type[T], data: Any, key: str, error: ErrorFactory) -> T:
+    """An instance of the dataclass ``cls`` from ``data``; ``error(key, problem)`` makes the exception."""
+    if not isinstance(data, Mapping):
+        raise error(key, f"expected a mapping of {cls.__name__} settings, got {_kind(data)}")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(str(k) for k in data if k not in fields)
+    if unknown:
+        raise error(f"{key}.{unknown[0]}", f"unknown key; {cls.__name__} has: {', '.join(fields)}")
+    values = {}
+    for name, f in fields.items():
+        if name in data:
+            values[name] = convert(hints[name], data[name], f"{key}.{name}", error)
+        elif (f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING) or f.default == REQUIRED:
+            raise error(f"{key}.{name}", "is missing")
+    return cls(**values)
+
+
+def convert(tp: Any, value: Any, key: str, error: ErrorFactory) -> Any:
+    """``value`` checked against the type ``tp`` (and converted: an int where a float goes)."""
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if origin in (Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        inner = [a for a in args if a is not type(None)]
+        if len(inner) != 1:
+            raise TypeError(f"{key}: only X | None unions are supported")
+        return convert(inner[0], value, key, error)
+    if tp is Any:
+        return value
+    if value is None:
+        raise error(key, "must not be null")
+    if dataclasses.is_dataclass(tp):
+        return from_mapping(tp, value, key, error)
+    if origin is list:
+        if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+            raise error(key, f"must be a list, got {_kind(value)}")
+        return [convert(args[0], v, f"{key}.{i}", error) for i, v in enumerate(value)]
+    if origin is dict:
+        if not isinstance(value, Mapping):
+            raise error(key, f"must be a mapping, got {_kind(value)}")
+        return {str(k): convert(args[1], v, f"{key}.{k}", error) for k, v in value.items()}
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise error(key, f"must be true or false, got {_kind(value)}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise error(key, f"must be an integer, got {_kind(value)}")
+        return int(value)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise error(key, f"must be a number, got {_kind(value)}")
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise error(key, f"must be a string, got {_kind(value)}")
+        return value
+    raise TypeError(f"{key}: unsupported field type {tp!r}")
+
+
+def parse_scalar(text: str) -> Any:
+    """A command-line value as Hydra reads it: int, float (also nan, inf), true/false, null, or YAML."""
+    import yaml
+
+    for parse in (int, float):
+        try:
+            return parse(text)
+        except ValueError:
+            pass
+    return yaml.safe_load(text)
