@@ -27,6 +27,7 @@ from matplotlib.transforms import blended_transform_factory
 from numpy.typing import ArrayLike
 
 from cerebellum_lab.recording import read_run
+from cerebellum_lab.signal_filters import first_order_filter
 
 #: The paper's colours: red without, green with the cerebellum.
 COLOR_WITHOUT_CB = "tab:red"
@@ -261,22 +262,6 @@ def plot_contour(
     return _save(fig, save_to)
 
 
-def first_order_filter(t: ArrayLike, x: ArrayLike, tau_s: float) -> np.ndarray:
-    """Causal first-order low-pass (time constant ``tau_s``), exact for uneven sampling.
-
-    The paper shows the contour error "after filtering by a first order filter"."""
-    t = np.asarray(t, dtype=float)
-    x = np.asarray(x, dtype=float)
-    y = np.empty_like(x)
-    if x.size == 0:
-        return y
-    y[0] = x[0]
-    alpha = 1.0 - np.exp(-np.diff(t) / tau_s)
-    for k in range(1, x.size):
-        y[k] = y[k - 1] + alpha[k - 1] * (x[k] - y[k - 1])
-    return y
-
-
 def plot_error_over_time(
     t: ArrayLike,
     error_mm: ArrayLike,
@@ -293,7 +278,7 @@ def plot_error_over_time(
     t = np.asarray(t, dtype=float)
     e = np.asarray(error_mm, dtype=float)
     if smooth_tau_s:
-        e = first_order_filter(t, e, smooth_tau_s)
+        e = first_order_filter(e, smooth_tau_s, t=t)
     fig, ax = _axes(ax, figsize=(6.0, 3.0))
     ax.plot(t, e, color=color, linewidth=1.2, label=label or "_nolegend_")
     ax.set_xlabel("time [s]")
@@ -488,7 +473,6 @@ __all__ = [
     "COLOR_WITH_CB",
     "compare_reaches",
     "distance_to_closed_polyline",
-    "first_order_filter",
     "plot_contour",
     "plot_error_over_time",
     "plot_raster",

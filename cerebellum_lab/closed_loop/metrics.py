@@ -39,17 +39,3 @@ def distance_to_polyline(points: np.ndarray, vertices: np.ndarray, chunk: int = 
         d = q - (a + s[..., None] * ab)
         out[i:i + chunk] = np.sqrt(np.min(np.einsum("cij,cij->ci", d, d), axis=1))
     return out
-
-
-def first_order_filter(x: np.ndarray, dt: float, tau: float) -> np.ndarray:
-    """y' = (x − y)/τ sampled exactly for a piecewise-constant input: y_k = y_{k−1} + α (x_k − y_{k−1}),
-    α = 1 − exp(−dt/τ), y_0 = x_0.  τ = 0 returns x."""
-    x = np.asarray(x, float)
-    if tau <= 0 or len(x) == 0:
-        return x.copy()
-    alpha = 1.0 - np.exp(-dt / tau)
-    y = np.empty_like(x)
-    y[0] = x[0]
-    for k in range(1, len(x)):
-        y[k] = y[k - 1] + alpha * (x[k] - y[k - 1])
-    return y

@@ -14,6 +14,7 @@ import numpy as np
 from cerebellum_lab.closed_loop import metrics
 from cerebellum_lab.closed_loop.loop import LoopResult
 from cerebellum_lab.closed_loop.tasks import ReachRecord, contour_curve
+from cerebellum_lab.signal_filters import first_order_filter
 
 _MM = 1000.0
 
@@ -76,7 +77,7 @@ def contour_metrics(result: LoopResult, center: list[float], radius: float, filt
                     contour_pts: np.ndarray, dense: int = 4000) -> dict[str, Any]:
     curve = contour_curve(center, radius, np.linspace(0.0, 2.0 * np.pi, dense + 1))
     err = metrics.distance_to_polyline(result.x_true, curve)
-    filt = metrics.first_order_filter(err, result.dt, filter_tau)
+    filt = first_order_filter(err, filter_tau, dt=result.dt)
     skipped = [i + 1 for i, r in enumerate(result.records) if not r.reached]
     last = result.records[-1] if result.records else None
     return {

@@ -26,7 +26,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-EXPERIMENTS = ("random_reach", "radial", "contour")
+from cerebellum_lab.jobs.paper import EXPERIMENTS  # the one list of the paper's experiments
 
 
 def compose_experiment(name: str, overrides: list[str]) -> dict[str, Any]:

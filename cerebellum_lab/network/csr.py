@@ -36,9 +36,8 @@ class CsrSynapses:
 
     ``plastic_index`` (int64 [Sp]): CSR positions of the plastic synapses grouped by target (then
     CSR position); ``plastic_ptr`` (int64 [N+1]): the plastic synapses onto neuron n are
-    ``plastic_index[plastic_ptr[n]:plastic_ptr[n+1]]``; ``plastic_source``, ``plastic_delay``
-    (int32 [Sp]) repeat their source and delay so the STDP loop reads them contiguously;
-    ``plastic_targets`` (int32): neurons with at least one plastic incoming synapse, ascending.
+    ``plastic_index[plastic_ptr[n]:plastic_ptr[n+1]]``; ``plastic_targets`` (int32): neurons with at
+    least one plastic incoming synapse, ascending.
 
     ``pair_source``, ``pair_delay`` (int32 [Np]): the distinct (source, delay) pairs of the plastic
     synapses, and ``plastic_pair`` (int32 [Sp]) the pair of each plastic synapse. An STDP evaluation
@@ -59,13 +58,10 @@ class CsrSynapses:
     delay_mask: np.ndarray
     plastic_index: np.ndarray
     plastic_ptr: np.ndarray
-    plastic_source: np.ndarray
-    plastic_delay: np.ndarray
     plastic_targets: np.ndarray
     plastic_pair: np.ndarray
     pair_source: np.ndarray
     pair_delay: np.ndarray
-    max_delay: int
 
     @property
     def n_synapses(self) -> int:
@@ -151,11 +147,8 @@ def build_csr(synapses: SynapseArrays, n_neurons: int) -> CsrSynapses:
         delay_mask=_frozen(delay_mask, np.uint64),
         plastic_index=_frozen(pl, np.int64),
         plastic_ptr=_frozen(plastic_ptr, np.int64),
-        plastic_source=_frozen(src_c[pl], np.int32),
-        plastic_delay=_frozen(del_c[pl], np.int32),
         plastic_targets=_frozen(plastic_targets, np.int32),
         plastic_pair=_frozen(plastic_pair.reshape(-1), np.int32),
         pair_source=_frozen(pair_keys // MAX_DELAY, np.int32),
         pair_delay=_frozen(pair_keys % MAX_DELAY + 1, np.int32),
-        max_delay=int(del_c.max()) if s else 0,
     )

@@ -11,6 +11,7 @@ from matplotlib.figure import Figure
 
 from cerebellum_lab.analysis import figures as fg
 from cerebellum_lab.recording import McapRecorder
+from cerebellum_lab.signal_filters import first_order_filter
 
 MIN_PNG_BYTES = 8_000  # a blank 5x5 in, 150 dpi PNG is ~3 KB; drawn content makes it larger
 
@@ -136,7 +137,7 @@ def test_distance_and_filter_are_right() -> None:
     d = fg.distance_to_closed_polyline(np.array([[0.5, 0.5], [0.5, -1.0], [-0.5, 0.5], [2.0, 2.0]]), square)
     np.testing.assert_allclose(d, [0.5, 1.0, 0.5, np.sqrt(2.0)])
     t = np.arange(0, 10, 0.01)
-    y = fg.first_order_filter(t, np.ones_like(t) * (t > 0), tau_s=1.0)
+    y = first_order_filter(np.ones_like(t) * (t > 0), 1.0, t=t)
     assert abs(y[np.searchsorted(t, 1.0)] - (1 - np.exp(-1.0))) < 0.01
 
 

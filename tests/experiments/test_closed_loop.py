@@ -8,6 +8,7 @@ import pytest
 from cerebellum_lab.closed_loop import metrics
 from cerebellum_lab.closed_loop.tasks import contour_points
 from cerebellum_lab.jobs.runner import run_experiment
+from cerebellum_lab.signal_filters import first_order_filter
 
 SHORT_RADIAL = ("task=radial", "task.repetitions=1")
 
@@ -85,7 +86,7 @@ def test_radial_servo_return_is_not_measured(make_cfg, tmp_path):
 def test_segment_distance_and_filter():
     d = metrics.distance_to_segment(np.array([[0.5, 1.0], [2.0, 0.0], [-1.0, 0.0]]), np.zeros(2), np.array([1.0, 0]))
     assert np.allclose(d, [1.0, 1.0, 1.0])
-    y = metrics.first_order_filter(np.r_[0.0, np.ones(100)], 0.08, 0.4)
+    y = first_order_filter(np.r_[0.0, np.ones(100)], 0.4, dt=0.08)
     assert y[0] == 0 and y[-1] == pytest.approx(1.0) and np.all(np.diff(y) >= 0)
     assert y[5] == pytest.approx(1 - np.exp(-5 * 0.08 / 0.4))
     curve = np.stack([np.linspace(0, 1, 11), np.zeros(11)], axis=1)
