@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -64,6 +64,56 @@ _U64_ZERO = np.uint64(0)
 _U64_ONE = np.uint64(1)
 #: the window start of NeMo's rule: always open (a start this far back never excludes a spike)
 _ALWAYS_OPEN = np.int64(-(2**62))
+
+
+class NeuronState(NamedTuple):
+    """The neurons as the run kernel sees them (float32 [N] unless said): Izhikevich parameters, the
+    constant ``bias``, the state ``v``, ``u``, the 64-step firing history (uint64), and the step's
+    input ``current`` and ``fired`` flags (bool) as scratch."""
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    bias: np.ndarray
+    v: np.ndarray
+    u: np.ndarray
+    hist: np.ndarray
+    current: np.ndarray
+    fired: np.ndarray
+
+
+class SynapseState(NamedTuple):
+    """The synapses in CSR order: ``delay_mask`` (uint64 [N]), ``row_ptr`` (int64 [64 N + 1]), each
+    synapse's delivery ``slot`` (int32 [S]: target, or N + target if inhibitory) and fixed-point weight
+    ``wfix`` (int32 [S]), and the excitatory | inhibitory input sums ``isum`` (int64 [2 N]) as scratch."""
+
+    delay_mask: np.ndarray
+    row_ptr: np.ndarray
+    slot: np.ndarray
+    wfix: np.ndarray
+    isum: np.ndarray
+
+
+class StdpState(NamedTuple):
+    """NeMo's STDP bookkeeping: the plastic synapses by target (``plastic_targets``, ``plastic_ptr``,
+    ``plastic_pair``), their distinct (source, delay) pairs (``pair_source``, ``pair_shift``,
+    ``pair_window``, scratch ``pair_dw``), the accumulators ``stdp_acc`` (int32 [Sp]), the lookup
+    table ``stdp_lut``, the potentiating / depressing window bits and the table lengths P, Q."""
+
+    plastic_targets: np.ndarray
+    plastic_ptr: np.ndarray
+    plastic_pair: np.ndarray
+    pair_source: np.ndarray
+    pair_shift: np.ndarray
+    pair_window: np.ndarray
+    pair_dw: np.ndarray
+    stdp_acc: np.ndarray
+    stdp_lut: np.ndarray
+    pot_bits: np.uint64
+    dep_bits: np.uint64
+    n_post: int
+    n_pre: int
 
 
 class NonFiniteStateError(FloatingPointError):
@@ -184,9 +234,7 @@ def _bits_since(age):
 
 
 @numba.njit(nogil=True, inline="always")  # inlined: in the run kernel ``lift`` = 0 folds away
-def _evaluate_post_spikes(hist, fired_bit, lift, in_window, plastic_targets, plastic_ptr, plastic_pair, pair_source,
-                          pair_shift, pair_window, pair_dw, stdp_acc, stdp_lut, pot_bits, dep_bits, pre_post_bits,
-                          post_pre_bits):
+def _evaluate_post_spikes(hist, fired_bit, lift, in_window, stdp, pre_post_bits, post_pre_bits):
     """Add the STDP change of every plastic synapse whose target fired ``fired_bit`` steps ago.
 
     Arrivals of pair p are ``(history[source] >> delay) << lift``, masked to the STDP window and to
@@ -194,6 +242,9 @@ def _evaluate_post_spikes(hist, fired_bit, lift, in_window, plastic_targets, pla
     window's end evaluates its last P steps' spikes early (``lift`` = P − age). Nothing to do unless some
     plastic target fired then (most steps of a sparse network).
     """
+    plastic_targets, plastic_ptr, plastic_pair = stdp.plastic_targets, stdp.plastic_ptr, stdp.plastic_pair
+    pair_source, pair_shift, pair_window, pair_dw = stdp.pair_source, stdp.pair_shift, stdp.pair_window, stdp.pair_dw
+    stdp_acc, stdp_lut, pot_bits, dep_bits = stdp.stdp_acc, stdp.stdp_lut, stdp.pot_bits, stdp.dep_bits
     any_post = _U64_ZERO
     for j in range(plastic_targets.shape[0]):
         any_post |= hist[plastic_targets[j]] >> fired_bit
@@ -223,8 +274,7 @@ def _evaluate_post_spikes(hist, fired_bit, lift, in_window, plastic_targets, pla
 
 
 @numba.njit(nogil=True)
-def _close_window_kernel(hist, plastic_targets, plastic_ptr, plastic_pair, pair_source, pair_shift, pair_window,
-                         pair_dw, stdp_acc, stdp_lut, pot_bits, dep_bits, n_post, n_pre, t_last, stdp_t_start):
+def _close_window_kernel(hist, stdp, t_last, stdp_t_start):
     """Evaluate now the postsynaptic spikes of a closed window's last ``n_post`` steps.
 
     NeMo evaluates a postsynaptic spike ``n_post`` steps after it; at the end of a closed window
@@ -233,7 +283,8 @@ def _close_window_kernel(hist, plastic_targets, plastic_ptr, plastic_pair, pair_
     ``t_last`` (the arrivals after it belong to the next window). Spikes before ``stdp_t_start`` and
     arrivals before it are left out, as in the run.
     """
-    pre_post_bits, post_pre_bits = _window_masks(n_pre, n_post)
+    n_post = stdp.n_post
+    pre_post_bits, post_pre_bits = _window_masks(stdp.n_pre, n_post)
     for age in range(n_post):  # the postsynaptic spike fired ``age`` steps before t_last
         s_post = t_last - age
         if s_post < stdp_t_start:
@@ -241,54 +292,12 @@ def _close_window_kernel(hist, plastic_targets, plastic_ptr, plastic_pair, pair_
         # in the run's frame the post spike is at bit n_post; here the newest arrival (t_last) is
         # at bit n_post − age, so arrivals shift up by that much and bits below it stay empty
         _evaluate_post_spikes(hist, np.uint64(age), np.uint64(n_post - age),
-                              _bits_since(s_post + n_post - stdp_t_start), plastic_targets, plastic_ptr,
-                              plastic_pair, pair_source, pair_shift, pair_window, pair_dw, stdp_acc, stdp_lut,
-                              pot_bits, dep_bits, pre_post_bits, post_pre_bits)
+                              _bits_since(s_post + n_post - stdp_t_start), stdp, pre_post_bits, post_pre_bits)
 
 
 @numba.njit(nogil=True)
-def _run_kernel(
-    a,
-    b,
-    c,
-    d,
-    bias,
-    v,
-    u,
-    hist,
-    delay_mask,
-    row_ptr,
-    slot,
-    wfix,
-    isum,
-    current,
-    fired,
-    plastic_targets,
-    plastic_ptr,
-    plastic_pair,
-    pair_source,
-    pair_shift,
-    pair_window,
-    pair_dw,
-    stdp_acc,
-    stdp_lut,
-    pot_bits,
-    dep_bits,
-    n_post,
-    n_pre,
-    stdp_on,
-    istim,
-    has_istim,
-    fstim,
-    has_fstim,
-    t0,
-    t1,
-    spk_step,
-    spk_neuron,
-    n_spk,
-    step_base,
-    stdp_t_start,
-):
+def _run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step, spk_neuron,
+                n_spk, step_base, stdp_t_start):
     """Run steps ``t0 ... t1-1`` of a call; return (steps done, spikes stored, bad neuron or -1).
 
     ``stdp_t_start`` (absolute step) opens a closed STDP window: a postsynaptic spike before it is
@@ -298,6 +307,9 @@ def _run_kernel(
     Stops early, at a step boundary, when the spike buffer might overflow (the caller grows it and
     calls again) or right after the step in which some neuron's v or u became non-finite.
     """
+    a, b, c, d, bias, v, u, hist, current, fired = neurons
+    delay_mask, row_ptr, slot, wfix, isum = synapses
+    n_post, n_pre = stdp.n_post, stdp.n_pre
     n = v.shape[0]
     cap = spk_step.shape[0]
     # NeMo's STDP windows: bits n_post ... n_post+n_pre-1 are prefire arrivals, 0 ... n_post-1 postfire.
@@ -365,9 +377,8 @@ def _run_kernel(
         #    plastic target has its spike-P-steps-ago bit set (most steps of a sparse network).
         t_abs = np.int64(step_base + t)
         if stdp_on and t_abs - n_post >= stdp_t_start:
-            _evaluate_post_spikes(hist, post_fire_bit, _U64_ZERO, _bits_since(t_abs - stdp_t_start),
-                                  plastic_targets, plastic_ptr, plastic_pair, pair_source, pair_shift, pair_window,
-                                  pair_dw, stdp_acc, stdp_lut, pot_bits, dep_bits, pre_post_bits, post_pre_bits)
+            _evaluate_post_spikes(hist, post_fire_bit, _U64_ZERO, _bits_since(t_abs - stdp_t_start), stdp,
+                                  pre_post_bits, post_pre_bits)
 
         # 4. report firings (ascending neuron index), branch-free compaction
         step_abs = np.int32(step_base + t)
@@ -534,6 +545,14 @@ class Simulation:
         # read instead of a stimulus when none is given: "no current" (NaN) and "not forced"
         self._empty_istim = np.full((1, n), np.nan, np.float32)
         self._empty_fstim = np.zeros((1, n), np.bool_)
+        # the kernels' arguments, grouped by name (the arrays are the ones above, changed in place)
+        self._neuron_state = NeuronState(self._a, self._b, self._c, self._d, self._bias, self._v, self._u,
+                                         self._hist, self._current, self._fired)
+        self._synapse_state = SynapseState(self._delay_mask, self._row_ptr, self._slot, self._wfix, self._isum)
+        self._stdp_state = StdpState(self._plastic_targets, self._plastic_ptr, self._plastic_pair, self._pair_source,
+                                     self._pair_shift, self._pair_window, self._pair_dw, self._stdp_acc,
+                                     self._stdp_lut, np.uint64(self._pot_bits), np.uint64(self._dep_bits),
+                                     int(self._n_post), int(self._n_pre))
 
     def _update_slots(self) -> None:
         """Where each synapse delivers: its target in the excitatory (w >= 0) or inhibitory half.
@@ -635,15 +654,9 @@ class Simulation:
         # evaluated its last P steps' postsynaptic spikes, which would otherwise be counted twice
         stdp_t_start = np.int64(self._step) if closed_window else self._open_from
         while True:
-            t, n_spk, bad = _run_kernel(
-                self._a, self._b, self._c, self._d, self._bias, self._v, self._u, self._hist,
-                self._delay_mask, self._row_ptr, self._slot, self._wfix, self._isum, self._current,
-                self._fired, self._plastic_targets, self._plastic_ptr, self._plastic_pair,
-                self._pair_source, self._pair_shift, self._pair_window, self._pair_dw, self._stdp_acc, self._stdp_lut,
-                self._pot_bits, self._dep_bits, self._n_post, self._n_pre, stdp_on,
-                istim_k, has_istim, fstim_k, has_fstim, t, n_steps,
-                spk_step, spk_neuron, n_spk, self._step, stdp_t_start,
-            )  # fmt: skip
+            t, n_spk, bad = _run_kernel(self._neuron_state, self._synapse_state, self._stdp_state, stdp_on, istim_k,
+                                        has_istim, fstim_k, has_fstim, t, n_steps, spk_step, spk_neuron, n_spk,
+                                        self._step, stdp_t_start)
             if bad >= 0 or t >= n_steps:
                 break
             grown = 2 * spk_step.shape[0]
@@ -654,11 +667,7 @@ class Simulation:
         if stdp_on and closed_window:
             self._open_from = np.int64(self._step)
         if stdp_on and closed_window and bad < 0 and t > 0:
-            _close_window_kernel(
-                self._hist, self._plastic_targets, self._plastic_ptr, self._plastic_pair, self._pair_source,
-                self._pair_shift, self._pair_window, self._pair_dw, self._stdp_acc, self._stdp_lut, self._pot_bits,
-                self._dep_bits, self._n_post, self._n_pre, np.int64(self._step - 1), stdp_t_start,
-            )  # fmt: skip
+            _close_window_kernel(self._hist, self._stdp_state, np.int64(self._step - 1), stdp_t_start)
         steps = spk_step[:n_spk].copy()
         neurons = spk_neuron[:n_spk].copy()
         if bad >= 0:
