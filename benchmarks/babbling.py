@@ -33,7 +33,6 @@ from collections.abc import Callable  # noqa: E402
 import numpy as np  # noqa: E402
 from common import REPO, compose, emit, environment  # noqa: E402
 
-from cerebellum_lab.closed_loop.build import build_robot  # noqa: E402
 from cerebellum_lab.control.base import ControllerContext  # noqa: E402
 from cerebellum_lab.control.differential_map import DifferentialMap  # noqa: E402
 from cerebellum_lab.control.dm_controller import (  # noqa: E402
@@ -46,6 +45,7 @@ from cerebellum_lab.control.dm_training import BabblingTrainer, fingerprint  # n
 from cerebellum_lab.control.target_generator import TargetGenerator  # noqa: E402
 from cerebellum_lab.network.compiler import compile_network  # noqa: E402
 from cerebellum_lab.network.spec import network_spec_from_config  # noqa: E402
+from cerebellum_lab.robot.models import build_robot  # noqa: E402
 
 PAPER_WALL_S = 30.0  # the paper's GPU: 30 s of wall time for 3000 iterations (240 s of network time)
 PAPER_ITERATIONS = 3000

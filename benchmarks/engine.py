@@ -333,10 +333,10 @@ def forward_model_figures(repeats: int, n_calls: int = 25) -> list[dict]:
     """
     from common import compose
 
-    from cerebellum_lab.closed_loop.build import build_robot
     from cerebellum_lab.control.cb_controller import cb_coding
     from cerebellum_lab.control.cerebellum import CerebellarForwardModel
     from cerebellum_lab.network.spec import network_spec_from_config
+    from cerebellum_lab.robot.models import build_robot
 
     cfg = compose(["controller=dm_cb"])
     robot = build_robot(cfg["robot"])

@@ -22,13 +22,15 @@ from cerebellum_lab.config.validate import (
 )
 from cerebellum_lab.control import Controller, ControllerContext, TargetGenerator, build_controller, stable_rng
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.robot import PinholeCamera, PlanarUR3, VelocityJointPlant
+from cerebellum_lab.robot import PinholeCamera, VelocityJointPlant
+from cerebellum_lab.robot.models import build_robot
+from cerebellum_lab.robot.planar_arm import PlanarArm
 
 
 @dataclass
 class RunSetup:
     dt: float
-    robot: PlanarUR3
+    robot: PlanarArm
     plant: VelocityJointPlant
     camera: PinholeCamera
     camera_delay: int
@@ -39,28 +41,14 @@ class RunSetup:
     margin: float
 
 
-_ROBOT_CACHE: dict[tuple, PlanarUR3] = {}
-
-
-def build_robot(r: Mapping[str, Any]) -> PlanarUR3:
-    """The planar UR3 for ``robot.*`` (cached: loading the URDF is the slow part of a short run)."""
-    posture = {k: float(np.radians(v)) for k, v in dict(r["locked_posture_deg"]).items()}
-    lower = np.radians([r["shoulder_range_deg"][0], r["elbow_range_deg"][0]])
-    upper = np.radians([r["shoulder_range_deg"][1], r["elbow_range_deg"][1]])
-    key = (tuple(sorted(posture.items())), tuple(lower), tuple(upper))
-    if key not in _ROBOT_CACHE:
-        _ROBOT_CACHE[key] = PlanarUR3(posture, lower, upper)
-    return _ROBOT_CACHE[key]
-
-
-def build_camera(r: Mapping[str, Any], robot: PlanarUR3, seed: int) -> PinholeCamera:
+def build_camera(r: Mapping[str, Any], robot: PlanarArm, seed: int) -> PinholeCamera:
     """The camera of ``robot.camera.*``, with its noise drawn from the run's seed."""
     cam = r["camera"]
     return PinholeCamera(cam["width"], cam["height"], cam["focal_px"], cam["distance"], list(cam["view_center"]),
                          robot.plane_y, cam["noise_px"], cam["quantization_px"], stable_rng(seed, "robot.camera"))
 
 
-def build_plan(t: Mapping[str, Any], robot: PlanarUR3, seed: int, margin: float) -> tasks.TaskPlan:
+def build_plan(t: Mapping[str, Any], robot: PlanarArm, seed: int, margin: float) -> tasks.TaskPlan:
     """The task's goals; raises ConfigError when a target or its path leaves the workspace."""
     name = t["name"]
     if name == "radial":

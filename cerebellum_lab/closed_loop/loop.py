@@ -47,8 +47,9 @@ class _Sensors:
 
     def __init__(self, setup: RunSetup):
         self.camera = setup.camera
+        self.n_joints = setup.robot.n_joints
         self.cam_line = DelayLine(setup.camera_delay, np.zeros(2))
-        self.enc_line = DelayLine(setup.encoder_delay, np.zeros(4))
+        self.enc_line = DelayLine(setup.encoder_delay, np.zeros(2 * self.n_joints))  # θ, θ̇
         self.last_reading = np.zeros(2)
         self.x_s_prev = np.zeros(2)
         self.lost = 0
@@ -84,6 +85,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
     dt, robot, plant, ctrl, tg = setup.dt, setup.robot, setup.plant, setup.controller, setup.target_generator
     plan = setup.plan
     names = list(robot.joint_names)
+    n_joints = robot.n_joints
     sup = Supervisor(plan)
     sensors = _Sensors(setup)
     if max_iterations is None:
@@ -131,7 +133,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                 # moved during that period and the new goal starts one period later, so logs and plots
                 # never show the repositioning as a path.
                 if recorder is not None:
-                    recorder.joint_state(t, names, plant.theta, np.zeros(2))
+                    recorder.joint_state(t, names, plant.theta, np.zeros(n_joints))
                     recorder.point("/ee/true", t, x_true)
                     recorder.point("/ee/camera", t, x_s)
                     recorder.point("/target", t, x_d)
@@ -152,7 +154,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
             xdot_s = np.zeros(2) if episode_start else (x_s - sensors.x_s_prev) / dt
             sensors.x_s_prev = x_s
             xdot_ref = tg.reference(x_d, x_s)
-            obs = Observation(t, k, x_s, xdot_s, enc[:2], enc[2:], x_d.copy(), xdot_ref, episode_start)
+            obs = Observation(t, k, x_s, xdot_s, enc[:n_joints], enc[n_joints:], x_d.copy(), xdot_ref, episode_start)
             if episode_start:
                 ctrl.reset(obs)
             episode_start = False
@@ -186,7 +188,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
     if not sup.done:  # ran out of iterations: close the open goal as not reached
         rec = sup.records[-1]
         rec.t_end, rec.k_end, rec.reached, rec.x_end = t_end, k, False, robot.fk(plant.theta)
-    return LoopResult(dt, np.array(ts), np.array(thetas).reshape(-1, 2), np.array(xs_true).reshape(-1, 2),
+    return LoopResult(dt, np.array(ts), np.array(thetas).reshape(-1, n_joints), np.array(xs_true).reshape(-1, 2),
                       np.array(xs_cam).reshape(-1, 2), np.array(targets).reshape(-1, 2), sup.records, sup.events,
                       time.perf_counter() - t0, {"marker_lost": sensors.lost, "iterations": k,
                                                    "interrupted": interrupted})

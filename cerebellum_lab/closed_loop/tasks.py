@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.robot.ur3 import PlanarUR3
+from cerebellum_lab.robot.planar_arm import PlanarArm
 
 
 @dataclass(frozen=True)
@@ -111,7 +111,7 @@ def contour_plan(center: Sequence[float], radius: float, n_points: int, toleranc
     return TaskPlan("contour", pts[0], goals, contour_points=pts[1:])
 
 
-def random_plan(robot: PlanarUR3, rng: np.random.Generator, start: Sequence[float], n_targets: int,
+def random_plan(robot: PlanarArm, rng: np.random.Generator, start: Sequence[float], n_targets: int,
                 min_distance: float, max_distance: float, margin: float, tolerance: float, timeout_s: float,
                 max_tries: int = 10000, region_center: Sequence[float] | None = None,
                 region_radius: float | None = None) -> TaskPlan:

@@ -38,16 +38,36 @@ class EncoderConfig:
 
 @dataclass
 class RobotConfig:
+    """What every robot has: its kinematic ``model`` (a key of ``closed_loop.build.ROBOT_MODELS``), the
+    control period, the drives, the workspace margin, the camera and the encoders."""
+
     name: str = MISSING
+    model: str = MISSING
     control_period: float = MISSING
-    locked_posture_deg: dict[str, float] = MISSING
-    shoulder_range_deg: list[float] = MISSING
-    elbow_range_deg: list[float] = MISSING
     speed_limit: float = MISSING
     lag_time_constant: float = MISSING
     workspace_margin_deg: float = MISSING
     camera: CameraConfig = field(default_factory=CameraConfig)
     encoder: EncoderConfig = field(default_factory=EncoderConfig)
+
+
+@dataclass
+class UR3RobotConfig(RobotConfig):
+    """The UR3 reduced to its two planar joints (``model: ur3_planar``)."""
+
+    locked_posture_deg: dict[str, float] = MISSING
+    shoulder_range_deg: list[float] = MISSING
+    elbow_range_deg: list[float] = MISSING
+
+
+@dataclass
+class LinkChainRobotConfig(RobotConfig):
+    """n revolute joints in series in the plane (``model: link_chain``), in closed form."""
+
+    link_lengths: list[float] = MISSING
+    joint_names: list[str] = MISSING
+    joint_range_deg: list[list[float]] = MISSING
+    base: list[float] = MISSING
 
 
 @dataclass
@@ -201,7 +221,8 @@ class DMCBControllerConfig(ControllerConfig):
 
 
 SCHEMAS: dict[tuple[str, str], Any] = {
-    ("robot", "ur3_schema"): RobotConfig,
+    ("robot", "ur3_schema"): UR3RobotConfig,
+    ("robot", "link_chain_schema"): LinkChainRobotConfig,
     ("task", "random_schema"): RandomTaskConfig,
     ("task", "radial_schema"): RadialTaskConfig,
     ("task", "contour_schema"): ContourTaskConfig,

@@ -5,6 +5,7 @@ The message format is ``<key>=<value>: <what is allowed>``, printed by the CLI a
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping
 from typing import Any
@@ -13,7 +14,9 @@ import numpy as np
 
 from cerebellum_lab.control import available_controllers
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.robot.ur3 import LOCKED_JOINTS, PlanarUR3
+from cerebellum_lab.robot.models import ROBOT_MODELS, robot_model
+from cerebellum_lab.robot.planar_arm import PlanarArm
+from cerebellum_lab.robot.ur3 import LOCKED_JOINTS
 
 TASK_NAMES = ("random", "radial", "contour")
 
@@ -59,9 +62,37 @@ def _pair(value: Any, key: str) -> np.ndarray:
 
 
 def validate_robot(r: Mapping[str, Any]) -> None:
-    """Checks of ``robot.*`` that need no model."""
+    """Checks of ``robot.*`` that need no model: the common part, then the kinematic model's own."""
     _positive(r, "robot", "control_period", "speed_limit")
     _non_negative(r, "robot", "lag_time_constant", "workspace_margin_deg")
+    model = robot_model(r)
+    if model not in ROBOT_MODELS:
+        raise ConfigError("robot.model", r.get("model"), f"choose one of {', '.join(ROBOT_MODELS)}")
+    (_validate_ur3 if model == "ur3_planar" else _validate_link_chain)(r)
+    _validate_sensors(r)
+
+
+def _validate_link_chain(r: Mapping[str, Any]) -> None:
+    lengths = list(r["link_lengths"])
+    if not lengths or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0
+                              for x in lengths):
+        raise ConfigError("robot.link_lengths", lengths, "must be one or more finite lengths > 0 (m)")
+    n = len(lengths)
+    names = list(r["joint_names"])
+    if len(names) != n or len(set(names)) != n:
+        raise ConfigError("robot.joint_names", names, f"must be {n} distinct names, one per link")
+    ranges = list(r["joint_range_deg"])
+    if len(ranges) != n:
+        raise ConfigError("robot.joint_range_deg", ranges, f"must be {n} [lower, upper] pairs, one per joint")
+    for k, pair in enumerate(ranges):
+        lo, hi = _pair(pair, f"robot.joint_range_deg.{k}")
+        if not -360.0 <= lo < hi <= 360.0:
+            raise ConfigError(f"robot.joint_range_deg.{k}", pair, "must be [lower, upper] with -360 <= lower < upper "
+                              "<= 360 degrees")
+    _pair(r["base"], "robot.base")
+
+
+def _validate_ur3(r: Mapping[str, Any]) -> None:
     posture = dict(r["locked_posture_deg"])
     if sorted(posture) != sorted(LOCKED_JOINTS):
         raise ConfigError("robot.locked_posture_deg", sorted(posture), f"must set exactly {list(LOCKED_JOINTS)}")
@@ -70,6 +101,9 @@ def validate_robot(r: Mapping[str, Any]) -> None:
         if not (lo_min <= lo < hi <= hi_max):
             raise ConfigError(f"robot.{key}", r[key], f"must be [lower, upper] with {lo_min} <= lower < upper <= "
                               f"{hi_max} (the URDF's limits)")
+
+
+def _validate_sensors(r: Mapping[str, Any]) -> None:
     cam = r["camera"]
     _positive(cam, "robot.camera", "width", "height", "focal_px", "distance")
     _non_negative(cam, "robot.camera", "noise_px", "quantization_px")
@@ -130,7 +164,7 @@ def validate_task_values(t: Mapping[str, Any]) -> None:
             _pair(region.get("center"), "task.region.center")
 
 
-def check_in_workspace(robot: PlanarUR3, points: np.ndarray, margin: float, key: str, value: Any,
+def check_in_workspace(robot: PlanarArm, points: np.ndarray, margin: float, key: str, value: Any,
                        what: str, segments_from: np.ndarray | None = None) -> None:
     """ConfigError on ``key`` unless every point (and segment from ``segments_from``) is in the workspace."""
     for p in np.atleast_2d(points):
@@ -142,12 +176,12 @@ def check_in_workspace(robot: PlanarUR3, points: np.ndarray, margin: float, key:
                               "move it inside, e.g. near the default [0.32, 0.19]")
 
 
-def check_camera_view(robot: PlanarUR3, camera: Any) -> None:
+def check_camera_view(robot: PlanarArm, camera: Any) -> None:
     """The whole joint-limited workspace must project inside the image (else the marker gets lost)."""
-    s = np.linspace(0.0, 1.0, 9)
-    for a in s:
-        for b in s:
-            q = robot.lower + np.array([a, b]) * (robot.upper - robot.lower)
-            if not camera.in_view(camera.project(robot.fk(q))):
-                raise ConfigError("robot.camera", "...", "the joint-limited workspace does not fit in the image; "
-                                  "increase robot.camera.distance or lower focal_px, or move view_center")
+    n = robot.lower.shape[0]
+    s = np.linspace(0.0, 1.0, 9 if n <= 3 else 4)  # a grid over the joint range: 9^n points (4^n beyond 3)
+    for fractions in itertools.product(s, repeat=n):
+        q = robot.lower + np.asarray(fractions) * (robot.upper - robot.lower)
+        if not camera.in_view(camera.project(robot.fk(q))):
+            raise ConfigError("robot.camera", "...", "the joint-limited workspace does not fit in the image; "
+                              "increase robot.camera.distance or lower focal_px, or move view_center")

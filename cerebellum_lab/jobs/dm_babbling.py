@@ -21,7 +21,6 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
-from cerebellum_lab.closed_loop.build import build_robot
 from cerebellum_lab.config.validate import validate_robot
 from cerebellum_lab.control import ControllerContext, TargetGenerator
 from cerebellum_lab.control.differential_map import DifferentialMap
@@ -30,6 +29,7 @@ from cerebellum_lab.control.dm_training import BabblingTrainer
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
 from cerebellum_lab.jobs.dm_grade import grade_weights, plot_grade
+from cerebellum_lab.robot.models import build_robot
 from cerebellum_lab.storage import run_dir as rd
 
 

@@ -125,7 +125,6 @@ def main(argv: list[str] | None = None) -> None:
     """
     import json
 
-    from cerebellum_lab.closed_loop.build import build_robot
     from cerebellum_lab.config.validate import validate_seed
     from cerebellum_lab.control.dm_controller import dm_coding
     from cerebellum_lab.control.dm_training import CheckpointError, read_checkpoint
@@ -136,6 +135,7 @@ def main(argv: list[str] | None = None) -> None:
     from cerebellum_lab.network.compiler import compile_network
     from cerebellum_lab.network.footprint import footprint
     from cerebellum_lab.network.spec import network_spec_from_config
+    from cerebellum_lab.robot.models import build_robot
     from cerebellum_lab.storage.atomic_files import write_text_atomic
     from cerebellum_lab.storage.file_checks import json_text
 

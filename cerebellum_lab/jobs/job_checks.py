@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.closed_loop.build import build_camera, build_plan, build_robot
+from cerebellum_lab.closed_loop.build import build_camera, build_plan
 from cerebellum_lab.config.validate import (
     check_camera_view,
     validate_controller,
@@ -26,8 +26,12 @@ from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.resources import Footprint, limits_from_config
 from cerebellum_lab.network.footprint import footprint
 from cerebellum_lab.network.spec import network_spec_from_config
+from cerebellum_lab.robot.models import build_robot
 
 JOBS = ("servo", "dm_babbling", "paper")
+#: Controllers whose networks (DM, CB) or error fields are laid out for two joints; the loop, the tasks,
+#: the camera and the classical jacobian and smith controllers work for any number.
+TWO_JOINT_CONTROLLERS = ("dm", "dm_cb", "coarse", "coarse_smith")
 #: Mappings whose keys a job checks itself, so ``+<mapping>.<key>=`` may add one (paper.held_out takes
 #: any task key; validate_paper_config refuses the others).
 OPEN_MAPPINGS = ("paper.held_out",)
@@ -109,6 +113,10 @@ def check_geometry(plain: Mapping[str, Any]) -> None:
     """The task's targets and paths inside the workspace, and the workspace inside the image."""
     r = plain["robot"]
     robot = build_robot(r)
+    name = plain["controller"]["name"]
+    if name in TWO_JOINT_CONTROLLERS and robot.n_joints != 2:
+        raise ConfigError("controller", name, f"is built for 2 joints (its networks and error fields are); robot "
+                          f"{r['name']} has {robot.n_joints}: choose one of jacobian, smith")
     check_camera_view(robot, build_camera(r, robot, int(plain["seed"])))
     build_plan(plain["task"], robot, int(plain["seed"]), float(np.radians(r["workspace_margin_deg"])))
 

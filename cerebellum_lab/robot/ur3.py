@@ -23,6 +23,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from cerebellum_lab.robot.planar_arm import PlanarArm
+
 FREE_JOINTS: tuple[str, str] = ("shoulder_lift_joint", "elbow_joint")
 LOCKED_JOINTS: tuple[str, ...] = ("shoulder_pan_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")
 MARKER_FRAME = "tool0"
@@ -50,7 +52,7 @@ def load_full_model() -> pin.Model:
     return pin.buildModelFromUrdf(str(ur3_urdf_path()))
 
 
-class PlanarUR3:
+class PlanarUR3(PlanarArm):
     """Reduced UR3 model with shoulder_lift and elbow free; forward kinematics and Jacobian in plane coordinates.
 
     Parameters
@@ -79,10 +81,7 @@ class PlanarUR3:
         self.joint_names: tuple[str, ...] = tuple(self.model.names[1:])
         assert self.joint_names == FREE_JOINTS, self.joint_names
         self.locked_posture = {k: float(v) for k, v in locked_posture.items()}
-        self.lower = np.asarray(lower, dtype=float).copy()
-        self.upper = np.asarray(upper, dtype=float).copy()
-        if self.lower.shape != (2,) or self.upper.shape != (2,) or np.any(self.lower >= self.upper):
-            raise ValueError("joint limits must be two (lower < upper) pairs")
+        self._set_range(lower, upper, 2)
         self.plane_y = float(self.position_3d(0.5 * (self.lower + self.upper))[1])
 
     # --- kinematics ---------------------------------------------------------------------------------
@@ -107,58 +106,3 @@ class PlanarUR3:
     def jacobian(self, theta: np.ndarray) -> np.ndarray:
         """2x2 Jacobian of the plane position with respect to (shoulder_lift, elbow)."""
         return self.fk_jacobian(theta)[1]
-
-    # --- joint range and workspace ------------------------------------------------------------------
-    def within_limits(self, theta: np.ndarray, margin: float = 0.0) -> bool:
-        theta = np.asarray(theta, dtype=float)
-        return bool(np.all(theta >= self.lower + margin) and np.all(theta <= self.upper - margin))
-
-    def ik_or_raise(self, xy: np.ndarray, what: str) -> np.ndarray:
-        """``ik(xy)``, or a ValueError naming ``what`` (a point that has no joint angles in the range)."""
-        q = self.ik(xy)
-        if q is None:
-            raise ValueError(f"{what} ({float(xy[0]):.3f}, {float(xy[1]):.3f}) m has no joint angles inside the range")
-        return q
-
-    def ik(self, xy: np.ndarray, theta0: np.ndarray | None = None, tol: float = 1e-10,
-           max_iter: int = 50) -> np.ndarray | None:
-        """Joint angles that put the marker at ``xy`` (Newton on the 2x2 Jacobian), or None.
-
-        The elbow range [60°, 150°] holds only the elbow-up branch, so the solution inside the range is
-        unique; Newton starts from the middle of the range (and from ``theta0`` first when given).
-        Returns None when no solution inside the joint range is found.
-        """
-        xy = np.asarray(xy, dtype=float)
-        starts = [] if theta0 is None else [np.asarray(theta0, dtype=float)]
-        mid = 0.5 * (self.lower + self.upper)
-        half = 0.5 * (self.upper - self.lower)
-        starts += [mid, mid + 0.5 * half * np.array([1, -1]), mid + 0.5 * half * np.array([-1, 1])]
-        for q in starts:
-            q = q.copy()
-            for _ in range(max_iter):
-                p, J = self.fk_jacobian(q)
-                err = xy - p
-                if float(err @ err) < tol * tol:
-                    return q if self.within_limits(q, -1e-9) else None
-                try:
-                    q = q + np.linalg.solve(J, err)
-                except np.linalg.LinAlgError:
-                    break
-                q = np.clip(q, self.lower - 1.0, self.upper + 1.0)
-        return None
-
-    def in_workspace(self, xy: np.ndarray, margin: float = 0.0) -> bool:
-        """True when ``xy`` is reachable with every joint at least ``margin`` rad inside its range."""
-        q = self.ik(xy)
-        return q is not None and self.within_limits(q, margin)
-
-    def segment_in_workspace(self, a: np.ndarray, b: np.ndarray, margin: float = 0.0,
-                             step: float = 0.005) -> bool:
-        """True when every point of the straight segment a→b (sampled every ``step`` m) is in the workspace.
-
-        The joint-limited workspace is not convex, so two reachable points do not make a reachable line.
-        """
-        a = np.asarray(a, dtype=float)
-        b = np.asarray(b, dtype=float)
-        n = max(2, int(np.ceil(np.linalg.norm(b - a) / step)) + 1)
-        return all(self.in_workspace(a + s * (b - a), margin) for s in np.linspace(0.0, 1.0, n))

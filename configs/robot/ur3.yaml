@@ -6,6 +6,7 @@ defaults:
   - _self_
 
 name: ur3_planar
+model: ur3_planar          # kinematics: the UR3's URDF (example-robot-data) reduced by Pinocchio to 2 planar joints
 control_period: 0.08        # s; one network iteration of the paper (inputs presented for 80 ms)
 locked_posture_deg:
   shoulder_pan_joint: 0.0   # pan 0 -> both free axes are parallel to world y: the tool moves in the x-z plane
