@@ -26,7 +26,7 @@ from cerebellum_lab.control import load_plugins
 from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE
 from cerebellum_lab.guards.interrupt import stop_at_safe_points
 from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_errors
-from cerebellum_lab.guards.preflight import preflight
+from cerebellum_lab.guards.preflight import preflight, run_in_claimed_folder
 from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
 from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.paths import CONFIG_DIR
@@ -106,7 +106,7 @@ def main() -> None:
     with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
         argv = preflight(sys.argv[1:], CONFIG_DIR, "config", check_job, job_name="cli", open_mappings=OPEN_MAPPINGS)
     sys.argv = [sys.argv[0], *argv]
-    run_with_clear_errors(_app, prog=PROG)
+    run_in_claimed_folder(lambda: run_with_clear_errors(_app, prog=PROG), argv)
 
 
 if __name__ == "__main__":

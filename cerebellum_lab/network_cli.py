@@ -26,7 +26,7 @@ from cerebellum_lab.config.validate import validate_seed
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError, stop_at_safe_points
 from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_errors
-from cerebellum_lab.guards.preflight import preflight
+from cerebellum_lab.guards.preflight import preflight, run_in_claimed_folder
 from cerebellum_lab.guards.resources import Footprint, limits_from_config
 from cerebellum_lab.jobs.job_checks import add_networks
 from cerebellum_lab.network.coding import GaussianEncoder, firing_rates_hz, regular_spike_mask
@@ -208,7 +208,7 @@ def main() -> None:
     with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
         argv = preflight(sys.argv[1:], CONFIG_DIR, "network_run", check_network_job, job_name="network_cli")
     sys.argv = [sys.argv[0], *argv]
-    run_with_clear_errors(_hydra_main, prog=PROG)
+    run_in_claimed_folder(lambda: run_with_clear_errors(_hydra_main, prog=PROG), argv)
 
 
 if __name__ == "__main__":

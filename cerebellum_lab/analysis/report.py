@@ -364,7 +364,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 2
     created = time.strftime("%Y-%m-%d %H:%M:%S")
     out: Path = args.out or REPO_ROOT / "runs" / "report" / time.strftime("%Y-%m-%d_%H-%M-%S-%f")
-    existed = out.exists()
+    missing = [p for p in (out.absolute(), *out.absolute().parents) if not p.exists()]
+    made = missing[-1] if missing else None  # the topmost folder this report creates (removed if refused)
     try:
         out = check_output_folder(out, "--out")
     except BadInputError as exc:
@@ -376,8 +377,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             figures = pf.draw_all(run, _figure_folder(out, summary, run, taken))
         except pf.PaperRunError as exc:  # a log without the topics a figure needs, or not a log at all
             print(f"cerebellum-lab-report: error: {exc}", file=sys.stderr)
-            if not existed:  # a refused report leaves nothing behind
-                shutil.rmtree(out, ignore_errors=True)
+            if made is not None:  # a refused report leaves nothing behind
+                shutil.rmtree(made, ignore_errors=True)
             return 2
         entries.append(run_report(run, summary, figures, out))
     write_text_atomic(out / "report.json", json.dumps({"created": created, "runs": entries}, indent=2) + "\n")

@@ -55,7 +55,10 @@ def _delay(value: Any, key: str) -> None:
 
 
 def _pair(value: Any, key: str) -> np.ndarray:
-    a = np.asarray(list(value), dtype=float)
+    try:
+        a = np.asarray(list(value), dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(key, value, "must be two finite numbers") from None
     if a.shape != (2,) or not np.all(np.isfinite(a)):
         raise ConfigError(key, value, "must be two finite numbers")
     return a
@@ -123,9 +126,9 @@ def validate_controller(c: Mapping[str, Any]) -> None:
                               "must be in [0, 90) degrees (a larger rotation makes the loop diverge)")
         if not 0 <= c["gain_amplitude"] < 1:
             raise ConfigError("controller.gain_amplitude", c["gain_amplitude"], "must be in [0, 1)")
-        for k in ("n_modes", "max_wavenumber"):
-            if not c[k] >= 1:
-                raise ConfigError(f"controller.{k}", c[k], "must be an integer >= 1")
+        for k, high in (("n_modes", 1000), ("max_wavenumber", 100)):
+            if not 1 <= c[k] <= high:
+                raise ConfigError(f"controller.{k}", c[k], f"must be an integer in 1 … {high}")
 
 
 def validate_task_values(t: Mapping[str, Any]) -> None:
@@ -185,3 +188,17 @@ def check_camera_view(robot: PlanarArm, camera: Any) -> None:
         if not camera.in_view(camera.project(robot.fk(q))):
             raise ConfigError("robot.camera", "...", "the joint-limited workspace does not fit in the image; "
                               "increase robot.camera.distance or lower focal_px, or move view_center")
+
+
+def check_numbers_finite(config: Any, path: str = "") -> None:
+    """Every number anywhere in the config is finite: NaN or inf is never a setting (its key is named)."""
+    if isinstance(config, Mapping):
+        for key, value in config.items():
+            if path == "" and key == "hydra":
+                continue
+            check_numbers_finite(value, f"{path}.{key}" if path else str(key))
+    elif isinstance(config, (list, tuple)):
+        for k, value in enumerate(config):
+            check_numbers_finite(value, f"{path}.{k}")
+    elif isinstance(config, float) and not math.isfinite(config):
+        raise ConfigError(path, config, "must be a finite number")

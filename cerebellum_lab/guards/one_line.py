@@ -62,6 +62,7 @@ def one_line(error: BaseException, prog: str = "error") -> str:
                 line = line.strip()
                 if line and not any(n in line for n in _NOISE) and line not in lines:
                     lines.append(line)
+        lines = [line for line in lines if line != "None"]  # Hydra's parse errors end with a bare "None"
         text = "; ".join(lines) or type(error).__name__
         text = text.replace(":;", ":").replace("\t", "")
         if text.startswith("Error merging override "):  # Hydra: "Error merging override k=v; <why>"

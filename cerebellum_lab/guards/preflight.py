@@ -24,9 +24,10 @@ from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 
-from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.errors import BadInputError, ConfigError
 from cerebellum_lab.guards.run_folder import claim_run_folder
 
 #: Hydra flags that only print something; the command runs no job.
@@ -34,6 +35,8 @@ _INFORMATIONAL = {"-h", "--help", "--hydra-help", "--version", "-c", "--cfg", "-
                   "--shell-completion", "--experimental-rerun", "-p", "--package", "--resolve"}
 #: Hydra flags followed by a value.
 _WITH_VALUE = {"-cp", "--config-path", "-cn", "--config-name", "-cd", "--config-dir"}
+#: The largest sweep the preflight checks (each job is composed and checked: about 30 ms each).
+MAX_JOBS = 10_000
 #: Characters a run folder given to Hydra cannot hold (they would need escaping in its grammar).
 _UNSAFE_PATH_CHARACTERS = set("'\"$\\,=[]{}()")
 
@@ -122,6 +125,13 @@ _ABSENT = object()
 
 def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser) -> tuple[DictConfig, list[list[str]]]:
     """The base config (with the hydra node) and every job's override list, as the basic sweeper makes them."""
+    for item in argv.overrides:  # one at a time, so that a syntax error names its override
+        try:
+            parser.parse_overrides([item])
+        except HydraException as error:
+            key, _, value = item.partition("=")
+            why = str(error).splitlines()[0].split("; See https")[0]
+            raise ConfigError(key.lstrip("+~") or item, value, f"is not valid override syntax ({why})") from None
     parsed = parser.parse_overrides(argv.overrides)
     fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
     base = compose(config_name, fixed, return_hydra_config=True)
@@ -136,7 +146,15 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser) -> 
     arguments = [f"{k}={v}" for k, v in params.items()] + list(argv.overrides)
     if not target.endswith("BasicSweeper"):
         return base, [fixed]  # another sweeper chooses its own jobs: check the fixed part
-    batches = BasicSweeper.split_arguments(parser.parse_overrides(arguments), None)
+    parsed_all = parser.parse_overrides(arguments)
+    count = 1
+    for override in parsed_all:
+        if override.is_sweep_override() and override.is_discrete_sweep():
+            count *= max(1, len(list(override.sweep_string_iterator())))
+    if count > MAX_JOBS:
+        raise ConfigError("-m", f"{count} jobs", f"a sweep is checked job by job before it starts; more than "
+                          f"{MAX_JOBS} jobs: split it into several sweeps")
+    batches = BasicSweeper.split_arguments(parsed_all, None)
     return base, [list(job) for batch in batches for job in batch]
 
 
@@ -157,11 +175,32 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
     args = split_argv(argv)
     if args.informational:
         return list(argv)
+    if args.config_dir is not None and not Path(args.config_dir).is_dir():
+        raise ConfigError("--config-dir", args.config_dir, "must be an existing folder of config groups")
     name = args.config_name or config_name
     overrides = list(args.overrides)
     search = [f"hydra.searchpath=[file://{Path(args.config_dir).absolute()}]"] if args.config_dir else []
     args.overrides = overrides + search
     GlobalHydra.instance().clear()
+    try:
+        return _checked_argv(args, overrides, config_dir, name, check, job_name, open_mappings)
+    except (ValueError, TypeError, KeyError, RecursionError) as error:  # Hydra/YAML errors that are not its own
+        if isinstance(error, BadInputError):
+            raise
+        if isinstance(error, UnicodeDecodeError):
+            roots = [Path(config_dir)] + ([Path(args.config_dir)] if args.config_dir else [])
+            for bad in (f for root in roots for f in sorted(root.rglob("*.yaml"))):
+                try:
+                    bad.read_bytes().decode("utf-8")
+                except UnicodeDecodeError as decoding:
+                    raise BadInputError(f"{bad}: not UTF-8 text ({decoding.reason} at byte {decoding.start})") from None
+        raise BadInputError(f"the config cannot be composed: {type(error).__name__}: {error}") from None
+    finally:
+        GlobalHydra.instance().clear()
+
+
+def _checked_argv(args: HydraArgv, overrides: list[str], config_dir: Path, name: str,
+                  check: Callable[[dict[str, Any]], None], job_name: str, open_mappings: Sequence[str]) -> list[str]:
     with initialize_config_dir(str(Path(config_dir).absolute()), version_base="1.3", job_name=job_name):
         parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
         base, jobs = _job_configs(name, args, parser)
@@ -173,9 +212,34 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
             check(OmegaConf.to_container(job_part, resolve=True))  # type: ignore[arg-type]
         HydraConfig.instance().set_config(base)
         key = "hydra.sweep.dir" if args.multirun else "hydra.run.dir"
-        folder = Path(str(OmegaConf.select(base, key)))
+        value = OmegaConf.select(base, key)
+        if not isinstance(value, str) or not value.strip():
+            raise ConfigError(key, value, "must be a folder path (a new one, or an empty folder)")
+        folder = Path(value)
     explicit = any(o.partition("=")[0].lstrip("+") == key for o in overrides)
     claimed = claim_run_folder(_safe_path(key, folder.absolute()), key, explicit=explicit)
     kept = [o for o in overrides if o.partition("=")[0].lstrip("+") != key]
     return [*args.flags, *kept, f"{key}={_safe_path(key, claimed)}"]
 
+
+
+def claimed_folder(argv: Sequence[str]) -> Path | None:
+    """The run or sweep folder the preflight put into ``argv`` (None for an informational call)."""
+    for item in reversed(list(argv)):
+        key, sep, value = item.partition("=")
+        if sep and key in ("hydra.run.dir", "hydra.sweep.dir"):
+            return Path(value)
+    return None
+
+
+def run_in_claimed_folder(entry: Callable[[], Any], argv: Sequence[str]) -> Any:
+    """Run the Hydra app; if it fails before any result is written, remove the folder the preflight
+    claimed (Hydra's own errors after the claim: a launcher that refuses its settings, …)."""
+    from cerebellum_lab.guards.run_folder import remove_unfinished
+
+    try:
+        return entry()
+    except BaseException as stop:
+        if not (isinstance(stop, SystemExit) and stop.code in (0, None)):
+            remove_unfinished(claimed_folder(argv))
+        raise

@@ -14,6 +14,7 @@ import errno
 import os
 import shutil
 from pathlib import Path
+from typing import Any
 
 from cerebellum_lab.errors import ConfigError
 
@@ -25,9 +26,14 @@ _CREATED: dict[Path, Path] = {}
 
 
 def holds_results(folder: Path) -> bool:
-    """Whether ``folder`` holds anything but Hydra's bookkeeping, logs and the resolved config."""
+    """Whether ``folder`` (or a job folder in it) holds anything but Hydra's bookkeeping, logs and the
+    resolved config."""
     for entry in folder.iterdir():
         if entry.name in _NOT_RESULTS or (entry.suffix == ".log" and entry.is_file()):
+            continue
+        if entry.is_dir() and not entry.is_symlink():
+            if holds_results(entry):
+                return True
             continue
         return True
     return False
@@ -132,6 +138,17 @@ def claim_run_folder(path: str | Path, key: str = "hydra.run.dir", explicit: boo
     return candidate
 
 
+def check_output_folder_free(path: str | Path, key: str = "--out") -> None:
+    """An explicit run folder to claim later: it must not hold files, nor lie under a file (creates nothing)."""
+    path = Path(path).expanduser().absolute()
+    if path.exists() and (not path.is_dir() or any(path.iterdir())):
+        raise ConfigError(key, str(path), "already holds files (or is a file); a run folder is never reused")
+    try:
+        _missing_parents(path)
+    except OSError as error:
+        raise ConfigError(key, str(path), _describe(error)) from None
+
+
 def check_output_folder(path: str | Path, key: str) -> Path:
     """An output folder (``--out``) that exists or can be made, and can be written; checked before any work."""
     path = Path(path).expanduser().absolute()
@@ -144,3 +161,20 @@ def check_output_folder(path: str | Path, key: str) -> Path:
     except OSError as error:
         raise ConfigError(key, str(path), _describe(error)) from None
     return path
+
+
+def check_folder_usable(path: Any, key: str) -> None:
+    """A folder the job will create or write later (a cache): it must be a folder, or creatable, and
+    writable — checked now without creating anything (a probe file in the nearest existing folder)."""
+    if not isinstance(path, str) or not path.strip():
+        raise ConfigError(key, path, "must be a folder path")
+    target = Path(path).expanduser().absolute()
+    existing = next(p for p in (target, *target.parents) if p.exists())
+    if not existing.is_dir():
+        raise ConfigError(key, path, f"{existing} is a file, not a folder")
+    probe = existing / f".cerebellum_lab_probe_{os.getpid()}"
+    try:
+        probe.write_text("probe")
+        probe.unlink()
+    except OSError as error:
+        raise ConfigError(key, path, f"cannot write in {existing} ({error.strerror})") from None

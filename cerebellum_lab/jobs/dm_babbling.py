@@ -61,7 +61,9 @@ def check_babbling_job(plain: dict[str, Any]) -> int:
     if not isinstance(job.get("grade_at"), list):
         raise ConfigError("babbling_job.grade_at", job.get("grade_at"), "must be a list of iteration numbers")
     for k, value in enumerate(job["grade_at"]):
-        _whole(value, f"babbling_job.grade_at.{k}", 1)
+        if _whole(value, f"babbling_job.grade_at.{k}", 1) > iterations:
+            raise ConfigError(f"babbling_job.grade_at.{k}", value, f"must be ≤ controller.babbling.iterations "
+                              f"({iterations}): a grade after the end is never made")
     _whole(job.get("grid"), "babbling_job.grid", 2)
     _whole(job.get("directions"), "babbling_job.directions", 1)
     speed = job.get("grade_speed")

@@ -115,6 +115,10 @@ def grade_weights(network: Any, coding: Any, weights: np.ndarray, robot: Any, se
     return grade_map(lambda x_dot, theta: dm.infer(x_dot, theta)[0], robot.jacobian, robot.fk, grid, directions, speed)
 
 
+#: The most probes one grade makes (grid² × directions); the default 7² × 8 is 392.
+MAX_PROBES = 100_000
+
+
 def main(argv: list[str] | None = None) -> None:
     """``cerebellum-lab-grade-dm CHECKPOINT [--grid N] [--directions D] [--out DIR]``.
 
@@ -125,13 +129,14 @@ def main(argv: list[str] | None = None) -> None:
     """
     import json
 
-    from cerebellum_lab.config.validate import validate_seed
+    from cerebellum_lab.config.validate import check_numbers_finite, validate_seed
     from cerebellum_lab.control.dm_controller import dm_coding
     from cerebellum_lab.control.dm_training import CheckpointError, read_checkpoint
+    from cerebellum_lab.errors import ConfigError
     from cerebellum_lab.guards.arguments import OneLineArgumentParser, positive_float, positive_int
     from cerebellum_lab.guards.one_line import bad_input_exits
     from cerebellum_lab.guards.resources import GB, Footprint, Limits, machine_memory_bytes
-    from cerebellum_lab.guards.run_folder import check_output_folder
+    from cerebellum_lab.guards.run_folder import check_folder_usable
     from cerebellum_lab.network.compiler import compile_network
     from cerebellum_lab.network.footprint import footprint
     from cerebellum_lab.network.spec import network_spec_from_config
@@ -151,14 +156,19 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.grid < 2:
         parser.error(f"argument --grid: {args.grid} is not allowed; it must be an integer ≥ 2")
-    if args.grid * args.grid * args.directions > 10**7:
-        parser.error("arguments --grid/--directions: more than 10^7 probes; make them smaller")
+    if args.grid * args.grid * args.directions > MAX_PROBES:
+        parser.error(f"arguments --grid/--directions: {args.grid}² × {args.directions} probes; at most {MAX_PROBES} "
+                     "(about 0.3 ms each): make them smaller")
     limit = float(args.memory_gb * GB) if args.memory_gb else float(machine_memory_bytes())
     with bad_input_exits(prog):
         arrays = read_checkpoint(args.checkpoint, max_bytes=limit)
         meta = json_text(args.checkpoint, arrays, "meta")
         if not isinstance(meta, dict) or not all(k in meta for k in ("robot", "controller", "seed")):
             raise CheckpointError(f"{args.checkpoint}: its meta lacks robot, controller or seed")
+        try:
+            check_numbers_finite(meta)
+        except ConfigError as error:
+            raise CheckpointError(f"{args.checkpoint}: meta.{error}") from None
         seed = validate_seed(meta["seed"])
         if not isinstance(meta["controller"], dict) or "network" not in meta["controller"]:
             raise CheckpointError(f"{args.checkpoint}: its meta has no controller.network")
@@ -169,7 +179,8 @@ def main(argv: list[str] | None = None) -> None:
                       f"the network the checkpoint names ({size.synapses} synapses)")
         fp.check(Limits(limit, float("inf"), args.memory_gb is None))
         weights = arrays["weights"]
-        out = check_output_folder(args.out or args.checkpoint.parent, "--out")
+        out = (args.out or args.checkpoint.parent).expanduser().absolute()
+        check_folder_usable(str(out), "--out")  # made only when the grade is written
         try:  # the robot part of the meta (posture, joint ranges, period) and the coding
             robot_cfg = meta["robot"]
             robot = build_robot(robot_cfg)
@@ -183,6 +194,7 @@ def main(argv: list[str] | None = None) -> None:
                                   "synapses (a damaged checkpoint)")
     result = grade_weights(network, coding, weights, robot, seed, args.grid, args.directions, args.speed)
     summary = result.summary()
+    out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(out / "grade.json", json.dumps({"checkpoint": str(args.checkpoint), **summary}, indent=2) + "\n")
     plot_grade(result, f"DM {args.checkpoint.name}", out / "dm_grade.png")
     print(f"direction error: mean {summary['direction_error_mean_deg']:.1f}°, median "

@@ -10,6 +10,7 @@ workspace inside the camera image). Nothing here writes a file.
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -17,6 +18,7 @@ import numpy as np
 from cerebellum_lab.closed_loop.build import build_camera, build_plan
 from cerebellum_lab.config.validate import (
     check_camera_view,
+    check_numbers_finite,
     validate_controller,
     validate_robot,
     validate_seed,
@@ -24,6 +26,7 @@ from cerebellum_lab.config.validate import (
 )
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.resources import Footprint, limits_from_config
+from cerebellum_lab.guards.run_folder import check_folder_usable
 from cerebellum_lab.network.footprint import footprint
 from cerebellum_lab.network.spec import network_spec_from_config
 from cerebellum_lab.robot.models import build_robot
@@ -98,6 +101,19 @@ def add_servo(plain: Mapping[str, Any], fp: Footprint) -> None:
                   BYTES_PER_DELAY_PERIOD, "the camera's delay line")
     fp.add_memory("robot.encoder.delay", r["encoder"]["delay"], (float(r["encoder"]["delay"]) + 1) *
                   BYTES_PER_DELAY_PERIOD, "the encoders' delay line")
+    delay = plain["controller"].get("delay")
+    if isinstance(delay, int) and not isinstance(delay, bool):  # a Smith predictor's model delay line
+        fp.add_memory("controller.delay", delay, (float(delay) + 1) * 3 * BYTES_PER_DELAY_PERIOD,
+                      "the Smith predictor's delay lines")
+    paper = plain.get("paper") or {}
+    if plain.get("job") == "paper":  # the training phases come on top of the measured ones
+        training = {"random_reach": ("paper.training_iterations", paper.get("training_iterations", 0), 1.0),
+                    "radial": ("paper.rounds", paper.get("rounds", 1), periods),
+                    "contour": ("paper.training_laps", paper.get("training_laps", 0), periods)}.get(
+                        paper.get("experiment"))
+        if training is not None:
+            key, value = training[0], training[1]
+            periods += float(value) * training[2]
     steps = periods * max(1.0, round(dt * 1000.0)) * 2.0  # a cerebellum runs its network twice per period
     fp.add_time(key, value, periods * SECONDS_PER_PERIOD, f"{periods:.3g} control periods")
     add_networks(plain, steps, fp, (key, value))
@@ -118,6 +134,7 @@ def check_geometry(plain: Mapping[str, Any]) -> None:
         raise ConfigError("controller", name, f"is built for 2 joints (its networks and error fields are); robot "
                           f"{r['name']} has {robot.n_joints}: choose one of jacobian, smith")
     check_camera_view(robot, build_camera(r, robot, int(plain["seed"])))
+    check_controller_settings(plain, robot)
     build_plan(plain["task"], robot, int(plain["seed"]), float(np.radians(r["workspace_margin_deg"])))
 
 
@@ -131,10 +148,52 @@ def check_switches(plain: Mapping[str, Any]) -> None:
             raise ConfigError(key, plain[key], "must be true or false")
 
 
+#: The sections every closed-loop job needs (``~controller`` deletes one).
+SECTIONS = ("robot", "task", "controller")
+
+
+def check_sections(plain: Mapping[str, Any]) -> None:
+    for key in SECTIONS:
+        if not isinstance(plain.get(key), Mapping):
+            raise ConfigError(key, plain.get(key), f"is required: choose one of configs/{key}/ (e.g. {key}=...)")
+
+
+def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
+    """The learning controllers' settings, checked by their own builders (no network is built)."""
+    from cerebellum_lab.control.cb_controller import cb_coding, smith_settings
+    from cerebellum_lab.control.dm_controller import babbling_settings, dm_coding
+
+    c = plain["controller"]
+    dt = float(plain["robot"]["control_period"])
+    for dm_key, dm in (("controller", c if c["name"] == "dm" else None),
+                       ("controller.dm", c.get("dm") if c["name"] == "dm_cb" else None)):
+        if dm is None:
+            continue
+        dm_coding(dm, robot.lower, robot.upper, dt)
+        b = babbling_settings(dm)
+        if b.grid < 1:
+            raise ConfigError(f"{dm_key}.babbling.grid", b.grid, "must be an integer ≥ 1 (cells per joint)")
+        if b.checkpoint_every < 0:
+            raise ConfigError(f"{dm_key}.babbling.checkpoint_every", b.checkpoint_every,
+                              "must be an integer ≥ 0 (0: only at the end)")
+        check_folder_usable(dm.get("cache_dir"), f"{dm_key}.cache_dir")
+        checkpoint = dm.get("checkpoint")
+        if checkpoint is not None and not (isinstance(checkpoint, str) and Path(checkpoint).is_file()):
+            raise ConfigError(f"{dm_key}.checkpoint", checkpoint, "must be the path of a DM checkpoint (.npz) or null")
+    if c["name"] == "dm_cb":
+        cb_coding(c["cb"]["coding"], robot.lower, robot.upper, dt)
+        smith = smith_settings(c["smith"])
+        if not smith.e_pred_filter_periods >= 0:
+            raise ConfigError("controller.smith.e_pred_filter_periods", smith.e_pred_filter_periods,
+                              "must be ≥ 0 control periods (0: no filter)")
+
+
 def check_job(plain: Mapping[str, Any]) -> None:
     """Refuse (BadInputError naming the key) anything in ``plain`` that the job would fail on."""
+    check_numbers_finite(plain)
     validate_seed(plain.get("seed"))
     check_switches(plain)
+    check_sections(plain)
     limits = limits_from_config(plain.get("limits"))
     job = plain.get("job", "servo")
     if job not in JOBS:

@@ -268,11 +268,20 @@ def _check(plain: dict[str, Any]) -> dict[str, Any]:
     task = {"random_reach": "random", "radial": "radial", "contour": "contour"}[paper["experiment"]]
     if plain["task"]["name"] != task:
         raise ConfigError("task", plain["task"]["name"], f"paper.experiment={paper['experiment']} needs task={task}")
-    for key in ("training_iterations", "training_laps"):
-        if key in paper and not int(paper[key]) >= 0:
-            raise ConfigError(f"paper.{key}", paper[key], "must be an integer ≥ 0")
-    if paper["experiment"] == "radial" and not int(paper.get("rounds", 0)) >= 1:
-        raise ConfigError("paper.rounds", paper.get("rounds"), "must be an integer ≥ 1 (rounds with the CB)")
+    needs = {"random_reach": ("training_iterations",), "radial": ("rounds", "snapshots"),
+             "contour": ("training_laps",)}[paper["experiment"]]
+    for key in needs:
+        if key not in paper:
+            raise ConfigError(f"paper.{key}", f"is missing (paper.experiment={paper['experiment']} needs it)")
+    for key, low in (("training_iterations", 0), ("training_laps", 0), ("rounds", 1)):
+        if key in paper and (isinstance(paper[key], bool) or not isinstance(paper[key], int) or paper[key] < low):
+            raise ConfigError(f"paper.{key}", paper[key], f"must be an integer ≥ {low}")
+    if "snapshots" in paper:
+        snapshots = paper["snapshots"]
+        rounds = paper.get("rounds", 1)
+        if not isinstance(snapshots, list) or not all(isinstance(k, int) and not isinstance(k, bool)
+                                                      and 1 <= k <= rounds for k in snapshots):
+            raise ConfigError("paper.snapshots", snapshots, f"must be a list of rounds in 1 … {rounds} (paper.rounds)")
     held_out = paper.get("held_out")
     if not isinstance(held_out, dict):
         raise ConfigError("paper.held_out", held_out, "a mapping of task keys for the held-out test "
@@ -406,10 +415,9 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         cycles = _e_pred_cycles(controller, with_cb, 0, per="reach", true_error=true_errors["with_cb"])
         snapshots_e_pred = _round_means(cycles, rounds)
         snapshots = {"0": {"source": "without_cb", **_metrics(without)}, "e_pred_per_round": snapshots_e_pred}
-        for k in paper.get("snapshots", [4, 8]):
-            if 1 <= int(k) <= rounds:
-                snapshots[str(k)] = {"source": "with_cb", "repetition": int(k) - 1,
-                                     **_metrics(with_cb, per_round[int(k) - 1])}
+        for k in paper["snapshots"]:  # checked: every one is a round of this run
+            snapshots[str(k)] = {"source": "with_cb", "repetition": int(k) - 1,
+                                 **_metrics(with_cb, per_round[int(k) - 1])}
         with_metrics = _metrics(with_cb, per_round[-1])
         reductions = _reductions(without["reaches"], per_round[-1])
     else:

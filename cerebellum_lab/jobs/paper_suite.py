@@ -28,6 +28,9 @@ from tqdm import tqdm
 
 from cerebellum_lab.jobs.paper import EXPERIMENTS  # the one list of the paper's experiments
 
+#: The most seeds one command runs (each runs all three experiments: minutes each).
+MAX_SEEDS = 1000
+
 
 def compose_experiment(name: str, overrides: list[str]) -> dict[str, Any]:
     """The resolved config of ``experiment=paper/<name>`` with ``overrides``, as the CLI composes it."""
@@ -98,8 +101,12 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     names = tuple(args.only) if args.only else EXPERIMENTS
     started = time.perf_counter()
-    from cerebellum_lab.guards.run_folder import claim_run_folder
+    from cerebellum_lab.guards.run_folder import check_output_folder_free, claim_run_folder
     from cerebellum_lab.jobs.job_checks import check_job
+
+    if args.seeds > MAX_SEEDS:
+        parser.error(f"argument --seeds: {args.seeds} is not allowed; at most {MAX_SEEDS} (each seed runs every "
+                     "experiment)")
 
     with bad_input_exits("cerebellum-lab-paper"):
         base, rest = _base_seed(args.overrides)
@@ -107,14 +114,16 @@ def main(argv: list[str] | None = None) -> None:
         for name in names:  # fail on a bad override or value before anything runs or is written
             for seed in seeds:
                 check_job(compose_experiment(name, [*rest, f"seed={seed}"]))
+        if args.out is not None:  # checked now, claimed once the DMs are ready
+            check_output_folder_free(args.out)
+        for seed in seeds:  # each seed has its own DM (the DM's babbling is seeded too)
+            _prepare_dm(names[0], [*rest, f"seed={seed}"])
         default = Path("runs") / "paper" / datetime.now().strftime("%Y-%m-%d_%H-%M-%S-%f")
         out = claim_run_folder(args.out or default, "--out", explicit=args.out is not None)
         runs = [(name, seed, [*rest, f"seed={seed}"],
                  out / name if args.seeds == 1 else out / f"seed_{seed}" / name) for seed in seeds for name in names]
-        for seed in seeds:  # each seed has its own DM (the DM's babbling is seeded too)
-            _prepare_dm(names[0], [*rest, f"seed={seed}"])
     folders: dict[tuple[str, int], str] = {}
-    with bad_input_exits("cerebellum-lab-paper"), ProcessPoolExecutor(max_workers=args.jobs) as pool, \
+    with bad_input_exits("cerebellum-lab-paper", run_folder=out), ProcessPoolExecutor(max_workers=args.jobs) as pool, \
             tqdm(total=len(runs), desc="paper experiments", unit="exp", file=sys.stderr) as bar:
         futures = {pool.submit(_run_one, name, overrides, str(folder)): seed for name, seed, overrides, folder in runs}
         for future in as_completed(futures):

@@ -181,6 +181,15 @@ def _write_atomic(path: Path, result: Mapping[str, np.ndarray]) -> None:
     write_npz_atomic(path, result)
 
 
+def _half_the_memory() -> float:
+    import os
+
+    try:
+        return 0.5 * os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return float("inf")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point; returns the exit code (0 ok, 2 bad input)."""
     from cerebellum_lab.guards.arguments import OneLineArgumentParser
@@ -200,17 +209,21 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     if not args.case.is_file():
         return fail(f"case file {str(args.case)!r} does not exist")
+    if not str(args.out).strip() or args.out.is_dir() or str(args.out).endswith(("/", ".")):
+        return fail(f"--out={str(args.out)!r}: must be the path of the result file (.npz), not a folder")
     if not args.out.parent.is_dir():
-        return fail(f"output folder {str(args.out.parent)!r} does not exist")
-    try:
-        loaded = read_npz(args.case, {})
+        return fail(f"--out={str(args.out)!r}: its folder {str(args.out.parent)!r} does not exist")
+    if args.out.exists() and args.out.resolve() == args.case.resolve():
+        return fail(f"--out={str(args.out)!r}: is the case itself; the result must not overwrite its input")
+    try:  # an archive that would unpack beyond half this machine's memory is refused before it is read
+        loaded = read_npz(args.case, {}, max_bytes=_half_the_memory())
     except FileFormatError as exc:
         return fail(str(exc))
     arrays = {key: loaded[key] for key in INPUT_KEYS if key in loaded}  # the expected outputs are never used
     try:
         result = replay_case(arrays)
-    except CaseError as exc:
-        return fail(str(exc))
+    except (CaseError, ValueError) as exc:  # ValueError: the engine refuses the case's values (a reward, …)
+        return fail(str(exc).splitlines()[0])
     except NonFiniteStateError as exc:
         return fail(f"the case drives the network into a non-finite state: {exc}")
     try:

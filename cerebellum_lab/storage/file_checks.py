@@ -37,10 +37,7 @@ def read_npz(path: str | Path, schema: ArraySchema, *, max_bytes: float | None =
         with np.load(path, allow_pickle=False) as data:
             if not isinstance(data, np.lib.npyio.NpzFile):
                 raise FileFormatError(path, "not an .npz archive")
-            with zipfile.ZipFile(path) as archive:
-                unpacked = sum(info.file_size for info in archive.infolist())
-            if max_bytes is not None and unpacked > max_bytes:
-                raise FileFormatError(path, f"unpacks to {unpacked / 1e9:.3g} GB, more than {max_bytes / 1e9:.3g} GB")
+            _check_members(path, max_bytes)
             missing = sorted(set(schema) - set(data.files))
             if missing:
                 raise FileFormatError(path, f"lacks the arrays {missing} (it has {sorted(data.files)})")
@@ -57,6 +54,31 @@ def read_npz(path: str | Path, schema: ArraySchema, *, max_bytes: float | None =
         if ndim is not None and array.ndim != ndim:
             raise FileFormatError(path, f"array {key!r} has shape {array.shape}; expected {ndim} dimension(s)")
     return arrays
+
+
+def _check_members(path: Path, max_bytes: float | None) -> None:
+    """Each member's .npy header, read before its data: no object arrays (pickle), no more bytes than
+    ``max_bytes`` in all, and no header that declares more data than the member holds (a crafted or
+    truncated archive would otherwise make numpy allocate what the header says)."""
+    total = 0
+    with zipfile.ZipFile(path) as archive:
+        for info in archive.infolist():
+            with archive.open(info) as member:
+                version = np.lib.format.read_magic(member)
+                read_header = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                               else np.lib.format.read_array_header_2_0)
+                shape, _, dtype = read_header(member)
+                header_bytes = member.tell()
+            name = info.filename.removesuffix(".npy")
+            if dtype.hasobject:
+                raise FileFormatError(path, f"array {name!r} holds Python objects (it would need pickle)")
+            declared = int(np.prod(shape, dtype=np.float64)) * dtype.itemsize
+            if declared > info.file_size - header_bytes:
+                raise FileFormatError(path, f"array {name!r} declares {declared} bytes but holds "
+                                      f"{info.file_size - header_bytes} (a damaged or crafted archive)")
+            total += declared
+            if max_bytes is not None and total > max_bytes:
+                raise FileFormatError(path, f"unpacks to more than {max_bytes / 1e9:.3g} GB")
 
 
 def require_shape(path: str | Path, arrays: Mapping[str, np.ndarray], key: str, shape: tuple[int, ...]) -> None:

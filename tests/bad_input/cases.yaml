@@ -202,3 +202,47 @@
 - {id: paper_only_unknown, prog: cerebellum-lab-paper, args: ["--only", "juggling"], key: "--only"}
 - {id: paper_unknown_option, prog: cerebellum-lab-paper, args: ["--fast"], key: "--fast"}
 - {id: report_no_arguments, prog: cerebellum-lab-report, args: [], key: RUN_DIR}
+
+# --- found by an independent review (a second corpus of 172 cases, not kept here) -------------------
+- {id: paper_snapshot_beyond_rounds, prog: cerebellum-lab, args: [experiment=paper/radial, "paper.snapshots=[4,99]"], key: paper.snapshots}
+- {id: paper_snapshots_scalar, prog: cerebellum-lab, args: [experiment=paper/radial, paper.snapshots=4], key: paper.snapshots}
+- {id: paper_training_laps_text, prog: cerebellum-lab, args: [experiment=paper/contour, paper.training_laps=many], key: paper.training_laps}
+- {id: paper_training_forever, prog: cerebellum-lab, args: [experiment=paper/random_reach, paper.training_iterations=100000000000], key: paper.training_iterations}
+- {id: babbling_grade_after_the_end, prog: cerebellum-lab, args: [experiment=dm_babbling, "babbling_job.grade_at=[500,99999]"], key: babbling_job.grade_at.1}
+- {id: dm_reference_speed_nan, prog: cerebellum-lab, args: [controller=dm, controller.coding.reference_speed=nan], key: controller.coding.reference_speed}
+- {id: dm_coding_width_negative, prog: cerebellum-lab, args: [controller=dm, controller.coding.width=-1], key: controller.coding.width}
+- {id: dm_cache_dir_is_a_file, prog: cerebellum-lab, make: {f: text_file}, args: [controller=dm, "controller.cache_dir={f}"], key: controller.cache_dir}
+- {id: dm_cache_dir_unwritable, prog: cerebellum-lab, args: [controller=dm, controller.cache_dir=/sys/cerebellum_cache], key: controller.cache_dir}
+- {id: dm_coverage_grid_zero, prog: cerebellum-lab, args: [controller=dm, controller.babbling.strategy=coverage, controller.babbling.grid=0], key: controller.babbling.grid}
+- {id: dm_strategy_unknown, prog: cerebellum-lab, args: [controller=dm, controller.babbling.strategy=spiral], key: controller.babbling.strategy}
+- {id: dm_checkpoint_every_negative, prog: cerebellum-lab, args: [controller=dm, controller.babbling.checkpoint_every=-5], key: controller.babbling.checkpoint_every}
+- {id: dm_cb_filter_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.smith.e_pred_filter_periods=-1], key: controller.smith.e_pred_filter_periods}
+- {id: dm_cb_gain_zero, prog: cerebellum-lab, args: [controller=dm_cb, controller.smith.gain=0], key: controller.smith.gain}
+- {id: dm_cb_settle_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.settle_steps=-1], key: controller.cb.coding.settle_steps}
+- {id: dm_cb_teaching_unknown, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.teaching=shout], key: controller.cb.coding.teaching}
+- {id: dm_cb_dm_cache_is_a_file, prog: cerebellum-lab, make: {f: text_file}, args: [controller=dm_cb, "controller.dm.cache_dir={f}"], key: controller.dm.cache_dir}
+- {id: controller_deleted, prog: cerebellum-lab, args: ["~controller"], key: controller}
+- {id: region_radius_without_centre, prog: cerebellum-lab, args: [task=random, task.region.radius=0.1], key: task.region.center}
+- {id: locked_posture_nan, prog: cerebellum-lab, args: [robot.locked_posture_deg.wrist_1_joint=nan], key: robot.locked_posture_deg.wrist_1_joint}
+- {id: smith_delay_huge, prog: cerebellum-lab, args: [controller=smith, controller.delay=1000000000], key: controller.delay}
+- {id: coarse_modes_huge, prog: cerebellum-lab, args: [controller=coarse, controller.n_modes=1000000000], key: controller.n_modes}
+- {id: three_joints_with_the_dm, prog: cerebellum-lab, args: [robot=planar3, controller=dm, "task.center=[0.27,0.0]", task.radius=0.04], key: controller}
+- {id: link_lengths_negative, prog: cerebellum-lab, args: [robot=planar3, "robot.link_lengths=[0.2,-0.1,0.1]", "task.center=[0.27,0.0]"], key: robot.link_lengths}
+- {id: joint_ranges_too_few, prog: cerebellum-lab, args: [robot=planar3, "robot.joint_range_deg=[[10,80]]", "task.center=[0.27,0.0]"], key: robot.joint_range_deg}
+- {id: run_dir_empty, prog: cerebellum-lab, args: ["hydra.run.dir="], key: hydra.run.dir}
+- {id: config_dir_missing, prog: cerebellum-lab, args: ["--config-dir", "nowhere", task=radial], key: "--config-dir"}
+- {id: config_dir_is_a_file, prog: cerebellum-lab, make: {f: text_file}, args: ["--config-dir", "{f}"], key: "--config-dir"}
+- {id: network_null, prog: cerebellum-lab-network, args: [network=null], key: network}
+- {id: network_yaml_not_utf8, prog: cerebellum-lab-network, make: {cfg: user_configs_binary}, args: ["--config-dir", "{cfg}", network=binary], key: binary}
+- {id: override_syntax_error, prog: cerebellum-lab, args: ["task.center=[0.3,0.2"], key: "task.center"}
+- {id: paper_checkpoint_not_npz, prog: cerebellum-lab-paper, make: {f: text_file}, args: ["controller.dm.checkpoint={f}"], key: "{f}"}
+- {id: paper_seeds_too_many, prog: cerebellum-lab-paper, args: ["--seeds", "1000000"], key: "--seeds"}
+- {id: grade_probes_too_many, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--grid", "3000", "--directions", "1"], key: "--grid"}
+- {id: grade_short_weights_with_out, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint_wrong_shape}, args: ["{c}", "--out", "grades"], key: weights}
+- {id: grade_meta_nan, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint_nan_meta}, args: ["{c}"], key: meta.robot.control_period}
+- {id: report_out_nested_refused, prog: cerebellum-lab-report, make: {run: paper_run_garbage_mcap}, args: ["{run}", "--out", "a/b/report"], key: log.mcap}
+- {id: replay_tiny_reward, prog: cerebellum-lab-replay, make: {c: nemo_case_tiny_reward}, args: ["{c}", "--out", "result.npz"], key: rounds to 0}
+- {id: replay_npz_bomb, prog: cerebellum-lab-replay, make: {c: npz_bomb}, args: ["{c}", "--out", "result.npz"], key: istim}
+- {id: replay_out_empty, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}", "--out", ""], key: "--out"}
+- {id: replay_out_is_the_case, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}", "--out", "{c}"], key: "--out"}
+- {id: grade_npz_bomb, prog: cerebellum-lab-grade-dm, make: {c: npz_bomb}, args: ["{c}"], key: "{c}"}

@@ -202,6 +202,45 @@ def paper_run_rasters_outside(folder: Path) -> Path:
     return _paper_run(folder, rasters="../outside.npz")
 
 
+
+
+def user_configs_binary(folder: Path) -> Path:
+    root = user_configs(folder)
+    (root / "network" / "binary.yaml").write_bytes(b"name: \xff\xfe\x00binary\n")
+    return root
+
+
+def nemo_case_tiny_reward(folder: Path) -> Path:
+    """The DM case with rewards below NeMo's fixed-point resolution (they would round to 0)."""
+    with np.load(NEMO_CASES / "dm_symmetric.npz", allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    arrays["stdp_apply_reward"] = np.full_like(arrays["stdp_apply_reward"], 1e-12)
+    path = folder / "tiny_reward.npz"
+    np.savez(path, **arrays)
+    return path
+
+
+def npz_bomb(folder: Path) -> Path:
+    """A few hundred bytes whose .npy header declares 80 GB: numpy would allocate what the header says."""
+    import io
+    import zipfile
+
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False, "shape": (10**10,)})
+    path = folder / "bomb.npz"
+    with zipfile.ZipFile(path, "w") as archive:
+        archive.writestr("istim.npy", header.getvalue() + b"\0" * 64)
+    return path
+
+
+def dm_checkpoint_nan_meta(folder: Path) -> Path:
+    def change(arrays):
+        meta = _meta(arrays)
+        meta["robot"]["control_period"] = float("nan")
+        arrays["meta"] = np.array(json.dumps(meta))
+    return _checkpoint(folder, "nan_meta.npz", change)
+
+
 MAKERS: dict[str, Callable[[Path], Path]] = {
     name: f for name, f in globals().items()
     if callable(f) and not name.startswith("_") and name not in ("lru_cache", "Callable", "Path", "json", "shutil")
