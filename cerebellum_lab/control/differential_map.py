@@ -27,18 +27,22 @@ from cerebellum_lab.rng import named_rng
 
 @dataclass(frozen=True)
 class DMCoding:
-    """How values become currents and spikes become values (all SI units)."""
+    """How values become currents and spikes become values (all SI units).
+
+    No field has a default: the YAML (``configs/controller/dm.yaml``, ``coding:``) is the one source of
+    every number, built by ``control.dm_controller.dm_coding``.
+    """
 
     x_dot_max: float  # m/s: the ẋ assemblies code [−x_dot_max, x_dot_max]
     theta_lower: tuple[float, ...]  # rad: the θ assemblies code the joint ranges
     theta_upper: tuple[float, ...]
     theta_dot_max: float  # rad/s: the θ̇ assemblies code [−theta_dot_max, theta_dot_max]
-    input_amplitude: float = 10.0  # peak receptive-field current (NeMo units)
-    output_amplitude: float = 10.0  # peak teaching current of the output layer in training
-    width: float = 1.0  # σ in units of the spacing between preferred values
-    noise_std: float = 1.0  # background current noise, every neuron, every step
-    steps_per_iteration: int = 80
-    reference_speed: float = 0.0  # m/s; 0 → present ẋ_ref unscaled
+    input_amplitude: float  # peak receptive-field current (NeMo units)
+    output_amplitude: float  # peak teaching current of the output layer in training
+    width: float  # σ in units of the spacing between preferred values
+    noise_std: float  # background current noise, every neuron, every step
+    steps_per_iteration: int  # 1-ms network steps per control period
+    reference_speed: float  # m/s; 0 → present ẋ_ref unscaled
 
 
 class DifferentialMap:

@@ -36,12 +36,14 @@ class CheckpointError(BadInputError):
 
 @dataclass(frozen=True)
 class BabblingSettings:
-    strategy: str = "random"
-    iterations: int = 3000
-    theta_dot_max: float = 0.3
-    checkpoint_every: int = 500
-    grid: int = 6
-    teach_velocity: str = "measured"
+    """Motor babbling; no defaults: ``configs/controller/dm.yaml`` (``babbling:``) sets every value."""
+
+    strategy: str
+    iterations: int
+    theta_dot_max: float
+    checkpoint_every: int
+    grid: int
+    teach_velocity: str
 
 
 class BabblingArm:

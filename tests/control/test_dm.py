@@ -36,7 +36,8 @@ def small_dm(seed: int = 0, size: int = 20) -> DifferentialMap:
         [f"populations.input.assembly_size={size}", f"populations.output.assembly_size={size}"],
     )
     coding = DMCoding(x_dot_max=0.15, theta_lower=tuple(LOWER), theta_upper=tuple(UPPER), theta_dot_max=0.3,
-                      input_amplitude=40.0, output_amplitude=40.0, noise_std=1.0, reference_speed=0.05)
+                      input_amplitude=40.0, output_amplitude=40.0, width=1.0, noise_std=1.0, steps_per_iteration=80,
+                      reference_speed=0.05)
     return DifferentialMap(compile_network(spec, seed), coding, seed)
 
 
@@ -48,7 +49,8 @@ def arm(robot: PlanarUR3, seed: int = 0) -> BabblingArm:
 
 
 def trainer(robot, iterations: int, seed: int = 0, strategy: str = "random", size: int = 20) -> BabblingTrainer:
-    settings = BabblingSettings(strategy=strategy, iterations=iterations, theta_dot_max=0.3, checkpoint_every=0)
+    settings = BabblingSettings(strategy=strategy, iterations=iterations, theta_dot_max=0.3, checkpoint_every=0, grid=6,
+                                teach_velocity="measured")
     dm = small_dm(seed, size)
     meta = {"fingerprint": f"test-{seed}-{strategy}-{size}", "n_neurons": dm.network.n_neurons,
             "n_synapses": dm.network.n_synapses,
@@ -127,3 +129,12 @@ def test_coverage_babbling_visits_joint_space_more_evenly(robot) -> None:
             t.arm.plant.step(t.schedule.command(t.arm.plant.theta, t.rng), DT)
     assert coverage.schedule.coverage() > random.schedule.coverage() + 0.2
     assert np.all(coverage.arm.plant.theta >= LOWER) and np.all(coverage.arm.plant.theta <= UPPER)
+
+
+def test_the_yaml_is_the_only_source_of_the_dm_settings() -> None:
+    """DMCoding and BabblingSettings have no default of their own (they used to contradict the YAML)."""
+    import dataclasses
+
+    for cls in (DMCoding, BabblingSettings):
+        for f in dataclasses.fields(cls):
+            assert f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING, (cls, f.name)
