@@ -30,6 +30,7 @@ from cerebellum_lab.guards.preflight import preflight, run_in_claimed_folder
 from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
 from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.paths import CONFIG_DIR
+from cerebellum_lab.storage.provenance import record_command
 
 CHECKED_GROUPS = ("task", "controller", "robot", "experiment")
 PROG = "cerebellum-lab"
@@ -105,6 +106,7 @@ def main() -> None:
     os.environ.setdefault("HYDRA_FULL_ERROR", "1")
     with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
         argv = preflight(sys.argv[1:], CONFIG_DIR, "config", check_job, job_name="cli", open_mappings=OPEN_MAPPINGS)
+    record_command(list(sys.argv))
     sys.argv = [sys.argv[0], *argv]
     run_in_claimed_folder(lambda: run_with_clear_errors(_app, prog=PROG), argv)
 

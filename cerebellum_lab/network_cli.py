@@ -36,6 +36,7 @@ from cerebellum_lab.network.spec import network_spec_from_config
 from cerebellum_lab.paths import CONFIG_DIR
 from cerebellum_lab.rng import named_rng
 from cerebellum_lab.storage import run_dir as rd
+from cerebellum_lab.storage.provenance import record_command
 
 
 def _whole(value: Any, key: str, low: int, high: int) -> int:
@@ -207,6 +208,7 @@ def main() -> None:
     os.environ.setdefault("HYDRA_FULL_ERROR", "1")
     with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
         argv = preflight(sys.argv[1:], CONFIG_DIR, "network_run", check_network_job, job_name="network_cli")
+    record_command(list(sys.argv))
     sys.argv = [sys.argv[0], *argv]
     run_in_claimed_folder(lambda: run_with_clear_errors(_hydra_main, prog=PROG), argv)
 

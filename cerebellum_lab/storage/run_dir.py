@@ -43,8 +43,11 @@ def claim(run_dir: Path) -> None:
 
 
 def write_summary(run_dir: Path, summary: dict[str, Any]) -> Path:
+    """``summary.json``, with the run's ``provenance`` (package, git commit, versions, machine, command)."""
+    from cerebellum_lab.storage.provenance import provenance
+
     path = run_dir / SUMMARY
-    write_text_atomic(path, json.dumps(_clean(summary), indent=2) + "\n")
+    write_text_atomic(path, json.dumps(_clean({**summary, "provenance": provenance()}), indent=2) + "\n")
     return path
 
 

@@ -159,3 +159,7 @@ def test_files_get_the_users_umask(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     for name in ("summary.json", "config.yaml", "spikes.npz"):
         assert (tmp_path / "run" / name).stat().st_mode & 0o777 == 0o640, name
+    provenance = json.loads((tmp_path / "run" / "summary.json").read_text())["provenance"]
+    assert set(provenance) == {"version", "git_commit", "dirty", "python", "packages", "machine", "command", "started"}
+    assert provenance["command"] == "cerebellum-lab-network iterations=1 progress=false hydra.run.dir=run"
+    assert set(provenance["packages"]) == {"numpy", "numba", "pin", "hydra-core", "mcap"}

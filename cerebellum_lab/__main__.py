@@ -1,0 +1,6 @@
+"""``python -m cerebellum_lab [overrides]``: the same as the ``cerebellum-lab`` command."""
+
+from cerebellum_lab.cli import main
+
+if __name__ == "__main__":
+    main()
