@@ -87,3 +87,14 @@ def test_figure_is_rendered_into_the_run_folder(tmp_path):
     p = cli(["task=contour", "task.n_points=8", "figures=true", "progress=false"], tmp_path)
     assert p.returncode == 0, p.stderr
     assert len(list(tmp_path.glob("runs/contour/jacobian/*/contour.png"))) == 1
+
+
+def test_python_dash_m_is_the_command(tmp_path):
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "cerebellum_lab", "seed=abc"], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.strip() == "cerebellum-lab: error: seed=abc: must be an integer ≥ 0"
+    assert not any(tmp_path.iterdir())
