@@ -85,3 +85,25 @@ def test_a_sweep_folder_is_aggregated_and_re_aggregated(tmp_path) -> None:
     (tmp_path / "0_radial" / "summary.json").write_text(json.dumps(_summary(9.0, 1.0)))
     again = json.loads(aggregate_sweep(tmp_path).read_text())  # derived data: replaced, not appended
     assert again["groups"][0]["metrics"]["trained_cb.max_error_mm"]["mean"] == 4.0
+
+
+def test_the_aggregate_command_groups_a_sweep_by_its_overrides_less_seed(tmp_path, capsys):
+    import json
+
+    from cerebellum_lab.analysis.aggregate_cli import main
+
+    for job, (delay, seed, value) in enumerate([(0, 0, 1.0), (0, 1, 3.0), (2, 0, 5.0), (2, 1, 7.0)]):
+        folder = tmp_path / f"{job}_radial_jacobian_seed{seed}"
+        (folder / ".hydra").mkdir(parents=True)
+        (folder / ".hydra" / "overrides.yaml").write_text(f"- robot.camera.delay={delay}\n- seed={seed}\n")
+        (folder / "summary.json").write_text(json.dumps({"seed": seed, "mean_max_deviation_mm": value}))
+    assert main([str(tmp_path), "--x", "robot.camera.delay"]) == 0
+    result = json.loads((tmp_path / "aggregate.json").read_text())
+    means = {g["overrides"]["robot.camera.delay"]: g["metrics"]["mean_max_deviation_mm"]["mean"]
+             for g in result["groups"]}
+    assert means == {"0": 2.0, "2": 6.0} and all(g["n"] == 2 for g in result["groups"])
+    assert (tmp_path / "aggregate_robot_camera_delay.png").is_file()
+    assert "robot.camera.delay=2 | 2 | 6.00" in capsys.readouterr().out
+    first = (tmp_path / "aggregate.json").read_text()
+    assert main([str(tmp_path)]) == 0 and json.loads((tmp_path / "aggregate.json").read_text())["groups"] == json.loads(
+        first)["groups"]  # derived data: a second run replaces it with the same

@@ -246,3 +246,9 @@
 - {id: replay_out_empty, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}", "--out", ""], key: "--out"}
 - {id: replay_out_is_the_case, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}", "--out", "{c}"], key: "--out"}
 - {id: grade_npz_bomb, prog: cerebellum-lab-grade-dm, make: {c: npz_bomb}, args: ["{c}"], key: "{c}"}
+
+# --- cerebellum-lab-aggregate ----------------------------------------------------------------------
+- {id: aggregate_not_a_folder, prog: cerebellum-lab-aggregate, args: [nowhere], key: nowhere}
+- {id: aggregate_empty_folder, prog: cerebellum-lab-aggregate, make: {d: empty_folder}, args: ["{d}"], key: "{d}"}
+- {id: aggregate_garbage_summary, prog: cerebellum-lab-aggregate, make: {d: sweep_garbage_summary}, args: ["{d}"], key: summary.json}
+- {id: aggregate_no_arguments, prog: cerebellum-lab-aggregate, args: [], key: SWEEP_DIR}

@@ -241,6 +241,12 @@ def dm_checkpoint_nan_meta(folder: Path) -> Path:
     return _checkpoint(folder, "nan_meta.npz", change)
 
 
+def sweep_garbage_summary(folder: Path) -> Path:
+    sweep = earlier_sweep(folder)
+    _write(sweep / "1_radial_jacobian_seed1" / "summary.json", "{not json")
+    return sweep
+
+
 MAKERS: dict[str, Callable[[Path], Path]] = {
     name: f for name, f in globals().items()
     if callable(f) and not name.startswith("_") and name not in ("lru_cache", "Callable", "Path", "json", "shutil")
