@@ -32,7 +32,7 @@ from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.paths import CONFIG_DIR
 from cerebellum_lab.storage.provenance import record_command
 
-CHECKED_GROUPS = ("task", "controller", "robot", "experiment")
+CHECKED_GROUPS = ("task", "controller", "robot", "experiment", "lesion")
 PROG = "cerebellum-lab"
 
 register_schemas()

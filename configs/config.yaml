@@ -6,6 +6,7 @@ defaults:
   - robot: ur3
   - task: radial
   - controller: jacobian
+  - lesion: none            # the paper's "cerebellar disfunctions": none, io, pf_plasticity, pc, dcn, gc_fraction
   - experiment: null        # e.g. experiment=classical_table (files in configs/experiment/, `# @package _global_`)
 
 job: servo                  # servo: run the task with the controller; dm_babbling: train + grade a DM;

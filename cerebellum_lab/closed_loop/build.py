@@ -98,7 +98,8 @@ def build_run(cfg: Mapping[str, Any], controller: Controller | None = None) -> R
     dt = float(r["control_period"])
     ctx = ControllerContext(dt=dt, camera_delay=int(cam["delay"]), encoder_delay=int(r["encoder"]["delay"]),
                             target_generator=tg, seed=seed, robot=robot, speed_limit=float(r["speed_limit"]),
-                            lag_time_constant=float(r["lag_time_constant"]), robot_config=r)
+                            lag_time_constant=float(r["lag_time_constant"]), robot_config=r,
+                            lesion=cfg.get("lesion"))
     try:
         theta0 = robot.ik_or_raise(plan.start, "the task's start")
     except ValueError as error:

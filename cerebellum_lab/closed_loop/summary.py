@@ -93,6 +93,13 @@ def contour_metrics(result: LoopResult, center: list[float], radius: float, filt
     }
 
 
+def lesion_label(lesion: Any) -> str:
+    """``none``, ``io``, …, ``gc_fraction=0.5``: the lesion as a summary records it."""
+    if not lesion or lesion.get("kind", "none") == "none":
+        return "none"
+    return f"gc_fraction={float(lesion['fraction']):g}" if lesion["kind"] == "gc_fraction" else str(lesion["kind"])
+
+
 def build_summary(cfg: Any, result: LoopResult, plan_meta: dict[str, Any], contour_pts: np.ndarray | None,
                   run_dir: str) -> dict[str, Any]:
     task = cfg["task"]
@@ -101,6 +108,7 @@ def build_summary(cfg: Any, result: LoopResult, plan_meta: dict[str, Any], conto
         "controller": cfg["controller"]["name"],
         "cerebellum": cfg["controller"]["name"] == "dm_cb",  # figures draw with-CB paths green, as the paper
         "seed": int(cfg["seed"]),
+        "lesion": lesion_label(cfg.get("lesion")),
         "camera_delay": int(cfg["robot"]["camera"]["delay"]),
         "encoder_delay": int(cfg["robot"]["encoder"]["delay"]),
         "control_period_s": float(cfg["robot"]["control_period"]),

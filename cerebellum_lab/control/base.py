@@ -95,6 +95,7 @@ class ControllerContext:
     speed_limit: float = float("inf")
     lag_time_constant: float = 0.0
     robot_config: Mapping[str, Any] | None = None
+    lesion: Mapping[str, Any] | None = None  # the run's ``lesion.*`` (kind, fraction); for the cerebellum
 
     def rng(self, name: str) -> np.random.Generator:
         return stable_rng(self.seed, name)

@@ -38,7 +38,14 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
-from cerebellum_lab.control.cerebellum import MF_INPUTS, TEACHING_MODES, CBCoding, CerebellarForwardModel
+from cerebellum_lab.control.cerebellum import (
+    MF_INPUTS,
+    NO_LESION,
+    TEACHING_MODES,
+    CBCoding,
+    CerebellarForwardModel,
+    Lesion,
+)
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.mappings import plain
@@ -248,8 +255,9 @@ def build_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext) -> Cerebell
     spec = network_spec_from_config(cfg["network"], key="controller.cb.network")
     network = compile_network(spec, ctx.seed)
     coding = cb_coding(cfg["coding"], ctx.robot.lower, ctx.robot.upper, ctx.dt)
+    lesion = NO_LESION if ctx.lesion is None else Lesion(str(ctx.lesion["kind"]), float(ctx.lesion["fraction"]))
     try:
-        return CerebellarForwardModel(network, coding, ctx.seed)
+        return CerebellarForwardModel(network, coding, ctx.seed, lesion)
     except ValueError as e:  # the MF assemblies do not match the inputs named
         raise ConfigError("controller.cb.coding.inputs", list(coding.inputs), str(e)) from None
 

@@ -75,12 +75,43 @@ class CBCoding:
             raise ValueError(f"inputs {list(self.inputs)}; choose distinct names from {list(MF_INPUTS)}")
 
 
+#: The paper's "cerebellar disfunctions", as lesions of the model (``lesion=`` in the config):
+#: ``io`` no climbing-fibre teaching (the IO stays silent, so nothing is learnt); ``pf_plasticity`` the
+#: IO still fires but GC → PC synapses cannot change; ``pc`` the Purkinje cells silenced (every synapse
+#: onto and out of them cut); ``dcn`` the output cut (ẋ_cereb = 0); ``gc_fraction`` a random fraction
+#: of the granule cells removed (every synapse onto and out of them cut).
+LESIONS = ("none", "io", "pf_plasticity", "pc", "dcn", "gc_fraction")
+
+
+@dataclass(frozen=True)
+class Lesion:
+    """Which part of the cerebellum is lesioned; ``fraction`` is the share of GC removed (gc_fraction)."""
+
+    kind: str
+    fraction: float
+
+    def __post_init__(self) -> None:
+        if self.kind not in LESIONS:
+            raise ValueError(f"lesion {self.kind!r}; choose one of {list(LESIONS)}")
+        if not 0.0 <= self.fraction < 1.0:
+            raise ValueError(f"lesion fraction {self.fraction!r} must be in [0, 1)")
+
+    @property
+    def label(self) -> str:
+        """``none``, ``io``, …, ``gc_fraction=0.5``: what a summary records."""
+        return f"gc_fraction={self.fraction:g}" if self.kind == "gc_fraction" else self.kind
+
+
+NO_LESION = Lesion("none", 0.0)
+
+
 class CerebellarForwardModel:
     """A compiled cerebellum network with its encoders; ``predict`` and ``teach`` run one iteration each."""
 
-    def __init__(self, network: CompiledNetwork, coding: CBCoding, seed: int):
+    def __init__(self, network: CompiledNetwork, coding: CBCoding, seed: int, lesion: Lesion = NO_LESION):
         self.network = network
         self.coding = coding
+        self.lesion = lesion
         m = len(coding.theta_lower)
         for population in ("MF", "PC", "IO", "DCN"):
             if population not in network.populations:
@@ -120,6 +151,28 @@ class CerebellarForwardModel:
         self._fstim = np.zeros((steps, network.n_neurons), np.bool_)
         self._reward = np.zeros(network.n_neurons, np.float32)
         self.last_dcn_spikes: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int32), np.zeros(0, np.int32))
+        self._apply_lesion(seed)
+
+    def _apply_lesion(self, seed: int) -> None:
+        """Cut the synapses of lesioned cells (a weight of exactly 0 stays 0: NeMo never revives it)."""
+        cut = None
+        populations = self.network.populations
+        if self.lesion.kind == "pc":
+            pc = populations["PC"]
+            cut = pc.as_slice()
+        elif self.lesion.kind == "gc_fraction" and self.lesion.fraction > 0:
+            gc = populations["GC"]
+            rng = named_rng(seed, "cb/lesion/gc")
+            chosen = rng.choice(gc.size, size=int(round(self.lesion.fraction * gc.size)), replace=False)
+            cut = gc.start + np.sort(chosen)
+        if cut is None:
+            return
+        cells = np.zeros(self.network.n_neurons, np.bool_)
+        cells[cut] = True
+        synapses = self.network.synapses
+        weights = self.simulation.weights.copy()
+        weights[cells[synapses.source] | cells[synapses.target]] = 0.0
+        self.simulation.set_weights(weights)
 
     def _set_mossy_fibres(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray) -> None:
         given = {"theta": theta, "theta_dot": theta_dot, "x_dot_ref": x_dot_ref}
@@ -158,6 +211,8 @@ class CerebellarForwardModel:
                        self.coding.x_dot_max)
             for j in range(self.n_dof)
         ])
+        if self.lesion.kind == "dcn":  # the output cut: the network runs, nothing leaves it
+            x_dot = np.zeros(self.n_dof)
         return x_dot, rates[dcn.as_slice()]
 
     def io_signal(self, e_pred: np.ndarray) -> list[tuple[float, float]]:
@@ -173,6 +228,9 @@ class CerebellarForwardModel:
         self._fstim.fill(False)
         self._reward.fill(0.0)
         steps = self.coding.steps_per_iteration
+        if self.lesion.kind == "io":  # no climbing fibre: the window passes, nothing is taught
+            self.simulation.run(steps, self.window_currents, None, learn=False)
+            return
         for j, (rate_pos, rate_neg) in enumerate(self.io_signal(np.asarray(e_pred, float))):
             for sign, rate in ((0, rate_pos), (1, rate_neg)):
                 if rate <= 0:
@@ -184,6 +242,9 @@ class CerebellarForwardModel:
                 opposite = self._pc[2 * j + 1 - sign]
                 if self.coding.teaching == "push_pull":
                     self._reward[opposite] = self.coding.opposite_reward
+        if self.lesion.kind == "pf_plasticity":  # the IO fires and drives PC and DCN; the PF cannot change
+            self.simulation.run(steps, self.window_currents, self._fstim, learn=False)
+            return
         self.simulation.run(steps, self.window_currents, self._fstim, learn=True,
                             closed_window=self.coding.closed_window)
         if self.coding.teaching == "global":

@@ -173,6 +173,9 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
     before anything is written.
     """
     args = split_argv(argv)
+    if args.informational and args.multirun:
+        raise ConfigError("--multirun", "with " + " ".join(f for f in args.flags if f not in ("-m", "--multirun")),
+                          "Hydra takes one of --multirun, --cfg, --info, --help, --shell-completion at a time")
     if args.informational:
         return list(argv)
     if args.config_dir is not None and not Path(args.config_dir).is_dir():

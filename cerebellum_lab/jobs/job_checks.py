@@ -188,12 +188,30 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
                               "must be ≥ 0 control periods (0: no filter)")
 
 
+def check_lesion(plain: Mapping[str, Any]) -> None:
+    """``lesion.kind`` one of LESIONS, ``lesion.fraction`` in [0, 1); a lesion needs a cerebellum."""
+    from cerebellum_lab.control.cerebellum import LESIONS
+
+    lesion = plain.get("lesion")
+    if not isinstance(lesion, Mapping) or set(lesion) != {"kind", "fraction"}:
+        raise ConfigError("lesion", lesion, f"choose lesion=<one of {', '.join(LESIONS)}> (configs/lesion/)")
+    if lesion["kind"] not in LESIONS:
+        raise ConfigError("lesion.kind", lesion["kind"], f"choose one of {', '.join(LESIONS)}")
+    fraction = lesion["fraction"]
+    if isinstance(fraction, bool) or not isinstance(fraction, (int, float)) or not 0.0 <= fraction < 1.0:
+        raise ConfigError("lesion.fraction", fraction, "must be a fraction of the granule cells in [0, 1)")
+    if lesion["kind"] != "none" and plain["controller"]["name"] != "dm_cb":
+        raise ConfigError("lesion", lesion["kind"], f"lesions the cerebellum, but controller="
+                          f"{plain['controller']['name']} has none: use controller=dm_cb or a paper experiment")
+
+
 def check_job(plain: Mapping[str, Any]) -> None:
     """Refuse (BadInputError naming the key) anything in ``plain`` that the job would fail on."""
     check_numbers_finite(plain)
     validate_seed(plain.get("seed"))
     check_switches(plain)
     check_sections(plain)
+    check_lesion(plain)
     limits = limits_from_config(plain.get("limits"))
     job = plain.get("job", "servo")
     if job not in JOBS:

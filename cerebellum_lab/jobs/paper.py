@@ -42,6 +42,7 @@ import numpy as np
 
 from cerebellum_lab.closed_loop.build import build_run
 from cerebellum_lab.closed_loop.phase import run_phase
+from cerebellum_lab.closed_loop.summary import lesion_label
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.interrupt import RunInterruptedError
 from cerebellum_lab.jobs.forward_probe import (
@@ -454,6 +455,7 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     rasters = _dcn_rasters(out, first_training, out / "with_cb") if plain.get("log_mcap", True) else None
     summary = {
         "job": "paper",
+        "lesion": lesion_label(plain.get("lesion")),
         "experiment": experiment,
         "task": plain["task"]["name"],
         "controller": "dm_cb",

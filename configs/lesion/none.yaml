@@ -1,0 +1,3 @@
+# No lesion: the intact cerebellum.
+kind: none
+fraction: 0.0
