@@ -99,12 +99,12 @@ def _app(cfg: DictConfig) -> Any:
 
 def main() -> None:
     """Console-script entry point (``cerebellum_lab.cli:main``)."""
-    err = check_group_overrides(sys.argv[1:])
-    if err is not None:
-        print(err, file=sys.stderr)
-        sys.exit(BAD_INPUT_EXIT_CODE)
     os.environ.setdefault("HYDRA_FULL_ERROR", "1")
     with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
+        err = check_group_overrides(sys.argv[1:])
+        if err is not None:
+            print(err, file=sys.stderr)
+            sys.exit(BAD_INPUT_EXIT_CODE)
         argv = preflight(sys.argv[1:], CONFIG_DIR, "config", check_job, job_name="cli", open_mappings=OPEN_MAPPINGS)
     record_command(list(sys.argv))
     sys.argv = [sys.argv[0], *argv]

@@ -64,8 +64,8 @@ def paper_summary(run: RunPath) -> dict[str, Any]:
         raise PaperRunError(f"{run}: no {SUMMARY} (not a run folder, or the run did not finish)")
     try:
         summary = read_summary(run)
-    except (ValueError, UnicodeDecodeError) as exc:  # JSONDecodeError
-        raise PaperRunError(f"{run / SUMMARY}: not valid JSON ({exc})") from None
+    except (ValueError, UnicodeDecodeError, RecursionError) as exc:  # JSONDecodeError, too deep
+        raise PaperRunError(f"{run / SUMMARY}: not valid JSON ({str(exc)[:160]})") from None
     if not isinstance(summary, dict):
         raise PaperRunError(f"{run / SUMMARY}: not a JSON object")
     if summary.get("job") != "paper":

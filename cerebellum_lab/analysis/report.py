@@ -364,8 +364,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 2
     created = time.strftime("%Y-%m-%d %H:%M:%S")
     out: Path = args.out or REPO_ROOT / "runs" / "report" / time.strftime("%Y-%m-%d_%H-%M-%S-%f")
+    for run, _ in runs:
+        resolved_run, resolved_out = run.resolve(), out.resolve()
+        if resolved_out == resolved_run or resolved_run in resolved_out.parents:
+            print(f"cerebellum-lab-report: error: --out={out}: lies inside the run folder {run}; a report never "
+                  "writes into its runs", file=sys.stderr)
+            return 2
     missing = [p for p in (out.absolute(), *out.absolute().parents) if not p.exists()]
     made = missing[-1] if missing else None  # the topmost folder this report creates (removed if refused)
+    existing = {p.name for p in out.iterdir()} if out.is_dir() else set()
     try:
         out = check_output_folder(out, "--out")
     except BadInputError as exc:
@@ -375,12 +382,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     for run, summary in runs:
         try:
             figures = pf.draw_all(run, _figure_folder(out, summary, run, taken))
-        except pf.PaperRunError as exc:  # a log without the topics a figure needs, or not a log at all
-            print(f"cerebellum-lab-report: error: {exc}", file=sys.stderr)
+            entries.append(run_report(run, summary, figures, out))
+        except (pf.PaperRunError, BadInputError, KeyError, TypeError, ValueError, AttributeError, IndexError,
+                RecursionError) as exc:  # a log or summary that is not what a paper run writes
+            text = str(exc) if isinstance(exc, BadInputError) else (
+                f"{run}: a summary.json or log holds what no paper run writes ({type(exc).__name__}: "
+                f"{str(exc).splitlines()[0][:160] if str(exc) else ''})")
+            print(f"cerebellum-lab-report: error: {text}", file=sys.stderr)
             if made is not None:  # a refused report leaves nothing behind
                 shutil.rmtree(made, ignore_errors=True)
+            else:
+                for entry in list(out.iterdir()):
+                    if entry.name not in existing:
+                        shutil.rmtree(entry, ignore_errors=True) if entry.is_dir() else entry.unlink()
             return 2
-        entries.append(run_report(run, summary, figures, out))
     write_text_atomic(out / "report.json", json.dumps({"created": created, "runs": entries}, indent=2) + "\n")
     write_text_atomic(out / "report.md", render_markdown(entries, created))
     print(render_text(entries))

@@ -66,7 +66,7 @@ class LinkChainRobotConfig(RobotConfig):
 
     link_lengths: list[float] = MISSING
     joint_names: list[str] = MISSING
-    joint_range_deg: list[list[float]] = MISSING
+    joint_range_deg: list[Any] = MISSING  # [lower, upper] pairs; OmegaConf cannot type nested lists
     base: list[float] = MISSING
 
 

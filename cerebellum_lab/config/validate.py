@@ -182,7 +182,8 @@ def check_in_workspace(robot: PlanarArm, points: np.ndarray, margin: float, key:
 def check_camera_view(robot: PlanarArm, camera: Any) -> None:
     """The whole joint-limited workspace must project inside the image (else the marker gets lost)."""
     n = robot.lower.shape[0]
-    s = np.linspace(0.0, 1.0, 9 if n <= 3 else 4)  # a grid over the joint range: 9^n points (4^n beyond 3)
+    per_joint = max(2, min(9, int(4096 ** (1.0 / n))))  # a grid over the joint range of at most ~4096 points
+    s = np.linspace(0.0, 1.0, per_joint)
     for fractions in itertools.product(s, repeat=n):
         q = robot.lower + np.asarray(fractions) * (robot.upper - robot.lower)
         if not camera.in_view(camera.project(robot.fk(q))):

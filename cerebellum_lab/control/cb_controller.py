@@ -215,8 +215,14 @@ def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: fl
         raise ConfigError("controller.cb.coding.settle_steps", c["settle_steps"], "must be an integer in [0, 1000]")
     if not 0.0 <= float(c["io_full_scale"]) <= 10.0:
         raise ConfigError("controller.cb.coding.io_full_scale", c["io_full_scale"], "must be in [0, 10] (0: sign rule)")
-    if not -10.0 <= float(c["opposite_reward"]) <= 0.0:
-        raise ConfigError("controller.cb.coding.opposite_reward", c["opposite_reward"], "must be in [-10, 0]")
+    reward = float(c["opposite_reward"])
+    if not (-10.0 <= reward <= -1e-3 or reward == 0.0):  # NeMo's fixed point cannot hold a smaller reward
+        raise ConfigError("controller.cb.coding.opposite_reward", c["opposite_reward"], "must be 0 or in [-10, -0.001]")
+    for key in ("io_dead_zone", "dcn_noise_std"):
+        if not 0.0 <= float(c[key]) <= 1e3:
+            raise ConfigError(f"controller.cb.coding.{key}", c[key], "must be in [0, 1000]")
+    if not 0.0 < float(c["mf_amplitude"]) <= 1e3:
+        raise ConfigError("controller.cb.coding.mf_amplitude", c["mf_amplitude"], "must be in (0, 1000] (NeMo current)")
     if float(c["io_rate_hz"]) > 1000:
         raise ConfigError("controller.cb.coding.io_rate_hz", c["io_rate_hz"], "at most one spike per 1-ms step")
     return CBCoding(

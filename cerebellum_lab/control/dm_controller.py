@@ -63,6 +63,9 @@ def dm_coding(cfg: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: 
             raise ConfigError(f"controller.coding.{key}", f"{c[key]} is not allowed; must be > 0")
     if float(c["noise_std"]) < 0 or float(c["reference_speed"]) < 0:
         raise ConfigError("controller.coding", "noise_std and reference_speed must be ≥ 0")
+    for key in ("input_amplitude", "output_amplitude", "noise_std"):
+        if float(c[key]) > 1e3:
+            raise ConfigError(f"controller.coding.{key}", c[key], "must be at most 1000 (NeMo current units)")
     return DMCoding(
         x_dot_max=float(c["x_dot_max"]), theta_lower=tuple(float(x) for x in lower),
         theta_upper=tuple(float(x) for x in upper), theta_dot_max=float(c["theta_dot_max"]),

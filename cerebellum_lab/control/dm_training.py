@@ -122,6 +122,9 @@ class BabblingTrainer:
             restore_rng(self.arm.camera.rng, str(arrays["rng_camera"]))
         except (KeyError, ValueError, TypeError) as error:  # a damaged or hand-made checkpoint
             raise CheckpointError(f"cannot resume from {path}: {error}") from None
+        if int(arrays["iteration"]) > self.settings.iterations:
+            raise CheckpointError(f"cannot resume from {path}: it is at iteration {int(arrays['iteration'])}, past "
+                                  f"the configured {self.settings.iterations}")
         self.iteration = int(arrays["iteration"])
 
     # --- training ---------------------------------------------------------------------------------
@@ -172,7 +175,18 @@ def read_checkpoint(path: Path, max_bytes: float | None = None) -> dict[str, np.
     arrays = read_npz(path, {"format": ("U", 0)}, max_bytes=max_bytes)
     if str(arrays["format"]) != CHECKPOINT_FORMAT:
         raise FileFormatError(path, f"format {str(arrays['format'])!r} is not a DM checkpoint ({CHECKPOINT_FORMAT})")
-    return read_npz(path, CHECKPOINT_ARRAYS, max_bytes=max_bytes)
+    arrays = read_npz(path, CHECKPOINT_ARRAYS, max_bytes=max_bytes,
+                      only=lambda name: name.startswith(("sim_", "schedule_")))
+    weights = arrays["weights"]
+    if weights.dtype != np.float32 or not np.all(np.isfinite(weights)) or np.any(np.abs(weights) >= 2048.0):
+        raise FileFormatError(path, f"weights must be finite float32 with |w| < 2048 (dtype {weights.dtype}); a "
+                              "damaged checkpoint")
+    for key in ("plant_theta", "plant_theta_dot"):
+        if not np.all(np.isfinite(arrays[key])):
+            raise FileFormatError(path, f"{key} is not finite; a damaged checkpoint")
+    if not 0 <= int(arrays["iteration"]) < 2**40:
+        raise FileFormatError(path, f"iteration {int(arrays['iteration'])} is not a count of iterations")
+    return arrays
 
 
 def load_checkpoint(

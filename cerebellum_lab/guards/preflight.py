@@ -14,6 +14,7 @@ through unchecked: they run nothing.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +34,8 @@ from cerebellum_lab.guards.run_folder import claim_run_folder
 #: Hydra flags that only print something; the command runs no job.
 _INFORMATIONAL = {"-h", "--help", "--hydra-help", "--version", "-c", "--cfg", "-i", "--info", "-sc",
                   "--shell-completion", "--experimental-rerun", "-p", "--package", "--resolve"}
+#: Other Hydra flags (no value).
+_OTHER_FLAGS = {"-r", "--run"}
 #: Hydra flags followed by a value.
 _WITH_VALUE = {"-cp", "--config-path", "-cn", "--config-name", "-cd", "--config-dir"}
 #: The largest sweep the preflight checks (each job is composed and checked: about 30 ms each).
@@ -70,6 +73,12 @@ def split_argv(argv: Sequence[str]) -> HydraArgv:
         elif name in _INFORMATIONAL:
             parsed.informational = True
             parsed.flags.append(item)
+            if name in ("-c", "--cfg") and not has_value:  # its value follows
+                value = items[i + 1] if i + 1 < len(items) else ""
+                if value not in ("job", "hydra", "all"):
+                    raise ConfigError(name, value, "choose job, hydra or all")
+                parsed.flags.append(value)
+                i += 1
         elif name in _WITH_VALUE:
             if not has_value:
                 i += 1
@@ -81,8 +90,11 @@ def split_argv(argv: Sequence[str]) -> HydraArgv:
                 parsed.config_name = value
             elif name in ("-cd", "--config-dir"):
                 parsed.config_dir = value
-        else:
+        elif name in _OTHER_FLAGS:
             parsed.flags.append(item)
+        else:
+            raise ConfigError(name, "", "is not an option; options: -m/--multirun, --cfg job|hydra|all, --info, "
+                              "--config-dir DIR, --config-name NAME, --help, --hydra-help")
         i += 1
     return parsed
 
@@ -134,7 +146,7 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser) -> 
             raise ConfigError(key.lstrip("+~") or item, value, f"is not valid override syntax ({why})") from None
     parsed = parser.parse_overrides(argv.overrides)
     fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
-    base = compose(config_name, fixed, return_hydra_config=True)
+    base = _compose_naming(config_name, fixed)
     if not argv.multirun:
         if any(o.is_sweep_override() for o in parsed):
             sweep = next(o for o in parsed if o.is_sweep_override())
@@ -156,6 +168,36 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser) -> 
                           f"{MAX_JOBS} jobs: split it into several sweeps")
     batches = BasicSweeper.split_arguments(parsed_all, None)
     return base, [list(job) for batch in batches for job in batch]
+
+
+def _compose_naming(name: str, overrides: list[str]) -> DictConfig:
+    """``compose`` (with the hydra node); when it fails on an error that names nothing, the override that
+    alone makes it fail is named."""
+    try:
+        return compose(name, overrides, return_hydra_config=True)
+    except (ValueError, TypeError, KeyError, AssertionError) as error:
+        if isinstance(error, BadInputError):
+            raise
+        for item in overrides:
+            try:
+                compose(name, [item], return_hydra_config=True)
+            except Exception:  # noqa: BLE001 - this override alone fails: it is the one to name
+                key, _, value = item.partition("=")
+                raise ConfigError(key.lstrip("+~"), value, f"cannot be composed ({type(error).__name__}: "
+                                  f"{str(error).splitlines()[0][:160] if str(error) else ''})") from None
+        raise
+
+
+def _check_subdir(config: DictConfig, seen: set[str]) -> None:
+    """A sweep job's folder must be a new relative path inside the sweep folder, one per job."""
+    subdir = OmegaConf.select(config, "hydra.sweep.subdir")
+    text = str(subdir) if subdir is not None else ""
+    parts = Path(text).parts
+    if not text.strip() or Path(text).is_absolute() or ".." in parts:
+        raise ConfigError("hydra.sweep.subdir", text, "must be a relative folder inside the sweep folder (no '..')")
+    if text in seen:
+        raise ConfigError("hydra.sweep.subdir", text, "names the same folder for two jobs; include ${hydra.job.num}")
+    seen.add(text)
 
 
 def _safe_path(key: str, path: Path) -> str:
@@ -187,7 +229,7 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
     GlobalHydra.instance().clear()
     try:
         return _checked_argv(args, overrides, config_dir, name, check, job_name, open_mappings)
-    except (ValueError, TypeError, KeyError, RecursionError) as error:  # Hydra/YAML errors that are not its own
+    except (ValueError, TypeError, KeyError, RecursionError, AssertionError) as error:  # not Hydra's own errors
         if isinstance(error, BadInputError):
             raise
         if isinstance(error, UnicodeDecodeError):
@@ -207,13 +249,22 @@ def _checked_argv(args: HydraArgv, overrides: list[str], config_dir: Path, name:
     with initialize_config_dir(str(Path(config_dir).absolute()), version_base="1.3", job_name=job_name):
         parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
         base, jobs = _job_configs(name, args, parser)
-        for job in jobs:
+        subdirs: set[str] = set()
+        for number, job in enumerate(jobs):
             check_added_keys(name, job, parser, open_mappings)
-            config = compose(name, job, return_hydra_config=True)
+            config = _compose_naming(name, job)
+            if args.multirun:
+                OmegaConf.update(config, "hydra.job.num", number, force_add=True)
             HydraConfig.instance().set_config(config)
+            if args.multirun:
+                _check_subdir(config, subdirs)
             job_part = OmegaConf.masked_copy(config, [k for k in config if k != "hydra"])
             check(OmegaConf.to_container(job_part, resolve=True))  # type: ignore[arg-type]
         HydraConfig.instance().set_config(base)
+        job_name_value = str(OmegaConf.select(base, "hydra.job.name", default="") or "")
+        if not re.fullmatch(r"[A-Za-z0-9_.-]+", job_name_value):
+            raise ConfigError("hydra.job.name", job_name_value, "must be a plain name (letters, digits, _ . -): it "
+                              "names the job's log file")
         key = "hydra.sweep.dir" if args.multirun else "hydra.run.dir"
         value = OmegaConf.select(base, key)
         if not isinstance(value, str) or not value.strip():
@@ -222,7 +273,7 @@ def _checked_argv(args: HydraArgv, overrides: list[str], config_dir: Path, name:
     explicit = any(o.partition("=")[0].lstrip("+") == key for o in overrides)
     claimed = claim_run_folder(_safe_path(key, folder.absolute()), key, explicit=explicit)
     kept = [o for o in overrides if o.partition("=")[0].lstrip("+") != key]
-    return [*args.flags, *kept, f"{key}={_safe_path(key, claimed)}"]
+    return [*args.flags, *kept, f"{key}='{_safe_path(key, claimed)}'"]  # quoted: spaces, non-ASCII
 
 
 
@@ -231,7 +282,7 @@ def claimed_folder(argv: Sequence[str]) -> Path | None:
     for item in reversed(list(argv)):
         key, sep, value = item.partition("=")
         if sep and key in ("hydra.run.dir", "hydra.sweep.dir"):
-            return Path(value)
+            return Path(value.strip("'"))
     return None
 
 

@@ -27,9 +27,18 @@ PROCESS_BYTES = 0.5 * GB
 def machine_memory_bytes() -> int:
     """This machine's physical memory (not what is free now: a refusal must not depend on the load)."""
     try:
-        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+        physical = int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
     except (ValueError, OSError, AttributeError):  # not POSIX: no limit from the machine
-        return 2**62
+        physical = 2**62
+    try:  # a process limit (ulimit -v, prlimit, a batch system) is this machine, for this process
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY and soft > 0:
+            return min(physical, int(soft))
+    except (ImportError, ValueError, OSError):
+        pass
+    return physical
 
 
 @dataclass(frozen=True)

@@ -105,6 +105,7 @@ def claim_run_folder(path: str | Path, key: str = "hydra.run.dir", explicit: boo
     Raises ConfigError (naming ``key``) when the folder cannot be made or written.
     """
     path = Path(path).expanduser().absolute()
+    missing: list[Path] = []
     try:
         missing = _missing_parents(path.parent)
         if explicit and path.exists():
@@ -132,6 +133,11 @@ def claim_run_folder(path: str | Path, key: str = "hydra.run.dir", explicit: boo
             candidate.rmdir()
             raise
     except OSError as error:
+        for made in missing:  # the parents this claim created, deepest first
+            try:
+                made.rmdir()
+            except OSError:
+                break
         raise ConfigError(key, str(path), _describe(error)) from None
     top = missing[-1] if missing else candidate
     _CREATED[candidate.resolve()] = top.resolve() if top.exists() else candidate.resolve()

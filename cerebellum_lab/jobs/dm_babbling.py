@@ -64,8 +64,10 @@ def check_babbling_job(plain: dict[str, Any]) -> int:
         if _whole(value, f"babbling_job.grade_at.{k}", 1) > iterations:
             raise ConfigError(f"babbling_job.grade_at.{k}", value, f"must be ≤ controller.babbling.iterations "
                               f"({iterations}): a grade after the end is never made")
-    _whole(job.get("grid"), "babbling_job.grid", 2)
-    _whole(job.get("directions"), "babbling_job.directions", 1)
+    if _whole(job.get("grid"), "babbling_job.grid", 2) > 100:
+        raise ConfigError("babbling_job.grid", job["grid"], "must be an integer in 2 … 100 (grid points per joint)")
+    if _whole(job.get("directions"), "babbling_job.directions", 1) > 360:
+        raise ConfigError("babbling_job.directions", job["directions"], "must be an integer in 1 … 360")
     speed = job.get("grade_speed")
     if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not 0 < speed < 10:
         raise ConfigError("babbling_job.grade_speed", speed, "must be a speed in (0, 10) m/s")

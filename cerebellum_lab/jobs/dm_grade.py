@@ -188,6 +188,9 @@ def main(argv: list[str] | None = None) -> None:
         except (KeyError, TypeError, ValueError) as error:
             raise CheckpointError(f"{args.checkpoint}: its meta's robot or controller.coding is unusable "
                                   f"({type(error).__name__}: {error})") from None
+        if robot.n_joints != 2:
+            raise CheckpointError(f"{args.checkpoint}: its meta's robot has {robot.n_joints} joints; the DM is laid "
+                                  "out for 2")
         network = compile_network(spec, seed)
         if network.n_synapses != weights.size:
             raise CheckpointError(f"{args.checkpoint}: {weights.size} weights for a network of {network.n_synapses} "

@@ -171,8 +171,8 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
             continue
         dm_coding(dm, robot.lower, robot.upper, dt)
         b = babbling_settings(dm)
-        if b.grid < 1:
-            raise ConfigError(f"{dm_key}.babbling.grid", b.grid, "must be an integer ≥ 1 (cells per joint)")
+        if not 1 <= b.grid <= 100:
+            raise ConfigError(f"{dm_key}.babbling.grid", b.grid, "must be an integer in 1 … 100 (cells per joint)")
         if b.checkpoint_every < 0:
             raise ConfigError(f"{dm_key}.babbling.checkpoint_every", b.checkpoint_every,
                               "must be an integer ≥ 0 (0: only at the end)")
@@ -222,6 +222,9 @@ def check_job(plain: Mapping[str, Any]) -> None:
 
         iterations = check_babbling_job(plain)
         validate_robot(plain["robot"])
+        if build_robot(plain["robot"]).n_joints != 2:
+            raise ConfigError("robot", plain["robot"]["name"], "job=dm_babbling trains the DM, which is laid out "
+                              "for 2 joints: use robot=ur3")
         steps = iterations * max(1.0, round(float(plain["robot"]["control_period"]) * 1000.0))
         fp.add_time("controller.babbling.iterations", iterations, iterations * SECONDS_PER_PERIOD, "babbling")
         add_networks(plain, steps, fp, ("controller.babbling.iterations", iterations))

@@ -89,6 +89,7 @@ def _base_seed(overrides: list[str]) -> tuple[int, list[str]]:
 
 
 def main(argv: list[str] | None = None) -> None:
+    from cerebellum_lab.errors import ConfigError
     from cerebellum_lab.guards.arguments import OneLineArgumentParser, positive_int
     from cerebellum_lab.guards.one_line import bad_input_exits
 
@@ -109,6 +110,11 @@ def main(argv: list[str] | None = None) -> None:
                      "experiment)")
 
     with bad_input_exits("cerebellum-lab-paper"):
+        for item in args.overrides:  # what this command decides itself
+            key = item.partition("=")[0].lstrip("+~")
+            if key in ("experiment", "job") or key.startswith(("hydra.", "hydra/")):
+                raise ConfigError(key, item.partition("=")[2], "is chosen by cerebellum-lab-paper: use --only for "
+                                  "the experiments and --out for the folder")
         base, rest = _base_seed(args.overrides)
         seeds = [base + k for k in range(args.seeds)]
         for name in names:  # fail on a bad override or value before anything runs or is written

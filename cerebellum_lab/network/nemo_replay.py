@@ -132,6 +132,10 @@ def load_case(arrays: Mapping[str, np.ndarray]):
             f"at most {MAX_STDP_WINDOW} are allowed"
         )
     bounds = _real(arrays, "stdp_bounds", (4,))
+    min_e, max_e, min_i, max_i = (float(x) for x in bounds)
+    if not (0.0 <= min_e <= max_e and max_i <= min_i <= 0.0):
+        raise CaseError(f"key 'stdp_bounds' = {bounds.tolist()}: needs 0 <= minE <= maxE and maxI <= minI <= 0 "
+                        "(NeMo's excitatory range, then the inhibitory one, most negative first)")
 
     istim = _real(arrays, "istim", (None, n), finite=False)
     t = istim.shape[0]
@@ -213,10 +217,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail(f"--out={str(args.out)!r}: must be the path of the result file (.npz), not a folder")
     if not args.out.parent.is_dir():
         return fail(f"--out={str(args.out)!r}: its folder {str(args.out.parent)!r} does not exist")
+    if (args.out.exists() or args.out.is_symlink()) and not (args.out.is_file() and not args.out.is_symlink()):
+        return fail(f"--out={str(args.out)!r}: exists and is not a regular file (a device, folder or link); "
+                    "give a new file")
     if args.out.exists() and args.out.resolve() == args.case.resolve():
         return fail(f"--out={str(args.out)!r}: is the case itself; the result must not overwrite its input")
     try:  # an archive that would unpack beyond half this machine's memory is refused before it is read
-        loaded = read_npz(args.case, {}, max_bytes=_half_the_memory())
+        loaded = read_npz(args.case, {}, max_bytes=_half_the_memory(), only=INPUT_KEYS)
     except FileFormatError as exc:
         return fail(str(exc))
     arrays = {key: loaded[key] for key in INPUT_KEYS if key in loaded}  # the expected outputs are never used

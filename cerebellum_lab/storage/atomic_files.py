@@ -25,6 +25,8 @@ FILE_MODE = 0o666 & ~_umask()
 
 
 def _temporary(path: Path, suffix: str) -> str:
+    if path.exists() and not path.is_file() or path.is_symlink():  # never replace a device, folder or link
+        raise IsADirectoryError(f"{path} exists and is not a regular file; refusing to replace it")
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
     os.close(handle)

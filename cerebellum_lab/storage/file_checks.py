@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import zipfile
-from collections.abc import Mapping
+from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -23,11 +23,19 @@ from cerebellum_lab.errors import FileFormatError
 ArraySchema = Mapping[str, tuple[str, int | None]]
 
 
-def read_npz(path: str | Path, schema: ArraySchema, *, max_bytes: float | None = None) -> dict[str, np.ndarray]:
+def read_npz(path: str | Path, schema: ArraySchema, *, max_bytes: float | None = None,
+             only: Collection[str] | Callable[[str], bool] | None = None) -> dict[str, np.ndarray]:
     """The arrays of the ``.npz`` at ``path``, each checked against ``schema`` (extra keys are kept).
 
     ``max_bytes`` refuses an archive whose arrays would unpack to more than that (a crafted header).
+    ``only`` (names, or a test of a name) reads just those arrays and the schema's: an unused array,
+    however big, is never unpacked.
     """
+    def wanted(name: str) -> bool:
+        if only is None or name in schema:
+            return True
+        return only(name) if callable(only) else name in only
+
     path = Path(path)
     if not path.is_file():
         raise FileFormatError(path, "no such file")
@@ -37,11 +45,11 @@ def read_npz(path: str | Path, schema: ArraySchema, *, max_bytes: float | None =
         with np.load(path, allow_pickle=False) as data:
             if not isinstance(data, np.lib.npyio.NpzFile):
                 raise FileFormatError(path, "not an .npz archive")
-            _check_members(path, max_bytes)
+            _check_members(path, max_bytes, wanted)
             missing = sorted(set(schema) - set(data.files))
             if missing:
                 raise FileFormatError(path, f"lacks the arrays {missing} (it has {sorted(data.files)})")
-            arrays = {key: data[key] for key in data.files}
+            arrays = {key: data[key] for key in data.files if wanted(key)}
     except FileFormatError:
         raise
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
@@ -56,13 +64,15 @@ def read_npz(path: str | Path, schema: ArraySchema, *, max_bytes: float | None =
     return arrays
 
 
-def _check_members(path: Path, max_bytes: float | None) -> None:
+def _check_members(path: Path, max_bytes: float | None, wanted: Callable[[str], bool]) -> None:
     """Each member's .npy header, read before its data: no object arrays (pickle), no more bytes than
     ``max_bytes`` in all, and no header that declares more data than the member holds (a crafted or
     truncated archive would otherwise make numpy allocate what the header says)."""
     total = 0
     with zipfile.ZipFile(path) as archive:
         for info in archive.infolist():
+            if not wanted(info.filename.removesuffix(".npy")):
+                continue
             with archive.open(info) as member:
                 version = np.lib.format.read_magic(member)
                 read_header = (np.lib.format.read_array_header_1_0 if version == (1, 0)
@@ -90,7 +100,7 @@ def json_text(path: str | Path, arrays: Mapping[str, np.ndarray], key: str) -> A
     """A JSON document stored as a 0-d text array (a checkpoint's ``meta``)."""
     try:
         return json.loads(str(arrays[key]))
-    except (json.JSONDecodeError, KeyError) as error:
+    except (json.JSONDecodeError, KeyError, RecursionError) as error:
         raise FileFormatError(path, f"array {key!r} is not valid JSON ({error})") from None
 
 
@@ -100,8 +110,8 @@ def read_json(path: str | Path, what: str = "JSON file") -> Any:
         return json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise FileFormatError(path, "no such file") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise FileFormatError(path, f"not a readable {what} ({type(error).__name__}: {error})") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
+        raise FileFormatError(path, f"not a readable {what} ({type(error).__name__}: {str(error)[:200]})") from None
 
 
 def inside(folder: str | Path, relative: Any, key: str) -> Path:

@@ -252,3 +252,37 @@
 - {id: aggregate_empty_folder, prog: cerebellum-lab-aggregate, make: {d: empty_folder}, args: ["{d}"], key: "{d}"}
 - {id: aggregate_garbage_summary, prog: cerebellum-lab-aggregate, make: {d: sweep_garbage_summary}, args: ["{d}"], key: summary.json}
 - {id: aggregate_no_arguments, prog: cerebellum-lab-aggregate, args: [], key: SWEEP_DIR}
+
+# --- found by a second independent review (202 cases, not kept here) -------------------------------
+- {id: replay_out_device, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}", "--out", "/dev/full"], key: "--out"}
+- {id: replay_bounds_inhibitory_positive, prog: cerebellum-lab-replay, make: {c: nemo_case_bad_bounds}, args: ["{c}", "--out", "r.npz"], key: stdp_bounds}
+- {id: replay_unused_huge_array, prog: cerebellum-lab-replay, make: {c: nemo_case_with_bomb}, args: ["{c}", "--out", "r.npz"], key: "'a'"}
+- {id: grade_nan_weights, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint_nan_weights}, args: ["{c}"], key: weights}
+- {id: grade_float16_weights, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint_float16}, args: ["{c}"], key: weights}
+- {id: grade_deep_meta, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint_deep_meta}, args: ["{c}"], key: meta}
+- {id: dm_checkpoint_nan_weights, prog: cerebellum-lab, make: {c: dm_checkpoint_nan_weights}, args: [controller=dm, "controller.checkpoint={c}"], key: weights}
+- {id: resume_negative_iteration, prog: cerebellum-lab, make: {c: dm_checkpoint_negative_iteration}, args: [experiment=dm_babbling, "babbling_job.resume={c}"], key: iteration}
+- {id: report_wrong_types, prog: cerebellum-lab-report, make: {run: paper_run_wrong_types}, args: ["{run}", "--out", "rep"], key: paper_run}
+- {id: report_into_its_run, prog: cerebellum-lab-report, make: {run: paper_run}, args: ["{run}", "--out", "{run}"], key: "--out"}
+- {id: report_deep_json, prog: cerebellum-lab-report, make: {run: paper_run_deep_json}, args: ["{run}", "--out", "rep"], key: summary.json}
+- {id: cb_opposite_reward_tiny, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.opposite_reward=-1e-9], key: controller.cb.coding.opposite_reward}
+- {id: cb_dead_zone_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.io_dead_zone=-0.5], key: controller.cb.coding.io_dead_zone}
+- {id: cb_dcn_noise_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.dcn_noise_std=-2], key: controller.cb.coding.dcn_noise_std}
+- {id: dm_output_amplitude_huge, prog: cerebellum-lab, args: [controller=dm, controller.coding.output_amplitude=1e30], key: controller.coding.output_amplitude}
+- {id: dm_coverage_grid_huge, prog: cerebellum-lab, args: [controller=dm, controller.babbling.strategy=coverage, controller.babbling.grid=100000], key: controller.babbling.grid}
+- {id: babbling_job_grid_huge, prog: cerebellum-lab, args: [experiment=dm_babbling, babbling_job.grid=100000], key: babbling_job.grid}
+- {id: babbling_job_directions_huge, prog: cerebellum-lab, args: [experiment=dm_babbling, babbling_job.directions=10000000], key: babbling_job.directions}
+- {id: babbling_three_joints, prog: cerebellum-lab, args: [experiment=dm_babbling, robot=planar3], key: robot}
+- {id: many_links_camera_check, prog: cerebellum-lab, args: [robot=planar3, "robot.link_lengths=[0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015]", "robot.joint_names=[a,b,c,d,e,f,g,h,i,j,k,l]", "robot.joint_range_deg=[[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0]]", "task.center=[5,5]"], key: task.center}
+- {id: sweep_subdir_same, prog: cerebellum-lab, args: ["-m", "seed=0,1", hydra.sweep.subdir=same], key: hydra.sweep.subdir}
+- {id: sweep_subdir_escape, prog: cerebellum-lab, args: ["-m", "seed=0,1", "hydra.sweep.subdir=../escaped_${hydra.job.num}"], key: hydra.sweep.subdir}
+- {id: sweep_subdir_absolute, prog: cerebellum-lab, args: ["-m", "seed=0,1", hydra.sweep.subdir=/sys/cl_job], key: hydra.sweep.subdir}
+- {id: sweeper_params_bad, prog: cerebellum-lab, args: ["-m", "+hydra.sweeper.params.seed='0,-3'"], key: seed}
+- {id: paper_experiment_override, prog: cerebellum-lab-paper, args: [experiment=paper/contour], key: experiment}
+- {id: paper_run_dir_override, prog: cerebellum-lab-paper, args: [hydra.run.dir=x], key: hydra.run.dir}
+- {id: unknown_flag, prog: cerebellum-lab, args: ["--fast"], key: "--fast"}
+- {id: cfg_bad_value, prog: cerebellum-lab, args: ["--cfg", "bogus"], key: "--cfg"}
+- {id: network_unknown_flag, prog: cerebellum-lab-network, args: ["--jobs", "2"], key: "--jobs"}
+- {id: run_dir_name_too_long, prog: cerebellum-lab, args: ["hydra.run.dir=runs/xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"], key: hydra.run.dir}
+- {id: multirun_with_cfg, prog: cerebellum-lab, args: ["-m", "--cfg", "job"], key: "--multirun"}
+- {id: job_name_with_slash, prog: cerebellum-lab, args: [hydra.job.name=a/b], key: hydra.job.name}

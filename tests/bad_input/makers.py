@@ -247,6 +247,65 @@ def sweep_garbage_summary(folder: Path) -> Path:
     return sweep
 
 
+def nemo_case_bad_bounds(folder: Path) -> Path:
+    with np.load(NEMO_CASES / "dm_symmetric.npz", allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    arrays["stdp_bounds"] = np.array([1.0, 5.0, 1.0, 5.0], dtype=arrays["stdp_bounds"].dtype)
+    path = folder / "bounds.npz"
+    np.savez(path, **arrays)
+    return path
+
+
+def nemo_case_with_bomb(folder: Path) -> Path:
+    """A case that lacks its neuron arrays but carries an unused member whose header declares 80 GB."""
+    import io
+    import zipfile
+
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False, "shape": (10**10,)})
+    path = folder / "case.npz"
+    np.savez(path, steps=np.array(10))
+    with zipfile.ZipFile(path, "a") as archive:
+        archive.writestr("notes_big.npy", header.getvalue() + b"\0" * 64)
+    return path
+
+
+def dm_checkpoint_nan_weights(folder: Path) -> Path:
+    def change(arrays):
+        arrays["weights"] = np.full_like(arrays["weights"], np.nan)
+    return _checkpoint(folder, "nan_weights.npz", change)
+
+
+def dm_checkpoint_float16(folder: Path) -> Path:
+    def change(arrays):
+        arrays["weights"] = arrays["weights"].astype(np.float16)
+    return _checkpoint(folder, "half.npz", change)
+
+
+def dm_checkpoint_deep_meta(folder: Path) -> Path:
+    def change(arrays):
+        arrays["meta"] = np.array("[" * 200000)
+    return _checkpoint(folder, "deep.npz", change)
+
+
+def dm_checkpoint_negative_iteration(folder: Path) -> Path:
+    def change(arrays):
+        arrays["iteration"] = np.array(-5, np.int64)
+    return _checkpoint(folder, "negative.npz", change)
+
+
+def paper_run_wrong_types(folder: Path) -> Path:
+    run = _paper_run(folder)
+    summary = json.loads((run / "summary.json").read_text())
+    summary.update({"reduction": {"max_deviation_reduction_pct": "12 %"}, "phases": "fast", "snapshots": [1, 2]})
+    (run / "summary.json").write_text(json.dumps(summary))
+    return run
+
+
+def paper_run_deep_json(folder: Path) -> Path:
+    return _paper_run(folder, summary_text="[" * 200000)
+
+
 MAKERS: dict[str, Callable[[Path], Path]] = {
     name: f for name, f in globals().items()
     if callable(f) and not name.startswith("_") and name not in ("lru_cache", "Callable", "Path", "json", "shutil")
