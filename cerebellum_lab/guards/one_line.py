@@ -23,6 +23,7 @@ from omegaconf.errors import OmegaConfBaseException
 from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE, BadInputError
 from cerebellum_lab.guards.interrupt import RunInterruptedError
 from cerebellum_lab.guards.run_folder import remove_unfinished
+from cerebellum_lab.storage.file_checks import yaml_error_line
 
 T = TypeVar("T")
 
@@ -31,16 +32,6 @@ BAD_INPUT_TYPES: tuple[type[BaseException], ...] = (BadInputError, OmegaConfBase
 
 #: Lines of OmegaConf's messages that are context, not the error (and its unformatted templates).
 _NOISE = ("full_key:", "object_type=", "reference_type=", "$VALUE", "$KEY", "$FULL_KEY", "$OBJECT_TYPE")
-
-
-def _yaml_line(error: yaml.YAMLError) -> str:
-    """``file:line:column: problem`` for a YAML error (PyYAML prints a multi-line context)."""
-    mark = getattr(error, "problem_mark", None) or getattr(error, "context_mark", None)
-    problem = getattr(error, "problem", None) or str(error).splitlines()[0]
-    context = getattr(error, "context", None)
-    where = f"{mark.name}:{mark.line + 1}:{mark.column + 1}" if mark is not None else "YAML"
-    text = f"{context} {problem}" if context and "duplicate" in str(problem) else str(problem)
-    return f"{where}: invalid YAML ({text.strip()})"
 
 
 def one_line(error: BaseException, prog: str = "error") -> str:
@@ -54,7 +45,7 @@ def one_line(error: BaseException, prog: str = "error") -> str:
         current = current.__cause__ or current.__context__
     yaml_errors = [e for e in chain if isinstance(e, yaml.YAMLError)]
     if yaml_errors:
-        text = _yaml_line(yaml_errors[0])
+        text = yaml_error_line(yaml_errors[0])
     else:
         lines: list[str] = []
         for item in chain:

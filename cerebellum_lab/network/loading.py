@@ -13,6 +13,7 @@ import yaml
 
 from cerebellum_lab.network.spec import NetworkSpec, SpecError, network_spec_from_config
 from cerebellum_lab.paths import CONFIG_DIR
+from cerebellum_lab.storage.file_checks import yaml_error_line
 from cerebellum_lab.typed_config import parse_scalar
 
 
@@ -67,10 +68,7 @@ def load_network_spec(name_or_path: str | Path, overrides: Sequence[str] = ()) -
         with open(path, encoding="utf-8") as f:
             config = yaml.load(f, Loader=_UniqueKeyLoader)  # noqa: S506 - a safe loader
     except yaml.YAMLError as error:  # syntax, a duplicate key, a !!python tag: one line with the place
-        mark = getattr(error, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark is not None else str(path)
-        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
-        raise SpecError("network", f"{where}: invalid YAML ({problem})") from None
+        raise SpecError("network", yaml_error_line(error, path)) from None
     if not isinstance(config, dict):
         raise SpecError("network", f"{path}: expected a mapping describing a network")
     for override in overrides:

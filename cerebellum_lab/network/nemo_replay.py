@@ -185,18 +185,10 @@ def _write_atomic(path: Path, result: Mapping[str, np.ndarray]) -> None:
     write_npz_atomic(path, result)
 
 
-def _half_the_memory() -> float:
-    import os
-
-    try:
-        return 0.5 * os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
-        return float("inf")
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point; returns the exit code (0 ok, 2 bad input)."""
     from cerebellum_lab.guards.arguments import OneLineArgumentParser
+    from cerebellum_lab.guards.resources import machine_memory_bytes
 
     parser = OneLineArgumentParser(
         prog="cerebellum-lab-replay",
@@ -223,7 +215,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.out.exists() and args.out.resolve() == args.case.resolve():
         return fail(f"--out={str(args.out)!r}: is the case itself; the result must not overwrite its input")
     try:  # an archive that would unpack beyond half this machine's memory is refused before it is read
-        loaded = read_npz(args.case, {}, max_bytes=_half_the_memory(), only=INPUT_KEYS)
+        loaded = read_npz(args.case, {}, max_bytes=0.5 * machine_memory_bytes(), only=INPUT_KEYS)
     except FileFormatError as exc:
         return fail(str(exc))
     arrays = {key: loaded[key] for key in INPUT_KEYS if key in loaded}  # the expected outputs are never used

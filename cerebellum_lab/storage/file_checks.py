@@ -123,3 +123,16 @@ def inside(folder: str | Path, relative: Any, key: str) -> Path:
     if target != folder and folder not in target.parents:
         raise FileFormatError(folder, f"{key} = {relative!r} points outside the run folder")
     return target
+
+
+def yaml_error_line(error: Any, name: Any = None) -> str:
+    """``file:line:column: invalid YAML (problem)`` for a PyYAML error, which prints a multi-line context.
+
+    ``name`` replaces the file name PyYAML knows (``<file>`` when it read a stream)."""
+    mark = getattr(error, "problem_mark", None) or getattr(error, "context_mark", None)
+    problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+    context = getattr(error, "context", None)
+    where_file = name if name is not None else (mark.name if mark is not None else "YAML")
+    where = f"{where_file}:{mark.line + 1}:{mark.column + 1}" if mark is not None else str(where_file)
+    text = f"{context} {problem}" if context and "duplicate" in str(problem) else str(problem)
+    return f"{where}: invalid YAML ({text.strip()})"

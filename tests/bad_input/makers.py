@@ -220,16 +220,21 @@ def nemo_case_tiny_reward(folder: Path) -> Path:
     return path
 
 
-def npz_bomb(folder: Path) -> Path:
-    """A few hundred bytes whose .npy header declares 80 GB: numpy would allocate what the header says."""
+def _add_crafted_member(path: Path, name: str) -> None:
+    """Append to the zip at ``path`` a member whose .npy header declares 80 GB over 64 bytes of data."""
     import io
     import zipfile
 
     header = io.BytesIO()
     np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False, "shape": (10**10,)})
+    with zipfile.ZipFile(path, "a") as archive:
+        archive.writestr(f"{name}.npy", header.getvalue() + b"\0" * 64)
+
+
+def npz_bomb(folder: Path) -> Path:
+    """A few hundred bytes whose .npy header declares 80 GB: numpy would allocate what the header says."""
     path = folder / "bomb.npz"
-    with zipfile.ZipFile(path, "w") as archive:
-        archive.writestr("istim.npy", header.getvalue() + b"\0" * 64)
+    _add_crafted_member(path, "istim")
     return path
 
 
@@ -258,15 +263,9 @@ def nemo_case_bad_bounds(folder: Path) -> Path:
 
 def nemo_case_with_bomb(folder: Path) -> Path:
     """A case that lacks its neuron arrays but carries an unused member whose header declares 80 GB."""
-    import io
-    import zipfile
-
-    header = io.BytesIO()
-    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False, "shape": (10**10,)})
     path = folder / "case.npz"
     np.savez(path, steps=np.array(10))
-    with zipfile.ZipFile(path, "a") as archive:
-        archive.writestr("notes_big.npy", header.getvalue() + b"\0" * 64)
+    _add_crafted_member(path, "notes_big")
     return path
 
 
