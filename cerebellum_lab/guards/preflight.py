@@ -57,45 +57,41 @@ class HydraArgv:
 
 
 def split_argv(argv: Sequence[str]) -> HydraArgv:
+    """Hydra's flags (``--flag value`` or ``--flag=value``) apart from the overrides; unknown flags refused."""
     parsed = HydraArgv()
     items = list(argv)
     i = 0
     while i < len(items):
         item = items[i]
-        name, has_value, value = item.partition("=") if item.startswith("--") else (item, False, "")
-        if item.startswith("-") and not item.startswith("--") and "=" in item:
-            name = item  # a short flag never carries "=value"
+        i += 1
         if not item.startswith("-"):
             parsed.overrides.append(item)
-        elif name in ("-m", "--multirun"):
+            continue
+        name, inline, value = item.partition("=") if item.startswith("--") else (item, "", "")
+        parsed.flags.append(item)
+        if name in ("-m", "--multirun"):
             parsed.multirun = True
-            parsed.flags.append(item)
         elif name in _INFORMATIONAL:
             parsed.informational = True
-            parsed.flags.append(item)
-            if name in ("-c", "--cfg") and not has_value:  # its value follows
-                value = items[i + 1] if i + 1 < len(items) else ""
+            if name in ("-c", "--cfg"):
+                if not inline:  # its value follows
+                    value = items[i] if i < len(items) else ""
+                    parsed.flags.append(value)
+                    i += 1
                 if value not in ("job", "hydra", "all"):
                     raise ConfigError(name, value, "choose job, hydra or all")
+        elif name in _WITH_VALUE:
+            if not inline:
+                value = items[i] if i < len(items) else ""
                 parsed.flags.append(value)
                 i += 1
-        elif name in _WITH_VALUE:
-            if not has_value:
-                i += 1
-                value = items[i] if i < len(items) else ""
-                parsed.flags.extend([item, value])
-            else:
-                parsed.flags.append(item)
             if name in ("-cn", "--config-name"):
                 parsed.config_name = value
             elif name in ("-cd", "--config-dir"):
                 parsed.config_dir = value
-        elif name in _OTHER_FLAGS:
-            parsed.flags.append(item)
-        else:
+        elif name not in _OTHER_FLAGS:
             raise ConfigError(name, "", "is not an option; options: -m/--multirun, --cfg job|hydra|all, --info, "
                               "--config-dir DIR, --config-name NAME, --help, --hydra-help")
-        i += 1
     return parsed
 
 
