@@ -21,15 +21,17 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from cerebellum_lab.closed_loop.summary import describe
+from cerebellum_lab.config.help import group_options, register_helps
 from cerebellum_lab.config.schema import register_schemas
+from cerebellum_lab.console import report
 from cerebellum_lab.control import load_plugins
 from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE
 from cerebellum_lab.guards.interrupt import stop_at_safe_points
 from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_errors
-from cerebellum_lab.guards.preflight import preflight, run_in_claimed_folder
+from cerebellum_lab.guards.preflight import preflight, run_in_claimed_folder, split_argv
 from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
 from cerebellum_lab.jobs.runner import run_experiment
-from cerebellum_lab.paths import CONFIG_DIR
+from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH
 from cerebellum_lab.storage.provenance import record_command
 
 CHECKED_GROUPS = ("task", "controller", "robot", "experiment", "lesion")
@@ -39,21 +41,8 @@ register_schemas()
 load_plugins()
 
 
-def group_options(group: str, extra_dirs: tuple[Path, ...] = ()) -> list[str]:
-    """The YAML entries of a config group (schemas in the ConfigStore are not user choices), also those of
-    a user's ``--config-dir``."""
-    options: set[str] = set()
-    for root in (CONFIG_DIR, *extra_dirs):
-        d = root / group
-        if d.is_dir():
-            options.update(p.relative_to(d).with_suffix("").as_posix() for p in d.rglob("*.yaml"))
-    return sorted(options)
-
-
 def check_group_overrides(argv: list[str]) -> str | None:
     """The one-line error for an override that picks an unknown group entry, or None."""
-    from cerebellum_lab.guards.preflight import split_argv
-
     user_dir = split_argv(argv).config_dir
     extra = (Path(user_dir),) if user_dir else ()
     for arg in argv:
@@ -76,7 +65,7 @@ def check_group_overrides(argv: list[str]) -> str | None:
     return None
 
 
-@hydra.main(config_path=str(CONFIG_DIR), config_name="config", version_base="1.3")
+@hydra.main(config_path=CONFIG_SEARCH_PATH, config_name="config", version_base="1.3")
 def _app(cfg: DictConfig) -> Any:
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     with bad_input_exits(PROG, run_folder=run_dir), stop_at_safe_points():
@@ -84,14 +73,14 @@ def _app(cfg: DictConfig) -> Any:
     if summary.get("job") == "paper":
         from cerebellum_lab.jobs.paper import describe_paper
 
-        print(describe_paper(summary), f"Run folder: {run_dir}", flush=True)
+        report(describe_paper(summary), f"Run folder: {run_dir}")
         return {k: summary[k] for k in ("without_cb", "with_cb", "reduction")}
     if summary.get("job") == "dm_babbling":
         from cerebellum_lab.jobs.dm_babbling import describe_babbling
 
-        print(describe_babbling(summary), f"Run folder: {run_dir}", flush=True)
+        report(describe_babbling(summary), f"Run folder: {run_dir}")
         return summary["final_grade"]
-    print(describe(summary), flush=True)
+    report(describe(summary))
     keys = ("mean_max_deviation_mm", "mean_reach_time_s", "success_rate", "max_error_mm", "completion_time_s",
             "skipped_points")
     return {k: summary[k] for k in keys if k in summary}
@@ -101,6 +90,9 @@ def main() -> None:
     """Console-script entry point (``cerebellum_lab.cli:main``)."""
     os.environ.setdefault("HYDRA_FULL_ERROR", "1")
     with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
+        user_dir = split_argv(sys.argv[1:]).config_dir
+        if user_dir and Path(user_dir).is_dir():
+            register_helps((Path(user_dir),))  # --help lists the entries of the user's folder too
         err = check_group_overrides(sys.argv[1:])
         if err is not None:
             print(err, file=sys.stderr)

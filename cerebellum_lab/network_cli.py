@@ -23,6 +23,7 @@ from tqdm import tqdm
 
 from cerebellum_lab.config.schema import register_schemas
 from cerebellum_lab.config.validate import validate_seed
+from cerebellum_lab.console import report
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError, stop_at_safe_points
 from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_errors
@@ -33,7 +34,7 @@ from cerebellum_lab.network.coding import GaussianEncoder, firing_rates_hz, regu
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.engine import Simulation
 from cerebellum_lab.network.spec import network_spec_from_config
-from cerebellum_lab.paths import CONFIG_DIR
+from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH
 from cerebellum_lab.rng import named_rng
 from cerebellum_lab.storage import run_dir as rd
 from cerebellum_lab.storage.provenance import record_command
@@ -191,13 +192,12 @@ PROG = "cerebellum-lab-network"
 register_schemas()
 
 
-@hydra.main(config_path=str(CONFIG_DIR), config_name="network_run", version_base="1.3")
+@hydra.main(config_path=CONFIG_SEARCH_PATH, config_name="network_run", version_base="1.3")
 def _hydra_main(config: DictConfig) -> None:
     output_dir = Path(HydraConfig.get().runtime.output_dir)
     with bad_input_exits(PROG, run_folder=output_dir), stop_at_safe_points():
         summary = run_network(config, output_dir)
-        print(format_rates(summary))
-        print(f"run folder: {output_dir}")
+        report(format_rates(summary), f"run folder: {output_dir}")
         if summary["interrupted"]:
             raise RunInterruptedError(STOP.signum or 2, f"{summary['iterations']} iterations kept in {output_dir}")
 

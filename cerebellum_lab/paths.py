@@ -1,10 +1,43 @@
-"""Where the project's files are: the repository's configs/ and runs/ folders."""
+"""Where the project's configs are: package data, so that an installed wheel and an editable checkout
+find the same files, and a user's ``--config-dir``, which comes first.
+
+Hydra's own ``--config-dir`` adds the folder after the app's config path, so a file there that the app
+also ships (``task/radial.yaml``) would lose to the shipped one; a user's folder is meant to win, as a
+user's config does in every tool of this kind.  Hydra's way to change the search path is a
+``SearchPathPlugin`` (``hydra_plugins/cerebellum_lab_search_path``), which Hydra runs whenever it builds a
+search path: for the app, for the compose API (the preflight, notebooks) and in a launcher's workers.
+The command tells it the folder through one environment variable, which child processes inherit.
+"""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
-#: The repository root (the package is installed editable from it).
+#: The configs as a Python package: Hydra's search path entry is ``pkg://`` + this.
+CONFIG_PACKAGE = "cerebellum_lab.configs"
+#: Hydra's ``config_path`` for the apps (``@hydra.main``).
+CONFIG_SEARCH_PATH = f"pkg://{CONFIG_PACKAGE}"
+#: The same folder on disk (a wheel installs it unzipped), for listing group entries and for the compose API.
+CONFIG_DIR = Path(__file__).resolve().parent / "configs"
+#: The source checkout's root; only meaningful when running from a clone (tests, benchmarks).
 REPO_ROOT = Path(__file__).resolve().parents[1]
-#: Hydra's config path: configs/ at the top of the repository.
-CONFIG_DIR = REPO_ROOT / "configs"
+
+#: The folder the plugin puts first; set by :func:`use_user_config_dir`.
+USER_CONFIG_DIR_ENV = "CEREBELLUM_LAB_CONFIG_DIR"
+#: The provider name the entry has in ``--info searchpath``.
+PROVIDER = "cerebellum-lab --config-dir"
+
+
+def use_user_config_dir(folder: str | Path | None) -> None:
+    """Put ``folder`` first in every search path this process (and its children) builds; None: none."""
+    if folder is None:
+        os.environ.pop(USER_CONFIG_DIR_ENV, None)
+    else:
+        os.environ[USER_CONFIG_DIR_ENV] = str(Path(folder).absolute())
+
+
+def user_config_dir() -> Path | None:
+    """The folder :func:`use_user_config_dir` set, or None."""
+    value = os.environ.get(USER_CONFIG_DIR_ENV)
+    return Path(value) if value else None

@@ -43,6 +43,7 @@ def run_phase(plain: dict[str, Any], out: Path, controller: Any = None, setup: A
         if recorder is not None:
             recorder.close()
     summary = build_summary(plain, result, setup.plan.meta, setup.plan.contour_points, str(out))
+    summary["inputs"] = rd.keep_inputs(out, setup.controller.inputs())
     if result.extra.get("interrupted"):  # SIGINT / SIGTERM: keep what the run did, marked as such
         summary["interrupted"] = STOP.signal_name
         rd.write_summary(out, summary)

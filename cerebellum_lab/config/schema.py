@@ -1,13 +1,15 @@
 """Typed schemas for the robot, task and controller config groups, registered in Hydra's ConfigStore.
 
 Each YAML entry of ``configs/robot``, ``configs/task`` and ``configs/controller`` starts with
-``defaults: [<name>_schema, _self_]``, so Hydra merges it onto the dataclass: a misspelled key or a
-value of the wrong type fails at composition time, naming the key.  The defaults themselves (with the
-reasoning behind each value) live in the YAML files; fields here are ``MISSING`` so there is one place
-for every number.  Range checks that types cannot express are in ``validate.py``.
+``defaults: [/schema/<group>/<name>@_here_, _self_]``, so Hydra merges it onto the dataclass: a misspelled
+key or a value of the wrong type fails at composition time, naming the key.  The schemas live in their own
+group, ``schema/``, so that they are not choices of the user's groups (``controller=dm_schema`` does not
+exist, and ``--help`` does not list them), while a user's own config file can still extend one.  The
+defaults themselves (with the reasoning behind each value) live in the YAML files; fields here are
+``MISSING`` so there is one place for every number.  Range checks that types cannot express are in ``validate.py``.
 
-Later modules add schemas for their controllers the same way, e.g.
-``ConfigStore.instance().store(group="controller", name="dm_schema", node=DMControllerConfig)``.
+A new controller adds its schema to :data:`SCHEMAS`, e.g. ``("controller", "dm"): DMControllerConfig``,
+which stores it as ``schema/controller/dm``.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
+
+from cerebellum_lab.config.help import SCHEMA_GROUP, register_helps
 
 
 @dataclass
@@ -220,27 +224,29 @@ class DMCBControllerConfig(ControllerConfig):
     smith: SmithConfig = field(default_factory=SmithConfig)
 
 
+#: (user group, name) → schema, stored as ``schema/<group>/<name>``.
 SCHEMAS: dict[tuple[str, str], Any] = {
-    ("robot", "ur3_schema"): UR3RobotConfig,
-    ("robot", "link_chain_schema"): LinkChainRobotConfig,
-    ("task", "random_schema"): RandomTaskConfig,
-    ("task", "radial_schema"): RadialTaskConfig,
-    ("task", "contour_schema"): ContourTaskConfig,
-    ("controller", "jacobian_schema"): JacobianControllerConfig,
-    ("controller", "dm_schema"): DMControllerConfig,
-    ("controller", "dm_cb_schema"): DMCBControllerConfig,
-    ("controller", "smith_schema"): SmithControllerConfig,
-    ("controller", "coarse_schema"): CoarseControllerConfig,
-    ("controller", "coarse_smith_schema"): CoarseSmithControllerConfig,
+    ("robot", "ur3"): UR3RobotConfig,
+    ("robot", "link_chain"): LinkChainRobotConfig,
+    ("task", "random"): RandomTaskConfig,
+    ("task", "radial"): RadialTaskConfig,
+    ("task", "contour"): ContourTaskConfig,
+    ("controller", "jacobian"): JacobianControllerConfig,
+    ("controller", "dm"): DMControllerConfig,
+    ("controller", "dm_cb"): DMCBControllerConfig,
+    ("controller", "smith"): SmithControllerConfig,
+    ("controller", "coarse"): CoarseControllerConfig,
+    ("controller", "coarse_smith"): CoarseSmithControllerConfig,
 }
 
 
 def register_schemas() -> None:
-    """Store every schema in Hydra's ConfigStore (idempotent)."""
+    """Store every schema, and the apps' help entries, in Hydra's ConfigStore (idempotent)."""
     from cerebellum_lab.network.spec import NetworkSpec
 
     cs = ConfigStore.instance()
-    # configs/network/*.yaml start with `defaults: [network_schema, _self_]`: typed at composition
-    cs.store(group="network", name="network_schema", node=NetworkSpec)
+    # configs/network/*.yaml start with `defaults: [/schema/network@_here_, _self_]`: typed at composition
+    cs.store(group=SCHEMA_GROUP, name="network", node=NetworkSpec)
     for (group, name), node in SCHEMAS.items():
-        cs.store(group=group, name=name, node=node)
+        cs.store(group=f"{SCHEMA_GROUP}/{group}", name=name, node=node)
+    register_helps()

@@ -27,6 +27,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -123,6 +124,14 @@ class Controller(ABC):
 
     def spike_rasters(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Spikes of the period just run, {topic: (steps, neurons)}, for the loop to log (spiking only)."""
+        return {}
+
+    def inputs(self) -> dict[str, Path]:
+        """Files the controller was built from (a trained map), by the name they get in the run folder.
+
+        The run folder keeps a copy of each (a hard link where it can), with its SHA-256 in
+        ``summary.json``'s ``inputs``: a cache path can change or vanish, the folder's copy cannot, so a
+        run can be re-made from its folder alone."""
         return {}
 
     def close(self) -> None:  # noqa: B027 - optional hook

@@ -33,6 +33,7 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -105,6 +106,10 @@ class CerebellarSmithController(Controller):
         self.since_reset = 0
         self.e_pred_log_t: list[tuple[float, float, float]] = []  # (t, e_x, e_y) of each learning period
         self.prediction_log_t: list[tuple[float, float, float]] = []  # (t, ẋ_cereb x, y) of every period
+
+    def inputs(self) -> dict[str, Path]:
+        """The DM's checkpoint (the cerebellum itself starts untrained from its seed)."""
+        return {} if self.prepared is None else self.prepared.inputs()
 
     def spike_rasters(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """The DCN spikes of this period's prediction (neurons numbered from the first DCN neuron)."""

@@ -12,7 +12,7 @@ were just trained or loaded, so a cached and a fresh run give the same commands 
 
 from __future__ import annotations
 
-import sys
+import logging
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,6 +37,13 @@ from cerebellum_lab.mappings import plain
 from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
 from cerebellum_lab.network.spec import network_spec_from_config
 
+log = logging.getLogger(__name__)
+
+
+#: The name of the DM's checkpoint in a run folder (``controller.checkpoint=<run>/dm_checkpoint.npz``
+#: re-makes the run).
+DM_IN_RUN = "dm_checkpoint.npz"
+
 
 @dataclass
 class PreparedDM:
@@ -48,6 +55,10 @@ class PreparedDM:
     source: str  # "checkpoint", "cache" or "trained"
     path: Path
     meta: dict[str, Any]
+
+    def inputs(self) -> dict[str, Path]:
+        """The checkpoint a run folder keeps (:meth:`Controller.inputs`)."""
+        return {DM_IN_RUN: self.path}
 
     def fresh(self, seed: int) -> DifferentialMap:
         """A DM at its initial neuron state carrying the trained weights."""
@@ -155,27 +166,27 @@ def prepare_dm(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = 
     if checkpoint:
         path = Path(checkpoint)
         arrays = load_checkpoint(path, meta)
-        print(f"DM: weights from checkpoint {path}", file=sys.stderr)
+        log.info(f"DM: weights from checkpoint {path}")
         return PreparedDM(network, coding, arrays["weights"], "checkpoint", path, meta)
     cache = cache_path(cfg, meta)
     if cache.is_file():
         arrays = load_checkpoint(cache, meta, require_same_fingerprint=True)
-        print(f"DM: weights from cache {cache}", file=sys.stderr)
+        log.info(f"DM: weights from cache {cache}")
         return PreparedDM(network, coding, arrays["weights"], "cache", cache, meta)
     trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed), build_babbling_arm(ctx), settings,
                               ctx.seed, meta)
     partial = cache.with_name(cache.stem + ".partial.npz")
     if partial.is_file():
         trainer.resume(partial)
-        print(f"DM: resuming babbling from {partial} at iteration {trainer.iteration}", file=sys.stderr)
+        log.info(f"DM: resuming babbling from {partial} at iteration {trainer.iteration}")
     else:
-        print(f"DM: no trained map for this config; babbling {settings.iterations} iterations", file=sys.stderr)
+        log.info(f"DM: no trained map for this config; babbling {settings.iterations} iterations")
     trainer.run(checkpoint_path=partial, progress=progress)
     trainer.save(cache)
     partial.unlink(missing_ok=True)
     if run_dir is not None:
         trainer.save(Path(run_dir) / "dm_checkpoint.npz")
-    print(f"DM: trained map cached at {cache}", file=sys.stderr)
+    log.info(f"DM: trained map cached at {cache}")
     return PreparedDM(network, coding, trainer.dm.simulation.weights, "trained", cache, meta)
 
 
@@ -194,6 +205,9 @@ class DMController(Controller):
             return np.zeros(len(theta)), 0
         theta_dot, counts = self.dm.infer(x_dot, theta)
         return theta_dot, int(counts.sum())
+
+    def inputs(self) -> dict[str, Path]:
+        return self.prepared.inputs()
 
     def step(self, obs: Observation) -> Command:
         theta_dot, spikes = self.command(obs.xdot_ref, obs.theta)

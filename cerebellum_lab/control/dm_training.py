@@ -11,15 +11,14 @@ from __future__ import annotations
 
 import hashlib
 import json
-import sys
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
+from cerebellum_lab.console import progress_bar
 from cerebellum_lab.control.babbling import BabblingSchedule, restore_rng, rng_state_json
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.errors import BadInputError, FileFormatError
@@ -138,10 +137,9 @@ class BabblingTrainer:
         off. Returns True if it ran to the end, False if it was stopped.
         """
         until = self.settings.iterations if until is None else int(until)
-        bar = tqdm(total=until, initial=self.iteration, desc="babbling", unit="it", disable=not progress,
-                   file=sys.stderr, mininterval=0.5)
         stopped = False
-        try:
+        with progress_bar(total=until, initial=self.iteration, desc="babbling", unit="it", disable=not progress,
+                          mininterval=0.5) as bar:
             while self.iteration < until:
                 if should_stop is not None and should_stop():
                     stopped = True
@@ -157,8 +155,6 @@ class BabblingTrainer:
                 every = self.settings.checkpoint_every
                 if checkpoint_path is not None and every > 0 and self.iteration % every == 0:
                     self.save(checkpoint_path)
-        finally:
-            bar.close()
         if checkpoint_path is not None:
             self.save(checkpoint_path)
         return not stopped

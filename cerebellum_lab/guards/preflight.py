@@ -30,6 +30,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from cerebellum_lab.errors import BadInputError, ConfigError
 from cerebellum_lab.guards.run_folder import claim_run_folder
+from cerebellum_lab.paths import use_user_config_dir
 
 #: Hydra flags that only print something; the command runs no job.
 _INFORMATIONAL = {"-h", "--help", "--hydra-help", "--version", "-c", "--cfg", "-i", "--info", "-sc",
@@ -54,6 +55,7 @@ class HydraArgv:
     informational: bool = False
     config_name: str | None = None
     config_dir: str | None = None
+    config_path: str | None = None
 
 
 def split_argv(argv: Sequence[str]) -> HydraArgv:
@@ -89,6 +91,8 @@ def split_argv(argv: Sequence[str]) -> HydraArgv:
                 parsed.config_name = value
             elif name in ("-cd", "--config-dir"):
                 parsed.config_dir = value
+            else:
+                parsed.config_path = value
         elif name not in _OTHER_FLAGS:
             raise ConfigError(name, "", "is not an option; options: -m/--multirun, --cfg job|hydra|all, --info, "
                               "--config-dir DIR, --config-name NAME, --help, --hydra-help")
@@ -211,25 +215,25 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
     before anything is written.
     """
     args = split_argv(argv)
+    if args.config_dir is not None and not Path(args.config_dir).is_dir():
+        raise ConfigError("--config-dir", args.config_dir, "must be an existing folder of config groups")
+    use_user_config_dir(args.config_dir)  # first in every search path from here on: the compose API's and Hydra's
     if args.informational and args.multirun:
         raise ConfigError("--multirun", "with " + " ".join(f for f in args.flags if f not in ("-m", "--multirun")),
                           "Hydra takes one of --multirun, --cfg, --info, --help, --shell-completion at a time")
     if args.informational:
         return list(argv)
-    if args.config_dir is not None and not Path(args.config_dir).is_dir():
-        raise ConfigError("--config-dir", args.config_dir, "must be an existing folder of config groups")
     name = args.config_name or config_name
     overrides = list(args.overrides)
-    search = [f"hydra.searchpath=[file://{Path(args.config_dir).absolute()}]"] if args.config_dir else []
-    args.overrides = overrides + search
+    primary = Path(args.config_path) if args.config_path is not None else Path(config_dir)
     GlobalHydra.instance().clear()
     try:
-        return _checked_argv(args, overrides, config_dir, name, check, job_name, open_mappings)
+        return _checked_argv(args, overrides, primary, name, check, job_name, open_mappings)
     except (ValueError, TypeError, KeyError, RecursionError, AssertionError) as error:  # not Hydra's own errors
         if isinstance(error, BadInputError):
             raise
         if isinstance(error, UnicodeDecodeError):
-            roots = [Path(config_dir)] + ([Path(args.config_dir)] if args.config_dir else [])
+            roots = [primary] + ([Path(args.config_dir)] if args.config_dir else [])
             for bad in (f for root in roots for f in sorted(root.rglob("*.yaml"))):
                 try:
                     bad.read_bytes().decode("utf-8")

@@ -13,8 +13,8 @@ change the training run: the final weights equal those of an ungraded run.
 
 from __future__ import annotations
 
+import logging
 import shutil
-import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -31,6 +31,8 @@ from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
 from cerebellum_lab.jobs.dm_grade import grade_weights, plot_grade
 from cerebellum_lab.robot.models import build_robot
 from cerebellum_lab.storage import run_dir as rd
+
+log = logging.getLogger(__name__)
 
 
 def babbling_context(plain: dict[str, Any]) -> ControllerContext:
@@ -101,8 +103,8 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
             result = grade_weights(network, coding, trainer.dm.simulation.weights, ctx.robot, ctx.seed, grid_n,
                                    directions, speed)
             grades.append({"iteration": iteration, **result.summary()})
-            print(f"DM after {iteration} iterations: mean direction error "
-                  f"{grades[-1]['direction_error_mean_deg']:.1f}°", file=sys.stderr)
+            log.info(f"DM after {iteration} iterations: mean direction error "
+                     f"{grades[-1]['direction_error_mean_deg']:.1f}°")
 
     started = time.perf_counter()
     finished = trainer.run(checkpoint_path=checkpoint, progress=bool(plain.get("progress", True)),

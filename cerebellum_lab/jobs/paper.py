@@ -33,7 +33,7 @@ per lap) and where the DCN rasters at the beginning and the end of training are 
 from __future__ import annotations
 
 import copy
-import sys
+import logging
 import time
 from pathlib import Path
 from typing import Any
@@ -53,6 +53,8 @@ from cerebellum_lab.jobs.forward_probe import (
     probe_region,
 )
 from cerebellum_lab.storage import run_dir as rd
+
+log = logging.getLogger(__name__)
 
 EXPERIMENTS = ("random_reach", "radial", "contour")
 #: The conditions every paper experiment reports, each with the same flat metric keys.
@@ -369,7 +371,7 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
 
     def phase(name: str, config: dict[str, Any], learning: bool | None = None, carry: bool = True,
               figures: bool | None = None) -> dict[str, Any]:
-        print(f"paper/{experiment}: {name}", file=sys.stderr, flush=True)
+        log.info(f"paper/{experiment}: {name}")
         t0 = time.perf_counter()
         try:
             if carry:
@@ -480,6 +482,7 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         "paper": PAPER_RESULTS[experiment],
         "wall_time_s": time.perf_counter() - started,
         "dm_source": str(getattr(getattr(controller, "prepared", None), "path", "")),
+        "inputs": rd.keep_inputs(out, controller.inputs()),  # the DM every phase used, in the folder itself
     }
     rd.write_summary(out, summary)
     controller.close()

@@ -16,18 +16,23 @@ and with − without CB.
 
 from __future__ import annotations
 
+import json
+import logging
 import os
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
-
+from cerebellum_lab.console import log_to_console, progress_bar, report
 from cerebellum_lab.jobs.paper import EXPERIMENTS  # the one list of the paper's experiments
 
+log = logging.getLogger(__name__)
+
+#: The suite's own files in its folder: every line it logged, and its wall times.
+SUITE_LOG = "suite.log"
+SUITE_JSON = "suite.json"
 #: The most seeds one command runs (each runs all three experiments: minutes each).
 MAX_SEEDS = 1000
 
@@ -100,6 +105,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--only", choices=EXPERIMENTS, action="append", help="run only these experiments")
     parser.add_argument("--seeds", type=positive_int, default=1, help="run every experiment for this many seeds")
     args = parser.parse_args(argv)
+    log_to_console()  # the DM's status lines before the folder exists; the log file joins once it does
     names = tuple(args.only) if args.only else EXPERIMENTS
     started = time.perf_counter()
     from cerebellum_lab.guards.run_folder import check_output_folder_free, claim_run_folder
@@ -129,13 +135,18 @@ def main(argv: list[str] | None = None) -> None:
         runs = [(name, seed, [*rest, f"seed={seed}"],
                  out / name if args.seeds == 1 else out / f"seed_{seed}" / name) for seed in seeds for name in names]
     folders: dict[tuple[str, int], str] = {}
-    with bad_input_exits("cerebellum-lab-paper", run_folder=out), ProcessPoolExecutor(max_workers=args.jobs) as pool, \
-            tqdm(total=len(runs), desc="paper experiments", unit="exp", file=sys.stderr) as bar:
+    walls: dict[tuple[str, int], float] = {}
+    log_file = out / SUITE_LOG
+    log_to_console(log_file)
+    with bad_input_exits("cerebellum-lab-paper", run_folder=out), \
+            ProcessPoolExecutor(max_workers=args.jobs, initializer=log_to_console, initargs=(log_file,)) as pool, \
+            progress_bar(total=len(runs), desc="paper experiments", unit="exp") as bar:
         futures = {pool.submit(_run_one, name, overrides, str(folder)): seed for name, seed, overrides, folder in runs}
         for future in as_completed(futures):
             name, folder, wall = future.result()
             folders[(name, futures[future])] = folder
-            bar.write(f"paper/{name} (seed {futures[future]}): done in {wall:.0f} s → {folder}")
+            walls[(name, futures[future])] = wall
+            log.info(f"paper/{name} (seed {futures[future]}): done in {wall:.0f} s → {folder}")
             bar.update(1)
     from cerebellum_lab.analysis.report import main as report_main
 
@@ -144,8 +155,23 @@ def main(argv: list[str] | None = None) -> None:
         from cerebellum_lab.analysis.aggregate import write_seed_aggregate
 
         table = write_seed_aggregate(out, [(n, s, Path(folders[(n, s)])) for s in seeds for n in names])
-        print(table)
-    print(f"all {len(runs)} experiments in {time.perf_counter() - started:.0f} s wall; folder {out}")
+        report(table)
+    wall_time = time.perf_counter() - started
+    per_run = {(f"seed_{s}/{n}" if args.seeds > 1 else n): {"wall_time_s": walls[(n, s)], "folder": folders[(n, s)]}
+               for s in seeds for n in names}
+    from cerebellum_lab.storage.atomic_files import write_text_atomic
+    from cerebellum_lab.storage.provenance import provenance
+
+    suite = {"wall_time_s": wall_time, "jobs": args.jobs, "seeds": seeds, "experiments": per_run,
+             "provenance": provenance()}
+    write_text_atomic(out / SUITE_JSON, json.dumps(suite, indent=2) + "\n")
+    report(f"{_count(names, seeds)} in {wall_time:.0f} s wall; folder {out}")
+
+
+def _count(names: tuple[str, ...], seeds: list[int]) -> str:
+    """"3 experiments", "1 experiment", "3 experiments x 5 seeds"."""
+    text = f"{len(names)} experiment{'s' if len(names) != 1 else ''}"
+    return text + (f" x {len(seeds)} seeds" if len(seeds) > 1 else "")
 
 
 if __name__ == "__main__":

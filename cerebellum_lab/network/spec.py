@@ -5,7 +5,7 @@ named assemblies), :class:`ProjectionSpec` (pre → post through a *connector*, 
 and optionally a plasticity rule) and :class:`PlasticitySpec` (an STDP rule sampled into NeMo's tables).
 
 The dataclasses are registered in Hydra's ConfigStore, so a network YAML that starts with
-``defaults: [network_schema, _self_]`` is type-checked when Hydra composes it (a misspelled key is an
+``defaults: [/schema/network@_here_, _self_]`` is type-checked when Hydra composes it (a misspelled key is an
 error). :func:`network_spec_from_config` does the same for a config loaded without Hydra, then runs the
 cross-checks that a schema cannot express (unknown population, probability outside (0, 1], ...).
 Every error is a :class:`SpecError` whose one-line message names the config key and what is allowed.

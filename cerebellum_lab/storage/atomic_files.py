@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -55,6 +55,23 @@ def write_npz_atomic(path: Path, arrays: Mapping[str, np.ndarray], compressed: b
             if np.asarray(value).dtype == object:
                 raise TypeError(f"{key}: object arrays need pickle; store numbers or strings")
         (np.savez_compressed if compressed else np.savez)(temporary, **arrays)
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+
+
+def write_with_atomic(path: Path, write: Callable[[Path], None], suffix: str = ".tmp") -> None:
+    """``write(temporary)`` fills a temporary file beside ``path``, which then replaces ``path`` whole.
+
+    For writers that want a file name rather than a stream (HDF5 libraries open the file themselves).
+    If ``write`` raises, the temporary file is removed and ``path`` is left as it was.
+    """
+    path = Path(path)
+    temporary = _temporary(path, suffix)
+    try:
+        write(Path(temporary))
+        os.chmod(temporary, FILE_MODE)  # a library may have re-created the file with its own mode
         os.replace(temporary, path)
     finally:
         if os.path.exists(temporary):

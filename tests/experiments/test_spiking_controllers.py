@@ -59,6 +59,32 @@ def test_dm_reaches_and_reuse_is_exact(dm_runs) -> None:
         assert other["iterations"] == summaries[0]["iterations"]
 
 
+def test_each_run_folder_holds_its_dm_and_is_re_made_from_it(dm_runs) -> None:
+    """The folder keeps the checkpoint (hard link or copy) with its SHA-256; the cache can go and the
+    run is re-made bit for bit from ``controller.checkpoint=<run>/dm_checkpoint.npz``."""
+    import hashlib
+
+    cwd, (cached,) = dm_runs["cwd"], dm_runs["cached"]
+    digest = hashlib.sha256(cached.read_bytes()).hexdigest()
+    folders = sorted(cwd.glob("runs/radial/dm/*/"))
+    for folder, summary in zip(folders, dm_runs["summaries"], strict=True):
+        kept = summary["inputs"]["dm_checkpoint.npz"]
+        assert kept["sha256"] == digest == hashlib.sha256((folder / "dm_checkpoint.npz").read_bytes()).hexdigest()
+        assert kept["bytes"] == cached.stat().st_size
+    first = folders[0] / "dm_checkpoint.npz"
+    moved = cached.with_suffix(".moved")
+    cached.rename(moved)  # the cache is gone: only the run folder has the map
+    try:
+        again = cli(["controller=dm", *SMALL_DM, *RADIAL, f"controller.checkpoint={first}"], cwd)
+    finally:
+        moved.rename(cached)
+    assert again.returncode == 0, again.stderr[-2000:]
+    newest = max(cwd.glob("runs/radial/dm/*/summary.json"), key=lambda p: p.parent.name)
+    remade = json.loads(newest.read_text())
+    assert remade["mean_max_deviation_mm"] == dm_runs["summaries"][0]["mean_max_deviation_mm"]
+    assert remade["iterations"] == dm_runs["summaries"][0]["iterations"]
+
+
 def test_mismatched_checkpoint_is_refused_in_one_line(dm_runs) -> None:
     p = cli(["controller=dm", *RADIAL, "controller.network.populations.input.assembly_size=20",
              f"controller.checkpoint={dm_runs['cached'][0]}"], dm_runs["cwd"])

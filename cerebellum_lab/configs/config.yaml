@@ -8,6 +8,8 @@ defaults:
   - controller: jacobian
   - lesion: none            # the paper's "cerebellar disfunctions": none, io, pf_plasticity, pc, dcn, gc_fraction
   - experiment: null        # e.g. experiment=classical_table (files in configs/experiment/, `# @package _global_`)
+  - override hydra/help: cerebellum_lab   # cerebellum_lab/config/help.py: this app's header, only user groups
+  - override hydra/job_logging: cerebellum_lab   # console and <run>/<job>.log hold the same lines
 
 job: servo                  # servo: run the task with the controller; dm_babbling: train + grade a DM;
                             # paper: one of the paper's experiments with and without the cerebellum

@@ -1,6 +1,6 @@
 # The coarse map with the true-model Smith predictor: the classical analogue of DM + CB.
 defaults:
-  - coarse_smith_schema
+  - /schema/controller/coarse_smith@_here_
   - _self_
 
 name: coarse_smith

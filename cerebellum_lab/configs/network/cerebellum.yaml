@@ -9,7 +9,7 @@
 # AssemblyToAssembly) are accepted too. Override anything from the command line, e.g.
 #   cerebellum-lab-network network.projections.MF_GC.connector.n=6 network.populations.PC.bias=-80
 defaults:
-  - network_schema
+  - /schema/network@_here_
   - _self_
 
 name: cerebellum

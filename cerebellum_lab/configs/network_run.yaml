@@ -5,6 +5,8 @@
 defaults:
   - network: cerebellum
   - _self_
+  - override hydra/help: cerebellum_lab_network   # cerebellum_lab/config/help.py: this app's header, only user groups
+  - override hydra/job_logging: cerebellum_lab   # console and <run>/<job>.log hold the same lines
 
 seed: 0
 iterations: 50            # control iterations (80 ms each by default): 4 s of network time

@@ -3,7 +3,7 @@
 # configs/network/cerebellum.yaml (as controller.cb.network.*). See cerebellum_lab/control/cb_controller.py
 # for the loop, step by step.
 defaults:
-  - dm_cb_schema
+  - /schema/controller/dm_cb@_here_
   - /controller@dm: dm
   - /network@cb.network: cerebellum
   - _self_

@@ -8,7 +8,7 @@
 # & Shanahan, IJCNN 2010). Every value below is a modeller's choice; the reason is beside it, and all
 # can be overridden (controller.network.<key>=… from the command line).
 defaults:
-  - network_schema
+  - /schema/network@_here_
   - _self_
 
 name: differential_map

@@ -3,7 +3,7 @@
 # 2-D task the arm is redundant; the Jacobian controller takes the minimum-norm joint velocity.
 #   cerebellum-lab robot=planar3 controller=jacobian task.center=[0.27,0.0] task.radius=0.04
 defaults:
-  - link_chain_schema
+  - /schema/robot/link_chain@_here_
   - _self_
 
 name: planar3

@@ -1,6 +1,6 @@
 # Random target reaching (paper Fig. 4): random reachable targets, each reach starting from the previous target.
 defaults:
-  - random_schema
+  - /schema/task/random@_here_
   - _self_
 
 name: random

@@ -1,7 +1,7 @@
 # Ideal map + classical Smith predictor with the true model:
 # x_fb = x_s(k) + x_model(k) - x_model(k - D)  (delayed reading + model displacement over the last D commands).
 defaults:
-  - smith_schema
+  - /schema/controller/smith@_here_
   - _self_
 
 name: smith

@@ -2,7 +2,7 @@
 # Plane coordinates (task space): x = x_world (horizontal, away from the robot), y = z_world (up), metres,
 # origin at base_link; the marker plane is y_world = 0.19425 m (d4 + d6).
 defaults:
-  - ur3_schema
+  - /schema/robot/ur3@_here_
   - _self_
 
 name: ur3_planar

@@ -1,7 +1,7 @@
 # A deliberately coarse map standing in for the untrained spiking DM: J^-1(theta) g(theta) Rot(phi(theta)),
 # phi and g smooth seeded fields over joint space (sums of low-frequency sinusoids, |field| <= amplitude).
 defaults:
-  - coarse_schema
+  - /schema/controller/coarse@_here_
   - _self_
 
 name: coarse

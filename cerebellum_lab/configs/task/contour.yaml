@@ -1,7 +1,7 @@
 # Contour following (paper Fig. 7): the infinity contour x = cx + 0.5 R sin(2g), y = cy + R cos(g) as 80
 # sequential targets, starting and ending at g = 0.
 defaults:
-  - contour_schema
+  - /schema/task/contour@_here_
   - _self_
 
 name: contour

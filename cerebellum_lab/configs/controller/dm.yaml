@@ -2,7 +2,7 @@
 # Needs a trained map: controller.checkpoint=PATH, or the cached one for this config and seed, or it babbles
 # and caches one first (and says which file it used).
 defaults:
-  - dm_schema
+  - /schema/controller/dm@_here_
   - /network@network: differential_map   # the network spec: override as controller.network.<key>=...
   - _self_
 

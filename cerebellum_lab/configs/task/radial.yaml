@@ -1,7 +1,7 @@
 # Radial reaching (paper Fig. 6): 8 targets 10 cm from a central start, 45 deg apart, each reached from the
 # centre, repeated R times.
 defaults:
-  - radial_schema
+  - /schema/task/radial@_here_
   - _self_
 
 name: radial
