@@ -14,6 +14,14 @@ from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE
 
 
 class OneLineArgumentParser(argparse.ArgumentParser):
+    """Errors in one line; ``--help`` without the docstrings' reStructuredText literals (````x````)."""
+
+    def format_help(self) -> str:
+        return super().format_help().replace("``", "")
+
+    def format_usage(self) -> str:
+        return super().format_usage().replace("``", "")
+
     def error(self, message: str) -> NoReturn:
         print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr, flush=True)
         raise SystemExit(BAD_INPUT_EXIT_CODE)

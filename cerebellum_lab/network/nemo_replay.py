@@ -229,6 +229,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         _write_atomic(args.out, result)
     except OSError as exc:
         return fail(f"cannot write {str(args.out)!r}: {exc}")
+    print(f"{prog}: {args.case.name}: {len(result['final_v'])} neurons, {len(result['final_weight'])} synapses, "
+          f"{len(result['spikes'])} spikes; wrote {args.out} (spikes, final_v, final_u, final_weight)")
     return 0
 
 

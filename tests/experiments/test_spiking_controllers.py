@@ -85,6 +85,20 @@ def test_each_run_folder_holds_its_dm_and_is_re_made_from_it(dm_runs) -> None:
     assert remade["iterations"] == dm_runs["summaries"][0]["iterations"]
 
 
+def test_cli_log_holds_the_lines_the_console_showed(dm_runs) -> None:
+    """Hydra's job logging: the results (stdout) and the status lines (stderr) are also in cli.log, and a
+    status line written while the babbling bar runs is a line of its own, not text inside the bar."""
+    first = dm_runs["runs"][0]
+    folder = sorted(dm_runs["cwd"].glob("runs/radial/dm/*/"))[0]
+    logged = (folder / "cli.log").read_text()
+    shown = [line for line in first.stdout.splitlines() if line.strip()]
+    status = [line for line in first.stderr.replace("\r", "\n").splitlines() if line.startswith("DM: ")]
+    assert shown and len(status) == 2  # "no trained map … babbling", "trained map cached at …"
+    for line in [*shown, *status]:
+        assert line in logged, line
+    assert "babbling 3000 iterations" in status[0] and "cached at" in status[1]
+
+
 def test_mismatched_checkpoint_is_refused_in_one_line(dm_runs) -> None:
     p = cli(["controller=dm", *RADIAL, "controller.network.populations.input.assembly_size=20",
              f"controller.checkpoint={dm_runs['cached'][0]}"], dm_runs["cwd"])

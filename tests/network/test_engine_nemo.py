@@ -102,11 +102,14 @@ def _small_case(**overrides) -> dict[str, np.ndarray]:
     return {k: v for k, v in case.items() if v is not None}
 
 
-def test_cli_writes_the_result_file(tmp_path: Path) -> None:
+def test_cli_writes_the_result_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = _case_path("dm_symmetric")
     out = tmp_path / "result.npz"
     assert main([str(path), "--out", str(out)]) == 0
     expected = _expected(path)
+    said = capsys.readouterr().out.strip()  # one line saying what it did, with NeMo's own spike count
+    assert said.endswith(f"wrote {out} (spikes, final_v, final_u, final_weight)")
+    assert f" {len(expected['spikes'])} spikes;" in said and f"{len(expected['final_v'])} neurons" in said
     with np.load(out, allow_pickle=False) as npz:
         assert sorted(npz.files) == sorted(EXPECTED_KEYS)
         for key in EXPECTED_KEYS:
