@@ -147,6 +147,7 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
     total_steps = n_steps * max(done, 1)
     rates = firing_rates_hz(counts, total_steps)
     summary = {
+        "job": "network",
         "network": network.summary(),
         "seed": int(config.seed),
         "iterations": done,

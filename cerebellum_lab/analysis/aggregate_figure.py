@@ -23,6 +23,8 @@ CONDITIONS = (
     ("baselines.jacobian", "ideal Jacobian, no predictor", "0.4"),
     ("baselines.smith", "Smith predictor, true model", "k"),
 )
+#: The saved figure's resolution (a sweep's figure has many panels: a smaller file than the runs' 150).
+DPI = 120
 #: The headline metric of a task: reaching deviation or contour error.
 METRICS = ("mean_max_deviation_mm", "max_error_mm")
 
@@ -72,9 +74,9 @@ def plot_conditions_against(result: dict[str, Any], x_key: str, path: Path | Non
         ax.grid(alpha=0.3)
     for ax in axes[len(panels):]:
         ax.set_visible(False)
-    if panels:
+    if panels and axes[0].get_legend_handles_labels()[0]:  # a sweep of metrics no condition names: none
         axes[0].legend(fontsize=7)
     fig.suptitle("mean and 95 % CI over seeds")
     if path is not None:
-        fig.savefig(path, dpi=120)
+        fig.savefig(path, dpi=DPI)
     return fig

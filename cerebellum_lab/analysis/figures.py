@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.transforms import blended_transform_factory
+from matplotlib.transforms import Bbox, blended_transform_factory
 from numpy.typing import ArrayLike
 
 from cerebellum_lab.recording import read_run
@@ -67,6 +67,27 @@ def _plane_axes(ax: Axes, title: str | None) -> None:
     ax.set_aspect("equal", adjustable="box" if shared else "datalim")
     if title:
         ax.set_title(title)
+
+
+def share_plane_limits(axes: Sequence[Axes]) -> None:
+    """Put x–y panels on one scale: each is given the union of what all of them show.
+
+    Panels that compare conditions must share their scale, but not through ``sharex``/``sharey``:
+    matplotlib allows equal aspect on doubly shared axes only by resizing the boxes
+    (``adjustable="box"``), and constrained layout does not leave room for a box that the aspect
+    then makes taller than its slot (the radial snapshots' x-labels fell off the page and the
+    suptitle ran into the panel titles). Here every panel keeps ``adjustable="datalim"``, so its box
+    fills its slot and the aspect widens its limits instead; panels of one row have equal slots and
+    equal data limits, so they end with the same limits. Call it after everything is drawn, so that
+    every panel's data counts."""
+    boxes = [ax.dataLim for ax in axes if np.isfinite(ax.dataLim.extents).all()]
+    if not boxes:
+        return
+    union = Bbox.union(boxes)
+    for ax in axes:
+        ax.update_datalim(union.get_points())
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.autoscale_view()
 
 
 def _has_label(ax: Axes, label: str) -> bool:
@@ -206,15 +227,17 @@ def plot_star_series(
     color: str | None = COLOR_WITH_CB,
     save_to: str | Path | None = None,
 ) -> Figure:
-    """Stars side by side, one per panel title (e.g. after 0, 4 and 8 repetitions), shared axes."""
+    """Stars side by side, one per panel title (e.g. repetitions 1, 5 and 8 of 8), on one scale
+    (:func:`share_plane_limits`)."""
     n = max(len(panels), 1)
     fig = Figure(figsize=(4.0 * n, 4.2), layout="constrained")
-    axes = fig.subplots(1, n, sharex=True, sharey=True, squeeze=False)[0]
+    axes = fig.subplots(1, n, squeeze=False)[0]
     for ax, (name, paths) in zip(axes, panels.items(), strict=False):
         plot_star(paths, centre, targets, ax=ax, color=color, title=name)
     for ax in axes[1:]:  # one legend is enough for identical panels
         if ax.get_legend() is not None:
             ax.get_legend().remove()
+    share_plane_limits(axes[: len(panels)])
     return _save(fig, save_to)
 
 
@@ -280,10 +303,15 @@ def plot_error_over_time(
     if smooth_tau_s:
         e = first_order_filter(e, smooth_tau_s, t=t)
     fig, ax = _axes(ax, figsize=(6.0, 3.0))
+    # pinning the lower limits below turns autoscaling off; on again, so that an overlaid curve that
+    # runs longer or higher than the first is not cut off at the first one's limits
+    ax.set_autoscale_on(True)
     ax.plot(t, e, color=color, linewidth=1.2, label=label or "_nolegend_")
+    ax.relim()
+    ax.autoscale_view()
     ax.set_xlabel("time [s]")
     ax.set_ylabel("error e [mm]")
-    if t.size and t.min() >= 0:
+    if all(np.nanmin(line.get_xdata()) >= 0 for line in ax.lines if len(line.get_xdata())):
         ax.set_xlim(left=0.0)
     ax.set_ylim(bottom=0.0)
     ax.grid(True, alpha=0.3)
@@ -347,7 +375,7 @@ def _ee_xy(run: Mapping[str, Mapping[str, np.ndarray]]) -> tuple[np.ndarray, np.
     if "/ee/true" not in run:
         raise KeyError("the run log has no /ee/true topic (true end-effector positions)")
     ee = run["/ee/true"]
-    return ee["t"], ee["xyz"][:, :2]
+    return ee["t"], ee["xy"]  # plane coordinates (the log holds world points)
 
 
 def _reach_paths(run: Mapping[str, Mapping[str, np.ndarray]], reaches: Sequence[Mapping[str, Any]]) -> list:
@@ -359,24 +387,23 @@ def _reach_paths(run: Mapping[str, Mapping[str, np.ndarray]], reaches: Sequence[
     return out
 
 
-def _plot_random(run: Any, summary: Mapping[str, Any], out: Path) -> None:
+def _plot_random(run: Any, summary: Mapping[str, Any]) -> Figure:
     reaches = summary["reaches"]
     paths = _reach_paths(run, reaches)
     starts = np.array([r["start"] for r in reaches], dtype=float)
     targets = np.array([r["target"] for r in reaches], dtype=float)
     label = str(summary.get("label", summary.get("controller", "")))
-    plot_reaches(
+    return plot_reaches(
         paths,
         starts,
         targets,
         label=label,
         color=_run_color(summary),
         title=_run_title(summary, "Random target reaching"),
-        save_to=out,
     )
 
 
-def _plot_radial(run: Any, summary: Mapping[str, Any], out: Path) -> None:
+def _plot_radial(run: Any, summary: Mapping[str, Any]) -> Figure:
     reaches = summary["reaches"]
     paths = _reach_paths(run, reaches)
     centre = np.asarray(summary.get("centre", reaches[0]["start"]), dtype=float)
@@ -385,21 +412,21 @@ def _plot_radial(run: Any, summary: Mapping[str, Any], out: Path) -> None:
     if all(rep is not None for rep in reps) and len(set(reps)) > 1:
         levels = sorted(set(reps))
         shown = sorted({levels[0], levels[len(levels) // 2], levels[-1]})
-        panels = {f"repetition {lv}": [p for p, rep in zip(paths, reps, strict=True) if rep == lv] for lv in shown}
-        plot_star_series(panels, centre, targets, color=_run_color(summary), save_to=out)
-    else:
-        plot_star(
-            paths,
-            centre,
-            targets,
-            label=str(summary.get("label", "")),
-            color=_run_color(summary),
-            title=_run_title(summary, "Radial reaching"),
-            save_to=out,
-        )
+        # summary.json counts repetitions from 0; people (and the paper figures' panels) from 1
+        panels = {f"repetition {lv + 1} of {levels[-1] + 1}": [p for p, rep in zip(paths, reps, strict=True)
+                                                               if rep == lv] for lv in shown}
+        return plot_star_series(panels, centre, targets, color=_run_color(summary))
+    return plot_star(
+        paths,
+        centre,
+        targets,
+        label=str(summary.get("label", "")),
+        color=_run_color(summary),
+        title=_run_title(summary, "Radial reaching"),
+    )
 
 
-def _plot_contour(run: Any, summary: Mapping[str, Any], out: Path) -> None:
+def _plot_contour(run: Any, summary: Mapping[str, Any]) -> Figure:
     contour = np.asarray(summary["contour_points"], dtype=float)
     t, xy = _ee_xy(run)
     if "t_start" in summary and "t_end" in summary:
@@ -418,7 +445,7 @@ def _plot_contour(run: Any, summary: Mapping[str, Any], out: Path) -> None:
         color=color,
         smooth_tau_s=float(summary["filter_time_constant_s"]),  # the filter the metric used
     )
-    _save(fig, out)
+    return fig
 
 
 def _run_color(summary: Mapping[str, Any]) -> str:
@@ -433,25 +460,27 @@ def _run_title(summary: Mapping[str, Any], default: str) -> str:
 
 
 #: task name in summary.json → figure drawer. Add a line here for a new task.
-_RUN_PLOTTERS: dict[str, Callable[[Any, Mapping[str, Any], Path], None]] = {
+_RUN_PLOTTERS: dict[str, Callable[[Any, Mapping[str, Any]], Figure]] = {
     "random": _plot_random,
     "radial": _plot_radial,
     "contour": _plot_contour,
 }
 
 
-def plot_run(run_dir: str | Path) -> Path:
-    """Draw the task figure of a run folder and write it to ``run_dir/<task>.png``.
+def run_figure(run_dir: str | Path) -> Figure:
+    """The task figure of a run folder, drawn but not saved (what :func:`plot_run` writes).
 
-    Reads ``run_dir/log.mcap`` (via :func:`cerebellum_lab.recording.read_run`) and
-    ``run_dir/summary.json``. Expected from the loop:
+    Separate from :func:`plot_run` so that a notebook or a test can look at the figure without
+    writing into the run folder. Reads ``run_dir/log.mcap`` (via
+    :func:`cerebellum_lab.recording.read_run`) and ``run_dir/summary.json``. Expected from the loop:
 
     * log topic ``/ee/true``: true end-effector positions (``McapRecorder.point``, metres);
     * summary ``task``: ``"random"``, ``"radial"`` or ``"contour"``;
     * reaching tasks: ``reaches``: ``[{"start": [x, y], "target": [x, y], "t_start": s, "t_end": s,
       ...}, ...]`` (m, simulated s); each path is ``/ee/true`` over ``[t_start, t_end]``. Optional per
-      reach ``repetition`` (radial: then the first, middle and last repetitions are drawn side by
-      side, like the paper's 0/4/8 panels); optional summary ``centre`` (radial, else the first start);
+      reach ``repetition`` (radial, counted from 0: then the first, middle and last repetitions are
+      drawn side by side, titled from 1, "repetition 8 of 8", like the paper's panels); optional
+      summary ``centre`` (radial, else the first start);
     * contour: ``contour_points``: ``[[x, y], ...]`` (m); optional ``t_start``/``t_end`` to clip the
       path, ``filter_time_constant_s`` (the metric's own) for the error panel's first-order filter;
     * optional everywhere: ``cerebellum`` (bool: green if true, red if false, as in the paper) and
@@ -462,9 +491,15 @@ def plot_run(run_dir: str | Path) -> Path:
     task = summary.get("task")
     if task not in _RUN_PLOTTERS:
         raise ValueError(f"summary.json task {task!r} has no figure; known: {sorted(_RUN_PLOTTERS)}")
-    run = read_run(run_dir / "log.mcap")
-    out = run_dir / f"{task}.png"
-    _RUN_PLOTTERS[task](run, summary, out)
+    return _RUN_PLOTTERS[task](read_run(run_dir / "log.mcap"), summary)
+
+
+def plot_run(run_dir: str | Path) -> Path:
+    """Draw the task figure of a run folder (:func:`run_figure`) and write it to ``run_dir/<task>.png``."""
+    run_dir = Path(run_dir)
+    fig = run_figure(run_dir)
+    out = run_dir / f"{json.loads((run_dir / 'summary.json').read_text())['task']}.png"
+    _save(fig, out)
     return out
 
 
@@ -480,5 +515,7 @@ __all__ = [
     "plot_run",
     "plot_star",
     "plot_star_series",
+    "run_figure",
+    "share_plane_limits",
     "spike_times_ms",
 ]

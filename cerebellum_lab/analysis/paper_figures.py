@@ -17,12 +17,15 @@ function                    what                                            pape
 
 Each takes the run folder and an optional ``save_to`` PNG path and returns the matplotlib
 :class:`~matplotlib.figure.Figure`; :func:`draw_all` draws the ones that belong to the run's
-experiment. A folder that is not a paper run, or lacks a file a figure needs, raises
+experiment, and :func:`find_runs` finds the newest paper runs where the commands write them (the
+notebook's ``RUN_DIRS``). A folder that is not a paper run, or lacks a file a figure needs, raises
 :class:`PaperRunError` naming the folder and the file, so callers can report it in one line.
 """
 
 from __future__ import annotations
 
+import json
+import os
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -30,6 +33,7 @@ from typing import Any
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from cerebellum_lab.analysis import figures as fg
 from cerebellum_lab.errors import BadInputError, FileFormatError
@@ -74,6 +78,69 @@ def paper_summary(run: RunPath) -> dict[str, Any]:
     return summary
 
 
+#: Paper run folders, or folders to search for them, separated by ``os.pathsep`` (``:`` on Linux).
+RUNS_ENV = "CEREBELLUM_LAB_RUNS"
+
+
+def _is_paper_run(folder: Path) -> dict[str, Any] | None:
+    """The folder's summary if it is a finished paper run, else None (never raises: a search skips)."""
+    if not (folder / "without_cb").is_dir():  # cheap first: a paper run has phase folders
+        return None
+    try:
+        summary = json.loads((folder / SUMMARY).read_text())
+    except (OSError, ValueError, UnicodeDecodeError, RecursionError):
+        return None
+    if not isinstance(summary, dict) or summary.get("job") != "paper" or summary.get("interrupted"):
+        return None
+    return summary
+
+
+def _newest_paper_runs(root: Path) -> list[Path]:
+    """The newest finished paper run of each experiment under ``root`` (by summary.json's mtime),
+    sorted by experiment."""
+    newest: dict[str, tuple[float, Path]] = {}
+    for path in root.rglob(SUMMARY):
+        summary = _is_paper_run(path.parent)
+        if summary is None or not isinstance(summary.get("experiment"), str):
+            continue
+        mtime = path.stat().st_mtime
+        if summary["experiment"] not in newest or mtime > newest[summary["experiment"]][0]:
+            newest[summary["experiment"]] = (mtime, path.parent)
+    return [newest[k][1] for k in sorted(newest)]
+
+
+def find_runs(root: RunPath | Sequence[RunPath] | None = None) -> list[Path]:
+    """Paper run folders to draw: the newest of each experiment, found where the commands write them.
+
+    Where it looks, first that names anything:
+
+    1. ``root`` (a folder or several), if given;
+    2. the folders in the environment variable ``CEREBELLUM_LAB_RUNS`` (``os.pathsep``-separated);
+    3. the nearest ``runs/`` folder holding a paper run, from the working directory up.
+
+    A folder named in 1 or 2 that holds a ``summary.json`` is used as it is (what reads it says what
+    is wrong with one that is not a paper run); any other is searched for the newest finished paper
+    run of each experiment. Why the working directory and not the package: every command
+    writes under ``runs/`` relative to where it was started (``hydra.run.dir`` is ``runs/...``,
+    ``cerebellum-lab-paper`` writes ``runs/paper/<time>/``), which is the repository only if it was
+    started there; and why upwards: Jupyter starts a notebook's kernel in the notebook's own folder
+    (``notebooks/``), one below the ``runs/`` that commands run from the repository root write."""
+    if root is not None:
+        given = [Path(root)] if isinstance(root, (str, os.PathLike)) else [Path(r) for r in root]
+    else:
+        given = [Path(p) for p in os.environ.get(RUNS_ENV, "").split(os.pathsep) if p]
+    if given:
+        found: list[Path] = []
+        for folder in given:
+            found += [folder] if (folder / SUMMARY).is_file() else _newest_paper_runs(folder)
+        return found
+    here = Path.cwd()
+    for folder in (here, *here.parents):
+        if (folder / "runs").is_dir() and (found := _newest_paper_runs(folder / "runs")):
+            return found
+    return []
+
+
 def phase_summary(run: RunPath, phase: str) -> dict[str, Any]:
     """The servo summary of one phase (``without_cb``, ``with_cb``, ``untrained_cb``, ``trained_cb``,
     ``training/...``)."""
@@ -110,7 +177,7 @@ def reach_paths(log: Mapping[str, Mapping[str, np.ndarray]], reaches: Sequence[M
     """True end-effector xy [K, 2] (m) between each reach's ``t_start`` and ``t_end``."""
     if "/ee/true" not in log:
         raise PaperRunError("the run log has no /ee/true topic")
-    t, xy = log["/ee/true"]["t"], log["/ee/true"]["xyz"][:, :2]
+    t, xy = log["/ee/true"]["t"], log["/ee/true"]["xy"]
     return [xy[(t >= float(r["t_start"]) - 1e-9) & (t <= float(r["t_end"]) + 1e-9)] for r in reaches]
 
 
@@ -196,25 +263,30 @@ def reach_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
 
 def star_snapshots(run: RunPath, save_to: RunPath | None = None) -> Figure:
     """The radial star before training (the DM alone, red) and at each snapshot repetition with the
-    cerebellum (green): the paper's Fig. 6 a/b/c (0, 4 and 8 repetitions).
+    cerebellum (green): the paper's Fig. 6 a/b/c (after 0, 4 and 8 repetitions).
 
-    The snapshot keys and repetitions come from ``summary.json["snapshots"]``; the paths are
-    ``with_cb/log.mcap`` between ``t_start`` and ``t_end`` of the reaches with that repetition."""
+    The snapshots come from ``summary.json["snapshots"]["repetitions"]`` (``rounds_with_cb``: 0 for the
+    DM alone, k for the k-th round with the CB); the paths are ``with_cb/log.mcap`` between ``t_start``
+    and ``t_end`` of that round's reaches (whose own ``repetition`` counts from 0: round k is k − 1).
+    Panels say "repetition 4 of 8", counted from 1, as the per-run figure does. The panels share one scale
+    (:func:`~cerebellum_lab.analysis.figures.share_plane_limits`)."""
     summary = paper_summary(run)
     if summary.get("experiment") != "radial":
         raise PaperRunError(f"{run}: star_snapshots needs a radial run, not {summary.get('experiment')!r}")
-    snapshots = summary.get("snapshots") or {}
+    snapshots = {int(s["rounds_with_cb"]): s for s in (summary.get("snapshots") or {}).get("repetitions", [])}
     without = _select_repetition(phase_summary(run, "without_cb")["reaches"], 0)
     with_cb = phase_summary(run, "with_cb")["reaches"]
-    panels: list[tuple[str, str, list[np.ndarray], list[Mapping[str, Any]], str]] = [
-        ("0", "0: DM alone", reach_paths(phase_log(run, "without_cb"), without), without, fg.COLOR_WITHOUT_CB)]
-    for key in sorted((k for k in snapshots if k.isdigit() and k != "0"), key=int):
-        reaches = _select_repetition(with_cb, int(snapshots[key]["repetition"]))
-        panels.append((key, f"{key} repetition{'s' if int(key) > 1 else ''} with CB",
+    rounds = 1 + max((int(r["repetition"]) for r in with_cb if r.get("repetition") is not None), default=0)
+    panels: list[tuple[int, str, list[np.ndarray], list[Mapping[str, Any]], str]] = [
+        (0, "DM alone, before training", reach_paths(phase_log(run, "without_cb"), without), without,
+         fg.COLOR_WITHOUT_CB)]
+    for key in sorted(k for k in snapshots if k > 0):
+        reaches = _select_repetition(with_cb, key - 1)  # the reaches count their repetition from 0
+        panels.append((key, f"with CB, repetition {key} of {rounds}",
                        reach_paths(phase_log(run, "with_cb"), reaches), reaches, fg.COLOR_WITH_CB))
     centre = np.asarray((with_cb or without)[0]["start"], dtype=float)
     fig = Figure(figsize=(4.0 * len(panels), 4.4), layout="constrained")
-    axes = fig.subplots(1, len(panels), sharex=True, sharey=True, squeeze=False)[0]
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
     for n, (ax, (key, name, paths, reaches, color)) in enumerate(zip(axes, panels, strict=True)):
         metrics = snapshots.get(key, {})
         dev = metrics.get("mean_max_deviation_mm")
@@ -223,6 +295,7 @@ def star_snapshots(run: RunPath, save_to: RunPath | None = None) -> Figure:
         fg.plot_star(paths, centre, targets, ax=ax, color=color, title=title)
         if n and ax.get_legend() is not None:
             ax.get_legend().remove()
+    fg.share_plane_limits(axes)
     fig.suptitle(f"Radial reaching — {_run_label(run, summary)}")
     return _save(fig, save_to)
 
@@ -235,7 +308,7 @@ def contour_error(run: RunPath, phase: str) -> tuple[np.ndarray, np.ndarray, flo
     filter time constant [s]) — the paper's contour error before its first-order filter."""
     s = phase_summary(run, phase)
     log = phase_log(run, phase)
-    t, xy = log["/ee/true"]["t"], log["/ee/true"]["xyz"][:, :2]
+    t, xy = log["/ee/true"]["t"], log["/ee/true"]["xy"]
     err = fg.distance_to_closed_polyline(xy, np.asarray(s["contour_points"], dtype=float)) * 1000.0
     if "filter_time_constant_s" not in s:
         raise PaperRunError(f"{run}: {phase}/{SUMMARY} has no filter_time_constant_s (not a contour run?)")
@@ -245,7 +318,8 @@ def contour_error(run: RunPath, phase: str) -> tuple[np.ndarray, np.ndarray, flo
 
 def contour_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
     """The ∞ contour (a) without and (b) with the cerebellum, and (c) the contour error over time
-    for both, filtered with the run's own first-order filter constant (the paper's Fig. 7).
+    for both, filtered with the run's own first-order filter constant (the paper's Fig. 7). (a) and (b)
+    are drawn on one scale, however far either path strays, so that they compare at a glance.
 
     The held-out pair (the ∞ traversed the other way round: the same curve), untrained CB in blue and
     trained-then-frozen CB in purple, is added to (c) when the run has it. Legends quote the
@@ -266,7 +340,7 @@ def contour_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
         s = phase_summary(run, phase)
         log = phase_log(run, phase)
         if ax is not None:
-            fg.plot_contour(log["/ee/true"]["xyz"][:, :2], s["contour_points"], ax=ax, label=label, color=color,
+            fg.plot_contour(log["/ee/true"]["xy"], s["contour_points"], ax=ax, label=label, color=color,
                             title=f"({chr(ord('a') + n)}) {label}: {s.get('skipped_points', '?')} points skipped")
         t, err, tau = contour_error(run, phase)
         m = summary.get(phase) or {}
@@ -275,6 +349,7 @@ def contour_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
             text += f" (max {m['max_error_mm']:.1f} mm, {m['completion_time_s']:.1f} s)"
         fg.plot_error_over_time(t, err, label=text, ax=ax_c, color=color, smooth_tau_s=tau,
                                 title=f"(c) contour error, first-order filter τ = {tau:g} s")
+    fg.share_plane_limits([ax_a, ax_b])  # (a) and (b) compare paths: one scale, whatever each path covers
     fig.suptitle(f"Contour following — {_run_label(run, summary)}")
     return _save(fig, save_to)
 
@@ -286,14 +361,16 @@ def e_pred_over_cycles(run: RunPath, save_to: RunPath | None = None) -> Figure:
     """Mean |e_pred| in x and y (mm/s) per training cycle, from ``summary.json["e_pred_per_cycle"]``
     (the paper's Fig. 5a: the discrepancy between prediction and real motion falling with training).
 
-    A cycle is one reach (random, radial) or one lap (contour)."""
+    A cycle is one reach (random, radial) or one lap (contour), numbered from 1 as the figures number
+    repetitions (``summary.json`` counts both from 0)."""
     summary = paper_summary(run)
     cycles = summary.get("e_pred_per_cycle") or []
     if not cycles:
         raise PaperRunError(f"{run}: {SUMMARY} has no e_pred_per_cycle entries")
-    c = np.array([k["cycle"] for k in cycles], dtype=float)
+    c = np.array([k["cycle"] for k in cycles], dtype=float) + 1.0  # summary counts from 0; people from 1
     e = np.array([k["e_pred_mm_s"] for k in cycles], dtype=float).reshape(-1, 2)
-    trace = np.array(summary.get("learning_trace") or [], dtype=float).reshape(-1, 3)
+    named = summary.get("learning_trace") or {}
+    trace = np.column_stack([np.asarray(named.get(k) or [], dtype=float) for k in ("t_s", "e_x_mm_s", "e_y_mm_s")])
     fig = Figure(figsize=(11.0 if len(trace) else 7.0, 3.6), layout="constrained")
     axes = fig.subplots(1, 2 if len(trace) else 1, squeeze=False)[0]
     ax: Axes = axes[0]
@@ -302,11 +379,13 @@ def e_pred_over_cycles(run: RunPath, save_to: RunPath | None = None) -> Figure:
     ax.plot(c, e[:, 1], marker=marker, markersize=3, color="tab:orange", label=r"$|e^{y}_{pred}|$ (camera)")
     with_true = [k for k in cycles if "prediction_error_true_mm_s" in k]
     if with_true:
-        ct = np.array([k["cycle"] for k in with_true], dtype=float)
+        ct = np.array([k["cycle"] for k in with_true], dtype=float) + 1.0
         et = np.array([k["prediction_error_true_mm_s"] for k in with_true], dtype=float).reshape(-1, 2)
         ax.plot(ct, et[:, 0], ls="--", color="tab:blue", label=r"$|\dot x_{cereb} - \dot x_{true}|$, x")
         ax.plot(ct, et[:, 1], ls="--", color="tab:orange", label=r"$|\dot x_{cereb} - \dot x_{true}|$, y")
-    ax.set_xlabel("training cycle (lap)" if summary.get("task") == "contour" else "training cycle (reach)")
+    ax.set_xlabel("training cycle (lap, from 1)" if summary.get("task") == "contour"
+                  else "training cycle (reach, from 1)")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("mean error [mm/s]")
     ax.set_ylim(bottom=0.0)
     ax.grid(True, alpha=0.3)
@@ -339,27 +418,62 @@ def load_dcn_rasters(run: RunPath) -> dict[str, np.ndarray]:
         raise PaperRunError(str(error)) from None
 
 
-def dcn_rasters(run: RunPath, save_to: RunPath | None = None) -> Figure:
+def raster_times_s(t_s: np.ndarray, steps: np.ndarray, dt_ms: float = 1.0) -> np.ndarray:
+    """Simulated time [s] of each DCN spike of ``dcn_rasters.npz``: its control period's start ``t_s``
+    plus its step within that period's recorded window.
+
+    Why not the network's step counter: the log keeps one window per control period, the steps of
+    the prediction the period's command was made with, while the counter also counts the steps run
+    between two such windows and never recorded (settling, the provisional prediction, teaching:
+    200–300 network ms per 80-ms period). Drawn on that counter, 4 s of training spread over 15 s of
+    "network time" with gaps; drawn here, each window covers its own period. A window's first step
+    is taken to be its earliest spike's (the DCN fire from a window's first milliseconds on)."""
+    t_s = np.asarray(t_s, dtype=float)
+    steps = np.asarray(steps, dtype=np.int64)
+    if not t_s.size:
+        return t_s.copy()
+    periods, window = np.unique(t_s, return_inverse=True)
+    first = np.full(len(periods), np.iinfo(np.int64).max)
+    np.minimum.at(first, window, steps)
+    return periods[window] + (steps - first[window]) * dt_ms / 1000.0
+
+
+def dcn_rasters(run: RunPath, save_to: RunPath | None = None, periods: int = 10) -> Figure:
     """DCN spike rasters at the beginning and at the end of training, neurons grouped (and
     coloured) by the four assemblies x+, x−, y+, y− (the paper's Fig. 5b).
 
-    Time is the network's 1-ms step counted from the first step of each window, so both panels
-    share one axis; the panel titles give the simulated time each window covers."""
+    Time is the simulated time of :func:`raster_times_s`: every control period shows the DCN spikes
+    of its prediction window (the only window the log keeps), so a panel's title, its time range,
+    and its axis are the same seconds; grey lines mark where each period's window starts. Each
+    panel shows ``periods`` windows (the first ones of training, the last ones): the DCN fire at
+    up to a few hundred Hz, and the 4 s that ``dcn_rasters.npz`` holds draw every neuron's spikes
+    as one solid line."""
     summary = paper_summary(run)
     data = load_dcn_rasters(run)
     fig = Figure(figsize=(11.0, 4.0), layout="constrained")
     axes = fig.subplots(1, 2, sharey=True)
+    period_ms = None
     for ax, (key, name) in zip(axes, (("start", "beginning"), ("end", "end")), strict=True):
-        steps, neurons, t_s = data[f"{key}_step"], data[f"{key}_neuron"], data[f"{key}_t_s"]
-        rel = steps - (steps.min() if steps.size else 0)
-        span = f" (t = {t_s.min():.1f}–{t_s.max():.1f} s)" if t_s.size else " (no spikes)"
+        t_s = data[f"{key}_t_s"]
+        starts = np.unique(t_s)
+        if starts.size > 1:
+            period_ms = round(1000.0 * float(np.min(np.diff(starts))))
+        shown = starts[:periods] if key == "start" else starts[-periods:]
+        keep = np.isin(t_s, shown)
+        neurons, x = data[f"{key}_neuron"][keep], raster_times_s(t_s[keep], data[f"{key}_step"][keep])
+        span = f": t = {x.min():.2f}–{x.max():.2f} s ({shown.size} periods)" if x.size else " (no spikes)"
         title = f"{name} of training{span}"
+        for t0 in shown:
+            ax.axvline(t0, color="0.85", linewidth=0.6, zorder=0)
         for (lo, hi), color in zip(DCN_ASSEMBLIES.values(), DCN_COLORS, strict=True):
             sel = (neurons >= lo) & (neurons < hi)
-            fg.plot_raster(rel[sel], neurons[sel], ax=ax, color=color, title=title)
+            fg.plot_raster(x[sel], neurons[sel], ax=ax, color=color, title=title)  # x in s (dt_ms=1 keeps it)
         fg.plot_raster([], [], ax=ax, groups=DCN_ASSEMBLIES, title=title)
-        ax.set_xlabel("network time from window start [ms]")
-    fig.suptitle(f"DCN spikes — {_run_label(run, summary)}")
+        if x.size:
+            ax.set_xlim(x.min(), x.max())
+        ax.set_xlabel("simulated time [s]")
+    window = f"each {period_ms}-ms control period's" if period_ms else "each control period's"
+    fig.suptitle(f"DCN spikes of {window} prediction window (grey: period starts) — {_run_label(run, summary)}")
     return _save(fig, save_to)
 
 
@@ -404,10 +518,12 @@ __all__ = [
     "dcn_rasters",
     "draw_all",
     "e_pred_over_cycles",
+    "find_runs",
     "load_dcn_rasters",
     "paper_summary",
     "phase_log",
     "phase_summary",
+    "raster_times_s",
     "reach_comparison",
     "reach_paths",
     "star_snapshots",

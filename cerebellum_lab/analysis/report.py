@@ -12,9 +12,10 @@ and writes to ``--out`` (default ``runs/report/<time>/``):
   number in the report can always be traced back to the run);
 - ``<experiment>_<run folder name>/*.png``: every figure of :func:`~cerebellum_lab.analysis.paper_figures.draw_all`.
 
-Sign convention: the paper says "reduced by 31 %", the summaries store ``*_reduction_pct`` (positive
-= smaller with the CB). The tables show the *change* with the CB, ``−reduction``, so "−31 %" reads as
-in the paper's sentences, and a positive number is a worsening.
+Sign convention, one for the summaries, the report and the paper's numbers beside ours: a reduction
+is ``100 (without − with) / without``, positive when the cerebellum makes the metric smaller (the
+paper prints its reductions as negative changes, "−31 %"; the report shows them as reductions, 31 %,
+and says so once at the top).  ``summary.schema.json`` states the same.
 
 All folders are checked before anything is written: a folder that is not a paper run, or lacks a
 file the report needs, is named in one line on stderr and the exit code is 2.
@@ -45,10 +46,6 @@ CONDITION_LABELS = {"without_cb": "DM alone", "with_cb": "DM + CB (learning)",
                     "untrained_cb": "untrained CB (held-out)", "trained_cb": "trained CB, frozen (held-out)"}
 
 Row = dict[str, Any]
-
-
-def _neg(x: float | None) -> float | None:
-    return None if x is None else -float(x)
 
 
 def _pct(x: float | None, sd: float | None = None) -> str:
@@ -99,34 +96,35 @@ def check_run(run: Path) -> dict[str, Any]:
 
 
 def _reaching_comparison(summary: dict[str, Any]) -> list[Row]:
-    """Ours vs the paper for random and radial reaching (changes in %, negative = reduction)."""
+    """Ours vs the paper for random and radial reaching (reductions in %, positive = smaller with the CB)."""
     r, p = summary["reduction"], summary.get("paper") or {}
     rel_without = r.get("reach_time_reduction_pct")
-    rel_with = r.get("reach_time_change_relative_to_with_cb_pct")
+    rel_with = r.get("reach_time_reduction_relative_to_with_cb_pct")
     paper_t = p.get("reach_time_reduction_pct")
     closer = None
     if None not in (rel_without, rel_with, paper_t):
         d_with, d_without = abs(rel_with - paper_t), abs(rel_without - paper_t)
         closer = "with CB" if d_with < d_without else "without CB" if d_without < d_with else "with or without (equal)"
     if summary["experiment"] == "radial":
-        convention = ("the paper's −120 % cannot be a fraction of the time without the CB (that would be a negative "
-                      "time), so its apparent convention is (t_without − t_with) / t_with, the row above; "
+        convention = ("the paper's 120 % reduction cannot be a fraction of the time without the CB (that "
+                      "would be a negative time), so its apparent convention is (t_without − t_with) / t_with, "
+                      "the row above; "
                       f"for this run our number closer to the paper's is the one relative to the time {closer}")
     else:
-        convention = ("the paper's −75 % is possible under either convention; the radial figure suggests "
+        convention = ("the paper's 75 % reduction is possible under either convention; the radial figure suggests "
                       "(t_without − t_with) / t_with; for this run our number closer to the paper's is the one "
                       f"relative to the time {closer}")
     return [
-        {"quantity": "max deviation change (mean ± sd over reaches)", "unit": "%",
-         "measured": _neg(r.get("max_deviation_reduction_pct")), "measured_sd": r.get("max_deviation_reduction_sd_pct"),
-         "paper": _neg(p.get("max_deviation_reduction_pct")), "paper_sd": p.get("max_deviation_reduction_sd_pct"),
+        {"quantity": "max deviation reduction (mean ± sd over reaches)", "unit": "%",
+         "measured": r.get("max_deviation_reduction_pct"), "measured_sd": r.get("max_deviation_reduction_sd_pct"),
+         "paper": p.get("max_deviation_reduction_pct"), "paper_sd": p.get("max_deviation_reduction_sd_pct"),
          "source": "reduction.max_deviation_reduction_pct", "note": f"{r.get('paired_reaches')} paired reaches"},
-        {"quantity": "reaching time change, relative to the time without CB", "unit": "%",
-         "measured": _neg(rel_without), "measured_sd": None, "paper": _neg(paper_t), "paper_sd": None,
+        {"quantity": "reaching time reduction, relative to the time without CB", "unit": "%",
+         "measured": rel_without, "measured_sd": None, "paper": paper_t, "paper_sd": None,
          "source": "reduction.reach_time_reduction_pct", "note": "(t_without − t_with) / t_without"},
-        {"quantity": "reaching time change, relative to the time with CB", "unit": "%",
-         "measured": _neg(rel_with), "measured_sd": None, "paper": _neg(paper_t), "paper_sd": None,
-         "source": "reduction.reach_time_change_relative_to_with_cb_pct",
+        {"quantity": "reaching time reduction, relative to the time with CB", "unit": "%",
+         "measured": rel_with, "measured_sd": None, "paper": paper_t, "paper_sd": None,
+         "source": "reduction.reach_time_reduction_relative_to_with_cb_pct",
          "note": "(t_without − t_with) / t_with"},
         {"quantity": "reaching time: convention", "unit": "", "measured": None, "measured_sd": None, "paper": None,
          "paper_sd": None, "source": None, "note": convention, "closer_convention": closer},
@@ -136,7 +134,7 @@ def _reaching_comparison(summary: dict[str, Any]) -> list[Row]:
 
 def _learning_rows(summary: dict[str, Any]) -> list[Row]:
     """The headline: what the cerebellum's learning does, trained_cb against untrained_cb on the same
-    held-out targets (a ratio below 1 = better after learning)."""
+    held-out targets: the reduction 100 (1 − trained / untrained), positive = better after learning."""
     effect = summary.get("learning_effect") or {}
     if not effect:
         return []
@@ -144,34 +142,35 @@ def _learning_rows(summary: dict[str, Any]) -> list[Row]:
                   else ("mean_max_deviation_ratio", "mean max deviation"))
     ratio = effect.get(key)
     held = ", ".join(f"{k}={v}" for k, v in (summary.get("held_out") or {}).items())
-    return [{"quantity": f"learning effect: {label}, trained / untrained CB (held-out)", "unit": "%",
-             "measured": None if ratio is None else 100.0 * (ratio - 1.0), "measured_sd": None,
+    return [{"quantity": f"learning effect: {label} reduction, trained vs untrained CB (held-out)", "unit": "%",
+             "measured": None if ratio is None else 100.0 * (1.0 - ratio), "measured_sd": None,
              "paper": None, "paper_sd": None, "source": f"learning_effect.{key}",
              "note": f"both frozen, on held-out targets ({held}); the paper has no such control"}]
 
 
 def _contour_comparison(summary: dict[str, Any]) -> list[Row]:
-    """Ours vs the paper for the ∞ contour: before → after pairs (the paper prints no change in %)."""
+    """Ours vs the paper for the ∞ contour: before → after pairs, and the reduction (the paper prints none in %)."""
     w, c, r, p = summary["without_cb"], summary["with_cb"], summary["reduction"], summary.get("paper") or {}
     paper_err = p.get("max_error_mm") or [None, None]
     paper_time = p.get("completion_time_s") or [None, None]
 
-    def change(pair: Sequence[float | None]) -> float | None:
-        return None if None in pair or not pair[0] else 100.0 * (pair[1] - pair[0]) / pair[0]
+    def reduction(pair: Sequence[float | None]) -> float | None:
+        return None if None in pair or not pair[0] else 100.0 * (pair[0] - pair[1]) / pair[0]
 
     return [
         {"quantity": "max contour error (filtered), without → with CB", "unit": "mm",
          "measured": [w.get("max_error_mm"), c.get("max_error_mm")], "paper": list(paper_err),
-         "measured_change_pct": _neg(r.get("max_error_reduction_pct")), "paper_change_pct": change(paper_err),
+         "measured_reduction_pct": r.get("max_error_reduction_pct"), "paper_reduction_pct": reduction(paper_err),
          "source": "without_cb.max_error_mm, with_cb.max_error_mm", "note": "paper: 'approximately 8 mm to 2.5 mm'"},
         {"quantity": "contour completion time, without → with CB", "unit": "s",
          "measured": [w.get("completion_time_s"), c.get("completion_time_s")], "paper": list(paper_time),
-         "measured_change_pct": _neg(r.get("completion_time_reduction_pct")), "paper_change_pct": change(paper_time),
+         "measured_reduction_pct": r.get("completion_time_reduction_pct"),
+         "paper_reduction_pct": reduction(paper_time),
          "source": "without_cb.completion_time_s, with_cb.completion_time_s",
          "note": "paper: 'approximately 46 s to 33 s'"},
         {"quantity": "skipped contour points, without → with CB", "unit": "points",
          "measured": [w.get("skipped_points"), c.get("skipped_points")], "paper": None,
-         "measured_change_pct": None, "paper_change_pct": None,
+         "measured_reduction_pct": None, "paper_reduction_pct": None,
          "source": "without_cb.skipped_points, with_cb.skipped_points",
          "note": "not reported in the paper (a point is skipped after 1 s without reaching it)"},
         *_learning_rows(summary),
@@ -181,7 +180,7 @@ def _contour_comparison(summary: dict[str, Any]) -> list[Row]:
 def run_report(run: Path, summary: dict[str, Any], figures: list[Path], out: Path) -> dict[str, Any]:
     """One run's entry of report.json."""
     comparison = _contour_comparison(summary) if summary["task"] == "contour" else _reaching_comparison(summary)
-    snapshots = {k: v for k, v in (summary.get("snapshots") or {}).items() if k.isdigit()}
+    snapshots = {str(s["rounds_with_cb"]): s for s in (summary.get("snapshots") or {}).get("repetitions", [])}
     cycles = summary.get("e_pred_per_cycle") or []
     return {
         "run_dir": str(run),
@@ -213,11 +212,23 @@ def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]
     return lines
 
 
+def folder_label(run_dir: str | Path, experiment: str) -> str:
+    """A run's row label: its experiment and the folder name that tells it from other runs.
+
+    ``cerebellum-lab-paper`` names each experiment's folder after the experiment
+    (``runs/paper/<time>/radial``, ``…/<time>/seed_3/radial``), so that name says nothing new
+    ("radial (radial)"): the label takes the first folder above it that does, giving
+    ``radial (2026-12-16_08-48-24)``, ``radial (seed_3)``, and for a single experiment's run
+    (``runs/radial/dm_cb/<time>``) ``radial (<time>)``."""
+    parts = Path(run_dir).absolute().parts  # a relative folder still has the names above it
+    while len(parts) > 1 and parts[-1] == experiment:
+        parts = parts[:-1]
+    return f"{experiment} ({parts[-1] if parts else run_dir})"
+
+
 def run_label(entry: dict[str, Any]) -> str:
-    """``radial (2026-…)`` or, for one seed of ``--seeds``, ``radial (seed_3/radial)``."""
-    path = Path(entry["run_dir"])
-    name = f"{path.parent.name}/{path.name}" if path.parent.name.startswith("seed_") else path.name
-    return f"{entry['experiment']} ({name})"
+    """The row label of a report entry (:func:`folder_label` of its run folder)."""
+    return folder_label(entry["run_dir"], entry["experiment"])
 
 
 def comparison_cells(entry: dict[str, Any]) -> list[list[str]]:
@@ -231,9 +242,10 @@ def comparison_cells(entry: dict[str, Any]) -> list[list[str]]:
         elif row["unit"] in ("mm", "s", "points"):
             m, p = row["measured"], row["paper"]
             ours = f"{_num(m[0], '.1f')} → {_num(m[1], '.1f')}"
-            if row.get("measured_change_pct") is not None:
-                ours += f" ({_pct(row['measured_change_pct'])})"
-            paper = "–" if p is None else f"{_num(p[0], 'g')} → {_num(p[1], 'g')} ({_pct(row['paper_change_pct'])})"
+            if row.get("measured_reduction_pct") is not None:
+                ours += f" ({_pct(row['measured_reduction_pct'])} reduction)"
+            paper = ("–" if p is None else
+                     f"{_num(p[0], 'g')} → {_num(p[1], 'g')} ({_pct(row['paper_reduction_pct'])} reduction)")
         else:
             ours, paper = "", ""
         cells.append([row["quantity"] + (f" [{row['unit']}]" if row["unit"] not in ("", "%") else ""), ours, paper,
@@ -266,8 +278,9 @@ def _absolute_rows(entry: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
 def render_markdown(entries: list[dict[str, Any]], created: str) -> str:
     """report.md: an overview table over all runs, then one section per run."""
     lines = [f"# Paper report ({created})", "",
-             "Changes are with the cerebellum relative to the DM alone; negative = smaller with the CB "
-             "(the paper's \"reduced by 31 %\" reads −31 %).", "", "## Overview", ""]
+             "Reductions are with the cerebellum relative to the DM alone, 100 (without − with) / without: "
+             "positive = smaller with the CB, as in summary.json (the paper prints a reduction of 31 % as "
+             "−31 %).", "", "## Overview", ""]
     overview = [[run_label(e), *c[:3]]
                 for e in entries for c in comparison_cells(e) if c[1] or c[2]]
     lines += _md_table(["run", "quantity", "ours", "paper"], overview)
@@ -298,7 +311,7 @@ def render_markdown(entries: list[dict[str, Any]], created: str) -> str:
         if e["snapshots"]:
             lines += ["", "### Radial snapshots (the paper's Fig. 6: 0, 4, 8 repetitions)", ""]
             lines += _md_table(
-                ["repetitions", "source", "max deviation, mean ± sd [mm]", "reaching time [s]", "success rate"],
+                ["rounds with CB", "source", "max deviation, mean ± sd [mm]", "reaching time [s]", "success rate"],
                 [[k, s.get("source", ""), f"{_num(s.get('mean_max_deviation_mm'))} ± "
                   f"{_num(s.get('std_max_deviation_mm'))}", _num(s.get("mean_reach_time_s")),
                   _num(s.get("success_rate"))] for k, s in sorted(e["snapshots"].items(), key=lambda kv: int(kv[0]))])

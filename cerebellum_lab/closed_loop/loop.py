@@ -90,7 +90,14 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
     sensors = _Sensors(setup)
     if max_iterations is None:
         max_iterations = int(sum(np.ceil(g.timeout_s / dt) + 1 for g in plan.goals)) + 1
-    est = min(max_iterations, int(plan.nominal_duration(tg.speed) / dt) + len(plan.goals) * (setup.camera_delay + 3))
+    def periods_left(first: int) -> int:
+        """The bar's estimate of the periods still to run from goal ``first``: the straight-line time plus
+        a few periods per goal (delay, settling).  Re-estimated at each new goal, so the total follows
+        the goals that take longer (or shorter) than a straight line, and equals the count at the end."""
+        n_left = len(plan.goals) - first
+        return int(plan.nominal_duration(tg.speed, first) / dt) + n_left * (setup.camera_delay + 3)
+
+    est = min(max_iterations, periods_left(0))
     n_events = 0
 
     def reposition(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -114,6 +121,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
     bar = tqdm(total=est, disable=not progress, file=sys.stderr, unit="it", mininterval=0.5,
                desc=f"{plan.name}/{ctrl.name}", leave=False)
     k = 0
+    bar_goal = sup.index
     x_d = sup.goal.target
     interrupted = False
     try:
@@ -134,6 +142,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                 # never show the repositioning as a path.
                 if recorder is not None:
                     recorder.joint_state(t, names, plant.theta, np.zeros(n_joints))
+                    recorder.transforms(t, robot.link_frames(plant.theta))
                     recorder.point("/ee/true", t, x_true)
                     recorder.point("/ee/camera", t, x_s)
                     recorder.point("/target", t, x_d)
@@ -150,6 +159,10 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                 sup.events.append((t, "repositioned"))
                 x_true = robot.fk(plant.theta)
                 episode_start = True
+            if sup.index != bar_goal and not sup.done:  # a new goal: what is left, from here
+                bar_goal = sup.index
+                bar.total = min(max_iterations, k + periods_left(sup.index))
+                bar.refresh()
             x_d = new_target
             xdot_s = np.zeros(2) if episode_start else (x_s - sensors.x_s_prev) / dt
             sensors.x_s_prev = x_s
@@ -162,6 +175,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
             u = np.asarray(cmd.theta_dot, dtype=float)
             if recorder is not None:
                 recorder.joint_state(t, names, plant.theta, plant.theta_dot)
+                recorder.transforms(t, robot.link_frames(plant.theta))
                 recorder.point("/ee/true", t, x_true)
                 recorder.point("/ee/camera", t, x_s)
                 recorder.point("/target", t, x_d)
@@ -170,8 +184,8 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                 recorder.vector("/velocity/camera", t, xdot_s)
                 if cmd.internals:
                     recorder.values("/controller/internals", t, cmd.internals)
-                for topic, (steps, neurons) in ctrl.spike_rasters().items():
-                    recorder.spikes(topic, t, steps, neurons)
+                for topic, raster in ctrl.spike_rasters().items():
+                    recorder.spikes(topic, t, *raster)  # steps, neurons (and the window's first step)
                 for te, text in sup.events[n_events:]:
                     recorder.event(te, text)
                 n_events = len(sup.events)
@@ -180,6 +194,8 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
             k += 1
             bar.update(1)
     finally:
+        bar.total = k  # the count it ran, also when it stopped early
+        bar.refresh()
         bar.close()
     t_end = k * dt
     if recorder is not None:

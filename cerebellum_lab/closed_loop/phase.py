@@ -32,18 +32,14 @@ def run_phase(plain: dict[str, Any], out: Path, controller: Any = None, setup: A
     recorder = None
     try:
         if plain.get("log_mcap", True):
-            from cerebellum_lab.recording import McapRecorder
-
-            meta = {"task": plain["task"]["name"], "controller": plain["controller"]["name"],
-                    "seed": plain["seed"], "camera_delay": plain["robot"]["camera"]["delay"],
-                    "control_period_s": plain["robot"]["control_period"], "plane": "x = x_world, y = z_world (m)"}
-            recorder = McapRecorder(out / rd.LOG, flush_every_s=1.0, metadata=meta)
+            recorder = _open_recorder(plain, out, setup.robot)
         result = run_loop(setup, recorder, progress=bool(plain.get("progress", False)), should_stop=STOP)
     finally:
         if recorder is not None:
             recorder.close()
     summary = build_summary(plain, result, setup.plan.meta, setup.plan.contour_points, str(out))
     summary["inputs"] = rd.keep_inputs(out, setup.controller.inputs())
+    summary["outputs"] = rd.write_outputs(out, setup.controller.outputs())
     if result.extra.get("interrupted"):  # SIGINT / SIGTERM: keep what the run did, marked as such
         summary["interrupted"] = STOP.signal_name
         rd.write_summary(out, summary)
@@ -55,3 +51,26 @@ def run_phase(plain: dict[str, Any], out: Path, controller: Any = None, setup: A
 
         plot_run(out)
     return summary, result, setup
+
+
+def _open_recorder(plain: dict[str, Any], out: Path, robot: Any) -> Any:
+    """The run's log.mcap recorder: poses in the robot's world frame (its plane mapped there), spikes
+    as ``recording.spikes`` says, and the robot's URDF (attachment + /robot_description) when it has one."""
+    from cerebellum_lab.recording import McapRecorder, Plane
+
+    plane_y = float(robot.plane_y)
+    meta = {"task": plain["task"]["name"], "controller": plain["controller"]["name"],
+            "seed": plain["seed"], "camera_delay": plain["robot"]["camera"]["delay"],
+            "control_period_s": plain["robot"]["control_period"],
+            "plane": f"poses in world coordinates; plane x = x_world, y = z_world, at y_world = {plane_y:.6g} m"}
+    spikes = str((plain.get("recording") or {}).get("spikes", "json"))
+    recorder = McapRecorder(out / rd.LOG, flush_every_s=1.0, metadata=meta, plane=Plane.of(*robot.plane_frame()),
+                            spikes=spikes)
+    try:
+        urdf = robot.urdf_text()
+        if urdf is not None:
+            recorder.robot_description(urdf, name=f"{plain['robot']['name']}.urdf")
+    except BaseException:
+        recorder.close()
+        raise
+    return recorder

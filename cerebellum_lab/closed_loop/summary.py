@@ -104,6 +104,7 @@ def build_summary(cfg: Any, result: LoopResult, plan_meta: dict[str, Any], conto
                   run_dir: str) -> dict[str, Any]:
     task = cfg["task"]
     s: dict[str, Any] = {
+        "job": "servo",
         "task": task["name"],
         "controller": cfg["controller"]["name"],
         "cerebellum": cfg["controller"]["name"] == "dm_cb",  # figures draw with-CB paths green, as the paper

@@ -47,10 +47,10 @@ class TaskPlan:
     contour_points: np.ndarray | None = None
     meta: dict = field(default_factory=dict)
 
-    def nominal_duration(self, speed: float) -> float:
-        """Straight-line time of the whole plan at ``speed`` (for the progress bar)."""
-        pos, total = self.start, 0.0
-        for g in self.goals:
+    def nominal_duration(self, speed: float, first: int = 0) -> float:
+        """Straight-line time at ``speed`` of the plan's goals from ``first`` on (for the progress bar)."""
+        pos, total = (self.start if first == 0 else self.goals[first - 1].target), 0.0
+        for g in self.goals[first:]:
             if g.reposition_to is not None:
                 pos = g.reposition_to
             total += float(np.linalg.norm(g.target - pos)) / speed

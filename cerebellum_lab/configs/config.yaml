@@ -18,6 +18,11 @@ seed: 0                     # every random draw comes from (seed, object name) -
 figures: true               # render the paper-style plot of the task into the run folder (analysis.figures.plot_run)
 progress: true              # tqdm bar over control iterations on stderr; false for batch jobs / CI
 log_mcap: true              # write log.mcap (simulated-time log of states, targets, commands, internals)
+recording:                  # what log.mcap holds (docs: cerebellum_lab/recording/spikes.py)
+  # Spike rasters are most of a cerebellum run's log (one per control period). json: readable by any
+  # JSON tool; compact: the same messages as protobuf, which Foxglove and read_run decode too, several
+  # times smaller; off: none (no DCN rasters in the paper report).
+  spikes: json              # json | compact | off
 limits:                     # a config that needs more is refused up front, naming the key that makes it big
   memory_gb: null           # null: this machine's physical memory; raise it only if the machine has more
   max_hours: 168            # estimated run time (every goal timing out) above which a run is refused: a week

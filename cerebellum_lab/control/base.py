@@ -28,12 +28,23 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from cerebellum_lab.control.target_generator import TargetGenerator
 from cerebellum_lab.rng import named_rng as stable_rng
+
+
+class SpikeRaster(NamedTuple):
+    """Spikes of one network iteration, as the loop logs them (``recorder.spikes(topic, t, *raster)``).
+
+    ``steps`` count from the iteration's first step (0 … steps per iteration − 1); ``first_step`` is
+    the network's absolute step there (its engine counts settling and teaching steps too)."""
+
+    steps: np.ndarray
+    neurons: np.ndarray
+    first_step: int = 0
 
 
 @dataclass(frozen=True)
@@ -122,8 +133,8 @@ class Controller(ABC):
     def set_learning(self, on: bool) -> None:
         self.learning = bool(on)
 
-    def spike_rasters(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """Spikes of the period just run, {topic: (steps, neurons)}, for the loop to log (spiking only)."""
+    def spike_rasters(self) -> dict[str, SpikeRaster]:
+        """Spikes of the period just run, {topic: SpikeRaster}, for the loop to log (spiking only)."""
         return {}
 
     def inputs(self) -> dict[str, Path]:
@@ -132,6 +143,11 @@ class Controller(ABC):
         The run folder keeps a copy of each (a hard link where it can), with its SHA-256 in
         ``summary.json``'s ``inputs``: a cache path can change or vanish, the folder's copy cannot, so a
         run can be re-made from its folder alone."""
+        return {}
+
+    def outputs(self) -> dict[str, dict[str, np.ndarray]]:
+        """Arrays the run folder keeps after the run, by file name (``.npz``): what a learning controller
+        ends with (the cerebellum's final weights), for analysis and export.  Called once, after the loop."""
         return {}
 
     def close(self) -> None:  # noqa: B027 - optional hook

@@ -38,7 +38,14 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
+from cerebellum_lab.control.base import (
+    Command,
+    Controller,
+    ControllerContext,
+    Observation,
+    SpikeRaster,
+    register_controller,
+)
 from cerebellum_lab.control.cerebellum import (
     MF_INPUTS,
     NO_LESION,
@@ -54,6 +61,9 @@ from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.spec import network_spec_from_config
 
 CORRECTIONS = ("proportional", "integral", "none")
+#: The cerebellum's final weights in a run folder (:meth:`CerebellarSmithController.outputs`).
+CB_WEIGHTS_IN_RUN = "cerebellum_weights.npz"
+CB_WEIGHTS_FORMAT = "cerebellum-lab/cerebellum-weights/1"
 
 
 PREDICTIONS = ("issued", "previous")
@@ -111,11 +121,19 @@ class CerebellarSmithController(Controller):
         """The DM's checkpoint (the cerebellum itself starts untrained from its seed)."""
         return {} if self.prepared is None else self.prepared.inputs()
 
-    def spike_rasters(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """The DCN spikes of this period's prediction (neurons numbered from the first DCN neuron)."""
+    def outputs(self) -> dict[str, dict[str, np.ndarray]]:
+        """The cerebellum's weights as the run leaves them, in the compiled synapses' order (the network is
+        compiled again from the run's config and seed for their connectivity)."""
+        return {CB_WEIGHTS_IN_RUN: {"format": np.array(CB_WEIGHTS_FORMAT),
+                                    "weights": self.cb.simulation.weights.astype(np.float32)}}
+
+    def spike_rasters(self) -> dict[str, SpikeRaster]:
+        """The DCN spikes of this period's prediction: steps from the window's first step, neurons
+        numbered from the first DCN neuron, and the window's first (absolute) network step."""
         steps, neurons = self.cb.last_dcn_spikes
         first = self.cb.network.populations["DCN"].start
-        return {"/cerebellum/dcn_spikes": (steps, neurons - first)}
+        start = int(self.cb.last_window_start)
+        return {"/cerebellum/dcn_spikes": SpikeRaster(steps - start, neurons - first, start)}
 
     def reset(self, obs: Observation) -> None:
         self.history.clear()

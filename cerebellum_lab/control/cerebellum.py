@@ -151,6 +151,8 @@ class CerebellarForwardModel:
         self._fstim = np.zeros((steps, network.n_neurons), np.bool_)
         self._reward = np.zeros(network.n_neurons, np.float32)
         self.last_dcn_spikes: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int32), np.zeros(0, np.int32))
+        #: the network's absolute step at the first step of the last prediction window (its spikes' origin)
+        self.last_window_start = 0
         self._apply_lesion(seed)
 
     def _apply_lesion(self, seed: int) -> None:
@@ -201,6 +203,7 @@ class CerebellarForwardModel:
     def predict(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """ẋ_cereb for the command θ̇ at θ (IO silent, no learning); returns (ẋ_cereb, DCN rates in Hz)."""
         self.drive(theta, theta_dot, x_dot_ref)
+        self.last_window_start = self.simulation.step
         spikes = self.simulation.run(self.coding.steps_per_iteration, self.window_currents, None, learn=False)
         rates = firing_rates_hz(spikes.counts, spikes.n_steps)
         dcn = self.network.populations["DCN"]

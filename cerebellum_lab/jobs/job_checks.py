@@ -148,6 +148,17 @@ def check_switches(plain: Mapping[str, Any]) -> None:
             raise ConfigError(key, plain[key], "must be true or false")
 
 
+def check_recording(plain: Mapping[str, Any]) -> None:
+    """``recording.spikes`` one of the recorder's spike modes (a typo would silently log JSON)."""
+    from cerebellum_lab.recording import SPIKE_MODES
+
+    recording = plain.get("recording", {"spikes": "json"})
+    if not isinstance(recording, Mapping) or set(recording) != {"spikes"}:
+        raise ConfigError("recording", recording, "must be {spikes: json|compact|off} (configs/config.yaml)")
+    if recording["spikes"] not in SPIKE_MODES:
+        raise ConfigError("recording.spikes", recording["spikes"], f"choose one of {', '.join(SPIKE_MODES)}")
+
+
 #: The sections every closed-loop job needs (``~controller`` deletes one).
 SECTIONS = ("robot", "task", "controller")
 
@@ -210,6 +221,7 @@ def check_job(plain: Mapping[str, Any]) -> None:
     check_numbers_finite(plain)
     validate_seed(plain.get("seed"))
     check_switches(plain)
+    check_recording(plain)
     check_sections(plain)
     check_lesion(plain)
     limits = limits_from_config(plain.get("limits"))

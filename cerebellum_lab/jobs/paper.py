@@ -109,7 +109,7 @@ def _reductions(without: list[dict[str, Any]], with_: list[dict[str, Any]]) -> d
         "reach_time_reduction_pct": _percent(t_without - t_with, t_without),
         # the paper's radial "120 %" cannot be a fraction of the time without the CB; the same change
         # relative to the time with the CB is given for comparison
-        "reach_time_change_relative_to_with_cb_pct": _percent(t_without - t_with, t_with),
+        "reach_time_reduction_relative_to_with_cb_pct": _percent(t_without - t_with, t_with),
     }
 
 
@@ -172,18 +172,21 @@ def _e_pred_cycles(controller: Any, summary: dict[str, Any], cycle_offset: int, 
     return cycles
 
 
-def _learning_trace(true_error: np.ndarray, window: int = 25, limit: int = 1500) -> list[list[float]]:
+def _learning_trace(true_error: np.ndarray, window: int = 25, limit: int = 1500) -> dict[str, Any]:
     """A moving average (``window`` periods) of the true prediction error over the first ``limit``
-    periods of training: learning is fast, so this shows what per-cycle means hide."""
+    periods of training: learning is fast, so this shows what per-cycle means hide.  Named columns
+    (``t_s``, ``e_x_mm_s``, ``e_y_mm_s``), at most ~300 points."""
+    trace: dict[str, Any] = {"t_s": [], "e_x_mm_s": [], "e_y_mm_s": [], "window_periods": window}
     if not len(true_error):
-        return []
+        return trace
     head = true_error[:limit]
     kernel = np.ones(window) / window
     smoothed = [np.convolve(head[:, j], kernel, mode="valid") for j in (1, 2)]
     t = head[window - 1:, 0]
-    step = max(1, len(t) // 300)
-    return [[float(t[i]), float(smoothed[0][i]) * 1000.0, float(smoothed[1][i]) * 1000.0]
-            for i in range(0, len(t), step)]
+    keep = slice(0, len(t), max(1, len(t) // 300))
+    trace["t_s"] = [float(v) for v in t[keep]]
+    trace["e_x_mm_s"], trace["e_y_mm_s"] = ([float(v) * 1000.0 for v in s[keep]] for s in smoothed)
+    return trace
 
 
 def _dm_only(plain: dict[str, Any]) -> dict[str, Any]:
@@ -334,7 +337,9 @@ def _dcn_rasters(out: Path, first: Path, last: Path, window_s: float = 4.0) -> s
         else:
             keep = message_t >= message_t.max() - window_s
         arrays[f"{name}_t_s"] = message_t[keep]
-        arrays[f"{name}_step"] = np.asarray(log["steps"])[keep].astype(np.int64)
+        # the network's absolute step: the window's first step + the step inside it (older logs: absolute, first 0)
+        absolute = np.asarray(log["first_step"])[np.asarray(log["message"], dtype=int)] + np.asarray(log["steps"])
+        arrays[f"{name}_step"] = absolute[keep].astype(np.int64)
         arrays[f"{name}_neuron"] = np.asarray(log["neurons"])[keep].astype(np.int32)
     rd.write_npz_atomic(out / "dcn_rasters.npz", arrays, compressed=True)
     return "dcn_rasters.npz"
@@ -395,7 +400,8 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         alone["task"]["repetitions"] = 1
     without = phase("without_cb", alone, carry=False)
     training_folders: list[Path] = []
-    snapshots: dict[str, Any] = {}
+    # radial: the star without the CB and after k rounds with it (the paper's Fig. 6 a/b/c)
+    snapshots: dict[str, Any] = {"repetitions": [], "e_pred_per_round": []}
     if experiment == "random_reach":
         done, epoch = 0, 0
         while done < int(paper["training_iterations"]):
@@ -416,11 +422,11 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         reaches = with_cb["reaches"]
         per_round = [[r for r in reaches if r["repetition"] == k] for k in range(rounds)]
         cycles = _e_pred_cycles(controller, with_cb, 0, per="reach", true_error=true_errors["with_cb"])
-        snapshots_e_pred = _round_means(cycles, rounds)
-        snapshots = {"0": {"source": "without_cb", **_metrics(without)}, "e_pred_per_round": snapshots_e_pred}
-        for k in paper["snapshots"]:  # checked: every one is a round of this run
-            snapshots[str(k)] = {"source": "with_cb", "repetition": int(k) - 1,
-                                 **_metrics(with_cb, per_round[int(k) - 1])}
+        snapshots["e_pred_per_round"] = _round_means(cycles, rounds)
+        snapshots["repetitions"] = [{"rounds_with_cb": 0, "source": "without_cb", **_metrics(without)}]
+        for k in paper["snapshots"]:  # checked: every one is a round of this run; round k has reaches' repetition k-1
+            snapshots["repetitions"].append({"rounds_with_cb": int(k), "source": "with_cb",
+                                             **_metrics(with_cb, per_round[int(k) - 1])})
         with_metrics = _metrics(with_cb, per_round[-1])
         reductions = _reductions(without["reaches"], per_round[-1])
     else:
@@ -496,7 +502,7 @@ def _round_means(cycles: list[dict[str, Any]], rounds: int) -> list[dict[str, An
         inside = [c["e_pred_mm_s"] for c in cycles if c.get("repetition") == k]
         if inside:
             mean = np.mean(inside, axis=0)
-            out.append({"e_pred_mm_s": mean.tolist(), "e_pred_norm_mm_s": float(np.linalg.norm(mean))})
+            out.append({"round": k + 1, "e_pred_mm_s": mean.tolist(), "e_pred_norm_mm_s": float(np.linalg.norm(mean))})
     return out
 
 

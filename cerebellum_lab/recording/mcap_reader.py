@@ -6,17 +6,27 @@ messages in the order they were written. Per schema (see :mod:`cerebellum_lab.re
 =============================  ================================================================
 schema                          fields besides ``t``
 =============================  ================================================================
-``foxglove.PoseInFrame``        ``xyz`` [K, 3], ``quat`` [K, 4] (x, y, z, w), ``frame_id`` [K] str
+``foxglove.PoseInFrame``        ``xyz`` [K, 3] (world), ``quat`` [K, 4] (x, y, z, w), ``frame_id`` [K] str,
+                                ``xy`` [K, 2] plane coordinates (through the channel's ``plane``
+                                metadata; logs without one: ``xyz[:, :2]``)
+``foxglove.FrameTransforms``    ``parent``/``child`` [K, n] str, ``translation`` [K, n, 3],
+                                ``rotation`` [K, n, 4] (x, y, z, w); n transforms per message (a
+                                topic whose messages differ in n: flattened as a foreign one)
 ``foxglove.Vector3``            ``xyz`` [K, 3]; ``values`` [K, dim] = exactly the logged components
 ``cerebellum_lab.VectorN``      ``values`` [K, dim]
 ``foxglove.JointStates``        ``name`` [K, n] str, ``position``/``velocity`` [K, n],
                                 ``effort`` [K, n] (only if any message had efforts; NaN elsewhere)
 ``foxglove.Log``                ``text`` [K] str, ``level`` [K] int (Foxglove LogLevel), ``name``
-``cerebellum_lab.SpikeRaster``  ragged, so *not* [K, ...]: ``count`` [K] spikes per message, and
-                                per spike ``steps``, ``neurons``, ``message`` (index into ``t``) [S]
+``cerebellum_lab.SpikeRaster``  ragged, so *not* [K, ...]: ``count`` [K] spikes per message,
+                                ``first_step`` [K] (0 in logs written before it existed), and per
+                                spike ``steps``, ``neurons``, ``message`` (index into ``t``) [S]
+``cerebellum_lab.SpikeBitmap``  (``spikes="compact"``, protobuf) the same arrays as SpikeRaster
 ``cerebellum_lab.values.*``     one array per key: [K] (float64 / int64 / bool) or [K, n] float64
 other (foreign files)           nested keys flattened with dots, stacked where possible
 =============================  ================================================================
+
+Channels of another message encoding (foreign files) give their raw ``data`` [K] (bytes objects).
+:func:`read_attachments` returns the file's attachments (the recorder's URDF).
 
 Times are MCAP log times: integer nanoseconds divided by 1e9. JSON ``null`` (a non-finite value
 at writing) reads as NaN.
@@ -40,10 +50,12 @@ from typing import Any
 import numpy as np
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.records import Channel, Footer, Message, Metadata, Schema
+from mcap.records import Attachment, Channel, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
 from . import schemas as sc
+from . import spikes as sp
+from .frames import Plane
 
 try:
     from zstandard import ZstdError as _ZstdError
@@ -149,13 +161,26 @@ def _strings(rows: list[Any]) -> np.ndarray:
     return np.array(rows, dtype=str) if rows else np.array([], dtype=str)
 
 
-def _decode_pose(msgs: list[dict[str, Any]]) -> dict[str, np.ndarray]:
+def _decode_pose(msgs: list[dict[str, Any]], channel: Channel) -> dict[str, np.ndarray]:
     pos = [[m["pose"]["position"][k] for k in "xyz"] for m in msgs]
     quat = [[m["pose"]["orientation"][k] for k in "xyzw"] for m in msgs]
+    xyz = _floats(pos).reshape(-1, 3)
+    plane = channel.metadata.get("plane")
     return {
-        "xyz": _floats(pos).reshape(-1, 3),
+        "xyz": xyz,
+        "xy": Plane.from_metadata(plane).to_plane(xyz) if plane else xyz[:, :2].copy(),
         "quat": _floats(quat).reshape(-1, 4),
         "frame_id": _strings([m.get("frame_id", "") for m in msgs]),
+    }
+
+
+def _decode_transforms(msgs: list[dict[str, Any]]) -> dict[str, np.ndarray]:
+    tfs = [m["transforms"] for m in msgs]
+    return {
+        "parent": _strings([[f["parent_frame_id"] for f in ts] for ts in tfs]),
+        "child": _strings([[f["child_frame_id"] for f in ts] for ts in tfs]),
+        "translation": _floats([[[f["translation"][k] for k in "xyz"] for f in ts] for ts in tfs]),
+        "rotation": _floats([[[f["rotation"][k] for k in "xyzw"] for f in ts] for ts in tfs]),
     }
 
 
@@ -196,6 +221,7 @@ def _decode_spikes(msgs: list[dict[str, Any]]) -> dict[str, np.ndarray]:
     cat = (lambda key: np.concatenate([np.asarray(m[key], dtype=np.int64) for m in msgs])) if msgs else None
     return {
         "count": count,
+        "first_step": np.array([int(m.get("first_step", 0)) for m in msgs], dtype=np.int64),
         "steps": cat("steps") if cat else np.zeros(0, np.int64),
         "neurons": cat("neurons") if cat else np.zeros(0, np.int64),
         "message": np.repeat(np.arange(len(msgs), dtype=np.int64), count),
@@ -252,7 +278,9 @@ def _decode_generic(msgs: list[dict[str, Any]]) -> dict[str, np.ndarray]:
 def _decode_topic(schema: Schema | None, channel: Channel, msgs: list[dict[str, Any]]) -> dict[str, np.ndarray]:
     name = schema.name if schema is not None else ""
     if name == sc.POSE_IN_FRAME["title"]:
-        return _decode_pose(msgs)
+        return _decode_pose(msgs, channel)
+    if name == sc.FRAME_TRANSFORMS["title"] and len({len(m["transforms"]) for m in msgs}) <= 1:
+        return _decode_transforms(msgs)
     if name == sc.VECTOR3["title"]:
         return _decode_vector3(msgs, channel)
     if name == sc.VECTOR_N["title"]:
@@ -275,9 +303,15 @@ def _group(items: Iterable[_Item]) -> dict[str, dict[str, np.ndarray]]:
     run: dict[str, dict[str, np.ndarray]] = {}
     for topic, group in by_topic.items():
         schema, channel, _ = group[0]
-        msgs = [json.loads(m.data) for _, _, m in group]
         fields = {"t": np.array([m.log_time for _, _, m in group], dtype=np.int64) / 1e9}
-        fields.update(_decode_topic(schema, channel, msgs))
+        if channel.message_encoding == sc.MESSAGE_ENCODING:
+            fields.update(_decode_topic(schema, channel, [json.loads(m.data) for _, _, m in group]))
+        elif channel.message_encoding == sp.PROTOBUF and schema is not None and schema.name == sp.BITMAP_SCHEMA_NAME:
+            fields.update(_decode_spikes([sp.decode_compact(m.data) for _, _, m in group]))
+        else:  # an encoding this reader does not decode: the raw bytes
+            data = np.empty(len(group), dtype=object)
+            data[:] = [bytes(m.data) for _, _, m in group]
+            fields["data"] = data
         run[topic] = fields
     return run
 
@@ -294,6 +328,24 @@ def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:
     return meta
 
 
+def read_attachments(path: str | Path) -> dict[str, bytes]:
+    """The attachments of a run log by name (the recorder attaches the robot's URDF), complete or cut."""
+    out: dict[str, bytes] = {}
+    with open(path, "rb") as f:
+        if _ends_with_magic(f):  # complete: the summary's attachment index, no chunk decompressed
+            with contextlib.suppress(*_TRUNCATION_ERRORS):
+                f.seek(0)
+                return {a.name: bytes(a.data) for a in make_reader(f, validate_crcs=True).iter_attachments()}
+        f.seek(0)
+        try:
+            for rec in StreamReader(f, validate_crcs=True).records:
+                if isinstance(rec, Attachment):
+                    out[rec.name] = bytes(rec.data)
+        except _TRUNCATION_ERRORS:
+            pass
+    return out
+
+
 def is_complete(path: str | Path) -> bool:
     """True when the file has its summary and footer (the recorder was closed normally)."""
     with open(path, "rb") as f:
@@ -302,4 +354,4 @@ def is_complete(path: str | Path) -> bool:
         return _read_stream(f)[2]
 
 
-__all__ = ["is_complete", "read_metadata", "read_run"]
+__all__ = ["is_complete", "read_attachments", "read_metadata", "read_run"]

@@ -1,4 +1,5 @@
-"""MCAP run recorder: JSON messages on JSON-schema channels that Foxglove opens directly.
+"""MCAP run recorder: JSON messages on JSON-schema channels that Foxglove opens directly (and, with
+``spikes="compact"``, spike bitmaps as protobuf, which it decodes too).
 
 Time
     Every ``t_s`` is *simulated* time in seconds (>= 0). It becomes the MCAP ``log_time`` and
@@ -19,13 +20,29 @@ Surviving a kill
 Values
     numpy arrays/scalars are accepted anywhere; non-finite floats are written as JSON ``null``
     (``NaN`` is not valid JSON and would make Foxglove drop the message) and read back as NaN.
+
+3-D
+    Positions go out in the world frame (``frame_id``): a 2-D plane point is mapped through the
+    recorder's :class:`~cerebellum_lab.recording.frames.Plane`, which the point channels also carry
+    in their metadata (``plane``) so that ``read_run`` gives plane coordinates back (``xy``).
+    :meth:`McapRecorder.transforms` writes the link frames (``/tf``), and
+    :meth:`McapRecorder.robot_description` the URDF (a ``/robot_description`` message and an
+    attachment), which together let Foxglove's 3D panel draw the moving arm.
+
+Why mcap's writer, not the foxglove SDK's
+    The SDK's ``open_mcap`` writes through a logging ``Context`` whose typed channels encode
+    protobuf (which neither our JSON reader nor jq read) and which keeps every ``Channel`` ever made
+    in a module-level registry; for JSON channels it offers nothing this writer lacks. mcap's
+    ``Writer`` (Foxglove's reference MCAP library) gives explicit log/publish times and sequences
+    and the chunk-by-simulated-time flushing that the kill-safety tests pin down. The SDK is used
+    for what it defines: the Foxglove message types (:mod:`cerebellum_lab.recording.sdk_schemas`).
 """
 
 from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any
@@ -35,6 +52,8 @@ from mcap.writer import CompressionType, Writer
 from numpy.typing import ArrayLike
 
 from . import schemas as sc
+from . import spikes as sp
+from .frames import LinkFrame, Plane, frame_transforms
 
 LIBRARY = "cerebellum_lab"
 
@@ -105,7 +124,11 @@ class McapRecorder:
     metadata:
         Written as an MCAP metadata record named ``"run"`` (e.g. config name, seed).
     frame_id:
-        ``frame_id`` of the ``foxglove.PoseInFrame`` position messages.
+        ``frame_id`` of the ``foxglove.PoseInFrame`` position messages (the world frame).
+    plane:
+        Where 2-D points lie in that frame; None: (x, y) ↦ (x, y, 0).
+    spikes:
+        ``"json"`` (default), ``"compact"`` (protobuf) or ``"off"``: see :mod:`cerebellum_lab.recording.spikes`.
     """
 
     def __init__(
@@ -114,7 +137,14 @@ class McapRecorder:
         flush_every_s: float = 1.0,
         metadata: Mapping[str, Any] | None = None,
         frame_id: str = "world",
+        plane: Plane | None = None,
+        spikes: str = "json",
     ) -> None:
+        if spikes not in sp.SPIKE_MODES:
+            raise ValueError(f"spikes must be one of {', '.join(sp.SPIKE_MODES)}, got {spikes!r}")
+        self.plane = plane
+        self._plane_meta = {"plane": plane.metadata()} if plane is not None else None
+        self.spike_mode = spikes
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.flush_every_s = float(flush_every_s)
@@ -134,6 +164,7 @@ class McapRecorder:
         self._sequence: dict[int, int] = {}
         self._value_kinds: dict[str, dict[str, str]] = {}
         self._vector_dims: dict[str, int] = {}
+        self._bitmap_shape: dict[str, tuple[int, int]] = {}  # compact spikes: (neurons, steps) per topic
         self._chunk_start_ns: int | None = None  # log time of the open chunk's first message
         self._closed = False
 
@@ -166,28 +197,35 @@ class McapRecorder:
 
     # --- plumbing ---------------------------------------------------------------------------------
     def _channel(self, topic: str, schema: dict[str, Any], metadata: dict[str, str] | None = None) -> int:
-        name = schema["title"]
+        data = json.dumps(schema, separators=(",", ":")).encode()
+        return self._register(topic, schema["title"], sc.SCHEMA_ENCODING, data, sc.MESSAGE_ENCODING, metadata)
+
+    def _register(self, topic: str, name: str, schema_encoding: str, schema_data: bytes, message_encoding: str,
+                  metadata: dict[str, str] | None = None) -> int:
+        """The channel of ``topic`` (registered with its schema on first use; a topic keeps its schema)."""
         known = self._channels.get(topic)
         if known is not None:
             if known[1] != name:
                 raise ValueError(f"topic {topic!r} was first logged as {known[1]}, not {name}")
             return known[0]
-        schema_id = self._schema_ids.get(name)
+        key = f"{schema_encoding}:{name}"
+        schema_id = self._schema_ids.get(key)
         if schema_id is None:
-            data = json.dumps(schema, separators=(",", ":")).encode()
-            schema_id = self._writer.register_schema(name=name, encoding=sc.SCHEMA_ENCODING, data=data)
-            self._schema_ids[name] = schema_id
+            schema_id = self._writer.register_schema(name=name, encoding=schema_encoding, data=schema_data)
+            self._schema_ids[key] = schema_id
         channel_id = self._writer.register_channel(
-            topic=topic, message_encoding=sc.MESSAGE_ENCODING, schema_id=schema_id, metadata=metadata or {}
+            topic=topic, message_encoding=message_encoding, schema_id=schema_id, metadata=metadata or {}
         )
         self._channels[topic] = (channel_id, name)
         self._sequence[channel_id] = 0
         return channel_id
 
     def _write(self, channel_id: int, ns: int, msg: dict[str, Any]) -> None:
+        self._write_bytes(channel_id, ns, json.dumps(msg, separators=(",", ":"), allow_nan=False).encode())
+
+    def _write_bytes(self, channel_id: int, ns: int, data: bytes) -> None:
         if self._closed:
             raise RuntimeError(f"recorder for {self.path} is closed")
-        data = json.dumps(msg, separators=(",", ":"), allow_nan=False).encode()
         # Close the open chunk *before* a message that lies flush_every_s past the chunk's first
         # message: every chunk then spans < flush_every_s of simulated time, which bounds the loss.
         if self._chunk_start_ns is not None and ns - self._chunk_start_ns >= self.flush_every_s * 1e9:
@@ -240,14 +278,15 @@ class McapRecorder:
         self._write(ch, ns, {"timestamp": _stamp(ns), "joints": joints})
 
     def point(self, topic: str, t_s: float, xyz: ArrayLike) -> None:
-        """A position [m] (2-D gets z = 0) as ``foxglove.PoseInFrame`` with identity orientation."""
+        """A position [m] as ``foxglove.PoseInFrame`` with identity orientation: 3-D is a world point,
+        2-D a plane point (mapped through ``plane``; without one it gets z = 0)."""
         ns = _ns(t_s)
         p = _vec(xyz, "xyz")
         if not 2 <= len(p) <= 3:
             raise ValueError(f"a point has 2 or 3 coordinates, got {len(p)}")
         if len(p) == 2:
-            p.append(0.0)
-        ch = self._channel(topic, sc.POSE_IN_FRAME)
+            p = self.plane.to_world(p) if self.plane is not None else [*p, 0.0]  # type: ignore[arg-type]
+        ch = self._channel(topic, sc.POSE_IN_FRAME, self._plane_meta)
         msg = {
             "timestamp": _stamp(ns),
             "frame_id": self.frame_id,
@@ -298,17 +337,50 @@ class McapRecorder:
             msg[str(k)] = _value_json(v, kinds[str(k)])
         self._write(ch, ns, msg)
 
-    def spikes(self, topic: str, t_s: float, steps: np.ndarray, neurons: np.ndarray) -> None:
-        """Spikes of one network iteration (step index within the iteration, neuron index)."""
+    def spikes(self, topic: str, t_s: float, steps: np.ndarray, neurons: np.ndarray, first_step: int = 0) -> None:
+        """Spikes of one network iteration: step index within the iteration (0 = its first step), neuron
+        index, and the network's absolute step at the iteration's first step. Written as JSON, compact
+        protobuf or not at all, by the recorder's ``spikes`` mode."""
         ns = _ns(t_s)
         st = np.asarray(steps).astype(np.int64, copy=False).ravel()
         nr = np.asarray(neurons).astype(np.int64, copy=False).ravel()
         if st.shape != nr.shape:
             raise ValueError(f"steps and neurons differ in length: {st.size} vs {nr.size}")
-        if st.size and (st.min() < 0 or nr.min() < 0):
-            raise ValueError("spike steps and neuron indices must be >= 0")
+        if (st.size and (st.min() < 0 or nr.min() < 0)) or int(first_step) < 0:
+            raise ValueError("spike steps, neuron indices and the first step must be >= 0")
+        if self.spike_mode == "off":
+            return
+        if self.spike_mode == "compact":  # the bitmap grows to the largest neuron and step seen on the topic
+            rows, cols = self._bitmap_shape.get(topic, (0, 0))
+            if st.size:
+                rows, cols = max(rows, int(nr.max()) + 1), max(cols, int(st.max()) + 1)
+            self._bitmap_shape[topic] = (rows, cols)
+            ch = self._register(topic, sp.BITMAP_SCHEMA_NAME, sp.PROTOBUF, sp.DESCRIPTOR_SET, sp.PROTOBUF)
+            self._write_bytes(ch, ns, sp.encode_compact(ns, int(first_step), st, nr, rows, cols))
+            return
         ch = self._channel(topic, sc.SPIKE_RASTER)
-        self._write(ch, ns, {"timestamp": _stamp(ns), "steps": st.tolist(), "neurons": nr.tolist()})
+        self._write(ch, ns, {"timestamp": _stamp(ns), "first_step": int(first_step), "steps": st.tolist(),
+                             "neurons": nr.tolist()})
+
+    def transforms(self, t_s: float, frames: Iterable[LinkFrame], topic: str = "/tf") -> None:
+        """Link frames (parent, child, translation [m], quaternion x, y, z, w) as ``foxglove.FrameTransforms``.
+
+        Nothing is written for no frames (a robot without a link chain)."""
+        ns = _ns(t_s)
+        msg = frame_transforms(_stamp(ns), frames)
+        if msg["transforms"]:
+            self._write(self._channel(topic, sc.FRAME_TRANSFORMS), ns, msg)
+
+    def robot_description(self, urdf: str, name: str = "robot.urdf", t_s: float = 0.0,
+                          topic: str = "/robot_description") -> None:
+        """The robot's URDF: an MCAP attachment ``name`` (for tools) and a ``std_msgs/String`` message on
+        ``topic``, the form Foxglove's 3D panel loads as a URDF layer."""
+        ns = _ns(t_s)
+        if self._closed:
+            raise RuntimeError(f"recorder for {self.path} is closed")
+        self._writer.add_attachment(create_time=0, log_time=ns, name=name, media_type="application/xml",
+                                    data=urdf.encode())
+        self._write(self._channel(topic, sc.ROBOT_DESCRIPTION), ns, {"data": urdf})
 
     def event(self, t_s: float, text: str, level: str = "info", topic: str = "/events") -> None:
         """A text event (e.g. ``"reach 3 end"``) as ``foxglove.Log``; level is one of

@@ -1,39 +1,50 @@
-"""JSON schemas of the channels the run recorder writes.
+"""Schemas of the channels the run recorder writes.
 
 Why these names
 ---------------
-Foxglove picks a panel renderer for a JSON channel purely by the *schema name*; the schema text is
-only used to describe fields. So wherever a published Foxglove schema fits, the name below is the exact
-Foxglove name and the schema dict is the JSON Schema Foxglove publishes for it
-(``foxglove/foxglove-sdk``, ``schemas/jsonschema/<Name>.json``), copied with its ``required`` lists.
-The only edit: the optional provenance properties ``message_id`` and ``lineage`` that recent SDK
-versions append to every schema are left out; this recorder never writes them and they are not required.
+Foxglove picks a panel renderer for a channel purely by the *schema name*; the schema text is only
+used to describe fields. So wherever a Foxglove type fits, the name below is the exact Foxglove name,
+and its JSON Schema is generated from the installed foxglove SDK's own definition of the type
+(:mod:`cerebellum_lab.recording.sdk_schemas`: the SDK ships protobuf descriptors, not JSON Schema
+text), with Foxglove's ``required`` lists. Messages stay JSON: our reader, ``mcap cat``, jq and the
+notebooks read them, and Foxglove decodes JSON channels as it does protobuf ones.
 
-=====================  =========================  ==============================================
-method / topic          schema name                why
-=====================  =========================  ==============================================
-``point`` (positions)   ``foxglove.PoseInFrame``   A position with timestamp and frame. Foxglove
-                                                   also has ``foxglove.Point3InFrame``, but its
-                                                   docs list no panel support, while PoseInFrame
-                                                   is drawn by the 3D panel (with a history
-                                                   trail: the end-effector path). Orientation is
-                                                   the identity quaternion. Plot paths:
-                                                   ``/ee/true.pose.position.x``.
-``vector`` (<=3-D)      ``foxglove.Vector3``       Foxglove's vector type (``Velocity3`` is
-                                                   deprecated in favour of it). It has no
-                                                   timestamp field, so the MCAP log time is the
-                                                   time; 1-D/2-D values are zero-padded.
-``vector`` (>3-D)       ``cerebellum_lab.VectorN`` No Foxglove n-D vector exists.
-``joint_state``         ``foxglove.JointStates``   Foxglove has a JSON joint-state schema (used
-                                                   by the 3D panel's URDF layer). The ROS name
-                                                   ``sensor_msgs/JointState`` is matched by name
-                                                   too, but it describes a ROS message layout
-                                                   (``header.stamp``), not a Foxglove JSON schema,
-                                                   so the Foxglove one is preferred.
-``event``               ``foxglove.Log``           The Log panel; level enum as Foxglove's.
-``values``              ``cerebellum_lab.values.<topic>``  generic, built from the keys.
-``spikes``              ``cerebellum_lab.SpikeRaster``     no Foxglove equivalent.
-=====================  =========================  ==============================================
+=======================  ==========================  ============================================
+method / topic            schema name                 why
+=======================  ==========================  ============================================
+``point`` (positions)     ``foxglove.PoseInFrame``    A position with timestamp and frame, in the
+                                                      3-D world frame (a plane point is mapped by
+                                                      the recorder's ``plane``, see
+                                                      :class:`~cerebellum_lab.recording.mcap_writer.Plane`).
+                                                      Foxglove also has ``foxglove.Point3InFrame``,
+                                                      but its docs list no panel support, while
+                                                      PoseInFrame is drawn by the 3D panel (with a
+                                                      history trail: the end-effector path).
+                                                      Orientation is the identity quaternion. Plot
+                                                      paths: ``/ee/true.pose.position.x``.
+``transforms`` (``/tf``)  ``foxglove.FrameTransforms``  The arm's link frames: the 3D panel's
+                                                      transform tree, which moves the URDF model.
+``vector`` (<=3-D)        ``foxglove.Vector3``        Foxglove's vector type (``Velocity3`` is
+                                                      deprecated in favour of it). It has no
+                                                      timestamp field, so the MCAP log time is the
+                                                      time; 1-D/2-D values are zero-padded.
+``vector`` (>3-D)         ``cerebellum_lab.VectorN``  No Foxglove n-D vector exists.
+``joint_state``           ``foxglove.JointStates``    Foxglove's joint-state type. The ROS name
+                                                      ``sensor_msgs/JointState`` is matched by name
+                                                      too, but it describes a ROS message layout
+                                                      (``header.stamp``), so the Foxglove one is
+                                                      preferred.
+``event``                 ``foxglove.Log``            The Log panel; level enum as Foxglove's.
+``robot_description``     ``std_msgs/String``         The 3D panel loads a URDF from a topic named
+                                                      ``…/robot_description`` whose schema is
+                                                      ``std_msgs/String`` (field ``data``); no
+                                                      Foxglove type exists for it in SDK 0.30.
+``values``                ``cerebellum_lab.values.<topic>``  generic, built from the keys.
+``spikes``                ``cerebellum_lab.SpikeRaster``     no Foxglove equivalent; with
+                                                      ``spikes="compact"`` a protobuf
+                                                      ``cerebellum_lab.SpikeBitmap``
+                                                      (:mod:`cerebellum_lab.recording.spikes`).
+=======================  ==========================  ============================================
 
 Every schema here that has a time field uses Foxglove's ``timestamp: {sec, nsec}``; the own schemas
 carry it too, so all messages plot the same way in Foxglove.
@@ -45,7 +56,9 @@ import copy
 from collections.abc import Mapping
 from typing import Any
 
-#: Schema encoding and message encoding of every channel.
+from .sdk_schemas import foxglove_json_schema
+
+#: Schema encoding and message encoding of every JSON channel.
 SCHEMA_ENCODING = "jsonschema"
 MESSAGE_ENCODING = "json"
 
@@ -63,143 +76,28 @@ def _time(description: str) -> dict[str, Any]:
     }
 
 
-# --- Foxglove schemas (copied from foxglove-sdk schemas/jsonschema/*.json) ----------------------
+# --- Foxglove schemas (generated from the foxglove SDK's descriptors) -----------------------------
 
-POSE_IN_FRAME: dict[str, Any] = {
-    "title": "foxglove.PoseInFrame",
-    "description": "A timestamped pose for an object or reference frame in 3D space",
-    "$comment": "Generated by https://github.com/foxglove/foxglove-sdk",
-    "type": "object",
-    "properties": {
-        "timestamp": _time("Timestamp of pose"),
-        "frame_id": {"type": "string", "description": "Frame of reference for pose position and orientation"},
-        "pose": {
-            "title": "foxglove.Pose",
-            "description": "Pose in 3D space",
-            "type": "object",
-            "properties": {
-                "position": {
-                    "title": "foxglove.Vector3",
-                    "description": "Point denoting position in 3D space",
-                    "type": "object",
-                    "properties": {
-                        "x": {"type": "number", "description": "x coordinate length"},
-                        "y": {"type": "number", "description": "y coordinate length"},
-                        "z": {"type": "number", "description": "z coordinate length"},
-                    },
-                    "required": ["x", "y", "z"],
-                },
-                "orientation": {
-                    "title": "foxglove.Quaternion",
-                    "description": "Quaternion denoting orientation in 3D space",
-                    "type": "object",
-                    "properties": {
-                        "x": {"type": "number", "description": "x value"},
-                        "y": {"type": "number", "description": "y value"},
-                        "z": {"type": "number", "description": "z value"},
-                        "w": {"type": "number", "description": "w value"},
-                    },
-                    "required": ["x", "y", "z", "w"],
-                },
-            },
-            "required": ["position", "orientation"],
-        },
-    },
-    "required": ["timestamp", "frame_id", "pose"],
-}
+POSE_IN_FRAME: dict[str, Any] = foxglove_json_schema("PoseInFrame")
+VECTOR3: dict[str, Any] = foxglove_json_schema("Vector3")
+JOINT_STATES: dict[str, Any] = foxglove_json_schema("JointStates")
+LOG: dict[str, Any] = foxglove_json_schema("Log")
+FRAME_TRANSFORMS: dict[str, Any] = foxglove_json_schema("FrameTransforms")
 
-VECTOR3: dict[str, Any] = {
-    "title": "foxglove.Vector3",
-    "description": "A vector in 3D space that represents a direction only",
-    "$comment": "Generated by https://github.com/foxglove/foxglove-sdk",
-    "type": "object",
-    "properties": {
-        "x": {"type": "number", "description": "x coordinate length"},
-        "y": {"type": "number", "description": "y coordinate length"},
-        "z": {"type": "number", "description": "z coordinate length"},
-    },
-    "required": ["x", "y", "z"],
-}
-
-JOINT_STATES: dict[str, Any] = {
-    "title": "foxglove.JointStates",
-    "description": "The state of a set of joints at a given time.",
-    "$comment": "Generated by https://github.com/foxglove/foxglove-sdk",
-    "type": "object",
-    "properties": {
-        "timestamp": _time("Timestamp of the joint states"),
-        "joints": {
-            "type": "array",
-            "items": {
-                "title": "foxglove.JointState",
-                "description": "The state of a single joint (revolute or prismatic).",
-                "type": "object",
-                "properties": {
-                    "name": {"type": "string", "description": "Joint name"},
-                    "position": {
-                        "type": "number",
-                        "description": "Joint position. Radians for revolute joints, meters for prismatic "
-                        "joints. Use NaN to indicate that the value is not present if the message "
-                        "definition does not support optional fields.",
-                    },
-                    "velocity": {
-                        "type": "number",
-                        "description": "Joint velocity. Rad/s for revolute joints, m/s for prismatic joints. "
-                        "Use NaN to indicate that the value is not present if the message definition "
-                        "does not support optional fields.",
-                    },
-                    "acceleration": {
-                        "type": "number",
-                        "description": "Joint acceleration. Rad/s² for revolute joints, m/s² for prismatic "
-                        "joints. Use NaN to indicate that the value is not present if the message "
-                        "definition does not support optional fields.",
-                    },
-                    "effort": {
-                        "type": "number",
-                        "description": "Joint effort (force or torque). Nm for revolute joints, N for "
-                        "prismatic joints. Use NaN to indicate that the value is not present if the "
-                        "message definition does not support optional fields.",
-                    },
-                },
-                "required": ["name"],
-            },
-            "description": "Joint states",
-        },
-    },
-    "required": ["timestamp", "joints"],
-}
-
-#: Foxglove's LogLevel enum (``foxglove.LogLevel``).
-LOG_LEVELS: dict[str, int] = {"unknown": 0, "debug": 1, "info": 2, "warning": 3, "error": 4, "fatal": 5}
+#: Foxglove's LogLevel enum (``foxglove.LogLevel``), from the generated schema.
+LOG_LEVELS: dict[str, int] = {alt["title"].lower(): alt["const"] for alt in LOG["properties"]["level"]["oneOf"]}
 #: Accepted spellings that map onto the enum above.
 LOG_LEVEL_ALIASES: dict[str, str] = {"warn": "warning", "critical": "fatal"}
 
-LOG: dict[str, Any] = {
-    "title": "foxglove.Log",
-    "description": "A log message",
-    "$comment": "Generated by https://github.com/foxglove/foxglove-sdk",
+#: What the 3D panel's URDF layer reads from a ``robot_description`` topic: ROS's std_msgs/String.
+ROBOT_DESCRIPTION: dict[str, Any] = {
+    "title": "std_msgs/String",
+    "description": "A robot description (URDF XML) in ``data``: Foxglove's 3D panel loads it as a URDF layer.",
     "type": "object",
-    "properties": {
-        "timestamp": _time("Timestamp of log message"),
-        "level": {
-            "title": "foxglove.LogLevel",
-            "description": "Log level",
-            "oneOf": [
-                {"title": "UNKNOWN", "const": 0, "description": "Unknown log level"},
-                {"title": "DEBUG", "const": 1, "description": "Debug log level"},
-                {"title": "INFO", "const": 2, "description": "Info log level"},
-                {"title": "WARNING", "const": 3, "description": "Warning log level"},
-                {"title": "ERROR", "const": 4, "description": "Error log level"},
-                {"title": "FATAL", "const": 5, "description": "Fatal log level"},
-            ],
-        },
-        "message": {"type": "string", "description": "Log message"},
-        "name": {"type": "string", "description": "Process or node name"},
-        "file": {"type": "string", "description": "Filename"},
-        "line": {"type": "integer", "minimum": 0, "description": "Line number in the file"},
-    },
-    "required": ["timestamp", "level", "message", "name", "file", "line"],
+    "properties": {"data": {"type": "string", "description": "URDF XML"}},
+    "required": ["data"],
 }
+
 
 # --- own schemas (no Foxglove equivalent) ---------------------------------------------------------
 
@@ -214,21 +112,36 @@ VECTOR_N: dict[str, Any] = {
     "required": ["timestamp", "values"],
 }
 
+#: ``steps`` are counted from the iteration's first step (0 … steps per iteration − 1, the network's
+#: 1-ms steps), so a spike's simulated time is ``timestamp + steps[i] · 1 ms``; ``first_step`` is the
+#: network's absolute step at that first step (teaching and settling steps advance the network between
+#: the control periods, so the absolute step is not the loop's time). Logs written before ``first_step``
+#: existed carry absolute steps and no ``first_step``: ``first_step + steps`` is absolute in both.
 SPIKE_RASTER: dict[str, Any] = {
     "title": "cerebellum_lab.SpikeRaster",
-    "description": "Spikes of one network iteration: spike i is neuron neurons[i] at step steps[i] "
-    "(steps counted from the start of the iteration, whose simulated time is the timestamp).",
+    "description": "Spikes of one network iteration: spike i is neuron neurons[i] at step steps[i], steps "
+    "counted from the first step of the iteration (0 = the iteration's first 1-ms step, whose simulated "
+    "time is the timestamp); first_step is the network's absolute step at that first step.",
     "type": "object",
     "properties": {
         "timestamp": _time("Simulated time of the start of the network iteration"),
-        "steps": {"type": "array", "items": {"type": "integer", "minimum": 0}, "description": "Step index"},
+        "first_step": {
+            "type": "integer",
+            "minimum": 0,
+            "description": "The network's absolute step index at the iteration's first step",
+        },
+        "steps": {
+            "type": "array",
+            "items": {"type": "integer", "minimum": 0},
+            "description": "Step index within the iteration (0 = its first step)",
+        },
         "neurons": {
             "type": "array",
             "items": {"type": "integer", "minimum": 0},
             "description": "Neuron index",
         },
     },
-    "required": ["timestamp", "steps", "neurons"],
+    "required": ["timestamp", "first_step", "steps", "neurons"],
 }
 
 #: Schema name prefix of the generic ``values`` channels.
@@ -270,7 +183,8 @@ def values_schema(topic: str, kinds: Mapping[str, str]) -> dict[str, Any]:
 
 #: Fixed schemas by name (``values`` schemas are built per topic).
 SCHEMAS: dict[str, dict[str, Any]] = {
-    s["title"]: s for s in (POSE_IN_FRAME, VECTOR3, JOINT_STATES, LOG, VECTOR_N, SPIKE_RASTER)
+    s["title"]: s
+    for s in (POSE_IN_FRAME, VECTOR3, JOINT_STATES, LOG, FRAME_TRANSFORMS, ROBOT_DESCRIPTION, VECTOR_N, SPIKE_RASTER)
 }
 
 #: Which schema name each recorder method writes (for vectors: <=3-D / >3-D).
@@ -279,17 +193,21 @@ SCHEMA_OF_METHOD: dict[str, str | tuple[str, str]] = {
     "point": POSE_IN_FRAME["title"],
     "vector": (VECTOR3["title"], VECTOR_N["title"]),
     "event": LOG["title"],
+    "transforms": FRAME_TRANSFORMS["title"],
+    "robot_description": ROBOT_DESCRIPTION["title"],
     "spikes": SPIKE_RASTER["title"],
     "values": VALUES_PREFIX + ".<topic>",
 }
 
 __all__ = [
+    "FRAME_TRANSFORMS",
     "JOINT_STATES",
     "LOG",
     "LOG_LEVELS",
     "LOG_LEVEL_ALIASES",
     "MESSAGE_ENCODING",
     "POSE_IN_FRAME",
+    "ROBOT_DESCRIPTION",
     "SCHEMAS",
     "SCHEMA_ENCODING",
     "SCHEMA_OF_METHOD",

@@ -6,6 +6,10 @@ Jacobian, inverse kinematics, and the joint-limited workspace. :class:`PlanarArm
 everything from ``fk_jacobian``; a robot supplies that one method (the UR3 through Pinocchio,
 :class:`LinkChainArm` in closed form). With more joints than the plane's two dimensions the arm is
 redundant: inverse kinematics then takes the minimum-norm Newton step.
+
+For the run log's 3-D view an arm also says where its plane lies in the world (``plane_frame``:
+plane y is world z, at world y = ``plane_y``, for every arm here), its link frames at θ
+(``link_frames``, plain tuples: the robot knows nothing of the recorder) and its URDF, if it has one.
 """
 
 from __future__ import annotations
@@ -13,6 +17,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+
+#: One link frame: (parent frame, child frame, translation [m] (3,), rotation quaternion (x, y, z, w) (4,)).
+LinkFrame = tuple[str, str, np.ndarray, np.ndarray]
 
 
 class PlanarArm:
@@ -40,6 +47,28 @@ class PlanarArm:
 
     def fk(self, theta: np.ndarray) -> np.ndarray:
         return self.fk_jacobian(theta)[0]
+
+    # --- the world around the plane ------------------------------------------------------------------
+    def plane_frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(origin, u, v) in the world frame: plane point (x, y) is ``origin + x·u + y·v``.
+
+        The plane is vertical: x along world x, y along world z (up), at world y = ``plane_y`` (the
+        camera looks along world y)."""
+        return np.array([0.0, self.plane_y, 0.0]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
+
+    def plane_to_world(self, xy: np.ndarray) -> np.ndarray:
+        """The world point (m) of plane point ``xy``."""
+        origin, u, v = self.plane_frame()
+        xy = np.asarray(xy, dtype=float)
+        return origin + xy[0] * u + xy[1] * v
+
+    def link_frames(self, theta: np.ndarray) -> list[LinkFrame]:
+        """Each link's frame in its parent's at ``theta``, root ``world`` (none: an arm without links)."""
+        return []
+
+    def urdf_text(self) -> str | None:
+        """The arm's URDF (XML), for viewers that draw it; None when it has none."""
+        return None
 
     def jacobian(self, theta: np.ndarray) -> np.ndarray:
         return self.fk_jacobian(theta)[1]
@@ -127,6 +156,26 @@ class LinkChainArm(PlanarArm):
             raise ValueError(f"need {n} distinct joint names, one per link")
         self._set_range(lower, upper, n)
         self.base = np.asarray(base, dtype=float).copy()
+
+    def link_frames(self, theta: np.ndarray) -> list[LinkFrame]:
+        """world → ``<joint>_link`` (one per joint, at the joint, x along its link) → ``ee`` (the marker).
+
+        Each joint turns about world −y (the plane normal: plane x → world x, plane y → world z), so
+        a plane angle φ is the quaternion (0, −sin φ/2, 0, cos φ/2)."""
+        theta = np.asarray(theta, dtype=float)
+        origin, u, v = self.plane_frame()
+        parents = ["world", *(f"{j}_link" for j in self.joint_names)]
+        children = [*parents[1:], "ee"]
+        frames: list[LinkFrame] = []
+        for i, (parent, child) in enumerate(zip(parents, children, strict=True)):
+            if i == 0:
+                translation = origin + self.base[0] * u + self.base[1] * v
+            else:
+                translation = np.array([self.lengths[i - 1], 0.0, 0.0])
+            angle = float(theta[i]) if i < theta.shape[0] else 0.0
+            rotation = np.array([0.0, -np.sin(angle / 2), 0.0, np.cos(angle / 2)])
+            frames.append((parent, child, translation, rotation))
+        return frames
 
     def fk_jacobian(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         phi = np.cumsum(np.asarray(theta, dtype=float))

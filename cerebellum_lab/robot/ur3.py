@@ -11,6 +11,10 @@ Frames and coordinates
   ``(x_world, z_world)`` of that plane: x horizontal (away from the robot), y vertical (up), metres,
   origin at the ``base_link`` origin.  The camera's calibration maps pixels back to exactly these.
 
+* **Link frames** (``link_frames``, for the run log's ``/tf``) come from the *full* 6-joint model with
+  the locked joints at their posture: one transform per URDF joint, parent link → child link, root
+  ``world``, so a URDF viewer fed these frames draws the arm where the reduced model has it.
+
 Pinocchio is called once per query (no numba), which is cheap (a few µs) at one call per 80 ms.
 """
 
@@ -23,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from cerebellum_lab.robot.planar_arm import PlanarArm
+from cerebellum_lab.robot.planar_arm import LinkFrame, PlanarArm
 
 FREE_JOINTS: tuple[str, str] = ("shoulder_lift_joint", "elbow_joint")
 LOCKED_JOINTS: tuple[str, ...] = ("shoulder_pan_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")
@@ -81,6 +85,10 @@ class PlanarUR3(PlanarArm):
         self.joint_names: tuple[str, ...] = tuple(self.model.names[1:])
         assert self.joint_names == FREE_JOINTS, self.joint_names
         self.locked_posture = {k: float(v) for k, v in locked_posture.items()}
+        self._full_data = full.createData()
+        self._q_full = q_ref.copy()
+        self._free_q = [full.idx_qs[full.getJointId(j)] for j in FREE_JOINTS]
+        self._links = _link_tree(full)
         self._set_range(lower, upper, 2)
         self.plane_y = float(self.position_3d(0.5 * (self.lower + self.upper))[1])
 
@@ -106,3 +114,43 @@ class PlanarUR3(PlanarArm):
     def jacobian(self, theta: np.ndarray) -> np.ndarray:
         """2x2 Jacobian of the plane position with respect to (shoulder_lift, elbow)."""
         return self.fk_jacobian(theta)[1]
+
+    # --- the 3-D view ---------------------------------------------------------------------------------
+    def full_configuration(self, theta: np.ndarray) -> np.ndarray:
+        """The 6 joint angles of the full model: the locked posture with (shoulder_lift, elbow) = ``theta``."""
+        q = self._q_full.copy()
+        q[self._free_q] = np.asarray(theta, dtype=float)
+        return q
+
+    def link_frames(self, theta: np.ndarray) -> list[LinkFrame]:
+        """Every URDF link's placement in its parent link at ``theta`` (full model, locked posture)."""
+        model, data = self.full_model, self._full_data
+        pin.framesForwardKinematics(model, data, self.full_configuration(theta))
+        frames: list[LinkFrame] = []
+        for parent_id, child_id, parent, child in self._links:
+            placement = data.oMf[parent_id].actInv(data.oMf[child_id])
+            quat = pin.Quaternion(placement.rotation).coeffs()  # x, y, z, w
+            frames.append((parent, child, placement.translation.copy(), np.asarray(quat, dtype=float).copy()))
+        return frames
+
+    def urdf_text(self) -> str:
+        """ur3_robot.urdf as shipped by example-robot-data (its meshes are ``package://`` URLs)."""
+        return ur3_urdf_path().read_text(encoding="utf-8")
+
+
+def _link_tree(model: pin.Model) -> list[tuple[int, int, str, str]]:
+    """(parent frame id, child frame id, parent link, child link) for each link below the root link.
+
+    A link is a BODY frame; its parent link is the first BODY frame up its chain of parent frames
+    (through the joint frames). The root link (``world``, whose parent is Pinocchio's universe) has none."""
+    body = pin.FrameType.BODY
+    out = []
+    for child_id, frame in enumerate(model.frames):
+        if frame.type != body:
+            continue
+        parent_id = frame.parentFrame
+        while parent_id != 0 and model.frames[parent_id].type != body:
+            parent_id = model.frames[parent_id].parentFrame
+        if model.frames[parent_id].type == body:
+            out.append((parent_id, child_id, model.frames[parent_id].name, frame.name))
+    return out

@@ -70,6 +70,17 @@ def keep_inputs(run_dir: Path, files: dict[str, Path]) -> dict[str, dict[str, An
     return described
 
 
+def write_outputs(run_dir: Path, files: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Write each ``{name: arrays}`` as ``run_dir/name`` (``.npz``, atomic) and describe it for
+    ``summary.json``'s ``outputs``: SHA-256 and size."""
+    described: dict[str, dict[str, Any]] = {}
+    for name, arrays in files.items():
+        path = run_dir / name
+        write_npz_atomic(path, arrays)
+        described[name] = {"sha256": sha256_of(path), "bytes": path.stat().st_size}
+    return described
+
+
 def _link_or_copy(source: Path, target: Path) -> None:
     """Fill the (empty, just created) temporary ``target`` with ``source``'s bytes."""
     try:

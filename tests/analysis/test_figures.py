@@ -237,6 +237,31 @@ def test_plot_run_radial_with_repetitions(tmp_path: Path) -> None:
     out = fg.plot_run(tmp_path / "run")
     assert out.name == "radial.png"
     _png_ok(out)
+    # summary.json counts repetitions from 0; the panels count from 1, as the paper figures do
+    fig = fg.run_figure(tmp_path / "run")
+    assert [ax.get_title() for ax in fig.axes] == ["repetition 1 of 3", "repetition 2 of 3", "repetition 3 of 3"]
+
+
+def test_share_plane_limits_gives_panels_one_scale() -> None:
+    fig = Figure(figsize=(8.0, 4.0), layout="constrained")
+    small, large = fig.subplots(1, 2)
+    fg.plot_star([np.array([[0.30, 0.10], [0.31, 0.10]])], [0.30, 0.10], [[0.31, 0.10]], ax=small)
+    fg.plot_star([np.array([[0.30, 0.10], [0.40, 0.20]])], [0.30, 0.10], [[0.40, 0.20]], ax=large)
+    fg.share_plane_limits([small, large])
+    fig.canvas.draw()  # the equal aspect is applied when drawn
+    np.testing.assert_allclose(small.get_xlim(), large.get_xlim())
+    np.testing.assert_allclose(small.get_ylim(), large.get_ylim())
+    assert small.get_xlim()[1] > 400.0 and small.get_ylim()[1] > 200.0  # the larger panel's data, in mm
+    assert all(ax.get_aspect() == 1.0 for ax in (small, large))
+
+
+def test_overlaid_error_curves_all_stay_in_view() -> None:
+    """A second curve that runs longer and higher than the first must not be cut at the first's limits."""
+    fig = fg.plot_error_over_time(np.linspace(0, 10, 50), np.full(50, 1.0), label="short, low")
+    fg.plot_error_over_time(np.linspace(0, 30, 50), np.full(50, 5.0), label="long, high", ax=fig.axes[0])
+    ax = fig.axes[0]
+    assert ax.get_xlim()[0] == 0.0 and ax.get_xlim()[1] >= 30.0
+    assert ax.get_ylim()[0] == 0.0 and ax.get_ylim()[1] >= 5.0
 
 
 def test_plot_run_contour(tmp_path: Path) -> None:

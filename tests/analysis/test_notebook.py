@@ -23,6 +23,24 @@ def test_notebook_is_committed_without_outputs() -> None:
     assert "CEREBELLUM_LAB_RUNS" in code[0].source and "RUN_DIRS" in code[0].source
 
 
+def test_notebook_finds_runs_where_the_commands_write_them(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The commands write runs/ in the folder they were started in, and Jupyter runs the notebook in
+    notebooks/ below it: the first cell must find runs there, not in the installed package's tree."""
+    nb = nbformat.read(NOTEBOOK, as_version=4)
+    intro = nb.cells[0].source
+    assert nb.cells[0].cell_type == "markdown" and "cerebellum-lab-paper" in intro
+    run = tmp_path / "runs" / "paper" / "2026-12-16_08-48-24" / "radial"
+    (run / "without_cb").mkdir(parents=True)
+    (run / "summary.json").write_text(json.dumps({"job": "paper", "experiment": "radial"}))
+    (tmp_path / "notebooks").mkdir()
+    monkeypatch.delenv("CEREBELLUM_LAB_RUNS", raising=False)
+    monkeypatch.chdir(tmp_path / "notebooks")
+    first = next(c for c in nb.cells if c.cell_type == "code")
+    namespace: dict = {}
+    exec(compile(first.source, "first cell", "exec"), namespace)  # the notebook's own code, as a kernel runs it
+    assert namespace["RUN_DIRS"] == [run]
+
+
 def test_notebook_executes_on_a_paper_run(
     small_paper_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -45,4 +63,4 @@ def test_notebook_executes_on_a_paper_run(
     pngs = [o for o in outputs if o.output_type == "display_data" and "image/png" in o.get("data", {})]
     assert len(pngs) >= 5  # 4 radial figures + the raw e_pred trace
     text = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
-    assert "max deviation change" in text and "e_pred" in text
+    assert "max deviation reduction" in text and "e_pred" in text

@@ -39,20 +39,21 @@ def test_report_tables_carry_the_summary_numbers(small_paper_run: Path, report: 
     assert entry["experiment"] == "radial"
     assert entry["seed"] == summary["seed"] and entry["camera_delay"] == summary["camera_delay"]
     assert entry["wall_time_s"] == summary["wall_time_s"]
-    # absolute numbers copied unchanged; the comparison shows the change (−reduction) beside the paper's
+    # absolute numbers copied unchanged; the comparison shows the reductions with the summary's own sign
     assert entry["absolute"]["with_cb"]["mean_max_deviation_mm"] == summary["with_cb"]["mean_max_deviation_mm"]
     assert entry["absolute"]["without_cb"] == summary["without_cb"]
     rows = {r["source"]: r for r in entry["comparison"]}
     dev = rows["reduction.max_deviation_reduction_pct"]
-    assert dev["measured"] == -summary["reduction"]["max_deviation_reduction_pct"]
-    assert dev["paper"] == -55.0 and dev["paper_sd"] == 35.0
-    assert rows["reduction.reach_time_change_relative_to_with_cb_pct"]["measured"] == \
-        -summary["reduction"]["reach_time_change_relative_to_with_cb_pct"]
-    assert set(entry["snapshots"]) == {"0", "1", "2"}
+    assert dev["measured"] == summary["reduction"]["max_deviation_reduction_pct"]
+    assert dev["paper"] == 55.0 and dev["paper_sd"] == 35.0
+    assert rows["reduction.reach_time_reduction_relative_to_with_cb_pct"]["measured"] == \
+        summary["reduction"]["reach_time_reduction_relative_to_with_cb_pct"]
+    assert set(entry["snapshots"]) == {"0", "1", "2"}  # rounds with the CB (0: the DM alone)
     md = (out / "report.md").read_text()
     assert f"{summary['without_cb']['mean_max_deviation_mm']:.2f}" in md
-    assert "−55.0 % ± 35.0 %" in md and "−120.0 % (as printed)" in md and "apparent convention" in md
-    assert "Report folder:" in stdout and "max deviation change" in stdout
+    assert "55.0 % ± 35.0 %" in md and "120.0 % (as printed)" in md and "apparent convention" in md
+    assert "−55.0 %" not in md  # one sign convention: the paper's reductions are shown as reductions
+    assert "Report folder:" in stdout and "max deviation reduction" in stdout
 
 
 def test_report_draws_and_links_every_figure(report: tuple[Path, int, str]) -> None:
@@ -65,6 +66,18 @@ def test_report_draws_and_links_every_figure(report: tuple[Path, int, str]) -> N
         path = out / f
         assert path.read_bytes()[:8] == PNG_MAGIC and path.stat().st_size > 10_000
         assert f"]({f})" in md
+
+
+def test_row_labels_name_the_folder_that_tells_runs_apart() -> None:
+    """cerebellum-lab-paper names each experiment's folder after it: "radial (radial)" said nothing."""
+    from cerebellum_lab.analysis.report import folder_label, run_label
+
+    suite = "/w/runs/paper/2026-12-16_08-48-24"
+    assert folder_label(f"{suite}/radial", "radial") == "radial (2026-12-16_08-48-24)"
+    assert folder_label(f"{suite}/seed_3/contour", "contour") == "contour (seed_3)"
+    assert folder_label("/w/runs/radial/dm_cb/2026-12-16_10-45-36", "radial") == "radial (2026-12-16_10-45-36)"
+    assert run_label({"run_dir": f"{suite}/random_reach", "experiment": "random_reach"}) == \
+        "random_reach (2026-12-16_08-48-24)"
 
 
 def test_non_paper_folder_exits_2_with_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

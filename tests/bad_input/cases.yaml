@@ -94,6 +94,8 @@
 - {id: coarse_rotation_too_large, prog: cerebellum-lab, args: [controller=coarse, controller.rotation_amplitude_deg=95], key: controller.rotation_amplitude_deg}
 - {id: coarse_gain_too_large, prog: cerebellum-lab, args: [controller=coarse, controller.gain_amplitude=1.5], key: controller.gain_amplitude}
 - {id: figures_not_bool, prog: cerebellum-lab, args: [figures=maybe], key: figures}
+- {id: recording_spikes_unknown, prog: cerebellum-lab, args: [recording.spikes=binary], key: recording.spikes}
+- {id: paper_recording_spikes_unknown, prog: cerebellum-lab-paper, args: [recording.spikes=JSON], key: recording.spikes}
 - {id: limits_memory_negative, prog: cerebellum-lab, args: [limits.memory_gb=-1], key: limits.memory_gb}
 - {id: limits_hours_zero, prog: cerebellum-lab, args: [limits.max_hours=0], key: limits.max_hours}
 - {id: limits_memory_text, prog: cerebellum-lab, args: [limits.memory_gb=abc], key: limits.memory_gb}
@@ -252,6 +254,28 @@
 - {id: aggregate_empty_folder, prog: cerebellum-lab-aggregate, make: {d: empty_folder}, args: ["{d}"], key: "{d}"}
 - {id: aggregate_garbage_summary, prog: cerebellum-lab-aggregate, make: {d: sweep_garbage_summary}, args: ["{d}"], key: summary.json}
 - {id: aggregate_no_arguments, prog: cerebellum-lab-aggregate, args: [], key: SWEEP_DIR}
+
+# --- cerebellum-lab-export ------------------------------------------------------------------------
+- {id: export_not_a_folder, prog: cerebellum-lab-export, args: [nowhere], key: RUN_DIR=nowhere}
+- {id: export_run_dir_is_a_file, prog: cerebellum-lab-export, make: {f: text_file}, args: ["{f}"], key: RUN_DIR}
+- {id: export_empty_folder, prog: cerebellum-lab-export, make: {d: empty_folder}, args: ["{d}"], key: "not a run folder"}
+- {id: export_sweep_folder, prog: cerebellum-lab-export, make: {d: earlier_sweep}, args: ["{d}"], key: RUN_DIR}
+- {id: export_paper_experiment_folder, prog: cerebellum-lab-export, make: {run: paper_run}, args: ["{run}"], key: without_cb}
+- {id: export_no_log, prog: cerebellum-lab-export, make: {run: run_without_log}, args: ["{run}"], key: log.mcap}
+- {id: export_garbage_log, prog: cerebellum-lab-export, make: {run: run_garbage_log}, args: ["{run}"], key: log.mcap}
+- {id: export_empty_log, prog: cerebellum-lab-export, make: {run: run_empty_log}, args: ["{run}"], key: "holds no messages"}
+- {id: export_not_a_run_config, prog: cerebellum-lab-export, make: {run: earlier_run}, args: ["{run}"], key: config.yaml}
+- {id: export_no_provenance, prog: cerebellum-lab-export, make: {run: run_without_provenance}, args: ["{run}"], key: provenance.started}
+- {id: export_garbage_summary, prog: cerebellum-lab-export, make: {run: run_garbage_summary}, args: ["{run}"], key: summary.json}
+- {id: export_nothing_to_export, prog: cerebellum-lab-export, make: {run: jacobian_run}, args: ["{run}"], key: jacobian}
+- {id: export_unknown_format, prog: cerebellum-lab-export, make: {run: earlier_run}, args: ["{run}", "--format", "neo"], key: "--format"}
+- {id: export_format_without_value, prog: cerebellum-lab-export, make: {run: earlier_run}, args: ["{run}", "--format"], key: "--format"}
+- {id: export_out_not_nwb, prog: cerebellum-lab-export, make: {run: earlier_run}, args: ["{run}", "--out", "out.txt"], key: "--out"}
+- {id: export_out_is_the_log, prog: cerebellum-lab-export, make: {run: earlier_run}, args: ["{run}", "--out", "{run}/log.mcap"], key: "--out"}
+- {id: export_out_is_a_folder, prog: cerebellum-lab-export, make: {run: earlier_run, d: nwb_named_folder}, args: ["{run}", "--out", "{d}"], key: "--out"}
+- {id: export_out_folder_missing, prog: cerebellum-lab-export, make: {run: earlier_run}, args: ["{run}", "--out", "nowhere/x.nwb"], key: "--out"}
+- {id: export_out_unwritable, prog: cerebellum-lab-export, make: {run: earlier_run}, args: ["{run}", "--out", "/sys/x.nwb"], key: "--out"}
+- {id: export_no_arguments, prog: cerebellum-lab-export, args: [], key: RUN_DIR}
 
 # --- found by a second independent review (202 cases, not kept here) -------------------------------
 - {id: replay_out_device, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}", "--out", "/dev/full"], key: "--out"}

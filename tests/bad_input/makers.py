@@ -305,6 +305,58 @@ def paper_run_deep_json(folder: Path) -> Path:
     return _paper_run(folder, summary_text="[" * 200000)
 
 
+def _export_run(folder: Path, config: str, summary: str, log: bytes | None) -> Path:
+    """A run folder for cerebellum-lab-export: config.yaml, summary.json and (unless None) log.mcap."""
+    run = folder / "run"
+    _write(run / "config.yaml", config)
+    _write(run / "summary.json", summary)
+    if log is not None:
+        (run / "log.mcap").write_bytes(log)
+    return run
+
+
+_RUN_CONFIG = "seed: 0\nrobot: {control_period: 0.08}\ncontroller: {name: dm_cb}\n"
+_RUN_SUMMARY = json.dumps({"job": "servo", "provenance": {"started": "2026-12-17T21:18:35+00:00"}})
+
+
+def run_without_log(folder: Path) -> Path:
+    """A run with log_mcap=false: its config and summary, no log.mcap."""
+    return _export_run(folder, _RUN_CONFIG, _RUN_SUMMARY, None)
+
+
+def run_garbage_log(folder: Path) -> Path:
+    return _export_run(folder, _RUN_CONFIG, _RUN_SUMMARY, b"this is not an mcap file" * 10)
+
+
+def run_without_provenance(folder: Path) -> Path:
+    """A summary.json from before provenance existed: no session start time for the NWB file."""
+    return _export_run(folder, _RUN_CONFIG, json.dumps({"job": "servo"}), b"this is not an mcap file")
+
+
+def run_empty_log(folder: Path) -> Path:
+    """A log killed before its first flush: the MCAP magic and nothing readable after it."""
+    return _export_run(folder, _RUN_CONFIG, _RUN_SUMMARY, b"\x89MCAP0\r\n" + b"\0" * 64)
+
+
+def run_garbage_summary(folder: Path) -> Path:
+    return _export_run(folder, _RUN_CONFIG, "{not json", b"this is not an mcap file")
+
+
+def jacobian_run(folder: Path) -> Path:
+    """A real (one-message) log of a classical controller: no network, no spikes, nothing for NWB."""
+    from cerebellum_lab.recording import McapRecorder
+
+    run = _export_run(folder, _RUN_CONFIG.replace("dm_cb", "jacobian"), _RUN_SUMMARY, None)
+    with McapRecorder(run / "log.mcap") as recorder:
+        recorder.point("/ee/true", 0.0, np.zeros(2))
+    return run
+
+
+def nwb_named_folder(folder: Path) -> Path:
+    (folder / "out.nwb").mkdir()
+    return folder / "out.nwb"
+
+
 MAKERS: dict[str, Callable[[Path], Path]] = {
     name: f for name, f in globals().items()
     if callable(f) and not name.startswith("_") and name not in ("lru_cache", "Callable", "Path", "json", "shutil")

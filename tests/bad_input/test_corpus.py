@@ -89,7 +89,8 @@ def test_the_corpus_covers_every_category_with_at_least_100_cases():
     assert len(ids) >= 100 and len(set(ids)) == len(ids)
     programs = {case["prog"] for case in CASES}
     assert programs == {"cerebellum-lab", "cerebellum-lab-network", "cerebellum-lab-paper", "cerebellum-lab-grade-dm",
-                        "cerebellum-lab-report", "cerebellum-lab-replay", "cerebellum-lab-aggregate"}
+                        "cerebellum-lab-report", "cerebellum-lab-replay", "cerebellum-lab-aggregate",
+                        "cerebellum-lab-export"}
     for maker in {m for case in CASES for m in (case.get("make") or {}).values()}:
         assert maker in MAKERS, maker
 

@@ -1,0 +1,64 @@
+"""The same sweep gives the same spikes and metrics, bit for bit, under Hydra's basic, joblib (2 parallel
+workers) and submitit_local launchers.
+
+Each job seeds every generator from (seed, object name), and the engine's kernels are compiled per
+process without Numba's on-disk cache (``cache=True`` races between parallel jobs writing the same
+index), so a launcher can change where and when a job runs, never what it computes."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+LAUNCHERS = {"basic": [], "joblib": ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"],
+             "submitit_local": ["hydra/launcher=submitit_local"]}
+
+
+def _sweep(tmp_path: Path, launcher: list[str]) -> dict[int, dict]:
+    env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
+    exe = str(Path(sys.executable).parent / "cerebellum-lab-network")
+    p = subprocess.run([exe, "-m", "seed=0,1", "iterations=4", "progress=false", *launcher], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300, env=env)
+    assert p.returncode == 0, p.stderr[-2000:]
+    jobs = {}
+    for summary_path in tmp_path.glob("runs/**/summary.json"):
+        summary = json.loads(summary_path.read_text())
+        with np.load(summary_path.parent / "spikes.npz", allow_pickle=False) as spikes:
+            jobs[summary["seed"]] = {"rates": summary["rates_hz"], "weights": summary["weights"],
+                                     "steps": spikes["steps"].copy(), "neurons": spikes["neurons"].copy()}
+    assert sorted(jobs) == [0, 1]
+    return jobs
+
+
+@pytest.fixture(scope="module")
+def sweeps(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict[int, dict]]:
+    return {name: _sweep(tmp_path_factory.mktemp(name), args) for name, args in LAUNCHERS.items()}
+
+
+@pytest.mark.parametrize("launcher", ["joblib", "submitit_local"])
+def test_a_launcher_changes_nothing_a_job_computes(sweeps: dict[str, dict[int, dict]], launcher: str) -> None:
+    for seed in (0, 1):
+        ours, basic = sweeps[launcher][seed], sweeps["basic"][seed]
+        assert np.array_equal(ours["steps"], basic["steps"]) and np.array_equal(ours["neurons"], basic["neurons"])
+        assert ours["rates"] == basic["rates"] and ours["weights"] == basic["weights"]
+    assert not np.array_equal(sweeps["basic"][0]["neurons"], sweeps["basic"][1]["neurons"])  # seeds differ
+
+
+def test_the_slurm_preset_composes_onto_submitits_slurm_launcher(tmp_path: Path) -> None:
+    """No cluster here: the preset must compose to submitit's SlurmLauncher with one CPU per job, and a
+    user's sbatch options must reach it."""
+    exe = str(Path(sys.executable).parent / "cerebellum-lab")
+    p = subprocess.run([exe, "hydra/launcher=slurm", "hydra.launcher.partition=cpu", "--cfg", "hydra"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    import yaml
+
+    launcher = yaml.safe_load(p.stdout)["hydra"]["launcher"]
+    assert launcher["_target_"] == "hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher"
+    assert (launcher["cpus_per_task"], launcher["partition"], launcher["max_num_timeout"]) == (1, "cpu", 0)
