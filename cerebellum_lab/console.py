@@ -14,6 +14,8 @@ Python's logging does by default; :func:`log_to_console` gives a script the same
 from __future__ import annotations
 
 import logging
+import logging.handlers
+import multiprocessing
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -64,3 +66,37 @@ def log_to_console(log_file: Path | None = None) -> None:
             handler = logging.FileHandler(wanted)
             handler.setFormatter(fmt)
             logger.addHandler(_marked(handler))
+
+
+class _ToItsLogger(logging.Handler):
+    """Hands a record from a worker process to the logger of its name here, so it goes through this
+    process's handlers as they are now (the bar's, while a bar is open)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        logging.getLogger(record.name).handle(record)
+
+
+@contextmanager
+def logs_from_workers() -> Iterator[Any]:
+    """A queue for worker processes' log records (give it to :func:`log_to_queue` as their initializer),
+    replayed here while the context is open: every line is shown once, above the bar, and reaches the
+    log file once, whatever the workers' start method."""
+    queue = multiprocessing.get_context().Queue()
+    listener = logging.handlers.QueueListener(queue, _ToItsLogger())
+    listener.start()
+    try:
+        yield queue
+    finally:
+        listener.stop()
+
+
+def log_to_queue(queue: Any) -> None:
+    """A worker's logging (a process-pool initializer): the project's loggers send every record to the
+    parent through ``queue``, and nothing else (a forked worker's inherited handlers are dropped)."""
+    for name in (RESULTS, "cerebellum_lab"):
+        logger = logging.getLogger(name)
+        for handler in list(logger.handlers):
+            logger.removeHandler(handler)
+        logger.addHandler(logging.handlers.QueueHandler(queue))
+        logger.setLevel(logging.INFO)
+        logger.propagate = False

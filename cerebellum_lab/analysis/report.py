@@ -237,8 +237,8 @@ def comparison_cells(entry: dict[str, Any]) -> list[list[str]]:
     for row in entry["comparison"]:
         if row["unit"] == "%":
             ours, paper = _pct(row["measured"], row["measured_sd"]), _pct(row["paper"], row["paper_sd"])
-            if entry["experiment"] == "radial" and "time" in row["quantity"]:
-                paper += " (as printed)"
+            if entry["experiment"] == "radial" and "time" in row["quantity"] and row["paper"] is not None:
+                paper += f" (printed as {_pct(-row['paper'])})"  # the paper's own sign: a change
         elif row["unit"] in ("mm", "s", "points"):
             m, p = row["measured"], row["paper"]
             ours = f"{_num(m[0], '.1f')} → {_num(m[1], '.1f')}"

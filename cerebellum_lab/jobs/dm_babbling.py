@@ -123,7 +123,7 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
                           speed)
     plot_grade(final, f"DM after {trainer.iteration} babbling iterations ({settings.strategy})", out / "dm_grade.png")
     if grades:
-        _plot_learning(grades, settings.strategy, out / "dm_learning.png")
+        plot_learning(grades, settings.strategy, out / "dm_learning.png")
     summary = {
         "job": "dm_babbling",
         "strategy": settings.strategy,
@@ -143,7 +143,8 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     return summary
 
 
-def _plot_learning(grades: list[dict[str, Any]], strategy: str, save_to: Path) -> None:
+def plot_learning(grades: list[dict[str, Any]], strategy: str, save_to: Path | None = None) -> Any:
+    """The learning curve: direction error (mean, median) against babbling iterations."""
     from matplotlib.figure import Figure
 
     figure = Figure(figsize=(5, 3.5))
@@ -155,7 +156,9 @@ def _plot_learning(grades: list[dict[str, Any]], strategy: str, save_to: Path) -
            ylim=(0, 180))
     ax.legend()
     figure.tight_layout()
-    figure.savefig(save_to, dpi=150)
+    if save_to is not None:
+        figure.savefig(save_to, dpi=150)
+    return figure
 
 
 def describe_babbling(summary: dict[str, Any]) -> str:

@@ -25,7 +25,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from cerebellum_lab.console import log_to_console, progress_bar, report
+from cerebellum_lab.console import log_to_console, log_to_queue, logs_from_workers, progress_bar, report
 from cerebellum_lab.jobs.paper import EXPERIMENTS  # the one list of the paper's experiments
 
 log = logging.getLogger(__name__)
@@ -138,8 +138,8 @@ def main(argv: list[str] | None = None) -> None:
     walls: dict[tuple[str, int], float] = {}
     log_file = out / SUITE_LOG
     log_to_console(log_file)
-    with bad_input_exits("cerebellum-lab-paper", run_folder=out), \
-            ProcessPoolExecutor(max_workers=args.jobs, initializer=log_to_console, initargs=(log_file,)) as pool, \
+    with bad_input_exits("cerebellum-lab-paper", run_folder=out), logs_from_workers() as worker_logs, \
+            ProcessPoolExecutor(max_workers=args.jobs, initializer=log_to_queue, initargs=(worker_logs,)) as pool, \
             progress_bar(total=len(runs), desc="paper experiments", unit="exp") as bar:
         futures = {pool.submit(_run_one, name, overrides, str(folder)): seed for name, seed, overrides, folder in runs}
         for future in as_completed(futures):

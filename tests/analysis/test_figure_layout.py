@@ -120,3 +120,23 @@ def test_the_aggregate_figure_fits(small_random_reach_run: Path, small_paper_run
     fig = af.plot_conditions_against(aggregate(records), "robot.camera.delay")
     assert len([ax for ax in fig.axes if ax.get_visible()]) == 3  # one panel per task
     assert layout_problems(fig, af.DPI) == []
+
+
+def test_the_dm_grade_and_learning_figures_fit() -> None:
+    """The figures of dm_babbling and cerebellum-lab-grade-dm: a grade of the ideal map (the true
+    inverse Jacobian, so no network is needed) and a learning curve."""
+    import numpy as np
+
+    from cerebellum_lab.jobs.dm_babbling import plot_learning
+    from cerebellum_lab.jobs.dm_grade import grade_map, joint_grid, plot_grade
+    from cerebellum_lab.robot.models import build_robot
+    from tests.experiments.conftest import make
+
+    robot = build_robot(make()["robot"])
+    grid = joint_grid(robot.lower, robot.upper, 5, np.radians(5.0))
+    result = grade_map(lambda x_dot, theta: np.linalg.solve(robot.jacobian(theta), x_dot), robot.jacobian, robot.fk,
+                       grid, 8, 0.05)
+    assert layout_problems(plot_grade(result, "DM after 3000 babbling iterations (random)"), 150) == []
+    grades = [{"iteration": k, "direction_error_mean_deg": 90.0 / k, "direction_error_median_deg": 80.0 / k}
+              for k in (1, 2, 3)]
+    assert layout_problems(plot_learning(grades, "coverage"), 150) == []

@@ -51,7 +51,7 @@ def test_report_tables_carry_the_summary_numbers(small_paper_run: Path, report: 
     assert set(entry["snapshots"]) == {"0", "1", "2"}  # rounds with the CB (0: the DM alone)
     md = (out / "report.md").read_text()
     assert f"{summary['without_cb']['mean_max_deviation_mm']:.2f}" in md
-    assert "55.0 % ± 35.0 %" in md and "120.0 % (as printed)" in md and "apparent convention" in md
+    assert "55.0 % ± 35.0 %" in md and "+120.0 % (printed as −120.0 %)" in md and "apparent convention" in md
     assert "−55.0 %" not in md  # one sign convention: the paper's reductions are shown as reductions
     assert "Report folder:" in stdout and "max deviation reduction" in stdout
 
