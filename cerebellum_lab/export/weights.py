@@ -19,18 +19,17 @@ compile to.  A run folder from before that file existed has none: :func:`find_we
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.control.dm_controller import DM_IN_RUN  # a run's copy of the DM it loaded
 from cerebellum_lab.errors import BadInputError
 from cerebellum_lab.export.run_folder import NetworkConfig, RunFolder
+from cerebellum_lab.storage.run_dir import sha256_of
 
-#: The DM checkpoint's name in a run folder (the babbling job's output; a run's copy of what it loaded).
-DM_IN_RUN = "dm_checkpoint.npz"
 #: Two weights closer than this are the same synapse: the engine holds weights in NeMo's Q11.20 fixed point
 #: (steps of 2⁻²⁰), and a checkpoint's weight is the compiled one rounded to that grid.
 FIXED_POINT_STEP = 2.0**-19
@@ -78,14 +77,6 @@ def _first_file(relative: str, run_dir: Path) -> Path | None:
     return next((p for p in _candidates(relative, run_dir) if p.is_file()), None)
 
 
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 def _dm_weights(run: RunFolder, network: NetworkConfig) -> NetworkWeights:
     from cerebellum_lab.control.dm_controller import cache_path, dm_setup
     from cerebellum_lab.control.dm_training import load_checkpoint
@@ -97,7 +88,7 @@ def _dm_weights(run: RunFolder, network: NetworkConfig) -> NetworkWeights:
     if in_run.is_file():  # the babbling job's own, or the copy a run keeps of the checkpoint it loaded
         path, same_fingerprint = in_run, False
         kept = (run.summary.get("inputs") or {}).get(DM_IN_RUN) if isinstance(run.summary.get("inputs"), dict) else None
-        if isinstance(kept, dict) and kept.get("sha256") not in (None, _sha256(in_run)):
+        if isinstance(kept, dict) and kept.get("sha256") not in (None, sha256_of(in_run)):
             return NetworkWeights(network.name, [], in_run, None, f"{in_run} is not the file the run loaded (its "
                                   "SHA-256 differs from summary.json's inputs)")
     elif section.get("checkpoint"):
@@ -119,7 +110,7 @@ def _dm_weights(run: RunFolder, network: NetworkConfig) -> NetworkWeights:
     if np.any(np.abs(weights[fixed] - synapses.weight[fixed]) > FIXED_POINT_STEP):
         return NetworkWeights(network.name, [], path, None, f"the network compiled from the run's config does not "
                               f"fit {path} (its fixed synapses differ: made by another version of the compiler?)")
-    return NetworkWeights(network.name, _projections(network, compiled, weights, path), path, _sha256(path))
+    return NetworkWeights(network.name, _projections(network, compiled, weights, path), path, sha256_of(path))
 
 
 def _projections(network: NetworkConfig, compiled: Any, weights: np.ndarray, path: Path) -> list[ProjectionWeights]:
@@ -153,7 +144,7 @@ def _cerebellum_weights(run: RunFolder, network: NetworkConfig) -> NetworkWeight
                               "from before runs kept the cerebellum's final weights)")
     kept = (run.summary.get("outputs") or {}).get(CB_WEIGHTS_IN_RUN) if isinstance(run.summary.get("outputs"),
                                                                                    dict) else None
-    digest = _sha256(path)
+    digest = sha256_of(path)
     if isinstance(kept, dict) and kept.get("sha256") not in (None, digest):
         return NetworkWeights(network.name, [], path, None, f"{path} is not the file the run wrote (its SHA-256 "
                               "differs from summary.json's outputs)")
