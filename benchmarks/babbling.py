@@ -58,7 +58,8 @@ def setup(cfg: dict) -> tuple[Callable[[], BabblingTrainer], str]:
     seed = int(cfg["seed"])
     robot = build_robot(r)
     dt = float(r["control_period"])
-    ctx = ControllerContext(dt=dt, camera_delay=int(r["camera"]["delay"]), encoder_delay=int(r["encoder"]["delay"]),
+    ctx = ControllerContext(dt=dt, camera_delay=int(r["camera"]["delay_periods"]),
+                            encoder_delay=int(r["encoder"]["delay_periods"]),
                             target_generator=TargetGenerator(cfg["task"]["speed"]), seed=seed, robot=robot,
                             speed_limit=float(r["speed_limit"]), lag_time_constant=float(r["lag_time_constant"]),
                             robot_config=r)

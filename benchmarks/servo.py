@@ -44,7 +44,7 @@ CONTROLLERS = ("jacobian", "dm", "dm_cb")
 
 
 def overrides(controller: str, delay: int) -> list[str]:
-    return [f"controller={controller}", "task=radial", f"robot.camera.delay={delay}", "task.repetitions=1",
+    return [f"controller={controller}", "task=radial", f"robot.camera.delay_periods={delay}", "task.repetitions=1",
             "task.n_targets=2", "figures=false", "progress=false", "log_mcap=false"]
 
 
@@ -61,7 +61,7 @@ def run_once(cfg: dict[str, Any]) -> tuple[dict[str, Any], float, str]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5, help="timed runs per controller (median; >= 1)")
-    parser.add_argument("--delay", type=int, default=3, help="robot.camera.delay (control periods)")
+    parser.add_argument("--delay", type=int, default=3, help="robot.camera.delay_periods (control periods)")
     parser.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=CONTROLLERS)
     args = parser.parse_args(argv)
     load_plugins()  # registers dm and dm_cb, as the cerebellum-lab CLI does

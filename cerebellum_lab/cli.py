@@ -1,6 +1,6 @@
 """``cerebellum-lab``: run one experiment (or a Hydra sweep) from configs/ and leave a run folder.
 
-    cerebellum-lab task=radial controller=jacobian robot.camera.delay=3 seed=1
+    cerebellum-lab task=radial controller=jacobian robot.camera.delay_periods=3 seed=1
     cerebellum-lab -m seed=0,1 hydra/launcher=joblib
     cerebellum-lab -m experiment=classical_table
 

@@ -1,6 +1,6 @@
 """Statistics over seeds: one module for ``cerebellum-lab-paper --seeds N`` and for Hydra sweeps.
 
-A *record* is one job: its overrides (``{"robot.camera.delay": "4", "seed": "1", ...}``) and its
+A *record* is one job: its overrides (``{"robot.camera.delay_periods": "4", "seed": "1", ...}``) and its
 ``summary.json``. Records are grouped by their overrides less ``seed``; within a group every numeric
 metric of the summary (flattened to dotted names: ``trained_cb.mean_max_deviation_mm``,
 ``forward_model.trained.r2.x``, ``learning_effect.max_error_ratio``) gets n, mean, sd and a 95 %

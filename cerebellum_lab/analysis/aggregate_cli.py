@@ -3,11 +3,11 @@
 Reads every job's ``summary.json``, groups the jobs by their overrides less ``seed``, and writes
 ``aggregate.json`` into the sweep folder (n, mean, sd and 95 % t-interval of every metric per group, and
 the paired differences trained − untrained and with − without CB). It prints one table row per group and,
-with ``--x robot.camera.delay``, draws the headline metric against that swept key, one line per
+with ``--x robot.camera.delay_periods``, draws the headline metric against that swept key, one line per
 condition. Running it again replaces ``aggregate.json``: it is derived data. The same runs at the end
 of a sweep as the Hydra callback ``AggregateCallback`` (``configs/experiment/study/delay.yaml``).
 
-    cerebellum-lab-aggregate runs/multirun/2026-12-16_10-00-00-000000 --x robot.camera.delay
+    cerebellum-lab-aggregate runs/multirun/2026-12-16_10-00-00-000000 --x robot.camera.delay_periods
 """
 
 from __future__ import annotations

@@ -29,6 +29,21 @@ from cerebellum_lab.robot.planar_arm import PlanarArm
 
 @dataclass
 class RunSetup:
+    """Everything one closed-loop run is made of, built and checked before the first period.
+
+    Attributes:
+        dt: the control period (s).
+        robot: the arm's kinematics (FK, Jacobian, IK, limits), n joints.
+        plant: the joint-velocity drives (speed limit, first-order lag) that integrate the commands.
+        camera: the pinhole camera that reads the marker (noise and quantisation in pixels).
+        camera_delay: D, the camera's latency in control periods.
+        encoder_delay: the encoders' latency in control periods.
+        target_generator: TG, the reference velocity toward the current goal at the task's speed.
+        plan: the task's goals in order (``closed_loop.tasks``).
+        controller: what turns an observation into joint velocities.
+        margin: the workspace margin (rad) inside the joint limits that targets keep.
+    """
+
     dt: float
     robot: PlanarArm
     plant: VelocityJointPlant
@@ -96,7 +111,8 @@ def build_run(cfg: Mapping[str, Any], controller: Controller | None = None) -> R
     plan = build_plan(t, robot, seed, margin)
     tg = TargetGenerator(t["speed"])
     dt = float(r["control_period"])
-    ctx = ControllerContext(dt=dt, camera_delay=int(cam["delay"]), encoder_delay=int(r["encoder"]["delay"]),
+    ctx = ControllerContext(dt=dt, camera_delay=int(cam["delay_periods"]),
+                            encoder_delay=int(r["encoder"]["delay_periods"]),
                             target_generator=tg, seed=seed, robot=robot, speed_limit=float(r["speed_limit"]),
                             lag_time_constant=float(r["lag_time_constant"]), robot_config=r,
                             lesion=cfg.get("lesion"))
@@ -108,8 +124,9 @@ def build_run(cfg: Mapping[str, Any], controller: Controller | None = None) -> R
     if controller is None:
         controller = build_controller(c, ctx)
     else:  # a carried controller was built for a period, delay and speed: the new run must have them
-        for attr, value, key in (("dt", dt, "robot.control_period"), ("delay", ctx.camera_delay, "robot.camera.delay"),
-                                 ("speed", tg.speed, "task.speed")):
+        carried = (("dt", dt, "robot.control_period"), ("delay", ctx.camera_delay, "robot.camera.delay_periods"),
+                   ("speed", tg.speed, "task.speed"))
+        for attr, value, key in carried:
             if hasattr(controller, attr) and getattr(controller, attr) != value:
                 raise ConfigError(key, value, f"a controller carried over from an earlier phase was built for "
                                               f"{getattr(controller, attr)}; it cannot change between phases")

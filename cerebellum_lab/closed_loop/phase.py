@@ -7,7 +7,7 @@ to the next. Everything is validated and built before the first file is written.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from omegaconf import OmegaConf
 
@@ -17,9 +17,14 @@ from cerebellum_lab.closed_loop.summary import build_summary
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
 from cerebellum_lab.storage import run_dir as rd
 
+if TYPE_CHECKING:
+    from cerebellum_lab.closed_loop.build import RunSetup
+    from cerebellum_lab.closed_loop.loop import LoopResult
+    from cerebellum_lab.control.base import Controller
 
-def run_phase(plain: dict[str, Any], out: Path, controller: Any = None, setup: Any = None,
-              figures: bool | None = None) -> tuple[dict[str, Any], Any, Any]:
+
+def run_phase(plain: dict[str, Any], out: Path, controller: Controller | None = None, setup: RunSetup | None = None,
+              figures: bool | None = None) -> tuple[dict[str, Any], LoopResult, RunSetup]:
     """One closed-loop run of ``plain``'s task into ``out`` (config.yaml, log.mcap, summary.json, figure).
 
     ``controller`` carries a controller over from an earlier phase (keeping what it learnt); ``setup``
@@ -60,7 +65,7 @@ def _open_recorder(plain: dict[str, Any], out: Path, robot: Any) -> Any:
 
     plane_y = float(robot.plane_y)
     meta = {"task": plain["task"]["name"], "controller": plain["controller"]["name"],
-            "seed": plain["seed"], "camera_delay": plain["robot"]["camera"]["delay"],
+            "seed": plain["seed"], "camera_delay": plain["robot"]["camera"]["delay_periods"],
             "control_period_s": plain["robot"]["control_period"],
             "plane": f"poses in world coordinates; plane x = x_world, y = z_world, at y_world = {plane_y:.6g} m"}
     spikes = str((plain.get("recording") or {}).get("spikes", "json"))

@@ -110,8 +110,8 @@ def build_summary(cfg: Any, result: LoopResult, plan_meta: dict[str, Any], conto
         "cerebellum": cfg["controller"]["name"] == "dm_cb",  # figures draw with-CB paths green, as the paper
         "seed": int(cfg["seed"]),
         "lesion": lesion_label(cfg.get("lesion")),
-        "camera_delay": int(cfg["robot"]["camera"]["delay"]),
-        "encoder_delay": int(cfg["robot"]["encoder"]["delay"]),
+        "camera_delay": int(cfg["robot"]["camera"]["delay_periods"]),
+        "encoder_delay": int(cfg["robot"]["encoder"]["delay_periods"]),
         "control_period_s": float(cfg["robot"]["control_period"]),
         "speed_m_s": float(task["speed"]),
         "iterations": int(result.extra.get("iterations", len(result.t))),

@@ -21,6 +21,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from cerebellum_lab.config.help import SCHEMA_GROUP, register_helps
+from cerebellum_lab.config.renamed_keys import register_renamed_keys_resolver
 
 
 @dataclass
@@ -32,12 +33,14 @@ class CameraConfig:
     view_center: list[float] = MISSING
     noise_px: float = MISSING
     quantization_px: float = MISSING
-    delay: int = MISSING
+    delay_periods: int = MISSING  # camera latency D in control periods
+    delay: int | None = None      # the old name of delay_periods (config.renamed_keys)
 
 
 @dataclass
 class EncoderConfig:
-    delay: int = MISSING
+    delay_periods: int = MISSING  # encoder latency in control periods
+    delay: int | None = None      # the old name of delay_periods (config.renamed_keys)
 
 
 @dataclass
@@ -130,7 +133,8 @@ class JacobianControllerConfig(ControllerConfig):
 
 @dataclass
 class SmithControllerConfig(ControllerConfig):
-    delay: int = MISSING
+    delay_periods: int = MISSING  # the delay the predictor compensates, in control periods
+    delay: int | None = None      # the old name of delay_periods (config.renamed_keys)
 
 
 @dataclass
@@ -143,7 +147,8 @@ class CoarseControllerConfig(ControllerConfig):
 
 @dataclass
 class CoarseSmithControllerConfig(CoarseControllerConfig):
-    delay: int = MISSING
+    delay_periods: int = MISSING  # as SmithControllerConfig
+    delay: int | None = None      # the old name of delay_periods (config.renamed_keys)
 
 
 @dataclass
@@ -244,6 +249,7 @@ def register_schemas() -> None:
     """Store every schema, and the apps' help entries, in Hydra's ConfigStore (idempotent)."""
     from cerebellum_lab.network.spec import NetworkSpec
 
+    register_renamed_keys_resolver()
     cs = ConfigStore.instance()
     # configs/network/*.yaml start with `defaults: [/schema/network@_here_, _self_]`: typed at composition
     cs.store(group=SCHEMA_GROUP, name="network", node=NetworkSpec)

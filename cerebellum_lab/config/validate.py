@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.config.renamed_keys import given_as
 from cerebellum_lab.control import available_controllers
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot.models import ROBOT_MODELS, robot_model
@@ -111,15 +112,15 @@ def _validate_sensors(r: Mapping[str, Any]) -> None:
     _positive(cam, "robot.camera", "width", "height", "focal_px", "distance")
     _non_negative(cam, "robot.camera", "noise_px", "quantization_px")
     _pair(cam["view_center"], "robot.camera.view_center")
-    _delay(cam["delay"], "robot.camera.delay")
-    _delay(r["encoder"]["delay"], "robot.encoder.delay")
+    _delay(cam["delay_periods"], given_as(cam, "robot.camera", "delay_periods"))
+    _delay(r["encoder"]["delay_periods"], given_as(r["encoder"], "robot.encoder", "delay_periods"))
 
 
 def validate_controller(c: Mapping[str, Any]) -> None:
     if c["name"] not in available_controllers():
         raise ConfigError("controller.name", c["name"], f"unknown controller; choose one of {available_controllers()}")
-    if "delay" in c and c["delay"] is not None:
-        _delay(c["delay"], "controller.delay")
+    if c.get("delay_periods") is not None:
+        _delay(c["delay_periods"], given_as(c, "controller", "delay_periods"))
     if "rotation_amplitude_deg" in c:
         if not 0 <= c["rotation_amplitude_deg"] < 90:
             raise ConfigError("controller.rotation_amplitude_deg", c["rotation_amplitude_deg"],

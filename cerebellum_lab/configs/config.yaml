@@ -1,5 +1,5 @@
 # cerebellum-lab: one closed-loop experiment = robot + task + controller (+ optional experiment preset).
-# Run from the repository root:  cerebellum-lab task=radial controller=jacobian robot.camera.delay=3 seed=1
+# Run from the repository root:  cerebellum-lab task=radial controller=jacobian robot.camera.delay_periods=3 seed=1
 # Sweeps:                        cerebellum-lab -m seed=0,1 hydra/launcher=joblib
 defaults:
   - _self_

@@ -28,12 +28,15 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from cerebellum_lab.control.target_generator import TargetGenerator
 from cerebellum_lab.rng import named_rng as stable_rng
+
+if TYPE_CHECKING:
+    from cerebellum_lab.robot.planar_arm import PlanarArm
 
 
 class SpikeRaster(NamedTuple):
@@ -90,7 +93,8 @@ class Command:
 class ControllerContext:
     """Construction-time facts a controller may use.
 
-    ``robot`` is the true planar model (``cerebellum_lab.robot.PlanarUR3``): model-based baselines use it,
+    ``robot`` is the true planar model (a :class:`~cerebellum_lab.robot.planar_arm.PlanarArm`: the UR3 or
+    another arm of ``robot.models``): model-based baselines use it,
     learning controllers must not (they learn from the sensors).  ``camera_delay`` / ``encoder_delay`` are
     the nominal delays in periods; ``speed_limit`` (rad/s) and ``lag_time_constant`` (s) describe the
     joint drives, for baselines that model the plant. ``robot_config`` is the run's ``robot.*`` node:
@@ -103,7 +107,7 @@ class ControllerContext:
     encoder_delay: int
     target_generator: TargetGenerator
     seed: int
-    robot: Any = None
+    robot: PlanarArm | None = None
     speed_limit: float = float("inf")
     lag_time_constant: float = 0.0
     robot_config: Mapping[str, Any] | None = None

@@ -72,7 +72,24 @@ PREDICTIONS = ("issued", "previous")
 @dataclass(frozen=True)
 class SmithSettings:
     """How the Smith loop uses the cerebellum (``controller.smith`` in configs/controller/dm_cb.yaml,
-    where each value's reason is written). No field has a default: the YAML is the one source."""
+    where each value's reason is written). No field has a default: the YAML is the one source.
+
+    Attributes:
+        correction: how ẋ_ref − ẋ_pred corrects the DM's input: ``"integral"`` (ẋ_in += K·(ẋ_ref − ẋ_pred)
+            each period), ``"proportional"`` (ẋ_in = ẋ_ref + K·(ẋ_ref − ẋ_pred)) or ``"none"``.
+        gain: K of that correction (dimensionless; the integral form is stable for K < 2 cos φ).
+        position_prediction: the target generator sees x̂ = x_s + Δt·Σ(ẋ_cereb + e_pred) over the D commands
+            the camera has not yet seen (True), or the delayed reading x_s (False, the paper's diagram).
+        teach_with: ``"replay"`` teaches the CB with the state it predicted from, D + 1 periods ago;
+            ``"current"`` with the present state.
+        learning: whether the GC→PC synapses learn from the climbing fibres (False: a frozen cerebellum).
+        max_input_ratio: anti-windup bound, |ẋ_in| ≤ ratio·|ẋ_ref|.
+        e_pred_filter_periods: time constant (control periods) of a first-order filter on e_pred where it
+            enters ẋ_pred and x̂; 0 = unfiltered, the paper's equation.
+        use_e_pred: ẋ_pred = ẋ_cereb + e_pred (True, the paper) or ẋ_cereb alone (False, an ablation).
+        predict: ``"issued"``: the prediction is for the command being issued now (a provisional command,
+            its prediction, then the corrected command); ``"previous"``: the one made a period earlier.
+    """
 
     correction: str
     gain: float
@@ -82,7 +99,7 @@ class SmithSettings:
     max_input_ratio: float
     e_pred_filter_periods: float
     use_e_pred: bool
-    predict: str  # "issued": the prediction for the command being issued; "previous": for the last one
+    predict: str
 
 
 @dataclass

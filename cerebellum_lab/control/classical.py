@@ -171,7 +171,7 @@ class ClassicalController(Controller):
 
 
 def _smith(cfg: Mapping[str, Any], ctx: ControllerContext) -> SmithPredictor:
-    delay = cfg.get("delay")
+    delay = cfg.get("delay_periods")
     return SmithPredictor(ctx.robot, ctx.camera_delay if delay is None else int(delay), ctx.dt,
                           ctx.speed_limit, ctx.lag_time_constant, ctx.encoder_delay)
 

@@ -127,7 +127,7 @@ def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
     if r is None:
         return {}
     r = dict(r)
-    camera = {k: v for k, v in dict(r.get("camera", {})).items() if k != "delay"}
+    camera = {k: v for k, v in dict(r.get("camera", {})).items() if k not in ("delay_periods", "delay")}
     keep = ("control_period", "locked_posture_deg", "shoulder_range_deg", "elbow_range_deg", "speed_limit",
             "lag_time_constant")
     return {**{k: r.get(k) for k in keep}, "camera": camera}

@@ -310,7 +310,8 @@ def describe_run(run: RunFolder) -> str:
     s, c = run.summary, run.config
     task = s.get("task", (c.get("task") or {}).get("name", "?"))
     controller = s.get("controller", c["controller"].get("name", "?"))
-    delay = ((c.get("robot") or {}).get("camera") or {}).get("delay", "?")
+    camera = (c.get("robot") or {}).get("camera") or {}
+    delay = camera.get("delay_periods", camera.get("delay", "?"))  # `delay`: a run made before the rename
     return (f"cerebellum_lab closed-loop run: {task} task with controller {controller} (seed {c['seed']}, camera "
             f"delay {delay} control periods), simulated spiking networks "
             f"({', '.join(n.name for n in run.networks) or 'none'}); run folder {run.name}")

@@ -1,7 +1,7 @@
 """Memory and time a config implies, estimated up front and held against explicit limits.
 
 A config that cannot fit is refused in one line naming the key that makes it big, before any array
-is allocated: ``robot.camera.delay=1000000000`` or a GC assembly of 10⁹ neurons used to run until
+is allocated: ``robot.camera.delay_periods=1000000000`` or a GC assembly of 10⁹ neurons used to run until
 the machine killed them. The limits are config values (``limits.memory_gb``, ``limits.max_hours``):
 the memory defaults to this machine's physical memory, so every real workload of the project — a
 cerebellum of 3·10⁵ granule cells on a 24-GB machine — is admitted, and a user who means it raises

@@ -40,8 +40,8 @@ def babbling_context(plain: dict[str, Any]) -> ControllerContext:
     r = plain["robot"]
     validate_robot(r)
     robot = build_robot(r)
-    return ControllerContext(dt=float(r["control_period"]), camera_delay=int(r["camera"]["delay"]),
-                             encoder_delay=int(r["encoder"]["delay"]), target_generator=TargetGenerator(1.0),
+    return ControllerContext(dt=float(r["control_period"]), camera_delay=int(r["camera"]["delay_periods"]),
+                             encoder_delay=int(r["encoder"]["delay_periods"]), target_generator=TargetGenerator(1.0),
                              seed=int(plain["seed"]), robot=robot, speed_limit=float(r["speed_limit"]),
                              lag_time_constant=float(r["lag_time_constant"]), robot_config=r)
 

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.closed_loop.build import build_camera, build_plan
+from cerebellum_lab.config.renamed_keys import check_renamed_keys, given_as
 from cerebellum_lab.config.validate import (
     check_camera_view,
     check_numbers_finite,
@@ -97,14 +98,14 @@ def add_servo(plain: Mapping[str, Any], fp: Footprint) -> None:
     dt = float(r["control_period"])
     periods = goals * (float(t["timeout_s"]) / dt + 1.0)
     fp.add_memory(key, value, goals * BYTES_PER_GOAL + periods * BYTES_PER_PERIOD, f"{goals:.3g} goals")
-    fp.add_memory("robot.camera.delay", r["camera"]["delay"], (float(r["camera"]["delay"]) + 1) *
-                  BYTES_PER_DELAY_PERIOD, "the camera's delay line")
-    fp.add_memory("robot.encoder.delay", r["encoder"]["delay"], (float(r["encoder"]["delay"]) + 1) *
-                  BYTES_PER_DELAY_PERIOD, "the encoders' delay line")
-    delay = plain["controller"].get("delay")
+    for part, prefix, what in ((r["camera"], "robot.camera", "the camera's delay line"),
+                               (r["encoder"], "robot.encoder", "the encoders' delay line")):
+        fp.add_memory(given_as(part, prefix, "delay_periods"), part["delay_periods"],
+                      (float(part["delay_periods"]) + 1) * BYTES_PER_DELAY_PERIOD, what)
+    delay = plain["controller"].get("delay_periods")
     if isinstance(delay, int) and not isinstance(delay, bool):  # a Smith predictor's model delay line
-        fp.add_memory("controller.delay", delay, (float(delay) + 1) * 3 * BYTES_PER_DELAY_PERIOD,
-                      "the Smith predictor's delay lines")
+        fp.add_memory(given_as(plain["controller"], "controller", "delay_periods"), delay,
+                      (float(delay) + 1) * 3 * BYTES_PER_DELAY_PERIOD, "the Smith predictor's delay lines")
     paper = plain.get("paper") or {}
     if plain.get("job") == "paper":  # the training phases come on top of the measured ones
         training = {"random_reach": ("paper.training_iterations", paper.get("training_iterations", 0), 1.0),
@@ -219,6 +220,7 @@ def check_lesion(plain: Mapping[str, Any]) -> None:
 def check_job(plain: Mapping[str, Any]) -> None:
     """Refuse (BadInputError naming the key) anything in ``plain`` that the job would fail on."""
     check_numbers_finite(plain)
+    check_renamed_keys(plain)
     validate_seed(plain.get("seed"))
     check_switches(plain)
     check_recording(plain)

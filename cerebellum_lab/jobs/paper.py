@@ -225,7 +225,7 @@ def _baseline(plain: dict[str, Any], paper: dict[str, Any], name: str) -> dict[s
     config = _held_out(plain, paper, learning=False)
     config["controller"] = {"name": name}
     if name == "smith":
-        config["controller"]["delay"] = int(plain["robot"]["camera"]["delay"])
+        config["controller"]["delay_periods"] = int(plain["robot"]["camera"]["delay_periods"])
     return config
 
 
@@ -468,7 +468,7 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         "task": plain["task"]["name"],
         "controller": "dm_cb",
         "seed": int(plain["seed"]),
-        "camera_delay": int(plain["robot"]["camera"]["delay"]),
+        "camera_delay": int(plain["robot"]["camera"]["delay_periods"]),
         "without_cb": _metrics(without),
         "with_cb": with_metrics,
         "untrained_cb": _metrics(untrained),

@@ -1,7 +1,7 @@
 """``cerebellum-lab-paper``: the paper's three experiments and the report, in one command.
 
     cerebellum-lab-paper                         # defaults: seed 0, camera delay 2, 2 parallel jobs
-    cerebellum-lab-paper seed=1 robot.camera.delay=3 --jobs 1
+    cerebellum-lab-paper seed=1 robot.camera.delay_periods=3 --jobs 1
     cerebellum-lab-paper --seeds 5               # seeds 0 … 4: every number as mean ± 95 % CI
 
 Every argument that is not an option is a Hydra override given to all three experiments. The DM is

@@ -22,6 +22,14 @@ _R_CW = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
 
 
 class PinholeCamera:
+    """The camera that reads the marker: world point → pixel (with noise and quantisation) → plane point.
+
+    ``width``/``height`` (px) and ``focal_px`` (px) are the intrinsics, the principal point at the image
+    centre; ``distance`` (m) from the marker plane ``y = plane_y``, the optical axis through
+    ``view_center`` (plane coordinates, m). ``noise_px`` is the Gaussian std of the detected centroid and
+    ``quantization_px`` the grid it is reported on; ``rng`` draws the noise (seeded by the run).
+    """
+
     def __init__(self, width: int, height: int, focal_px: float, distance: float,
                  view_center: Sequence[float], plane_y: float, noise_px: float, quantization_px: float,
                  rng: np.random.Generator):

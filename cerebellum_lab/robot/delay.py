@@ -13,6 +13,9 @@ import numpy as np
 
 
 class DelayLine:
+    """A sensor's latency of ``delay`` whole control periods: ``push`` gives what was pushed ``delay``
+    calls ago (the primed value until the line has filled), so a reading is as old as the hardware's."""
+
     def __init__(self, delay: int, initial: np.ndarray):
         if int(delay) != delay or delay < 0:
             raise ValueError(f"delay must be a non-negative integer number of periods, got {delay!r}")

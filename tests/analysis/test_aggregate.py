@@ -53,10 +53,11 @@ def _summary(untrained: float, trained: float) -> dict:
 
 
 def test_groups_ignore_the_seed_and_pair_conditions_within_a_seed() -> None:
-    records = [({"robot.camera.delay": "4", "seed": str(s)}, _summary(10.0 + s, 5.0 + s)) for s in range(3)]
-    records += [({"robot.camera.delay": "0", "seed": "0"}, _summary(4.0, 4.0))]
+    records = [({"robot.camera.delay_periods": "4", "seed": str(s)}, _summary(10.0 + s, 5.0 + s)) for s in range(3)]
+    records += [({"robot.camera.delay_periods": "0", "seed": "0"}, _summary(4.0, 4.0))]
     result = aggregate(records)
-    assert [g["overrides"] for g in result["groups"]] == [{"robot.camera.delay": "0"}, {"robot.camera.delay": "4"}]
+    assert [g["overrides"] for g in result["groups"]] == [{"robot.camera.delay_periods": "0"},
+                                                          {"robot.camera.delay_periods": "4"}]
     delayed = result["groups"][1]
     assert delayed["n"] == 3 and delayed["seeds"] == ["0", "1", "2"]
     assert delayed["metrics"]["trained_cb.max_error_mm"]["mean"] == 6.0
@@ -65,7 +66,7 @@ def test_groups_ignore_the_seed_and_pair_conditions_within_a_seed() -> None:
     assert paired["mean"] == -5.0 and paired["sd"] == 0.0 and paired["ci95"] == [-5.0, -5.0]
     assert "phases.with_cb.wall_s" not in delayed["metrics"]  # bookkeeping is not a metric
     assert "trained − untrained (paired) | −5.00 [−5.00, −5.00]" in seed_table(result)
-    rows = study_table(result, "robot.camera.delay").splitlines()
+    rows = study_table(result, "robot.camera.delay_periods").splitlines()
     assert rows[2].startswith("|  | 0 | 1 | 8.0 | 4.0 | 4.0 | 3.0 |")  # D = 0 first, one seed: no interval
     assert "| 4 | 3 | 8.0" in rows[3] and "6.0 [" in rows[3]
 
@@ -74,14 +75,14 @@ def test_a_sweep_folder_is_aggregated_and_re_aggregated(tmp_path) -> None:
     for job, seed in enumerate((0, 1)):
         folder = tmp_path / f"{job}_radial"
         (folder / ".hydra").mkdir(parents=True)
-        (folder / ".hydra" / "overrides.yaml").write_text(f"- robot.camera.delay=2\n- seed={seed}\n")
+        (folder / ".hydra" / "overrides.yaml").write_text(f"- robot.camera.delay_periods=2\n- seed={seed}\n")
         (folder / "summary.json").write_text(json.dumps(_summary(9.0, 6.0 + seed)))
     (tmp_path / "2_unfinished" / ".hydra").mkdir(parents=True)  # a job without a summary is left out
-    path = aggregate_sweep(tmp_path, figure_x="robot.camera.delay")
+    path = aggregate_sweep(tmp_path, figure_x="robot.camera.delay_periods")
     result = json.loads(path.read_text())
     assert result["groups"][0]["n"] == 2
     assert result["groups"][0]["metrics"]["trained_cb.max_error_mm"]["mean"] == 6.5
-    assert (tmp_path / "aggregate_robot_camera_delay.png").stat().st_size > 10_000
+    assert (tmp_path / "aggregate_robot_camera_delay_periods.png").stat().st_size > 10_000
     (tmp_path / "0_radial" / "summary.json").write_text(json.dumps(_summary(9.0, 1.0)))
     again = json.loads(aggregate_sweep(tmp_path).read_text())  # derived data: replaced, not appended
     assert again["groups"][0]["metrics"]["trained_cb.max_error_mm"]["mean"] == 4.0
@@ -95,15 +96,15 @@ def test_the_aggregate_command_groups_a_sweep_by_its_overrides_less_seed(tmp_pat
     for job, (delay, seed, value) in enumerate([(0, 0, 1.0), (0, 1, 3.0), (2, 0, 5.0), (2, 1, 7.0)]):
         folder = tmp_path / f"{job}_radial_jacobian_seed{seed}"
         (folder / ".hydra").mkdir(parents=True)
-        (folder / ".hydra" / "overrides.yaml").write_text(f"- robot.camera.delay={delay}\n- seed={seed}\n")
+        (folder / ".hydra" / "overrides.yaml").write_text(f"- robot.camera.delay_periods={delay}\n- seed={seed}\n")
         (folder / "summary.json").write_text(json.dumps({"seed": seed, "mean_max_deviation_mm": value}))
-    assert main([str(tmp_path), "--x", "robot.camera.delay"]) == 0
+    assert main([str(tmp_path), "--x", "robot.camera.delay_periods"]) == 0
     result = json.loads((tmp_path / "aggregate.json").read_text())
-    means = {g["overrides"]["robot.camera.delay"]: g["metrics"]["mean_max_deviation_mm"]["mean"]
+    means = {g["overrides"]["robot.camera.delay_periods"]: g["metrics"]["mean_max_deviation_mm"]["mean"]
              for g in result["groups"]}
     assert means == {"0": 2.0, "2": 6.0} and all(g["n"] == 2 for g in result["groups"])
-    assert (tmp_path / "aggregate_robot_camera_delay.png").is_file()
-    assert "robot.camera.delay=2 | 2 | 6.00" in capsys.readouterr().out
+    assert (tmp_path / "aggregate_robot_camera_delay_periods.png").is_file()
+    assert "robot.camera.delay_periods=2 | 2 | 6.00" in capsys.readouterr().out
     first = (tmp_path / "aggregate.json").read_text()
     assert main([str(tmp_path)]) == 0 and json.loads((tmp_path / "aggregate.json").read_text())["groups"] == json.loads(
         first)["groups"]  # derived data: a second run replaces it with the same

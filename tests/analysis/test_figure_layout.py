@@ -115,9 +115,9 @@ def test_the_aggregate_figure_fits(small_random_reach_run: Path, small_paper_run
     records = []
     for run in (small_random_reach_run, small_paper_run, small_contour_run):
         summary = read_summary(run)
-        overrides = {"task": summary["task"], "robot.camera.delay": str(summary["camera_delay"]), "seed": "0"}
+        overrides = {"task": summary["task"], "robot.camera.delay_periods": str(summary["camera_delay"]), "seed": "0"}
         records.append((overrides, summary))
-    fig = af.plot_conditions_against(aggregate(records), "robot.camera.delay")
+    fig = af.plot_conditions_against(aggregate(records), "robot.camera.delay_periods")
     assert len([ax for ax in fig.axes if ax.get_visible()]) == 3  # one panel per task
     assert layout_problems(fig, af.DPI) == []
 

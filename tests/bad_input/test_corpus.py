@@ -1,20 +1,21 @@
 """The bad-input corpus (cases.yaml): each case refused in one line, exit 2, nothing on disk changed.
 
-Every case runs its real console script in a fresh empty folder (its working directory), after the
-files it needs are made there. The folder's contents — every path and every file's SHA-256 — are
-taken before and after: a refusal must not write, change or remove anything, nor leave a run
-folder. The cases run in parallel (a few processes at a time) once per session; each test checks one.
+Every case runs its console script's entry point in a process of its own, in a fresh empty folder (its
+working directory), after the files it needs are made there. The folder's contents — every path and
+every file's SHA-256 — are taken before and after: a refusal must not write, change or remove anything,
+nor leave a run folder. The cases run once per session, a few processes at a time, each forked from one
+process that imported the entry points once (``forked_commands.py``: the imports cost more than a
+refusal); each test checks one.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
-import resource
 import shutil
 import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,9 +23,9 @@ import pytest
 import yaml
 
 from tests.bad_input.makers import MAKERS
+from tests.conftest import REPO_ROOT
 
 CASES = yaml.safe_load((Path(__file__).with_name("cases.yaml")).read_text(encoding="utf-8"))
-BIN = Path(sys.executable).parent
 #: Memory a refusal may take: a regression that starts allocating fails the case, not the machine.
 MEMORY_LIMIT_BYTES = 6 * 2**30
 
@@ -48,11 +49,8 @@ def _tree(folder: Path) -> dict[str, str]:
     return listing
 
 
-def _limit_memory() -> None:
-    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT_BYTES, MEMORY_LIMIT_BYTES))
-
-
-def _run_case(case: dict, root: Path) -> Outcome:
+def _prepare_case(case: dict, root: Path) -> dict:
+    """Make the case's folder and files; the job ``forked_commands`` runs, with the tree taken before."""
     folder = root / case["id"]
     folder.mkdir()
     made = {name: MAKERS[maker](folder) for name, maker in (case.get("make") or {}).items()}
@@ -62,24 +60,34 @@ def _run_case(case: dict, root: Path) -> Outcome:
             text = text.replace("{" + name + "}", str(path.relative_to(folder)))
         return text
 
-    args = [fill(str(a)) for a in case["args"]]
-    before = _tree(folder)
-    env = {**os.environ, "HYDRA_FULL_ERROR": "1", "PYTHONWARNINGS": "ignore", "NUMBA_NUM_THREADS": "1"}
-    env.pop("PYTEST_CURRENT_TEST", None)
-    done = subprocess.run([str(BIN / case["prog"]), *args], cwd=folder, capture_output=True, text=True, timeout=300,
-                          env=env, preexec_fn=_limit_memory)
-    return Outcome(done.returncode, done.stdout, done.stderr, before, _tree(folder), fill(str(case["key"])))
+    logs = root / "_logs"
+    return {"id": case["id"], "prog": case["prog"], "args": [fill(str(a)) for a in case["args"]],
+            "cwd": str(folder), "stdout": str(logs / f"{case['id']}.out"), "stderr": str(logs / f"{case['id']}.err"),
+            "memory_limit_bytes": MEMORY_LIMIT_BYTES, "timeout_s": 300,
+            "env": {"HYDRA_FULL_ERROR": "1", "PYTHONWARNINGS": "ignore"},
+            "before": _tree(folder), "key": fill(str(case["key"]))}
 
 
 @pytest.fixture(scope="session")
 def outcomes(tmp_path_factory) -> dict[str, Outcome]:
     root = tmp_path_factory.mktemp("bad_input")
-    # checkpoints are made here once, before the parallel runs (the makers cache the DM's arrays)
+    (root / "_logs").mkdir()
+    # checkpoints are made here once, before the cases run (the makers cache the DM's arrays)
     MAKERS["dm_checkpoint"](tmp_path_factory.mktemp("warm"))
-    workers = max(2, min(4, (os.cpu_count() or 2) + 1))
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        futures = {case["id"]: pool.submit(_run_case, case, root) for case in CASES}
-        results = {name: future.result() for name, future in futures.items()}
+    jobs = [_prepare_case(case, root) for case in CASES]
+    spec_file = root / "_logs" / "jobs.json"
+    spec_file.write_text(json.dumps({"jobs": jobs, "workers": max(2, min(4, (os.cpu_count() or 2) + 1))}),
+                         encoding="utf-8")
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1", "PYTHONWARNINGS": "ignore"}
+    env.pop("PYTEST_CURRENT_TEST", None)
+    done = subprocess.run([sys.executable, "-m", "tests.bad_input.forked_commands", str(spec_file)], cwd=REPO_ROOT,
+                          env=env, capture_output=True, text=True, timeout=3600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    results = {}
+    for job in json.loads(spec_file.read_text(encoding="utf-8"))["jobs"]:
+        results[job["id"]] = Outcome(job["returncode"], Path(job["stdout"]).read_text(encoding="utf-8"),
+                                     Path(job["stderr"]).read_text(encoding="utf-8"), job["before"],
+                                     _tree(Path(job["cwd"])), job["key"])
     shutil.rmtree(root, ignore_errors=True)
     return results
 

@@ -17,7 +17,7 @@ def contour_runs(make_cfg, tmp_path_factory) -> list[dict]:
     out = tmp_path_factory.mktemp("contour")
     summaries = []
     for seed in SEEDS:
-        cfg = make_cfg("experiment=paper/contour", "robot.camera.delay=4", "task.n_points=40",
+        cfg = make_cfg("experiment=paper/contour", "robot.camera.delay_periods=4", "task.n_points=40",
                        "paper.training_laps=2", "paper.probe.n_states=20", "log_mcap=false", f"seed={seed}",
                        f"controller.dm.cache_dir={cache}")
         summaries.append(run_paper_experiment(cfg, out / f"seed_{seed}"))

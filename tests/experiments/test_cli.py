@@ -19,7 +19,7 @@ def cli(args, cwd, timeout=120):
 
 
 def test_single_run_writes_one_run_folder(tmp_path):
-    p = cli([*TINY, "controller=jacobian", "robot.camera.delay=3", "seed=1"], tmp_path)
+    p = cli([*TINY, "controller=jacobian", "robot.camera.delay_periods=3", "seed=1"], tmp_path)
     assert p.returncode == 0, p.stderr
     runs = list((tmp_path / "runs" / "radial" / "jacobian").iterdir())
     assert len(runs) == 1
@@ -45,7 +45,7 @@ def test_single_run_writes_one_run_folder(tmp_path):
     ("args", "needle"),
     [
         (["task=foo"], "task=foo"),
-        (["robot.camera.delay=-1"], "robot.camera.delay"),
+        (["robot.camera.delay_periods=-1"], "robot.camera.delay_periods"),
         (["task.center=[0.9,0.9]"], "task.center"),
         (["task.repetitons=2"], "task.repetitons"),
         (["controller=nope"], "controller=nope"),

@@ -22,9 +22,9 @@ def run(make_cfg, tmp_path, *overrides):
 def radial_results(tmp_path_factory, make_cfg):
     """jacobian D=0, jacobian D=5 and smith D=5 on the 8 radial targets, once for the module."""
     out = {}
-    for name, ov in {"jac0": ["controller=jacobian", "robot.camera.delay=0"],
-                     "jac5": ["controller=jacobian", "robot.camera.delay=5"],
-                     "smith5": ["controller=smith", "robot.camera.delay=5"]}.items():
+    for name, ov in {"jac0": ["controller=jacobian", "robot.camera.delay_periods=0"],
+                     "jac5": ["controller=jacobian", "robot.camera.delay_periods=5"],
+                     "smith5": ["controller=smith", "robot.camera.delay_periods=5"]}.items():
         cfg = make_cfg("log_mcap=false", *SHORT_RADIAL, *ov)
         out[name] = run_experiment(cfg, tmp_path_factory.mktemp(name))
     return out

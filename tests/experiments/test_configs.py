@@ -24,7 +24,7 @@ def test_experiment_presets_compose(make_cfg, experiment):
 
 
 def test_smith_delay_follows_the_camera_delay(make_cfg):
-    assert make_cfg("controller=smith", "robot.camera.delay=4")["controller"]["delay"] == 4
+    assert make_cfg("controller=smith", "robot.camera.delay_periods=4")["controller"]["delay_periods"] == 4
 
 
 def test_misspelled_key_is_rejected_by_the_schema(make_cfg):
@@ -35,8 +35,8 @@ def test_misspelled_key_is_rejected_by_the_schema(make_cfg):
 @pytest.mark.parametrize(
     ("overrides", "key"),
     [
-        (["robot.camera.delay=-1"], "robot.camera.delay"),
-        (["robot.encoder.delay=-2"], "robot.encoder.delay"),
+        (["robot.camera.delay_periods=-1"], "robot.camera.delay_periods"),
+        (["robot.encoder.delay_periods=-2"], "robot.encoder.delay_periods"),
         (["task.center=[0.9,0.9]"], "task.center"),
         (["task=contour", "task.center=[0.1,0.5]"], "task.center"),
         (["task=random", "task.start=[0.0,0.0]"], "task.start"),

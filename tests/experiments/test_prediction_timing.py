@@ -10,7 +10,7 @@ from cerebellum_lab.closed_loop.loop import run_loop
 
 def _path(make_cfg, cache, *overrides: str) -> np.ndarray:
     cfg = make_cfg("task=radial", "controller=dm_cb", "task.n_targets=2", "task.repetitions=2",
-                   "robot.camera.delay=0", f"controller.dm.cache_dir={cache}", *overrides)
+                   "robot.camera.delay_periods=0", f"controller.dm.cache_dir={cache}", *overrides)
     return run_loop(build_run(cfg)).x_true
 
 

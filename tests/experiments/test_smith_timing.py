@@ -43,8 +43,9 @@ class PerfectForwardModel:
 def e_pred_max(make_cfg, delay: int, shift: int = 0, predict: str = "issued") -> float:
     # the contour: its direction turns all the time, so a reading paired with a neighbouring period's
     # prediction differs from it (on a straight reach at constant speed consecutive periods are alike)
-    cfg = make_cfg("task=contour", "controller=jacobian", f"robot.camera.delay={delay}", "robot.camera.noise_px=0",
-                   "robot.camera.quantization_px=0", "robot.lag_time_constant=0", "task.n_points=20")
+    cfg = make_cfg("task=contour", "controller=jacobian", f"robot.camera.delay_periods={delay}",
+                   "robot.camera.noise_px=0", "robot.camera.quantization_px=0", "robot.lag_time_constant=0",
+                   "task.n_points=20")
     setup = build_run(cfg)
     ctx = ControllerContext(dt=setup.dt, camera_delay=delay + shift, encoder_delay=0,
                             target_generator=setup.target_generator, seed=0, robot=setup.robot)

@@ -20,7 +20,7 @@ load_plugins()
 EXE = shutil.which("cerebellum-lab", path=str(Path(sys.executable).parent)) or "cerebellum-lab"
 SMALL_DM = ["controller.babbling.iterations=3000", "controller.babbling.checkpoint_every=1000"]
 RADIAL = ["task=radial", "task.n_targets=2", "task.repetitions=2", "figures=false", "progress=false"]
-DELAYED = [*RADIAL, "robot.camera.delay=2"]
+DELAYED = [*RADIAL, "robot.camera.delay_periods=2"]
 
 
 def cli(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
@@ -142,7 +142,7 @@ def test_dm_babbling_job_grades_and_saves(make_cfg, tmp_path) -> None:
 def test_sweep_of_a_spiking_controller_with_joblib(dm_runs) -> None:
     # joblib workers never import the CLI's plugin list: the registry must load the spiking controllers itself
     p = cli(["-m", "controller=dm", *SMALL_DM, *RADIAL, "task.n_targets=1", "task.repetitions=1",
-             "robot.camera.delay=0,1", "hydra/launcher=joblib"], dm_runs["cwd"])
+             "robot.camera.delay_periods=0,1", "hydra/launcher=joblib"], dm_runs["cwd"])
     assert p.returncode == 0, p.stderr[-2000:]
     summaries = [json.loads(f.read_text()) for f in dm_runs["cwd"].glob("runs/multirun/*/*/summary.json")]
     assert sorted(s["camera_delay"] for s in summaries) == [0, 1]

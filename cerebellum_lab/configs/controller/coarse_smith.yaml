@@ -8,4 +8,5 @@ rotation_amplitude_deg: 25.0   # as controller/coarse.yaml
 gain_amplitude: 0.3            # as controller/coarse.yaml
 n_modes: 4                     # as controller/coarse.yaml
 max_wavenumber: 2              # as controller/coarse.yaml
-delay: ${robot.camera.delay}   # as controller/smith.yaml
+delay_periods: ${renamed_from:delay,${robot.camera.delay_periods}}   # as controller/smith.yaml
+delay: null                    # the old name of delay_periods

@@ -5,5 +5,6 @@ defaults:
   - _self_
 
 name: smith
-delay: ${robot.camera.delay}   # periods the predictor compensates; follows the camera delay (override to study a
-                               # mismatched predictor)
+delay_periods: ${renamed_from:delay,${robot.camera.delay_periods}}   # control periods the predictor
+                               # compensates; follows the camera delay (override to study a mismatched predictor)
+delay: null                    # the old name of delay_periods

@@ -12,6 +12,6 @@ hydra:
     params:
       task: radial,random,contour
       controller: jacobian,smith,coarse
-      robot.camera.delay: 0,3
+      robot.camera.delay_periods: 0,3
   launcher:
     n_jobs: 2               # the lab machine has 2 cores

@@ -12,6 +12,6 @@ hydra:
   sweeper:
     params:
       controller: jacobian,smith
-      robot.camera.delay: 0,1,2,3,5,8
+      robot.camera.delay_periods: 0,1,2,3,5,8
   launcher:
     n_jobs: 2

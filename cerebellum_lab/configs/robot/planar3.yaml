@@ -28,6 +28,8 @@ camera:
   view_center: [0.245, 0.1]         # m, the centre of the workspace's bounding box (0.40 m x 0.63 m)
   noise_px: 0.2
   quantization_px: 0.1
-  delay: 0
+  delay_periods: ${renamed_from:delay,0}   # as robot/ur3.yaml
+  delay: null
 encoder:
-  delay: 0
+  delay_periods: ${renamed_from:delay,0}
+  delay: null

@@ -31,7 +31,10 @@ camera:
   view_center: [0.266, 0.293]   # plane point on the optical axis: the centre of the workspace's bounding box
   noise_px: 0.2             # px, Gaussian std of the marker centroid (colour-blob trackers: 0.1-0.3 px) ~0.14 mm
   quantization_px: 0.1      # px; the tracker reports centroids on a 0.1 px grid (sub-pixel blob centroid)
-  delay: 0                  # control periods of camera latency D (0.08 s each); the Smith predictor's target.
-                            # Sweep it: robot.camera.delay=0,1,2,3,5
+  delay_periods: ${renamed_from:delay,0}   # camera latency D in control periods (0.08 s each), 0 unless
+                            # given; the Smith predictor's target. Sweep it: robot.camera.delay_periods=0,1,2,3,5
+  delay: null               # the old name of delay_periods, still accepted (robot.camera.delay_periods=2)
 encoder:
-  delay: 0                  # control periods of encoder latency; UR encoders arrive within one 8 ms robot cycle
+  delay_periods: ${renamed_from:delay,0}   # encoder latency in control periods; UR encoders arrive within one
+                            # 8 ms robot cycle, far below one 80-ms period
+  delay: null               # the old name of delay_periods

@@ -25,4 +25,4 @@ paper:
   training_laps: 4
 robot:
   camera:
-    delay: 2                # as in paper/random_reach (the paper gives no D)
+    delay_periods: ${renamed_from:delay,2}   # as in paper/random_reach (the paper gives no D)

@@ -25,4 +25,4 @@ paper:
   snapshots: [4, 8]         # the paper's panels (b) and (c); (a) is the DM alone
 robot:
   camera:
-    delay: 2                # as in paper/random_reach (the paper gives no D)
+    delay_periods: ${renamed_from:delay,2}   # as in paper/random_reach (the paper gives no D)

@@ -27,8 +27,8 @@ robot:
   camera:
     # The paper does not give its dead time D ("the delay in sensor readings and the time needed for the
     # robot to take action"). 2 periods = 160 ms: a 30-fps camera with marker tracking and the robot's
-    # command latency. Sweep it: robot.camera.delay=0,1,2,3,5
-    delay: 2
+    # command latency. Sweep it: robot.camera.delay_periods=0,1,2,3,5
+    delay_periods: ${renamed_from:delay,2}   # 2 unless the old name robot.camera.delay is given (config/renamed_keys.py)
 task:
   n_targets: 10             # the paper's figure shows a handful of random reaches; 10 give a mean ± sd
   # Targets within 15 cm of the centre shared with the radial star and the contour. Above y ≈ 0.38 m

@@ -5,10 +5,10 @@
 # and the trained-then-frozen CB and the two classical baselines (the ideal Jacobian without a
 # predictor, and the Smith predictor on the true model: the upper bound). When the sweep ends the
 # aggregate callback writes aggregate.json (mean, sd, 95 % t-interval per group, paired trained −
-# untrained) and aggregate_robot_camera_delay.png (deviation / contour error vs D, one line per
+# untrained) and aggregate_robot_camera_delay_periods.png (deviation / contour error vs D, one line per
 # condition) into the sweep folder.
 #   cerebellum-lab -m experiment=study/delay
-#   cerebellum-lab -m experiment=study/delay task.speed=0.02 robot.camera.delay=0,2,4,8   # a smaller grid
+#   cerebellum-lab -m experiment=study/delay task.speed=0.02 robot.camera.delay_periods=0,2,4,8   # a smaller grid
 # (a sweep value given on the command line replaces the one below). Jobs run two at a time on joblib;
 # hydra.launcher.n_jobs sets how many.
 defaults:
@@ -36,7 +36,7 @@ hydra:
   sweeper:
     params:
       task: radial,contour
-      robot.camera.delay: 0,1,2,4,6,8
+      robot.camera.delay_periods: 0,1,2,4,6,8
       task.speed: 0.005,0.01,0.02
       seed: 0,1,2
   launcher:
@@ -44,4 +44,4 @@ hydra:
   callbacks:
     aggregate:
       _target_: cerebellum_lab.analysis.aggregate.AggregateCallback
-      figure_x: robot.camera.delay
+      figure_x: robot.camera.delay_periods

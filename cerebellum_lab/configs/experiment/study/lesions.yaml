@@ -20,7 +20,7 @@ progress: false
 log_mcap: false
 robot:
   camera:
-    delay: 8
+    delay_periods: ${renamed_from:delay,8}
 task:
   speed: 0.02
 paper:
