@@ -21,6 +21,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from cerebellum_lab.closed_loop.summary import describe
+from cerebellum_lab.closed_loop.task_registry import load_task_plugins
 from cerebellum_lab.config.help import group_options, register_helps
 from cerebellum_lab.config.schema import register_schemas
 from cerebellum_lab.console import report
@@ -39,6 +40,7 @@ PROG = "cerebellum-lab"
 
 register_schemas()
 load_plugins()
+load_task_plugins()  # an installed package's tasks (and their schemas) before any config is composed
 
 
 def check_group_overrides(argv: list[str]) -> str | None:

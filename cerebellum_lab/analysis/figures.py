@@ -26,8 +26,11 @@ from matplotlib.figure import Figure
 from matplotlib.transforms import Bbox, blended_transform_factory
 from numpy.typing import ArrayLike
 
+from cerebellum_lab.contour import contour_error, dense_curve
+from cerebellum_lab.errors import FileFormatError
 from cerebellum_lab.recording import read_run
 from cerebellum_lab.signal_filters import first_order_filter
+from cerebellum_lab.storage.run_dir import CONFIG
 
 #: The paper's colours: red without, green with the cerebellum.
 COLOR_WITHOUT_CB = "tab:red"
@@ -244,20 +247,30 @@ def plot_star_series(
 # --- contour ------------------------------------------------------------------------------------
 
 
-def distance_to_closed_polyline(points: ArrayLike, polyline: ArrayLike) -> np.ndarray:
-    """Distance of each point [K, 2] to the closed polyline [M, 2] (same units).
+def contour_reference(summary: Mapping[str, Any], run_dir: str | Path) -> tuple[list[float], float]:
+    """The ∞ curve (centre [m], R [m]) a contour run's error was measured to: the summary records it
+    (``contour_center``, ``contour_radius``); a summary written before it did is read with the run's
+    own ``config.yaml`` (``task.center``, ``task.radius``), which every run folder keeps."""
+    if "contour_center" in summary and "contour_radius" in summary:
+        return [float(x) for x in summary["contour_center"]], float(summary["contour_radius"])
+    import yaml
 
-    The paper's contour error: distance from the end-effector to the closest point on the contour.
-    Used here only to draw :func:`plot_run`'s error panel; the experiment metrics own the numbers.
-    """
-    p = np.asarray(points, dtype=float)[:, None, :2]
-    a = np.asarray(polyline, dtype=float)[:, :2]
-    b = np.roll(a, -1, axis=0)
-    ab = b - a
-    len2 = np.maximum((ab**2).sum(axis=1), 1e-300)
-    u = np.clip(((p - a) * ab).sum(axis=2) / len2, 0.0, 1.0)
-    closest = a + u[..., None] * ab
-    return np.sqrt(((p - closest) ** 2).sum(axis=2)).min(axis=1)
+    config = Path(run_dir) / CONFIG
+    if not config.is_file():
+        raise FileFormatError(config, "missing; the summary has no contour_center and contour_radius, so only the "
+                              "run's config.yaml says which ∞ its contour error was measured to")
+    task = yaml.safe_load(config.read_text(encoding="utf-8"))["task"]
+    return [float(x) for x in task["center"]], float(task["radius"])
+
+
+def contour_error_mm(path: ArrayLike, summary: Mapping[str, Any], run_dir: str | Path) -> np.ndarray:
+    """The contour error [mm] of ``path`` [K, 2] (m), measured as the run's summary measured it.
+
+    The one measure (:func:`cerebellum_lab.contour.contour_error`: the distance to the continuous curve,
+    not to the chords between the target points), so that an error panel and the summary's
+    ``max_error_mm`` never disagree."""
+    center, radius = contour_reference(summary, run_dir)
+    return contour_error(np.asarray(path, dtype=float)[:, :2], center, radius) * 1000.0
 
 
 def plot_contour(
@@ -269,14 +282,17 @@ def plot_contour(
     show_reference: bool = True,
     title: str | None = "Contour following",
     save_to: str | Path | None = None,
+    curve: ArrayLike | None = None,
 ) -> Figure:
     """The ∞ contour (dashed, closed, its target points as dots) against the path [K, 2] in m.
 
-    (The save location is ``save_to`` in every function here, because ``path`` is this argument.)"""
+    ``curve`` [M, 2] (m): the continuous contour the error is measured to
+    (:func:`cerebellum_lab.contour.dense_curve`), drawn as the dashed line; without it the line joins
+    the points. (The save location is ``save_to`` in every function here, because ``path`` is this argument.)"""
     c = _mm(contour_points).reshape(-1, 2)
     fig, ax = _axes(ax)
     if show_reference:
-        closed = np.vstack([c, c[:1]])
+        closed = np.vstack([c, c[:1]]) if curve is None else _mm(curve).reshape(-1, 2)
         ax.plot(closed[:, 0], closed[:, 1], label="contour", zorder=1, **REFERENCE_STYLE)
         ax.scatter(c[:, 0], c[:, 1], s=6, color="k", zorder=3, label="contour points")
     _paths(ax, [path], label, color)
@@ -387,7 +403,7 @@ def _reach_paths(run: Mapping[str, Mapping[str, np.ndarray]], reaches: Sequence[
     return out
 
 
-def _plot_random(run: Any, summary: Mapping[str, Any]) -> Figure:
+def _plot_random(run: Any, summary: Mapping[str, Any], run_dir: Path) -> Figure:
     reaches = summary["reaches"]
     paths = _reach_paths(run, reaches)
     starts = np.array([r["start"] for r in reaches], dtype=float)
@@ -399,11 +415,11 @@ def _plot_random(run: Any, summary: Mapping[str, Any]) -> Figure:
         targets,
         label=label,
         color=_run_color(summary),
-        title=_run_title(summary, "Random target reaching"),
+        title=_run_title(summary, _REACH_TITLES.get(str(summary.get("task")), f"{summary.get('task')} reaching")),
     )
 
 
-def _plot_radial(run: Any, summary: Mapping[str, Any]) -> Figure:
+def _plot_radial(run: Any, summary: Mapping[str, Any], run_dir: Path) -> Figure:
     reaches = summary["reaches"]
     paths = _reach_paths(run, reaches)
     centre = np.asarray(summary.get("centre", reaches[0]["start"]), dtype=float)
@@ -426,7 +442,7 @@ def _plot_radial(run: Any, summary: Mapping[str, Any]) -> Figure:
     )
 
 
-def _plot_contour(run: Any, summary: Mapping[str, Any]) -> Figure:
+def _plot_contour(run: Any, summary: Mapping[str, Any], run_dir: Path) -> Figure:
     contour = np.asarray(summary["contour_points"], dtype=float)
     t, xy = _ee_xy(run)
     if "t_start" in summary and "t_end" in summary:
@@ -435,8 +451,9 @@ def _plot_contour(run: Any, summary: Mapping[str, Any]) -> Figure:
     fig = Figure(figsize=(10.0, 4.5), layout="constrained")
     ax_path, ax_err = fig.subplots(1, 2, width_ratios=[1.0, 1.3])
     color = _run_color(summary)
-    plot_contour(xy, contour, ax=ax_path, color=color, title=_run_title(summary, "Contour following"))
-    err_mm = distance_to_closed_polyline(xy, contour) * 1000.0
+    plot_contour(xy, contour, ax=ax_path, color=color, title=_run_title(summary, "Contour following"),
+                 curve=dense_curve(*contour_reference(summary, run_dir)))
+    err_mm = contour_error_mm(xy, summary, run_dir)  # the summary's own measure
     plot_error_over_time(
         t - (t[0] if t.size else 0.0),
         err_mm,
@@ -459,12 +476,15 @@ def _run_title(summary: Mapping[str, Any], default: str) -> str:
     return default + suffix
 
 
-#: task name in summary.json → figure drawer. Add a line here for a new task.
-_RUN_PLOTTERS: dict[str, Callable[[Any, Mapping[str, Any]], Figure]] = {
+#: task name in summary.json → figure drawer (the log, the summary, the run folder). A task without a
+#: line here whose summary has ``reaches`` gets the reaching figure (:func:`plot_reaches`).
+_RUN_PLOTTERS: dict[str, Callable[[Any, Mapping[str, Any], Path], Figure]] = {
     "random": _plot_random,
     "radial": _plot_radial,
     "contour": _plot_contour,
 }
+#: The reaching figure's title per task (others: "<task> reaching").
+_REACH_TITLES = {"random": "Random target reaching"}
 
 
 def run_figure(run_dir: str | Path) -> Figure:
@@ -475,23 +495,28 @@ def run_figure(run_dir: str | Path) -> Figure:
     :func:`cerebellum_lab.recording.read_run`) and ``run_dir/summary.json``. Expected from the loop:
 
     * log topic ``/ee/true``: true end-effector positions (``McapRecorder.point``, metres);
-    * summary ``task``: ``"random"``, ``"radial"`` or ``"contour"``;
+    * summary ``task``: ``"random"``, ``"radial"`` or ``"contour"``, or another task whose summary has
+      ``reaches`` (drawn as the random task's reaches);
     * reaching tasks: ``reaches``: ``[{"start": [x, y], "target": [x, y], "t_start": s, "t_end": s,
       ...}, ...]`` (m, simulated s); each path is ``/ee/true`` over ``[t_start, t_end]``. Optional per
       reach ``repetition`` (radial, counted from 0: then the first, middle and last repetitions are
       drawn side by side, titled from 1, "repetition 8 of 8", like the paper's panels); optional
       summary ``centre`` (radial, else the first start);
-    * contour: ``contour_points``: ``[[x, y], ...]`` (m); optional ``t_start``/``t_end`` to clip the
-      path, ``filter_time_constant_s`` (the metric's own) for the error panel's first-order filter;
+    * contour: ``contour_points``: ``[[x, y], ...]`` (m); ``contour_center`` and ``contour_radius`` (m),
+      the curve the error is measured to (:func:`contour_error_mm`; else the run's ``config.yaml``);
+      optional ``t_start``/``t_end`` to clip the path, ``filter_time_constant_s`` (the metric's own)
+      for the error panel's first-order filter;
     * optional everywhere: ``cerebellum`` (bool: green if true, red if false, as in the paper) and
       ``label`` (legend text).
     """
     run_dir = Path(run_dir)
     summary = json.loads((run_dir / "summary.json").read_text())
     task = summary.get("task")
-    if task not in _RUN_PLOTTERS:
-        raise ValueError(f"summary.json task {task!r} has no figure; known: {sorted(_RUN_PLOTTERS)}")
-    return _RUN_PLOTTERS[task](read_run(run_dir / "log.mcap"), summary)
+    plotter = _RUN_PLOTTERS.get(task) or (_plot_random if isinstance(summary.get("reaches"), list) else None)
+    if plotter is None:
+        raise ValueError(f"summary.json task {task!r} has no figure; known: {sorted(_RUN_PLOTTERS)} and any task "
+                         "with reaches")
+    return plotter(read_run(run_dir / "log.mcap"), summary, run_dir)
 
 
 def plot_run(run_dir: str | Path) -> Path:
@@ -507,7 +532,8 @@ __all__ = [
     "COLOR_WITHOUT_CB",
     "COLOR_WITH_CB",
     "compare_reaches",
-    "distance_to_closed_polyline",
+    "contour_error_mm",
+    "contour_reference",
     "plot_contour",
     "plot_error_over_time",
     "plot_raster",

@@ -36,6 +36,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from cerebellum_lab.analysis import figures as fg
+from cerebellum_lab.contour import dense_curve
 from cerebellum_lab.errors import BadInputError, FileFormatError
 from cerebellum_lab.recording import read_run
 from cerebellum_lab.storage.file_checks import inside, read_npz
@@ -304,14 +305,15 @@ def star_snapshots(run: RunPath, save_to: RunPath | None = None) -> Figure:
 
 
 def contour_error(run: RunPath, phase: str) -> tuple[np.ndarray, np.ndarray, float]:
-    """(t from the phase start [s], distance of /ee/true to the closed contour [mm], the phase's
-    filter time constant [s]) — the paper's contour error before its first-order filter."""
+    """(t from the phase start [s], distance of /ee/true to the ∞ curve [mm], the phase's filter time
+    constant [s]) — the paper's contour error before its first-order filter, measured as the phase's
+    summary measured it (:func:`~cerebellum_lab.analysis.figures.contour_error_mm`)."""
     s = phase_summary(run, phase)
     log = phase_log(run, phase)
-    t, xy = log["/ee/true"]["t"], log["/ee/true"]["xy"]
-    err = fg.distance_to_closed_polyline(xy, np.asarray(s["contour_points"], dtype=float)) * 1000.0
     if "filter_time_constant_s" not in s:
         raise PaperRunError(f"{run}: {phase}/{SUMMARY} has no filter_time_constant_s (not a contour run?)")
+    t, xy = log["/ee/true"]["t"], log["/ee/true"]["xy"]
+    err = fg.contour_error_mm(xy, s, Path(run) / phase)
     tau = float(s["filter_time_constant_s"])  # the filter the run's metric used
     return t - (t[0] if t.size else 0.0), err, tau
 
@@ -341,7 +343,8 @@ def contour_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
         log = phase_log(run, phase)
         if ax is not None:
             fg.plot_contour(log["/ee/true"]["xy"], s["contour_points"], ax=ax, label=label, color=color,
-                            title=f"({chr(ord('a') + n)}) {label}: {s.get('skipped_points', '?')} points skipped")
+                            title=f"({chr(ord('a') + n)}) {label}: {s.get('skipped_points', '?')} points skipped",
+                            curve=dense_curve(*fg.contour_reference(s, Path(run) / phase)))
         t, err, tau = contour_error(run, phase)
         m = summary.get(phase) or {}
         text = label

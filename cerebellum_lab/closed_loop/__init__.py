@@ -2,5 +2,17 @@
 one control period after another, the metrics and the summary of a run, and one run into a folder.
 
 Uses robot, control, recording and config; knows nothing of spiking kernels (controllers come from the
-registry in ``cerebellum_lab.control``) nor of the jobs that combine runs.
+registry in ``cerebellum_lab.control``) nor of the jobs that combine runs.  Importing this package
+registers the shipped tasks (``task_registry``).
 """
+
+from cerebellum_lab.closed_loop.contour_task import ContourTask
+from cerebellum_lab.closed_loop.radial_task import RadialTask
+from cerebellum_lab.closed_loop.random_task import RandomTask
+from cerebellum_lab.closed_loop.task_registry import register_task
+
+# Here rather than as decorators in their modules: the registry's order is the order of the choices a
+# refusal lists (`unknown task; choose one of ['random', 'radial', 'contour']`), which import sorting
+# must not change.
+for _task in (RandomTask, RadialTask, ContourTask):
+    register_task(_task)

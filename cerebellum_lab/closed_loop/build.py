@@ -13,13 +13,8 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.closed_loop import tasks
-from cerebellum_lab.config.validate import (
-    check_camera_view,
-    check_in_workspace,
-    validate_controller,
-    validate_robot,
-    validate_task_values,
-)
+from cerebellum_lab.closed_loop.task_registry import get_task, validate_task_values
+from cerebellum_lab.config.validate import check_camera_view, validate_controller, validate_robot
 from cerebellum_lab.control import Controller, ControllerContext, TargetGenerator, build_controller, stable_rng
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot import PinholeCamera, VelocityJointPlant
@@ -49,32 +44,9 @@ def build_camera(r: Mapping[str, Any], robot: PlanarArm, seed: int) -> PinholeCa
 
 
 def build_plan(t: Mapping[str, Any], robot: PlanarArm, seed: int, margin: float) -> tasks.TaskPlan:
-    """The task's goals; raises ConfigError when a target or its path leaves the workspace."""
-    name = t["name"]
-    if name == "radial":
-        c = np.asarray(list(t["center"]), float)
-        check_in_workspace(robot, c, margin, "task.center", list(c), "the radial centre")
-        targets = tasks.radial_targets(c, t["radius"], t["n_targets"], t["rotation_deg"])
-        check_in_workspace(robot, targets, margin, "task.center", list(c),
-                           f"the radial star (radius {t['radius']:g} m)", segments_from=c)
-        return tasks.radial_plan(c, t["radius"], t["n_targets"], t["repetitions"], t["order"], t["return_mode"],
-                                 t["tolerance"], t["timeout_s"], t["rotation_deg"])
-    if name == "contour":
-        c = np.asarray(list(t["center"]), float)
-        dense = tasks.contour_curve(c, t["radius"], np.linspace(0, 2 * np.pi, 200))
-        check_in_workspace(robot, dense, margin, "task.center", list(c), f"the contour (R = {t['radius']:g} m)")
-        return tasks.contour_plan(c, t["radius"], t["n_points"], t["tolerance"], t["timeout_s"], t["mirror"])
-    start = np.asarray(list(t["start"]), float)
-    check_in_workspace(robot, start, margin, "task.start", list(start), "the start point")
-    region = t.get("region") or {}
-    if region.get("radius") is not None:
-        check_in_workspace(robot, np.asarray(list(region["center"]), float), margin, "task.region.center",
-                           list(region["center"]), "the random targets' region centre")
-    # target set 0 keeps the stream every earlier run used; set k > 0 is a fresh, held-out draw
-    stream = "task.random.targets" if int(t["target_set"]) == 0 else f"task.random.targets/{int(t['target_set'])}"
-    return tasks.random_plan(robot, stable_rng(seed, stream), start, t["n_targets"],
-                             t["min_distance"], t["max_distance"], margin, t["tolerance"], t["timeout_s"],
-                             region_center=region.get("center"), region_radius=region.get("radius"))
+    """The task's goals (its registered class plans them); ConfigError when a target or its path leaves
+    the workspace."""
+    return get_task(t["name"]).plan(t, robot, seed, margin)
 
 
 def build_run(cfg: Mapping[str, Any], controller: Controller | None = None) -> RunSetup:

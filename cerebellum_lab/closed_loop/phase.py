@@ -37,7 +37,7 @@ def run_phase(plain: dict[str, Any], out: Path, controller: Any = None, setup: A
     finally:
         if recorder is not None:
             recorder.close()
-    summary = build_summary(plain, result, setup.plan.meta, setup.plan.contour_points, str(out))
+    summary = build_summary(plain, result, setup.plan, str(out))
     summary["inputs"] = rd.keep_inputs(out, setup.controller.inputs())
     summary["outputs"] = rd.write_outputs(out, setup.controller.outputs())
     if result.extra.get("interrupted"):  # SIGINT / SIGTERM: keep what the run did, marked as such

@@ -9,7 +9,10 @@ defaults themselves (with the reasoning behind each value) live in the YAML file
 ``MISSING`` so there is one place for every number.  Range checks that types cannot express are in ``validate.py``.
 
 A new controller adds its schema to :data:`SCHEMAS`, e.g. ``("controller", "dm"): DMControllerConfig``,
-which stores it as ``schema/controller/dm``.
+which stores it as ``schema/controller/dm``.  A task names its schema itself (``Task.schema``), and
+registering the task stores it (:func:`store_schema`); the shipped tasks' schemas are also listed here,
+so that :func:`register_schemas` alone makes every shipped config composable without importing the
+closed loop.
 """
 
 from __future__ import annotations
@@ -76,6 +79,8 @@ class LinkChainRobotConfig(RobotConfig):
 
 @dataclass
 class TaskConfig:
+    """What every task has (``closed_loop.task_registry`` checks these); a task's schema extends it."""
+
     name: str = MISSING
     speed: float = MISSING
     tolerance: float = MISSING
@@ -240,6 +245,12 @@ SCHEMAS: dict[tuple[str, str], Any] = {
 }
 
 
+def store_schema(group: str, name: str, node: Any) -> None:
+    """Store one schema as ``schema/<group>/<name>`` now: a task registered at run time (a plugin's, a
+    test's) is composable at once, with no entry in :data:`SCHEMAS`."""
+    ConfigStore.instance().store(group=f"{SCHEMA_GROUP}/{group}", name=name, node=node)
+
+
 def register_schemas() -> None:
     """Store every schema, and the apps' help entries, in Hydra's ConfigStore (idempotent)."""
     from cerebellum_lab.network.spec import NetworkSpec
@@ -248,5 +259,5 @@ def register_schemas() -> None:
     # configs/network/*.yaml start with `defaults: [/schema/network@_here_, _self_]`: typed at composition
     cs.store(group=SCHEMA_GROUP, name="network", node=NetworkSpec)
     for (group, name), node in SCHEMAS.items():
-        cs.store(group=f"{SCHEMA_GROUP}/{group}", name=name, node=node)
+        store_schema(group, name, node)
     register_helps()

@@ -1,6 +1,8 @@
 """Range checks the typed schemas cannot express; each failure is one ConfigError naming the key.
 
-The message format is ``<key>=<value>: <what is allowed>``, printed by the CLI as a single line.
+The message format is ``<key>=<value>: <what is allowed>``, printed by the CLI as a single line.  The
+``check_*`` helpers are public because each task checks its own keys with them
+(``closed_loop.task_registry``: a task's ranges live with the task, not here).
 """
 
 from __future__ import annotations
@@ -18,18 +20,16 @@ from cerebellum_lab.robot.models import ROBOT_MODELS, robot_model
 from cerebellum_lab.robot.planar_arm import PlanarArm
 from cerebellum_lab.robot.ur3 import LOCKED_JOINTS
 
-TASK_NAMES = ("random", "radial", "contour")
 
-
-def _finite(cfg: Mapping[str, Any], prefix: str, k: str) -> None:
+def check_finite(cfg: Mapping[str, Any], prefix: str, k: str) -> None:
     value = cfg[k]
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ConfigError(f"{prefix}.{k}", value, "must be a finite number")
 
 
-def _positive(cfg: Mapping[str, Any], prefix: str, *keys: str) -> None:
+def check_positive(cfg: Mapping[str, Any], prefix: str, *keys: str) -> None:
     for k in keys:
-        _finite(cfg, prefix, k)
+        check_finite(cfg, prefix, k)
         if not cfg[k] > 0:
             raise ConfigError(f"{prefix}.{k}", cfg[k], "must be > 0")
 
@@ -42,9 +42,9 @@ def validate_seed(seed: Any) -> int:
     return seed
 
 
-def _non_negative(cfg: Mapping[str, Any], prefix: str, *keys: str) -> None:
+def check_non_negative(cfg: Mapping[str, Any], prefix: str, *keys: str) -> None:
     for k in keys:
-        _finite(cfg, prefix, k)
+        check_finite(cfg, prefix, k)
         if not cfg[k] >= 0:
             raise ConfigError(f"{prefix}.{k}", cfg[k], "must be >= 0")
 
@@ -54,7 +54,7 @@ def _delay(value: Any, key: str) -> None:
         raise ConfigError(key, value, "must be an integer >= 0 (control periods)")
 
 
-def _pair(value: Any, key: str) -> np.ndarray:
+def check_pair(value: Any, key: str) -> np.ndarray:
     try:
         a = np.asarray(list(value), dtype=float)
     except (TypeError, ValueError):
@@ -66,8 +66,8 @@ def _pair(value: Any, key: str) -> np.ndarray:
 
 def validate_robot(r: Mapping[str, Any]) -> None:
     """Checks of ``robot.*`` that need no model: the common part, then the kinematic model's own."""
-    _positive(r, "robot", "control_period", "speed_limit")
-    _non_negative(r, "robot", "lag_time_constant", "workspace_margin_deg")
+    check_positive(r, "robot", "control_period", "speed_limit")
+    check_non_negative(r, "robot", "lag_time_constant", "workspace_margin_deg")
     model = robot_model(r)
     if model not in ROBOT_MODELS:
         raise ConfigError("robot.model", r.get("model"), f"choose one of {', '.join(ROBOT_MODELS)}")
@@ -88,11 +88,11 @@ def _validate_link_chain(r: Mapping[str, Any]) -> None:
     if len(ranges) != n:
         raise ConfigError("robot.joint_range_deg", ranges, f"must be {n} [lower, upper] pairs, one per joint")
     for k, pair in enumerate(ranges):
-        lo, hi = _pair(pair, f"robot.joint_range_deg.{k}")
+        lo, hi = check_pair(pair, f"robot.joint_range_deg.{k}")
         if not -360.0 <= lo < hi <= 360.0:
             raise ConfigError(f"robot.joint_range_deg.{k}", pair, "must be [lower, upper] with -360 <= lower < upper "
                               "<= 360 degrees")
-    _pair(r["base"], "robot.base")
+    check_pair(r["base"], "robot.base")
 
 
 def _validate_ur3(r: Mapping[str, Any]) -> None:
@@ -100,7 +100,7 @@ def _validate_ur3(r: Mapping[str, Any]) -> None:
     if sorted(posture) != sorted(LOCKED_JOINTS):
         raise ConfigError("robot.locked_posture_deg", sorted(posture), f"must set exactly {list(LOCKED_JOINTS)}")
     for key, (lo_min, hi_max) in {"shoulder_range_deg": (-360, 360), "elbow_range_deg": (-180, 180)}.items():
-        lo, hi = _pair(r[key], f"robot.{key}")
+        lo, hi = check_pair(r[key], f"robot.{key}")
         if not (lo_min <= lo < hi <= hi_max):
             raise ConfigError(f"robot.{key}", r[key], f"must be [lower, upper] with {lo_min} <= lower < upper <= "
                               f"{hi_max} (the URDF's limits)")
@@ -108,9 +108,9 @@ def _validate_ur3(r: Mapping[str, Any]) -> None:
 
 def _validate_sensors(r: Mapping[str, Any]) -> None:
     cam = r["camera"]
-    _positive(cam, "robot.camera", "width", "height", "focal_px", "distance")
-    _non_negative(cam, "robot.camera", "noise_px", "quantization_px")
-    _pair(cam["view_center"], "robot.camera.view_center")
+    check_positive(cam, "robot.camera", "width", "height", "focal_px", "distance")
+    check_non_negative(cam, "robot.camera", "noise_px", "quantization_px")
+    check_pair(cam["view_center"], "robot.camera.view_center")
     _delay(cam["delay"], "robot.camera.delay")
     _delay(r["encoder"]["delay"], "robot.encoder.delay")
 
@@ -129,42 +129,6 @@ def validate_controller(c: Mapping[str, Any]) -> None:
         for k, high in (("n_modes", 1000), ("max_wavenumber", 100)):
             if not 1 <= c[k] <= high:
                 raise ConfigError(f"controller.{k}", c[k], f"must be an integer in 1 … {high}")
-
-
-def validate_task_values(t: Mapping[str, Any]) -> None:
-    """Checks of ``task.*`` that need no model."""
-    if t["name"] not in TASK_NAMES:
-        raise ConfigError("task.name", t["name"], f"unknown task; choose one of {list(TASK_NAMES)}")
-    _positive(t, "task", "speed", "tolerance", "timeout_s")
-    name = t["name"]
-    if name == "radial":
-        _positive(t, "task", "radius", "n_targets", "repetitions")
-        if t["order"] not in ("by_target", "by_round"):
-            raise ConfigError("task.order", t["order"], "must be by_target or by_round")
-        if t["return_mode"] not in ("reposition", "servo"):
-            raise ConfigError("task.return_mode", t["return_mode"], "must be reposition or servo")
-        if not -360.0 <= t["rotation_deg"] <= 360.0:
-            raise ConfigError("task.rotation_deg", t["rotation_deg"], "must be a finite angle in [-360, 360] degrees")
-        _pair(t["center"], "task.center")
-    elif name == "contour":
-        _positive(t, "task", "radius")
-        _non_negative(t, "task", "filter_time_constant")
-        if not t["n_points"] >= 2:
-            raise ConfigError("task.n_points", t["n_points"], "must be an integer >= 2")
-        _pair(t["center"], "task.center")
-    else:
-        _positive(t, "task", "n_targets", "max_distance")
-        _non_negative(t, "task", "min_distance")
-        if not t["min_distance"] < t["max_distance"]:
-            raise ConfigError("task.min_distance", t["min_distance"], "must be < task.max_distance")
-        if not t["target_set"] >= 0:
-            raise ConfigError("task.target_set", t["target_set"], "must be an integer >= 0")
-        _pair(t["start"], "task.start")
-        region = t.get("region") or {}
-        if region.get("radius") is not None:
-            if not region["radius"] > 0:
-                raise ConfigError("task.region.radius", region["radius"], "must be > 0 m (or null: no region)")
-            _pair(region.get("center"), "task.region.center")
 
 
 def check_in_workspace(robot: PlanarArm, points: np.ndarray, margin: float, key: str, value: Any,

@@ -16,13 +16,13 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.closed_loop.build import build_camera, build_plan
+from cerebellum_lab.closed_loop.task_registry import get_task, validate_task_values
 from cerebellum_lab.config.validate import (
     check_camera_view,
     check_numbers_finite,
     validate_controller,
     validate_robot,
     validate_seed,
-    validate_task_values,
 )
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.resources import Footprint, limits_from_config
@@ -78,21 +78,10 @@ def add_networks(plain: Mapping[str, Any], steps: float, fp: Footprint,
     return per_step
 
 
-def _goals(t: Mapping[str, Any]) -> tuple[str, float]:
-    """The key that sets the number of goals, and that number."""
-    if t["name"] == "radial":
-        per_target = 2 if t["return_mode"] == "servo" else 1
-        key = "task.n_targets" if t["n_targets"] >= t["repetitions"] else "task.repetitions"
-        return key, float(t["n_targets"]) * float(t["repetitions"]) * per_target
-    if t["name"] == "contour":
-        return "task.n_points", float(t["n_points"])
-    return "task.n_targets", float(t["n_targets"])
-
-
 def add_servo(plain: Mapping[str, Any], fp: Footprint) -> None:
     """Memory and time of one closed-loop run of ``plain``'s task (an upper bound: every goal times out)."""
     r, t = plain["robot"], plain["task"]
-    key, goals = _goals(t)
+    key, goals = get_task(t["name"]).goal_count(t)  # the key that sets the number of goals, and that number
     value = t[key.split(".")[1]]
     dt = float(r["control_period"])
     periods = goals * (float(t["timeout_s"]) / dt + 1.0)

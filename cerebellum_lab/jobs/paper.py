@@ -309,7 +309,8 @@ def _check(plain: dict[str, Any]) -> dict[str, Any]:
     value = probe.get("perturbation")
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 2.0:
         raise ConfigError("paper.probe.perturbation", value, "must be a number in [0, 2]")
-    from cerebellum_lab.config.validate import validate_controller, validate_robot, validate_task_values
+    from cerebellum_lab.closed_loop.task_registry import validate_task_values
+    from cerebellum_lab.config.validate import validate_controller, validate_robot
 
     validate_robot(plain["robot"])
     for config in (plain, _dm_only(plain), _held_out(plain, paper, learning=False)):

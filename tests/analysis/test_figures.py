@@ -10,6 +10,8 @@ import pytest
 from matplotlib.figure import Figure
 
 from cerebellum_lab.analysis import figures as fg
+from cerebellum_lab.contour import contour_error, distance_to_polyline
+from cerebellum_lab.errors import FileFormatError
 from cerebellum_lab.recording import McapRecorder
 from cerebellum_lab.signal_filters import first_order_filter
 
@@ -113,7 +115,7 @@ def test_plot_contour_and_error_over_time(tmp_path: Path) -> None:
     assert len(ref) == 81 and np.allclose(ref[0], ref[-1])  # closed
     _png_ok(tmp_path / "contour.png")
 
-    err = fg.distance_to_closed_polyline(path, contour) * 1000.0
+    err = contour_error(path, [0.3, 0.1], 0.07) * 1000.0
     assert err.min() >= 0.0 and err.max() < 3.0  # the path runs 2 mm outside at most
     fig = fg.plot_error_over_time(np.linspace(0, 46, 400), err, label="without cerebellum", color=fg.COLOR_WITHOUT_CB)
     fg.plot_error_over_time(
@@ -133,8 +135,8 @@ def test_plot_contour_and_error_over_time(tmp_path: Path) -> None:
 
 
 def test_distance_and_filter_are_right() -> None:
-    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    d = fg.distance_to_closed_polyline(np.array([[0.5, 0.5], [0.5, -1.0], [-0.5, 0.5], [2.0, 2.0]]), square)
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0]])  # closed
+    d = distance_to_polyline(np.array([[0.5, 0.5], [0.5, -1.0], [-0.5, 0.5], [2.0, 2.0]]), square)
     np.testing.assert_allclose(d, [0.5, 1.0, 0.5, np.sqrt(2.0)])
     t = np.arange(0, 10, 0.01)
     y = first_order_filter(np.ones_like(t) * (t > 0), 1.0, t=t)
@@ -274,11 +276,61 @@ def test_plot_run_contour(tmp_path: Path) -> None:
             rec.point("/ee/true", k * 0.08, xy)
     (run_dir / "summary.json").write_text(
         json.dumps({"task": "contour", "contour_points": contour.tolist(), "cerebellum": False,
-                    "filter_time_constant_s": 0.5})
+                    "filter_time_constant_s": 0.5, "contour_center": [0.3, 0.1], "contour_radius": 0.07})
     )
     out = fg.plot_run(run_dir)
     assert out == run_dir / "contour.png"
     _png_ok(out)
+
+
+def test_an_older_contour_summary_is_measured_to_its_configs_curve(tmp_path: Path) -> None:
+    """Summaries written before they recorded the curve: the run folder's config.yaml says which it was."""
+    summary = {"task": "contour", "contour_points": _infinity().tolist()}
+    (tmp_path / "config.yaml").write_text("task:\n  name: contour\n  center: [0.3, 0.1]\n  radius: 0.07\n")
+    assert fg.contour_reference(summary, tmp_path) == ([0.3, 0.1], 0.07)
+    path = np.array([[0.3, 0.1 + 0.07], [0.3, 0.1 + 0.08]])
+    np.testing.assert_allclose(fg.contour_error_mm(path, summary, tmp_path), [0.0, 10.0], atol=1e-9)
+    with pytest.raises(FileFormatError, match="config.yaml: missing; the summary has no contour_center"):
+        fg.contour_reference(summary, tmp_path / "elsewhere")
+
+
+def test_the_error_panel_and_the_summary_measure_the_contour_error_one_way(tmp_path: Path) -> None:
+    """A real contour run: the run figure's error panel peaks at the summary's max_error_mm, and the paper
+    figures' error at its max_error_raw_mm. Measured to the chords between the target points instead
+    (the figures' old measure), the peak is off by far more than the tolerance, so this test tells."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from cerebellum_lab.analysis import paper_figures as pf
+    from cerebellum_lab.cli import CONFIG_DIR
+    from cerebellum_lab.jobs.runner import run_experiment
+
+    with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
+        cfg = compose("config", ["task=contour", "task.n_points=20", "task.speed=0.02", "controller=jacobian",
+                                 "robot.camera.delay=2", "figures=false", "progress=false"])
+    phase = tmp_path / "run" / "with_cb"  # a phase folder, as a paper run has, for paper_figures too
+    summary = run_experiment(OmegaConf.to_container(cfg, resolve=True), phase)
+
+    shown = fg.run_figure(phase).axes[1].lines[0].get_ydata()  # filtered with the summary's filter
+    assert shown.max() == pytest.approx(summary["max_error_mm"], rel=1e-9)
+    _, raw, _ = pf.contour_error(tmp_path / "run", "with_cb")
+    assert raw.max() == pytest.approx(summary["max_error_raw_mm"], rel=1e-9)
+
+    xy = pf.phase_log(tmp_path / "run", "with_cb")["/ee/true"]["xy"]
+    points = np.asarray(summary["contour_points"])
+    chords = distance_to_polyline(xy, np.vstack([points[-1:], points])) * 1000.0  # the closed polyline
+    assert abs(chords.max() - summary["max_error_raw_mm"]) > 1e-3 * summary["max_error_raw_mm"]
+
+
+def test_plot_run_draws_the_reaches_of_a_task_it_does_not_know(tmp_path: Path) -> None:
+    """A task registered outside the package whose summary has reaches gets the reaching figure."""
+    rng = np.random.default_rng(5)
+    starts, targets = rng.uniform(0.2, 0.4, (2, 2)), rng.uniform(0.2, 0.4, (2, 2))
+    _write_reaching_run(tmp_path / "run", "line", starts, targets)
+    out = fg.plot_run(tmp_path / "run")
+    assert out == tmp_path / "run" / "line.png"
+    _png_ok(out)
+    assert fg.run_figure(tmp_path / "run").axes[0].get_title() == "line reaching (with cerebellum)"
 
 
 def test_plot_run_unknown_task(tmp_path: Path) -> None:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cerebellum_lab.closed_loop import metrics
-from cerebellum_lab.closed_loop.tasks import contour_points
+from cerebellum_lab.contour import contour_points
 from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.signal_filters import first_order_filter
 

@@ -1,0 +1,65 @@
+"""The ∞ contour of the contour task (paper Fig. 7), and the one measure of how far a path is from it.
+
+x = c_x ± 0.5·R·sin 2γ, y = c_y + R·cos γ.  The contour error is the distance of each true position from
+the *continuous* curve, sampled densely (:data:`DENSE_SAMPLES` segments, within 0.05 µm of it): the
+default task's 80 target points are 5.3 mm apart on average (7.8 mm at most), and the chords between them
+pass up to 0.11 mm from the curve, a tenth of a good run's error.
+
+The measure lives here, in a module that imports nothing of the project, because both sides need it:
+the run's summary (``closed_loop.contour_task``: ``max_error_mm`` and the rest) and the figures that
+draw the error over time (``analysis.figures``, ``analysis.paper_figures``), which may not import the
+closed loop.  One function, so that a figure never shows an error the summary did not measure.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+#: Segments of the polyline that stands for the continuous curve (the summary's measure since the start).
+DENSE_SAMPLES = 4000
+
+
+def contour_curve(center: Sequence[float], radius: float, gamma: np.ndarray, mirror: bool = False) -> np.ndarray:
+    """x = cx ± 0.5 R sin 2γ, y = cy + R cos γ. The mirror image (x ↦ 2cx − x, the minus sign) is the same
+    curve traversed the other way round: every segment is followed in the opposite direction, so a
+    controller trained on one is tested on motions it never made, over the same path."""
+    c = np.asarray(center, float)
+    sign = -1.0 if mirror else 1.0
+    return np.stack([c[0] + sign * 0.5 * radius * np.sin(2.0 * gamma), c[1] + radius * np.cos(gamma)], axis=1)
+
+
+def contour_points(center: Sequence[float], radius: float, n_points: int, include_start: bool = False,
+                   mirror: bool = False) -> np.ndarray:
+    """Points of the ∞ contour at γ_k = 2πk/n (k = 1..n, or 0..n with the start)."""
+    k = np.arange(0 if include_start else 1, n_points + 1)
+    return contour_curve(center, radius, 2.0 * np.pi * k / n_points, mirror)
+
+
+def distance_to_polyline(points: np.ndarray, vertices: np.ndarray, chunk: int = 512) -> np.ndarray:
+    """Distance of each point from a polyline (a densely sampled curve), in chunks to bound memory."""
+    p = np.atleast_2d(np.asarray(points, float))
+    a = vertices[:-1]
+    ab = vertices[1:] - a
+    L2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    out = np.empty(len(p))
+    for i in range(0, len(p), chunk):
+        q = p[i:i + chunk, None, :]  # (c, 1, 2)
+        s = np.clip(np.einsum("cij,ij->ci", q - a, ab) / L2, 0.0, 1.0)
+        d = q - (a + s[..., None] * ab)
+        out[i:i + chunk] = np.sqrt(np.min(np.einsum("cij,cij->ci", d, d), axis=1))
+    return out
+
+
+def dense_curve(center: Sequence[float], radius: float, samples: int = DENSE_SAMPLES) -> np.ndarray:
+    """The closed polyline [samples + 1, 2] that stands for the continuous curve (what a figure draws too)."""
+    return contour_curve(center, radius, np.linspace(0.0, 2.0 * np.pi, samples + 1))
+
+
+def contour_error(points: np.ndarray, center: Sequence[float], radius: float,
+                  samples: int = DENSE_SAMPLES) -> np.ndarray:
+    """The contour error [m]: distance of each point [K, 2] from the ∞ curve of ``center`` and ``radius``.
+
+    No ``mirror``: the mirror image is the same set of points (γ ↦ −γ), so the distance is the same."""
+    return distance_to_polyline(points, dense_curve(center, radius, samples))
