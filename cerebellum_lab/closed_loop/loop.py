@@ -148,8 +148,14 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
             x_true = robot.fk(plant.theta)
             x_s, enc = sensors.read(x_true, plant.theta, plant.theta_dot)
             new_target = sup.update(t, k, x_s, x_true)
-            if new_target is None:
+            if new_target is None:  # the last goal ended: this period is measured, so it is logged too
                 keep(t, x_true, x_s, x_d)
+                if recorder is not None:
+                    recorder.joint_state(t, names, plant.theta, plant.theta_dot)
+                    recorder.transforms(t, robot.link_frames(plant.theta))
+                    recorder.point("/ee/true", t, x_true)
+                    recorder.point("/ee/camera", t, x_s)
+                    recorder.point("/target", t, x_d)
                 break
             if sup.pending_reposition is not None:
                 # The period that ends a goal is logged with the arm held where the goal left it; the arm is
