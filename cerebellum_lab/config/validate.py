@@ -109,19 +109,11 @@ def _validate_ur3(r: Mapping[str, Any]) -> None:
 
 def _validate_sensors(r: Mapping[str, Any]) -> None:
     cam = r["camera"]
-<<<<<<< HEAD
-    _positive(cam, "robot.camera", "width", "height", "focal_px", "distance")
-    _non_negative(cam, "robot.camera", "noise_px", "quantization_px")
-    _pair(cam["view_center"], "robot.camera.view_center")
-    _delay(cam["delay_periods"], given_as(cam, "robot.camera", "delay_periods"))
-    _delay(r["encoder"]["delay_periods"], given_as(r["encoder"], "robot.encoder", "delay_periods"))
-=======
     check_positive(cam, "robot.camera", "width", "height", "focal_px", "distance")
     check_non_negative(cam, "robot.camera", "noise_px", "quantization_px")
     check_pair(cam["view_center"], "robot.camera.view_center")
-    _delay(cam["delay"], "robot.camera.delay")
-    _delay(r["encoder"]["delay"], "robot.encoder.delay")
->>>>>>> house-tasks
+    _delay(cam["delay_periods"], given_as(cam, "robot.camera", "delay_periods"))
+    _delay(r["encoder"]["delay_periods"], given_as(r["encoder"], "robot.encoder", "delay_periods"))
 
 
 def validate_controller(c: Mapping[str, Any]) -> None:
