@@ -27,7 +27,9 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import cache
 from pathlib import Path
+from types import ModuleType
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
@@ -169,22 +171,31 @@ def register_controller(name: str, factory: ControllerFactory, *, replace: bool 
     _REGISTRY[name] = factory
 
 
-#: Modules that register further controllers (and their config schemas) when imported; a fixed list, so
-#: no config value can make the program import arbitrary code.  Missing ones are skipped.
-#: Modules whose import registers the spiking controllers (imported by the CLI, not at package import,
-#: so the classical baselines stay usable without compiling any kernel).
+#: Modules whose import registers the shipped spiking controllers (imported when a controller is looked
+#: up, not at package import, so the classical baselines stay usable without compiling any kernel).
 PLUGIN_MODULES: tuple[str, ...] = (
     "cerebellum_lab.control.dm_controller",
     "cerebellum_lab.control.cb_controller",
 )
+#: The entry point group of controllers from installed packages: each entry is a module that calls
+#: ``register_controller`` when imported, or a factory ``(cfg, ctx) -> Controller`` registered under the
+#: entry's name. Only installed packages can add one, never a config value, so no YAML file can make the
+#: program import code.
+ENTRY_POINT_GROUP = "cerebellum_lab.controllers"
 
 
+@cache
 def load_plugins() -> None:
-    """Import the ``PLUGIN_MODULES`` (each calls ``register_controller`` on import)."""
+    """Register the shipped spiking controllers and those of installed packages (once per process)."""
     import importlib
+    from importlib.metadata import entry_points
 
     for module in PLUGIN_MODULES:
         importlib.import_module(module)
+    for entry in entry_points(group=ENTRY_POINT_GROUP):
+        loaded = entry.load()
+        if callable(loaded) and not isinstance(loaded, ModuleType) and _REGISTRY.get(entry.name) is not loaded:
+            register_controller(entry.name, loaded)
 
 
 def available_controllers() -> list[str]:

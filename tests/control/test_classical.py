@@ -66,6 +66,42 @@ def test_registry_builds_and_extends(robot):
         build_controller({"name": "nope"}, ctx(robot))
 
 
+def test_an_installed_package_adds_its_controller_through_the_entry_point_group(robot, monkeypatch):
+    """A package declares ``[project.entry-points."cerebellum_lab.controllers"] hold = "pkg.mod:factory"``:
+    looking a controller up finds it, with nothing in this package naming it."""
+    import importlib.metadata
+
+    from cerebellum_lab.control import base
+
+    class Hold(Controller):
+        name = "hold"
+
+        def step(self, obs):
+            return Command(np.zeros(2), {})
+
+    class FakeEntryPoint:
+        name = "hold_from_a_package"
+
+        def load(self):
+            return lambda cfg, c: Hold()
+
+    groups: list[str] = []
+
+    def entry_points(group: str):
+        groups.append(group)
+        return [FakeEntryPoint()] if group == base.ENTRY_POINT_GROUP else []
+
+    monkeypatch.setattr(base, "_REGISTRY", dict(base._REGISTRY))
+    monkeypatch.setattr(importlib.metadata, "entry_points", entry_points)
+    base.load_plugins.cache_clear()
+    try:
+        assert "hold_from_a_package" in available_controllers()
+        assert groups == ["cerebellum_lab.controllers"]
+        assert isinstance(build_controller({"name": "hold_from_a_package"}, ctx(robot)), Hold)
+    finally:
+        base.load_plugins.cache_clear()  # the next lookup reads the real entry points
+
+
 def test_jacobian_command_produces_the_reference_velocity(robot):
     c = build_controller({"name": "jacobian"}, ctx(robot))
     th = np.radians([-70.0, 105.0])
