@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
+from dataclasses import fields
 from functools import cache
 from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
@@ -130,5 +131,9 @@ def get_task(name: str) -> Task:
 def validate_task_values(t: Mapping[str, Any]) -> None:
     """Checks of ``task.*`` that need no robot: the name, what every task has, then the task's own."""
     task = get_task(t["name"])
+    missing = [f.name for f in fields(task.schema) if f.name not in t]
+    if missing:  # e.g. task=contour task.name=radial: the contour's keys under the radial task's name
+        raise ConfigError("task.name", t["name"], f"lacks the {t['name']} task's keys {missing}; choose a task "
+                          f"with task={t['name']}, not by renaming another")
     check_positive(t, "task", "speed", "tolerance", "timeout_s")
     task.validate(t)

@@ -42,6 +42,7 @@
 - {id: camera_delay_negative, prog: cerebellum-lab, args: [robot.camera.delay=-1], key: robot.camera.delay}
 - {id: camera_delay_text, prog: cerebellum-lab, args: [robot.camera.delay=abc], key: robot.camera.delay}
 - {id: encoder_delay_negative, prog: cerebellum-lab, args: [robot.encoder.delay=-2], key: robot.encoder.delay}
+- {id: task_renamed_to_another, prog: cerebellum-lab, args: [task=contour, task.name=radial], key: "task.name=radial: lacks the radial task's keys"}
 - {id: camera_delay_periods_fraction, prog: cerebellum-lab, args: [robot.camera.delay_periods=1.5], key: robot.camera.delay_periods}
 - {id: camera_delay_periods_negative, prog: cerebellum-lab, args: [robot.camera.delay_periods=-1], key: robot.camera.delay_periods}
 - {id: camera_delay_both_names_differ, prog: cerebellum-lab, args: [robot.camera.delay=4, robot.camera.delay_periods=5], key: "robot.camera.delay=4: is the old name"}
