@@ -1,5 +1,5 @@
 """The same sweep gives the same spikes and metrics, bit for bit, under Hydra's basic, joblib (2 parallel
-workers) and submitit_local launchers.
+workers), submitit_local and ray (a local Ray instance the launcher starts itself) launchers.
 
 Each job seeds every generator from (seed, object name), and the engine's kernels are compiled per
 process without Numba's on-disk cache (``cache=True`` races between parallel jobs writing the same
@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 LAUNCHERS = {"basic": [], "joblib": ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"],
-             "submitit_local": ["hydra/launcher=submitit_local"]}
+             "submitit_local": ["hydra/launcher=submitit_local"], "ray": ["hydra/launcher=ray"]}
 
 
 def _sweep(tmp_path: Path, launcher: list[str]) -> dict[int, dict]:
@@ -41,13 +41,38 @@ def sweeps(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict[int, dict
     return {name: _sweep(tmp_path_factory.mktemp(name), args) for name, args in LAUNCHERS.items()}
 
 
-@pytest.mark.parametrize("launcher", ["joblib", "submitit_local"])
+@pytest.mark.parametrize("launcher", ["joblib", "submitit_local", "ray"])
 def test_a_launcher_changes_nothing_a_job_computes(sweeps: dict[str, dict[int, dict]], launcher: str) -> None:
     for seed in (0, 1):
         ours, basic = sweeps[launcher][seed], sweeps["basic"][seed]
         assert np.array_equal(ours["steps"], basic["steps"]) and np.array_equal(ours["neurons"], basic["neurons"])
         assert ours["rates"] == basic["rates"] and ours["weights"] == basic["weights"]
     assert not np.array_equal(sweeps["basic"][0]["neurons"], sweeps["basic"][1]["neurons"])  # seeds differ
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def test_a_running_ray_cluster_given_by_address_runs_the_same_jobs(sweeps, tmp_path: Path) -> None:
+    """``hydra/launcher=ray_cluster`` joins a cluster that was started before (``ray start --head``), as on
+    a real cluster's head node, and its jobs compute what the basic launcher's compute."""
+    ray = str(Path(sys.executable).parent / "ray")
+    port = _free_port()
+    started = subprocess.run([ray, "start", "--head", f"--port={port}", "--num-cpus=2", "--include-dashboard=false",
+                              "--disable-usage-stats"], capture_output=True, text=True, timeout=180)
+    assert started.returncode == 0, started.stderr[-2000:]
+    try:
+        jobs = _sweep(tmp_path, ["hydra/launcher=ray_cluster", f"hydra.launcher.ray.init.address=127.0.0.1:{port}"])
+    finally:
+        subprocess.run([ray, "stop", "--force"], capture_output=True, text=True, timeout=120)
+    for seed in (0, 1):
+        assert np.array_equal(jobs[seed]["neurons"], sweeps["basic"][seed]["neurons"])
+        assert jobs[seed]["weights"] == sweeps["basic"][seed]["weights"]
 
 
 def test_the_slurm_preset_composes_onto_submitits_slurm_launcher(tmp_path: Path) -> None:
