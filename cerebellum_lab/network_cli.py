@@ -137,7 +137,7 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
             given = np.where(np.isnan(istim), network.neurons.bias[None, :], istim)
             istim[:] = given + rng.normal(0.0, float(config.stimulus.noise_std), istim.shape).astype(np.float32)
         spikes = simulation.run(n_steps, istim, fstim, learn=bool(config.learn))
-        if config.learn and network.stdp.enabled:
+        if config.learn and any(table.enabled for table in network.stdp):
             simulation.apply_stdp(1.0)
         counts += spikes.counts
         steps.append(spikes.steps)

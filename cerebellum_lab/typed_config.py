@@ -6,7 +6,8 @@ depend on Hydra or OmegaConf, so that a notebook or another framework can build 
 ignored), every value is checked against the field's type (``int``, ``float``, ``bool``, ``str``,
 ``X | None``, ``list[X]``, ``dict[str, X]``, nested dataclasses), and a field without a default must be
 given. OmegaConf's ``DictConfig``/``ListConfig`` are mappings and sequences, so a composed config
-works as it is.
+works as it is. A field whose value's type its annotation cannot say (a connector, chosen by name among
+registered classes) names its own converter in its metadata: ``field(metadata={PARSER: parse})``.
 """
 
 from __future__ import annotations
@@ -23,6 +24,9 @@ T = TypeVar("T")
 REQUIRED = "???"
 
 ErrorFactory = Callable[[str, str], Exception]
+
+#: Field metadata key of a converter ``parse(value, key, error)`` used instead of the field's type.
+PARSER = "typed_config.parse"
 
 
 def _kind(value: Any) -> str:
@@ -41,7 +45,11 @@ def from_mapping(cls: type[T], data: Any, key: str, error: ErrorFactory) -> T:
     values = {}
     for name, f in fields.items():
         if name in data:
-            values[name] = convert(hints[name], data[name], f"{key}.{name}", error)
+            parse = f.metadata.get(PARSER)
+            if parse is not None:
+                values[name] = parse(data[name], f"{key}.{name}", error)
+            else:
+                values[name] = convert(hints[name], data[name], f"{key}.{name}", error)
         elif (f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING) or f.default == REQUIRED:
             raise error(f"{key}.{name}", "is missing")
     return cls(**values)

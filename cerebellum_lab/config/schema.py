@@ -14,6 +14,8 @@ which stores it as ``schema/controller/dm``.
 
 from __future__ import annotations
 
+import dataclasses
+import typing
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -240,13 +242,48 @@ SCHEMAS: dict[tuple[str, str], Any] = {
 }
 
 
+def _retyped(cls: type, name: str, types: dict[str, Any]) -> type:
+    """A copy of the dataclass ``cls`` named ``name`` with the fields in ``types`` retyped (defaults kept)."""
+    hints = typing.get_type_hints(cls)
+    specs = []
+    for f in dataclasses.fields(cls):
+        default: Any = {"default": f.default} if f.default is not dataclasses.MISSING else {}
+        if f.default_factory is not dataclasses.MISSING:
+            default = {"default_factory": f.default_factory}
+        if dataclasses.is_dataclass(types.get(f.name)):  # a nested schema: its own defaults ("???" and null)
+            default = {"default_factory": types[f.name]}
+        specs.append((f.name, types.get(f.name, hints[f.name]), field(**default)))
+    return dataclasses.make_dataclass(name, specs, kw_only=True)
+
+
+def network_schema() -> type:
+    """:class:`~cerebellum_lab.network.spec.NetworkSpec` for Hydra, with each connector typed as the union of
+    the registered connectors' parameters (null unless given; ``type`` required).
+
+    Hydra types a node against one dataclass, and a connector's parameters depend on its ``type``; the
+    union keeps composition typed (a misspelled key fails), lets ``connector={type: Prob, p: 0.1}``
+    override a connector of another type, and :func:`~cerebellum_lab.network.connector_registry.parse_connector`
+    keeps the parameters of the chosen one.
+    """
+    from cerebellum_lab.network.connector_registry import connector_parameters
+    from cerebellum_lab.network.spec import NetworkSpec, ProjectionSpec
+
+    parameters = connector_parameters()
+    connector = dataclasses.make_dataclass(
+        "ConnectorSpec",  # the names Hydra's messages give ("Key 'm' not in 'ConnectorSpec'")
+        [("type", str, field(default=MISSING))]
+        + [(name, tp | None if tp is not Any else Any, field(default=None))
+           for name, tp in parameters.items() if name != "type"],
+    )
+    projection = _retyped(ProjectionSpec, "ProjectionSpec", {"connector": connector})
+    return _retyped(NetworkSpec, "NetworkSpec", {"projections": dict[str, projection]})
+
+
 def register_schemas() -> None:
     """Store every schema, and the apps' help entries, in Hydra's ConfigStore (idempotent)."""
-    from cerebellum_lab.network.spec import NetworkSpec
-
     cs = ConfigStore.instance()
     # configs/network/*.yaml start with `defaults: [/schema/network@_here_, _self_]`: typed at composition
-    cs.store(group=SCHEMA_GROUP, name="network", node=NetworkSpec)
+    cs.store(group=SCHEMA_GROUP, name="network", node=network_schema())
     for (group, name), node in SCHEMAS.items():
         cs.store(group=f"{SCHEMA_GROUP}/{group}", name=name, node=node)
     register_helps()

@@ -270,7 +270,7 @@ class CerebellarForwardModel:
                 "mean_weight": float(np.mean(w)) if w.size else 0.0, "max_weight": upper}
 
     def _pf_upper_bound(self) -> float:
-        table = self.network.stdp
+        table = self.network.stdp_table("GC_PC")
         return float(table.bounds[1]) if table is not None else 0.0
 
     # --- leaving the network as it was (for probes that must not change a run) ---------------------

@@ -71,7 +71,9 @@ class SynapseArrays:
     """S synapses in input order; the position of a synapse is its identity.
 
     ``source``, ``target``: int32 [S]; ``delay``: int32 [S] in 1 ... 64 steps; ``weight``: float32 [S]
-    in NeMo's units (as given, before fixed-point conversion); ``plastic``: bool [S].
+    in NeMo's units (as given, before fixed-point conversion); ``plastic``: bool [S]; ``rule``: int32 [S],
+    the STDP table of a plastic synapse (an index into the network's tables; −1 for a static one).
+    Without ``rule`` every plastic synapse has table 0: NeMo's one STDP function per network.
     """
 
     source: np.ndarray
@@ -79,19 +81,26 @@ class SynapseArrays:
     delay: np.ndarray
     weight: np.ndarray
     plastic: np.ndarray
+    rule: np.ndarray
 
     @classmethod
-    def create(cls, source, target, delay, weight, plastic) -> SynapseArrays:
+    def create(cls, source, target, delay, weight, plastic, rule=None) -> SynapseArrays:
+        plastic = _frozen_array(plastic, np.bool_)
+        if rule is None:
+            rule = np.where(plastic, 0, -1)
         arrays = {
             "source": _frozen_array(source, np.int32),
             "target": _frozen_array(target, np.int32),
             "delay": _frozen_array(delay, np.int32),
             "weight": _frozen_array(weight, np.float32),
-            "plastic": _frozen_array(plastic, np.bool_),
+            "plastic": plastic,
+            "rule": _frozen_array(rule, np.int32),
         }
         shapes = {name: array.shape for name, array in arrays.items()}
         if len(set(shapes.values())) != 1 or arrays["source"].ndim != 1:
             raise ValueError(f"synapse arrays must all be 1-D of one length, got {shapes}")
+        if np.any(arrays["rule"][plastic] < 0):
+            raise ValueError("every plastic synapse needs an STDP rule index >= 0")
         return cls(**arrays)
 
     @property
@@ -100,12 +109,13 @@ class SynapseArrays:
 
     @property
     def nbytes(self) -> int:
-        return sum(getattr(self, f).nbytes for f in ("source", "target", "delay", "weight", "plastic"))
+        return sum(getattr(self, f).nbytes for f in ("source", "target", "delay", "weight", "plastic", "rule"))
 
 
 @dataclass(frozen=True)
 class StdpTable:
-    """NeMo's one STDP function per network, sampled at 1 ms.
+    """One STDP rule sampled at 1 ms, as NeMo's one STDP function per network (a network here may have
+    several: a plastic synapse's ``SynapseArrays.rule`` says which).
 
     ``prefire[k]`` (float32 [Q]) is the change for a spike that arrives k steps before (or, k = 0, in
     the same step as) the postsynaptic spike; ``postfire[k]`` (float32 [P]) for one that arrives

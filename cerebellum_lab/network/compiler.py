@@ -3,7 +3,9 @@
 The builder walks the spec once, in a fixed order (populations as declared, then projections as
 declared), and normalises every dtype, so that the same spec and seed give bit-identical arrays. Each
 projection's random wiring comes from a generator derived from the seed and the projection's name
-(:func:`named_rng`): adding a projection does not rewire the others.
+(:func:`named_rng`): adding a projection does not rewire the others. Each plastic projection's rule
+is sampled into its own STDP table; a plastic synapse carries the index of its rule's table (rules are
+numbered in order of first use), so one rule — NeMo's case — gives the arrays NeMo's model has.
 """
 
 from __future__ import annotations
@@ -15,7 +17,6 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.network.arrays import NeuronArrays, StdpTable, SynapseArrays
-from cerebellum_lab.network.connectors import connect
 from cerebellum_lab.network.csr import CsrSynapses, build_csr
 from cerebellum_lab.network.plasticity import sample_stdp_table
 from cerebellum_lab.network.spec import NetworkSpec, PopulationSpec, ProjectionSpec, validate_network_spec
@@ -46,7 +47,9 @@ class CompiledNetwork:
 
     ``populations`` maps a population to its neuron range, ``assemblies[pop][assembly]`` to an
     assembly's range, ``projections`` to the projection's range of synapses in input order.
-    ``plastic_synapses`` (int32) lists the input-order indices of the plastic synapses.
+    ``plastic_synapses`` (int32) lists the input-order indices of the plastic synapses. ``stdp`` holds
+    one table per plasticity rule in use, in the order ``stdp_rules`` names them (a plastic synapse's
+    ``synapses.rule`` indexes it); ``plasticity`` maps each projection to its rule's name (None: static).
     """
 
     name: str
@@ -54,11 +57,13 @@ class CompiledNetwork:
     neurons: NeuronArrays
     synapses: SynapseArrays
     csr: CsrSynapses
-    stdp: StdpTable
+    stdp: tuple[StdpTable, ...]
+    stdp_rules: tuple[str, ...]
     plastic_synapses: np.ndarray
     populations: MappingProxyType
     assemblies: MappingProxyType
     projections: MappingProxyType
+    plasticity: MappingProxyType
 
     @property
     def n_neurons(self) -> int:
@@ -79,11 +84,18 @@ class CompiledNetwork:
             self.neurons.nbytes
             + self.synapses.nbytes
             + self.csr.nbytes
-            + self.stdp.prefire.nbytes
-            + self.stdp.postfire.nbytes
-            + self.stdp.bounds.nbytes
+            + self._stdp_nbytes
             + self.plastic_synapses.nbytes
         )
+
+    @property
+    def _stdp_nbytes(self) -> int:
+        return sum(t.prefire.nbytes + t.postfire.nbytes + t.bounds.nbytes for t in self.stdp)
+
+    def stdp_table(self, projection: str) -> StdpTable | None:
+        """The STDP table of ``projection``'s rule, or None for a static projection."""
+        rule = self.plasticity[projection]
+        return None if rule is None else self.stdp[self.stdp_rules.index(rule)]
 
     def memory_report(self) -> dict[str, Any]:
         """Sizes in bytes of each part, for logs and the README."""
@@ -91,7 +103,7 @@ class CompiledNetwork:
             "neurons": self.neurons.nbytes,
             "synapses_input_order": self.synapses.nbytes,
             "csr": self.csr.nbytes,
-            "stdp_tables": self.stdp.prefire.nbytes + self.stdp.postfire.nbytes + self.stdp.bounds.nbytes,
+            "stdp_tables": self._stdp_nbytes,
             "plastic_index": self.plastic_synapses.nbytes,
             "total": self.nbytes,
         }
@@ -163,20 +175,20 @@ def compile_network(spec: NetworkSpec, seed: int) -> CompiledNetwork:
         start += population.size
     neurons = NeuronArrays.create(**{k: np.concatenate(v) for k, v in parts.items()})
 
-    sources, targets, delays, weights, plastic = [], [], [], [], []
+    rule_names = spec.rule_names()
+    rule_index = {rule: k for k, rule in enumerate(rule_names)}
+    sources, targets, delays, weights, plastic, rules = [], [], [], [], [], []
     projections: dict[str, Slice] = {}
     n_synapses = 0
     for name, projection in spec.projections.items():
-        pre, post = spec.populations[projection.pre], spec.populations[projection.post]
-        pre_local, post_local = connect(
-            projection.connector, pre, post, named_rng(seed, f"projection/{name}"),
-            same_population=projection.pre == projection.post,
-        )
+        ends = spec.ends(projection)
+        pre_local, post_local = projection.connector.build(ends, named_rng(seed, f"projection/{name}"))
         sources.append(pre_local + populations[projection.pre].start)
         targets.append(post_local + populations[projection.post].start)
         delays.append(np.full(pre_local.size, projection.delay, np.int32))
-        weights.append(_projection_weights(projection, pre, pre_local, post_local))
+        weights.append(_projection_weights(projection, ends.pre, pre_local, post_local))
         plastic.append(np.full(pre_local.size, projection.plasticity is not None, np.bool_))
+        rules.append(np.full(pre_local.size, rule_index.get(projection.plasticity, -1), np.int32))
         projections[name] = Slice(n_synapses, n_synapses + pre_local.size)
         n_synapses += pre_local.size
 
@@ -185,10 +197,8 @@ def compile_network(spec: NetworkSpec, seed: int) -> CompiledNetwork:
 
     synapses = SynapseArrays.create(
         joined(sources, np.int32), joined(targets, np.int32), joined(delays, np.int32),
-        joined(weights, np.float32), joined(plastic, np.bool_),
+        joined(weights, np.float32), joined(plastic, np.bool_), joined(rules, np.int32),
     )
-    rules = {p.plasticity for p in spec.projections.values() if p.plasticity is not None}
-    stdp = sample_stdp_table(spec.plasticity[rules.pop()]) if rules else StdpTable.empty()
     plastic_synapses = np.flatnonzero(synapses.plastic).astype(np.int32)
     plastic_synapses.setflags(write=False)
     return CompiledNetwork(
@@ -197,9 +207,11 @@ def compile_network(spec: NetworkSpec, seed: int) -> CompiledNetwork:
         neurons=neurons,
         synapses=synapses,
         csr=build_csr(synapses, neurons.n),
-        stdp=stdp,
+        stdp=tuple(sample_stdp_table(spec.plasticity[rule]) for rule in rule_names),
+        stdp_rules=tuple(rule_names),
         plastic_synapses=plastic_synapses,
         populations=MappingProxyType(populations),
         assemblies=MappingProxyType(assemblies),
         projections=MappingProxyType(projections),
+        plasticity=MappingProxyType({name: p.plasticity for name, p in spec.projections.items()}),
     )

@@ -34,15 +34,19 @@ class CsrSynapses:
     ``row_ptr[n*64+d-1] : row_ptr[n*64+d]``; ``delay_mask`` (uint64 [N]) has bit d-1 set when that
     row is non-empty, so ``history & delay_mask`` names the rows that deliver in a step.
 
-    ``plastic_index`` (int64 [Sp]): CSR positions of the plastic synapses grouped by target (then
-    CSR position); ``plastic_ptr`` (int64 [N+1]): the plastic synapses onto neuron n are
-    ``plastic_index[plastic_ptr[n]:plastic_ptr[n+1]]``; ``plastic_targets`` (int32): neurons with at
-    least one plastic incoming synapse, ascending.
+    The plastic synapses are grouped by STDP rule first (``n_rules`` R ≥ 1 tables; one, NeMo's case,
+    makes every ``[R…]`` array below the one-rule layout): ``plastic_index`` (int64 [Sp]): CSR positions
+    of the plastic synapses grouped by rule, then target, then CSR position; ``plastic_ptr`` (int64
+    [R·N+1]): the plastic synapses of rule r onto neuron n are
+    ``plastic_index[plastic_ptr[r·N+n]:plastic_ptr[r·N+n+1]]``; ``plastic_targets`` (int32): for each
+    rule, the neurons with at least one plastic incoming synapse of that rule, ascending, rule r's being
+    ``plastic_targets[target_ptr[r]:target_ptr[r+1]]``.
 
-    ``pair_source``, ``pair_delay`` (int32 [Np]): the distinct (source, delay) pairs of the plastic
-    synapses, and ``plastic_pair`` (int32 [Sp]) the pair of each plastic synapse. An STDP evaluation
-    at a given step depends only on the arrival history of a synapse, i.e. on its (source, delay),
-    so when several postsynaptic spikes are evaluated in one step the engine computes each pair once.
+    ``pair_source``, ``pair_delay`` (int32 [Np]): the distinct (rule, source, delay) triples of the
+    plastic synapses, rule r's being ``pair_ptr[r]:pair_ptr[r+1]``, and ``plastic_pair`` (int32 [Sp])
+    the pair of each plastic synapse. An STDP evaluation at a given step depends only on the arrival
+    history of a synapse, i.e. on its (source, delay), and on its rule's table, so when several
+    postsynaptic spikes are evaluated in one step the engine computes each pair once.
     """
 
     n_neurons: int
@@ -56,12 +60,15 @@ class CsrSynapses:
     offsets: np.ndarray
     row_ptr: np.ndarray
     delay_mask: np.ndarray
+    n_rules: int
     plastic_index: np.ndarray
     plastic_ptr: np.ndarray
     plastic_targets: np.ndarray
+    target_ptr: np.ndarray
     plastic_pair: np.ndarray
     pair_source: np.ndarray
     pair_delay: np.ndarray
+    pair_ptr: np.ndarray
 
     @property
     def n_synapses(self) -> int:
@@ -126,12 +133,20 @@ def build_csr(synapses: SynapseArrays, n_neurons: int) -> CsrSynapses:
     delay_mask = np.bitwise_or.reduce(np.where(nonempty, bits, np.uint64(0)), axis=1).astype(np.uint64)
 
     pl = np.flatnonzero(plastic_c).astype(np.int64)
-    pl = pl[np.lexsort((pl, tgt_c[pl]))]
-    plastic_ptr = np.zeros(n + 1, np.int64)
-    np.cumsum(np.bincount(tgt_c[pl], minlength=n), out=plastic_ptr[1:])
-    plastic_targets = np.flatnonzero(np.diff(plastic_ptr) > 0)
-    pair_key = src_c[pl] * MAX_DELAY + (del_c[pl] - 1)
+    rule_c = np.asarray(synapses.rule, dtype=np.int64)[order][pl]
+    n_rules = int(rule_c.max()) + 1 if pl.size else 1
+    pl_order = np.lexsort((pl, tgt_c[pl], rule_c))
+    pl, rule_c = pl[pl_order], rule_c[pl_order]
+    group = rule_c * n + tgt_c[pl]  # (rule, target): row of plastic_ptr
+    plastic_ptr = np.zeros(n_rules * n + 1, np.int64)
+    np.cumsum(np.bincount(group, minlength=n_rules * n), out=plastic_ptr[1:])
+    has_plastic = (np.diff(plastic_ptr) > 0).reshape(n_rules, n)
+    plastic_targets = np.concatenate([np.flatnonzero(row) for row in has_plastic])
+    target_ptr = np.concatenate([[0], np.cumsum(has_plastic.sum(axis=1))])
+    pair_key = (rule_c * n + src_c[pl]) * MAX_DELAY + (del_c[pl] - 1)
     pair_keys, plastic_pair = np.unique(pair_key, return_inverse=True)
+    pair_rule = pair_keys // (n * MAX_DELAY) if n else pair_keys
+    pair_ptr = np.searchsorted(pair_rule, np.arange(n_rules + 1))
 
     return CsrSynapses(
         n_neurons=n,
@@ -145,10 +160,13 @@ def build_csr(synapses: SynapseArrays, n_neurons: int) -> CsrSynapses:
         offsets=_frozen(offsets, np.int64),
         row_ptr=_frozen(row_ptr, np.int64),
         delay_mask=_frozen(delay_mask, np.uint64),
+        n_rules=n_rules,
         plastic_index=_frozen(pl, np.int64),
         plastic_ptr=_frozen(plastic_ptr, np.int64),
         plastic_targets=_frozen(plastic_targets, np.int32),
+        target_ptr=_frozen(target_ptr, np.int64),
         plastic_pair=_frozen(plastic_pair.reshape(-1), np.int32),
-        pair_source=_frozen(pair_keys // MAX_DELAY, np.int32),
+        pair_source=_frozen(pair_keys // MAX_DELAY % max(n, 1), np.int32),
         pair_delay=_frozen(pair_keys % MAX_DELAY + 1, np.int32),
+        pair_ptr=_frozen(pair_ptr, np.int64),
     )

@@ -19,6 +19,11 @@ One step, as in NeMo (see ``shared/reference/nemo.md``):
 ``apply_stdp(reward)`` adds ``(fix(reward) * acc) >> 20`` to each plastic weight, clamps it to the
 bounds of its sign (a weight of exactly 0 stays 0), and clears the accumulators.
 
+NeMo has one STDP function per network. Here each plastic synapse may have its own rule (a table of
+its own: windows P, Q, values and bounds), as if each rule's synapses were in a NeMo network of their
+own that sees the same spikes: step 3 and ``apply_stdp`` run once per rule, over that rule's synapses,
+with that rule's P, tables and bounds. With one rule everything is NeMo's, bit for bit.
+
 The one NeMo defect not copied: with a largest delay of exactly 64 NeMo delivers nothing
 (``~(~0ULL << 64)`` is 0 on x86-64); here every delay 1 ... 64 delivers.
 
@@ -96,24 +101,31 @@ class SynapseState(NamedTuple):
 
 
 class StdpState(NamedTuple):
-    """NeMo's STDP bookkeeping: the plastic synapses by target (``plastic_targets``, ``plastic_ptr``,
-    ``plastic_pair``), their distinct (source, delay) pairs (``pair_source``, ``pair_shift``,
-    ``pair_window``, scratch ``pair_dw``), the accumulators ``stdp_acc`` (int32 [Sp]), the lookup
-    table ``stdp_lut``, the potentiating / depressing window bits and the table lengths P, Q."""
+    """NeMo's STDP bookkeeping for R rules (R = 1: NeMo's one function), everything grouped by rule:
+    the plastic synapses by (rule, target) (``plastic_targets`` with ``target_ptr`` [R+1],
+    ``plastic_ptr`` [R·N+1], ``plastic_pair``), their distinct (rule, source, delay) pairs
+    (``pair_source``, ``pair_shift``, ``pair_window``, scratch ``pair_dw``, ``pair_ptr`` [R+1]), the
+    accumulators ``stdp_acc`` (int32 [Sp]), the lookup tables ``stdp_lut`` (int32 [R·65²], rule r's
+    at r·65²), and per rule (arrays [R]) the potentiating / depressing window bits, the prefire /
+    postfire window masks and the table lengths P, Q."""
 
     plastic_targets: np.ndarray
+    target_ptr: np.ndarray
     plastic_ptr: np.ndarray
     plastic_pair: np.ndarray
     pair_source: np.ndarray
     pair_shift: np.ndarray
     pair_window: np.ndarray
     pair_dw: np.ndarray
+    pair_ptr: np.ndarray
     stdp_acc: np.ndarray
     stdp_lut: np.ndarray
-    pot_bits: np.uint64
-    dep_bits: np.uint64
-    n_post: int
-    n_pre: int
+    pot_bits: np.ndarray
+    dep_bits: np.ndarray
+    pre_post_bits: np.ndarray
+    post_pre_bits: np.ndarray
+    n_post: np.ndarray
+    n_pre: np.ndarray
 
 
 class NonFiniteStateError(FloatingPointError):
@@ -234,20 +246,29 @@ def _bits_since(age):
 
 
 @numba.njit(nogil=True, inline="always")  # inlined: in the run kernel ``lift`` = 0 folds away
-def _evaluate_post_spikes(hist, fired_bit, lift, in_window, stdp, pre_post_bits, post_pre_bits):
-    """Add the STDP change of every plastic synapse whose target fired ``fired_bit`` steps ago.
+def _evaluate_post_spikes(hist, r, fired_bit, lift, in_window, stdp):
+    """Add the STDP change of every plastic synapse of rule ``r`` whose target fired ``fired_bit`` steps ago.
 
-    Arrivals of pair p are ``(history[source] >> delay) << lift``, masked to the STDP window and to
+    Arrivals of pair p are ``(history[source] >> delay) << lift``, masked to the rule's STDP window and to
     ``in_window``; the run evaluates a spike P steps after it (``fired_bit`` = P, ``lift`` = 0), a closed
     window's end evaluates its last P steps' spikes early (``lift`` = P − age). Nothing to do unless some
-    plastic target fired then (most steps of a sparse network).
+    plastic target of the rule fired then (most steps of a sparse network).
     """
-    plastic_targets, plastic_ptr, plastic_pair = stdp.plastic_targets, stdp.plastic_ptr, stdp.plastic_pair
-    pair_source, pair_shift, pair_window, pair_dw = stdp.pair_source, stdp.pair_shift, stdp.pair_window, stdp.pair_dw
-    stdp_acc, stdp_lut, pot_bits, dep_bits = stdp.stdp_acc, stdp.stdp_lut, stdp.pot_bits, stdp.dep_bits
+    # rule r's slices, indexed from 0: a loop index known to be ≥ 0 needs no negative-index wraparound, so
+    # the loops stay as tight (and vectorisable) as with one rule
+    lut_size = _LUT_STRIDE * _LUT_STRIDE
+    targets = stdp.plastic_targets[stdp.target_ptr[r] : stdp.target_ptr[r + 1]]
+    pairs = slice(stdp.pair_ptr[r], stdp.pair_ptr[r + 1])
+    pair_source, pair_shift, pair_window = stdp.pair_source[pairs], stdp.pair_shift[pairs], stdp.pair_window[pairs]
+    pair_dw = stdp.pair_dw[pairs]
+    stdp_lut = stdp.stdp_lut[r * lut_size : (r + 1) * lut_size]
+    plastic_ptr = stdp.plastic_ptr[r * hist.shape[0] :]
+    plastic_pair, stdp_acc, pair_offset = stdp.plastic_pair, stdp.stdp_acc, stdp.pair_ptr[r]
+    pot_bits, dep_bits = stdp.pot_bits[r], stdp.dep_bits[r]
+    pre_post_bits, post_pre_bits = stdp.pre_post_bits[r], stdp.post_pre_bits[r]
     any_post = _U64_ZERO
-    for j in range(plastic_targets.shape[0]):
-        any_post |= hist[plastic_targets[j]] >> fired_bit
+    for j in range(targets.shape[0]):
+        any_post |= hist[targets[j]] >> fired_bit
     if not any_post & _U64_ONE:
         return
     # the change of a synapse depends only on its (source, delay) arrivals: one per pair,
@@ -266,33 +287,33 @@ def _evaluate_post_spikes(hist, fired_bit, lift, in_window, stdp, pre_post_bits,
             leading_zeros(dep & post_pre_bits)
         )
         pair_dw[p] = stdp_lut[i_pot] + stdp_lut[i_dep]
-    for j in range(plastic_targets.shape[0]):
-        post = plastic_targets[j]
+    for j in range(targets.shape[0]):
+        post = targets[j]
         if (hist[post] >> fired_bit) & _U64_ONE:
             for s in range(plastic_ptr[post], plastic_ptr[post + 1]):
-                stdp_acc[s] += pair_dw[plastic_pair[s]]
+                stdp_acc[s] += pair_dw[plastic_pair[s] - pair_offset]
 
 
 @numba.njit(nogil=True)
 def _close_window_kernel(hist, stdp, t_last, stdp_t_start):
     """Evaluate now the postsynaptic spikes of a closed window's last ``n_post`` steps.
 
-    NeMo evaluates a postsynaptic spike ``n_post`` steps after it; at the end of a closed window
-    those of its last ``n_post`` steps are still pending. Each is evaluated here with the arrivals
+    NeMo evaluates a postsynaptic spike ``n_post`` steps after it (each rule its own P); at the end of
+    a closed window those of its last ``n_post`` steps are still pending. Each is evaluated here with the arrivals
     the window holds: the prefire side complete, the postfire side up to the window's last step
     ``t_last`` (the arrivals after it belong to the next window). Spikes before ``stdp_t_start`` and
     arrivals before it are left out, as in the run.
     """
-    n_post = stdp.n_post
-    pre_post_bits, post_pre_bits = _window_masks(stdp.n_pre, n_post)
-    for age in range(n_post):  # the postsynaptic spike fired ``age`` steps before t_last
-        s_post = t_last - age
-        if s_post < stdp_t_start:
-            break
-        # in the run's frame the post spike is at bit n_post; here the newest arrival (t_last) is
-        # at bit n_post − age, so arrivals shift up by that much and bits below it stay empty
-        _evaluate_post_spikes(hist, np.uint64(age), np.uint64(n_post - age),
-                              _bits_since(s_post + n_post - stdp_t_start), stdp, pre_post_bits, post_pre_bits)
+    for r in range(stdp.n_post.shape[0]):
+        n_post = stdp.n_post[r]
+        for age in range(n_post):  # the postsynaptic spike fired ``age`` steps before t_last
+            s_post = t_last - age
+            if s_post < stdp_t_start:
+                break
+            # in the run's frame the post spike is at bit n_post; here the newest arrival (t_last) is
+            # at bit n_post − age, so arrivals shift up by that much and bits below it stay empty
+            _evaluate_post_spikes(hist, r, np.uint64(age), np.uint64(n_post - age),
+                                  _bits_since(s_post + n_post - stdp_t_start), stdp)
 
 
 @numba.njit(nogil=True)
@@ -309,12 +330,10 @@ def _run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_f
     """
     a, b, c, d, bias, v, u, hist, current, fired = neurons
     delay_mask, row_ptr, slot, wfix, isum = synapses
-    n_post, n_pre = stdp.n_post, stdp.n_pre
+    n_post = stdp.n_post
+    n_rules = n_post.shape[0]
     n = v.shape[0]
     cap = spk_step.shape[0]
-    # NeMo's STDP windows: bits n_post ... n_post+n_pre-1 are prefire arrivals, 0 ... n_post-1 postfire.
-    pre_post_bits, post_pre_bits = _window_masks(n_pre, n_post)
-    post_fire_bit = np.uint64(n_post)
 
     for t in range(t0, t1):
         if n_spk + n > cap:
@@ -373,12 +392,14 @@ def _run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_f
             u[i] = ui
             bad |= np.uint8((vi - vi != _F32_ZERO) | (ui - ui != _F32_ZERO))
 
-        # 3. STDP: evaluate each postsynaptic spike n_post steps after it. Nothing to do unless some
-        #    plastic target has its spike-P-steps-ago bit set (most steps of a sparse network).
-        t_abs = np.int64(step_base + t)
-        if stdp_on and t_abs - n_post >= stdp_t_start:
-            _evaluate_post_spikes(hist, post_fire_bit, _U64_ZERO, _bits_since(t_abs - stdp_t_start), stdp,
-                                  pre_post_bits, post_pre_bits)
+        # 3. STDP: evaluate each postsynaptic spike n_post steps after it (per rule: its own P). Nothing
+        #    to do unless some plastic target has its spike-P-steps-ago bit set (most steps of a sparse network).
+        if stdp_on:
+            t_abs = np.int64(step_base + t)
+            for r in range(n_rules):
+                if t_abs - n_post[r] >= stdp_t_start:
+                    _evaluate_post_spikes(hist, r, np.uint64(n_post[r]), _U64_ZERO, _bits_since(t_abs - stdp_t_start),
+                                          stdp)
 
         # 4. report firings (ascending neuron index), branch-free compaction
         step_abs = np.int32(step_base + t)
@@ -395,27 +416,32 @@ def _run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_f
 
 
 @numba.njit(nogil=True)
-def _apply_kernel(wfix, plastic_index, plastic_ptr, stdp_acc, fx_reward, min_e, max_e, min_i, max_i):
+def _apply_kernel(wfix, plastic_index, plastic_ptr, stdp_acc, fx_reward, bounds):
     """NeMo's ``applyStdp``: ``w += (fix(reward) * acc) >> 20`` (arithmetic shift, i.e. floor),
-    clamped per sign; a weight of exactly 0 stays 0; accumulators cleared. A reward of 0 still
-    re-clamps (NeMo 0.7.2 computes the update for every reward).
+    clamped per sign to the bounds of the synapse's rule; a weight of exactly 0 stays 0; accumulators
+    cleared. A reward of 0 still re-clamps (NeMo 0.7.2 computes the update for every reward).
 
     ``fx_reward`` holds one fixed-point reward per postsynaptic neuron (all equal for NeMo's global
-    reward); the plastic synapses onto neuron n are ``plastic_ptr[n] … plastic_ptr[n + 1]``."""
-    for post in range(plastic_ptr.shape[0] - 1):
-        fx = np.int64(fx_reward[post])
-        for s in range(plastic_ptr[post], plastic_ptr[post + 1]):
-            pos = plastic_index[s]
-            w_old = wfix[pos]
-            w_diff = np.int32((fx * np.int64(stdp_acc[s])) >> 20)
-            w_sum = np.int32(np.int64(w_old) + np.int64(w_diff))  # int32 arithmetic, as fix_t in NeMo
-            w_new = np.int32(0)
-            if w_old > 0:
-                w_new = np.int32(min(max_e, max(np.int64(w_sum), min_e)))
-            elif w_old < 0:
-                w_new = np.int32(min(min_i, max(np.int64(w_sum), max_i)))
-            wfix[pos] = w_new
-            stdp_acc[s] = 0
+    reward); the plastic synapses of rule r onto neuron n are ``plastic_ptr[r·N + n] … plastic_ptr[r·N + n + 1]``,
+    and ``bounds[r]`` (int64 [R, 4]) is rule r's minE, maxE, minI, maxI in fixed point."""
+    n = fx_reward.shape[0]
+    for r in range(bounds.shape[0]):
+        min_e, max_e, min_i, max_i = bounds[r, 0], bounds[r, 1], bounds[r, 2], bounds[r, 3]
+        row = r * n
+        for post in range(n):
+            fx = np.int64(fx_reward[post])
+            for s in range(plastic_ptr[row + post], plastic_ptr[row + post + 1]):
+                pos = plastic_index[s]
+                w_old = wfix[pos]
+                w_diff = np.int32((fx * np.int64(stdp_acc[s])) >> 20)
+                w_sum = np.int32(np.int64(w_old) + np.int64(w_diff))  # int32 arithmetic, as fix_t in NeMo
+                w_new = np.int32(0)
+                if w_old > 0:
+                    w_new = np.int32(min(max_e, max(np.int64(w_sum), min_e)))
+                elif w_old < 0:
+                    w_new = np.int32(min(min_i, max(np.int64(w_sum), max_i)))
+                wfix[pos] = w_new
+                stdp_acc[s] = 0
 
 
 # --------------------------------------------------------------------------------------------------
@@ -443,6 +469,34 @@ def _as_kernel_array(values, dtype, shape: tuple[int, ...], name: str) -> np.nda
     return array
 
 
+def _stdp_tables(stdp: StdpTable | Sequence[StdpTable] | None,
+                 n_rules: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """(prefire, postfire, bounds) float32 of each of the ``n_rules`` rules the synapses use, checked.
+
+    No table (``None``) is STDP off: every rule gets empty tables. One ``StdpTable`` is NeMo's one function
+    per network; a sequence gives rule r its r-th table (a synapse's ``SynapseArrays.rule``).
+    """
+    if stdp is None or (not isinstance(stdp, StdpTable) and len(stdp) == 0):
+        empty = np.zeros(0, np.float32)
+        return [(empty, empty, np.zeros(4, np.float32))] * n_rules
+    given = [stdp] if isinstance(stdp, StdpTable) else list(stdp)
+    if len(given) < n_rules:
+        raise ValueError(f"the plastic synapses use {n_rules} STDP rules, but {len(given)} tables were given")
+    tables = []
+    for r, table in enumerate(given[:n_rules]):
+        prefire = np.asarray(table.prefire, np.float32)
+        postfire = np.asarray(table.postfire, np.float32)
+        if prefire.size + postfire.size > MAX_STDP_WINDOW:
+            raise ValueError(f"STDP window prefire + postfire must be <= {MAX_STDP_WINDOW} (rule {r})")
+        if postfire.size >= 64:
+            raise ValueError(f"STDP postfire window must be shorter than 64 steps, got {postfire.size} (rule {r})")
+        bounds = np.asarray(table.bounds, np.float32)
+        if bounds.shape != (4,) or not np.all(np.isfinite(bounds)):
+            raise ValueError(f"STDP bounds must be 4 finite values [minE, maxE, minI, maxI] (rule {r})")
+        tables.append((prefire, postfire, bounds))
+    return tables
+
+
 class Simulation:
     """A network of Izhikevich neurons with NeMo's exact update, delivery and STDP rules.
 
@@ -462,7 +516,7 @@ class Simulation:
         self,
         neurons: NeuronArrays,
         synapses: SynapseArrays,
-        stdp: StdpTable | None = None,
+        stdp: StdpTable | Sequence[StdpTable] | None = None,
         labels: Sequence[tuple[str, int, int]] = (),
         csr: CsrSynapses | None = None,
     ) -> None:
@@ -499,47 +553,50 @@ class Simulation:
         self._fired = np.zeros(n, np.bool_)
         self._step = 0
 
-        self._stdp_enabled = stdp is not None and stdp.enabled
-        if self._stdp_enabled:
-            prefire = np.asarray(stdp.prefire, np.float32)
-            postfire = np.asarray(stdp.postfire, np.float32)
-            if prefire.size + postfire.size > MAX_STDP_WINDOW:
-                raise ValueError(f"STDP window prefire + postfire must be <= {MAX_STDP_WINDOW}")
-            bounds = np.asarray(stdp.bounds, np.float32)
-            if bounds.shape != (4,) or not np.all(np.isfinite(bounds)):
-                raise ValueError("STDP bounds must be 4 finite values [minE, maxE, minI, maxI]")
-        else:
-            prefire = postfire = np.zeros(0, np.float32)
-            bounds = np.zeros(4, np.float32)
-        self._n_pre = int(prefire.size)
-        self._n_post = int(postfire.size)
-        if self._n_post >= 64:
-            raise ValueError(f"STDP postfire window must be shorter than 64 steps, got {self._n_post}")
+        tables = _stdp_tables(stdp, cs.n_rules)
+        self._stdp_enabled = any(prefire.size + postfire.size > 0 for prefire, postfire, _ in tables)
+        n_rules = len(tables)
+        self._n_pre = np.array([prefire.size for prefire, _, _ in tables], np.int64)
+        self._n_post = np.array([postfire.size for _, postfire, _ in tables], np.int64)
         self._open_from = _ALWAYS_OPEN  # NeMo's rule until a closed window is run
-        self._pre_fix = np.zeros(MAX_STDP_WINDOW, np.int32)
-        self._post_fix = np.zeros(MAX_STDP_WINDOW, np.int32)
-        self._pre_fix[: self._n_pre] = to_fixed(prefire)
-        self._post_fix[: self._n_post] = to_fixed(postfire)
-        # NeMo's sign groups, from the float values: bit k (k < P) is postfire[P-1-k], bit P+j prefire[j]
-        window = np.concatenate([postfire[::-1], prefire])
-        bit_values = [1 << k for k in range(window.size)]
-        self._pot_bits = np.uint64(sum(bv for bv, x in zip(bit_values, window, strict=True) if x > 0))
-        self._dep_bits = np.uint64(sum(bv for bv, x in zip(bit_values, window, strict=True) if x < 0))
-        self._bounds_fix = [int(x) for x in to_fixed(bounds)]
+        self._pre_fix = np.zeros((n_rules, MAX_STDP_WINDOW), np.int32)
+        self._post_fix = np.zeros((n_rules, MAX_STDP_WINDOW), np.int32)
+        self._pot_bits = np.zeros(n_rules, np.uint64)
+        self._dep_bits = np.zeros(n_rules, np.uint64)
+        self._pre_post_bits = np.zeros(n_rules, np.uint64)
+        self._post_pre_bits = np.zeros(n_rules, np.uint64)
+        self._bounds_fix = np.zeros((n_rules, 4), np.int64)
+        self._stdp_lut = np.zeros(n_rules * _LUT_STRIDE * _LUT_STRIDE, np.int32)
+        window_bits = np.zeros(n_rules, np.uint64)
+        for r, (prefire, postfire, bounds) in enumerate(tables):
+            n_pre, n_post = int(prefire.size), int(postfire.size)
+            self._pre_fix[r, :n_pre] = to_fixed(prefire)
+            self._post_fix[r, :n_post] = to_fixed(postfire)
+            # NeMo's sign groups, from the float values: bit k (k < P) is postfire[P-1-k], bit P+j prefire[j]
+            window = np.concatenate([postfire[::-1], prefire])
+            bit_values = [1 << k for k in range(window.size)]
+            self._pot_bits[r] = sum(bv for bv, x in zip(bit_values, window, strict=True) if x > 0)
+            self._dep_bits[r] = sum(bv for bv, x in zip(bit_values, window, strict=True) if x < 0)
+            # bits n_post ... n_post+n_pre-1 are prefire arrivals, 0 ... n_post-1 postfire
+            self._pre_post_bits[r], self._post_pre_bits[r] = _window_masks(n_pre, n_post)
+            self._bounds_fix[r] = to_fixed(bounds)
+            window_bits[r] = (1 << (n_pre + n_post)) - 1
+            lut = self._stdp_lut[r * _LUT_STRIDE * _LUT_STRIDE : (r + 1) * _LUT_STRIDE * _LUT_STRIDE]
+            _stdp_lut_kernel(lut, n_post, n_pre, self._pre_fix[r], self._post_fix[r])
 
         self._plastic_targets = _owned(cs.plastic_targets, np.int32)
+        self._target_ptr = _owned(cs.target_ptr, np.int64)
         self._plastic_ptr = _owned(cs.plastic_ptr, np.int64)
         self._plastic_index = _owned(cs.plastic_index, np.int64)
         self._plastic_pair = _owned(cs.plastic_pair, np.int32)
         self._pair_source = _owned(cs.pair_source, np.int32)
         self._pair_delay = _owned(cs.pair_delay, np.int32)
-        # arrivals of pair p = (history[source] >> shift) & window; a delay of 64 shifts every
-        # arrival out of the 64-step history (as in NeMo), so its window is empty
-        window_bits = np.uint64((1 << (self._n_pre + self._n_post)) - 1)
+        self._pair_ptr = _owned(cs.pair_ptr, np.int64)
+        # arrivals of pair p = (history[source] >> shift) & window of its rule; a delay of 64 shifts
+        # every arrival out of the 64-step history (as in NeMo), so its window is empty
+        pair_rule = np.repeat(np.arange(n_rules), np.diff(self._pair_ptr))
         self._pair_shift = np.minimum(self._pair_delay, 63).astype(np.uint64)
-        self._pair_window = np.where(self._pair_delay < 64, window_bits, np.uint64(0)).astype(np.uint64)
-        self._stdp_lut = np.zeros(_LUT_STRIDE * _LUT_STRIDE, np.int32)
-        _stdp_lut_kernel(self._stdp_lut, self._n_post, self._n_pre, self._pre_fix, self._post_fix)
+        self._pair_window = np.where(self._pair_delay < 64, window_bits[pair_rule], np.uint64(0)).astype(np.uint64)
         self._pair_dw = np.zeros(cs.pair_source.shape[0], np.int32)
         self._stdp_acc = np.zeros(cs.n_plastic, np.int32)
         # read instead of a stimulus when none is given: "no current" (NaN) and "not forced"
@@ -549,10 +606,10 @@ class Simulation:
         self._neuron_state = NeuronState(self._a, self._b, self._c, self._d, self._bias, self._v, self._u,
                                          self._hist, self._current, self._fired)
         self._synapse_state = SynapseState(self._delay_mask, self._row_ptr, self._slot, self._wfix, self._isum)
-        self._stdp_state = StdpState(self._plastic_targets, self._plastic_ptr, self._plastic_pair, self._pair_source,
-                                     self._pair_shift, self._pair_window, self._pair_dw, self._stdp_acc,
-                                     self._stdp_lut, np.uint64(self._pot_bits), np.uint64(self._dep_bits),
-                                     int(self._n_post), int(self._n_pre))
+        self._stdp_state = StdpState(self._plastic_targets, self._target_ptr, self._plastic_ptr, self._plastic_pair,
+                                     self._pair_source, self._pair_shift, self._pair_window, self._pair_dw,
+                                     self._pair_ptr, self._stdp_acc, self._stdp_lut, self._pot_bits, self._dep_bits,
+                                     self._pre_post_bits, self._post_pre_bits, self._n_post, self._n_pre)
 
     def _update_slots(self) -> None:
         """Where each synapse delivers: its target in the excitatory (w >= 0) or inhibitory half.
@@ -706,9 +763,8 @@ class Simulation:
         if np.any(lost):  # it would only clear the accumulators: a caller's scaling bug, not a choice
             raise ValueError(f"reward {float(rewards[np.argmax(lost)])!r} rounds to 0 in NeMo's Q11.20 fixed point "
                              "(|reward| < 2^-21); give 0 to clear the accumulated changes, or a larger reward")
-        min_e, max_e, min_i, max_i = self._bounds_fix
         _apply_kernel(self._wfix, self._plastic_index, self._plastic_ptr, self._stdp_acc, fx_reward,
-                      min_e, max_e, min_i, max_i)
+                      self._bounds_fix)
 
     # ---- state -------------------------------------------------------------------------------------
 

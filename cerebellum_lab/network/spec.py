@@ -3,14 +3,18 @@
 The vocabulary is PyNN's: a network is made of :class:`PopulationSpec` (Izhikevich neurons, split into
 named assemblies), :class:`ProjectionSpec` (pre → post through a *connector*, with a weight, a delay
 and optionally a plasticity rule) and :class:`PlasticitySpec` (an STDP rule sampled into NeMo's tables).
+A connector is one of the registered connection rules (:mod:`cerebellum_lab.network.connector_registry`;
+the built-in ones, with the paper's and PyNN's names, are in :mod:`cerebellum_lab.network.connectors`).
+Each plastic projection names its own rule in the network's ``plasticity`` table.
 
-The dataclasses are registered in Hydra's ConfigStore, so a network YAML that starts with
-``defaults: [/schema/network@_here_, _self_]`` is type-checked when Hydra composes it (a misspelled key is an
-error). :func:`network_spec_from_config` does the same for a config loaded without Hydra, then runs the
-cross-checks that a schema cannot express (unknown population, probability outside (0, 1], ...).
-Every error is a :class:`SpecError` whose one-line message names the config key and what is allowed.
-
-Connector names may be written as in the paper's table or as in PyNN (see ``CONNECTOR_ALIASES``).
+The dataclasses have no defaults of their own except "absent" ones (``None``, an empty list or
+table: no assemblies, no plasticity, ``u0`` from ``b · v0``): every number comes from the YAML, which
+says why it is what it is. Hydra types a network YAML (``defaults: [/schema/network@_here_, _self_]``)
+against these dataclasses when it composes it (a misspelled key is an error), with the connector typed as
+the union of the registered connectors' parameters (``config/schema.py``). :func:`network_spec_from_config`
+does the same for a config loaded without Hydra, then runs the cross-checks that a schema cannot express
+(unknown population, probability outside (0, 1], ...). Every error is a :class:`SpecError` whose
+one-line message names the config key and what is allowed.
 """
 
 from __future__ import annotations
@@ -20,9 +24,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+import cerebellum_lab.network.connectors  # noqa: F401 - registers the built-in connectors
 from cerebellum_lab.errors import BadInputError
 from cerebellum_lab.network.arrays import MAX_ABS_WEIGHT, MAX_DELAY, MAX_STDP_WINDOW
-from cerebellum_lab.typed_config import from_mapping
+from cerebellum_lab.network.connector_registry import Connector, ConnectorError, Ends, parse_connector
+from cerebellum_lab.typed_config import PARSER, from_mapping
 
 
 class SpecError(BadInputError):
@@ -34,82 +40,35 @@ class SpecError(BadInputError):
         self.problem = problem
 
 
-# --- connectors --------------------------------------------------------------------------------
-
-#: Canonical connector names (the paper's) and the PyNN-style names accepted for them.
-CONNECTOR_ALIASES: dict[str, str] = {
-    "Rand": "Rand",
-    "FixedNumberPre": "Rand",
-    "RandPerAssembly": "RandPerAssembly",
-    "FixedNumberPrePerAssembly": "RandPerAssembly",
-    "Prob": "Prob",
-    "FixedProbability": "Prob",
-    "A2A": "A2A",
-    "AllToAll": "A2A",
-    "O2O": "O2O",
-    "OneToOne": "O2O",
-    "GroupO2O": "GroupO2O",
-    "AssemblyToAssembly": "GroupO2O",
-}
-
-#: Which parameter each canonical connector needs.
-_CONNECTOR_PARAMETER = {"Rand": "n", "RandPerAssembly": "n", "Prob": "p"}
-
-
-@dataclass
-class ConnectorSpec:
-    """How pre neurons are chosen for each post neuron.
-
-    - ``Rand`` (PyNN ``FixedNumberPre``): ``n`` distinct random pre neurons per post neuron.
-    - ``RandPerAssembly``: ``n`` distinct random pre neurons from *each* pre assembly per post neuron
-      (the text's "one random MF neuron from each assembly" is ``n: 1``).
-    - ``Prob`` (``FixedProbability``): each (pre, post) pair with probability ``p`` in (0, 1].
-    - ``A2A`` (``AllToAll``): every pair.
-    - ``O2O`` (``OneToOne``): pre i → post i; both populations have the same size.
-    - ``GroupO2O`` (``AssemblyToAssembly``): the one-to-one of *groups* that PC, IO and DCN need: every
-      neuron of pre assembly k connects to every neuron of post assembly k. Assemblies are matched by
-      name when both populations use the same names, otherwise by position; ``assembly_map``
-      ({pre assembly: post assembly}) pairs them explicitly (e.g. crossed, x_pos → x_neg).
-
-    ``allow_self`` matters only when pre and post are the same population.
-    """
-
-    type: str = "A2A"
-    n: int | None = None
-    p: float | None = None
-    allow_self: bool = False
-    assembly_map: dict[str, str] | None = None
-
-
 # --- populations -------------------------------------------------------------------------------
 
 
-@dataclass
+@dataclass(kw_only=True)
 class IzhikevichSpec:
     """Izhikevich (2003) parameters: v' = 0.04v² + 5v + 140 − u + I, u' = a(bv − u), reset v←c, u←u+d."""
 
-    a: float = 0.02
-    b: float = 0.2
-    c: float = -65.0
-    d: float = 8.0
+    a: float
+    b: float
+    c: float
+    d: float
 
 
-@dataclass
+@dataclass(kw_only=True)
 class PopulationSpec:
     """A population of ``assembly_size × len(assemblies)`` identical Izhikevich neurons.
 
     ``assemblies`` names the groups that code one variable each (e.g. one per joint); a population
-    without named assemblies is one anonymous assembly. ``u0`` defaults to ``b · v0`` (the usual
+    without named assemblies is one anonymous assembly. ``u0`` null means ``b · v0`` (the usual
     Izhikevich start). ``bias`` is a constant external current in every step that is given no other
     current (the paper's constant inhibition of the Purkinje cells).
     """
 
-    neuron: IzhikevichSpec = field(default_factory=IzhikevichSpec)
-    assembly_size: int = 1
+    neuron: IzhikevichSpec
+    assembly_size: int
     assemblies: list[str] = field(default_factory=list)
-    v0: float = -65.0
+    v0: float
     u0: float | None = None
-    bias: float = 0.0
+    bias: float
 
     @property
     def n_assemblies(self) -> int:
@@ -129,7 +88,7 @@ class PopulationSpec:
 PLASTICITY_RULES = ("antisymmetric", "symmetric")
 
 
-@dataclass
+@dataclass(kw_only=True)
 class PlasticitySpec:
     """An STDP rule, sampled by the compiler into NeMo's prefire/postfire tables at 1 ms.
 
@@ -137,13 +96,14 @@ class PlasticitySpec:
     Δε = S_b·exp(−Δt/τ_b) for Δt > 0 (pre before post) and −S_a·exp(−|Δt|/τ_a) for Δt ≤ 0.
     ``symmetric`` (the DM's rule, a Mexican hat): Δε = S·(1 − (Δt/τ_1)²)·exp(−|Δt|/τ_2).
     The paper prints both exponents with the sign that grows without bound; they are read as decaying.
+    A rule's parameters are null in the other rule.
 
     ``pre_window``/``post_window`` are NeMo's table lengths (Q and P, P + Q ≤ 64). Weights stay in
     [``w_min_exc``, ``w_max_exc``] if excitatory and in [``w_max_inh``, ``w_min_inh``] if inhibitory
     (``w_max_inh`` is the most negative), as NeMo's six-argument ``setStdpFunction``.
     """
 
-    rule: str = "antisymmetric"
+    rule: str
     # antisymmetric
     S_a: float | None = None
     S_b: float | None = None
@@ -154,12 +114,12 @@ class PlasticitySpec:
     tau_1: float | None = None
     tau_2: float | None = None
     # tables and bounds
-    pre_window: int = 20
-    post_window: int = 20
-    w_min_exc: float = 0.0
-    w_max_exc: float = 8.0
-    w_min_inh: float = 0.0
-    w_max_inh: float = -8.0
+    pre_window: int
+    post_window: int
+    w_min_exc: float
+    w_max_exc: float
+    w_min_inh: float
+    w_max_inh: float
 
     @property
     def parameter_names(self) -> tuple[str, ...]:
@@ -171,34 +131,45 @@ class PlasticitySpec:
 WEIGHT_PROFILES = ("constant", "assembly_distance")
 
 
-@dataclass
+@dataclass(kw_only=True)
 class ProjectionSpec:
     """pre → post through a connector (PyNN's ``Projection(pre, post, connector, synapse_type)``).
 
+    ``connector`` is ``{type: <registered name>, <its parameters>}`` in the YAML and the registered
+    :class:`~cerebellum_lab.network.connector_registry.Connector` once parsed.
     ``weight`` is in NeMo's units (current per spike, |w| < 2048); ``weight_profile``
     ``assembly_distance`` scales it by |i − j| / (assembly_size − 1) for the in-assembly indices of the
     pair, the DM's lateral inhibition that grows with the distance between preferred values.
     ``plasticity`` names an entry of the network's ``plasticity`` table, or is null for a static
-    projection.
+    projection; each plastic projection may name its own rule.
     """
 
-    pre: str = "???"
-    post: str = "???"
-    connector: ConnectorSpec = field(default_factory=ConnectorSpec)
-    weight: float = 0.0
-    weight_profile: str = "constant"
-    delay: int = 1
+    pre: str
+    post: str
+    connector: Any = field(metadata={PARSER: parse_connector})
+    weight: float
+    weight_profile: str
+    delay: int
     plasticity: str | None = None
 
 
-@dataclass
+@dataclass(kw_only=True)
 class NetworkSpec:
     """A whole network; population, projection and plasticity names are the YAML keys."""
 
-    name: str = "network"
-    populations: dict[str, PopulationSpec] = field(default_factory=dict)
+    name: str
+    populations: dict[str, PopulationSpec]
     projections: dict[str, ProjectionSpec] = field(default_factory=dict)
     plasticity: dict[str, PlasticitySpec] = field(default_factory=dict)
+
+    def ends(self, projection: ProjectionSpec) -> Ends:
+        """The populations ``projection`` joins, as its connector sees them (both must exist)."""
+        return Ends(projection.pre, projection.post, self.populations[projection.pre],
+                    self.populations[projection.post])
+
+    def rule_names(self) -> list[str]:
+        """The plasticity rules the projections use, in order of first use: the compiler's rule index."""
+        return list(dict.fromkeys(p.plasticity for p in self.projections.values() if p.plasticity is not None))
 
 
 def network_spec_from_config(config: Any, key: str = "network") -> NetworkSpec:
@@ -218,7 +189,8 @@ def network_spec_from_config(config: Any, key: str = "network") -> NetworkSpec:
 
 def _unknown_key_error(key: str, problem: str) -> SpecError:
     if problem.startswith("unknown key"):
-        problem += "; check the spelling against the schema in cerebellum_lab.network.spec"
+        problem += ("; check the spelling against the schema in cerebellum_lab.network.spec "
+                    "(a connector's in cerebellum_lab.network.connectors)")
     return SpecError(key, problem)
 
 
@@ -230,16 +202,8 @@ def validate_network_spec(spec: NetworkSpec, key: str = "network") -> None:
         _validate_population(population, f"{key}.populations.{name}")
     for name, rule in spec.plasticity.items():
         _validate_plasticity(rule, f"{key}.plasticity.{name}")
-    used_rules = set()
     for name, projection in spec.projections.items():
         _validate_projection(spec, projection, f"{key}.projections.{name}")
-        if projection.plasticity is not None:
-            used_rules.add(projection.plasticity)
-    if len(used_rules) > 1:
-        raise SpecError(
-            f"{key}.projections",
-            f"NeMo has one STDP function per network, but projections use {sorted(used_rules)}; use one rule",
-        )
 
 
 def _require_finite(value: float, key: str) -> None:
@@ -290,51 +254,21 @@ def _validate_projection(spec: NetworkSpec, projection: ProjectionSpec, key: str
         name = getattr(projection, end)
         if name not in spec.populations:
             raise SpecError(f"{key}.{end}", f"unknown population {name!r}; known populations are {known}")
-    pre = spec.populations[projection.pre]
-    post = spec.populations[projection.post]
     connector = projection.connector
-    canonical = CONNECTOR_ALIASES.get(connector.type)
-    if canonical is None:
-        raise SpecError(
-            f"{key}.connector.type",
-            f"unknown connector {connector.type!r}; choose one of {sorted(CONNECTOR_ALIASES)}",
-        )
-    needed = _CONNECTOR_PARAMETER.get(canonical)
-    if needed == "p":
-        if connector.p is None or not (0.0 < connector.p <= 1.0):
-            raise SpecError(f"{key}.connector.p", f"{connector.p} is not allowed; a probability must be in (0, 1]")
-    elif needed == "n":
-        available = pre.size if canonical == "Rand" else pre.assembly_size
-        if connector.n is None or not (1 <= connector.n <= available):
-            raise SpecError(
-                f"{key}.connector.n",
-                f"{connector.n} is not allowed; {connector.type} needs 1 ≤ n ≤ {available} "
-                f"(pre neurons {'in ' + projection.pre if canonical == 'Rand' else 'per assembly'})",
-            )
-    if canonical == "O2O" and pre.size != post.size:
-        raise SpecError(
-            f"{key}.connector.type",
-            f"O2O needs equal sizes but {projection.pre} has {pre.size} and {projection.post} has "
-            f"{post.size} neurons; use GroupO2O to connect assembly to assembly",
-        )
-    if canonical == "GroupO2O" and pre.n_assemblies != post.n_assemblies:
-        raise SpecError(
-            f"{key}.connector.type",
-            f"GroupO2O needs as many assemblies in {projection.pre} ({pre.n_assemblies}) as in "
-            f"{projection.post} ({post.n_assemblies})",
-        )
-    if connector.assembly_map is not None:
-        if canonical != "GroupO2O":
-            raise SpecError(
-                f"{key}.connector.assembly_map", f"only GroupO2O takes an assembly_map, not {connector.type}"
-            )
-        for pre_name, post_name in connector.assembly_map.items():
-            if pre_name not in pre.assembly_names:
-                raise SpecError(f"{key}.connector.assembly_map.{pre_name}",
-                                f"unknown assembly of {projection.pre}; it has {pre.assembly_names}")
-            if post_name not in post.assembly_names:
-                raise SpecError(f"{key}.connector.assembly_map.{pre_name}",
-                                f"unknown assembly {post_name!r} of {projection.post}; it has {post.assembly_names}")
+    if not isinstance(connector, Connector):
+        raise SpecError(f"{key}.connector", f"expected a registered connector, got {type(connector).__name__}; "
+                                            "network_spec_from_config parses the YAML mapping into one")
+    ends = spec.ends(projection)
+    if ends.same_population and connector.allow_self is None:
+        raise SpecError(f"{key}.connector.allow_self", f"{projection.pre} projects onto itself: say whether a neuron "
+                                                        "may synapse onto itself (allow_self: true or false)")
+    try:
+        connector.check(ends)
+        misfit = None
+    except ConnectorError as error:
+        misfit = error
+    if misfit is not None:  # raised outside the handler: the one-line message has no chained cause
+        raise SpecError(f"{key}.connector.{misfit.parameter}", misfit.problem)
     _require_finite(projection.weight, f"{key}.weight")
     if not abs(projection.weight) < MAX_ABS_WEIGHT:
         raise SpecError(

@@ -92,13 +92,12 @@ def _cerebellum(gc: int):
 
 def test_the_synapse_estimate_is_exact_or_the_expected_number_for_the_paper_cerebellum():
     from cerebellum_lab.network.compiler import compile_network
-    from cerebellum_lab.network.spec import CONNECTOR_ALIASES
 
     spec = _cerebellum(1000)
     network = compile_network(spec, 0)
     for name, projection in spec.projections.items():
         estimate, made = projection_synapses(spec, projection), network.projections[name].size
-        if CONNECTOR_ALIASES[projection.connector.type] == "Prob":  # binomial: within 4 standard deviations
+        if projection.connector.name == "Prob":  # binomial: within 4 standard deviations
             p = projection.connector.p
             assert abs(made - estimate) <= 4 * np.sqrt(estimate * (1 - p)) + 1, name
         else:

@@ -36,7 +36,10 @@ def test_weights_and_types_of_the_table(cerebellum) -> None:
     assert np.array_equal(s.plastic, plastic)
     assert np.array_equal(cerebellum.plastic_synapses, np.flatnonzero(plastic))
     assert np.all(s.delay == 1)
-    assert cerebellum.stdp.bounds[1] == 8.0  # ε_max
+    assert cerebellum.stdp_rules == ("pf_stdp",)
+    assert cerebellum.stdp_table("GC_PC").bounds[1] == 8.0  # ε_max
+    assert cerebellum.stdp_table("MF_GC") is None
+    assert np.array_equal(s.rule, np.where(plastic, 0, -1))
     pcs = cerebellum.populations["PC"]
     assert np.all(cerebellum.neurons.a[pcs.as_slice()] == 1.0)
     assert np.all(cerebellum.neurons.bias[pcs.as_slice()] < -63.4)  # a PC can rest
@@ -85,8 +88,8 @@ def test_compiled_network_is_immutable_and_reports_memory(cerebellum) -> None:
 def test_distance_profile_grows_with_distance() -> None:
     spec = load_network_spec(
         "cerebellum",
-        ["projections.DCN_lateral={pre: MF, post: MF, connector: {type: GroupO2O}, weight: -0.3, "
-         "weight_profile: assembly_distance}"],
+        ["projections.DCN_lateral={pre: MF, post: MF, connector: {type: GroupO2O, allow_self: false}, "
+         "weight: -0.3, weight_profile: assembly_distance, delay: 1}"],
     )
     network = compile_network(spec, 0)
     part = network.projections["DCN_lateral"].as_slice()

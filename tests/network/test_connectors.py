@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from cerebellum_lab.network import connectors
-from cerebellum_lab.network.spec import ConnectorSpec, IzhikevichSpec, PopulationSpec
+from cerebellum_lab.network.connector_registry import Ends, parse_connector
+from cerebellum_lab.network.spec import IzhikevichSpec, PopulationSpec, SpecError
 
 
 def _rng(seed: int = 0) -> np.random.Generator:
@@ -50,7 +51,16 @@ def test_all_to_all_and_one_to_one() -> None:
 
 
 def _population(size: int, assemblies: list[str]) -> PopulationSpec:
-    return PopulationSpec(neuron=IzhikevichSpec(), assembly_size=size, assemblies=assemblies)
+    return PopulationSpec(neuron=IzhikevichSpec(a=0.02, b=0.2, c=-65.0, d=8.0), assembly_size=size,
+                          assemblies=assemblies, v0=-65.0, bias=0.0)
+
+
+def _connector(**config):
+    return parse_connector(config, "connector", SpecError)
+
+
+def _within(population: PopulationSpec) -> Ends:
+    return Ends("P", "P", population, population)
 
 
 def test_group_o2o_connects_assembly_k_to_assembly_k_by_name() -> None:
@@ -66,17 +76,42 @@ def test_group_o2o_connects_assembly_k_to_assembly_k_by_name() -> None:
 
 def test_self_connections_dropped_within_one_population() -> None:
     population = _population(10, ["a", "b"])
-    spec = ConnectorSpec(type="GroupO2O", allow_self=False)
-    pre, post = connectors.connect(spec, population, population, _rng(), same_population=True)
+    group = _connector(type="GroupO2O", allow_self=False)
+    pre, post = group.build(_within(population), _rng())
     assert not np.any(pre == post)
-    assert pre.size == 2 * 10 * 9
-    pre, post = connectors.connect(ConnectorSpec(type="Rand", n=3), population, population, _rng(),
-                                   same_population=True)
+    assert pre.size == 2 * 10 * 9 == group.count(_within(population))
+    rand = _connector(type="Rand", n=3, allow_self=False)
+    pre, post = rand.build(_within(population), _rng())
     assert not np.any(pre == post) and np.array_equal(np.bincount(post), np.full(20, 3))
+    assert pre.size == rand.count(_within(population))
 
 
 def test_pyNN_names_are_the_same_connectors() -> None:
     population = _population(5, ["a", "b"])
-    a = connectors.connect(ConnectorSpec(type="Prob", p=0.3), population, population, _rng(7))
-    b = connectors.connect(ConnectorSpec(type="FixedProbability", p=0.3), population, population, _rng(7))
+    a = _connector(type="Prob", p=0.3, allow_self=True).build(_within(population), _rng(7))
+    b = _connector(type="FixedProbability", p=0.3, allow_self=True).build(_within(population), _rng(7))
     assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    for canonical, alias in (("Rand", "FixedNumberPre"), ("RandPerAssembly", "FixedNumberPrePerAssembly"),
+                             ("Prob", "FixedProbability"), ("A2A", "AllToAll"), ("O2O", "OneToOne"),
+                             ("GroupO2O", "AssemblyToAssembly")):
+        assert type(_connector(type=alias, n=1, p=0.5)) is type(_connector(type=canonical, n=1, p=0.5))
+        assert type(_connector(type=alias, n=1, p=0.5)).name == canonical
+
+
+def test_every_count_is_what_the_builder_makes() -> None:
+    """The footprint's estimate is each connector's ``count``: exact for every deterministic wiring, within
+    and between populations, with and without self-connections."""
+    a, b = _population(6, ["x", "y", "z"]), _population(4, ["z", "y", "x"])
+    cases = [{"type": "Rand", "n": 3}, {"type": "RandPerAssembly", "n": 2}, {"type": "A2A"},
+             {"type": "GroupO2O"}, {"type": "GroupO2O", "assembly_map": {"x": "y", "y": "x"}}]
+    for config in cases:
+        for allow_self in (False, True):
+            connector = _connector(**config, allow_self=allow_self)
+            for ends in (Ends("a", "b", a, b), _within(a)):
+                made = connector.build(ends, _rng(3))[0].size
+                if config["type"] == "RandPerAssembly" and ends.same_population and not allow_self:
+                    continue  # a self pair is drawn at random: its count is the expected number
+                assert made == connector.count(ends), (config, allow_self, ends.pre_name)
+    for allow_self in (False, True):
+        o2o = _connector(type="O2O", allow_self=allow_self)
+        assert o2o.build(_within(a), _rng())[0].size == o2o.count(_within(a)) == (18 if allow_self else 0)

@@ -27,14 +27,10 @@ def _wrap32(x: int) -> int:
     return x - (1 << 32) if x >= 1 << 31 else x
 
 
-class ReferenceStdp:
-    """NeMo's STDP accumulation and apply rule, per synapse, in Python integers (input order)."""
+class _Rule:
+    """One STDP table as NeMo's rule reads it, in Python integers."""
 
-    def __init__(self, synapses: SynapseArrays, stdp: StdpTable) -> None:
-        self.source = [int(x) for x in synapses.source]
-        self.target = [int(x) for x in synapses.target]
-        self.delay = [int(x) for x in synapses.delay]
-        self.plastic = np.flatnonzero(np.asarray(synapses.plastic)).tolist()
+    def __init__(self, stdp: StdpTable) -> None:
         pre = np.asarray(stdp.prefire, np.float32)
         post = np.asarray(stdp.postfire, np.float32)
         self.n_pre, self.n_post = int(pre.size), int(post.size)
@@ -49,7 +45,7 @@ class ReferenceStdp:
         self.window = (1 << (self.n_pre + self.n_post)) - 1
         self.bounds = [int(x) for x in to_fixed(np.asarray(stdp.bounds, np.float32))]
 
-    def _group_value(self, g: int) -> int:
+    def group_value(self, g: int) -> int:
         p = self.n_post
         dt_pre = next((j for j in range(self.n_pre) if g >> (p + j) & 1), None)
         dt_post = next((j for j in range(p) if g >> (p - 1 - j) & 1), None)
@@ -59,21 +55,35 @@ class ReferenceStdp:
             return self.post_fix[dt_post]
         return 0
 
+
+class ReferenceStdp:
+    """NeMo's STDP accumulation and apply rule, per synapse, in Python integers (input order); each plastic
+    synapse reads the table of its rule (``SynapseArrays.rule``): one table is NeMo's one function."""
+
+    def __init__(self, synapses: SynapseArrays, stdp: StdpTable | tuple[StdpTable, ...]) -> None:
+        self.source = [int(x) for x in synapses.source]
+        self.target = [int(x) for x in synapses.target]
+        self.delay = [int(x) for x in synapses.delay]
+        self.rule = [int(x) for x in synapses.rule]
+        self.plastic = np.flatnonzero(np.asarray(synapses.plastic)).tolist()
+        self.rules = [_Rule(t) for t in ((stdp,) if isinstance(stdp, StdpTable) else stdp)]
+
     def accumulate(self, history: np.ndarray, acc: list[int]) -> None:
         """One step's evaluation, from the firing history right after the step."""
         hist = [int(h) for h in history]
         for i in self.plastic:
-            if not hist[self.target[i]] >> self.n_post & 1:
+            rule = self.rules[self.rule[i]]
+            if not hist[self.target[i]] >> rule.n_post & 1:
                 continue
             d = self.delay[i]
-            arrivals = (hist[self.source[i]] >> d) & self.window if d < 64 else 0
-            dw = sum(self._group_value(arrivals & g) for g in self.groups)
+            arrivals = (hist[self.source[i]] >> d) & rule.window if d < 64 else 0
+            dw = sum(rule.group_value(arrivals & g) for g in rule.groups)
             acc[i] = _wrap32(acc[i] + dw)
 
     def apply(self, wfix: list[int], acc: list[int], reward: np.ndarray) -> None:
         fx = [int(x) for x in to_fixed(reward)]
-        min_e, max_e, min_i, max_i = self.bounds
         for i in self.plastic:
+            min_e, max_e, min_i, max_i = self.rules[self.rule[i]].bounds
             w_old = wfix[i]
             w_sum = _wrap32(w_old + _wrap32((fx[self.target[i]] * acc[i]) >> 20))
             if w_old > 0:
@@ -176,3 +186,41 @@ def test_paper_cerebellum_against_reference(overrides) -> None:
     assert np.isin(fired, np.arange(pc.start, pc.stop)).sum() > 20  # PC spikes were evaluated
     assert not np.array_equal(state["weight_fixed"], Simulation.from_network(net).get_state()["weight_fixed"])
     _single_calls_equal_one_run(lambda: Simulation.from_network(net), stimuli, rewards, spikes, state)
+
+
+def test_several_rules_each_with_its_own_windows_tables_and_bounds() -> None:
+    """Three rules with different P and Q (one without a postfire side), values and bounds, on synapses that
+    share sources, delays and targets across rules: every step's accumulators and every apply's weights
+    equal the per-synapse reference in which each synapse reads its own rule's table."""
+    rng = np.random.default_rng(11)
+    n = 36
+    neurons = NeuronArrays.create(
+        [0.02] * n, [0.2] * n, [-65.0] * n, [8.0] * n, [-65.0] * n, [-13.0] * n, bias=[0.0] * n
+    )
+    s = 800
+    source, target = rng.integers(0, n, s), rng.integers(0, n, s)
+    delay = rng.choice([1, 1, 2, 4, 9, 30, 64], s)
+    source[:40], target[:40], delay[:40] = source[40:80], target[40:80], delay[40:80]  # same pairs, other rules
+    weight = rng.uniform(0.5, 6.0, s) * np.where(rng.random(s) < 0.25, -1.0, 1.0)
+    plastic = rng.random(s) < 0.85
+    rule = np.where(plastic, rng.integers(0, 3, s), -1)
+    synapses = SynapseArrays.create(source, target, delay, weight, plastic, rule)
+    tables = (
+        StdpTable.create([0.3, -0.1, 0.0, 0.25, 0.125], [-0.2, 0.05, 0.0], [0.0, 8.0, 0.0, -8.0]),
+        StdpTable.create(0.05 * np.exp(-np.arange(30) / 10.0), -0.04 * np.exp(-np.arange(1, 12) / 5.0),
+                         [0.5, 3.0, -0.25, -5.0]),
+        StdpTable.create([-0.15, 0.2, 0.2], [], [0.0, 6.5, 0.0, -6.5]),
+    )
+    stimuli = [(rng.normal(6.0, 4.0, (50, n)).astype(np.float32), rng.random((50, n)) < 0.03) for _ in range(4)]
+    rewards = [1.0, rng.normal(0.0, 1.0, n).astype(np.float32), -0.5, 2.0]
+
+    def make() -> Simulation:
+        return Simulation(neurons, synapses, tables)
+
+    spikes, state = _check_against_reference(make(), ReferenceStdp(synapses, tables), stimuli, rewards)
+    assert sum(len(x) for x in spikes) > 100
+    changed = state["weight_fixed"] != make().get_state()["weight_fixed"]
+    assert all(changed[rule == r].any() for r in range(3))  # every rule learnt something
+    _single_calls_equal_one_run(make, stimuli, rewards, spikes, state)
+    for name, kernel in KERNELS.items():
+        assert len(kernel.signatures) <= 1, name

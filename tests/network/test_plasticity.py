@@ -12,7 +12,7 @@ from cerebellum_lab.network.spec import PlasticitySpec
 
 def test_antisymmetric_table_is_the_papers_rule_read_as_decaying() -> None:
     rule = PlasticitySpec(rule="antisymmetric", S_a=0.3, S_b=0.2, tau_a=15.0, tau_b=10.0,
-                          pre_window=25, post_window=30)
+                          pre_window=25, post_window=30, w_min_exc=0.0, w_max_exc=8.0, w_min_inh=0.0, w_max_inh=-8.0)
     table = sample_stdp_table(rule)
     assert table.prefire.shape == (25,) and table.postfire.shape == (30,)
     # prefire[k]: arrival k ms before the post spike, Δt = t_post − t_pre = k; k = 0 is "Δt ≤ 0".

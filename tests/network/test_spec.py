@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from cerebellum_lab.network.loading import load_network_spec
@@ -41,7 +42,7 @@ def test_cerebellum_yaml_holds_the_papers_table() -> None:
     for name, (pre, post, kind, n, p, weight) in rows.items():
         projection = spec.projections[name]
         assert (projection.pre, projection.post, projection.connector.type) == (pre, post, kind), name
-        assert projection.connector.n == n and projection.connector.p == p, name
+        assert getattr(projection.connector, "n", None) == n and getattr(projection.connector, "p", None) == p, name
         assert projection.weight == weight, name
     # ε_max 8.0 of GC→PC, read as NeMo's [0, maxW] excitatory range.
     rule = spec.plasticity[spec.projections["GC_PC"].plasticity]
@@ -88,17 +89,137 @@ def test_misspelled_key_is_refused_with_its_path() -> None:
     assert "\n" not in message
 
 
-def test_one_stdp_rule_per_network() -> None:
-    with pytest.raises(SpecError, match="one STDP function per network"):
-        load_network_spec(
-            "cerebellum",
-            [
-                "plasticity.other.rule=symmetric", "plasticity.other.S=0.1", "plasticity.other.tau_1=5",
-                "plasticity.other.tau_2=8", "projections.MF_DCN.plasticity=other",
-            ],
-        )
+def test_each_plastic_projection_may_name_its_own_rule() -> None:
+    """NeMo has one STDP function per network; here a projection names its rule (compiled in order of use)."""
+    from cerebellum_lab.network.compiler import compile_network
+
+    other = ["plasticity.other.rule=symmetric", "plasticity.other.S=0.1", "plasticity.other.tau_1=5",
+             "plasticity.other.tau_2=8", "plasticity.other.pre_window=10", "plasticity.other.post_window=5",
+             "plasticity.other.w_min_exc=0", "plasticity.other.w_max_exc=4", "plasticity.other.w_min_inh=0",
+             "plasticity.other.w_max_inh=-4"]
+    spec = load_network_spec("cerebellum", [*other, "projections.MF_DCN.plasticity=other"])
+    network = compile_network(spec, 0)
+    assert network.stdp_rules == ("other", "pf_stdp")  # MF_DCN is declared before GC_PC
+    assert network.stdp_table("MF_DCN").prefire.size == 10 and network.stdp_table("GC_PC").prefire.size == 20
+    rule = network.synapses.rule
+    assert set(rule[network.projections["MF_DCN"].as_slice()]) == {0}
+    assert set(rule[network.projections["GC_PC"].as_slice()]) == {1}
+    assert set(rule[network.projections["IO_PC"].as_slice()]) == {-1}
+    with pytest.raises(SpecError) as raised:  # a rule's numbers all come from the YAML: none is filled in
+        load_network_spec("cerebellum", [*other[:4], "projections.MF_DCN.plasticity=other"])
+    assert str(raised.value).startswith("network.plasticity.other.pre_window: is missing")
+
+
+@pytest.mark.parametrize(
+    ("override", "key", "allowed"),
+    [
+        ("projections.IO_PC.connector.assembly_map={x_pos: x_neg}", "network.projections.IO_PC.connector.assembly_map",
+         "only GroupO2O takes an assembly_map, not O2O"),
+        ("projections.MF_GC.connector.m=3", "network.projections.MF_GC.connector.m", "unknown key; FixedNumberPre has"),
+        ("projections.MF_GC.connector.n=two", "network.projections.MF_GC.connector.n", "must be an integer"),
+        ("projections.MF_GC.connector={p: 0.5}", "network.projections.MF_GC.connector.type", "is missing; choose"),
+        ("projections.MF_GC.post=MF", "network.projections.MF_GC.connector.allow_self", "MF projects onto itself"),
+    ],
+)
+def test_a_connector_is_checked_by_its_own_parameters(override: str, key: str, allowed: str) -> None:
+    with pytest.raises(SpecError) as raised:
+        load_network_spec("cerebellum", [override])
+    message = str(raised.value)
+    assert message.startswith(key + ":") and allowed in message, message
+
+
+def test_a_parameter_of_another_connector_is_left_over_not_an_error() -> None:
+    """Hydra merges ``connector={type: Prob, p: 0.1}`` onto a ``Rand``, which keeps its ``n``; a config saved
+    before the registry holds every connector's parameters (null where unused). Both still load."""
+    merged = "projections.MF_GC.connector={type: Prob, n: 4, p: 0.1, assembly_map: null}"
+    spec = load_network_spec("cerebellum", [merged])
+    assert spec.projections["MF_GC"].connector.p == 0.1 and not hasattr(spec.projections["MF_GC"].connector, "n")
 
 
 def test_unknown_network_name() -> None:
     with pytest.raises(SpecError, match="known networks"):
         load_network_spec("cerebelum")
+
+
+#: The only defaults a network spec dataclass may have: each means "absent", never a number of the model.
+ABSENT_DEFAULTS = {
+    ("PopulationSpec", "assemblies"): [],  # one anonymous assembly
+    ("PopulationSpec", "u0"): None,  # b · v0, from the YAML's b and v0
+    ("ProjectionSpec", "plasticity"): None,  # a static projection
+    ("NetworkSpec", "projections"): {},
+    ("NetworkSpec", "plasticity"): {},  # no plastic projection
+    **{("PlasticitySpec", p): None for p in ("S_a", "S_b", "tau_a", "tau_b", "S", "tau_1", "tau_2")},  # other rule's
+    ("Connector", "allow_self"): None,  # only where pre is post, and there it must be given
+    ("AssemblyToAssembly", "assembly_map"): None,  # pairs assemblies by name, else by position
+}
+
+
+def test_the_yaml_is_the_only_source_of_the_network_numbers() -> None:
+    """No spec dataclass has a default of its own that a shipped YAML could silently rely on: every field
+    without a default is set by each configs/network/*.yaml, and the defaults left mean "absent"."""
+    import dataclasses
+
+    import yaml
+
+    from cerebellum_lab.network.connector_registry import connector_class, connector_names
+    from cerebellum_lab.network.spec import (
+        IzhikevichSpec,
+        NetworkSpec,
+        PlasticitySpec,
+        PopulationSpec,
+        ProjectionSpec,
+    )
+    from cerebellum_lab.paths import CONFIG_DIR
+
+    classes = [IzhikevichSpec, PopulationSpec, PlasticitySpec, ProjectionSpec, NetworkSpec,
+               *dict.fromkeys(connector_class(name) for name in connector_names())]
+    found = {}
+    for cls in classes:
+        for f in dataclasses.fields(cls):
+            owner = next(c for c in cls.__mro__ if f.name in getattr(c, "__annotations__", {}))
+            if f.default is not dataclasses.MISSING:
+                found[(owner.__name__, f.name)] = f.default
+            elif f.default_factory is not dataclasses.MISSING:
+                found[(owner.__name__, f.name)] = f.default_factory()
+    assert found == ABSENT_DEFAULTS
+
+    def required(cls) -> set[str]:
+        return {f.name for f in dataclasses.fields(cls)
+                if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING}
+
+    # every field without a default is written in each shipped YAML itself (no schema fills it in)
+    shipped = sorted((CONFIG_DIR / "network").glob("*.yaml"))
+    assert {p.stem for p in shipped} >= {"cerebellum", "differential_map"}
+    for path in shipped:
+        load_network_spec(path)
+        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+        assert required(NetworkSpec) <= set(raw), path.stem
+        for name, population in raw["populations"].items():
+            assert required(PopulationSpec) <= set(population), (path.stem, name)
+            assert required(IzhikevichSpec) <= set(population["neuron"]), (path.stem, name)
+        for name, projection in raw["projections"].items():
+            assert required(ProjectionSpec) <= set(projection), (path.stem, name)
+            cls = connector_class(projection["connector"]["type"])
+            assert required(cls) <= set(projection["connector"]), (path.stem, name)
+        for name, rule in raw.get("plasticity", {}).items():
+            assert required(PlasticitySpec) <= set(rule), (path.stem, name)
+
+
+def test_a_config_saved_before_the_connector_registry_builds_the_same_network() -> None:
+    """Run folders and DM checkpoints keep the config as Hydra composed it then: every connector with every
+    connector's parameters (null where unused) and ``allow_self: false``. It compiles to the same arrays."""
+    import yaml
+
+    from cerebellum_lab.network.compiler import compile_network
+    from cerebellum_lab.network.loading import network_config_path
+    from cerebellum_lab.network.spec import network_spec_from_config
+
+    for name in ("cerebellum", "differential_map"):
+        config = yaml.safe_load(network_config_path(name).read_text(encoding="utf-8"))
+        for projection in config["projections"].values():
+            projection["connector"] = {"n": None, "p": None, "allow_self": False, "assembly_map": None,
+                                       **projection["connector"]}
+        saved = compile_network(network_spec_from_config(config), 3)
+        shipped = compile_network(load_network_spec(name), 3)
+        for field in ("source", "target", "delay", "weight", "plastic", "rule"):
+            assert np.array_equal(getattr(saved.synapses, field), getattr(shipped.synapses, field)), (name, field)

@@ -27,12 +27,14 @@ populations:
     assembly_size: 20
     assemblies: [JS_theta_1, JS_theta_2, JS_theta_dot_1, JS_theta_dot_2, TS_x_dot_ref_1, TS_x_dot_ref_2]
     v0: -65.0
+    bias: 0.0   # no constant current: the MF fire only under their receptive-field currents
   # GC: a 0.02, b 0.25, c -65, d 2, N 1000 — one population of 1000 (the granular layer has no
   # assemblies; N here is the whole population).
   GC:
     neuron: {a: 0.02, b: 0.25, c: -65.0, d: 2.0}
     assembly_size: 1000
     v0: -65.0
+    bias: 0.0   # no constant current: the GC fire only on their MF input
   # PC: a 1, b 1.5, c -60, d 0, N 8. PC, IO and DCN have n_TS = 2 groups (x, y) × 2 assemblies
   # (positive, negative change). N is read, as for MF, as neurons PER ASSEMBLY: the column gives MF
   # "20" per encoded dimension, and the decode equation speaks of "n_DCN the number of DCN neurons in
@@ -58,6 +60,7 @@ populations:
     assembly_size: 8
     assemblies: [x_pos, x_neg, y_pos, y_neg]
     v0: -65.0
+    bias: 0.0   # no constant current: the teaching rule forces the IO spikes
   # DCN: a 0.05, b 0.1, c -65, d 2, N 4 — 4 per assembly (n_DCN = 4 in the decode equation).
   # With b = 0.1 an Izhikevich neuron needs a constant input above ≈ 10 to fire ((5 − b)² ≥ 0.16·(140
   # + I)), more than the all-to-all MF input (weight 1.0, a few MF spikes per ms) provides. Real DCN
@@ -85,6 +88,7 @@ projections:
     post: GC
     connector: {type: Rand, n: 4}
     weight: 1.6
+    weight_profile: constant   # every synapse gets `weight` (assembly_distance scales it, as the DM's lateral)
     delay: 1
   # MF → DCN: A2A, P 1.0, ε_init 1.0. P = 1.0 for an all-to-all is redundant; read as all pairs.
   MF_DCN:
@@ -92,6 +96,7 @@ projections:
     post: DCN
     connector: {type: A2A}
     weight: 1.0
+    weight_profile: constant
     delay: 1
   # GC → PC: Prob, P 0.8, ε_init 0.2, ε_max 8.0 — the parallel fibres, the only plastic synapses.
   GC_PC:
@@ -99,6 +104,7 @@ projections:
     post: PC
     connector: {type: Prob, p: 0.8}
     weight: 0.2
+    weight_profile: constant
     delay: 1
     plasticity: pf_stdp
   # IO → PC: O2O, ε_init 500 — the climbing fibres, "analogous to around 300 synapses" in one.
@@ -110,6 +116,7 @@ projections:
     post: PC
     connector: {type: O2O}
     weight: 500.0
+    weight_profile: constant
     delay: 1
   # IO → DCN: O2O, ε_init 1.7. IO has 8 neurons per assembly and DCN 4, so a literal O2O is
   # impossible; read as the group-wise one-to-one of the text (every IO neuron of an assembly → every
@@ -119,6 +126,7 @@ projections:
     post: DCN
     connector: {type: GroupO2O}
     weight: 1.7
+    weight_profile: constant
     delay: 1
   # PC → DCN: O2O, ε_init −5.0 — the same group-wise reading (8 → 4 per assembly), with the sign crossed: a PC
   # taught by the POSITIVE IO (e_pred > 0: the prediction was too low) must raise ẋ_cereb when it later
@@ -133,6 +141,7 @@ projections:
       type: GroupO2O
       assembly_map: {x_pos: x_neg, x_neg: x_pos, y_pos: y_neg, y_neg: y_pos}
     weight: -5.0
+    weight_profile: constant
     delay: 1
 
 plasticity:

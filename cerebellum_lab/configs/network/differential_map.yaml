@@ -23,11 +23,13 @@ populations:
     assembly_size: 50
     assemblies: [x_dot_1, x_dot_2, theta_1, theta_2]
     v0: -65.0
+    bias: 0.0   # no constant current: both layers fire under their receptive-field currents (and noise)
   output:
     neuron: {a: 0.02, b: 0.2, c: -65.0, d: 8.0}
     assembly_size: 50
     assemblies: [theta_dot_1, theta_dot_2]
     v0: -65.0
+    bias: 0.0
 
 projections:
   # Input → output, excitatory half of the all-to-all pair. Starts at 0.5, cancelled by the −0.5 of
@@ -38,6 +40,7 @@ projections:
     post: output
     connector: {type: A2A}
     weight: 0.5
+    weight_profile: constant
     delay: 1
     plasticity: dm_stdp
   # Input → output, inhibitory half: the same pairs with −0.5. NeMo adds the same signed STDP change
@@ -49,6 +52,7 @@ projections:
     post: output
     connector: {type: A2A}
     weight: -0.5
+    weight_profile: constant
     delay: 1
     plasticity: dm_stdp
   # Lateral inhibition inside each output assembly, growing linearly with the distance |i − j| between

@@ -1,0 +1,205 @@
+"""The connector registry: one class per connection rule, holding everything the package needs of it.
+
+A connector is a frozen dataclass whose fields are its parameters (typed, as the YAML writes them) and
+whose methods say what the rest of the package asks of a connection rule:
+
+- :meth:`Connector.check` — the cross-checks a type cannot express (``n`` against the pre population);
+- :meth:`Connector.build` — the (pre, post) pairs, with random draws from the generator it is given;
+- :meth:`Connector.count` — how many synapses :meth:`build` will make, without making them, for the
+  resource check that refuses a too-big network before it is built (``network/footprint.py``);
+- :meth:`Connector.build_bytes` — the transient memory of building beyond the synapses themselves.
+
+``@register_connector("Rand", "FixedNumberPre")`` (as Nengo's ``Builder.register``) makes the class the
+connector of those names; the first is canonical. A new connector is therefore one class in one module:
+the spec finds it through :func:`parse_connector`, the compiler calls its ``build``, the footprint its
+``count``, and Hydra's schema (``config/schema.py``) learns its parameters from :func:`connector_parameters`.
+The built-in connectors are in :mod:`cerebellum_lab.network.connectors`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
+
+import numpy as np
+
+from cerebellum_lab.typed_config import ErrorFactory, from_mapping
+
+if TYPE_CHECKING:
+    from cerebellum_lab.network.spec import PopulationSpec
+
+Pairs = tuple[np.ndarray, np.ndarray]
+
+#: Field metadata of a parameter whose value changes what the wiring means (an assembly pairing): set on a
+#: connector that does not take it, it is refused rather than ignored as a left-over of a Hydra merge.
+EXCLUSIVE = "connector.exclusive"
+
+
+class ConnectorError(ValueError):
+    """A connector's parameter that does not fit the populations; the spec adds the config path."""
+
+    def __init__(self, parameter: str, problem: str):
+        super().__init__(f"{parameter}: {problem}")
+        self.parameter = parameter
+        self.problem = problem
+
+
+@dataclass(frozen=True)
+class Ends:
+    """The two populations a projection joins, by name and spec, as a connector sees them."""
+
+    pre_name: str
+    post_name: str
+    pre: PopulationSpec
+    post: PopulationSpec
+
+    @property
+    def same_population(self) -> bool:
+        return self.pre_name == self.post_name
+
+
+@dataclass(frozen=True, kw_only=True)
+class Connector:
+    """Base of the registered connectors; a subclass's own fields are its parameters.
+
+    ``type`` is the name as written in the config (the canonical name or an alias), kept for messages.
+    ``allow_self`` matters only when pre and post are the same population, and there it must be given:
+    whether a neuron may synapse onto itself is a modelling choice the YAML states, not a default.
+    """
+
+    type: str
+    allow_self: bool | None = None
+
+    #: the canonical name, set by :func:`register_connector`
+    name: ClassVar[str] = ""
+
+    def exclude_self(self, ends: Ends) -> bool:
+        """Whether pairs (i, i) are left out: within one population unless ``allow_self``."""
+        return ends.same_population and not self.allow_self
+
+    def check(self, ends: Ends) -> None:  # noqa: B027 - most connectors fit any populations
+        """Raise :class:`ConnectorError` when the parameters do not fit ``ends``."""
+
+    def build(self, ends: Ends, rng: np.random.Generator) -> Pairs:
+        """Local (pre, post) index arrays, sorted by post then pre (see :func:`sorted_pairs`)."""
+        raise NotImplementedError
+
+    def count(self, ends: Ends) -> int:
+        """The number of synapses :meth:`build` makes: exact, or its expected value for a random count."""
+        raise NotImplementedError
+
+    def build_bytes(self, ends: Ends) -> int:
+        """Transient bytes of :meth:`build` beyond the synapses it returns (a dense random matrix)."""
+        return 0
+
+
+C = TypeVar("C", bound=type[Connector])
+_REGISTRY: dict[str, type[Connector]] = {}
+
+
+def register_connector(*names: str, replace: bool = False) -> Callable[[C], C]:
+    """Class decorator: ``names[0]`` (canonical) and the aliases after it name this connector."""
+    if not names:
+        raise ValueError("a connector needs at least one name")
+
+    def register(cls: C) -> C:
+        if not (isinstance(cls, type) and issubclass(cls, Connector) and dataclasses.is_dataclass(cls)):
+            raise TypeError(f"{cls!r} is not a dataclass derived from Connector")
+        for name in names:
+            if name in _REGISTRY and not replace and _REGISTRY[name] is not cls:
+                raise ValueError(f"connector {name!r} is already registered ({_REGISTRY[name].__name__})")
+        cls.name = names[0]
+        for name in names:
+            _REGISTRY[name] = cls
+        return cls
+
+    return register
+
+
+def unregister_connector(name: str) -> None:
+    """Remove ``name`` and its aliases (a test's own connector, once the test is done)."""
+    cls = _REGISTRY.get(name)
+    for alias in [alias for alias, registered in _REGISTRY.items() if registered is cls]:
+        del _REGISTRY[alias]
+
+
+def connector_names() -> list[str]:
+    """Every name a config may write, aliases included, sorted."""
+    return sorted(_REGISTRY)
+
+
+def connector_class(name: str) -> type[Connector] | None:
+    return _REGISTRY.get(name)
+
+
+def _parameters(cls: type[Connector]) -> dict[str, dataclasses.Field]:
+    return {f.name: f for f in dataclasses.fields(cls)}
+
+
+def connector_parameters() -> dict[str, Any]:
+    """Every registered connector's parameters, name → type (``Any`` where two disagree), ``type`` first.
+
+    Hydra types a composed config against one dataclass per node, so its schema for a connector is the
+    union of all of them (``config/schema.py``); :func:`parse_connector` then keeps the chosen one's.
+    """
+    union: dict[str, Any] = {}
+    for cls in dict.fromkeys(_REGISTRY.values()):
+        hints = typing.get_type_hints(cls)
+        for name in _parameters(cls):
+            union[name] = hints[name] if union.get(name, hints[name]) == hints[name] else Any
+    return union
+
+
+def parse_connector(data: Any, key: str, error: ErrorFactory) -> Connector:
+    """The registered connector that ``data`` (``{type: name, parameter: value, ...}``) names, typed.
+
+    A key that is a parameter of another connector is ignored when null or left over from a Hydra merge
+    (``connector={type: Prob, p: 0.1}`` over a ``Rand`` keeps its ``n``, as configs saved before the
+    registry hold every connector's parameters), except an :data:`EXCLUSIVE` one; any other key is refused.
+    """
+    if isinstance(data, Connector):
+        return data
+    if not isinstance(data, Mapping):
+        raise error(key, f"expected a mapping {{type: <connector>, <its parameters>}}, got {type(data).__name__}")
+    name = data.get("type")
+    cls = _REGISTRY.get(name) if isinstance(name, str) else None
+    if cls is None:
+        if name is None:
+            raise error(f"{key}.type", f"is missing; choose one of {connector_names()}")
+        raise error(f"{key}.type", f"unknown connector {name!r}; choose one of {connector_names()}")
+    own = _parameters(cls)
+    others = [other for other in dict.fromkeys(_REGISTRY.values()) if other is not cls]
+    kept = {}
+    for parameter, value in data.items():
+        takers = [other for other in others if parameter in _parameters(other)]
+        if parameter in own or not takers:
+            kept[parameter] = value  # from_mapping types it, or refuses an unknown key
+            continue
+        exclusive = [other.name for other in takers if _parameters(other)[parameter].metadata.get(EXCLUSIVE)]
+        if value is not None and exclusive:
+            raise error(f"{key}.{parameter}", f"only {', '.join(exclusive)} takes an {parameter}, not {name}")
+    return from_mapping(cls, kept, key, error)
+
+
+# --- helpers the connectors share ---------------------------------------------------------------
+
+
+def sorted_pairs(pre: np.ndarray, post: np.ndarray) -> Pairs:
+    """int64 pairs sorted by post neuron, then pre neuron: the synapse order does not depend on how a
+    connector happens to draw them."""
+    pre = np.asarray(pre, dtype=np.int64)
+    post = np.asarray(post, dtype=np.int64)
+    order = np.lexsort((pre, post))
+    return pre[order], post[order]
+
+
+def drop_self(pairs: Pairs, exclude: bool) -> Pairs:
+    """``pairs`` without (i, i) when ``exclude``."""
+    pre, post = pairs
+    if exclude:
+        keep = pre != post
+        return pre[keep], post[keep]
+    return pre, post
