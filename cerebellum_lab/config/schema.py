@@ -269,7 +269,18 @@ def _retyped(cls: type, name: str, types: dict[str, Any]) -> type:
         if dataclasses.is_dataclass(types.get(f.name)):  # a nested schema: its own defaults ("???" and null)
             default = {"default_factory": types[f.name]}
         specs.append((f.name, types.get(f.name, hints[f.name]), field(**default)))
-    return dataclasses.make_dataclass(name, specs, kw_only=True)
+    return _importable(dataclasses.make_dataclass(name, specs, kw_only=True))
+
+
+def _importable(cls: type) -> type:
+    """Make the generated dataclass ``cls`` a module attribute (``Generated<name>``), so that pickle finds it by
+    reference. A launcher ships Hydra's ConfigStore to its workers (joblib, submitit and Ray pickle it);
+    a class made at run time and named nowhere would arrive without its fields there. Its ``__name__``
+    stays as given, since Hydra's messages name it ("Key 'm' not in 'ConnectorSpec'")."""
+    attribute = f"Generated{cls.__name__}"
+    cls.__module__, cls.__qualname__ = __name__, attribute
+    globals()[attribute] = cls
+    return cls
 
 
 def network_schema() -> type:
@@ -285,12 +296,12 @@ def network_schema() -> type:
     from cerebellum_lab.network.spec import NetworkSpec, ProjectionSpec
 
     parameters = connector_parameters()
-    connector = dataclasses.make_dataclass(
+    connector = _importable(dataclasses.make_dataclass(
         "ConnectorSpec",  # the names Hydra's messages give ("Key 'm' not in 'ConnectorSpec'")
         [("type", str, field(default=MISSING))]
         + [(name, tp | None if tp is not Any else Any, field(default=None))
            for name, tp in parameters.items() if name != "type"],
-    )
+    ))
     projection = _retyped(ProjectionSpec, "ProjectionSpec", {"connector": connector})
     return _retyped(NetworkSpec, "NetworkSpec", {"projections": dict[str, projection]})
 
@@ -304,3 +315,6 @@ def register_schemas() -> None:
     for (group, name), node in SCHEMAS.items():
         store_schema(group, name, node)
     register_helps()
+
+
+network_schema()  # at import: a worker unpickling the ConfigStore finds the generated classes here

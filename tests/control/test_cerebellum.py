@@ -11,15 +11,20 @@ from cerebellum_lab.control.cerebellum import CerebellarForwardModel
 from cerebellum_lab.robot import PlanarUR3
 
 
-def forward_model(overrides: list[str], teaching: str = "push_pull") -> CerebellarForwardModel:
+def forward_model(overrides: list[str], teaching: str = "push_pull", seed: int = 0) -> CerebellarForwardModel:
     """The controller's cerebellum from configs/controller/dm_cb.yaml, network overrides below cb.network."""
-    return yaml_forward_model(*(f"cb.network.{o}" for o in overrides), f"cb.coding.teaching={teaching}")
+    return yaml_forward_model(*(f"cb.network.{o}" for o in overrides), f"cb.coding.teaching={teaching}", seed=seed)
 
 
-def learn(cb: CerebellarForwardModel, iterations: int) -> np.ndarray:
+#: The claims below are statistical (a learning rule on a random network and random trajectories): each
+#: holds on every one of these seeds, which set both the network's wiring and the trajectories.
+SEEDS = (0, 1, 2)
+
+
+def learn(cb: CerebellarForwardModel, iterations: int, seed: int = 0) -> np.ndarray:
     """Reach-like trajectories (units of the speed): |e_pred| per iteration, predict → teach."""
     robot = PlanarUR3(POSTURE, LOWER, UPPER)
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng(seed)
     theta, angle = 0.5 * (LOWER + UPPER), 0.0
     errors = []
     for _ in range(iterations):
@@ -37,9 +42,14 @@ def learn(cb: CerebellarForwardModel, iterations: int) -> np.ndarray:
     return np.array(errors)
 
 
+@pytest.fixture(scope="module", params=SEEDS, ids=[f"seed{s}" for s in SEEDS])
+def seed(request) -> int:
+    return request.param
+
+
 @pytest.fixture(scope="module")
-def crossed_errors() -> np.ndarray:
-    return learn(forward_model([]), 300)
+def crossed_errors(seed) -> np.ndarray:
+    return learn(forward_model([], seed=seed), 300, seed)
 
 
 def test_prediction_error_falls_with_learning(crossed_errors) -> None:
@@ -49,14 +59,14 @@ def test_prediction_error_falls_with_learning(crossed_errors) -> None:
     assert last < 0.6 * first, (first, last)
 
 
-def test_uncrossed_pc_to_dcn_wiring_does_not_learn(crossed_errors) -> None:
+def test_uncrossed_pc_to_dcn_wiring_does_not_learn(crossed_errors, seed) -> None:
     # The PC taught by the positive IO inhibiting the POSITIVE DCN pushes the prediction the wrong way.
-    errors = learn(forward_model(["projections.PC_DCN.connector.assembly_map=null"]), 300)
+    errors = learn(forward_model(["projections.PC_DCN.connector.assembly_map=null"], seed=seed), 300, seed)
     assert errors[-100:].mean() > 1.5 * crossed_errors[-100:].mean()
 
 
-def test_push_pull_learns_better_than_gating_alone(crossed_errors) -> None:
-    gated = learn(forward_model([], teaching="gate"), 300)
+def test_push_pull_learns_better_than_gating_alone(crossed_errors, seed) -> None:
+    gated = learn(forward_model([], teaching="gate", seed=seed), 300, seed)
     assert gated[-100:].mean() > crossed_errors[-100:].mean()
 
 

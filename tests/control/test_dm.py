@@ -64,10 +64,11 @@ def grade(dm: DifferentialMap, robot: PlanarUR3) -> dict:
     return result.summary()
 
 
-def test_babbling_lowers_direction_error(robot) -> None:
-    untrained = trainer(robot, 0)
+@pytest.mark.parametrize("seed", [0, 1, 2])  # a claim about a random network and random babbling: each seed
+def test_babbling_lowers_direction_error(robot, seed) -> None:
+    untrained = trainer(robot, 0, seed=seed)
     before = grade(untrained.dm, robot)
-    trained = trainer(robot, 800, strategy="coverage")
+    trained = trainer(robot, 800, seed=seed, strategy="coverage")
     trained.run(progress=False)
     after = grade(trained.dm, robot)
     # An untrained DM (exc 0.5 cancelled by inh −0.5) commands nothing: every answer is silent (180°).
