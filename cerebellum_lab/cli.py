@@ -4,6 +4,11 @@
     cerebellum-lab -m seed=0,1 hydra/launcher=joblib
     cerebellum-lab -m experiment=classical_table
 
+The app's return value (what a sweeper reads): for a paper experiment its four conditions' metrics,
+the reductions, ``learning_effect`` and ``learning_gain`` (1 − trained_cb/untrained_cb of the task's
+headline metric on held-out targets: > 0 when the cerebellum's learning helps; the objective of
+``experiment=study/tune_cb``); for a servo run its task metrics; for DM babbling its final grade.
+
 Bad input ends with one line on stderr naming the key and what is allowed, and a non-zero exit:
 unknown group choices are caught before Hydra starts (Hydra's own message lists its search path),
 range errors (``ConfigError``) inside the job.
@@ -71,10 +76,12 @@ def _app(cfg: DictConfig) -> Any:
     with bad_input_exits(PROG, run_folder=run_dir), stop_at_safe_points():
         summary = run_experiment(cfg, run_dir)
     if summary.get("job") == "paper":
-        from cerebellum_lab.jobs.paper import describe_paper
+        from cerebellum_lab.jobs.paper import describe_paper, learning_gain
 
         report(describe_paper(summary), f"Run folder: {run_dir}")
-        return {k: summary[k] for k in ("without_cb", "with_cb", "reduction")}
+        # learning_gain: 1 − trained_cb/untrained_cb of the headline metric, the Optuna sweeper's objective
+        return {**{k: summary[k] for k in ("without_cb", "with_cb", "untrained_cb", "trained_cb", "reduction",
+                                           "learning_effect")}, "learning_gain": learning_gain(summary)}
     if summary.get("job") == "dm_babbling":
         from cerebellum_lab.jobs.dm_babbling import describe_babbling
 

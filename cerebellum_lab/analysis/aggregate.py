@@ -146,7 +146,8 @@ def aggregate_sweep(folder: Path, figure_x: str | None = None) -> Path:
     if figure_x:
         from cerebellum_lab.analysis.aggregate_figure import plot_conditions_against
 
-        plot_conditions_against(result, figure_x, folder / f"aggregate_{figure_x.replace('.', '_')}.png")
+        name = figure_x.replace(".", "_").replace("/", "_")  # robot.camera.delay, controller/cb
+        plot_conditions_against(result, figure_x, folder / f"aggregate_{name}.png")
     return path
 
 

@@ -36,15 +36,23 @@ Each run writes its folder under runs/network/<time>/ (summary.json, spikes.npz)
 APP_GROUPS: dict[str, tuple[str, ...] | None] = {"cerebellum_lab": None, "cerebellum_lab_network": ("network",)}
 
 
+#: Sub-folders of a group that are groups of their own, selected for a part of the group's config
+#: (``controller/cb=tuned``: a preset of dm_cb's cerebellum), not entries of the group.
+PART_GROUPS: dict[str, tuple[str, ...]] = {"controller": ("cb",)}
+
+
 def group_options(group: str, extra_dirs: Sequence[Path] = (), nested: bool = True) -> list[str]:
     """The YAML entries of a config group, also those of a user's ``--config-dir``; the schemas in the
-    ConfigStore are not user choices.  ``nested``: entries of sub-folders too (``experiment=paper/radial``)."""
+    ConfigStore are not user choices.  ``nested``: entries of sub-folders too (``experiment=paper/radial``),
+    except the part groups (:data:`PART_GROUPS`)."""
     options: set[str] = set()
+    parts = PART_GROUPS.get(group, ())
     for root in (CONFIG_DIR, *extra_dirs):
         d = Path(root) / group
         if d.is_dir():
             found = d.rglob("*.yaml") if nested else d.glob("*.yaml")
-            options.update(p.relative_to(d).with_suffix("").as_posix() for p in found)
+            names = (p.relative_to(d).with_suffix("").as_posix() for p in found)
+            options.update(n for n in names if n.split("/")[0] not in parts or "/" not in n)
     return sorted(options)
 
 

@@ -4,11 +4,12 @@ Hydra creates the run folder, writes ``.hydra/*.yaml`` into it and only then cal
 so a refusal inside the job is too late: it leaves a half-made folder, and with an explicit
 ``hydra.run.dir=<an earlier run>`` it has already overwritten that run's files. The preflight runs
 before: it composes the config of every job the command would launch (the basic sweeper's expansion
-of ``-m`` sweeps, ``hydra.sweeper.params`` of an experiment file included) with Hydra's compose API,
-refuses a key that an ``+key=`` override invents, hands each job's plain config to the command's own
-``check`` (types, ranges, geometry, memory and time), and only then claims a fresh run folder
-(:mod:`cerebellum_lab.guards.run_folder`) that it gives to Hydra as ``hydra.run.dir`` (or
-``hydra.sweep.dir``). Informational calls (``--help``, ``--cfg``, ``--info``, shell completion) pass
+of ``-m`` sweeps, ``hydra.sweeper.params`` of an experiment file included; for the Optuna sweeper,
+``hydra/sweeper=optuna``, its settings and one job per end of every range of its search space) with
+Hydra's compose API, refuses a key that an ``+key=`` override invents, hands each job's plain config
+to the command's own ``check`` (types, ranges, geometry, memory and time), and only then claims a
+fresh run folder (:mod:`cerebellum_lab.guards.run_folder`) that it gives to Hydra as ``hydra.run.dir``
+(or ``hydra.sweep.dir``). Informational calls (``--help``, ``--cfg``, ``--info``, shell completion) pass
 through unchecked: they run nothing.
 """
 
@@ -29,8 +30,9 @@ from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 
 from cerebellum_lab.errors import BadInputError, ConfigError
-from cerebellum_lab.guards.run_folder import claim_run_folder
+from cerebellum_lab.guards.run_folder import check_folder_usable, claim_run_folder
 from cerebellum_lab.paths import use_user_config_dir
+from cerebellum_lab.tuning.space import SWEEPER_TARGET
 
 #: Hydra flags that only print something; the command runs no job.
 _INFORMATIONAL = {"-h", "--help", "--hydra-help", "--version", "-c", "--cfg", "-i", "--info", "-sc",
@@ -156,6 +158,8 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser) -> 
     target = str(OmegaConf.select(base, "hydra.sweeper._target_", default=""))
     params = OmegaConf.select(base, "hydra.sweeper.params", default=None) or {}
     arguments = [f"{k}={v}" for k, v in params.items()] + list(argv.overrides)
+    if target == SWEEPER_TARGET:
+        return base, _optuna_jobs(base, arguments, parser)
     if not target.endswith("BasicSweeper"):
         return base, [fixed]  # another sweeper chooses its own jobs: check the fixed part
     parsed_all = parser.parse_overrides(arguments)
@@ -168,6 +172,36 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser) -> 
                           f"{MAX_JOBS} jobs: split it into several sweeps")
     batches = BasicSweeper.split_arguments(parsed_all, None)
     return base, [list(job) for batch in batches for job in batch]
+
+
+def _optuna_jobs(base: DictConfig, arguments: list[str], parser: OverridesParser) -> list[list[str]]:
+    """The Optuna sweeper (``hydra/sweeper=optuna``): its settings and search space checked, its storage
+    and preset files writable, an existing study of that name made for this search space; the jobs to
+    check are one per end of every range and per choice (cerebellum_lab.tuning.space)."""
+    from cerebellum_lab.tuning.space import check_settings, preset_file, search_space
+    from cerebellum_lab.tuning.study import existing_trials
+
+    HydraConfig.instance().set_config(base)
+    node = OmegaConf.to_container(OmegaConf.select(base, "hydra.sweeper"), resolve=True)
+    settings = check_settings(node if isinstance(node, dict) else {})
+    space = search_space(arguments, settings, parser)
+    files = [("hydra.sweeper.storage", settings.storage, settings.sqlite_file)]
+    if settings.preset_path is not None:
+        files.append(("hydra.sweeper.preset.path", settings.preset_path, preset_file(settings.preset_path)))
+    for key, text, file in files:
+        if file is None:
+            continue
+        if file.exists() and (not file.is_file() or file.is_symlink()):
+            raise ConfigError(key, text, f"{file} exists and is not a regular file")
+        try:
+            check_folder_usable(str(file.absolute().parent), key)
+            why = None
+        except ConfigError as error:
+            why = error.allowed
+        if why is not None:
+            raise ConfigError(key, text, why)
+    existing_trials(settings, space.fingerprint(settings))  # refuses a study made for another search space
+    return space.representatives()
 
 
 def _compose_naming(name: str, overrides: list[str]) -> DictConfig:

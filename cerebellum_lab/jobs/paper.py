@@ -246,6 +246,20 @@ def _learning_effect(untrained: dict[str, Any], trained: dict[str, Any], task: s
     return effect
 
 
+#: The headline ratio of ``learning_effect`` per task (trained_cb / untrained_cb of the task's main metric).
+HEADLINE_RATIO = {"contour": "max_error_ratio", "radial": "mean_max_deviation_ratio",
+                  "random": "mean_max_deviation_ratio"}
+
+
+def learning_gain(summary: dict[str, Any]) -> float | None:
+    """1 − trained_cb / untrained_cb of the task's headline metric on the held-out targets (the mean
+    maximum deviation when reaching, the maximum error on the contour): positive when the cerebellum's
+    learning helps, 0 when it changes nothing, negative when it harms. None where the ratio is undefined
+    (an untrained metric of 0). The objective the Optuna sweeper maximises (study/tune_cb)."""
+    ratio = (summary.get("learning_effect") or {}).get(HEADLINE_RATIO.get(summary.get("task", ""), ""))
+    return None if ratio is None else 1.0 - float(ratio)
+
+
 def _same_kind(key: str, value: Any, like: Any) -> None:
     """ConfigError unless ``value`` is of the kind of ``like`` (bool, integer, or finite number)."""
     if isinstance(like, bool):

@@ -310,3 +310,36 @@
 - {id: run_dir_name_too_long, prog: cerebellum-lab, args: ["hydra.run.dir=runs/xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"], key: hydra.run.dir}
 - {id: multirun_with_cfg, prog: cerebellum-lab, args: ["-m", "--cfg", "job"], key: "--multirun"}
 - {id: job_name_with_slash, prog: cerebellum-lab, args: [hydra.job.name=a/b], key: hydra.job.name}
+
+# --- the Optuna sweeper (hydra/sweeper=optuna): its settings, its search space and the jobs at every range's ends
+- {id: optuna_interval_reversed, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.02,0.005)"], key: task.speed}
+- {id: optuna_interval_infinite, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,inf)"], key: task.speed}
+- {id: optuna_log_interval_from_zero, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=tag(log,interval(0,0.02))"], key: task.speed}
+- {id: optuna_unknown_tag, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=tag(sqrt,interval(0.005,0.02))"], key: task.speed}
+- {id: optuna_interval_end_refused, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(-0.01,0.02)"], key: task.speed}
+- {id: optuna_range_end_refused, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.n_targets=range(0,4)"], key: task.n_targets}
+- {id: optuna_empty_range, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.n_targets=range(4,2)"], key: task.n_targets}
+- {id: optuna_choice_refused, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.order=choice(by_target,sideways)"], key: task.order}
+- {id: optuna_unknown_key, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.sped=interval(0.005,0.02)"], key: task.sped}
+- {id: optuna_empty_space, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "seed=1"], key: hydra.sweeper.params}
+- {id: optuna_hydra_key_in_space, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.job.name=a,b"], key: hydra.job.name}
+- {id: optuna_without_multirun, prog: cerebellum-lab, args: ["hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)"], key: task.speed}
+- {id: optuna_n_trials_zero, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.n_trials=0"], key: hydra.sweeper.n_trials}
+- {id: optuna_n_jobs_text, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.n_jobs=many"], key: hydra.sweeper.n_jobs}
+- {id: optuna_direction_unknown, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.direction=up"], key: hydra.sweeper.direction}
+- {id: optuna_max_wall_negative, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.max_wall_s=-5"], key: hydra.sweeper.max_wall_s}
+- {id: optuna_objective_not_a_key, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.objective='a b'"], key: hydra.sweeper.objective}
+- {id: optuna_study_name_slash, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.study_name=a/b"], key: hydra.sweeper.study_name}
+- {id: optuna_storage_unwritable, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.storage=sqlite:////sys/cl_study.db"], key: hydra.sweeper.storage}
+- {id: optuna_storage_not_a_url, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.storage=study.db"], key: hydra.sweeper.storage}
+- {id: optuna_storage_not_a_study, prog: cerebellum-lab, make: {f: text_file}, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.storage=sqlite:///{f}"], key: hydra.sweeper.storage}
+- {id: optuna_sampler_not_optuna, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.sampler._target_=os.system"], key: hydra.sweeper.sampler}
+- {id: optuna_sampler_seed_null, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.sampler.seed=null"], key: hydra.sweeper.sampler.seed}
+- {id: optuna_average_over_conflict, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "seed=3", "hydra.sweeper.average_over={seed:[1,2]}"], key: hydra.sweeper.average_over.seed}
+- {id: optuna_average_over_bad_seed, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.average_over={seed:[1,-2]}"], key: seed}
+- {id: optuna_preset_outside_package, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.preset.path=p.yaml", "hydra.sweeper.preset.package=controller.cb"], key: hydra.sweeper.preset.package}
+- {id: optuna_preset_not_yaml, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.preset.path=p.txt"], key: hydra.sweeper.preset.path}
+- {id: optuna_preset_unwritable, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.preset.path=/sys/cl/tuned.yaml"], key: hydra.sweeper.preset.path}
+- {id: optuna_tune_cb_range_refused, prog: cerebellum-lab, args: ["-m", "experiment=study/tune_cb", "controller.cb.coding.io_rate_hz=interval(10,5000)"], key: controller.cb.coding.io_rate_hz}
+- {id: optuna_tune_cb_mf_from_zero, prog: cerebellum-lab, args: ["-m", "experiment=study/tune_cb", "controller.cb.coding.mf_amplitude=interval(0,50)"], key: controller.cb.coding.mf_amplitude}
+- {id: cb_preset_unknown, prog: cerebellum-lab, args: ["-m", "experiment=study/tuned_vs_hand", "controller/cb=hand,nowhere"], key: controller/cb}

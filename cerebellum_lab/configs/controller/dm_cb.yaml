@@ -7,6 +7,10 @@ defaults:
   - /controller@dm: dm
   - /network@cb.network: cerebellum
   - _self_
+  # A preset of the cerebellum's free parameters (configs/controller/cb/, merged at controller.cb after
+  # this file): hand, the values below and in network/cerebellum.yaml; tuned, the Optuna study's best
+  # (experiment=study/tune_cb writes it). Select with controller/cb=tuned.
+  - cb: hand
 
 name: dm_cb
 

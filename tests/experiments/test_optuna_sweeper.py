@@ -1,0 +1,331 @@
+"""The Optuna sweeper (hydra/sweeper=optuna) end to end, through the cerebellum-lab command.
+
+The sweeps are tiny: a jacobian controller on two radial reaches (each job ~0.1 s), the search space over
+the task's speed, tolerance and order, chosen by an experiment file in a --config-dir that selects the
+sweeper itself (so the test also shows Hydra honours a sweeper chosen inside an experiment file). The
+study lives in SQLite; a second sweep resumes it. The bad search-space values are in
+tests/bad_input/cases.yaml (one line, exit 2, nothing on disk); here the ones that need a study first.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+EXE = str(Path(sys.executable).parent / "cerebellum-lab")
+TINY = """# @package _global_
+defaults:
+  - override /hydra/sweeper: optuna
+  - override /task: radial
+  - override /controller: jacobian
+task: {repetitions: 1, n_targets: 2}
+figures: false
+progress: false
+log_mcap: false
+hydra:
+  sweeper:
+    study_name: tiny
+    direction: minimize
+    objective: mean_reach_time_s
+    n_trials: 3
+    sampler: {n_startup_trials: 2}   # trials from the third on are TPE's, not its random start
+    preset: {path: preset/tuned.yaml, package: task}
+    params:
+      task.speed: interval(0.005, 0.02)
+      task.tolerance: tag(log, interval(0.0005, 0.002))
+      task.order: choice(by_target, by_round)
+"""
+
+
+def _folder(tmp_path_factory: pytest.TempPathFactory, name: str) -> Path:
+    folder = tmp_path_factory.mktemp(name)
+    (folder / "cfg" / "experiment").mkdir(parents=True)
+    (folder / "cfg" / "experiment" / "tiny_optuna.yaml").write_text(TINY, encoding="utf-8")
+    return folder
+
+
+def sweep(cwd: Path, *args: str, timeout: int = 120) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
+    return subprocess.run([EXE, "-m", "--config-dir", "cfg", "experiment=tiny_optuna", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=timeout, env=env)
+
+
+def trials(cwd: Path, name: str = "tiny") -> list:
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    storage = f"sqlite:///{cwd / 'runs' / 'optuna' / f'{name}.db'}"
+    return optuna.load_study(study_name=name, storage=storage).get_trials()
+
+
+def sweep_folders(cwd: Path) -> list[Path]:
+    return sorted((cwd / "runs" / "multirun").iterdir()) if (cwd / "runs" / "multirun").is_dir() else []
+
+
+@pytest.fixture(scope="module")
+def resumed(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    """A study of 3 trials, then the same command again with 2 more."""
+    cwd = _folder(tmp_path_factory, "optuna_resume")
+    first = sweep(cwd)
+    assert first.returncode == 0, first.stderr[-3000:]
+    after_first = [dict(t.params) for t in trials(cwd)]
+    second = sweep(cwd, "hydra.sweeper.n_trials=2")
+    assert second.returncode == 0, second.stderr[-3000:]
+    return {"cwd": cwd, "first": first, "second": second, "after_first": after_first, "trials": trials(cwd)}
+
+
+def test_a_sweep_runs_its_trials_through_the_launcher_and_resumes_the_study(resumed):
+    from optuna.trial import TrialState
+
+    study = resumed["trials"]
+    assert [t.number for t in study] == [0, 1, 2, 3, 4]  # 3 + 2: the second sweep added to the study
+    assert all(t.state == TrialState.COMPLETE for t in study)
+    params = [tuple(sorted(t.params.items())) for t in study]
+    assert len(set(params)) == 5  # the resumed sweep repeats none of the first sweep's draws
+    assert [dict(t.params) for t in study[:3]] == resumed["after_first"]  # and leaves those as they were
+    first, second = resumed["first"].stdout, resumed["second"].stdout
+    assert "0 trials before this sweep" in first and "3/3 trials done" in first
+    assert "3 trials before this sweep" in second and "2/2 trials done" in second
+    assert "study: 5 trials, 5 complete, 0 failed" in second
+    for number in (3, 4):  # a line per trial with its value and its cost
+        line = next(ln for ln in second.splitlines() if ln.startswith(f"optuna: trial {number}: "))
+        assert "mean_reach_time_s" in line and " s; task.speed=" in line
+    for t in study:  # every job's folder and wall time are kept with its trial
+        (folder,) = t.user_attrs["job_folders"]
+        assert (Path(folder) / "summary.json").is_file() and t.user_attrs["wall_s"] > 0
+    folders = sweep_folders(resumed["cwd"])
+    assert len(folders) == 2
+    results = yaml.safe_load((folders[-1] / "optimization_results.yaml").read_text())
+    best = min(study, key=lambda t: t.value)
+    assert (results["best_trial"], results["best_value"], results["study_trials"]) == (best.number, best.value, 5)
+    assert results["best_params"] == best.params and results["stopped_by"] == "n_trials"
+    assert (folders[-1] / "multirun.yaml").is_file() and "2/2 trials done" in (folders[-1] / "optuna.log").read_text()
+    preset = yaml.safe_load((resumed["cwd"] / "preset" / "tuned.yaml").read_text())
+    assert preset == {k.split(".", 1)[1]: v for k, v in best.params.items()}  # the keys below task
+
+
+def test_the_same_seed_gives_the_same_trials(resumed, tmp_path_factory):
+    again = _folder(tmp_path_factory, "optuna_same_seed")
+    p = sweep(again)
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert [dict(t.params) for t in trials(again)] == resumed["after_first"]
+    assert [t.value for t in trials(again)] == [t.value for t in resumed["trials"][:3]]
+
+
+def test_the_wall_time_budget_stops_the_study_cleanly(resumed, tmp_path_factory):
+    cwd = _folder(tmp_path_factory, "optuna_wall")
+    p = sweep(cwd, "hydra.sweeper.n_trials=500", "hydra.sweeper.max_wall_s=1.5", "hydra.sweeper.sampler.seed=1")
+    assert p.returncode == 0, p.stderr[-3000:]
+    (line,) = [ln for ln in p.stdout.splitlines() if "wall-time budget (hydra.sweeper.max_wall_s=1.5 s)" in ln]
+    done = len(trials(cwd))
+    assert 1 <= done < 500 and f": {done} of 500 trials run, no new batch started" in line
+    (folder,) = sweep_folders(cwd)
+    results = yaml.safe_load((folder / "optimization_results.yaml").read_text())
+    assert results["stopped_by"] == "max_wall_s" and results["trials_this_sweep"] == done
+    assert results["best_params"] is not None
+    assert dict(trials(cwd)[0].params) != resumed["after_first"][0]  # another sampler seed, other draws
+
+
+def test_a_study_of_another_search_space_is_refused_and_left_as_it_was(resumed):
+    cwd = resumed["cwd"]
+    db = cwd / "runs" / "optuna" / "tiny.db"
+    before, folders = hashlib.sha256(db.read_bytes()).hexdigest(), sweep_folders(cwd)
+    p = sweep(cwd, "task.speed=interval(0.005,0.03)")
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+    assert p.returncode == 2 and len(lines) == 1, p.stderr
+    assert lines[0].startswith("cerebellum-lab: error: hydra.sweeper.study_name=tiny: ") and "distributions" in lines[0]
+    assert hashlib.sha256(db.read_bytes()).hexdigest() == before and sweep_folders(cwd) == folders
+
+
+def test_trials_run_in_parallel_on_joblib_with_each_job_timed(tmp_path_factory):
+    cwd = _folder(tmp_path_factory, "optuna_joblib")
+    p = sweep(cwd, "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "hydra.sweeper.n_jobs=2",
+              "hydra.sweeper.n_trials=2", "hydra.sweeper.average_over={seed:[3,4]}", timeout=240)
+    assert p.returncode == 0, p.stderr[-3000:]
+    study = trials(cwd)
+    assert len(study) == 2 and all(len(t.user_attrs["job_wall_s"]) == 2 for t in study)
+    assert all(t.value == pytest.approx(sum(t.user_attrs["job_values"]) / 2) for t in study)
+    assert "(seed=3: " in p.stdout and "; seed=4: " in p.stdout and "2/2 trials done" in p.stdout
+    folders = {Path(f).name for t in study for f in t.user_attrs["job_folders"]}
+    assert len(folders) == 4 and {f.rsplit("_", 1)[1] for f in folders} == {"seed3", "seed4"}
+
+
+# --- in-process: the search-space grammar, the job wrapper, the tuning experiments ---------------------
+
+def _space(*arguments: str, **settings):
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    from cerebellum_lab.tuning.space import check_settings, search_space
+
+    node = {"n_trials": 2, "n_jobs": 1, "direction": "maximize", "study_name": "s", "storage": None,
+            "sampler": {"_target_": "optuna.samplers.TPESampler", "seed": 0}, **settings}
+    return search_space(list(arguments), check_settings(node), OverridesParser.create())
+
+
+def test_the_search_space_reads_hydras_sweep_grammar():
+    from optuna.distributions import CategoricalDistribution, FloatDistribution, IntDistribution
+
+    space = _space("a=interval(1,2)", "b=tag(log,interval(0.001,1))", "c=range(1,5)", "d=choice(x,y)", "e=3,4",
+                   "f=range(0.1,0.4,0.1)", "g=7", "a=interval(1,3)", average_over={"seed": [5, 6]})
+    d = space.distributions
+    assert d["a"] == FloatDistribution(1.0, 3.0)  # the last one given wins
+    assert d["b"] == FloatDistribution(0.001, 1.0, log=True)
+    assert d["c"] == IntDistribution(1, 4)  # as Hydra's basic sweeper reads range: the stop is excluded
+    assert d["d"] == CategoricalDistribution(["x", "y"]) and d["e"] == CategoricalDistribution([3, 4])
+    assert isinstance(d["f"], FloatDistribution) and d["f"].step == pytest.approx(0.1)
+    assert space.fixed == ["g=7"] and space.repeats == [["seed=5"], ["seed=6"]]
+    jobs = space.representatives()
+    assert len(jobs) == 2 and jobs[0][0] == "g=7" and "a=1.0" in jobs[0] and jobs[0][-1] == "seed=5"
+    assert "a=3.0" in jobs[1] and "c=4" in jobs[1] and "d=y" in jobs[1] and jobs[1][-1] == "seed=6"
+    from cerebellum_lab.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="search space is empty"):
+        _space("a=interval(1,2)", "a=5")  # a fixed value after the range replaces it
+
+
+def test_a_refused_job_fails_its_trial_and_an_interrupt_still_ends_the_sweep():
+    from cerebellum_lab.tuning.study import JobRefusedError, TimedReturn, TimedTask, objective_value
+
+    def refuse(cfg):
+        raise SystemExit(2)
+
+    def interrupted(cfg):
+        raise SystemExit(130)
+
+    with pytest.raises(JobRefusedError):
+        TimedTask(refuse)({})
+    with pytest.raises(SystemExit) as stop:
+        TimedTask(interrupted)({})
+    assert stop.value.code == 130
+    timed = TimedTask(lambda cfg: {"a": {"b": 0.25}})({})
+    assert isinstance(timed, TimedReturn) and timed.wall_s >= 0
+    assert objective_value(timed, "a.b") == 0.25
+    with pytest.raises(ValueError, match="not a finite number"):
+        objective_value({"learning_gain": None}, "learning_gain")
+
+
+def test_a_failed_trial_is_marked_failed_and_the_study_goes_on(tmp_path):
+    """A Study driven by a launcher whose second job raises and whose third refuses its config: both
+    trials fail, the others are told, the results name the best of those that completed."""
+    from hydra.core.utils import JobReturn, JobStatus
+    from optuna.trial import TrialState
+
+    from cerebellum_lab.tuning.space import check_settings
+    from cerebellum_lab.tuning.study import JobRefusedError, Study, TimedReturn
+
+    class Launcher:
+        def __init__(self):
+            self.calls = 0
+
+        def launch(self, jobs, initial_job_idx):
+            self.calls += 1
+            ret = JobReturn()
+            if self.calls == 2:
+                ret.status, ret.return_value = JobStatus.FAILED, RuntimeError("the job crashed")
+            elif self.calls == 3:
+                ret.status, ret.return_value = JobStatus.FAILED, JobRefusedError("refused")
+            else:
+                ret.status, ret.return_value = JobStatus.COMPLETED, TimedReturn({"m": float(self.calls)}, 0.5)
+            return [ret]
+
+    settings = check_settings({"n_trials": 4, "n_jobs": 1, "direction": "minimize", "objective": "m",
+                               "study_name": "s", "storage": f"sqlite:///{tmp_path / 's.db'}",
+                               "sampler": {"_target_": "optuna.samplers.RandomSampler", "seed": 0}})
+    space = _space("a=interval(1,2)", **{k: getattr(settings, k) for k in ("direction", "objective", "study_name",
+                                                                            "storage")})
+    Study(settings, space, Launcher(), tmp_path).run()
+    import optuna
+
+    study = optuna.load_study(study_name="s", storage=settings.storage)
+    assert [t.state for t in study.trials] == [TrialState.COMPLETE, TrialState.FAIL, TrialState.FAIL,
+                                               TrialState.COMPLETE]
+    log = (tmp_path / "optuna.log").read_text()
+    assert "trial 1 failed after ? s: RuntimeError: the job crashed" in log and "JobRefusedError: refused" in log
+    assert "study: 4 trials, 2 complete, 2 failed" in log
+    results = yaml.safe_load((tmp_path / "optimization_results.yaml").read_text())
+    assert (results["best_trial"], results["best_value"], results["study_failed"]) == (0, 1.0, 2)
+
+
+def test_tune_cb_searches_keys_that_exist_and_every_range_end_passes_the_job_checks():
+    """The preflight of `cerebellum-lab -m experiment=study/tune_cb`: settings, space, and one job per end."""
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    import cerebellum_lab.cli  # noqa: F401 - registers the schemas
+    from cerebellum_lab.guards import preflight as pf
+    from cerebellum_lab.jobs.job_checks import check_job
+    from cerebellum_lab.paths import CONFIG_DIR
+    from tests.experiments.conftest import make
+
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(str(CONFIG_DIR), version_base="1.3", job_name="cli"):
+        parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
+        base, jobs = pf._job_configs("config", pf.split_argv(["-m", "experiment=study/tune_cb"]), parser)
+    GlobalHydra.instance().clear()
+    sweeper = base.hydra.sweeper
+    assert sweeper._target_.endswith("OptunaSweeper") and sweeper.objective == "learning_gain"
+    assert len(jobs) == 2 and {j[-1] for j in jobs} == {"seed=100", "seed=101"}  # both tuning seeds
+    for job in jobs:
+        plain = make(*job)
+        check_job(plain)
+        assert plain["controller"]["name"] == "dm_cb" and plain["robot"]["camera"]["delay"] == 8
+
+
+def test_the_comparison_runs_the_task_that_was_tuned():
+    from tests.experiments.conftest import make
+
+    def task(experiment: str) -> dict:
+        plain = make(f"experiment=study/{experiment}")
+        return {k: plain[k] for k in ("job", "task", "robot", "paper", "lesion")} | {"cb": plain["controller"]["cb"]}
+
+    assert task("tune_cb") == task("tuned_vs_hand")
+
+
+def test_a_preset_of_the_cb_group_is_selected_with_one_override(tmp_path, monkeypatch):
+    """controller/cb=<preset> merges the preset the sweeper writes at controller.cb (here from a user's
+    --config-dir, as configs/controller/cb/tuned.yaml would be); controller/cb=hand changes nothing."""
+    from hydra.core.global_hydra import GlobalHydra
+
+    from cerebellum_lab.paths import use_user_config_dir
+    from cerebellum_lab.tuning.space import check_settings
+    from cerebellum_lab.tuning.study import preset_text
+    from tests.experiments.conftest import make
+
+    settings = check_settings({"n_trials": 1, "n_jobs": 1, "direction": "maximize", "objective": "learning_gain",
+                               "study_name": "tune_cb", "storage": None, "average_over": {"seed": [100, 101]},
+                               "sampler": {"_target_": "optuna.samplers.TPESampler", "seed": 0},
+                               "preset": {"path": "x.yaml", "package": "controller.cb"}})
+    best = {"controller.cb.coding.io_rate_hz": 33.5, "controller.cb.network.plasticity.pf_stdp.S_b": 0.125}
+    text = preset_text(settings, {"best_params": best, "best_value": 0.4, "best_trial": 7, "study_trials": 9},
+                       tmp_path, ["experiment=study/tune_cb"])
+    (tmp_path / "controller" / "cb").mkdir(parents=True)
+    (tmp_path / "controller" / "cb" / "trial7.yaml").write_text(text, encoding="utf-8")
+    monkeypatch.setenv("CEREBELLUM_LAB_CONFIG_DIR", str(tmp_path))
+    GlobalHydra.instance().clear()
+    try:
+        tuned = make("experiment=study/tuned_vs_hand", "controller/cb=trial7")
+        hand = make("experiment=study/tuned_vs_hand", "controller/cb=hand")
+        default = make("experiment=study/tuned_vs_hand")
+    finally:
+        use_user_config_dir(None)
+        GlobalHydra.instance().clear()
+    assert tuned["controller"]["cb"]["coding"]["io_rate_hz"] == 33.5
+    assert tuned["controller"]["cb"]["network"]["plasticity"]["pf_stdp"]["S_b"] == 0.125
+    assert hand == default and hand["controller"]["cb"]["coding"]["io_rate_hz"] == 50.0
+    assert "mean over seed in [100, 101]" in text
+
+
+def test_learning_gain_is_one_less_the_headline_ratio_of_each_task():
+    from cerebellum_lab.jobs.paper import learning_gain
+
+    reach = {"task": "radial", "learning_effect": {"mean_max_deviation_ratio": 0.61, "mean_reach_time_ratio": 2.0}}
+    assert learning_gain(reach) == pytest.approx(0.39)
+    assert learning_gain({"task": "contour", "learning_effect": {"max_error_ratio": 1.25}}) == pytest.approx(-0.25)
+    assert learning_gain({"task": "random", "learning_effect": {"mean_max_deviation_ratio": None}}) is None
