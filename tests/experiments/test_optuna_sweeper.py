@@ -275,7 +275,7 @@ def test_tune_cb_searches_keys_that_exist_and_every_range_end_passes_the_job_che
     for job in jobs:
         plain = make(*job)
         check_job(plain)
-        assert plain["controller"]["name"] == "dm_cb" and plain["robot"]["camera"]["delay"] == 8
+        assert plain["controller"]["name"] == "dm_cb" and plain["robot"]["camera"]["delay_periods"] == 8
 
 
 def test_the_comparison_runs_the_task_that_was_tuned():

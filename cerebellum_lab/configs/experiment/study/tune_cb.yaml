@@ -36,7 +36,7 @@ progress: false
 log_mcap: false             # the trials' summaries are what the study reads
 robot:
   camera:
-    delay: 8
+    delay_periods: ${renamed_from:delay,8}   # 8 unless the old name robot.camera.delay is given
 task:
   speed: 0.02
 paper:
