@@ -28,6 +28,7 @@ from omegaconf import DictConfig
 from cerebellum_lab.closed_loop.summary import describe
 from cerebellum_lab.closed_loop.task_registry import load_task_plugins
 from cerebellum_lab.config.help import group_options, register_helps
+from cerebellum_lab.config.renamed_keys import renamed_overrides
 from cerebellum_lab.config.schema import register_schemas
 from cerebellum_lab.console import report
 from cerebellum_lab.control import load_plugins
@@ -106,7 +107,8 @@ def main() -> None:
         if err is not None:
             print(err, file=sys.stderr)
             sys.exit(BAD_INPUT_EXIT_CODE)
-        argv = preflight(sys.argv[1:], CONFIG_DIR, "config", check_job, job_name="cli", open_mappings=OPEN_MAPPINGS)
+        argv = preflight(renamed_overrides(sys.argv[1:]), CONFIG_DIR, "config", check_job, job_name="cli",
+                         open_mappings=OPEN_MAPPINGS)
     record_command(list(sys.argv))
     sys.argv = [sys.argv[0], *argv]
     run_in_claimed_folder(lambda: run_with_clear_errors(_app, prog=PROG), argv)

@@ -28,6 +28,10 @@ from omegaconf import MISSING
 from cerebellum_lab.config.help import SCHEMA_GROUP, register_helps
 from cerebellum_lab.config.renamed_keys import register_renamed_keys_resolver
 
+#: A renamed key's schema value: its old name's, when a file sets only that (config.renamed_keys); the number
+#: itself is in the YAML.
+ALIASED_DELAY: Any = "${renamed_from:delay}"
+
 
 @dataclass
 class CameraConfig:
@@ -38,13 +42,13 @@ class CameraConfig:
     view_center: list[float] = MISSING
     noise_px: float = MISSING
     quantization_px: float = MISSING
-    delay_periods: int = MISSING  # camera latency D in control periods
+    delay_periods: int = ALIASED_DELAY  # camera latency D in control periods
     delay: int | None = None      # the old name of delay_periods (config.renamed_keys)
 
 
 @dataclass
 class EncoderConfig:
-    delay_periods: int = MISSING  # encoder latency in control periods
+    delay_periods: int = ALIASED_DELAY  # encoder latency in control periods
     delay: int | None = None      # the old name of delay_periods (config.renamed_keys)
 
 
@@ -140,7 +144,7 @@ class JacobianControllerConfig(ControllerConfig):
 
 @dataclass
 class SmithControllerConfig(ControllerConfig):
-    delay_periods: int = MISSING  # the delay the predictor compensates, in control periods
+    delay_periods: int = ALIASED_DELAY  # the delay the predictor compensates, in control periods
     delay: int | None = None      # the old name of delay_periods (config.renamed_keys)
 
 
@@ -154,7 +158,7 @@ class CoarseControllerConfig(ControllerConfig):
 
 @dataclass
 class CoarseSmithControllerConfig(CoarseControllerConfig):
-    delay_periods: int = MISSING  # as SmithControllerConfig
+    delay_periods: int = ALIASED_DELAY  # as SmithControllerConfig
     delay: int | None = None      # the old name of delay_periods (config.renamed_keys)
 
 

@@ -42,6 +42,7 @@ def compose_experiment(name: str, overrides: list[str]) -> dict[str, Any]:
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
+    from cerebellum_lab.config.renamed_keys import renamed_overrides
     from cerebellum_lab.config.schema import register_schemas
     from cerebellum_lab.control import load_plugins
     from cerebellum_lab.paths import CONFIG_DIR
@@ -51,7 +52,7 @@ def compose_experiment(name: str, overrides: list[str]) -> dict[str, Any]:
     from cerebellum_lab.guards.preflight import check_added_keys
     from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS
 
-    overrides = [f"experiment=paper/{name}", "progress=false", *overrides]
+    overrides = [f"experiment=paper/{name}", "progress=false", *renamed_overrides(overrides)]
     with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
         check_added_keys("config", overrides, open_mappings=OPEN_MAPPINGS)
         config = compose("config", overrides)

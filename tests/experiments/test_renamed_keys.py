@@ -68,3 +68,45 @@ def test_a_refusal_names_the_key_as_the_user_typed_it(make_cfg, typed, named) ->
     with pytest.raises(ConfigError) as refused:
         check_job(make_cfg(typed))
     assert str(refused.value).startswith(named + ":"), str(refused.value)
+
+
+def test_overrides_are_renamed_before_hydra_parses_them() -> None:
+    from cerebellum_lab.config.renamed_keys import renamed_overrides
+
+    assert renamed_overrides(["-m", "robot.camera.delay=0,3", "+robot.encoder.delay=1", "controller.delay=2",
+                              "seed=1", "--config-dir", "x"]) == [
+        "-m", "robot.camera.delay_periods=0,3", "+robot.encoder.delay_periods=1", "controller.delay_periods=2",
+        "seed=1", "--config-dir", "x"]
+    with pytest.raises(ConfigError, match=r"^robot\.camera\.delay: is the old name of robot\.camera\.delay_periods"):
+        renamed_overrides(["robot.camera.delay=3", "robot.camera.delay_periods=3"])
+
+
+@pytest.mark.parametrize("name", ["robot.camera.delay", "robot.camera.delay_periods"])
+def test_an_old_name_sweep_replaces_the_experiment_files_sweep_of_the_new_name(name) -> None:
+    """experiment=classical_table sweeps robot.camera.delay_periods: 0,3; the user's sweep of the same key
+    under either name replaces it (Hydra would otherwise take the product of two keys)."""
+    from hydra import initialize_config_dir
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    from cerebellum_lab.config.renamed_keys import renamed_overrides
+    from cerebellum_lab.guards.preflight import _job_configs, split_argv
+    from cerebellum_lab.paths import CONFIG_DIR
+
+    argv = split_argv(renamed_overrides(["-m", "experiment=classical_table", f"{name}=5"]))
+    with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
+        _, jobs = _job_configs("config", argv, OverridesParser.create())
+    delays = {o for job in jobs for o in job if o.startswith("robot.camera.delay")}
+    assert delays == {"robot.camera.delay_periods=5"}, delays
+
+
+def test_a_file_that_sets_only_the_old_name_gets_its_value_through_the_schema() -> None:
+    """A user's own robot file written before the rename (``camera: {delay: 2}``) on the typed schema."""
+    from omegaconf import OmegaConf
+
+    from cerebellum_lab.config.schema import CameraConfig, register_schemas
+
+    register_schemas()
+    assert OmegaConf.merge(OmegaConf.structured(CameraConfig), {"delay": 2}).delay_periods == 2
+    assert OmegaConf.merge(OmegaConf.structured(CameraConfig), {"delay_periods": 3}).delay_periods == 3
+    with pytest.raises(Exception, match="set it, or its old name 'delay'"):
+        _ = OmegaConf.merge(OmegaConf.structured(CameraConfig), {}).delay_periods
