@@ -133,6 +133,18 @@ def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
     return {**{k: r.get(k) for k in keep}, "camera": camera}
 
 
+def _connectors_as_given(network: Mapping[str, Any]) -> dict[str, Any]:
+    """``network`` with each connector's null parameters left out. Hydra's connector schema holds every
+    registered connector's parameters (null unless given), so installing a new connector would otherwise
+    change every DM's fingerprint and retrain every cached map."""
+    network = dict(network)
+    network["projections"] = {
+        name: {**projection, "connector": {k: v for k, v in dict(projection["connector"]).items() if v is not None}}
+        for name, projection in dict(network.get("projections") or {}).items()
+    }
+    return network
+
+
 def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNetwork, DMCoding, BabblingSettings,
                                                                        dict[str, Any]]:
     """The DM's network, coding and babbling settings, and the metadata its checkpoints carry."""
@@ -141,7 +153,8 @@ def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNe
     network = compile_network(spec, ctx.seed)
     coding = dm_coding(cfg, ctx.robot.lower, ctx.robot.upper, ctx.dt)
     settings = babbling_settings(cfg)
-    fp = fingerprint({"format": CHECKPOINT_FORMAT, "babbling_version": BABBLING_VERSION, "network": cfg["network"],
+    fp = fingerprint({"format": CHECKPOINT_FORMAT, "babbling_version": BABBLING_VERSION,
+                      "network": _connectors_as_given(cfg["network"]),
                       "coding": cfg["coding"], "babbling": cfg["babbling"], "robot": _robot_part(ctx.robot_config),
                       "seed": ctx.seed})
     meta = {

@@ -132,9 +132,13 @@ class FixedNumberPre(Connector):
     n: int
 
     def check(self, ends: Ends) -> None:
-        if not 1 <= self.n <= ends.pre.size:
-            raise ConnectorError("n", f"{self.n} is not allowed; {self.type} needs 1 ≤ n ≤ {ends.pre.size} "
-                                      f"(pre neurons in {ends.pre_name})")
+        # onto its own population without self-synapses, a neuron has one candidate fewer
+        available = ends.pre.size - (1 if self.exclude_self(ends) else 0)
+        if not 1 <= self.n <= available:
+            raise ConnectorError("n", f"{self.n} is not allowed; {self.type} needs 1 ≤ n ≤ {available} "
+                                      f"(pre neurons in {ends.pre_name}"
+                                      + (", less the neuron itself: allow_self is false)" if available < ends.pre.size
+                                         else ")"))
 
     def build(self, ends: Ends, rng: np.random.Generator) -> Pairs:
         return fixed_number_pre(ends.pre.size, ends.post.size, self.n, rng, exclude_self=self.exclude_self(ends))

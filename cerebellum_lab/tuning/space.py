@@ -34,8 +34,9 @@ from cerebellum_lab.errors import ConfigError
 #: The sweeper's ``_target_``: the preflight checks its search space (hydra_plugins/cerebellum_lab_optuna_sweeper).
 SWEEPER_TARGET = "hydra_plugins.cerebellum_lab_optuna_sweeper.optuna_sweeper.OptunaSweeper"
 DIRECTIONS = ("minimize", "maximize")
-#: Where a sampler's ``_target_`` may point: Optuna's samplers, nothing else.
-SAMPLER_MODULE = "optuna.samplers."
+#: What a sampler's ``_target_`` may name: these of Optuna's samplers, nothing else (a prefix would admit
+#: anything importable below it).
+SAMPLERS = ("optuna.samplers.TPESampler", "optuna.samplers.RandomSampler")
 _NAME = re.compile(r"[A-Za-z0-9_.-]+")
 _DOTTED = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
 
@@ -100,8 +101,8 @@ def check_settings(node: Mapping[str, Any]) -> Settings:
                               "working directory) or sqlite:////<absolute file>")
     sampler = node.get("sampler")
     target = sampler.get("_target_") if isinstance(sampler, Mapping) else None
-    if not isinstance(target, str) or not target.startswith(SAMPLER_MODULE) or not target[len(SAMPLER_MODULE):]:
-        raise ConfigError(f"{key}.sampler._target_", target, f"must be one of Optuna's samplers ({SAMPLER_MODULE}…): "
+    if target not in SAMPLERS:
+        raise ConfigError(f"{key}.sampler._target_", target, f"must be one of {', '.join(SAMPLERS)}: "
                           "hydra/sweeper/sampler=tpe or random")
     seed = sampler.get("seed")
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
@@ -260,7 +261,10 @@ def _distribution(override: Any, key: str, text: str) -> Any:
         if log and low <= 0:
             raise ConfigError(key, text, "tag(log, interval(a, b)) needs a > 0")
         return FloatDistribution(low, high, log=log)
-    if override.is_range_sweep() and not getattr(value, "shuffle", False):
+    if getattr(value, "shuffle", False):
+        raise ConfigError(key, text, "shuffle(…) gives a new order each run, and a study must be reproducible: "
+                          "give the values in order")
+    if override.is_range_sweep():
         assert isinstance(value, RangeSweep)
         try:
             values = list(override.sweep_iterator())

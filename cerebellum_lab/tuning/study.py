@@ -199,8 +199,20 @@ class Study:
                                     sampler=sampler, direction=settings.direction, load_if_exists=True)
         if n_existing == 0:
             study.set_user_attr(FINGERPRINT, fingerprint)
+        self._fail_stale_trials(study)
         self.n_existing = n_existing
         return study
+
+    @staticmethod
+    def _fail_stale_trials(study: Any) -> None:
+        """Mark trials left RUNNING by a sweep that was killed (SIGKILL, out of memory, a cluster's time limit)
+        as failed: this sweeper is the study's only writer, so none is really running, and a sampler would
+        otherwise count them as in flight forever."""
+        from optuna.trial import TrialState
+
+        for trial in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+            study.tell(trial.number, state=TrialState.FAIL)
+            log.info(f"trial {trial.number}: left running by an earlier sweep that was stopped; marked failed")
 
     def run(self) -> list[Sequence[Any]]:
         """The sweep: batches until ``n_trials`` or ``max_wall_s``; the launcher's returns, batch by batch."""

@@ -10,12 +10,17 @@ written back into JOBS.json.
 Why: the bad-input corpus runs ~280 refusals. A refusal itself takes well under a second, but a fresh
 interpreter spends more than that importing NumPy, Numba, Pinocchio and Hydra. A fork shares those
 imports and nothing else: each case still starts from the same untouched state in a process of its
-own, so one case cannot leak into the next, and a crash or a memory blow-up stays in its child.
+own, so one case cannot leak into the next, and a crash or a memory blow-up stays in its child. The
+child runs the exit handlers and logging's shutdown before it ends, as the interpreter would. What a
+fork cannot show (a console script that fails to import, or one that relies on a registration only
+another script makes) is held by tests/test_command_help.py, which runs every real script.
 """
 
 from __future__ import annotations
 
+import atexit
 import json
+import logging
 import os
 import resource
 import signal
@@ -69,7 +74,9 @@ def _child(job: dict, entry: Callable[[], object]) -> None:
         traceback.print_exc()
         status = 1
     finally:
-        try:
+        try:  # what the interpreter does at exit, so that a line or a file written then is seen too
+            atexit._run_exitfuncs()
+            logging.shutdown()
             sys.stdout.flush()
             sys.stderr.flush()
         finally:

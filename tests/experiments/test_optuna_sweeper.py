@@ -189,6 +189,28 @@ def test_the_search_space_reads_hydras_sweep_grammar():
         _space("a=interval(1,2)", "a=5")  # a fixed value after the range replaces it
 
 
+def test_a_shuffled_space_and_a_sampler_outside_the_list_are_refused():
+    from cerebellum_lab.errors import ConfigError
+
+    for shuffled in ("a=shuffle(range(1,5))", "a=shuffle(x,y,z)"):
+        with pytest.raises(ConfigError, match="shuffle"):
+            _space(shuffled)
+    with pytest.raises(ConfigError, match=r"sampler\._target_"):  # importable below optuna.samplers, not a sampler
+        _space("a=interval(1,2)", sampler={"_target_": "optuna.samplers._tpe.sampler.np.load", "seed": 0})
+
+
+def test_trials_a_killed_sweep_left_running_are_marked_failed_on_resume(tmp_path):
+    import optuna
+    from optuna.trial import TrialState
+
+    from cerebellum_lab.tuning.study import Study
+
+    study = optuna.create_study(study_name="s", storage=f"sqlite:///{tmp_path / 's.db'}")
+    study.ask()  # a trial the killed sweep had started: RUNNING in the database for ever
+    Study._fail_stale_trials(study)
+    assert [t.state for t in study.get_trials()] == [TrialState.FAIL]
+
+
 def test_a_refused_job_fails_its_trial_and_an_interrupt_still_ends_the_sweep():
     from cerebellum_lab.tuning.study import JobRefusedError, TimedReturn, TimedTask, objective_value
 

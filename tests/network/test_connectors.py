@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from cerebellum_lab.network import connectors
-from cerebellum_lab.network.connector_registry import Ends, parse_connector
+from cerebellum_lab.network.connector_registry import ConnectorError, Ends, parse_connector
 from cerebellum_lab.network.spec import IzhikevichSpec, PopulationSpec, SpecError
 
 
@@ -84,6 +85,16 @@ def test_self_connections_dropped_within_one_population() -> None:
     pre, post = rand.build(_within(population), _rng())
     assert not np.any(pre == post) and np.array_equal(np.bincount(post), np.full(20, 3))
     assert pre.size == rand.count(_within(population))
+
+
+def test_rand_onto_its_own_population_without_self_needs_one_candidate_fewer() -> None:
+    """n = the population's size cannot be drawn without the neuron itself: refused in the check (one line),
+    not by numpy's sampler during the build."""
+    population = _population(10, ["a", "b"])  # 20 neurons
+    _connector(type="Rand", n=19, allow_self=False).check(_within(population))
+    with pytest.raises(ConnectorError, match="n ≤ 19 .*allow_self is false"):
+        _connector(type="Rand", n=20, allow_self=False).check(_within(population))
+    _connector(type="Rand", n=20, allow_self=True).check(_within(population))
 
 
 def test_pyNN_names_are_the_same_connectors() -> None:
