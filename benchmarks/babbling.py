@@ -1,7 +1,8 @@
 """Babbling benchmark (not a test): wall time of the DM's 3000 motor-babbling iterations, one JSON line per figure.
 
 Built exactly as ``controller=dm`` builds it when it has no trained map (``prepare_dm`` in
-cerebellum_lab/control/dm_controller.py), from the composed default config (``controller=dm``): the DM
+cerebellum_lab/control/dm_controller.py), from the composed config (``controller=dm``, the conjunctive
+map; ``--controller dm_paper`` for the paper's): the DM
 network and coding, the babbling settings, the babbling arm (plant + camera from ``robot.*``) and a
 ``BabblingTrainer`` (cerebellum_lab/control/dm_training.py). Nothing is written: the trainer runs
 without a checkpoint path and is never saved, so runs/cache is untouched.
@@ -16,7 +17,8 @@ by a warm-up trainer first; the median of ``--repeats`` full runs, each from a f
   ``dm_infer`` — the schedule + plant + camera with ``dm.infer`` in place of ``dm.train`` (the DM's
   inference-only run: output layer free, no STDP, no ``apply_stdp``).
 
-Run from the repository root: ``python benchmarks/babbling.py [--repeats 3] [--iterations 3000]``.
+Run from the repository root: ``python benchmarks/babbling.py [--repeats 3] [--iterations 3000]
+[--controller dm|dm_paper]``.
 """
 
 from __future__ import annotations
@@ -35,16 +37,9 @@ from common import REPO, compose, emit, environment  # noqa: E402
 
 from cerebellum_lab.control.base import ControllerContext  # noqa: E402
 from cerebellum_lab.control.differential_map import DifferentialMap  # noqa: E402
-from cerebellum_lab.control.dm_controller import (  # noqa: E402
-    _robot_part,
-    babbling_settings,
-    build_babbling_arm,
-    dm_coding,
-)
-from cerebellum_lab.control.dm_training import BabblingTrainer, fingerprint  # noqa: E402
+from cerebellum_lab.control.dm_controller import build_babbling_arm, dm_setup  # noqa: E402
+from cerebellum_lab.control.dm_training import BabblingTrainer  # noqa: E402
 from cerebellum_lab.control.target_generator import TargetGenerator  # noqa: E402
-from cerebellum_lab.network.compiler import compile_network  # noqa: E402
-from cerebellum_lab.network.spec import network_spec_from_config  # noqa: E402
 from cerebellum_lab.robot.models import build_robot  # noqa: E402
 
 PAPER_WALL_S = 30.0  # the paper's GPU: 30 s of wall time for 3000 iterations (240 s of network time)
@@ -63,12 +58,7 @@ def setup(cfg: dict) -> tuple[Callable[[], BabblingTrainer], str]:
                             target_generator=TargetGenerator(cfg["task"]["speed"]), seed=seed, robot=robot,
                             speed_limit=float(r["speed_limit"]), lag_time_constant=float(r["lag_time_constant"]),
                             robot_config=r)
-    network = compile_network(network_spec_from_config(c["network"], key="controller.network"), seed)
-    coding = dm_coding(c, robot.lower, robot.upper, dt)
-    settings = babbling_settings(c)
-    meta = {"fingerprint": fingerprint({"network": c["network"], "coding": c["coding"], "babbling": c["babbling"],
-                                        "robot": _robot_part(r), "seed": seed}),
-            "n_neurons": network.n_neurons, "n_synapses": network.n_synapses}
+    network, coding, settings, meta = dm_setup(c, ctx)  # the fingerprint of the map prepare_dm caches
 
     def fresh() -> BabblingTrainer:
         return BabblingTrainer(DifferentialMap(network, coding, seed), build_babbling_arm(ctx), settings, seed, meta)
@@ -95,9 +85,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3, help="full babbling runs timed (median)")
     parser.add_argument("--iterations", type=int, default=None, help="default: controller.babbling.iterations")
+    parser.add_argument("--controller", default="dm", choices=("dm", "dm_paper"),
+                        help="dm: the conjunctive map (default); dm_paper: the paper's")
     args = parser.parse_args(argv)
     emit(environment())
-    cfg = compose(["controller=dm"])
+    cfg = compose([f"controller={args.controller}"])
     fresh, fp = setup(cfg)
     iterations = int(args.iterations or cfg["controller"]["babbling"]["iterations"])
     dt = float(cfg["robot"]["control_period"])
@@ -144,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
         "same_weights_every_run": bool(identical),
         "same_weights_as_cached_controller_dm": same_as_cache,
         "fingerprint": fp,
-        "config": "controller=dm (default), BabblingTrainer as prepare_dm builds it, no checkpoint written",
+        "config": f"controller={args.controller}, BabblingTrainer as prepare_dm builds it, no checkpoint written",
         "threads": 1,
     })
     emit({

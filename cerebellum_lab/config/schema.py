@@ -157,6 +157,17 @@ class CoarseSmithControllerConfig(CoarseControllerConfig):
 
 
 @dataclass
+class ConjunctiveCodeConfig:
+    kind: str = MISSING
+    theta_grid: list[int] = MISSING
+    directions: int = MISSING
+    theta_width: float = MISSING
+    direction_width: float = MISSING
+    normalise: str = MISSING
+    min_speed: float = MISSING
+
+
+@dataclass
 class DMCodingConfig:
     x_dot_max: float = MISSING
     theta_dot_max: float = MISSING
@@ -165,6 +176,9 @@ class DMCodingConfig:
     width: float = MISSING
     noise_std: float = MISSING
     reference_speed: float = MISSING
+    # null: the paper's separate ẋ and θ assemblies; a ConjunctiveCodeConfig: the gain-field code
+    # (control/differential_map.ConjunctiveCode; configs/controller/dm.yaml)
+    input_code: ConjunctiveCodeConfig | None = None
 
 
 @dataclass
@@ -175,6 +189,9 @@ class BabblingConfig:
     checkpoint_every: int = MISSING
     grid: int = MISSING
     teach_velocity: str = MISSING
+    drift: float | None = None               # strategy even (control/babbling.py)
+    novelty_directions: int | None = None    # novelty weighting; null: off
+    novelty_cap: float | None = None
 
 
 @dataclass

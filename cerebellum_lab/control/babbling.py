@@ -17,7 +17,21 @@ Two schedules:
   sequence: positions, directions and speeds are covered evenly, and a command lasts several periods
   (the joints' lag makes a command that flips every period move the arm far less than commanded).
   Measured: joint-space coverage (normalised entropy over 6×6 cells) 0.99 against 0.78 for random
-  babbling after 3000 iterations.
+  babbling after 3000 iterations. Its legs are straight, so in each cell the arm moves in the few
+  directions of the legs that cross it: a map that must learn every direction at every posture (the
+  conjunctive DM) sees most (cell, direction) pairs never.
+- ``even`` — joint space *and* directions evenly: every iteration a fresh random direction of the
+  joints (uniform on the circle, speed uniform in [½, 1]·θ̇_max) blended with a pull toward a
+  waypoint in a least-visited cell of the joint grid (``drift``: 0 is a random walk of random
+  directions, 1 the coverage schedule's straight legs; the waypoint cell is drawn at random among the
+  least visited, the point uniformly in its middle).
+
+Novelty weighting (``novelty_directions`` set): each sample's STDP change is scaled (NeMo's
+``applyStdp`` reward) by how rare its (joint cell, direction of ẋ) bin is — the mean count of the
+visited bins over its own count, within [1/cap, cap]. Where babbling has been often the map is
+taught less per visit and where it seldom goes more, so the taught map approaches one that had seen
+every (posture, direction) equally often: the output neurons' votes are a histogram of what was taught,
+and a histogram skewed toward the directions the arm happens to move in most pulls the read-out there.
 """
 
 from __future__ import annotations
@@ -27,7 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-STRATEGIES = ("random", "coverage")
+STRATEGIES = ("random", "coverage", "even")
 #: Part of the DM cache fingerprint: bump when a schedule's behaviour changes, so old caches are not reused.
 BABBLING_VERSION = 2
 
@@ -57,14 +71,25 @@ class BabblingSchedule:
     leg: int = 0
     waypoint: np.ndarray | None = None
     leg_speed: float = 0.0
+    drift: float | None = None  # even: the pull toward the waypoint, 0 … 1
+    novelty_directions: int | None = None  # novelty weighting: direction bins per joint cell (None: off)
+    novelty_cap: float | None = None  # the weights lie in [1/cap, cap]
+    direction_visits: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.strategy not in STRATEGIES:
             raise ValueError(f"babbling strategy {self.strategy!r}; choose one of {list(STRATEGIES)}")
+        if self.strategy == "even" and (self.drift is None or not 0.0 <= self.drift <= 1.0):
+            raise ValueError(f"the even strategy needs a drift in [0, 1], got {self.drift}")
+        if self.novelty_directions is not None and (self.novelty_directions < 1 or self.novelty_cap is None
+                                                    or not self.novelty_cap >= 1.0):
+            raise ValueError("novelty weighting needs novelty_directions ≥ 1 and novelty_cap ≥ 1")
         self.lower = np.asarray(self.lower, dtype=np.float64)
         self.upper = np.asarray(self.upper, dtype=np.float64)
         if self.visits is None:
             self.visits = np.zeros((self.grid,) * self.lower.size, dtype=np.int64)
+        if self.novelty_directions is not None and self.direction_visits is None:
+            self.direction_visits = np.zeros((self.grid,) * self.lower.size + (self.novelty_directions,), np.int64)
 
     def _cell(self, theta: np.ndarray) -> tuple[int, ...]:
         fraction = (np.asarray(theta) - self.lower) / (self.upper - self.lower)
@@ -77,10 +102,41 @@ class BabblingSchedule:
         self.visits[self._cell(theta)] += 1
         if self.strategy == "random":
             theta_dot = rng.uniform(-self.theta_dot_max, self.theta_dot_max, theta.size)
+        elif self.strategy == "even":
+            theta_dot = self._even(theta, rng)
         else:
             theta_dot = self._toward_waypoint(theta)
         after = theta + theta_dot * self.dt
         return np.where((after < self.lower) | (after > self.upper), -theta_dot, theta_dot)
+
+    def _even(self, theta: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """A random direction pulled toward a waypoint in a least-visited cell (see the module docstring)."""
+        span = self.upper - self.lower
+        where = (theta - self.lower) / span
+        if self.waypoint is None or np.all(np.abs((self.waypoint - theta) / span) < 0.5 / self.grid):
+            self.leg += 1
+            cells = np.argwhere(self.visits == self.visits.min())
+            cell = cells[rng.integers(len(cells))]
+            self.waypoint = self.lower + (cell + rng.uniform(0.2, 0.8, theta.size)) / self.grid * span
+        toward = (self.waypoint - self.lower) / span - where
+        norm = float(np.linalg.norm(toward))
+        toward = toward / norm if norm > 0 else toward
+        angle = rng.uniform(0.0, 2.0 * np.pi)
+        direction = (1.0 - self.drift) * np.array([np.cos(angle), np.sin(angle)]) + self.drift * toward
+        direction = direction / max(float(np.linalg.norm(direction)), 1e-12)
+        return self.theta_dot_max * rng.uniform(0.5, 1.0) * direction
+
+    def novelty(self, theta: np.ndarray, x_dot: np.ndarray) -> float:
+        """The learning weight of the sample (θ, ẋ) (1 with novelty weighting off); counts it."""
+        if self.direction_visits is None:
+            return 1.0
+        angle = float(np.arctan2(x_dot[1], x_dot[0])) % (2.0 * np.pi)
+        bin_ = min(int(angle / (2.0 * np.pi) * self.novelty_directions), self.novelty_directions - 1)
+        index = (*self._cell(theta), bin_)
+        self.direction_visits[index] += 1
+        visited = self.direction_visits[self.direction_visits > 0]
+        weight = float(visited.mean()) / float(self.direction_visits[index])
+        return float(np.clip(weight, 1.0 / self.novelty_cap, self.novelty_cap))
 
     def _toward_waypoint(self, theta: np.ndarray) -> np.ndarray:
         """Move toward the current waypoint, choosing a new one (see the module docstring) when reached."""
@@ -111,8 +167,11 @@ class BabblingSchedule:
 
     def get_state(self) -> dict[str, np.ndarray]:
         waypoint = np.full(self.lower.size, np.nan) if self.waypoint is None else self.waypoint
-        return {"k": np.array(self.k, np.int64), "visits": self.visits.copy(), "leg": np.array(self.leg, np.int64),
-                "waypoint": waypoint.copy(), "leg_speed": np.array(self.leg_speed)}
+        state = {"k": np.array(self.k, np.int64), "visits": self.visits.copy(), "leg": np.array(self.leg, np.int64),
+                 "waypoint": waypoint.copy(), "leg_speed": np.array(self.leg_speed)}
+        if self.direction_visits is not None:  # only with novelty weighting: the paper's checkpoints are unchanged
+            state["direction_visits"] = self.direction_visits.copy()
+        return state
 
     def set_state(self, state: dict[str, np.ndarray]) -> None:
         self.k = int(state["k"])
@@ -121,6 +180,11 @@ class BabblingSchedule:
         waypoint = np.asarray(state["waypoint"], dtype=np.float64)
         self.waypoint = None if np.any(np.isnan(waypoint)) else waypoint.copy()
         self.leg_speed = float(state["leg_speed"])
+        if self.direction_visits is not None:
+            visits = np.asarray(state["direction_visits"], dtype=np.int64)
+            if visits.shape != self.direction_visits.shape:
+                raise ValueError(f"direction_visits has shape {visits.shape}, expected {self.direction_visits.shape}")
+            self.direction_visits = visits.copy()
 
 
 def rng_state_json(rng: np.random.Generator) -> str:

@@ -11,6 +11,22 @@ A differential map is linear in the magnitude of ẋ at a given θ (θ̇ = J⁺(
 velocities inside the range that babbling explored; the controller therefore presents ẋ_ref scaled
 to ``coding.reference_speed`` (a typical babbling speed) and scales the decoded θ̇ back by the same
 factor. This keeps the map usable at any task speed without re-training.
+
+Two input codes (``coding.input_code``):
+
+- ``null`` — the paper's: n assemblies for the components of ẋ and m for the joint angles, each a
+  one-dimensional Gaussian code (``configs/network/differential_map.yaml``). The output neuron sums
+  what each input assembly taught it, so the map it can hold is a sum of a function of ẋ and one of
+  θ, while θ̇ = J⁻¹(θ)ẋ is a product.
+- :class:`ConjunctiveCode` — a gain field: one input population whose neurons are each tuned to a
+  joint configuration (a cell of a grid over the joint range) *and* a direction of ẋ (a ring), their
+  current the product of the two Gaussian tunings (as in posterior parietal cortex, where a
+  neuron's response to a direction is scaled by the posture, Andersen et al. 1985; Salinas & Abbott
+  1995). A neuron is active only when θ and the direction of ẋ are both near its preference, so
+  what it teaches an output neuron belongs to one (θ, direction) pair and the output can hold any
+  smooth function of both (``configs/network/dm_conjunctive.yaml``). The code carries the direction
+  only; the speed is the reference speed's, in babbling too: a sample (ẋ, θ̇) is presented as
+  (ẋ, θ̇)·v_ref/‖ẋ‖, exactly what the linearity the controller relies on says it is worth.
 """
 
 from __future__ import annotations
@@ -26,11 +42,89 @@ from cerebellum_lab.rng import named_rng
 
 
 @dataclass(frozen=True)
+class ConjunctiveCode:
+    """A gain-field input code over (θ, direction of ẋ) pairs; see the module docstring.
+
+    Neuron ``(i, j, d)`` (index ``(i·theta_grid[1] + j)·directions + d``) prefers the joint angles
+    (ψ_1,i, ψ_2,j) of an even grid over the joint range, ends included, and the direction 2π·d/directions.
+    Its current is ``amplitude · exp(−Σ_k (θ_k − ψ_k)² / 2σ_k²) · exp(−Δφ² / 2σ_φ²)`` with σ_k =
+    ``theta_width`` grid spacings and σ_φ = ``direction_width`` ring spacings (Δφ wrapped to ±π).
+    ``normalise: max`` divides the activations by their largest, so the best-tuned neuron always gets
+    the full amplitude between grid points too (divisive normalisation); ``none`` leaves them.
+    Babbling samples slower than ``min_speed`` (m/s) are not presented: their direction is mostly
+    camera noise (≈ 2.5 mm/s per axis at 80 ms).
+    """
+
+    theta_grid: tuple[int, ...]
+    directions: int
+    theta_width: float
+    direction_width: float
+    normalise: str
+    min_speed: float
+
+    NORMALISE = ("max", "none")
+
+    def __post_init__(self) -> None:
+        if len(self.theta_grid) < 1 or any(int(n) < 2 for n in self.theta_grid):
+            raise ValueError(f"theta_grid needs ≥ 2 cells per joint, got {list(self.theta_grid)}")
+        if self.directions < 3:
+            raise ValueError(f"directions must be ≥ 3, got {self.directions}")
+        if not (self.theta_width > 0 and self.direction_width > 0):
+            raise ValueError("theta_width and direction_width must be > 0")
+        if self.normalise not in self.NORMALISE:
+            raise ValueError(f"normalise {self.normalise!r}; choose one of {list(self.NORMALISE)}")
+        if not self.min_speed >= 0:
+            raise ValueError(f"min_speed must be ≥ 0 m/s, got {self.min_speed}")
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.theta_grid)) * int(self.directions)
+
+
+#: Conjunctive code: the activation (of the peak) below which an input neuron gets no background noise.
+NOISE_FLOOR = 0.01
+
+
+class ConjunctiveEncoder:
+    """The currents of a :class:`ConjunctiveCode` for (ẋ, θ) over a joint box."""
+
+    def __init__(self, code: ConjunctiveCode, lower: tuple[float, ...], upper: tuple[float, ...], amplitude: float):
+        if len(code.theta_grid) != len(lower):
+            raise ValueError(f"theta_grid has {len(code.theta_grid)} entries for {len(lower)} joints")
+        self.code, self.amplitude = code, float(amplitude)
+        self.lower, self.upper = np.asarray(lower, float), np.asarray(upper, float)
+        self.axes = [np.linspace(lo, hi, int(n)) for lo, hi, n in zip(self.lower, self.upper, code.theta_grid,
+                                                                          strict=True)]
+        self.sigmas = [code.theta_width * (axis[1] - axis[0]) for axis in self.axes]
+        self.preferred_directions = 2.0 * np.pi * np.arange(code.directions) / code.directions
+        self.direction_sigma = code.direction_width * 2.0 * np.pi / code.directions
+
+    def activation(self, x_dot: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """α in [0, 1] per neuron (float64 [size]); all zero for ẋ = 0 (no direction)."""
+        x_dot, theta = np.asarray(x_dot, float), np.clip(np.asarray(theta, float), self.lower, self.upper)
+        if not (np.all(np.isfinite(x_dot)) and np.all(np.isfinite(theta))):
+            raise ValueError(f"cannot encode non-finite values (ẋ {x_dot}, θ {theta})")
+        if not np.any(x_dot):
+            return np.zeros(self.code.size)
+        posture = np.ones(1)
+        for value, axis, sigma in zip(theta, self.axes, self.sigmas, strict=True):
+            posture = np.outer(posture, np.exp(-((value - axis) ** 2) / (2.0 * sigma**2))).ravel()
+        offset = np.angle(np.exp(1j * (np.arctan2(x_dot[1], x_dot[0]) - self.preferred_directions)))
+        alpha = np.outer(posture, np.exp(-(offset**2) / (2.0 * self.direction_sigma**2))).ravel()
+        if self.code.normalise == "max":
+            alpha = alpha / alpha.max()
+        return alpha
+
+    def currents(self, x_dot: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        return (self.amplitude * self.activation(x_dot, theta)).astype(np.float32)
+
+
+@dataclass(frozen=True)
 class DMCoding:
     """How values become currents and spikes become values (all SI units).
 
-    No field has a default: the YAML (``configs/controller/dm.yaml``, ``coding:``) is the one source of
-    every number, built by ``control.dm_controller.dm_coding``.
+    No field has a default: the YAML (``configs/controller/dm.yaml`` or ``dm_paper.yaml``, ``coding:``) is
+    the one source of every number, built by ``control.dm_controller.dm_coding``.
     """
 
     x_dot_max: float  # m/s: the ẋ assemblies code [−x_dot_max, x_dot_max]
@@ -43,6 +137,7 @@ class DMCoding:
     noise_std: float  # background current noise, every neuron, every step
     steps_per_iteration: int  # 1-ms network steps per control period
     reference_speed: float  # m/s; 0 → present ẋ_ref unscaled
+    input_code: ConjunctiveCode | None  # None: the paper's separate ẋ and θ assemblies
 
 
 class DifferentialMap:
@@ -53,16 +148,22 @@ class DifferentialMap:
     def __init__(self, network: CompiledNetwork, coding: DMCoding, seed: int):
         self.network = network
         self.coding = coding
+        self.conjunctive = coding.input_code is not None
         self._check_layout()
         n_dims = len(coding.theta_lower)
-        self.x_dot_encoders = [
-            GaussianEncoder(-coding.x_dot_max, coding.x_dot_max, self._size(self.INPUT), coding.input_amplitude,
-                            coding.width) for _ in range(self.n_task)
-        ]
-        self.theta_encoders = [
-            GaussianEncoder(coding.theta_lower[j], coding.theta_upper[j], self._size(self.INPUT),
-                            coding.input_amplitude, coding.width) for j in range(n_dims)
-        ]
+        if self.conjunctive:
+            self.x_dot_encoders, self.theta_encoders = [], []
+            self.input_encoder = ConjunctiveEncoder(coding.input_code, coding.theta_lower, coding.theta_upper,
+                                                    coding.input_amplitude)
+        else:
+            self.x_dot_encoders = [
+                GaussianEncoder(-coding.x_dot_max, coding.x_dot_max, self._size(self.INPUT), coding.input_amplitude,
+                                coding.width) for _ in range(self.n_task)
+            ]
+            self.theta_encoders = [
+                GaussianEncoder(coding.theta_lower[j], coding.theta_upper[j], self._size(self.INPUT),
+                                coding.input_amplitude, coding.width) for j in range(n_dims)
+            ]
         self.theta_dot_encoders = [
             GaussianEncoder(-coding.theta_dot_max, coding.theta_dot_max, self._size(self.OUTPUT),
                             coding.output_amplitude, coding.width) for _ in range(n_dims)
@@ -72,6 +173,8 @@ class DifferentialMap:
         self._istim = np.empty((coding.steps_per_iteration, network.n_neurons), np.float32)
         self._input_slices = [a.as_slice() for a in network.assemblies[self.INPUT].values()]
         self._output_slices = [a.as_slice() for a in network.assemblies[self.OUTPUT].values()]
+        inputs = network.populations[self.INPUT]
+        self._outside_input = np.setdiff1d(np.arange(network.n_neurons), np.arange(inputs.start, inputs.stop))
 
     # --- layout -----------------------------------------------------------------------------------
     def _size(self, population: str) -> int:
@@ -79,6 +182,8 @@ class DifferentialMap:
 
     @property
     def n_task(self) -> int:
+        if self.conjunctive:
+            return 2  # the direction ring is planar
         return len(self.network.assemblies[self.INPUT]) - len(self.coding.theta_lower)
 
     def _check_layout(self) -> None:
@@ -89,6 +194,15 @@ class DifferentialMap:
                 )
         m = len(self.coding.theta_lower)
         n_in, n_out = len(self.network.assemblies[self.INPUT]), len(self.network.assemblies[self.OUTPUT])
+        if self.conjunctive:
+            code, size = self.coding.input_code, self.network.populations[self.INPUT].size
+            if n_out != m or size != code.size:
+                grid = " × ".join(str(n) for n in code.theta_grid)
+                raise ValueError(
+                    f"a conjunctive DM for {m} joints needs an input population of {grid} × {code.directions} = "
+                    f"{code.size} neurons and {m} output assemblies; the network has {size} and {n_out}"
+                )
+            return
         if n_out != m or n_in <= m:
             raise ValueError(
                 f"a DM for {m} joints needs n + {m} input assemblies (ẋ then θ) and {m} output assemblies; "
@@ -97,19 +211,59 @@ class DifferentialMap:
 
     # --- one iteration ----------------------------------------------------------------------------
     def _fill_input(self, x_dot: np.ndarray, theta: np.ndarray) -> None:
+        if self.conjunctive:
+            self._fill_conjunctive(x_dot, theta)
+            return
         self._istim[:] = self.noise_rng.normal(0.0, self.coding.noise_std, self._istim.shape).astype(np.float32)
         for k, encoder in enumerate(self.x_dot_encoders):
             self._istim[:, self._input_slices[k]] += encoder.currents(float(x_dot[k]))
         for j, encoder in enumerate(self.theta_encoders):
             self._istim[:, self._input_slices[self.n_task + j]] += encoder.currents(float(theta[j]))
 
-    def train(self, x_dot: np.ndarray, theta: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
-        """Present one babbling sample for an iteration with STDP on; returns the spike counts."""
+    def _fill_conjunctive(self, x_dot: np.ndarray, theta: np.ndarray) -> None:
+        """The gain-field input. Background noise goes to the output layer and to the input neurons the
+        sample drives (activation ≥ :data:`NOISE_FLOOR`): an input neuron far from every preference gets
+        at most 0.4 units (NeMo) of current and, with the noise alone (σ = 2), a regular-spiking neuron
+        stays ~5 σ of its membrane fluctuation below threshold (≈ 0.004 spikes per iteration over all of
+        them): drawing its noise would cost three quarters of the iteration's random numbers and change
+        nothing the network does."""
+        steps, noise = self._istim.shape[0], np.float32(self.coding.noise_std)
+        self._istim.fill(0.0)
+        start = self._input_slices[0].start
+        currents = self.input_encoder.currents(x_dot, theta)
+        driven = np.flatnonzero(currents >= np.float32(NOISE_FLOOR * self.coding.input_amplitude))
+        noisy = np.concatenate([start + driven, self._outside_input])
+        self._istim[:, noisy] = self.noise_rng.standard_normal((steps, noisy.size), dtype=np.float32) * noise
+        self._istim[:, start + driven] += currents[driven]
+
+    def presented(self, x_dot: np.ndarray, theta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The babbling sample as the input code presents it: unchanged for the paper's code; scaled to
+        the reference speed for the conjunctive code (None: too slow to have a direction)."""
+        if not self.conjunctive:
+            return x_dot, theta_dot
+        speed = float(np.linalg.norm(x_dot))
+        if speed <= 0 or speed < self.coding.input_code.min_speed:
+            return None
+        scale = self.coding.reference_speed / speed if self.coding.reference_speed > 0 else 1.0
+        return np.asarray(x_dot, float) * scale, np.asarray(theta_dot, float) * scale
+
+    def train(self, x_dot: np.ndarray, theta: np.ndarray, theta_dot: np.ndarray,
+              reward: float = 1.0) -> np.ndarray | None:
+        """Present one babbling sample for an iteration with STDP on; returns the spike counts.
+
+        ``reward`` scales this iteration's STDP change (NeMo's ``applyStdp(reward)``); babbling's
+        novelty weighting sets it (``babbling.novelty``), 1 otherwise. A sample the input code does not
+        present (:meth:`presented`) runs nothing and returns None.
+        """
+        sample = self.presented(x_dot, theta_dot)
+        if sample is None:
+            return None
+        x_dot, theta_dot = sample
         self._fill_input(x_dot, theta)
         for j, encoder in enumerate(self.theta_dot_encoders):
             self._istim[:, self._output_slices[j]] += encoder.currents(float(theta_dot[j]))
         spikes = self.simulation.run(self.coding.steps_per_iteration, self._istim, learn=True)
-        self.simulation.apply_stdp(1.0)
+        self.simulation.apply_stdp(float(reward))
         return spikes.counts
 
     def infer(self, x_dot: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

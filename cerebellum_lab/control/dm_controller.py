@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.control.babbling import BABBLING_VERSION
+from cerebellum_lab.control.babbling import BABBLING_VERSION, STRATEGIES
 from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
-from cerebellum_lab.control.differential_map import DifferentialMap, DMCoding
+from cerebellum_lab.control.differential_map import ConjunctiveCode, DifferentialMap, DMCoding
 from cerebellum_lab.control.dm_training import (
     CHECKPOINT_FORMAT,
     BabblingArm,
@@ -67,6 +67,52 @@ class PreparedDM:
         return dm
 
 
+def input_code(c: Mapping[str, Any]) -> ConjunctiveCode | None:
+    """``coding.input_code``: None (absent or null) is the paper's code."""
+    node = c.get("input_code")
+    if node is None:
+        return None
+    node = dict(node)
+    key = "controller.coding.input_code"
+    if node.get("kind") != "conjunctive":
+        raise ConfigError(f"{key}.kind", node.get("kind"), "choose 'conjunctive' (or input_code: null for the paper's)")
+    grid = node.get("theta_grid")
+    if not isinstance(grid, (list, tuple)) or not all(isinstance(n, int) and not isinstance(n, bool) and 2 <= n <= 100
+                                                      for n in grid):
+        raise ConfigError(f"{key}.theta_grid", grid, "must be a list of integers in 2 … 100 (cells per joint)")
+    for name, low, high in (("directions", 3, 360),):
+        value = node.get(name)
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            raise ConfigError(f"{key}.{name}", value, f"must be an integer in {low} … {high}")
+    for name in ("theta_width", "direction_width"):
+        value = node.get(name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < float(value) <= 10:
+            raise ConfigError(f"{key}.{name}", value, "must be in (0, 10] (spacings of the preferred values)")
+    if node.get("normalise") not in ConjunctiveCode.NORMALISE:
+        raise ConfigError(f"{key}.normalise", node.get("normalise"), f"choose one of {list(ConjunctiveCode.NORMALISE)}")
+    speed = node.get("min_speed")
+    if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not 0 <= float(speed) < 1:
+        raise ConfigError(f"{key}.min_speed", speed, "must be a speed in [0, 1) m/s")
+    return ConjunctiveCode(theta_grid=tuple(int(n) for n in grid), directions=int(node["directions"]),
+                           theta_width=float(node["theta_width"]), direction_width=float(node["direction_width"]),
+                           normalise=str(node["normalise"]), min_speed=float(speed))
+
+
+def check_input_layout(cfg: Mapping[str, Any], key: str = "controller") -> None:
+    """A conjunctive code needs an input population of exactly its size (a ConfigError naming the key)."""
+    code = input_code(dict(cfg["coding"]))
+    if code is None:
+        return
+    population = dict(dict(cfg["network"].get("populations") or {}).get("input") or {})
+    size = population.get("assembly_size")
+    assemblies = population.get("assemblies") or []
+    if not isinstance(size, int) or size * max(1, len(assemblies)) != code.size:
+        grid = " × ".join(str(n) for n in code.theta_grid)
+        raise ConfigError(f"{key}.network.populations.input.assembly_size", size,
+                          f"the conjunctive input code ({grid} joint cells × {code.directions} directions) needs "
+                          f"{code.size} input neurons in one assembly (controller.coding.input_code)")
+
+
 def dm_coding(cfg: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: float) -> DMCoding:
     c = dict(cfg["coding"])
     for key in ("x_dot_max", "theta_dot_max", "input_amplitude", "output_amplitude", "width"):
@@ -77,27 +123,45 @@ def dm_coding(cfg: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: 
     for key in ("input_amplitude", "output_amplitude", "noise_std"):
         if float(c[key]) > 1e3:
             raise ConfigError(f"controller.coding.{key}", c[key], "must be at most 1000 (NeMo current units)")
+    code = input_code(c)
+    if code is not None and not float(c["reference_speed"]) > 0:
+        raise ConfigError("controller.coding.reference_speed", c["reference_speed"],
+                          "the conjunctive input code codes the direction only: it needs a reference speed > 0")
     return DMCoding(
         x_dot_max=float(c["x_dot_max"]), theta_lower=tuple(float(x) for x in lower),
         theta_upper=tuple(float(x) for x in upper), theta_dot_max=float(c["theta_dot_max"]),
         input_amplitude=float(c["input_amplitude"]), output_amplitude=float(c["output_amplitude"]),
         width=float(c["width"]), noise_std=float(c["noise_std"]), steps_per_iteration=int(round(dt * 1000)),
-        reference_speed=float(c["reference_speed"]),
+        reference_speed=float(c["reference_speed"]), input_code=code,
     )
 
 
 def babbling_settings(cfg: Mapping[str, Any]) -> BabblingSettings:
     b = dict(cfg["babbling"])
+    optional = {key: b.get(key) for key in ("drift", "novelty_directions", "novelty_cap")}
     settings = BabblingSettings(
         strategy=str(b["strategy"]), iterations=int(b["iterations"]), theta_dot_max=float(b["theta_dot_max"]),
         checkpoint_every=int(b["checkpoint_every"]), grid=int(b["grid"]),
         teach_velocity=str(b["teach_velocity"]),
+        drift=None if optional["drift"] is None else float(optional["drift"]),
+        novelty_directions=None if optional["novelty_directions"] is None else int(optional["novelty_directions"]),
+        novelty_cap=None if optional["novelty_cap"] is None else float(optional["novelty_cap"]),
     )
     if settings.teach_velocity not in ("measured", "commanded"):
         raise ConfigError("controller.babbling.teach_velocity", settings.teach_velocity,
                           "choose 'measured' (encoder Δθ/Δt) or 'commanded'")
-    if settings.strategy not in ("random", "coverage"):
-        raise ConfigError("controller.babbling.strategy", f"{settings.strategy!r}; choose 'random' or 'coverage'")
+    if settings.strategy not in STRATEGIES:
+        raise ConfigError("controller.babbling.strategy",
+                          f"{settings.strategy!r}; choose one of {', '.join(repr(s) for s in STRATEGIES)}")
+    if settings.strategy == "even" and (settings.drift is None or not 0.0 <= settings.drift <= 1.0):
+        raise ConfigError("controller.babbling.drift", settings.drift, "the even strategy needs a drift in [0, 1]")
+    if settings.novelty_directions is not None:
+        if not 1 <= settings.novelty_directions <= 360:
+            raise ConfigError("controller.babbling.novelty_directions", settings.novelty_directions,
+                              "must be an integer in 1 … 360 (direction bins per joint cell) or null (off)")
+        if settings.novelty_cap is None or not 1.0 <= settings.novelty_cap <= 100.0:
+            raise ConfigError("controller.babbling.novelty_cap", settings.novelty_cap,
+                              "novelty weighting needs a cap in [1, 100]")
     if settings.iterations < 0:
         raise ConfigError("controller.babbling.iterations", f"{settings.iterations} is not allowed; must be ≥ 0")
     if not settings.theta_dot_max > 0:
@@ -133,21 +197,37 @@ def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
     return {**{k: r.get(k) for k in keep}, "camera": camera}
 
 
+#: Keys added to the DM's config after its first maps were cached. Unset (null) they do what the code
+#: did before them, and they enter the fingerprint only when set: the paper's DM (controller=dm_paper)
+#: keeps the fingerprints, and so the cached maps, it had before they existed.
+LATER_KEYS = {"coding": ("input_code",), "babbling": ("drift", "novelty_directions", "novelty_cap")}
+
+
+def _fingerprinted(cfg: Mapping[str, Any], node: str) -> dict[str, Any]:
+    part = dict(cfg[node])
+    for key in LATER_KEYS[node]:
+        if part.get(key) is None:
+            part.pop(key, None)
+    return part
+
+
 def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNetwork, DMCoding, BabblingSettings,
                                                                        dict[str, Any]]:
     """The DM's network, coding and babbling settings, and the metadata its checkpoints carry."""
     cfg = plain(cfg)
     spec = network_spec_from_config(cfg["network"], key="controller.network")
+    check_input_layout(cfg)
     network = compile_network(spec, ctx.seed)
     coding = dm_coding(cfg, ctx.robot.lower, ctx.robot.upper, ctx.dt)
     settings = babbling_settings(cfg)
     fp = fingerprint({"format": CHECKPOINT_FORMAT, "babbling_version": BABBLING_VERSION, "network": cfg["network"],
-                      "coding": cfg["coding"], "babbling": cfg["babbling"], "robot": _robot_part(ctx.robot_config),
-                      "seed": ctx.seed})
+                      "coding": _fingerprinted(cfg, "coding"), "babbling": _fingerprinted(cfg, "babbling"),
+                      "robot": _robot_part(ctx.robot_config), "seed": ctx.seed})
     meta = {
         "fingerprint": fp, "n_neurons": network.n_neurons, "n_synapses": network.n_synapses,
         "projections": {k: s.size for k, s in network.projections.items()}, "seed": ctx.seed,
-        "controller": {k: cfg[k] for k in ("network", "coding", "babbling")}, "robot": _robot_part(ctx.robot_config),
+        "controller": {"network": cfg["network"], "coding": _fingerprinted(cfg, "coding"),
+                       "babbling": _fingerprinted(cfg, "babbling")}, "robot": _robot_part(ctx.robot_config),
     }
     return network, coding, settings, meta
 

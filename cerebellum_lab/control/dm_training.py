@@ -35,7 +35,8 @@ class CheckpointError(BadInputError):
 
 @dataclass(frozen=True)
 class BabblingSettings:
-    """Motor babbling; no defaults: ``configs/controller/dm.yaml`` (``babbling:``) sets every value."""
+    """Motor babbling; no defaults: ``configs/controller/dm.yaml`` or ``dm_paper.yaml`` (``babbling:``) sets
+    every value."""
 
     strategy: str
     iterations: int
@@ -43,6 +44,9 @@ class BabblingSettings:
     checkpoint_every: int
     grid: int
     teach_velocity: str
+    drift: float | None  # strategy even: the pull toward the waypoint (None for the others)
+    novelty_directions: int | None  # novelty weighting's direction bins per joint cell; None: off
+    novelty_cap: float | None  # novelty weights lie in [1/cap, cap]
 
 
 class BabblingArm:
@@ -76,6 +80,15 @@ def fingerprint(parts: Mapping[str, Any]) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
+def compile_kernels(network: Any, coding: Any, seed: int) -> None:
+    """Run the engine's kernels once on a throwaway DM, so their compilation (seconds, once per process;
+    one signature serves every network) is not counted in a babbling run's time."""
+    dm = DifferentialMap(network, coding, seed)
+    dm.infer(np.array([coding.reference_speed or 0.05, 0.0]), np.asarray(coding.theta_lower))
+    dm.simulation.run(1, None, learn=True)
+    dm.simulation.apply_stdp(1.0)
+
+
 class BabblingTrainer:
     """Runs babbling on a DM and an arm; owns the schedule and the babbling generator."""
 
@@ -84,8 +97,13 @@ class BabblingTrainer:
         self.dm, self.arm, self.settings = dm, arm, settings
         self.rng = named_rng(seed, "dm/babbling")
         self.schedule = BabblingSchedule(settings.strategy, arm.plant.lower, arm.plant.upper, settings.theta_dot_max,
-                                         arm.dt, grid=settings.grid)
+                                         arm.dt, grid=settings.grid, drift=settings.drift,
+                                         novelty_directions=settings.novelty_directions,
+                                         novelty_cap=settings.novelty_cap)
         self.iteration = 0
+        #: iterations whose sample the input code did not present (too slow for a direction); counted
+        #: since this trainer was made, not across a resume
+        self.skipped = 0
         self.meta = dict(meta)
 
     # --- checkpoints ------------------------------------------------------------------------------
@@ -147,7 +165,10 @@ class BabblingTrainer:
                 theta_dot = self.schedule.command(self.arm.plant.theta, self.rng)
                 theta, x_dot, theta_dot_measured = self.arm.move(theta_dot)
                 taught = theta_dot_measured if self.settings.teach_velocity == "measured" else theta_dot
-                self.dm.train(x_dot, theta, taught)
+                if self.dm.presented(x_dot, taught) is None:
+                    self.skipped += 1
+                else:
+                    self.dm.train(x_dot, theta, taught, self.schedule.novelty(theta, x_dot))
                 self.iteration += 1
                 bar.update(1)
                 if on_iteration is not None:

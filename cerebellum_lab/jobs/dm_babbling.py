@@ -25,10 +25,10 @@ from cerebellum_lab.config.validate import validate_robot
 from cerebellum_lab.control import ControllerContext, TargetGenerator
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.control.dm_controller import build_babbling_arm, cache_path, dm_setup
-from cerebellum_lab.control.dm_training import BabblingTrainer
+from cerebellum_lab.control.dm_training import BabblingTrainer, compile_kernels
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
-from cerebellum_lab.jobs.dm_grade import grade_weights, plot_grade
+from cerebellum_lab.jobs.dm_grading import grade_weights, plot_grade
 from cerebellum_lab.robot.models import build_robot
 from cerebellum_lab.storage import run_dir as rd
 
@@ -70,6 +70,9 @@ def check_babbling_job(plain: dict[str, Any]) -> int:
         raise ConfigError("babbling_job.grid", job["grid"], "must be an integer in 2 … 100 (grid points per joint)")
     if _whole(job.get("directions"), "babbling_job.directions", 1) > 360:
         raise ConfigError("babbling_job.directions", job["directions"], "must be an integer in 1 … 360")
+    margin = job.get("margin_deg", 0.0)
+    if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0 <= margin < 40:
+        raise ConfigError("babbling_job.margin_deg", margin, "must be in [0, 40) degrees inside the joint limits")
     speed = job.get("grade_speed")
     if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not 0 < speed < 10:
         raise ConfigError("babbling_job.grade_speed", speed, "must be a speed in (0, 10) m/s")
@@ -83,7 +86,7 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     check_babbling_job(plain)
     job = plain["babbling_job"]
     grade_at = sorted(int(k) for k in job["grade_at"])
-    grid_n, directions = int(job["grid"]), int(job["directions"])
+    grid_n, directions, margin = int(job["grid"]), int(job["directions"]), float(job.get("margin_deg", 0.0))
     ctx = babbling_context(plain)
     network, coding, settings, meta = dm_setup(plain["controller"], ctx)
     trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed), build_babbling_arm(ctx), settings, ctx.seed,
@@ -97,19 +100,28 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     checkpoint = out / "dm_checkpoint.npz"
     speed = float(job["grade_speed"])
     grades: list[dict[str, Any]] = []
+    grading, grading_cpu = 0.0, 0.0
 
     def on_iteration(iteration: int) -> None:
+        nonlocal grading, grading_cpu
         if iteration in grade_at:
+            began, began_cpu = time.perf_counter(), time.process_time()
             result = grade_weights(network, coding, trainer.dm.simulation.weights, ctx.robot, ctx.seed, grid_n,
-                                   directions, speed)
+                                   directions, speed, margin)
             grades.append({"iteration": iteration, **result.summary()})
             log.info(f"DM after {iteration} iterations: mean direction error "
                      f"{grades[-1]['direction_error_mean_deg']:.1f}°")
+            grading += time.perf_counter() - began
+            grading_cpu += time.process_time() - began_cpu
 
-    started = time.perf_counter()
+    began = time.perf_counter()
+    compile_kernels(network, coding, ctx.seed)  # once per process; not babbling
+    compile_s = time.perf_counter() - began
+    started, started_cpu = time.perf_counter(), time.process_time()
     finished = trainer.run(checkpoint_path=checkpoint, progress=bool(plain.get("progress", True)),
                            on_iteration=on_iteration, should_stop=STOP)
-    wall = time.perf_counter() - started
+    wall = time.perf_counter() - started - grading  # the babbling's own time: the grades part-way are not
+    cpu = time.process_time() - started_cpu - grading_cpu  # the same in CPU seconds (a shared machine's waits not)
     if not finished:  # SIGINT / SIGTERM: the checkpoint is written; say how to go on
         rd.write_summary(out, {"job": "dm_babbling", "interrupted": STOP.signal_name, "iterations": trainer.iteration,
                                "checkpoint": str(checkpoint), "grades": grades, "seed": ctx.seed,
@@ -120,7 +132,7 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     cache.parent.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(checkpoint, cache)
     final = grade_weights(network, coding, trainer.dm.simulation.weights, ctx.robot, ctx.seed, grid_n, directions,
-                          speed)
+                          speed, margin)
     plot_grade(final, f"DM after {trainer.iteration} babbling iterations ({settings.strategy})", out / "dm_grade.png")
     if grades:
         plot_learning(grades, settings.strategy, out / "dm_learning.png")
@@ -128,8 +140,12 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         "job": "dm_babbling",
         "strategy": settings.strategy,
         "iterations": trainer.iteration,
+        "skipped": trainer.skipped,   # iterations whose sample the input code did not present (this run)
         "resumed_from": str(resume) if resume else None,
         "wall_time_s": wall,
+        "cpu_time_s": cpu,
+        "grading_wall_s": grading,
+        "compile_s": compile_s,
         "simulated_time_s": trainer.iteration * ctx.dt,
         "joint_space_coverage": trainer.schedule.coverage(),
         "grades": grades,
@@ -164,7 +180,8 @@ def plot_learning(grades: list[dict[str, Any]], strategy: str, save_to: Path | N
 def describe_babbling(summary: dict[str, Any]) -> str:
     g = summary["final_grade"]
     return (f"DM babbling ({summary['strategy']}): {summary['iterations']} iterations "
-            f"({summary['simulated_time_s']:.0f} s network time) in {summary['wall_time_s']:.1f} s; mean direction "
+            f"({summary['simulated_time_s']:.0f} s network time) in {summary['wall_time_s']:.1f} s (grades part-way "
+            f"not counted); mean direction "
             f"error {g['direction_error_mean_deg']:.1f}° (median {g['direction_error_median_deg']:.1f}°), magnitude "
             f"ratio {g['magnitude_ratio_median']:.2f}; checkpoint {summary['checkpoint']} "
             f"(cached as {summary['cache']})")

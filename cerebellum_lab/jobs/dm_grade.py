@@ -1,131 +1,47 @@
-"""How good is a differential map? Grade it against Pinocchio's exact inverse on a grid.
+"""``cerebellum-lab-grade-dm``: grade a DM checkpoint, or draw the DM's learning curves (``--curve``).
 
-For every joint configuration θ of a grid over the joint range and every direction of a fan of unit
-directions u, the DM is asked for θ̇_DM = DM(v·u, θ). The task-space velocity that command really
-produces, ẋ_DM = J(θ)·θ̇_DM, is compared with the requested v·u (equivalently θ̇_DM with the exact
-J⁻¹(θ)·v·u):
-
-- direction error: the angle between ẋ_DM and u, in degrees (180° when the DM commands nothing);
-- magnitude ratio: ‖ẋ_DM‖ / v.
-
-The summary gives the mean, median and 90th percentile over the grid, the fraction of silent answers,
-and per grid point the mean direction error, drawn as a heat map over the workspace (x, y) — the paper
-notes that some regions of its DM are worse than others.
+``cerebellum-lab-grade-dm CHECKPOINT`` rebuilds the map a checkpoint holds and grades it over the
+robot's whole joint range (:mod:`cerebellum_lab.jobs.dm_grading`: direction error mean, median and
+90th percentile, magnitude ratio, heat maps over the workspace). ``cerebellum-lab-grade-dm --curve
+OUT`` babbles maps of each network form and babbling schedule for several seeds and grades them on
+the way (:mod:`cerebellum_lab.jobs.dm_curve`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+import argparse
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.control.differential_map import DifferentialMap
-
-
-@dataclass(frozen=True)
-class GradeResult:
-    theta: np.ndarray  # [G, 2] grid of joint configurations
-    position: np.ndarray  # [G, 2] marker position at each (m)
-    direction_error_deg: np.ndarray  # [G, D]
-    magnitude_ratio: np.ndarray  # [G, D]
-
-    def summary(self) -> dict[str, Any]:
-        errors = self.direction_error_deg
-        answered = self.magnitude_ratio > 0
-        return {
-            "grid_points": int(errors.shape[0]),
-            "directions": int(errors.shape[1]),
-            "direction_error_mean_deg": float(errors.mean()),
-            "direction_error_median_deg": float(np.median(errors)),
-            "direction_error_p90_deg": float(np.percentile(errors, 90)),
-            "magnitude_ratio_median": float(np.median(self.magnitude_ratio[answered])) if answered.any() else 0.0,
-            "magnitude_ratio_iqr": [float(np.percentile(self.magnitude_ratio[answered], q)) for q in (25, 75)]
-            if answered.any() else [0.0, 0.0],
-            "silent_fraction": float(1.0 - answered.mean()),
-        }
-
-
-def joint_grid(lower: np.ndarray, upper: np.ndarray, n: int, margin: float) -> np.ndarray:
-    """An n × n grid over the joint box, ``margin`` rad inside its limits."""
-    axes = [np.linspace(lo + margin, hi - margin, n) for lo, hi in zip(lower, upper, strict=True)]
-    return np.array([(a, b) for a in axes[0] for b in axes[1]])
-
-
-def grade_map(
-    command: Callable[[np.ndarray, np.ndarray], np.ndarray],
-    jacobian: Callable[[np.ndarray], np.ndarray],
-    fk: Callable[[np.ndarray], np.ndarray],
-    theta_grid: np.ndarray,
-    n_directions: int = 8,
-    speed: float = 0.05,
-) -> GradeResult:
-    """Grade ``command(ẋ, θ) → θ̇`` against the exact Jacobian at every grid point and direction."""
-    angles = 2.0 * np.pi * np.arange(n_directions) / n_directions
-    directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
-    errors = np.empty((len(theta_grid), n_directions))
-    ratios = np.empty((len(theta_grid), n_directions))
-    positions = np.empty((len(theta_grid), 2))
-    for g, theta in enumerate(theta_grid):
-        J = jacobian(theta)
-        positions[g] = fk(theta)
-        for k, u in enumerate(directions):
-            produced = J @ np.asarray(command(speed * u, theta), dtype=np.float64)
-            norm = float(np.linalg.norm(produced))
-            ratios[g, k] = norm / speed
-            if norm == 0.0:
-                errors[g, k] = 180.0
-            else:
-                errors[g, k] = float(np.degrees(np.arccos(np.clip(produced @ u / norm, -1.0, 1.0))))
-    return GradeResult(np.asarray(theta_grid, float), positions, errors, ratios)
-
-
-def plot_grade(result: GradeResult, title: str, save_to: str | Path | None = None):
-    """Heat map of the mean direction error over the workspace, beside its distribution."""
-    from matplotlib.figure import Figure
-
-    figure = Figure(figsize=(10, 4.2))
-    ax_map, ax_hist = figure.subplots(1, 2, gridspec_kw={"width_ratios": [1.3, 1]})
-    mean_error = result.direction_error_deg.mean(axis=1)
-    points = ax_map.scatter(result.position[:, 0] * 1e3, result.position[:, 1] * 1e3, c=mean_error, cmap="viridis_r",
-                            s=90, marker="s", vmin=0, vmax=max(90.0, float(mean_error.max())))
-    figure.colorbar(points, ax=ax_map, label="mean direction error (°)")
-    ax_map.set(xlabel="x (mm)", ylabel="y (mm)", title="direction error over the workspace", aspect="equal")
-    ax_hist.hist(result.direction_error_deg.ravel(), bins=36, range=(0, 180), color="tab:blue")
-    summary = result.summary()
-    ax_hist.axvline(summary["direction_error_median_deg"], color="k", ls="--",
-                    label=f"median {summary['direction_error_median_deg']:.1f}°")
-    ax_hist.set(xlabel="direction error (°)", ylabel="count", title="all grid points × directions")
-    ax_hist.legend()
-    figure.suptitle(title)
-    figure.tight_layout()
-    if save_to is not None:
-        figure.savefig(save_to, dpi=150)
-    return figure
-
-
-def grade_weights(network: Any, coding: Any, weights: np.ndarray, robot: Any, seed: int, grid_n: int,
-                  directions: int, speed: float) -> GradeResult:
-    """Grade the map with ``weights`` in a fresh DM (the training run is left untouched)."""
-    dm = DifferentialMap(network, coding, seed)
-    dm.simulation.set_weights(weights)
-    grid = joint_grid(robot.lower, robot.upper, grid_n, np.radians(5.0))
-    return grade_map(lambda x_dot, theta: dm.infer(x_dot, theta)[0], robot.jacobian, robot.fk, grid, directions, speed)
-
-
-#: The most probes one grade makes (grid² × directions); the default 7² × 8 is 392.
-MAX_PROBES = 100_000
+from cerebellum_lab.jobs.dm_grading import (  # noqa: F401  (the grading's names, as before they moved)
+    DIRECTIONS,
+    GRID,
+    MARGIN_DEG,
+    MAX_PROBES,
+    SPEED,
+    GradeResult,
+    grade_map,
+    grade_range,
+    grade_weights,
+    joint_grid,
+    plot_grade,
+)
 
 
 def main(argv: list[str] | None = None) -> None:
-    """``cerebellum-lab-grade-dm CHECKPOINT [--grid N] [--directions D] [--out DIR]``.
+    """``cerebellum-lab-grade-dm CHECKPOINT [--grid N] [--directions D] [--margin-deg M] [--out DIR]``, or
+    ``cerebellum-lab-grade-dm --curve OUT [--forms …] [--babbling …] [--seeds …] [--at …] [--set KEY=VALUE …]``.
 
-    Rebuilds the DM a checkpoint was trained for (its network, coding and robot are stored in it),
-    grades it and writes ``grade.json`` and ``dm_grade.png`` (default: next to the checkpoint).
-    Everything is checked before the work: the checkpoint's format, arrays and the size of the
-    network it names (against ``--memory-gb``), and that the output folder can be written.
+    With a checkpoint: rebuilds the DM it was trained for (its network, coding and robot are stored in
+    it), grades it over the robot's whole joint range (``--margin-deg`` keeps the grid inside it) and
+    writes ``grade.json`` (the summary, the settings and every grid point) and ``dm_grade.png`` (default:
+    next to the checkpoint). Everything is checked before the work: the checkpoint's format, arrays and
+    the size of the network it names (against ``--memory-gb``), and that the output folder can be written.
+
+    With ``--curve OUT``: the learning curves (cerebellum_lab/jobs/dm_curve.py): one map per form
+    (controller config), babbling schedule and seed, graded at each ``--at`` iteration; writes
+    ``OUT/curve.json`` and ``OUT/dm_learning_curve.png`` and prints the last grades, mean [95 % CI].
     """
     import json
 
@@ -137,6 +53,7 @@ def main(argv: list[str] | None = None) -> None:
     from cerebellum_lab.guards.one_line import bad_input_exits
     from cerebellum_lab.guards.resources import GB, Footprint, Limits, machine_memory_bytes
     from cerebellum_lab.guards.run_folder import check_folder_usable
+    from cerebellum_lab.jobs import dm_curve
     from cerebellum_lab.network.compiler import compile_network
     from cerebellum_lab.network.footprint import footprint
     from cerebellum_lab.network.spec import network_spec_from_config
@@ -146,19 +63,54 @@ def main(argv: list[str] | None = None) -> None:
 
     prog = "cerebellum-lab-grade-dm"
     parser = OneLineArgumentParser(prog=prog, description=main.__doc__.splitlines()[0])
-    parser.add_argument("checkpoint", type=Path)
-    parser.add_argument("--grid", type=positive_int, default=7, help="grid points per joint, ≥ 2 (default 7)")
-    parser.add_argument("--directions", type=positive_int, default=8, help="directions per grid point (default 8)")
-    parser.add_argument("--speed", type=positive_float, default=0.05, help="requested speed in m/s (default 0.05)")
+    parser.add_argument("checkpoint", type=Path, nargs="?", default=None, help="a DM checkpoint (.npz)")
+    parser.add_argument("--grid", type=positive_int, default=GRID, help=f"grid points per joint, ≥ 2 (default {GRID})")
+    parser.add_argument("--directions", type=positive_int, default=DIRECTIONS,
+                        help=f"directions per grid point (default {DIRECTIONS})")
+    parser.add_argument("--speed", type=positive_float, default=SPEED, help=f"requested speed in m/s (default {SPEED})")
+    parser.add_argument("--margin-deg", type=_non_negative_float, default=MARGIN_DEG,
+                        help="keep the grid this far inside the joint limits (default 0: the whole range)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (default: the checkpoint's)")
     parser.add_argument("--memory-gb", type=positive_float, default=None,
                         help="refuse a checkpoint whose network needs more (default: this machine's memory)")
+    curve = parser.add_argument_group("learning curves (--curve)")
+    curve.add_argument("--curve", type=Path, default=None, metavar="OUT",
+                       help="draw the learning curves into folder OUT (instead of grading a checkpoint)")
+    curve.add_argument("--forms", nargs="+", default=list(dm_curve.FORMS), metavar="CONFIG",
+                       help=f"controller configs to babble (default: {' '.join(dm_curve.FORMS)})")
+    curve.add_argument("--babbling", nargs="+", default=list(dm_curve.SCHEDULES), choices=dm_curve.SCHEDULES,
+                       metavar="SCHEDULE", help=f"babbling schedules (default: {' '.join(dm_curve.SCHEDULES)})")
+    curve.add_argument("--seeds", nargs="+", type=_non_negative_int, default=list(dm_curve.SEEDS),
+                       help="seeds (default: 0 1 2 3 4)")
+    curve.add_argument("--at", nargs="+", type=_non_negative_int, default=list(dm_curve.AT), metavar="ITERATIONS",
+                       help=f"iterations at which to grade; babbling runs to the largest (default: "
+                            f"{' '.join(map(str, dm_curve.AT))})")
+    curve.add_argument("--set", nargs="+", default=[], metavar="KEY=VALUE",
+                       help="Hydra overrides for every run (e.g. controller.babbling.theta_dot_max=0.4)")
+    curve.add_argument("--jobs", type=positive_int, default=1, help="runs at a time, one process each (default 1)")
     args = parser.parse_args(argv)
     if args.grid < 2:
         parser.error(f"argument --grid: {args.grid} is not allowed; it must be an integer ≥ 2")
     if args.grid * args.grid * args.directions > MAX_PROBES:
         parser.error(f"arguments --grid/--directions: {args.grid}² × {args.directions} probes; at most {MAX_PROBES} "
-                     "(about 0.3 ms each): make them smaller")
+                     "(about 1 ms each): make them smaller")
+    if (args.checkpoint is None) == (args.curve is None):
+        parser.error("the following arguments are required: checkpoint (a DM checkpoint), or --curve OUT (not both)")
+    if args.curve is not None:
+        from cerebellum_lab.console import log_to_console
+
+        log_to_console()  # each run's line on stderr as it finishes
+        out = args.curve.expanduser().absolute()
+        with bad_input_exits(prog):
+            check_folder_usable(str(out), "--curve")
+            settings = dm_curve.CurveSettings(
+                forms=tuple(args.forms), schedules=tuple(args.babbling), seeds=tuple(args.seeds), at=tuple(args.at),
+                overrides=tuple(args.set), grid=args.grid, directions=args.directions, speed=args.speed,
+                margin_deg=args.margin_deg)
+            result = dm_curve.run_curve(settings, out, jobs=args.jobs)
+        print(dm_curve.curve_table(result))
+        print(f"wrote {out / 'curve.json'} and {out / 'dm_learning_curve.png'}")
+        return
     limit = float(args.memory_gb * GB) if args.memory_gb else float(machine_memory_bytes())
     with bad_input_exits(prog):
         arrays = read_checkpoint(args.checkpoint, max_bytes=limit)
@@ -195,12 +147,36 @@ def main(argv: list[str] | None = None) -> None:
         if network.n_synapses != weights.size:
             raise CheckpointError(f"{args.checkpoint}: {weights.size} weights for a network of {network.n_synapses} "
                                   "synapses (a damaged checkpoint)")
-    result = grade_weights(network, coding, weights, robot, seed, args.grid, args.directions, args.speed)
+    if not args.margin_deg < 0.5 * float(np.degrees(np.min(robot.upper - robot.lower))):
+        parser.error(f"argument --margin-deg: {args.margin_deg} leaves no joint range to grade")
+    result = grade_weights(network, coding, weights, robot, seed, args.grid, args.directions, args.speed,
+                           args.margin_deg)
     summary = result.summary()
     out.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(out / "grade.json", json.dumps({"checkpoint": str(args.checkpoint), **summary}, indent=2) + "\n")
+    write_text_atomic(out / "grade.json", json.dumps({"checkpoint": str(args.checkpoint), **summary,
+                                                      "per_point": result.per_point()}, indent=2) + "\n")
     plot_grade(result, f"DM {args.checkpoint.name}", out / "dm_grade.png")
     print(f"direction error: mean {summary['direction_error_mean_deg']:.1f}°, median "
           f"{summary['direction_error_median_deg']:.1f}°, 90th percentile {summary['direction_error_p90_deg']:.1f}°; "
           f"magnitude ratio median {summary['magnitude_ratio_median']:.2f}; silent {summary['silent_fraction']:.0%}")
     print(f"wrote {out / 'grade.json'} and {out / 'dm_grade.png'}")
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value} is not allowed; it must be an integer ≥ 0")
+    return value
+
+
+def _non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"{text} is not allowed; it must be a finite number ≥ 0")
+    return value

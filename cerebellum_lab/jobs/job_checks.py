@@ -162,7 +162,7 @@ def check_sections(plain: Mapping[str, Any]) -> None:
 def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
     """The learning controllers' settings, checked by their own builders (no network is built)."""
     from cerebellum_lab.control.cb_controller import cb_coding, smith_settings
-    from cerebellum_lab.control.dm_controller import babbling_settings, dm_coding
+    from cerebellum_lab.control.dm_controller import babbling_settings, check_input_layout, dm_coding
 
     c = plain["controller"]
     dt = float(plain["robot"]["control_period"])
@@ -171,6 +171,7 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
         if dm is None:
             continue
         dm_coding(dm, robot.lower, robot.upper, dt)
+        check_input_layout(dm, dm_key)
         b = babbling_settings(dm)
         if not 1 <= b.grid <= 100:
             raise ConfigError(f"{dm_key}.babbling.grid", b.grid, "must be an integer in 1 … 100 (cells per joint)")

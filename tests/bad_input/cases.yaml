@@ -197,6 +197,13 @@
 - {id: replay_no_out, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}"], key: "--out"}
 - {id: replay_no_arguments, prog: cerebellum-lab-replay, args: [], key: case}
 - {id: grade_no_arguments, prog: cerebellum-lab-grade-dm, args: [], key: checkpoint}
+- {id: grade_checkpoint_and_curve, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--curve", "curves"], key: checkpoint}
+- {id: grade_margin_negative, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--margin-deg=-1"], key: "--margin-deg"}
+- {id: grade_margin_too_big, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--margin-deg", "50"], key: "--margin-deg"}
+- {id: grade_curve_unknown_schedule, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--babbling", "spiral"], key: "--babbling"}
+- {id: grade_curve_unknown_form, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--forms", "nothing"], key: "nothing"}
+- {id: grade_curve_out_is_a_file, prog: cerebellum-lab-grade-dm, make: {f: text_file}, args: ["--curve", "{f}"], key: "--curve"}
+- {id: grade_curve_repeated_seed, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--seeds", "1", "1"], key: "--seeds"}
 - {id: grade_grid_one, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--grid", "1"], key: "--grid"}
 - {id: grade_grid_text, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--grid", "many"], key: "--grid"}
 - {id: grade_directions_zero, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--directions", "0"], key: "--directions"}
@@ -223,6 +230,13 @@
 - {id: dm_coverage_grid_zero, prog: cerebellum-lab, args: [controller=dm, controller.babbling.strategy=coverage, controller.babbling.grid=0], key: controller.babbling.grid}
 - {id: dm_strategy_unknown, prog: cerebellum-lab, args: [controller=dm, controller.babbling.strategy=spiral], key: controller.babbling.strategy}
 - {id: dm_checkpoint_every_negative, prog: cerebellum-lab, args: [controller=dm, controller.babbling.checkpoint_every=-5], key: controller.babbling.checkpoint_every}
+- {id: dm_conjunctive_input_size_wrong, prog: cerebellum-lab, args: [controller=dm, controller.network.populations.input.assembly_size=20], key: controller.network.populations.input.assembly_size}
+- {id: dm_conjunctive_normalise_unknown, prog: cerebellum-lab, args: [controller=dm, controller.coding.input_code.normalise=sum], key: controller.coding.input_code.normalise}
+- {id: dm_conjunctive_grid_one, prog: cerebellum-lab, args: [controller=dm, "controller.coding.input_code.theta_grid=[1,6]"], key: controller.coding.input_code.theta_grid}
+- {id: dm_conjunctive_reference_speed_zero, prog: cerebellum-lab, args: [controller=dm, controller.coding.reference_speed=0], key: controller.coding.reference_speed}
+- {id: dm_even_drift_too_big, prog: cerebellum-lab, args: [controller=dm, controller.babbling.drift=2], key: controller.babbling.drift}
+- {id: dm_even_without_drift, prog: cerebellum-lab, args: [controller=dm_paper, controller.babbling.strategy=even], key: controller.babbling.drift}
+- {id: dm_novelty_cap_below_one, prog: cerebellum-lab, args: [controller=dm, controller.babbling.novelty_cap=0.5], key: controller.babbling.novelty_cap}
 - {id: dm_cb_filter_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.smith.e_pred_filter_periods=-1], key: controller.smith.e_pred_filter_periods}
 - {id: dm_cb_gain_zero, prog: cerebellum-lab, args: [controller=dm_cb, controller.smith.gain=0], key: controller.smith.gain}
 - {id: dm_cb_settle_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.settle_steps=-1], key: controller.cb.coding.settle_steps}

@@ -37,7 +37,7 @@ def small_dm(seed: int = 0, size: int = 20) -> DifferentialMap:
     )
     coding = DMCoding(x_dot_max=0.15, theta_lower=tuple(LOWER), theta_upper=tuple(UPPER), theta_dot_max=0.3,
                       input_amplitude=40.0, output_amplitude=40.0, width=1.0, noise_std=1.0, steps_per_iteration=80,
-                      reference_speed=0.05)
+                      reference_speed=0.05, input_code=None)
     return DifferentialMap(compile_network(spec, seed), coding, seed)
 
 
@@ -50,7 +50,8 @@ def arm(robot: PlanarUR3, seed: int = 0) -> BabblingArm:
 
 def trainer(robot, iterations: int, seed: int = 0, strategy: str = "random", size: int = 20) -> BabblingTrainer:
     settings = BabblingSettings(strategy=strategy, iterations=iterations, theta_dot_max=0.3, checkpoint_every=0, grid=6,
-                                teach_velocity="measured")
+                                teach_velocity="measured", drift=0.5 if strategy == "even" else None,
+                                novelty_directions=None, novelty_cap=None)
     dm = small_dm(seed, size)
     meta = {"fingerprint": f"test-{seed}-{strategy}-{size}", "n_neurons": dm.network.n_neurons,
             "n_synapses": dm.network.n_synapses,

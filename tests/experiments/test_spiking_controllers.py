@@ -100,7 +100,8 @@ def test_cli_log_holds_the_lines_the_console_showed(dm_runs) -> None:
 
 
 def test_mismatched_checkpoint_is_refused_in_one_line(dm_runs) -> None:
-    p = cli(["controller=dm", *RADIAL, "controller.network.populations.input.assembly_size=20",
+    p = cli(["controller=dm", *RADIAL, "controller.coding.input_code.directions=10",
+             "controller.network.populations.input.assembly_size=420",
              f"controller.checkpoint={dm_runs['cached'][0]}"], dm_runs["cwd"])
     lines = [line for line in p.stderr.splitlines() if line.strip()]
     assert p.returncode == 2
@@ -114,7 +115,8 @@ def test_the_smith_loop_lowers_the_deviation_under_camera_delay(make_cfg, dm_run
     cache = dm_runs["cwd"] / "runs" / "cache" / "dm"
     common = [*DELAYED, "controller.smith.learning=true"]
     dm_part = [f"controller.dm.{o.split('.', 1)[1]}" for o in SMALL_DM] + [f"controller.dm.cache_dir={cache}"]
-    alone = run_experiment(make_cfg("controller=dm", *DELAYED, *SMALL_DM, f"controller.cache_dir={cache}"),
+    # the DM alone is the one inside dm_cb: the paper's (controller=dm_paper)
+    alone = run_experiment(make_cfg("controller=dm_paper", *DELAYED, *SMALL_DM, f"controller.cache_dir={cache}"),
                            tmp_path / "alone")
     with_cb = run_experiment(make_cfg("controller=dm_cb", *common, *dm_part), tmp_path / "with_cb")
     assert with_cb["success_rate"] == 1.0

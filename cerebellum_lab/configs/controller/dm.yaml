@@ -1,47 +1,50 @@
-# The differential map alone (the paper's "DM only"): theta_dot = DM(xdot_ref, theta), no delay compensation.
+# The differential map alone, the best map of this package: theta_dot = DM(xdot_ref, theta), no delay
+# compensation. The network is configs/network/dm_conjunctive.yaml: the paper's two layers and its
+# symmetric STDP, but the input is one gain-field population tuned jointly to the joint angles and the
+# direction of x_dot (control/differential_map.py, ConjunctiveCode), so the map can hold the product
+# theta_dot = J^-1(theta) x_dot that the paper's separate assemblies add. Babbling covers joint space and
+# directions evenly and weights each sample by its novelty (control/babbling.py). The paper's DM is
+# controller=dm_paper (the paper experiments' default); the measurements behind the choices are in the
+# README ("The differential map: the paper's and a better one").
 # Needs a trained map: controller.checkpoint=PATH, or the cached one for this config and seed, or it babbles
 # and caches one first (and says which file it used).
 defaults:
   - /schema/controller/dm@_here_
-  - /network@network: differential_map   # the network spec: override as controller.network.<key>=...
+  - /network@network: dm_conjunctive   # the network spec: override as controller.network.<key>=...
   - _self_
 
-name: dm
+name: dm                    # the controller (control/dm_controller.py); controller=dm_paper is the paper's variant
 checkpoint: null            # path to a DM checkpoint (.npz); null: use/train the cached one
 cache_dir: runs/cache/dm    # trained maps, one file per (DM config, babbling, robot, seed) fingerprint
 progress: ${progress}       # babbling progress bar
 
 coding:
-  # Babbling moves the marker at up to ~0.1 m/s (theta_dot_max 0.3 rad/s through a Jacobian of norm
-  # 0.2-0.45 m); 0.15 m/s covers it with room, so the ẋ code does not saturate.
-  x_dot_max: 0.15
-  # The output code spans the babbling commands.
-  theta_dot_max: 0.3
-  # 40 (NeMo units) drives a regular-spiking neuron at its receptive-field centre to ~75-110 Hz, i.e.
-  # 6-9 spikes per 80-ms iteration; with 10 only 1-2 spikes came, too few for STDP or decoding.
-  input_amplitude: 40.0
-  output_amplitude: 40.0
-  width: 1.0                # σ = one spacing of preferred values: ~3 neurons strongly active per value
-  # Weak background noise in both layers (Bouganis & Shanahan): it jitters spike times so co-driven
-  # neurons do not lock phase, and gives weakly driven inputs occasional spikes, so the map starts to
-  # form earlier; the strong lateral inhibition keeps those spikes out of the read-out (σ ≥ 3 leaks
-  # them in and shrinks the decoded magnitude).
-  noise_std: 2.0
-  # The map is linear in |ẋ|: ẋ_ref (5-10 mm/s in the tasks) is presented scaled to a typical babbling
-  # speed and the decoded θ̇ scaled back, so the map serves any task speed.
-  reference_speed: 0.05
+  x_dot_max: 0.15           # unused by the conjunctive code (it codes the direction); kept for the schema
+  # The output code spans what the map must command at the reference speed: |J^-1 u| * 0.05 m/s reaches
+  # 0.36-0.39 rad/s at the ends of the elbow range (smallest singular value 0.12 m), beyond the paper
+  # DM's 0.3.
+  theta_dot_max: 0.45
+  input_amplitude: 40.0     # as controller/dm_paper.yaml
+  output_amplitude: 40.0    # as controller/dm_paper.yaml
+  width: 1.0                # the output code's sigma, as controller/dm_paper.yaml
+  noise_std: 2.0            # as controller/dm_paper.yaml
+  reference_speed: 0.05     # as controller/dm_paper.yaml; babbling samples are presented at this speed too
+  input_code:
+    kind: conjunctive
+    theta_grid: [7, 6]      # joint-space cells: shoulder (80 deg range) x elbow (90 deg)
+    directions: 20          # preferred directions of x_dot, 18 deg apart
+    theta_width: 0.6        # sigma in grid spacings
+    direction_width: 0.6    # sigma in ring spacings
+    normalise: max
+    min_speed: 0.02         # m/s; slower samples are mostly camera noise and are not presented
 
 babbling:
-  strategy: random          # the paper's independent random commands; `coverage` evens out joint space
-  iterations: 3000          # the paper: "around 3000 iterations ... 240 s in simulation time"
-  # "Random babbling commands of a few degrees" (Bouganis & Shanahan): 0.45 rad/s for 80 ms = 2°.
-  # Wider than the ±0.3 rad/s the output codes: the joints' lag makes the reached velocity ~0.6-0.7
-  # of the command, and bumps taught at the ends of the range offset the read-out's pull to the centre
-  # (3000 random iterations: 0.3 → 42°, magnitude ratio 0.37; 0.45 → 39°, 0.66).
-  theta_dot_max: 0.45
-  checkpoint_every: 500     # iterations between resumable checkpoints
-  grid: 6                   # coverage schedule: joint-space cells per joint (waypoints go to the least-visited of 6x6)
-  # The output layer is taught the joint velocity the encoders measured over the period (Δθ/Δt), not the
-  # command: the joints lag the command, and the camera's ẋ is J·Δθ/Δt. Pairing ẋ with the command put
-  # the taught pairs 30-50° apart (the coverage schedule's turns made it worse). `commanded` for the other.
-  teach_velocity: measured
+  strategy: even            # joint space and directions evenly (control/babbling.py)
+  iterations: 3000          # the paper's budget
+  theta_dot_max: 0.45       # as controller/dm_paper.yaml
+  checkpoint_every: 500
+  grid: 6                   # joint-space cells per joint of the waypoints and of the novelty counts
+  teach_velocity: measured  # as controller/dm_paper.yaml
+  drift: 0.5                # the pull toward the least-visited cell's waypoint
+  novelty_directions: 16    # direction bins per joint cell for the novelty weights
+  novelty_cap: 3.0          # novelty weights lie in [1/3, 3]

@@ -1,10 +1,10 @@
 # The paper's full system: the differential map (DM) with the cellular cerebellum (CB) as a Smith
-# predictor. The DM part is controller/dm.yaml (as controller.dm.*), the cerebellum's network is
+# predictor. The DM part is controller/dm_paper.yaml (as controller.dm.*), the cerebellum's network is
 # configs/network/cerebellum.yaml (as controller.cb.network.*). See cerebellum_lab/control/cb_controller.py
 # for the loop, step by step.
 defaults:
   - /schema/controller/dm_cb@_here_
-  - /controller@dm: dm
+  - /controller@dm: dm_paper   # the paper's DM; controller@controller.dm=dm puts the better map in
   - /network@cb.network: cerebellum
   - _self_
 
