@@ -200,7 +200,9 @@ def _optuna_jobs(base: DictConfig, arguments: list[str], parser: OverridesParser
             why = error.allowed
         if why is not None:
             raise ConfigError(key, text, why)
-    existing_trials(settings, space.fingerprint(settings))  # refuses a study made for another search space
+    job_config = OmegaConf.to_container(base, resolve=False)
+    assert isinstance(job_config, dict)
+    existing_trials(settings, space.fingerprint(settings, job_config))  # refuses a study made for another task
     return space.representatives()
 
 

@@ -181,16 +181,18 @@ class SearchSpace:
         return [self.job({k: v[i % len(v)] for k, v in ends.items()}, self.repeats[i % len(self.repeats)])
                 for i in range(count)]
 
-    def fingerprint(self, settings: Settings) -> str:
-        """What makes two sweeps the same study: the space, the task (fixed overrides but Hydra's), the
-        repeats, what is optimised and which way."""
+    def fingerprint(self, settings: Settings, job_config: Mapping[str, Any]) -> str:
+        """What makes two sweeps the same study: the space, the task, the repeats, what is optimised and
+        which way. The task is the composed job config (``job_config``: the sweep's config without its
+        ``hydra`` node, interpolations unresolved), not the override text, so that an edited experiment
+        file is another study, and the same overrides in another order are the same one."""
         from optuna.distributions import distribution_to_json
 
-        task = [line for line in self.fixed if not line.lstrip("+~").startswith("hydra")]
+        task = {k: v for k, v in job_config.items() if k != "hydra"}
         return json.dumps({"distributions": {k: json.loads(distribution_to_json(d))
                                              for k, d in sorted(self.distributions.items())},
-                           "fixed": task, "average_over": {k: [_value_text(v) for v in vs]
-                                                           for k, vs in self.average_over.items()},
+                           "task": task, "average_over": {k: [_value_text(v) for v in vs]
+                                                          for k, vs in self.average_over.items()},
                            "objective": settings.objective, "direction": settings.direction}, sort_keys=True)
 
 

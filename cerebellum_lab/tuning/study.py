@@ -173,8 +173,10 @@ def _number(value: float) -> str:
 class Study:
     """One sweep of a study: the loop of :class:`~hydra_plugins.cerebellum_lab_optuna_sweeper.OptunaSweeper`."""
 
-    def __init__(self, settings: Settings, space: SearchSpace, launcher: Any, sweep_dir: Path) -> None:
+    def __init__(self, settings: Settings, space: SearchSpace, launcher: Any, sweep_dir: Path,
+                 job_config: Mapping[str, Any]) -> None:
         self.settings, self.space, self.launcher = settings, space, launcher
+        self.job_config = job_config  # the sweep's composed config (less hydra): the study's task
         self.sweep_dir = Path(sweep_dir)
         self.job_idx = 0
         self.n_existing = 0
@@ -189,7 +191,7 @@ class Study:
         import optuna
 
         settings = self.settings
-        fingerprint = self.space.fingerprint(settings)
+        fingerprint = self.space.fingerprint(settings, self.job_config)
         n_existing = existing_trials(settings, fingerprint)
         sampler = make_sampler(settings, n_existing)  # before anything is written: a sampler may refuse its settings
         file = settings.sqlite_file

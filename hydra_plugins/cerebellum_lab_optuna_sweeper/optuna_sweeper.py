@@ -48,4 +48,6 @@ class OptunaSweeper(Sweeper):
         sweep_dir = Path(str(self.config.hydra.sweep.dir))
         sweep_dir.mkdir(parents=True, exist_ok=True)
         OmegaConf.save(self.config, sweep_dir / "multirun.yaml")  # as the basic sweeper: a sweep folder's mark
-        return Study(settings, space, self.launcher, sweep_dir).run()
+        job_config = OmegaConf.to_container(self.config, resolve=False)
+        assert isinstance(job_config, dict)
+        return Study(settings, space, self.launcher, sweep_dir, job_config).run()

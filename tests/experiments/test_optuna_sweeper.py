@@ -143,6 +143,18 @@ def test_a_study_of_another_search_space_is_refused_and_left_as_it_was(resumed):
     assert hashlib.sha256(db.read_bytes()).hexdigest() == before and sweep_folders(cwd) == folders
 
 
+def test_a_study_of_another_task_is_refused_whichever_way_it_is_given(resumed):
+    """The study's task is its composed config: a changed value is another study (refused), however the
+    experiment file or the command line says it."""
+    cwd = resumed["cwd"]
+    db = cwd / "runs" / "optuna" / "tiny.db"
+    before = hashlib.sha256(db.read_bytes()).hexdigest()
+    p = sweep(cwd, "task.timeout_s=31")
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+    assert p.returncode == 2 and len(lines) == 1 and "task" in lines[0], p.stderr
+    assert hashlib.sha256(db.read_bytes()).hexdigest() == before
+
+
 def test_trials_run_in_parallel_on_joblib_with_each_job_timed(tmp_path_factory):
     cwd = _folder(tmp_path_factory, "optuna_joblib")
     p = sweep(cwd, "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "hydra.sweeper.n_jobs=2",
@@ -261,7 +273,7 @@ def test_a_failed_trial_is_marked_failed_and_the_study_goes_on(tmp_path):
                                "sampler": {"_target_": "optuna.samplers.RandomSampler", "seed": 0}})
     space = _space("a=interval(1,2)", **{k: getattr(settings, k) for k in ("direction", "objective", "study_name",
                                                                             "storage")})
-    Study(settings, space, Launcher(), tmp_path).run()
+    Study(settings, space, Launcher(), tmp_path, {"task": {"name": "radial"}}).run()
     import optuna
 
     study = optuna.load_study(study_name="s", storage=settings.storage)
