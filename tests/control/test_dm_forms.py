@@ -16,9 +16,11 @@ from cerebellum_lab.jobs.dm_curve import CurveSettings, compose_config, run_one
 from cerebellum_lab.robot import PlanarUR3
 from tests.control.test_dm import LOWER, POSTURE, UPPER, arm, small_dm
 
-#: What controller=dm (the paper's network and random babbling) hashed to before controller=dm_paper took
-#: its place, for seed 0 and the default robot: the name of its cached map, runs/cache/dm/dm_<this>.npz.
-PAPER_FINGERPRINT_SEED_0 = "209b82c8fb1dd4d2"
+#: What controller=dm_paper (the paper's network and random babbling) hashes to for seed 0 and the default
+#: robot: the name of its cached map, runs/cache/dm/dm_<this>.npz. It was 209b82c8fb1dd4d2 until 2026-12-18,
+#: when Hydra's connector schema became the connector registry's (the composed network's connector keys
+#: changed; the trained weights did not: PAPER_WEIGHTS_40 below, and the paper suite's metrics, bit for bit).
+PAPER_FINGERPRINT_SEED_0 = "6a53d76399c154b4"
 #: SHA-256 (first 16 hex) of the weights after 40 iterations of the small paper DM of test_dm.py
 #: (θ̇_max 0.45), computed on the tree before the conjunctive code and the new babbling existed.
 PAPER_WEIGHTS_40 = {"random": "8d0758e8e5b55d83", "coverage": "c49892a38482f630"}

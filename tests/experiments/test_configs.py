@@ -13,7 +13,8 @@ from cerebellum_lab.config.validate import ConfigError
 @pytest.mark.parametrize("controller", group_options("controller"))
 def test_every_task_and_controller_composes_and_builds(make_cfg, task, controller):
     cfg = make_cfg(f"task={task}", f"controller={controller}")
-    assert cfg["task"]["name"] == task and cfg["controller"]["name"] == controller
+    # dm_paper is the paper's map for the same controller (the DM alone): its name is dm
+    assert cfg["task"]["name"] == task and cfg["controller"]["name"] == {"dm_paper": "dm"}.get(controller, controller)
     setup = build_run(cfg)
     assert setup.plan.goals
 

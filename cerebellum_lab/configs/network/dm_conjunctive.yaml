@@ -24,11 +24,13 @@ populations:
     assembly_size: 840
     assemblies: [theta_x_dot]
     v0: -65.0
+    bias: 0.0   # as the paper's DM: the layers fire under their receptive-field currents (and noise)
   output:
     neuron: {a: 0.02, b: 0.2, c: -65.0, d: 8.0}
     assembly_size: 50         # as the paper's DM (40: 10.9 / 20.8 deg, no faster on 2 cores)
     assemblies: [theta_dot_1, theta_dot_2]
     v0: -65.0
+    bias: 0.0
 
 projections:
   # Input -> output, the paper's exc/inh pair, scaled by 4 with the rule's S and bounds: a sample drives
@@ -41,6 +43,7 @@ projections:
     post: output
     connector: {type: A2A}
     weight: 2.0
+    weight_profile: constant
     delay: 1
     plasticity: dm_stdp
   input_output_inh:
@@ -48,6 +51,7 @@ projections:
     post: output
     connector: {type: A2A}
     weight: -2.0
+    weight_profile: constant
     delay: 1
     plasticity: dm_stdp
   # As the paper's DM: one bump per output assembly.
