@@ -45,7 +45,7 @@
 - {id: task_renamed_to_another, prog: cerebellum-lab, args: [task=contour, task.name=radial], key: "task.name=radial: lacks the radial task's keys"}
 - {id: camera_delay_periods_fraction, prog: cerebellum-lab, args: [robot.camera.delay_periods=1.5], key: robot.camera.delay_periods}
 - {id: camera_delay_periods_negative, prog: cerebellum-lab, args: [robot.camera.delay_periods=-1], key: robot.camera.delay_periods}
-- {id: camera_delay_both_names_differ, prog: cerebellum-lab, args: [robot.camera.delay=4, robot.camera.delay_periods=5], key: "robot.camera.delay=4: is the old name"}
+- {id: camera_delay_both_names_differ, prog: cerebellum-lab, args: [robot.camera.delay=4, robot.camera.delay_periods=5], key: "robot.camera.delay: is the old name of robot.camera.delay_periods, which is given too"}
 - {id: smith_delay_periods_negative, prog: cerebellum-lab, args: [controller=smith, controller.delay_periods=-1], key: controller.delay_periods}
 - {id: control_period_zero, prog: cerebellum-lab, args: [robot.control_period=0], key: robot.control_period}
 - {id: control_period_nan, prog: cerebellum-lab, args: [robot.control_period=nan], key: robot.control_period}
@@ -137,7 +137,7 @@
 - {id: paper_held_out_outside, prog: cerebellum-lab, args: [experiment=paper/contour, "+paper.held_out.center=[5,5]"], key: task.center}
 
 # --- resources: refused up front, not after minutes of allocation ----------------------------------
-- {id: camera_delay_huge, prog: cerebellum-lab, args: [robot.camera.delay=1000000000], key: robot.camera.delay=}
+- {id: camera_delay_huge, prog: cerebellum-lab, args: [robot.camera.delay=1000000000], key: robot.camera.delay_periods=1000000000}  # the old name on the command line is renamed first
 - {id: camera_delay_periods_huge, prog: cerebellum-lab, args: [robot.camera.delay_periods=1000000000], key: robot.camera.delay_periods=}
 - {id: radial_targets_huge, prog: cerebellum-lab, args: [task.n_targets=1000000000], key: task.n_targets}
 - {id: radial_repetitions_huge, prog: cerebellum-lab, args: [task.repetitions=1000000000], key: task.repetitions}
