@@ -128,6 +128,15 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
         xs_true.append(x_true)
         xs_cam.append(x_s)
         targets.append(x_d.copy())
+
+    def log_state(t: float, theta_dot: np.ndarray, x_true: np.ndarray, x_s: np.ndarray, x_d: np.ndarray) -> None:
+        """The arm's state at ``t`` into the log: joints, link frames, marker (true, camera) and target."""
+        recorder.joint_state(t, names, plant.theta, theta_dot)
+        recorder.transforms(t, robot.link_frames(plant.theta))
+        recorder.point("/ee/true", t, x_true)
+        recorder.point("/ee/camera", t, x_s)
+        recorder.point("/target", t, x_d)
+
     t0 = time.perf_counter()
     sup.start(0.0, 0, plan.start)
     reposition(plan.start if sup.pending_reposition is None else sup.pending_reposition)
@@ -151,22 +160,14 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
             if new_target is None:  # the last goal ended: this period is measured, so it is logged too
                 keep(t, x_true, x_s, x_d)
                 if recorder is not None:
-                    recorder.joint_state(t, names, plant.theta, plant.theta_dot)
-                    recorder.transforms(t, robot.link_frames(plant.theta))
-                    recorder.point("/ee/true", t, x_true)
-                    recorder.point("/ee/camera", t, x_s)
-                    recorder.point("/target", t, x_d)
+                    log_state(t, plant.theta_dot, x_true, x_s, x_d)
                 break
             if sup.pending_reposition is not None:
                 # The period that ends a goal is logged with the arm held where the goal left it; the arm is
                 # moved during that period and the new goal starts one period later, so logs and plots
                 # never show the repositioning as a path.
                 if recorder is not None:
-                    recorder.joint_state(t, names, plant.theta, np.zeros(n_joints))
-                    recorder.transforms(t, robot.link_frames(plant.theta))
-                    recorder.point("/ee/true", t, x_true)
-                    recorder.point("/ee/camera", t, x_s)
-                    recorder.point("/target", t, x_d)
+                    log_state(t, np.zeros(n_joints), x_true, x_s, x_d)
                     for te, text in sup.events[n_events:]:
                         recorder.event(te, text)
                     n_events = len(sup.events)
@@ -195,11 +196,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
             cmd = ctrl.step(obs)
             u = np.asarray(cmd.theta_dot, dtype=float)
             if recorder is not None:
-                recorder.joint_state(t, names, plant.theta, plant.theta_dot)
-                recorder.transforms(t, robot.link_frames(plant.theta))
-                recorder.point("/ee/true", t, x_true)
-                recorder.point("/ee/camera", t, x_s)
-                recorder.point("/target", t, x_d)
+                log_state(t, plant.theta_dot, x_true, x_s, x_d)
                 recorder.vector("/velocity/reference", t, xdot_ref)
                 recorder.vector("/velocity/command", t, u)
                 recorder.vector("/velocity/camera", t, xdot_s)

@@ -9,7 +9,6 @@ the way (:mod:`cerebellum_lab.jobs.dm_curve`).
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
@@ -49,7 +48,13 @@ def main(argv: list[str] | None = None) -> None:
     from cerebellum_lab.control.dm_controller import dm_coding
     from cerebellum_lab.control.dm_training import CheckpointError, read_checkpoint
     from cerebellum_lab.errors import ConfigError
-    from cerebellum_lab.guards.arguments import OneLineArgumentParser, positive_float, positive_int
+    from cerebellum_lab.guards.arguments import (
+        OneLineArgumentParser,
+        non_negative_float,
+        non_negative_int,
+        positive_float,
+        positive_int,
+    )
     from cerebellum_lab.guards.one_line import bad_input_exits
     from cerebellum_lab.guards.resources import GB, Footprint, Limits, machine_memory_bytes
     from cerebellum_lab.guards.run_folder import check_folder_usable
@@ -68,7 +73,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--directions", type=positive_int, default=DIRECTIONS,
                         help=f"directions per grid point (default {DIRECTIONS})")
     parser.add_argument("--speed", type=positive_float, default=SPEED, help=f"requested speed in m/s (default {SPEED})")
-    parser.add_argument("--margin-deg", type=_non_negative_float, default=MARGIN_DEG,
+    parser.add_argument("--margin-deg", type=non_negative_float, default=MARGIN_DEG,
                         help="keep the grid this far inside the joint limits (default 0: the whole range)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (default: the checkpoint's)")
     parser.add_argument("--memory-gb", type=positive_float, default=None,
@@ -80,9 +85,9 @@ def main(argv: list[str] | None = None) -> None:
                        help=f"controller configs to babble (default: {' '.join(dm_curve.FORMS)})")
     curve.add_argument("--babbling", nargs="+", default=list(dm_curve.SCHEDULES), choices=dm_curve.SCHEDULES,
                        metavar="SCHEDULE", help=f"babbling schedules (default: {' '.join(dm_curve.SCHEDULES)})")
-    curve.add_argument("--seeds", nargs="+", type=_non_negative_int, default=list(dm_curve.SEEDS),
+    curve.add_argument("--seeds", nargs="+", type=non_negative_int, default=list(dm_curve.SEEDS),
                        help="seeds (default: 0 1 2 3 4)")
-    curve.add_argument("--at", nargs="+", type=_non_negative_int, default=list(dm_curve.AT), metavar="ITERATIONS",
+    curve.add_argument("--at", nargs="+", type=non_negative_int, default=list(dm_curve.AT), metavar="ITERATIONS",
                        help=f"iterations at which to grade; babbling runs to the largest (default: "
                             f"{' '.join(map(str, dm_curve.AT))})")
     curve.add_argument("--set", nargs="+", default=[], metavar="KEY=VALUE",
@@ -160,23 +165,3 @@ def main(argv: list[str] | None = None) -> None:
           f"{summary['direction_error_median_deg']:.1f}°, 90th percentile {summary['direction_error_p90_deg']:.1f}°; "
           f"magnitude ratio median {summary['magnitude_ratio_median']:.2f}; silent {summary['silent_fraction']:.0%}")
     print(f"wrote {out / 'grade.json'} and {out / 'dm_grade.png'}")
-
-
-def _non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"{value} is not allowed; it must be an integer ≥ 0")
-    return value
-
-
-def _non_negative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0 <= value < float("inf"):
-        raise argparse.ArgumentTypeError(f"{text} is not allowed; it must be a finite number ≥ 0")
-    return value
