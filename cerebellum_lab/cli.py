@@ -30,6 +30,7 @@ from cerebellum_lab.closed_loop.task_registry import load_task_plugins
 from cerebellum_lab.config.help import group_options, register_helps
 from cerebellum_lab.config.renamed_keys import renamed_overrides
 from cerebellum_lab.config.schema import register_schemas
+from cerebellum_lab.config.sweep_cores import share_cores_in_sweeps
 from cerebellum_lab.console import report
 from cerebellum_lab.control import load_plugins
 from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE
@@ -76,6 +77,7 @@ def check_group_overrides(argv: list[str]) -> str | None:
 @hydra.main(config_path=CONFIG_SEARCH_PATH, config_name="config", version_base="1.3")
 def _app(cfg: DictConfig) -> Any:
     run_dir = Path(HydraConfig.get().runtime.output_dir)
+    share_cores_in_sweeps(cfg)
     with bad_input_exits(PROG, run_folder=run_dir), stop_at_safe_points():
         summary = run_experiment(cfg, run_dir)
     if summary.get("job") == "paper":

@@ -22,7 +22,8 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from cerebellum_lab.config.schema import register_schemas
-from cerebellum_lab.config.validate import validate_seed
+from cerebellum_lab.config.sweep_cores import share_cores_in_sweeps
+from cerebellum_lab.config.validate import thread_policy, validate_seed
 from cerebellum_lab.console import report
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError, stop_at_safe_points
@@ -30,6 +31,7 @@ from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_error
 from cerebellum_lab.guards.preflight import preflight, run_in_claimed_folder
 from cerebellum_lab.guards.resources import Footprint, limits_from_config
 from cerebellum_lab.jobs.job_checks import add_networks
+from cerebellum_lab.mappings import plain as plain_config
 from cerebellum_lab.network.coding import GaussianEncoder, firing_rates_hz, regular_spike_mask
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.engine import Simulation
@@ -54,6 +56,7 @@ def _in_range(value: Any, key: str, low: float, high: float, unit: str) -> None:
 def check_network_job(plain: dict[str, Any]) -> None:
     """Everything ``run_network`` needs of its config, checked before any work (the preflight calls it)."""
     validate_seed(plain.get("seed"))
+    thread_policy(plain.get("engine"))
     for switch in ("learn", "progress"):
         if not isinstance(plain.get(switch), bool):
             raise ConfigError(switch, plain.get(switch), "must be true or false")
@@ -104,7 +107,8 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
     started = time.perf_counter()
     network = compile_network(spec, int(config.seed))
     compile_s = time.perf_counter() - started
-    simulation = Simulation.from_network(network)
+    threads = thread_policy(plain_config(config).get("engine")).for_network(network.n_neurons)
+    simulation = Simulation.from_network(network, threads=threads)
     n_steps, n = int(config.steps_per_iteration), network.n_neurons
     rng = named_rng(int(config.seed), "stimulus")
     encoders = {
@@ -116,7 +120,7 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
     istim = np.empty((n_steps, n), np.float32)
     fstim = np.zeros((n_steps, n), np.bool_)
     started = time.perf_counter()
-    done = 0
+    done, first_s = 0, 0.0
     for _ in tqdm(range(int(config.iterations)), desc=f"{spec.name}", unit="it", disable=not config.progress,
                   file=sys.stderr):
         if STOP:  # SIGINT / SIGTERM: keep the iterations done so far
@@ -143,6 +147,8 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
         steps.append(spikes.steps)
         neurons.append(spikes.neurons)
         done += 1
+        if done == 1:  # the first iteration compiles the kernels (seconds): the rest is the network's speed
+            first_s = time.perf_counter() - started
     run_s = time.perf_counter() - started
     total_steps = n_steps * max(done, 1)
     rates = firing_rates_hz(counts, total_steps)
@@ -155,6 +161,10 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
         "simulated_s": total_steps * 1e-3,
         "compile_s": compile_s,
         "wall_s": run_s,
+        # after the first iteration, which compiles the kernels: the network's own speed
+        "wall_s_after_first_iteration": run_s - first_s,
+        "wall_s_per_simulated_s": (run_s - first_s) / (n_steps * (done - 1) * 1e-3) if done > 1 else None,
+        "engine_threads": threads,
         "rates_hz": {name: float(rates[s.as_slice()].mean()) for name, s in network.populations.items()},
         "assembly_rates_hz": {
             name: {a: float(rates[s.as_slice()].mean()) for a, s in assemblies.items()}
@@ -184,7 +194,9 @@ def format_rates(summary: dict[str, Any]) -> str:
     lines.append(
         f"{summary['network']['neurons']} neurons, {summary['network']['synapses']} synapses "
         f"({summary['network']['plastic_synapses']} plastic), {summary['simulated_s']:.2f} s simulated "
-        f"in {summary['wall_s']:.2f} s"
+        f"in {summary['wall_s']:.2f} s on {summary['engine_threads']} thread(s)"
+        + (f"; {summary['wall_s_per_simulated_s']:.3f} s per simulated s after the first iteration's compilation"
+           if summary["wall_s_per_simulated_s"] is not None else "")
     )
     return "\n".join(lines)
 
@@ -196,6 +208,7 @@ register_schemas()
 @hydra.main(config_path=CONFIG_SEARCH_PATH, config_name="network_run", version_base="1.3")
 def _hydra_main(config: DictConfig) -> None:
     output_dir = Path(HydraConfig.get().runtime.output_dir)
+    share_cores_in_sweeps(config)
     with bad_input_exits(PROG, run_folder=output_dir), stop_at_safe_points():
         summary = run_network(config, output_dir)
         report(format_rates(summary), f"run folder: {output_dir}")

@@ -14,7 +14,7 @@ import numpy as np
 
 from cerebellum_lab.closed_loop import tasks
 from cerebellum_lab.closed_loop.task_registry import get_task, validate_task_values
-from cerebellum_lab.config.validate import check_camera_view, validate_controller, validate_robot
+from cerebellum_lab.config.validate import check_camera_view, thread_policy, validate_controller, validate_robot
 from cerebellum_lab.control import Controller, ControllerContext, TargetGenerator, build_controller, stable_rng
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot import PinholeCamera, VelocityJointPlant
@@ -87,7 +87,7 @@ def build_run(cfg: Mapping[str, Any], controller: Controller | None = None) -> R
                             encoder_delay=int(r["encoder"]["delay_periods"]),
                             target_generator=tg, seed=seed, robot=robot, speed_limit=float(r["speed_limit"]),
                             lag_time_constant=float(r["lag_time_constant"]), robot_config=r,
-                            lesion=cfg.get("lesion"))
+                            lesion=cfg.get("lesion"), threads=thread_policy(cfg.get("engine")))
     try:
         theta0 = robot.ik_or_raise(plan.start, "the task's start")
     except ValueError as error:

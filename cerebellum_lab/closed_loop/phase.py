@@ -43,6 +43,7 @@ def run_phase(plain: dict[str, Any], out: Path, controller: Controller | None = 
         if recorder is not None:
             recorder.close()
     summary = build_summary(plain, result, setup.plan, str(out))
+    summary["engine_threads"] = setup.controller.engine_threads()
     summary["inputs"] = rd.keep_inputs(out, setup.controller.inputs())
     summary["outputs"] = rd.write_outputs(out, setup.controller.outputs())
     if result.extra.get("interrupted"):  # SIGINT / SIGTERM: keep what the run did, marked as such

@@ -17,6 +17,7 @@ import numpy as np
 from cerebellum_lab.config.renamed_keys import given_as
 from cerebellum_lab.control import available_controllers
 from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.network.thread_policy import AUTO, ThreadPolicy
 from cerebellum_lab.robot.models import ROBOT_MODELS, robot_model
 from cerebellum_lab.robot.planar_arm import PlanarArm
 from cerebellum_lab.robot.ur3 import LOCKED_JOINTS
@@ -33,6 +34,34 @@ def check_positive(cfg: Mapping[str, Any], prefix: str, *keys: str) -> None:
         check_finite(cfg, prefix, k)
         if not cfg[k] > 0:
             raise ConfigError(f"{prefix}.{k}", cfg[k], "must be > 0")
+
+
+def _whole(value: Any) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+
+
+def thread_policy(engine: Mapping[str, Any] | None) -> ThreadPolicy:
+    """``engine.*`` (configs/config.yaml) as the policy every network's engine follows; ConfigError naming
+    the key for a bad value. A config without ``engine`` (built by hand, not composed) runs on 1 thread.
+    ``cores: null`` is every core; the apps set 1 for a job that shares the machine before this is read."""
+    if engine is None:
+        return ThreadPolicy()
+    from cerebellum_lab.network.engine import available_threads
+
+    most = available_threads()
+    if not isinstance(engine, Mapping) or set(engine) != {"threads", "cores", "auto_min_neurons"}:
+        raise ConfigError("engine", engine, "must be {threads: auto|N, cores: null|N, auto_min_neurons: N} "
+                          "(configs/config.yaml)")
+    threads, cores, minimum = engine["threads"], engine["cores"], engine["auto_min_neurons"]
+    if threads != AUTO and not (_whole(threads) and 1 <= threads <= most):
+        raise ConfigError("engine.threads", threads, f"choose auto or a number of threads from 1 to {most} "
+                          "(NUMBA_NUM_THREADS; the same spikes on every count)")
+    if cores is not None and not (_whole(cores) and 1 <= cores <= most):
+        raise ConfigError("engine.cores", cores, f"choose null (every core) or a number from 1 to {most}")
+    if not (_whole(minimum) and minimum >= 1):
+        raise ConfigError("engine.auto_min_neurons", minimum, "must be an integer ≥ 1 (neurons)")
+    return ThreadPolicy(threads=None if threads == AUTO else int(threads),
+                        cores=most if cores is None else int(cores), auto_min_neurons=int(minimum))
 
 
 def validate_seed(seed: Any) -> int:

@@ -13,6 +13,15 @@ iterations: 50            # control iterations (80 ms each by default): 4 s of n
 steps_per_iteration: 80   # the paper's iteration: "introducing the inputs for 80 ms"
 learn: true               # STDP on (weights applied after each iteration with reward 1)
 progress: true            # a progress bar on stderr
+engine:                     # the spiking engine: the same spikes and weights on any thread count (bit for bit)
+  # auto: `cores` threads for a network of at least auto_min_neurons neurons, 1 below (measured on 2 cores,
+  # benchmarks/scale.py: 2 threads slow the paper's 1200-neuron cerebellum 2.4x, and win from ~20 000
+  # neurons); or a number of threads (1 ... NUMBA_NUM_THREADS) for every network.
+  threads: auto
+  # The cores auto may use. null: every core for one run, 1 in a sweep job (-m) and in the paper suite's
+  # parallel experiments: a thread sharing its core with another job makes each step wait (measured 30x).
+  cores: null
+  auto_min_neurons: 20000
 limits:                   # a config that needs more is refused up front, naming the key that makes it big
   memory_gb: null         # null: this machine's physical memory
   max_hours: 168          # estimated run time above which a run is refused: a week

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from cerebellum_lab.control.target_generator import TargetGenerator
+from cerebellum_lab.network.thread_policy import ThreadPolicy
 from cerebellum_lab.rng import named_rng as stable_rng
 
 if TYPE_CHECKING:
@@ -101,7 +102,8 @@ class ControllerContext:
     the nominal delays in periods; ``speed_limit`` (rad/s) and ``lag_time_constant`` (s) describe the
     joint drives, for baselines that model the plant. ``robot_config`` is the run's ``robot.*`` node:
     a learning controller that babbles builds its own plant and camera from it (interacting with the
-    arm, not reading a model).
+    arm, not reading a model). ``threads`` (``engine.*``) says how many threads each spiking network
+    runs on.
     """
 
     dt: float
@@ -114,6 +116,7 @@ class ControllerContext:
     lag_time_constant: float = 0.0
     robot_config: Mapping[str, Any] | None = None
     lesion: Mapping[str, Any] | None = None  # the run's ``lesion.*`` (kind, fraction); for the cerebellum
+    threads: ThreadPolicy = ThreadPolicy()  # ``engine.*``: the thread count of each network's engine
 
     def rng(self, name: str) -> np.random.Generator:
         return stable_rng(self.seed, name)
@@ -154,6 +157,11 @@ class Controller(ABC):
     def outputs(self) -> dict[str, dict[str, np.ndarray]]:
         """Arrays the run folder keeps after the run, by file name (``.npz``): what a learning controller
         ends with (the cerebellum's final weights), for analysis and export.  Called once, after the loop."""
+        return {}
+
+    def engine_threads(self) -> dict[str, int]:
+        """The threads each of the controller's spiking networks runs on, by network (``dm``, ``cb``), for
+        ``summary.json``; none for a controller without networks."""
         return {}
 
     def close(self) -> None:  # noqa: B027 - optional hook

@@ -144,6 +144,9 @@ class CerebellarSmithController(Controller):
         return {CB_WEIGHTS_IN_RUN: {"format": np.array(CB_WEIGHTS_FORMAT),
                                     "weights": self.cb.simulation.weights.astype(np.float32)}}
 
+    def engine_threads(self) -> dict[str, int]:
+        return {"dm": self.dm.simulation.threads, "cb": self.cb.simulation.threads}
+
     def spike_rasters(self) -> dict[str, SpikeRaster]:
         """The DCN spikes of this period's prediction: steps from the window's first step, neurons
         numbered from the first DCN neuron, and the window's first (absolute) network step."""
@@ -303,7 +306,8 @@ def build_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext) -> Cerebell
     coding = cb_coding(cfg["coding"], ctx.robot.lower, ctx.robot.upper, ctx.dt)
     lesion = NO_LESION if ctx.lesion is None else Lesion(str(ctx.lesion["kind"]), float(ctx.lesion["fraction"]))
     try:
-        return CerebellarForwardModel(network, coding, ctx.seed, lesion)
+        threads = ctx.threads.for_network(network.n_neurons)
+        return CerebellarForwardModel(network, coding, ctx.seed, lesion, threads=threads)
     except ValueError as e:  # the MF assemblies do not match the inputs named
         raise ConfigError("controller.cb.coding.inputs", list(coding.inputs), str(e)) from None
 

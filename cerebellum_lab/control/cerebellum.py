@@ -108,7 +108,8 @@ NO_LESION = Lesion("none", 0.0)
 class CerebellarForwardModel:
     """A compiled cerebellum network with its encoders; ``predict`` and ``teach`` run one iteration each."""
 
-    def __init__(self, network: CompiledNetwork, coding: CBCoding, seed: int, lesion: Lesion = NO_LESION):
+    def __init__(self, network: CompiledNetwork, coding: CBCoding, seed: int, lesion: Lesion = NO_LESION,
+                 threads: int = 1):
         self.network = network
         self.coding = coding
         self.lesion = lesion
@@ -139,7 +140,7 @@ class CerebellarForwardModel:
         self._io = [a for a in network.assemblies["IO"].values()]
         self._pc = [a.as_slice() for a in network.assemblies["PC"].values()]
         self._dcn = [a.as_slice() for a in network.assemblies["DCN"].values()]
-        self.simulation = Simulation.from_network(network)
+        self.simulation = Simulation.from_network(network, threads=threads)
         self._rng = named_rng(seed, "cb/io_phase")
         self._noise = named_rng(seed, "cb/dcn_noise")
         self._dcn_all = network.populations["DCN"].as_slice()

@@ -145,7 +145,7 @@ class DifferentialMap:
 
     INPUT, OUTPUT = "input", "output"
 
-    def __init__(self, network: CompiledNetwork, coding: DMCoding, seed: int):
+    def __init__(self, network: CompiledNetwork, coding: DMCoding, seed: int, threads: int = 1):
         self.network = network
         self.coding = coding
         self.conjunctive = coding.input_code is not None
@@ -168,7 +168,7 @@ class DifferentialMap:
             GaussianEncoder(-coding.theta_dot_max, coding.theta_dot_max, self._size(self.OUTPUT),
                             coding.output_amplitude, coding.width) for _ in range(n_dims)
         ]
-        self.simulation = Simulation.from_network(network)
+        self.simulation = Simulation.from_network(network, threads=threads)
         self.noise_rng = named_rng(seed, "dm/background_noise")
         self._istim = np.empty((coding.steps_per_iteration, network.n_neurons), np.float32)
         self._input_slices = [a.as_slice() for a in network.assemblies[self.INPUT].values()]

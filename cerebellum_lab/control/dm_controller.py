@@ -36,6 +36,7 @@ from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.mappings import plain
 from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
 from cerebellum_lab.network.spec import network_spec_from_config
+from cerebellum_lab.network.thread_policy import ThreadPolicy
 
 log = logging.getLogger(__name__)
 
@@ -60,9 +61,10 @@ class PreparedDM:
         """The checkpoint a run folder keeps (:meth:`Controller.inputs`)."""
         return {DM_IN_RUN: self.path}
 
-    def fresh(self, seed: int) -> DifferentialMap:
-        """A DM at its initial neuron state carrying the trained weights."""
-        dm = DifferentialMap(self.network, self.coding, seed)
+    def fresh(self, seed: int, threads: ThreadPolicy | None = None) -> DifferentialMap:
+        """A DM at its initial neuron state carrying the trained weights (on ``threads``' count for its size)."""
+        count = 1 if threads is None else threads.for_network(self.network.n_neurons)
+        dm = DifferentialMap(self.network, self.coding, seed, threads=count)
         dm.simulation.set_weights(self.weights)
         return dm
 
@@ -266,8 +268,9 @@ def prepare_dm(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = 
         arrays = load_checkpoint(cache, meta, require_same_fingerprint=True)
         log.info(f"DM: weights from cache {cache}")
         return PreparedDM(network, coding, arrays["weights"], "cache", cache, meta)
-    trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed), build_babbling_arm(ctx), settings,
-                              ctx.seed, meta)
+    threads = ctx.threads.for_network(network.n_neurons)
+    trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed, threads=threads), build_babbling_arm(ctx),
+                              settings, ctx.seed, meta)
     partial = cache.with_name(cache.stem + ".partial.npz")
     if partial.is_file():
         trainer.resume(partial)
@@ -302,6 +305,9 @@ class DMController(Controller):
     def inputs(self) -> dict[str, Path]:
         return self.prepared.inputs()
 
+    def engine_threads(self) -> dict[str, int]:
+        return {"dm": self.dm.simulation.threads}
+
     def step(self, obs: Observation) -> Command:
         theta_dot, spikes = self.command(obs.xdot_ref, obs.theta)
         return Command(theta_dot, {"dm_theta_dot": theta_dot.tolist(), "dm_output_spikes": float(spikes)})
@@ -315,7 +321,7 @@ def make_dm(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
         key, _, problem = text.partition(": ")
         raise ConfigError(key if key.startswith("controller") else "controller.checkpoint",
                           problem if key.startswith("controller") else text) from None
-    return DMController(prepared.fresh(ctx.seed), prepared)
+    return DMController(prepared.fresh(ctx.seed, ctx.threads), prepared)
 
 
 register_controller("dm", make_dm)

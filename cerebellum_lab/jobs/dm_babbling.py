@@ -21,7 +21,7 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
-from cerebellum_lab.config.validate import validate_robot
+from cerebellum_lab.config.validate import thread_policy, validate_robot
 from cerebellum_lab.control import ControllerContext, TargetGenerator
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.control.dm_controller import build_babbling_arm, cache_path, dm_setup
@@ -43,7 +43,8 @@ def babbling_context(plain: dict[str, Any]) -> ControllerContext:
     return ControllerContext(dt=float(r["control_period"]), camera_delay=int(r["camera"]["delay_periods"]),
                              encoder_delay=int(r["encoder"]["delay_periods"]), target_generator=TargetGenerator(1.0),
                              seed=int(plain["seed"]), robot=robot, speed_limit=float(r["speed_limit"]),
-                             lag_time_constant=float(r["lag_time_constant"]), robot_config=r)
+                             lag_time_constant=float(r["lag_time_constant"]), robot_config=r,
+                             threads=thread_policy(plain.get("engine")))
 
 
 def _whole(value: Any, key: str, minimum: int) -> int:

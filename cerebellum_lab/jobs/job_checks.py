@@ -21,6 +21,7 @@ from cerebellum_lab.config.renamed_keys import check_renamed_keys, given_as
 from cerebellum_lab.config.validate import (
     check_camera_view,
     check_numbers_finite,
+    thread_policy,
     validate_controller,
     validate_robot,
     validate_seed,
@@ -214,6 +215,7 @@ def check_job(plain: Mapping[str, Any]) -> None:
     validate_seed(plain.get("seed"))
     check_switches(plain)
     check_recording(plain)
+    thread_policy(plain.get("engine"))
     check_sections(plain)
     check_lesion(plain)
     limits = limits_from_config(plain.get("limits"))

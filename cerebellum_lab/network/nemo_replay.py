@@ -153,14 +153,15 @@ def load_case(arrays: Mapping[str, np.ndarray]):
     return neurons, synapses, stdp, istim, fstim, apply_step, apply_reward
 
 
-def replay_case(arrays: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Run a case (any mapping of its arrays) and return NeMo's four outputs as the engine gives them.
+def replay_case(arrays: Mapping[str, np.ndarray], threads: int = 1) -> dict[str, np.ndarray]:
+    """Run a case (any mapping of its arrays) on ``threads`` threads and return NeMo's four outputs as
+    the engine gives them (the same on every thread count).
 
     ``applyStdp(reward)`` runs right after each listed 0-based step, in step order (entries for the
     same step in the order given). Raises CaseError for a malformed case.
     """
     neurons, synapses, stdp, istim, fstim, apply_step, apply_reward = load_case(arrays)
-    sim = Simulation(neurons, synapses, stdp if stdp.enabled else None)
+    sim = Simulation(neurons, synapses, stdp if stdp.enabled else None, threads=threads)
     t_total = istim.shape[0]
     spikes = []
     done = 0
@@ -187,8 +188,9 @@ def _write_atomic(path: Path, result: Mapping[str, np.ndarray]) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point; returns the exit code (0 ok, 2 bad input)."""
-    from cerebellum_lab.guards.arguments import OneLineArgumentParser
+    from cerebellum_lab.guards.arguments import OneLineArgumentParser, positive_int
     from cerebellum_lab.guards.resources import machine_memory_bytes
+    from cerebellum_lab.network.engine import available_threads
 
     parser = OneLineArgumentParser(
         prog="cerebellum-lab-replay",
@@ -196,8 +198,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("case", type=Path, help="the case .npz (format: shared/reference/nemo/README.md)")
     parser.add_argument("--out", type=Path, required=True, help="where to write the result .npz")
+    parser.add_argument("--threads", type=positive_int, default=1,
+                        help=f"engine threads, 1 … {available_threads()} (the same result on every count)")
     args = parser.parse_args(argv)
     prog = parser.prog
+    if args.threads > available_threads():
+        parser.error(f"argument --threads: {args.threads} is not allowed; at most {available_threads()} "
+                     "(NUMBA_NUM_THREADS)")
 
     def fail(message: str) -> int:
         print(f"{prog}: error: {message}", file=sys.stderr)
@@ -220,7 +227,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail(str(exc))
     arrays = {key: loaded[key] for key in INPUT_KEYS if key in loaded}  # the expected outputs are never used
     try:
-        result = replay_case(arrays)
+        result = replay_case(arrays, threads=args.threads)
     except (CaseError, ValueError) as exc:  # ValueError: the engine refuses the case's values (a reward, …)
         return fail(str(exc).splitlines()[0])
     except NonFiniteStateError as exc:

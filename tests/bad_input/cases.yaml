@@ -101,6 +101,18 @@
 - {id: figures_not_bool, prog: cerebellum-lab, args: [figures=maybe], key: figures}
 - {id: recording_spikes_unknown, prog: cerebellum-lab, args: [recording.spikes=binary], key: recording.spikes}
 - {id: paper_recording_spikes_unknown, prog: cerebellum-lab-paper, args: [recording.spikes=JSON], key: recording.spikes}
+# --- engine threads: a count the machine cannot give, or a word for one
+- {id: engine_threads_zero, prog: cerebellum-lab, args: [engine.threads=0], key: engine.threads}
+- {id: engine_threads_word, prog: cerebellum-lab, args: [engine.threads=all], key: engine.threads}
+- {id: engine_threads_too_many, prog: cerebellum-lab, args: [engine.threads=4096], key: engine.threads}
+- {id: engine_threads_fraction, prog: cerebellum-lab, args: [engine.threads=1.5], key: engine.threads}
+- {id: engine_cores_zero, prog: cerebellum-lab, args: [engine.cores=0], key: engine.cores}
+- {id: engine_auto_min_neurons_zero, prog: cerebellum-lab, args: [engine.auto_min_neurons=0], key: engine.auto_min_neurons}
+- {id: engine_unknown_key, prog: cerebellum-lab, args: [+engine.thread=2], key: engine}
+- {id: network_engine_threads_zero, prog: cerebellum-lab-network, args: [engine.threads=0], key: engine.threads}
+- {id: paper_engine_threads_too_many, prog: cerebellum-lab-paper, args: [engine.threads=4096], key: engine.threads}
+- {id: replay_threads_too_many, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}", "--out", "result.npz", "--threads", "4096"], key: "--threads"}
+
 - {id: limits_memory_negative, prog: cerebellum-lab, args: [limits.memory_gb=-1], key: limits.memory_gb}
 - {id: limits_hours_zero, prog: cerebellum-lab, args: [limits.max_hours=0], key: limits.max_hours}
 - {id: limits_memory_text, prog: cerebellum-lab, args: [limits.memory_gb=abc], key: limits.memory_gb}

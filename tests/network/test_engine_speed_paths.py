@@ -154,8 +154,9 @@ def test_small_network_mixed_delays_signs_and_windows() -> None:
     assert sum(len(x) for x in spikes) > 100
     _single_calls_equal_one_run(make, stimuli, rewards, spikes, state)
     for name, kernel in KERNELS.items():
-        # the closed-window kernel runs only for closed windows (tests/network/test_stdp_window.py)
-        if name == "close_window":
+        # the closed-window kernel runs only for closed windows (tests/network/test_stdp_window.py), the
+        # threaded ones only on more than one thread (tests/network/test_threads.py)
+        if name in ("close_window", "threaded_run", "threaded_apply_stdp"):
             assert len(kernel.signatures) <= 1, name
         else:
             assert len(kernel.signatures) == 1, name

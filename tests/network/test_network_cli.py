@@ -54,3 +54,30 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path) -> None:
         assert p.returncode == 2, (override, p.stderr)
         assert len(lines) == 1 and needle in lines[0] and "Traceback" not in p.stderr, (override, p.stderr)
     assert not list(tmp_path.glob("runs/**/summary.json"))
+
+
+def test_threads_are_chosen_recorded_and_shared_in_sweeps(tmp_path) -> None:
+    """A run records its thread count; ``engine.threads=2`` gives the spikes of 1 thread; a sweep job
+    gets ``engine.cores: 1`` (its jobs share the machine) in the config it writes."""
+    import numpy as np
+    from omegaconf import OmegaConf
+
+    spikes = {}
+    for threads in ("1", str(min(2, os.cpu_count() or 1))):
+        folder = tmp_path / f"t{threads}"
+        folder.mkdir()
+        p = run(["iterations=3", "progress=false", f"engine.threads={threads}"], folder)
+        assert p.returncode == 0, p.stderr
+        (run_dir,) = folder.glob("runs/network/cerebellum/*")
+        summary = json.loads((run_dir / "summary.json").read_text())
+        assert summary["engine_threads"] == int(threads)
+        assert f"on {threads} thread(s)" in p.stdout
+        assert summary["wall_s_per_simulated_s"] > 0 and summary["wall_s_after_first_iteration"] < summary["wall_s"]
+        spikes[threads] = np.load(run_dir / "spikes.npz")["neurons"]
+    assert all(np.array_equal(spikes["1"], s) for s in spikes.values()) and spikes["1"].size > 0
+    p = run(["-m", "seed=0", "iterations=2", "progress=false"], tmp_path / "t1")
+    assert p.returncode == 0, p.stderr
+    (config,) = (tmp_path / "t1").glob("runs/multirun/network/*/0/config.yaml")
+    assert OmegaConf.load(config).engine.cores == 1
+    (summary,) = (tmp_path / "t1").glob("runs/multirun/network/*/0/summary.json")
+    assert json.loads(summary.read_text())["engine_threads"] == 1  # auto, 1 core: one thread

@@ -1,0 +1,256 @@
+"""The run and apply kernels over several threads, bit for bit the serial ones of :mod:`.kernels`.
+
+Why the results cannot depend on the thread count or the schedule:
+
+* every neuron's update (input current, the four Izhikevich sub-steps, forced firing, reset, history)
+  reads and writes only that neuron's state, with the same operations in the same order as the serial
+  kernel; the neurons are split into fixed blocks (``prange`` over blocks, a plain loop inside, so
+  the inner loop vectorises as the serial one does);
+* spike delivery adds integer (Q11.20) weights into int64 sums: integer addition is associative, so
+  any order gives the same sums. It stays serial (a sparse network delivers few spikes per step, and
+  the scan over sources is cheap next to the neuron update);
+* STDP writes one value per (source, delay) pair, then adds it into the accumulator of each synapse
+  of a target that fired: every synapse's accumulator is written by exactly one work item, in the same
+  order of steps as the serial kernel;
+* the spikes of a step are reported in ascending neuron order: each block counts its spikes, a serial
+  prefix sum gives each block its offset, and the blocks write their spikes there;
+* ``apply_stdp`` changes each plastic weight from its own accumulator only.
+
+``tests/network/test_threads.py`` checks spikes, weights and accumulators against the serial kernel
+on 1, 2 and 3 threads, on the NeMo cases and on the cerebellum.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
+
+from cerebellum_lab.network.kernels import (
+    _F32_QUARTER,
+    _F32_THIRTY,
+    _F32_ZERO,
+    _FIX_INV,
+    _INT32_MAX,
+    _INT32_MIN,
+    _LUT_STRIDE,
+    _U64_ONE,
+    _U64_ZERO,
+    _bits_since,
+)
+
+__all__ = ["block_bounds", "stdp_work_capacity", "threaded_apply_kernel", "threaded_run_kernel"]
+
+#: Plastic synapses of one fired target are split into work items of at most this many synapses.
+_STDP_CHUNK = 4096
+
+
+def block_bounds(n: int, n_blocks: int) -> np.ndarray:
+    """int64 [n_blocks + 1] bounds of ``n_blocks`` contiguous neuron blocks of near-equal size."""
+    n_blocks = max(1, min(int(n_blocks), max(1, n)))
+    return np.linspace(0, n, n_blocks + 1).round().astype(np.int64)
+
+
+def stdp_work_capacity(target_ptr: np.ndarray, plastic_ptr: np.ndarray) -> int:
+    """The most STDP work items a step can have: every plastic target's synapses, in chunks."""
+    sizes = np.diff(np.asarray(plastic_ptr, np.int64))
+    return int(np.sum((sizes + _STDP_CHUNK - 1) // _STDP_CHUNK)) + 1
+
+
+@numba.njit(nogil=True)
+def _update_block(a, b, c, d, bias, v, u, hist, current, fired, exc, inh, xs, fs):
+    """Steps 2a–2c of the serial kernel for one block of neurons (every argument that block's slice;
+    ``exc``, ``inh`` its halves of the input sums); returns how many fired.
+
+    A function of its own over slices, so its loops run from 0: Numba then knows the index is never
+    negative and drops the wraparound check that would keep the loops from vectorising (measured: the
+    same loops over ``range(lo, hi)`` of the whole arrays ran 2.5× slower)."""
+    m = v.shape[0]
+    for i in range(m):
+        e = np.int32(min(max(exc[i], _INT32_MIN), _INT32_MAX))
+        h = np.int32(min(max(inh[i], _INT32_MIN), _INT32_MAX))
+        exc[i] = 0
+        inh[i] = 0
+        x = xs[i]
+        current[i] = (np.float32(e) * _FIX_INV + np.float32(h) * _FIX_INV) + (x if x == x else bias[i])
+        fired[i] = False
+    for _ in range(4):
+        for i in range(m):
+            vi = v[i]
+            ui = u[i]
+            fi = fired[i]
+            vd = np.float64(vi)
+            vn = np.float32(vd + 0.25 * ((0.04 * vd + 5.0) * vd + 140.0 - np.float64(ui) + np.float64(current[i])))
+            un = ui + _F32_QUARTER * (a[i] * (b[i] * vn - ui))
+            v[i] = vi if fi else vn
+            u[i] = ui if fi else un
+            fired[i] = fi | (vn >= _F32_THIRTY)
+    count = 0
+    for i in range(m):
+        fi = fired[i] | fs[i]
+        fired[i] = fi
+        hist[i] = (hist[i] << _U64_ONE) | (_U64_ONE if fi else _U64_ZERO)
+        vi = c[i] if fi else v[i]
+        ui = (u[i] + d[i]) if fi else u[i]
+        v[i] = vi
+        u[i] = ui
+        count += 1 if fi else 0
+    return count
+
+
+@numba.njit(nogil=True)
+def _pair_values(hist, pair_source, pair_shift, pair_window, pair_dw, lut, in_window, pot_bits, dep_bits,
+                 pre_post_bits, post_pre_bits):
+    """The STDP value of each (source, delay) pair of a slice, as ``kernels._evaluate_post_spikes``
+    computes it (``lut``: the rule's table; slices, so the loop runs from 0)."""
+    for p in range(pair_source.shape[0]):
+        arrivals = (hist[pair_source[p]] >> pair_shift[p]) & pair_window[p] & in_window
+        pot = arrivals & pot_bits
+        dep = arrivals & dep_bits
+        pot_pre = pot & pre_post_bits
+        dep_pre = dep & pre_post_bits
+        i_pot = np.int64(leading_zeros(pot_pre & (_U64_ZERO - pot_pre))) * _LUT_STRIDE + np.int64(
+            leading_zeros(pot & post_pre_bits))
+        i_dep = np.int64(leading_zeros(dep_pre & (_U64_ZERO - dep_pre))) * _LUT_STRIDE + np.int64(
+            leading_zeros(dep & post_pre_bits))
+        pair_dw[p] = lut[i_pot] + lut[i_dep]
+
+
+@numba.njit(nogil=True)
+def _accumulate(stdp_acc, plastic_pair, pair_dw):
+    """Add each synapse's pair value into its accumulator (slices of one work item)."""
+    for s in range(stdp_acc.shape[0]):
+        stdp_acc[s] += pair_dw[plastic_pair[s]]
+
+
+@numba.njit(nogil=True, parallel=True)
+def threaded_run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step,
+                        spk_neuron, n_spk, step_base, stdp_t_start, blocks, block_count, item_lo, item_hi):
+    """``kernels._run_kernel`` over threads: the same arguments, plus the neuron ``blocks`` (int64
+    [B + 1]), a per-block spike count scratch ``block_count`` (int64 [B]) and the STDP work-item
+    scratch ``item_lo``, ``item_hi`` (int64, :func:`stdp_work_capacity`). Same return value."""
+    a, b, c, d, bias, v, u, hist, current, fired = neurons
+    delay_mask, row_ptr, slot, wfix, isum = synapses
+    n_post = stdp.n_post
+    n_rules = n_post.shape[0]
+    n = v.shape[0]
+    n_blocks = blocks.shape[0] - 1
+    cap = spk_step.shape[0]
+    lut_size = _LUT_STRIDE * _LUT_STRIDE
+    # the STDP arrays as locals: Numba's parallel loops read and write plain arrays, not tuple fields
+    plastic_targets, target_ptr, plastic_ptr, plastic_pair = (stdp.plastic_targets, stdp.target_ptr,
+                                                              stdp.plastic_ptr, stdp.plastic_pair)
+    pair_source, pair_shift, pair_window, pair_dw = stdp.pair_source, stdp.pair_shift, stdp.pair_window, stdp.pair_dw
+    pair_ptr, stdp_acc, stdp_lut = stdp.pair_ptr, stdp.stdp_acc, stdp.stdp_lut
+
+    for t in range(t0, t1):
+        if n_spk + n > cap:
+            return t, n_spk, -1
+
+        # 1. deliver (serial; integer sums, so the order never matters)
+        for src in range(n):
+            f = hist[src] & delay_mask[src]
+            while f != _U64_ZERO:
+                row = src * 64 + np.int64(trailing_zeros(f))
+                f &= f - _U64_ONE
+                for k in range(row_ptr[row], row_ptr[row + 1]):
+                    isum[slot[k]] += wfix[k]
+
+        # 2. every neuron of a block: input current, sub-steps, forced firing, reset, history
+        xs = istim[t] if has_istim else istim[0]
+        fs = fstim[t] if has_fstim else fstim[0]
+        for blk in numba.prange(n_blocks):
+            lo, hi = blocks[blk], blocks[blk + 1]
+            block_count[blk] = _update_block(a[lo:hi], b[lo:hi], c[lo:hi], d[lo:hi], bias[lo:hi], v[lo:hi], u[lo:hi],
+                                             hist[lo:hi], current[lo:hi], fired[lo:hi], isum[lo:hi],
+                                             isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
+
+        # 3. STDP, rule by rule: one value per (source, delay) pair, then the fired targets' synapses
+        if stdp_on:
+            t_abs = np.int64(step_base + t)
+            for r in range(n_rules):
+                if t_abs - n_post[r] < stdp_t_start:
+                    continue
+                fired_bit = np.uint64(n_post[r])
+                in_window = _bits_since(t_abs - stdp_t_start)
+                any_post = _U64_ZERO
+                for j in range(target_ptr[r], target_ptr[r + 1]):
+                    any_post |= hist[plastic_targets[j]] >> fired_bit
+                if not any_post & _U64_ONE:
+                    continue
+                pot_bits, dep_bits = stdp.pot_bits[r], stdp.dep_bits[r]
+                pre_post_bits, post_pre_bits = stdp.pre_post_bits[r], stdp.post_pre_bits[r]
+                lut_base = r * lut_size
+                p_lo = pair_ptr[r]
+                n_pairs = pair_ptr[r + 1] - p_lo
+                n_pair_blocks = min(n_blocks, n_pairs // 256 + 1)
+                lut = stdp_lut[lut_base:lut_base + lut_size]
+                for pblk in numba.prange(n_pair_blocks):
+                    lo = p_lo + (n_pairs * pblk) // n_pair_blocks
+                    hi = p_lo + (n_pairs * (pblk + 1)) // n_pair_blocks
+                    _pair_values(hist, pair_source[lo:hi], pair_shift[lo:hi], pair_window[lo:hi], pair_dw[lo:hi], lut,
+                                 in_window, pot_bits, dep_bits, pre_post_bits, post_pre_bits)
+                row = r * n
+                n_items = 0
+                for j in range(target_ptr[r], target_ptr[r + 1]):
+                    post = plastic_targets[j]
+                    if (hist[post] >> fired_bit) & _U64_ONE:
+                        s = plastic_ptr[row + post]
+                        end = plastic_ptr[row + post + 1]
+                        while s < end:
+                            item_lo[n_items] = s
+                            item_hi[n_items] = min(s + _STDP_CHUNK, end)
+                            n_items += 1
+                            s += _STDP_CHUNK
+                for item in numba.prange(n_items):
+                    lo, hi = item_lo[item], item_hi[item]
+                    _accumulate(stdp_acc[lo:hi], plastic_pair[lo:hi], pair_dw)
+
+        # 4. report firings in ascending neuron order: each block writes at its offset
+        step_abs = np.int32(step_base + t)
+        offset = n_spk
+        for blk in range(n_blocks):
+            count = block_count[blk]
+            block_count[blk] = offset
+            offset += count
+        for blk in numba.prange(n_blocks):
+            k = block_count[blk]
+            for i in range(blocks[blk], blocks[blk + 1]):
+                if fired[i]:
+                    spk_step[k] = step_abs
+                    spk_neuron[k] = i
+                    k += 1
+        n_spk = offset
+
+        bad = 0
+        for blk in numba.prange(n_blocks):
+            for i in range(blocks[blk], blocks[blk + 1]):
+                bad += 1 if (v[i] - v[i] != _F32_ZERO) | (u[i] - u[i] != _F32_ZERO) else 0
+        if bad:
+            for i in range(n):
+                if v[i] - v[i] != _F32_ZERO or u[i] - u[i] != _F32_ZERO:
+                    return t + 1, n_spk, i
+    return t1, n_spk, -1
+
+
+@numba.njit(nogil=True, parallel=True)
+def threaded_apply_kernel(wfix, plastic_index, plastic_ptr, stdp_acc, fx_reward, bounds):
+    """``kernels._apply_kernel`` over threads (each synapse's weight from its own accumulator)."""
+    n = fx_reward.shape[0]
+    for r in range(bounds.shape[0]):
+        min_e, max_e, min_i, max_i = bounds[r, 0], bounds[r, 1], bounds[r, 2], bounds[r, 3]
+        row = r * n
+        for post in numba.prange(n):
+            fx = np.int64(fx_reward[post])
+            for s in range(plastic_ptr[row + post], plastic_ptr[row + post + 1]):
+                pos = plastic_index[s]
+                w_old = wfix[pos]
+                w_diff = np.int32((fx * np.int64(stdp_acc[s])) >> 20)
+                w_sum = np.int32(np.int64(w_old) + np.int64(w_diff))
+                w_new = np.int32(0)
+                if w_old > 0:
+                    w_new = np.int32(min(max_e, max(np.int64(w_sum), min_e)))
+                elif w_old < 0:
+                    w_new = np.int32(min(min_i, max(np.int64(w_sum), max_i)))
+                wfix[pos] = w_new
+                stdp_acc[s] = 0
