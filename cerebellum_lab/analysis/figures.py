@@ -516,7 +516,8 @@ def run_figure(run_dir: str | Path) -> Figure:
     if plotter is None:
         raise ValueError(f"summary.json task {task!r} has no figure; known: {sorted(_RUN_PLOTTERS)} and any task "
                          "with reaches")
-    return plotter(read_run(run_dir / "log.mcap"), summary, run_dir)
+    # the task figures draw the true end-effector path only: the rest of the log is not decoded
+    return plotter(read_run(run_dir / "log.mcap", topics=("/ee/true",)), summary, run_dir)
 
 
 def plot_run(run_dir: str | Path) -> Path:

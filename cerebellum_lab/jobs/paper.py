@@ -343,7 +343,7 @@ def _dcn_rasters(out: Path, first: Path, last: Path, window_s: float = 4.0) -> s
 
     arrays: dict[str, np.ndarray] = {}
     for name, folder in (("start", first), ("end", last)):
-        log = read_run(folder / rd.LOG).get("/cerebellum/dcn_spikes")
+        log = read_run(folder / rd.LOG, topics=("/cerebellum/dcn_spikes",)).get("/cerebellum/dcn_spikes")
         if not log or not len(log["t"]):
             return None
         message_t = np.asarray(log["t"])[np.asarray(log["message"], dtype=int)]

@@ -16,6 +16,7 @@ paper also leaves open.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -38,12 +39,15 @@ class GaussianEncoder:
         if not self.width > 0:
             raise ValueError(f"encoder width must be > 0, got {self.width}")
 
-    @property
+    @cached_property
     def centres(self) -> np.ndarray:
-        """Preferred values ψ_i (float64 [n])."""
-        return np.linspace(self.lo, self.hi, self.n)
+        """Preferred values ψ_i (float64 [n], read-only). Computed once: a controller encodes every value
+        of every control period with it (measured: ``linspace`` was 4 % of a paper experiment)."""
+        centres = np.linspace(self.lo, self.hi, self.n)
+        centres.setflags(write=False)
+        return centres
 
-    @property
+    @cached_property
     def sigma(self) -> float:
         return self.width * (self.hi - self.lo) / (self.n - 1)
 

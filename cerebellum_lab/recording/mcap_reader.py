@@ -43,7 +43,7 @@ import contextlib
 import json
 import struct
 from collections import defaultdict
-from collections.abc import Iterable
+from collections.abc import Collection, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -86,8 +86,10 @@ def _ends_with_magic(f: Any) -> bool:
     return f.read(len(_MAGIC)) == _MAGIC
 
 
-def _read_indexed(f: Any) -> tuple[list[_Item], dict[str, dict[str, str]]] | None:
-    """All messages through the summary/chunk index, or None when the file is not complete."""
+def _read_indexed(f: Any,
+                  topics: Collection[str] | None = None) -> tuple[list[_Item], dict[str, dict[str, str]]] | None:
+    """All messages (of ``topics``; None: every topic) through the summary/chunk index, or None when the
+    file is not complete."""
     if not _ends_with_magic(f):  # a cut file: do not let the indexed reader parse garbage as a footer
         return None
     try:
@@ -96,15 +98,15 @@ def _read_indexed(f: Any) -> tuple[list[_Item], dict[str, dict[str, str]]] | Non
         summary = reader.get_summary()
         if summary is None or not summary.chunk_indexes:
             return None
-        items = list(reader.iter_messages(log_time_order=False))
+        items = list(reader.iter_messages(topics=None if topics is None else list(topics), log_time_order=False))
         meta = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
     except _TRUNCATION_ERRORS:
         return None
     return items, meta
 
 
-def _read_stream(f: Any) -> tuple[list[_Item], dict[str, dict[str, str]], bool]:
-    """Linear scan; returns (messages, metadata, complete) and stops at the first broken record."""
+def _read_stream(f: Any, topics: Collection[str] | None = None) -> tuple[list[_Item], dict[str, dict[str, str]], bool]:
+    """Linear scan; returns (messages of ``topics``, metadata, complete) and stops at the first broken record."""
     f.seek(0)
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}
@@ -119,7 +121,7 @@ def _read_stream(f: Any) -> tuple[list[_Item], dict[str, dict[str, str]], bool]:
                 channels[rec.id] = rec
             elif isinstance(rec, Message):
                 ch = channels.get(rec.channel_id)
-                if ch is None:  # cannot happen in a valid file: channel precedes its messages
+                if ch is None or (topics is not None and ch.topic not in topics):  # no channel: not in a valid file
                     continue
                 items.append((schemas.get(ch.schema_id), ch, rec))
             elif isinstance(rec, Metadata):
@@ -131,15 +133,16 @@ def _read_stream(f: Any) -> tuple[list[_Item], dict[str, dict[str, str]], bool]:
     return items, meta, complete
 
 
-def _read_items(path: str | Path) -> tuple[list[_Item], dict[str, dict[str, str]]]:
+def _read_items(path: str | Path,
+                topics: Collection[str] | None = None) -> tuple[list[_Item], dict[str, dict[str, str]]]:
     with open(path, "rb") as f:
         head = f.read(len(_MAGIC))
         if len(head) == len(_MAGIC) and head != _MAGIC:  # shorter: killed before the header was out
             raise ValueError(f"{path} is not an MCAP file")
-        got = _read_indexed(f)
+        got = _read_indexed(f, topics)
         if got is not None:
             return got
-        items, meta, _ = _read_stream(f)
+        items, meta, _ = _read_stream(f, topics)
         return items, meta
 
 
@@ -316,9 +319,11 @@ def _group(items: Iterable[_Item]) -> dict[str, dict[str, np.ndarray]]:
     return run
 
 
-def read_run(path: str | Path) -> dict[str, dict[str, np.ndarray]]:
-    """Load every topic of a run log (complete or truncated) into numpy arrays (see module doc)."""
-    items, _ = _read_items(path)
+def read_run(path: str | Path, topics: Collection[str] | None = None) -> dict[str, dict[str, np.ndarray]]:
+    """Load every topic of a run log (complete or truncated), or only ``topics``, into numpy arrays (see
+    module doc). A figure needs one or two topics of a log that holds a dozen: reading only those skips
+    decoding the rest (a with-CB run's DCN rasters are most of its log)."""
+    items, _ = _read_items(path, topics)
     return _group(items)
 
 

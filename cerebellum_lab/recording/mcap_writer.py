@@ -197,6 +197,9 @@ class McapRecorder:
 
     # --- plumbing ---------------------------------------------------------------------------------
     def _channel(self, topic: str, schema: dict[str, Any], metadata: dict[str, str] | None = None) -> int:
+        known = self._channels.get(topic)
+        if known is not None and known[1] == schema["title"]:  # every message after a topic's first
+            return known[0]
         data = json.dumps(schema, separators=(",", ":")).encode()
         return self._register(topic, schema["title"], sc.SCHEMA_ENCODING, data, sc.MESSAGE_ENCODING, metadata)
 

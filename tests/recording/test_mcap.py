@@ -116,6 +116,25 @@ def test_round_trip_gives_the_logged_numbers(tmp_path: Path) -> None:
     assert read_metadata(path) == {"run": {"config": "random_reach", "seed": "7"}}
 
 
+def test_reading_some_topics_gives_exactly_those(tmp_path: Path) -> None:
+    """``read_run(path, topics=...)`` (the figures read /ee/true only): the same arrays as a full read for
+    the topics asked, nothing else; the same for a file cut before its footer (the stream reader)."""
+    path = tmp_path / "log.mcap"
+    _write_run(path)
+    everything = read_run(path)
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(path.read_bytes()[: int(path.stat().st_size * 0.8)])
+    for log, full in ((path, everything), (cut, read_run(cut))):
+        some = read_run(log, topics=("/ee/true", "/cerebellum/spikes"))
+        assert set(some) == {"/ee/true", "/cerebellum/spikes"}
+        for topic, fields in some.items():
+            assert set(fields) == set(full[topic])
+            for name, values in fields.items():
+                assert np.array_equal(values, full[topic][name]), (log.name, topic, name)
+    assert len(everything) > 5 and len(everything["/ee/true"]["t"]) == 40
+    assert read_run(path, topics=("/no/such/topic",)) == {}
+
+
 def test_non_finite_values_are_valid_json_and_read_as_nan(tmp_path: Path) -> None:
     path = tmp_path / "log.mcap"
     with McapRecorder(path) as rec:
