@@ -42,7 +42,7 @@ from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH
 from cerebellum_lab.storage.provenance import record_command
 
-CHECKED_GROUPS = ("task", "controller", "robot", "experiment", "lesion")
+CHECKED_GROUPS = ("task", "controller", "robot", "experiment", "lesion", "paper_dm")
 PROG = "cerebellum-lab"
 
 register_schemas()

@@ -187,6 +187,8 @@ def run_report(run: Path, summary: dict[str, Any], figures: list[Path], out: Pat
         "experiment": summary["experiment"],
         "task": summary["task"],
         "seed": summary.get("seed"),
+        # runs from before the better map knew only the paper's DM (network differential_map)
+        "dm_network": summary.get("dm_network", PAPER_DM_NETWORK),
         "camera_delay": summary.get("camera_delay"),
         "wall_time_s": summary.get("wall_time_s"),
         "phases": summary.get("phases") or {},
@@ -275,6 +277,43 @@ def _absolute_rows(entry: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
     return header, rows
 
 
+#: The paper's DM network (configs/network/differential_map.yaml); any other is another map (paper_dm=best).
+PAPER_DM_NETWORK = "differential_map"
+
+
+def dm_label(network: str) -> str:
+    """A DM column's name: the paper's DM, or the other map by its network's name."""
+    return "paper's DM" if network == PAPER_DM_NETWORK else f"DM {network}"
+
+
+def dm_comparison(entries: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]] | None:
+    """The same experiments (and seed, camera delay) run with two or more DMs side by side: one column of
+    our numbers per DM, then the paper's; None when the report has one DM only.
+
+    This is the paper's remark put to the test: its DM "does not hold much improvement at the correct
+    sensory values" — does the cerebellum still reduce deviation and time when the map is right?"""
+    networks = sorted({e["dm_network"] for e in entries}, key=lambda n: (n != PAPER_DM_NETWORK, n))
+    if len(networks) < 2:
+        return None
+    by_key: dict[tuple, dict[str, dict[str, Any]]] = {}
+    for e in entries:
+        by_key.setdefault((e["experiment"], e["seed"], e["camera_delay"]), {})[e["dm_network"]] = e
+    rows = []
+    for (experiment, seed, delay), runs in by_key.items():
+        if len(runs) < 2:
+            continue
+        cells = {network: {c[0]: c for c in comparison_cells(entry)} for network, entry in runs.items()}
+        quantities = list(dict.fromkeys(q for network in networks if network in cells for q in cells[network]))
+        for quantity in quantities:
+            ours = [cells.get(n, {}).get(quantity, [quantity, "–", "", ""])[1] or "–" for n in networks]
+            paper = next((cells[n][quantity][2] for n in networks if quantity in cells.get(n, {})), "")
+            if any(v != "–" for v in ours) or paper:
+                rows.append([f"{experiment} (seed {seed}, D = {delay})", quantity, *ours, paper or "–"])
+    if not rows:
+        return None
+    return ["experiment", "quantity", *[f"ours, {dm_label(n)}" for n in networks], "paper"], rows
+
+
 def render_markdown(entries: list[dict[str, Any]], created: str) -> str:
     """report.md: an overview table over all runs, then one section per run."""
     lines = [f"# Paper report ({created})", "",
@@ -284,6 +323,12 @@ def render_markdown(entries: list[dict[str, Any]], created: str) -> str:
     overview = [[run_label(e), *c[:3]]
                 for e in entries for c in comparison_cells(e) if c[1] or c[2]]
     lines += _md_table(["run", "quantity", "ours", "paper"], overview)
+    both = dm_comparison(entries)
+    if both is not None:
+        lines += ["", "## The paper's DM and the better map", "",
+                  "The same experiments with each DM (`cerebellum-lab-paper` and `cerebellum-lab-paper "
+                  "paper_dm=best`): does the cerebellum still add when the map is right?", ""]
+        lines += _md_table(*both)
     for e in entries:
         lines += ["", f"## {e['experiment']} — `{e['run_dir']}`", "",
                   f"Seed {e['seed']}, camera delay {e['camera_delay']} control periods, wall time "
@@ -332,7 +377,12 @@ def render_text(entries: list[dict[str, Any]]) -> str:
     """The overview as plain text (what the command prints)."""
     rows = [[run_label(e), *c[:3]]
             for e in entries for c in comparison_cells(e) if c[1] or c[2]]
-    header = ["run", "quantity", "ours", "paper"]
+    text = _text_table(["run", "quantity", "ours", "paper"], rows)
+    both = dm_comparison(entries)
+    return text if both is None else text + "\n\nThe paper's DM and the better map:\n" + _text_table(*both)
+
+
+def _text_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
     fmt = "  ".join(f"{{:<{w}}}" for w in widths)
     return "\n".join([fmt.format(*header), fmt.format(*("-" * w for w in widths)), *(fmt.format(*r) for r in rows)])

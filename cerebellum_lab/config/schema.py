@@ -210,6 +210,7 @@ class DMControllerConfig(ControllerConfig):
     checkpoint: str | None = None
     cache_dir: str = MISSING
     progress: bool = True
+    reliable_region: TargetRegionConfig = MISSING   # where the map is trusted to reach (random targets)
 
 
 @dataclass

@@ -7,6 +7,7 @@ defaults:
   - task: radial
   - controller: jacobian
   - lesion: none            # the paper's "cerebellar disfunctions": none, io, pf_plasticity, pc, dcn, gc_fraction
+  - paper_dm: paper         # the DM inside the paper experiments: paper (the paper's map) or best (controller/dm.yaml)
   - experiment: null        # e.g. experiment=classical_table (files in configs/experiment/, `# @package _global_`)
   - override hydra/help: cerebellum_lab   # cerebellum_lab/config/help.py: this app's header, only user groups
   - override hydra/job_logging: cerebellum_lab   # console and <run>/<job>.log hold the same lines

@@ -275,8 +275,24 @@ def _same_kind(key: str, value: Any, like: Any) -> None:
         raise ConfigError(key, value, f"must be {kind}")
 
 
+def _targets_in_dm_region(plain: dict[str, Any], paper: dict[str, Any]) -> None:
+    """``paper.targets_in_dm_region``: the random task's ``region`` becomes the DM's ``reliable_region``
+    (in ``plain``, so every check and phase sees the region the targets are drawn in)."""
+    wanted = paper.get("targets_in_dm_region", False)
+    if not isinstance(wanted, bool):
+        raise ConfigError("paper.targets_in_dm_region", wanted, "must be true or false")
+    if not wanted:
+        return
+    region = plain["task"].get("region") or {}
+    if any(value is not None for value in region.values()):
+        raise ConfigError("task.region", region, "is set from controller.dm.reliable_region while "
+                          "paper.targets_in_dm_region=true: give the region there, or set the flag false")
+    plain["task"]["region"] = copy.deepcopy(plain["controller"]["dm"]["reliable_region"])
+
+
 def _check(plain: dict[str, Any]) -> dict[str, Any]:
-    """Check ``paper.*`` and every phase's config before the experiment builds or writes anything."""
+    """Check ``paper.*`` and every phase's config before the experiment builds or writes anything (and
+    resolve ``paper.targets_in_dm_region`` into ``plain``'s task)."""
     from cerebellum_lab.config.validate import validate_seed
 
     validate_seed(plain.get("seed"))
@@ -288,6 +304,8 @@ def _check(plain: dict[str, Any]) -> dict[str, Any]:
     task = {"random_reach": "random", "radial": "radial", "contour": "contour"}[paper["experiment"]]
     if plain["task"]["name"] != task:
         raise ConfigError("task", plain["task"]["name"], f"paper.experiment={paper['experiment']} needs task={task}")
+    if task == "random":
+        _targets_in_dm_region(plain, paper)
     needs = {"random_reach": ("training_iterations",), "radial": ("rounds", "snapshots"),
              "contour": ("training_laps",)}[paper["experiment"]]
     for key in needs:
@@ -482,8 +500,11 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         "experiment": experiment,
         "task": plain["task"]["name"],
         "controller": "dm_cb",
+        # which map the DM is (the network's name: the paper's or the better one, paper_dm=paper|best)
+        "dm_network": str(plain["controller"]["dm"]["network"]["name"]),
         "seed": int(plain["seed"]),
         "camera_delay": int(plain["robot"]["camera"]["delay_periods"]),
+        "engine_threads": controller.engine_threads(),
         "without_cb": _metrics(without),
         "with_cb": with_metrics,
         "untrained_cb": _metrics(untrained),

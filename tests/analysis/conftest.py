@@ -62,3 +62,10 @@ def small_contour_run(tmp_path_factory: pytest.TempPathFactory, dm_cache: Path) 
     """A contour paper run: a 16-point ∞, one training lap, 0.5 s per point."""
     return _paper_run("contour", ["task.n_points=16", "paper.training_laps=1", "task.timeout_s=0.5"], dm_cache,
                       tmp_path_factory.mktemp("contour_run") / "run")
+
+
+@pytest.fixture(scope="session")
+def small_paper_run_best_dm(tmp_path_factory: pytest.TempPathFactory, dm_cache: Path) -> Path:
+    """The radial run of ``small_paper_run`` with the better map (``paper_dm=best``)."""
+    return _paper_run("radial", ["paper_dm=best", "paper.rounds=2", "paper.snapshots=[1,2]", "task.timeout_s=3"],
+                      dm_cache, tmp_path_factory.mktemp("paper_run_best_dm") / "run")

@@ -56,6 +56,49 @@ def test_report_tables_carry_the_summary_numbers(small_paper_run: Path, report: 
     assert "Report folder:" in stdout and "max deviation reduction" in stdout
 
 
+def test_the_two_dms_side_by_side(small_paper_run: Path, small_paper_run_best_dm: Path, tmp_path: Path,
+                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """paper_dm=best records its map; a report over both runs puts each DM's numbers in a column of its
+    own, each the number of that run's own comparison; a report of one DM has no such table."""
+    from cerebellum_lab.analysis.report import comparison_cells, dm_comparison
+
+    paper, best = read_summary(small_paper_run), read_summary(small_paper_run_best_dm)
+    assert paper["dm_network"] == "differential_map" and best["dm_network"] == "dm_conjunctive"
+    assert best["without_cb"] != paper["without_cb"]  # another map: the DM alone reaches differently
+    assert main([str(small_paper_run), str(small_paper_run_best_dm), "--out", str(tmp_path / "r")]) == 0
+    entries = json.loads((tmp_path / "r" / "report.json").read_text())["runs"]
+    header, rows = dm_comparison(entries)
+    assert header == ["experiment", "quantity", "ours, paper's DM", "ours, DM dm_conjunctive", "paper"]
+    by_network = {e["dm_network"]: {c[0]: c[1] for c in comparison_cells(e)} for e in entries}
+    assert rows and all(r[2] == by_network["differential_map"].get(r[1], "–") for r in rows)
+    assert all(r[3] == by_network["dm_conjunctive"].get(r[1], "–") for r in rows)
+    assert "## The paper's DM and the better map" in (tmp_path / "r" / "report.md").read_text()
+    assert "The paper's DM and the better map:" in capsys.readouterr().out
+    assert dm_comparison([e for e in entries if e["dm_network"] == "differential_map"]) is None
+
+
+def test_random_targets_lie_where_the_dm_is_trusted() -> None:
+    """paper.targets_in_dm_region: the paper's DM draws its random targets in its 15-cm region, the better
+    map over the whole workspace (controller.dm.reliable_region)."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from cerebellum_lab.config.schema import register_schemas
+    from cerebellum_lab.jobs.paper import validate_paper_config
+    from cerebellum_lab.paths import CONFIG_DIR
+
+    register_schemas()
+    regions = {}
+    for choice in ("paper", "best"):
+        with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
+            plain = OmegaConf.to_container(compose("config", ["experiment=paper/random_reach", f"paper_dm={choice}"]),
+                                           resolve=True)
+        validate_paper_config(plain)
+        regions[choice] = plain["task"]["region"]
+    assert regions["paper"] == {"center": [0.315, 0.2], "radius": 0.15}
+    assert regions["best"] == {"center": None, "radius": None}
+
+
 def test_report_draws_and_links_every_figure(report: tuple[Path, int, str]) -> None:
     out, rc, _ = report
     assert rc == 0

@@ -111,6 +111,11 @@
 - {id: engine_unknown_key, prog: cerebellum-lab, args: [+engine.thread=2], key: engine}
 - {id: network_engine_threads_zero, prog: cerebellum-lab-network, args: [engine.threads=0], key: engine.threads}
 - {id: paper_engine_threads_too_many, prog: cerebellum-lab-paper, args: [engine.threads=4096], key: engine.threads}
+# --- the DM inside the paper experiments (paper_dm=paper|best)
+- {id: paper_dm_unknown, prog: cerebellum-lab, args: [paper_dm=bestt], key: paper_dm}
+- {id: paper_dm_without_a_cerebellum, prog: cerebellum-lab, args: [paper_dm=best], key: paper_dm}
+- {id: paper_random_region_set_twice, prog: cerebellum-lab-paper, args: ["--only", "random_reach", task.region.radius=0.1], key: task.region}
+- {id: paper_targets_in_dm_region_word, prog: cerebellum-lab, args: [experiment=paper/random_reach, paper.targets_in_dm_region=yes], key: paper.targets_in_dm_region}
 - {id: replay_threads_too_many, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}", "--out", "result.npz", "--threads", "4096"], key: "--threads"}
 
 - {id: limits_memory_negative, prog: cerebellum-lab, args: [limits.memory_gb=-1], key: limits.memory_gb}

@@ -17,6 +17,9 @@ name: dm                    # the controller (control/dm_controller.py); control
 checkpoint: null            # path to a DM checkpoint (.npz); null: use/train the cached one
 cache_dir: runs/cache/dm    # trained maps, one file per (DM config, babbling, robot, seed) fingerprint
 progress: ${progress}       # babbling progress bar
+# Where this map is trusted to reach (the paper experiments' random targets): everywhere. Graded over the
+# paper's whole joint range (README, "Two DMs"): 50 of 50 random reaches over the whole workspace.
+reliable_region: {center: null, radius: null}
 
 coding:
   x_dot_max: 0.15           # unused by the conjunctive code (it codes the direction); kept for the schema

@@ -15,6 +15,15 @@ name: dm                    # the controller (control/dm_controller.py); this fi
 checkpoint: null            # path to a DM checkpoint (.npz); null: use/train the cached one
 cache_dir: runs/cache/dm    # trained maps, one file per (DM config, babbling, robot, seed) fingerprint
 progress: ${progress}       # babbling progress bar
+# Where this map is trusted to reach: the paper experiments' random targets are drawn here. Within 15 cm
+# of the centre shared with the radial star and the contour. Above y ≈ 0.38 m (shoulder raised beyond
+# −90°) the Jacobian turns with the shoulder angle, which a two-layer map whose θ inputs add to its output
+# cannot follow: the trained map's direction error there is 70–90° (cerebellum-lab-grade-dm heat map), and
+# there neither the DM nor the CB's correction (which needs the map within 90° of the truth) reach the
+# targets. The paper notes such weak regions of its DM. Not part of the map's fingerprint (it changes no weight).
+reliable_region:
+  center: [0.315, 0.2]
+  radius: 0.15
 
 coding:
   # Babbling moves the marker at up to ~0.1 m/s (theta_dot_max 0.3 rad/s through a Jacobian of norm

@@ -23,6 +23,11 @@ paper:
   # "After ca. 10000 training iterations, the same motions are repeated with the active cerebellum":
   # the reaches of the task are repeated (learning) until at least this many iterations have run.
   training_iterations: 10000
+  # The random targets lie where the DM is trusted to reach (task.region := controller.dm.reliable_region):
+  # for the paper's DM within 15 cm of the centre shared with the radial star and the contour
+  # (configs/controller/dm_paper.yaml says why); for the better map (paper_dm=best) the whole reachable
+  # workspace. false: task.region as given.
+  targets_in_dm_region: true
 robot:
   camera:
     # The paper does not give its dead time D ("the delay in sensor readings and the time needed for the
@@ -31,11 +36,5 @@ robot:
     delay_periods: ${renamed_from:delay,2}   # 2 unless the old name robot.camera.delay is given (config/renamed_keys.py)
 task:
   n_targets: 10             # the paper's figure shows a handful of random reaches; 10 give a mean ± sd
-  # Targets within 15 cm of the centre shared with the radial star and the contour. Above y ≈ 0.38 m
-  # (shoulder raised beyond −90°) the Jacobian turns with the shoulder angle, which a two-layer map
-  # whose θ inputs add to its output cannot follow: the trained DM's direction error there is 70–90°
-  # (cerebellum-lab-grade-dm heat map), and there neither the DM nor the CB's correction (which needs
-  # the map within 90° of the truth) reach the targets. The paper notes such weak regions of its DM.
-  region:
-    center: [0.315, 0.2]
-    radius: 0.15
+  # null here: paper.targets_in_dm_region sets it to controller.dm.reliable_region
+  region: {center: null, radius: null}
