@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import os
 import sys
+from contextlib import suppress
 from pathlib import Path
 from typing import Any
 
@@ -39,14 +40,26 @@ from cerebellum_lab.guards.preflight import preflight, run_in_claimed_folder, sp
 from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
 from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH
+from cerebellum_lab.plugins import PluginConflictError
 from cerebellum_lab.storage.provenance import record_command
 
 CHECKED_GROUPS = ("task", "controller", "robot", "experiment", "lesion")
 PROG = "cerebellum-lab"
 
+
+def load_all_plugins() -> None:
+    """The installed packages' controllers and tasks (and the tasks' schemas), before any config is composed."""
+    load_plugins()
+    load_task_plugins()
+
+
 register_schemas()
-load_plugins()
-load_task_plugins()  # an installed package's tasks (and their schemas) before any config is composed
+# At import too, for the launcher's workers, which import this module to run _app and never run main().
+# Two packages that register one name are refused by main() (it loads them again inside its one-line
+# guard; a failed load is not cached), not here, where it would be a traceback from inside an import; a
+# worker meets the conflict, in its job's guard, when it looks the name up.
+with suppress(PluginConflictError):
+    load_all_plugins()
 
 
 def check_group_overrides(argv: list[str]) -> str | None:
@@ -100,6 +113,7 @@ def main() -> None:
     """Console-script entry point (``cerebellum_lab.cli:main``)."""
     os.environ.setdefault("HYDRA_FULL_ERROR", "1")
     with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
+        load_all_plugins()  # a name two installed packages register: its one line, exit 2
         user_dir = split_argv(sys.argv[1:]).config_dir
         if user_dir and Path(user_dir).is_dir():
             register_helps((Path(user_dir),))  # --help lists the entries of the user's folder too

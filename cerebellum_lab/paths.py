@@ -7,6 +7,10 @@ user's config does in every tool of this kind.  Hydra's way to change the search
 ``SearchPathPlugin`` (``hydra_plugins/cerebellum_lab_search_path``), which Hydra runs whenever it builds a
 search path: for the app, for the compose API (the preflight, notebooks) and in a launcher's workers.
 The command tells it the folder through one environment variable, which child processes inherit.
+
+The same plugin adds, after the shipped configs, the user's presets folder (:func:`user_presets_dir`),
+where a tuning study writes the preset of its best values, so that ``controller/cb=tuned`` finds it from
+any working directory and whether the package is installed editable or into a read-only site-packages.
 """
 
 from __future__ import annotations
@@ -27,6 +31,27 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 USER_CONFIG_DIR_ENV = "CEREBELLUM_LAB_CONFIG_DIR"
 #: The provider name the entry has in ``--info searchpath``.
 PROVIDER = "cerebellum-lab --config-dir"
+
+
+#: The scheme of a path in the user's presets folder (``hydra.sweeper.preset.path: user://controller/cb/tuned.yaml``).
+USER_PRESETS_SCHEME = "user://"
+#: The provider name the user's presets folder has in ``--info searchpath``.
+USER_PRESETS_PROVIDER = "cerebellum-lab user presets"
+
+
+def user_presets_dir() -> Path:
+    """The per-user folder of config presets that runs write (a tuning study's ``controller/cb/tuned.yaml``):
+    ``$XDG_CONFIG_HOME/cerebellum-lab``, by default ``~/.config/cerebellum-lab``.
+
+    Not the installed package, which may be read-only (site-packages) and is replaced by a reinstall; not
+    the working directory, so the preset is found from wherever the comparison runs, and on a cluster's
+    nodes that share the home folder. The search-path plugin puts it after the shipped configs (when it
+    exists), so its presets add group entries (``controller/cb=tuned``) but cannot shadow a shipped file;
+    a ``--config-dir`` still comes first. As the XDG specification says, a relative $XDG_CONFIG_HOME is
+    ignored."""
+    base = os.environ.get("XDG_CONFIG_HOME", "")
+    root = Path(base) if base and Path(base).is_absolute() else Path.home() / ".config"
+    return root / "cerebellum-lab"
 
 
 def use_user_config_dir(folder: str | Path | None) -> None:

@@ -34,6 +34,7 @@ from cerebellum_lab.closed_loop.tasks import TaskPlan
 from cerebellum_lab.config.schema import store_schema
 from cerebellum_lab.config.validate import check_positive
 from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.plugins import PluginConflictError, Provider, loading, provider_of
 
 if TYPE_CHECKING:
     from cerebellum_lab.closed_loop.loop import LoopResult
@@ -88,6 +89,8 @@ class ReachingTask(Task):
 
 
 _REGISTRY: dict[str, Task] = {}
+#: Who registered each name (its module, and the entry point that loaded it): named when another claims it.
+_PROVIDERS: dict[str, Provider] = {}
 T = TypeVar("T", bound=type[Task])
 
 
@@ -97,21 +100,28 @@ def register_task(cls: T, *, replace: bool = False) -> T:
         raise TypeError(f"{cls.__name__} needs a name (task.name) and a schema (a TaskConfig dataclass) to register")
     name = cls.name
     if name in _REGISTRY and not replace and type(_REGISTRY[name]) is not cls:
-        raise ValueError(f"task {name!r} is already registered")
+        # which of two packages' tasks a config runs must not depend on import order: one line naming both
+        first = _PROVIDERS.get(name) or Provider(type(_REGISTRY[name]).__module__)
+        raise PluginConflictError("task", name, first, provider_of(cls))
     _REGISTRY[name] = cls()
+    _PROVIDERS[name] = provider_of(cls)
     store_schema("task", name, cls.schema)
     return cls
 
 
 @cache
 def load_task_plugins() -> None:
-    """Register the tasks of installed packages (entry point group ``cerebellum_lab.tasks``), once."""
+    """Register the tasks of installed packages (entry point group ``cerebellum_lab.tasks``), once.
+
+    Two providers of one name raise PluginConflictError; the call is not cached then, so the next call
+    (the CLI's, inside its one-line guard) meets the conflict again."""
     from importlib.metadata import entry_points
 
     for entry in entry_points(group=ENTRY_POINT_GROUP):
-        loaded = entry.load()  # a module registers its task on import; a class is registered here
-        if isinstance(loaded, type) and issubclass(loaded, Task) and type(_REGISTRY.get(loaded.name)) is not loaded:
-            register_task(loaded)
+        with loading(entry):  # what the entry registers, on import or here, is attributed to its distribution
+            loaded = entry.load()  # a module registers its task on import; a class is registered here
+            if isinstance(loaded, type) and issubclass(loaded, Task) and type(_REGISTRY.get(loaded.name)) is not loaded:
+                register_task(loaded)
 
 
 def available_tasks() -> list[str]:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from hydra.core.config_store import ConfigStore
 
-from cerebellum_lab.paths import CONFIG_DIR
+from cerebellum_lab.paths import CONFIG_DIR, user_presets_dir
 
 #: The group under which the typed schemas are stored (config/schema.py): not a group a user picks from.
 SCHEMA_GROUP = "schema"
@@ -41,13 +41,19 @@ APP_GROUPS: dict[str, tuple[str, ...] | None] = {"cerebellum_lab": None, "cerebe
 PART_GROUPS: dict[str, tuple[str, ...]] = {"controller": ("cb",)}
 
 
+def _roots(extra_dirs: Sequence[Path]) -> tuple[Path, ...]:
+    """The folders the config search path reads entries from: the shipped configs, a user's ``--config-dir``,
+    and the user's presets folder (a tuned preset a study wrote: ``controller/cb=tuned``)."""
+    return (CONFIG_DIR, *extra_dirs, user_presets_dir())
+
+
 def group_options(group: str, extra_dirs: Sequence[Path] = (), nested: bool = True) -> list[str]:
-    """The YAML entries of a config group, also those of a user's ``--config-dir``; the schemas in the
-    ConfigStore are not user choices.  ``nested``: entries of sub-folders too (``experiment=paper/radial``),
-    except the part groups (:data:`PART_GROUPS`)."""
+    """The YAML entries of a config group, also those of a user's ``--config-dir`` and presets folder; the
+    schemas in the ConfigStore are not user choices.  ``nested``: entries of sub-folders too
+    (``experiment=paper/radial``), except the part groups (:data:`PART_GROUPS`)."""
     options: set[str] = set()
     parts = PART_GROUPS.get(group, ())
-    for root in (CONFIG_DIR, *extra_dirs):
+    for root in _roots(extra_dirs):
         d = Path(root) / group
         if d.is_dir():
             found = d.rglob("*.yaml") if nested else d.glob("*.yaml")
@@ -59,7 +65,7 @@ def group_options(group: str, extra_dirs: Sequence[Path] = (), nested: bool = Tr
 def user_groups(extra_dirs: Sequence[Path] = ()) -> list[str]:
     """Every group folder with YAML entries (``experiment/paper`` is its own group), less ``schema``."""
     groups: set[str] = set()
-    for root in (CONFIG_DIR, *extra_dirs):
+    for root in _roots(extra_dirs):
         for d in Path(root).rglob("*"):
             rel = d.relative_to(root).as_posix()
             if d.is_dir() and rel.split("/")[0] not in (SCHEMA_GROUP, "hydra") and any(d.glob("*.yaml")):

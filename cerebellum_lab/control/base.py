@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from cerebellum_lab.control.target_generator import TargetGenerator
+from cerebellum_lab.plugins import PluginConflictError, Provider, loading, provider_of
 from cerebellum_lab.rng import named_rng as stable_rng
 
 if TYPE_CHECKING:
@@ -162,13 +163,20 @@ class Controller(ABC):
 
 ControllerFactory = Callable[[Mapping[str, Any], ControllerContext], Controller]
 _REGISTRY: dict[str, ControllerFactory] = {}
+#: Who registered each name (its module, and the entry point that loaded it): named when another claims it.
+_PROVIDERS: dict[str, Provider] = {}
 
 
 def register_controller(name: str, factory: ControllerFactory, *, replace: bool = False) -> None:
-    """Make ``controller.name == name`` build with ``factory(cfg, ctx)``."""
+    """Make ``controller.name == name`` build with ``factory(cfg, ctx)``.
+
+    A name another factory holds is refused (PluginConflictError: one line naming both providers), unless
+    ``replace``: which of two packages' controllers a config builds must not depend on import order."""
     if name in _REGISTRY and not replace and _REGISTRY[name] is not factory:
-        raise ValueError(f"controller {name!r} is already registered")
+        first = _PROVIDERS.get(name) or Provider(str(getattr(_REGISTRY[name], "__module__", "?")))
+        raise PluginConflictError("controller", name, first, provider_of(factory))
     _REGISTRY[name] = factory
+    _PROVIDERS[name] = provider_of(factory)
 
 
 #: Modules whose import registers the shipped spiking controllers (imported when a controller is looked
@@ -186,16 +194,20 @@ ENTRY_POINT_GROUP = "cerebellum_lab.controllers"
 
 @cache
 def load_plugins() -> None:
-    """Register the shipped spiking controllers and those of installed packages (once per process)."""
+    """Register the shipped spiking controllers and those of installed packages (once per process).
+
+    Two providers of one name raise PluginConflictError; the call is not cached then, so the next call
+    (the CLI's, inside its one-line guard) meets the conflict again."""
     import importlib
     from importlib.metadata import entry_points
 
     for module in PLUGIN_MODULES:
         importlib.import_module(module)
     for entry in entry_points(group=ENTRY_POINT_GROUP):
-        loaded = entry.load()
-        if callable(loaded) and not isinstance(loaded, ModuleType) and _REGISTRY.get(entry.name) is not loaded:
-            register_controller(entry.name, loaded)
+        with loading(entry):  # what the entry registers, on import or here, is attributed to its distribution
+            loaded = entry.load()
+            if callable(loaded) and not isinstance(loaded, ModuleType) and _REGISTRY.get(entry.name) is not loaded:
+                register_controller(entry.name, loaded)
 
 
 def available_controllers() -> list[str]:

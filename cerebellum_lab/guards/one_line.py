@@ -36,6 +36,11 @@ _NOISE = ("full_key:", "object_type=", "reference_type=", "$VALUE", "$KEY", "$FU
 
 def one_line(error: BaseException, prog: str = "error") -> str:
     """A single line describing ``error`` and, where OmegaConf knows it, the full config key."""
+    return f"{prog}: error: {error_text(error)}"
+
+
+def error_text(error: BaseException) -> str:
+    """:func:`one_line` without the ``<prog>: error:`` prefix (to add context to a refusal)."""
     full_key = None
     chain: list[BaseException] = []
     current: BaseException | None = error
@@ -61,7 +66,7 @@ def one_line(error: BaseException, prog: str = "error") -> str:
             text = f"{override}: {why}" if why else override
         elif full_key and not text.startswith(f"{full_key}"):
             text = f"{full_key}: {text}"
-    return f"{prog}: error: {text}"
+    return text
 
 
 @contextmanager

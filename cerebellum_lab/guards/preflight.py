@@ -5,16 +5,18 @@ so a refusal inside the job is too late: it leaves a half-made folder, and with 
 ``hydra.run.dir=<an earlier run>`` it has already overwritten that run's files. The preflight runs
 before: it composes the config of every job the command would launch (the basic sweeper's expansion
 of ``-m`` sweeps, ``hydra.sweeper.params`` of an experiment file included; for the Optuna sweeper,
-``hydra/sweeper=optuna``, its settings and one job per end of every range of its search space) with
-Hydra's compose API, refuses a key that an ``+key=`` override invents, hands each job's plain config
-to the command's own ``check`` (types, ranges, geometry, memory and time), and only then claims a
-fresh run folder (:mod:`cerebellum_lab.guards.run_folder`) that it gives to Hydra as ``hydra.run.dir``
-(or ``hydra.sweep.dir``). Informational calls (``--help``, ``--cfg``, ``--info``, shell completion) pass
+``hydra/sweeper=optuna``, its settings and the jobs of a pairwise covering of its search space: every
+pair of parameters at every pair of their range ends and choices, and its centre) with Hydra's compose
+API, refuses a key that an ``+key=`` override invents, hands each job's plain config to the command's
+own ``check`` (types, ranges, geometry, memory and time), and only then claims a fresh run folder
+(:mod:`cerebellum_lab.guards.run_folder`) that it gives to Hydra as ``hydra.run.dir`` (or
+``hydra.sweep.dir``). Informational calls (``--help``, ``--cfg``, ``--info``, shell completion) pass
 through unchecked: they run nothing.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -28,6 +30,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
 
 from cerebellum_lab.errors import BadInputError, ConfigError
 from cerebellum_lab.guards.run_folder import check_folder_usable, claim_run_folder
@@ -137,8 +140,10 @@ def check_added_keys(config_name: str, job: list[str], parser: OverridesParser |
 _ABSENT = object()
 
 
-def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser) -> tuple[DictConfig, list[list[str]]]:
-    """The base config (with the hydra node) and every job's override list, as the basic sweeper makes them."""
+def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser
+                 ) -> tuple[DictConfig, list[list[str]], list[str] | None]:
+    """The base config (with the hydra node), every job's override list, as the basic sweeper makes them,
+    and, for the Optuna sweeper, what each job stands for (its point of the search space; else None)."""
     for item in argv.overrides:  # one at a time, so that a syntax error names its override
         try:
             parser.parse_overrides([item])
@@ -154,14 +159,15 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser) -> 
             sweep = next(o for o in parsed if o.is_sweep_override())
             raise ConfigError(sweep.key_or_group, sweep.input_line.partition("=")[2],
                               "a list of values is a sweep: add -m (--multirun), or give one value")
-        return base, [argv.overrides]
+        return base, [argv.overrides], None
     target = str(OmegaConf.select(base, "hydra.sweeper._target_", default=""))
     params = OmegaConf.select(base, "hydra.sweeper.params", default=None) or {}
     arguments = [f"{k}={v}" for k, v in params.items()] + list(argv.overrides)
     if target == SWEEPER_TARGET:
-        return base, _optuna_jobs(base, arguments, parser)
+        jobs, labels = zip(*_optuna_jobs(base, arguments, parser), strict=True)
+        return base, list(jobs), list(labels)
     if not target.endswith("BasicSweeper"):
-        return base, [fixed]  # another sweeper chooses its own jobs: check the fixed part
+        return base, [fixed], None  # another sweeper chooses its own jobs: check the fixed part
     parsed_all = parser.parse_overrides(arguments)
     count = 1
     for override in parsed_all:
@@ -171,13 +177,14 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser) -> 
         raise ConfigError("-m", f"{count} jobs", f"a sweep is checked job by job before it starts; more than "
                           f"{MAX_JOBS} jobs: split it into several sweeps")
     batches = BasicSweeper.split_arguments(parsed_all, None)
-    return base, [list(job) for batch in batches for job in batch]
+    return base, [list(job) for batch in batches for job in batch], None
 
 
-def _optuna_jobs(base: DictConfig, arguments: list[str], parser: OverridesParser) -> list[list[str]]:
+def _optuna_jobs(base: DictConfig, arguments: list[str], parser: OverridesParser) -> list[tuple[list[str], str]]:
     """The Optuna sweeper (``hydra/sweeper=optuna``): its settings and search space checked, its storage
     and preset files writable, an existing study of that name made for this search space; the jobs to
-    check are one per end of every range and per choice (cerebellum_lab.tuning.space)."""
+    check are the corners of a pairwise covering of the search space and its centre, each with its point
+    (cerebellum_lab.tuning.space.SearchSpace.preflight_jobs)."""
     from cerebellum_lab.tuning.space import check_settings, preset_file, search_space
     from cerebellum_lab.tuning.study import existing_trials
 
@@ -203,12 +210,52 @@ def _optuna_jobs(base: DictConfig, arguments: list[str], parser: OverridesParser
     job_config = OmegaConf.to_container(base, resolve=False)
     assert isinstance(job_config, dict)
     existing_trials(settings, space.fingerprint(settings, job_config))  # refuses a study made for another task
-    return space.representatives()
+    return space.preflight_jobs()
+
+
+def _sampler_option_refusal(error: BaseException, overrides: Sequence[str]) -> ConfigError | None:
+    """The one-line refusal of a sampler option the chosen sampler lacks (``hydra/sweeper/sampler=random``
+    with TPE's ``hydra.sweeper.sampler.n_startup_trials``), from the composition error: its settings node
+    has no such key. None for any other error."""
+    from cerebellum_lab.tuning.space import SAMPLERS, sampler_option_refused
+
+    chain: list[BaseException] = []
+    current: BaseException | None = error
+    while current is not None and current not in chain:
+        chain.append(current)
+        current = current.__cause__ or current.__context__
+    prefix = "hydra.sweeper.sampler."
+    for item in chain:
+        key = str(getattr(item, "full_key", None) or "")
+        node = getattr(item, "object_type", None)
+        target = getattr(node, "_target_", None)
+        option = key[len(prefix):]
+        if (not isinstance(item, (ConfigKeyError, ConfigAttributeError)) or not key.startswith(prefix) or "." in option
+                or target not in SAMPLERS or not dataclasses.is_dataclass(node)
+                or option in {f.name for f in dataclasses.fields(node)}):
+            continue  # not "no such key in the sampler's node" (a bad value of one it has is Hydra's to word)
+        given = [o.partition("=")[2] for o in overrides if o.partition("=")[0].lstrip("+~") == key]
+        if given:
+            return sampler_option_refused(option, str(target), given[-1])
+        where = re.match(r"In '([^']+)'", str(chain[0]))  # Hydra names the config file that sets it
+        return sampler_option_refused(option, str(target), where=where.group(1) if where else None)
+    return None
 
 
 def _compose_naming(name: str, overrides: list[str]) -> DictConfig:
     """``compose`` (with the hydra node); when it fails on an error that names nothing, the override that
-    alone makes it fail is named."""
+    alone makes it fail is named; a sampler option the chosen sampler lacks is refused with its options."""
+    refusal = None
+    try:
+        return _compose_naming_override(name, overrides)
+    except (HydraException, OmegaConfBaseException) as error:
+        refusal = _sampler_option_refusal(error, overrides)
+        if refusal is None:
+            raise
+    raise refusal  # outside the except clause: the one line is not joined to Hydra's report
+
+
+def _compose_naming_override(name: str, overrides: list[str]) -> DictConfig:
     try:
         return compose(name, overrides, return_hydra_config=True)
     except (ValueError, TypeError, KeyError, AssertionError) as error:
@@ -280,22 +327,47 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
         GlobalHydra.instance().clear()
 
 
+def _at_point(error: BaseException, point: str) -> BadInputError:
+    """An Optuna preflight job's refusal: its one line, then the point of the search space that made it
+    (a mix of range ends names no single bad value)."""
+    from cerebellum_lab.guards.one_line import error_text
+
+    return BadInputError(f"{error_text(error)} (at the search space's {point}; the preflight checks every "
+                         "pair of hydra.sweeper.params at every pair of their ends before the study starts)")
+
+
+def _check_one(name: str, number: int, job: list[str], parser: OverridesParser, args: HydraArgv,
+               subdirs: set[str], check: Callable[[dict[str, Any]], None], open_mappings: Sequence[str]) -> None:
+    """Compose job ``number`` with Hydra's compose API and hand its plain config to ``check``."""
+    check_added_keys(name, job, parser, open_mappings)
+    config = _compose_naming(name, job)
+    if args.multirun:
+        OmegaConf.update(config, "hydra.job.num", number, force_add=True)
+    HydraConfig.instance().set_config(config)
+    if args.multirun:
+        _check_subdir(config, subdirs)
+    job_part = OmegaConf.masked_copy(config, [k for k in config if k != "hydra"])
+    check(OmegaConf.to_container(job_part, resolve=True))  # type: ignore[arg-type]
+
+
 def _checked_argv(args: HydraArgv, overrides: list[str], config_dir: Path, name: str,
                   check: Callable[[dict[str, Any]], None], job_name: str, open_mappings: Sequence[str]) -> list[str]:
+    from cerebellum_lab.guards.one_line import BAD_INPUT_TYPES
+
     with initialize_config_dir(str(Path(config_dir).absolute()), version_base="1.3", job_name=job_name):
         parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
-        base, jobs = _job_configs(name, args, parser)
+        base, jobs, points = _job_configs(name, args, parser)
         subdirs: set[str] = set()
         for number, job in enumerate(jobs):
-            check_added_keys(name, job, parser, open_mappings)
-            config = _compose_naming(name, job)
-            if args.multirun:
-                OmegaConf.update(config, "hydra.job.num", number, force_add=True)
-            HydraConfig.instance().set_config(config)
-            if args.multirun:
-                _check_subdir(config, subdirs)
-            job_part = OmegaConf.masked_copy(config, [k for k in config if k != "hydra"])
-            check(OmegaConf.to_container(job_part, resolve=True))  # type: ignore[arg-type]
+            refusal = None
+            try:
+                _check_one(name, number, job, parser, args, subdirs, check, open_mappings)
+            except BAD_INPUT_TYPES as error:
+                if points is None:
+                    raise
+                refusal = _at_point(error, points[number])
+            if refusal is not None:
+                raise refusal  # outside the except clause: the one line is not joined to the first
         HydraConfig.instance().set_config(base)
         job_name_value = str(OmegaConf.select(base, "hydra.job.name", default="") or "")
         if not re.fullmatch(r"[A-Za-z0-9_.-]+", job_name_value):
@@ -310,7 +382,6 @@ def _checked_argv(args: HydraArgv, overrides: list[str], config_dir: Path, name:
     claimed = claim_run_folder(_safe_path(key, folder.absolute()), key, explicit=explicit)
     kept = [o for o in overrides if o.partition("=")[0].lstrip("+") != key]
     return [*args.flags, *kept, f"{key}='{_safe_path(key, claimed)}'"]  # quoted: spaces, non-ASCII
-
 
 
 def claimed_folder(argv: Sequence[str]) -> Path | None:

@@ -9,6 +9,7 @@ workspace inside the camera image). Nothing here writes a file.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -115,6 +116,26 @@ def check_servo_values(plain: Mapping[str, Any]) -> None:
     validate_controller(plain["controller"])
 
 
+#: The (task, robot, seed) whose plan was checked and fits, by their JSON text: planning a task checks
+#: every target and path against the workspace (~50 ms), and the jobs of a sweep over other keys (an
+#: Optuna preflight's corners of the cerebellum's parameters, a basic sweep's grid) share one plan.
+_PLANS_FIT: set[str] = set()
+#: More entries than this and the set starts over (a long-lived notebook process).
+_PLANS_KEPT = 4096
+
+
+def check_plan(t: Mapping[str, Any], r: Mapping[str, Any], robot: Any, seed: int) -> None:
+    """The task's goals inside the workspace (``build_plan``; ConfigError if not), once per distinct
+    (task, robot, seed): a plan depends on nothing else, and a refusal is never remembered."""
+    key = json.dumps([t, r, seed], sort_keys=True, default=repr)
+    if key in _PLANS_FIT:
+        return
+    build_plan(t, robot, seed, float(np.radians(r["workspace_margin_deg"])))
+    if len(_PLANS_FIT) >= _PLANS_KEPT:
+        _PLANS_FIT.clear()
+    _PLANS_FIT.add(key)
+
+
 def check_geometry(plain: Mapping[str, Any]) -> None:
     """The task's targets and paths inside the workspace, and the workspace inside the image."""
     r = plain["robot"]
@@ -125,7 +146,7 @@ def check_geometry(plain: Mapping[str, Any]) -> None:
                           f"{r['name']} has {robot.n_joints}: choose one of jacobian, smith")
     check_camera_view(robot, build_camera(r, robot, int(plain["seed"])))
     check_controller_settings(plain, robot)
-    build_plan(plain["task"], robot, int(plain["seed"]), float(np.radians(r["workspace_margin_deg"])))
+    check_plan(plain["task"], r, robot, int(plain["seed"]))
 
 
 #: Switches of every job: each must be true or false (an untyped "maybe" would read as true).

@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
 import numpy as np
 
+from cerebellum_lab.plugins import PluginConflictError, Provider, provider_of
 from cerebellum_lab.typed_config import ErrorFactory, from_mapping
 
 if TYPE_CHECKING:
@@ -98,10 +99,16 @@ class Connector:
 
 C = TypeVar("C", bound=type[Connector])
 _REGISTRY: dict[str, type[Connector]] = {}
+#: Who registered each name (its module, and the entry point whose import registered it): named when
+#: another class claims it (a plugin's module, imported through a task or controller entry point).
+_PROVIDERS: dict[str, Provider] = {}
 
 
 def register_connector(*names: str, replace: bool = False) -> Callable[[C], C]:
-    """Class decorator: ``names[0]`` (canonical) and the aliases after it name this connector."""
+    """Class decorator: ``names[0]`` (canonical) and the aliases after it name this connector.
+
+    A name another class holds is refused (PluginConflictError: one line naming both providers), unless
+    ``replace``."""
     if not names:
         raise ValueError("a connector needs at least one name")
 
@@ -110,10 +117,13 @@ def register_connector(*names: str, replace: bool = False) -> Callable[[C], C]:
             raise TypeError(f"{cls!r} is not a dataclass derived from Connector")
         for name in names:
             if name in _REGISTRY and not replace and _REGISTRY[name] is not cls:
-                raise ValueError(f"connector {name!r} is already registered ({_REGISTRY[name].__name__})")
+                # which of two packages' rules a network is wired with must not depend on import order
+                first = _PROVIDERS.get(name) or Provider(_REGISTRY[name].__module__)
+                raise PluginConflictError("connector", name, first, provider_of(cls))
         cls.name = names[0]
         for name in names:
             _REGISTRY[name] = cls
+            _PROVIDERS[name] = provider_of(cls)
         return cls
 
     return register
@@ -124,6 +134,7 @@ def unregister_connector(name: str) -> None:
     cls = _REGISTRY.get(name)
     for alias in [alias for alias, registered in _REGISTRY.items() if registered is cls]:
         del _REGISTRY[alias]
+        _PROVIDERS.pop(alias, None)
 
 
 def connector_names() -> list[str]:

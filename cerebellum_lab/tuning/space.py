@@ -13,9 +13,10 @@ file) or on the command line after ``-m``, as Hydra's own Optuna sweeper reads i
   freezes it).
 
 :func:`check_settings` refuses a bad ``hydra.sweeper.*`` value and :func:`search_space` a bad range,
-each with a :class:`~cerebellum_lab.errors.ConfigError` naming the key; :meth:`SearchSpace.representatives`
-gives the preflight one job per end of every range (and per choice), which it composes and checks like
-any other job. Nothing here writes a file.
+each with a :class:`~cerebellum_lab.errors.ConfigError` naming the key; :meth:`SearchSpace.preflight_jobs`
+gives the preflight the corners of a pairwise covering of the space (every pair of parameters at every
+pair of their range ends and choices) and its centre, jobs it composes and checks like any other job.
+Nothing here writes a file.
 """
 
 from __future__ import annotations
@@ -35,8 +36,13 @@ from cerebellum_lab.errors import ConfigError
 SWEEPER_TARGET = "hydra_plugins.cerebellum_lab_optuna_sweeper.optuna_sweeper.OptunaSweeper"
 DIRECTIONS = ("minimize", "maximize")
 #: What a sampler's ``_target_`` may name: these of Optuna's samplers, nothing else (a prefix would admit
-#: anything importable below it).
-SAMPLERS = ("optuna.samplers.TPESampler", "optuna.samplers.RandomSampler")
+#: anything importable below it), each with its entry of the group ``hydra/sweeper/sampler``.
+SAMPLERS = {"optuna.samplers.TPESampler": "tpe", "optuna.samplers.RandomSampler": "random"}
+#: The most corners the preflight checks (SearchSpace.preflight_points), a safety limit: k ranges need a
+#: few more than k, but two choices of m and n values need m·n (two of 20 values: 400), and each corner
+#: is a job that Hydra composes and checks in ~0.4 s. A larger covering is checked only this far (its
+#: first corners).
+MAX_CORNERS = 256
 _NAME = re.compile(r"[A-Za-z0-9_.-]+")
 _DOTTED = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
 
@@ -101,9 +107,12 @@ def check_settings(node: Mapping[str, Any]) -> Settings:
                               "working directory) or sqlite:////<absolute file>")
     sampler = node.get("sampler")
     target = sampler.get("_target_") if isinstance(sampler, Mapping) else None
-    if target not in SAMPLERS:
+    if not isinstance(target, str) or target not in SAMPLERS:
         raise ConfigError(f"{key}.sampler._target_", target, f"must be one of {', '.join(SAMPLERS)}: "
                           "hydra/sweeper/sampler=tpe or random")
+    for option in sampler:  # one added with +hydra.sweeper.sampler.<option>=…: the sampler would fail mid-sweep
+        if option != "_target_" and option not in sampler_options(target):
+            raise sampler_option_refused(option, target, sampler[option])
     seed = sampler.get("seed")
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
         raise ConfigError(f"{key}.sampler.seed", seed, "must be an integer in [0, 2^32): the same seed gives the "
@@ -123,8 +132,9 @@ def check_settings(node: Mapping[str, Any]) -> Settings:
     preset = node.get("preset") or {}
     path, package = preset.get("path"), preset.get("package") or ""
     if path is not None and (not isinstance(path, str) or not path.endswith(".yaml")):
-        raise ConfigError(f"{key}.preset.path", path, "must be the path of a .yaml file (pkg://<package>/<file> "
-                          "inside an installed package), or null (no preset)")
+        raise ConfigError(f"{key}.preset.path", path, "must be the path of a .yaml file (user://<group>/<name>.yaml "
+                          "in the user's presets folder, pkg://<package>/<file> inside an installed package), or "
+                          "null (no preset)")
     if not isinstance(package, str) or (package and not _DOTTED.fullmatch(package)):
         raise ConfigError(f"{key}.preset.package", package, "must be a dotted config key (controller.cb) or ''")
     return Settings(direction=direction, objective=objective, study_name=name, storage=storage, n_trials=n_trials,
@@ -133,8 +143,44 @@ def check_settings(node: Mapping[str, Any]) -> Settings:
                     preset_package=package)
 
 
+def sampler_options(target: str) -> list[str]:
+    """The keyword arguments the sampler ``target`` (a key of :data:`SAMPLERS`) takes, from its signature:
+    what ``hydra.sweeper.sampler`` may hold besides ``_target_``."""
+    import importlib
+    import inspect
+
+    module, _, name = target.rpartition(".")
+    parameters = inspect.signature(getattr(importlib.import_module(module), name)).parameters.values()
+    return [p.name for p in parameters if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+
+
+_UNKNOWN = object()
+
+
+def sampler_option_refused(option: str, target: str, value: Any = _UNKNOWN, where: str | None = None) -> ConfigError:
+    """The refusal of ``hydra.sweeper.sampler.<option>`` for a sampler that lacks it: the sampler's options,
+    and the other sampler that has it. ``value``: as given (unknown when a config file sets it, ``where``)."""
+    key = f"hydra.sweeper.sampler.{option}"
+    others = [f"{t.rpartition('.')[2]}'s (hydra/sweeper/sampler={choice})" for t, choice in SAMPLERS.items()
+              if t != target and option in sampler_options(t)]
+    allowed = (f"{target.rpartition('.')[2]} (hydra/sweeper/sampler={SAMPLERS[target]}) takes only "
+               f"{', '.join(sampler_options(target))}" + (f"; {option} is {others[0]} option" if others else "")
+               + (f" (set in {where})" if where else ""))
+    return ConfigError(key, allowed) if value is _UNKNOWN else ConfigError(key, value, allowed)
+
+
 def preset_file(path: str) -> Path:
-    """``path`` on disk: ``pkg://<package>/<file>`` inside an importable package's folder, else as given."""
+    """``path`` on disk: ``user://<file>`` in the user's presets folder (:func:`cerebellum_lab.paths.user_presets_dir`,
+    which the config search path holds, so ``user://controller/cb/tuned.yaml`` is ``controller/cb=tuned``),
+    ``pkg://<package>/<file>`` inside an importable package's folder, else as given."""
+    from cerebellum_lab.paths import USER_PRESETS_SCHEME, user_presets_dir
+
+    if path.startswith(USER_PRESETS_SCHEME):
+        rest = path[len(USER_PRESETS_SCHEME):]
+        if not rest or Path(rest).is_absolute() or ".." in Path(rest).parts:
+            raise ConfigError("hydra.sweeper.preset.path", path, "user://<group>/<name>.yaml, a file inside the "
+                              f"user's presets folder {user_presets_dir()}")
+        return user_presets_dir() / rest
     if not path.startswith("pkg://"):
         return Path(path).expanduser()
     import importlib.util
@@ -174,12 +220,48 @@ class SearchSpace:
     def trial_jobs(self, params: Mapping[str, Any]) -> list[list[str]]:
         return [self.job(params, repeat) for repeat in self.repeats]
 
+    def preflight_points(self) -> list[tuple[str, dict[str, Any]]]:
+        """The points of the space the preflight checks, each ``(what, values)``: ``what`` is "corner" or
+        "centre".
+
+        The ends of the ranges alone are not enough: two parameters can be valid at both ends each and
+        still refuse a mix (a low ``task.max_distance`` under a high ``task.min_distance``), and Optuna
+        would find that mix mid-study. So the corners checked (each range at its low or its high end, each
+        choice at one of its values) are a pairwise covering (:func:`_pairwise_corners`): the all-low and
+        the all-high corner, then corners until every pair of parameters has met at every pair of their
+        levels. For k ranges that is a few more than k corners (12 for ten ranges; each parameter high
+        with the rest low and low with the rest high, 2k + 2, would do too), not 2^k, and any refusal
+        that two parameters make together is found before the study starts.
+
+        A refusal that needs three or more parameters together is not searched for: such a constraint
+        is rare, and each corner is a job that Hydra composes and checks in ~0.4 s, so every corner of
+        ten ranges (1024 jobs) would take minutes before each sweep. Should one exist, the trial that
+        meets it is refused by its job, marked failed, and the study goes on. At most
+        :data:`MAX_CORNERS` corners are checked (choices of many values). The centre (each range's
+        middle, on its grid and scale; each choice's middle value) comes last."""
+        levels = {k: _ends(d) for k, d in self.distributions.items()}
+        corners = _pairwise_corners([len(v) for v in levels.values()], MAX_CORNERS)
+        points = [("corner", {k: levels[k][i] for k, i in zip(levels, corner, strict=True)}) for corner in corners]
+        centre = {k: _centre(d) for k, d in self.distributions.items()}
+        if all(centre != values for _, values in points):  # a space of choices alone: maybe already a corner
+            points.append(("centre", centre))
+        return points
+
+    def preflight_jobs(self) -> list[tuple[list[str], str]]:
+        """The preflight's jobs, each with what it stands for in a refusal (``corner a=1.0, b=3``): one per
+        point of :meth:`preflight_points`, the repeats (``average_over``) taken in turn, every one at least once."""
+        points = self.preflight_points()
+        jobs = []
+        for i in range(max(len(points), len(self.repeats))):
+            what, values = points[i % len(points)]
+            repeat = self.repeats[i % len(self.repeats)]
+            shown = ", ".join([*(f"{k}={_value_text(v)}" for k, v in values.items()), *repeat])
+            jobs.append((self.job(values, repeat), f"{what} {shown}"))
+        return jobs
+
     def representatives(self) -> list[list[str]]:
-        """Jobs for the preflight: every range's low end and its high end, every choice, every repeat."""
-        ends = {k: _ends(d) for k, d in self.distributions.items()}
-        count = max([len(self.repeats), *(len(v) for v in ends.values())])
-        return [self.job({k: v[i % len(v)] for k, v in ends.items()}, self.repeats[i % len(self.repeats)])
-                for i in range(count)]
+        """The preflight's jobs (:meth:`preflight_jobs`) without their descriptions."""
+        return [job for job, _ in self.preflight_jobs()]
 
     def fingerprint(self, settings: Settings, job_config: Mapping[str, Any]) -> str:
         """What makes two sweeps the same study: the space, the task, the repeats, what is optimised and
@@ -202,6 +284,58 @@ def _ends(distribution: Any) -> list[Any]:
     if isinstance(distribution, CategoricalDistribution):
         return list(distribution.choices)
     return [distribution.low, distribution.high]
+
+
+def _centre(distribution: Any) -> Any:
+    """The middle of a range, on its scale (log: the geometric mean) and its grid; a choice's middle value."""
+    from optuna.distributions import CategoricalDistribution, IntDistribution
+
+    if isinstance(distribution, CategoricalDistribution):
+        return distribution.choices[len(distribution.choices) // 2]
+    low, high = distribution.low, distribution.high
+    middle = math.sqrt(low * high) if distribution.log else (low + high) / 2
+    step = distribution.step
+    if step is not None:
+        middle = low + round((middle - low) / step) * step
+    if isinstance(distribution, IntDistribution):
+        return int(min(max(round(middle), low), high))
+    return float(min(max(middle, low), high))
+
+
+def _pair(m: int, c: int, n: int, d: int) -> tuple[int, int, int, int]:
+    """Parameter m at level c together with parameter n at level d, as the covering keeps it (lower index first)."""
+    return (m, c, n, d) if m < n else (n, d, m, c)
+
+
+def _pairwise_corners(sizes: Sequence[int], limit: int) -> list[list[int]]:
+    """Corners of a space whose parameters have ``sizes`` levels each (a range: 2 ends; a choice: its
+    values), as level indices, the same every time: the all-first and the all-last corner, then, greedily,
+    corners until every pair of parameters has taken every pair of their levels together (a pairwise
+    covering array); at most ``limit`` of them. A single parameter: each of its levels."""
+    k = len(sizes)
+    if k == 1:  # no pairs: every level alone (a choice's every value)
+        return [[c] for c in sorted(range(sizes[0]), key=lambda c: (0 < c < sizes[0] - 1, c))][:limit]
+    corners = [[0] * k, [n - 1 for n in sizes]]
+    corners = corners[:1 if corners[0] == corners[1] else 2][:limit]
+    uncovered = {(i, a, j, b) for i in range(k) for j in range(i + 1, k) for a in range(sizes[i])
+                 for b in range(sizes[j])}
+
+    def cover(corner: list[int]) -> None:
+        uncovered.difference_update((i, corner[i], j, corner[j]) for i in range(k) for j in range(i + 1, k))
+
+    for corner in corners:
+        cover(corner)
+    while uncovered and len(corners) < limit:
+        i, a, j, b = min(uncovered)  # this pair is met by the new corner: the loop ends
+        row: dict[int, int] = {i: a, j: b}
+        for m in range(k):  # each other parameter takes the level that meets the most pairs still open
+            if m not in row:
+                gains = [sum(_pair(m, c, n, row[n]) in uncovered for n in row) for c in range(sizes[m])]
+                row[m] = gains.index(max(gains))
+        corner = [row[m] for m in range(k)]
+        corners.append(corner)
+        cover(corner)
+    return corners
 
 
 def search_space(arguments: Sequence[str], settings: Settings, parser: Any) -> SearchSpace:

@@ -35,7 +35,11 @@ class RandomSamplerConf:
 class PresetConf:
     """Where the best parameters are written as a config preset when the sweep ends (null: not written).
 
-    ``path``: a .yaml file, or ``pkg://<package>/<file>`` inside an installed package's folder.
+    ``path``: a .yaml file; ``user://<group>/<name>.yaml`` in the user's presets folder
+    (``$XDG_CONFIG_HOME/cerebellum-lab``, by default ``~/.config/cerebellum-lab``), which the config search
+    path holds, so ``user://controller/cb/tuned.yaml`` is selected with ``controller/cb=tuned``; or
+    ``pkg://<package>/<file>`` inside an installed package's folder (read-only in a site-packages,
+    replaced by a reinstall).
     ``package``: the config key the preset is merged at; its keys are the search-space keys less it
     (every search-space key must lie below it)."""
 

@@ -331,7 +331,7 @@
 - {id: multirun_with_cfg, prog: cerebellum-lab, args: ["-m", "--cfg", "job"], key: "--multirun"}
 - {id: job_name_with_slash, prog: cerebellum-lab, args: [hydra.job.name=a/b], key: hydra.job.name}
 
-# --- the Optuna sweeper (hydra/sweeper=optuna): its settings, its search space and the jobs at every range's ends
+# --- the Optuna sweeper (hydra/sweeper=optuna): its settings, its search space and the jobs at the corners of a pairwise covering of its ranges
 - {id: optuna_interval_reversed, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.02,0.005)"], key: task.speed}
 - {id: optuna_interval_infinite, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,inf)"], key: task.speed}
 - {id: optuna_log_interval_from_zero, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=tag(log,interval(0,0.02))"], key: task.speed}
@@ -354,11 +354,16 @@
 - {id: optuna_storage_not_a_url, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.storage=study.db"], key: hydra.sweeper.storage}
 - {id: optuna_storage_not_a_study, prog: cerebellum-lab, make: {f: text_file}, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.storage=sqlite:///{f}"], key: hydra.sweeper.storage}
 - {id: optuna_sampler_not_optuna, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.sampler._target_=os.system"], key: hydra.sweeper.sampler}
+- {id: optuna_sampler_option_the_sampler_lacks, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra/sweeper/sampler=random", "hydra.sweeper.sampler.n_startup_trials=5"], key: "hydra.sweeper.sampler.n_startup_trials=5: RandomSampler (hydra/sweeper/sampler=random) takes only seed"}
+- {id: optuna_sampler_option_added, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra/sweeper/sampler=random", "+hydra.sweeper.sampler.n_startup_trials=5"], key: "hydra.sweeper.sampler.n_startup_trials=5: RandomSampler (hydra/sweeper/sampler=random) takes only seed"}
+- {id: optuna_tune_cb_sampler_option_unknown, prog: cerebellum-lab, args: ["-m", "experiment=study/tune_cb", "hydra.sweeper.sampler.n_startup_trial=5"], key: "hydra.sweeper.sampler.n_startup_trial=5: TPESampler (hydra/sweeper/sampler=tpe) takes only"}
 - {id: optuna_sampler_seed_null, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.sampler.seed=null"], key: hydra.sweeper.sampler.seed}
 - {id: optuna_average_over_conflict, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "seed=3", "hydra.sweeper.average_over={seed:[1,2]}"], key: hydra.sweeper.average_over.seed}
 - {id: optuna_average_over_bad_seed, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.average_over={seed:[1,-2]}"], key: seed}
 - {id: optuna_preset_outside_package, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.preset.path=p.yaml", "hydra.sweeper.preset.package=controller.cb"], key: hydra.sweeper.preset.package}
 - {id: optuna_preset_not_yaml, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.preset.path=p.txt"], key: hydra.sweeper.preset.path}
+- {id: optuna_preset_user_path_escapes, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.preset.path=user://../tuned.yaml"], key: "hydra.sweeper.preset.path=user://../tuned.yaml"}
+- {id: optuna_mixed_corner_refused, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task=random", "task.min_distance=interval(0.02,0.1)", "task.max_distance=interval(0.08,0.2)"], key: "task.min_distance=0.1: must be < task.max_distance (at the search space's corner task.min_distance=0.1, task.max_distance=0.08"}
 - {id: optuna_preset_unwritable, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.preset.path=/sys/cl/tuned.yaml"], key: hydra.sweeper.preset.path}
 - {id: optuna_tune_cb_range_refused, prog: cerebellum-lab, args: ["-m", "experiment=study/tune_cb", "controller.cb.coding.io_rate_hz=interval(10,5000)"], key: controller.cb.coding.io_rate_hz}
 - {id: optuna_tune_cb_mf_from_zero, prog: cerebellum-lab, args: ["-m", "experiment=study/tune_cb", "controller.cb.coding.mf_amplitude=interval(0,50)"], key: controller.cb.coding.mf_amplitude}

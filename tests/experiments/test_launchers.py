@@ -9,8 +9,14 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
+import signal
 import subprocess
 import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
 from pathlib import Path
 
 import numpy as np
@@ -58,18 +64,59 @@ def _free_port() -> int:
         return sock.getsockname()[1]
 
 
+@contextmanager
+def _own_ray_head(port: int) -> Iterator[None]:
+    """A Ray head node of this test's own, stopped without touching any other Ray on the machine.
+
+    ``ray stop`` would end every Ray process of the user (a cluster someone else started included), so the
+    head runs as ``ray start --block`` in a session of its own, with its own temporary folder: that command
+    stays in the foreground as the parent of the head's processes, and on SIGTERM it ends exactly those.
+    Whatever outlives it (nothing, normally) is found by its session (process group) or by its
+    temporary folder, which only this head's processes name on their command lines, and killed."""
+    import psutil
+
+    temp_dir = Path(tempfile.mkdtemp(prefix="ray_", dir="/tmp"))  # short: Ray's socket paths have a length limit
+    log = (temp_dir.parent / f"{temp_dir.name}.log").open("w")
+    head = subprocess.Popen([str(Path(sys.executable).parent / "ray"), "start", "--head", "--block",
+                             f"--port={port}", "--num-cpus=2", "--include-dashboard=false", "--disable-usage-stats",
+                             f"--temp-dir={temp_dir}"], stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 180
+        while not (temp_dir / "ray_current_cluster").is_file():  # written once the head node is up
+            assert head.poll() is None, Path(log.name).read_text()[-2000:]
+            assert time.monotonic() < deadline, "ray start --head did not come up in 180 s"
+            time.sleep(0.5)
+        yield
+    finally:
+        if head.poll() is None:
+            head.send_signal(signal.SIGTERM)
+            try:
+                head.wait(timeout=60)
+            except subprocess.TimeoutExpired:
+                os.killpg(head.pid, signal.SIGKILL)
+                head.wait(timeout=30)
+        left = []
+        for process in psutil.process_iter(["pid", "cmdline"]):
+            try:
+                if os.getpgid(process.pid) == head.pid or str(temp_dir) in " ".join(process.info["cmdline"] or ()):
+                    left.append(process)
+            except (ProcessLookupError, psutil.Error):
+                continue
+        for process in left:
+            with suppress(psutil.Error):
+                process.kill()
+        log.close()
+        shutil.rmtree(temp_dir, ignore_errors=True)
+        Path(log.name).unlink(missing_ok=True)
+
+
 def test_a_running_ray_cluster_given_by_address_runs_the_same_jobs(sweeps, tmp_path: Path) -> None:
     """``hydra/launcher=ray_cluster`` joins a cluster that was started before (``ray start --head``), as on
-    a real cluster's head node, and its jobs compute what the basic launcher's compute."""
-    ray = str(Path(sys.executable).parent / "ray")
+    a real cluster's head node, and its jobs compute what the basic launcher's compute. The test stops
+    only the head it started (_own_ray_head), never another Ray of the machine."""
     port = _free_port()
-    started = subprocess.run([ray, "start", "--head", f"--port={port}", "--num-cpus=2", "--include-dashboard=false",
-                              "--disable-usage-stats"], capture_output=True, text=True, timeout=180)
-    assert started.returncode == 0, started.stderr[-2000:]
-    try:
+    with _own_ray_head(port):
         jobs = _sweep(tmp_path, ["hydra/launcher=ray_cluster", f"hydra.launcher.ray.init.address=127.0.0.1:{port}"])
-    finally:
-        subprocess.run([ray, "stop", "--force"], capture_output=True, text=True, timeout=120)
     for seed in (0, 1):
         assert np.array_equal(jobs[seed]["neurons"], sweeps["basic"][seed]["neurons"])
         assert jobs[seed]["weights"] == sweeps["basic"][seed]["weights"]

@@ -180,6 +180,25 @@ def _space(*arguments: str, **settings):
     return search_space(list(arguments), check_settings(node), OverridesParser.create())
 
 
+def _levels(space) -> dict:
+    """Each parameter's levels, from its distribution: a range's two ends, a choice's values."""
+    from optuna.distributions import CategoricalDistribution
+
+    return {k: list(d.choices) if isinstance(d, CategoricalDistribution) else [d.low, d.high]
+            for k, d in space.distributions.items()}
+
+
+def _assert_every_pair_meets(rows: list[dict], levels: dict) -> None:
+    """Every pair of parameters takes every pair of their levels together in some row of ``rows``."""
+    keys = list(levels)
+    assert len(keys) >= 2
+    for i, a in enumerate(keys):
+        for b in keys[i + 1:]:
+            met = {(row[a], row[b]) for row in rows}
+            missing = {(x, y) for x in levels[a] for y in levels[b]} - met
+            assert not missing, (a, b, missing)
+
+
 def test_the_search_space_reads_hydras_sweep_grammar():
     from optuna.distributions import CategoricalDistribution, FloatDistribution, IntDistribution
 
@@ -192,9 +211,14 @@ def test_the_search_space_reads_hydras_sweep_grammar():
     assert d["d"] == CategoricalDistribution(["x", "y"]) and d["e"] == CategoricalDistribution([3, 4])
     assert isinstance(d["f"], FloatDistribution) and d["f"].step == pytest.approx(0.1)
     assert space.fixed == ["g=7"] and space.repeats == [["seed=5"], ["seed=6"]]
-    jobs = space.representatives()
-    assert len(jobs) == 2 and jobs[0][0] == "g=7" and "a=1.0" in jobs[0] and jobs[0][-1] == "seed=5"
-    assert "a=3.0" in jobs[1] and "c=4" in jobs[1] and "d=y" in jobs[1] and jobs[1][-1] == "seed=6"
+    jobs = space.representatives()  # a pairwise covering of six ranges and choices of two, and the centre
+    assert len(jobs) == 8 + 1 and all(job[0] == "g=7" for job in jobs)  # not 2^6 + 1
+    corners = [values for what, values in space.preflight_points() if what == "corner"]
+    assert len(corners) == 8 and len({tuple(c.values()) for c in corners}) == 8
+    _assert_every_pair_meets(corners, _levels(space))
+    assert "a=1.0" in jobs[0] and "c=1" in jobs[0] and "d=x" in jobs[0] and jobs[0][-1] == "seed=5"  # all low
+    assert "a=3.0" in jobs[1] and "c=4" in jobs[1] and "d=y" in jobs[1] and jobs[1][-1] == "seed=6"  # all high
+    assert "a=2.0" in jobs[-1] and "c=3" in jobs[-1] and "b=0.03162277660168379" in jobs[-1]  # the centre (log: b)
     from cerebellum_lab.errors import ConfigError
 
     with pytest.raises(ConfigError, match="search space is empty"):
@@ -286,30 +310,176 @@ def test_a_failed_trial_is_marked_failed_and_the_study_goes_on(tmp_path):
     assert (results["best_trial"], results["best_value"], results["study_failed"]) == (0, 1.0, 2)
 
 
-def test_tune_cb_searches_keys_that_exist_and_every_range_end_passes_the_job_checks():
-    """The preflight of `cerebellum-lab -m experiment=study/tune_cb`: settings, space, and one job per end."""
+def _tune_cb_base(*overrides: str):
+    """The composed base config (with hydra) and the preflight's jobs of `-m experiment=study/tune_cb …`."""
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     import cerebellum_lab.cli  # noqa: F401 - registers the schemas
     from cerebellum_lab.guards import preflight as pf
-    from cerebellum_lab.jobs.job_checks import check_job
     from cerebellum_lab.paths import CONFIG_DIR
-    from tests.experiments.conftest import make
 
     GlobalHydra.instance().clear()
-    with initialize_config_dir(str(CONFIG_DIR), version_base="1.3", job_name="cli"):
-        parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
-        base, jobs = pf._job_configs("config", pf.split_argv(["-m", "experiment=study/tune_cb"]), parser)
-    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(str(CONFIG_DIR), version_base="1.3", job_name="cli"):
+            parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
+            return pf._job_configs("config", pf.split_argv(["-m", "experiment=study/tune_cb", *overrides]), parser)
+    finally:
+        GlobalHydra.instance().clear()
+
+
+def test_tune_cb_searches_keys_that_exist_and_every_pair_of_range_ends_passes_the_job_checks(tmp_path, monkeypatch):
+    """The preflight of `cerebellum-lab -m experiment=study/tune_cb`: settings, space, and one job per
+    corner of a pairwise covering of its ten ranges (every pair at every pair of ends) and one at the
+    centre, each composed and checked as the command does."""
+    import cerebellum_lab.cli  # noqa: F401 - registers the schemas
+    from cerebellum_lab.guards.preflight import preflight
+    from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
+    from cerebellum_lab.paths import CONFIG_DIR
+
+    base, jobs, points = _tune_cb_base()
     sweeper = base.hydra.sweeper
     assert sweeper._target_.endswith("OptunaSweeper") and sweeper.objective == "learning_gain"
-    assert len(jobs) == 2 and {j[-1] for j in jobs} == {"seed=100", "seed=101"}  # both tuning seeds
-    for job in jobs:
-        plain = make(*job)
+    assert len(sweeper.params) == 10  # ten ranges: 12 corners of a pairwise covering and the centre, not 2^10 + 1
+    assert len(jobs) == 12 + 1 and {j[-1] for j in jobs} == {"seed=100", "seed=101"}  # both tuning seeds
+    assert points[0].startswith("corner controller.cb.coding.io_rate_hz=10.0, ") and points[-1].startswith("centre")
+    levels = _levels(_space(*(f"{k}={v}" for k, v in sweeper.params.items())))
+    checked: list[dict] = []
+
+    def check(plain: dict) -> None:
         check_job(plain)
-        assert plain["controller"]["name"] == "dm_cb" and plain["robot"]["camera"]["delay_periods"] == 8
+        values = {}
+        for key in levels:
+            node = plain
+            for part in key.split("."):
+                node = node[part]
+            values[key] = node
+        checked.append({"cb": plain["controller"]["cb"], "seed": plain["seed"], "name": plain["controller"]["name"],
+                        "delay": plain["robot"]["camera"]["delay_periods"], "values": values})
+
+    monkeypatch.chdir(tmp_path)  # the preflight claims the sweep folder (runs/multirun/…) when every job passes
+    preflight(["-m", "experiment=study/tune_cb"], CONFIG_DIR, "config", check, job_name="cli",
+              open_mappings=OPEN_MAPPINGS)
+    assert len(checked) == len(jobs) and all(c["name"] == "dm_cb" and c["delay"] == 8 for c in checked)
+    rates = {(c["cb"]["coding"]["io_rate_hz"], c["cb"]["network"]["populations"]["PC"]["bias"]) for c in checked}
+    assert {(10.0, -80.0), (10.0, -64.0), (200.0, -80.0), (200.0, -64.0)} <= rates  # the mixed corners too
+    _assert_every_pair_meets([c["values"] for c in checked], levels)  # in the configs the job checks were given
+
+
+def test_a_mix_of_range_ends_that_only_a_corner_refuses_is_refused_before_the_study(tmp_path, monkeypatch):
+    """task.min_distance must be < task.max_distance: both ranges are valid at their low ends and at their
+    high ends; only the corner (min high, max low) is not. The preflight refuses it in one line naming
+    both values, before anything is written."""
+    import cerebellum_lab.cli  # noqa: F401 - registers the schemas
+    from cerebellum_lab.errors import BadInputError
+    from cerebellum_lab.guards.preflight import preflight
+    from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
+    from cerebellum_lab.paths import CONFIG_DIR
+
+    monkeypatch.chdir(tmp_path)
+    argv = ["-m", "hydra/sweeper=optuna", "task=random", "task.min_distance=interval(0.02,0.1)",
+            "task.max_distance=interval(0.08,0.2)", "hydra.sweeper.storage=null"]
+    seen: list[tuple[float, float]] = []
+
+    def check(plain: dict) -> None:
+        seen.append((plain["task"]["min_distance"], plain["task"]["max_distance"]))
+        check_job(plain)
+
+    with pytest.raises(BadInputError) as refused:
+        preflight(argv, CONFIG_DIR, "config", check, job_name="cli", open_mappings=OPEN_MAPPINGS)
+    line = str(refused.value)
+    assert "\n" not in line and line.startswith("task.min_distance=0.1: must be < task.max_distance")
+    assert "corner task.min_distance=0.1, task.max_distance=0.08" in line
+    assert seen[:2] == [(0.02, 0.08), (0.1, 0.2)]  # the ends alone (all low, all high) pass: they did before
+    assert seen[-1] == (0.1, 0.08) and list(tmp_path.iterdir()) == []  # refused at the mix; nothing written
+
+
+def test_a_large_space_is_checked_by_a_pairwise_covering_of_its_ends():
+    """A space with more corners than MAX_CORNERS (2^12 · 3) is checked at a pairwise covering: every pair
+    of parameters at every pair of their ends (and choices), a few more corners than parameters, the same
+    every time, the all-low and all-high corners first and the centre last."""
+    from cerebellum_lab.tuning.space import MAX_CORNERS
+
+    space = _space(*(f"p{i}=interval(0,1)" for i in range(12)), "q=choice(x,y,z)")
+    assert MAX_CORNERS < 2**12 * 3
+    points = space.preflight_points()
+    assert points[-1][0] == "centre" and points == space.preflight_points()
+    corners = [values for what, values in points if what == "corner"]
+    assert len(corners) == len(points) - 1 <= 2 * 13 + 2  # not 2^12 · 3, nor a budget filled up
+    assert corners[0] == {**{f"p{i}": 0.0 for i in range(12)}, "q": "x"}
+    assert corners[1] == {**{f"p{i}": 1.0 for i in range(12)}, "q": "z"}
+    _assert_every_pair_meets(corners, _levels(space))
+    assert len({tuple(c.values()) for c in corners}) == len(corners)
+
+
+def test_the_covering_stops_at_max_corners_and_a_lone_choice_has_every_value_checked():
+    """Two choices of 20 values need 400 corners to meet every pair: MAX_CORNERS of them are checked. A
+    space of one choice has no pairs: each of its values is a corner."""
+    from cerebellum_lab.tuning.space import MAX_CORNERS
+
+    many = ",".join(str(v) for v in range(20))
+    points = _space(f"a=choice({many})", f"b=choice({many})").preflight_points()
+    assert MAX_CORNERS < 20 * 20 and len([p for p in points if p[0] == "corner"]) == MAX_CORNERS
+    alone = _space("a=choice(1,2,3,4,5)").preflight_points()
+    assert sorted(values["a"] for _, values in alone) == [1, 2, 3, 4, 5]
+
+
+def test_switching_to_the_random_sampler_drops_tpes_options():
+    """`-m experiment=study/tune_cb hydra/sweeper/sampler=random`: the study file sets no TPE-only option,
+    so the sweeper's settings compose, check and build a RandomSampler (the preflight's path, no trial run)."""
+    from omegaconf import OmegaConf
+
+    from cerebellum_lab.tuning.space import check_settings
+    from cerebellum_lab.tuning.study import make_sampler
+
+    for sampler, expected in (("random", "RandomSampler"), ("tpe", "TPESampler")):
+        base, jobs, _ = _tune_cb_base(f"hydra/sweeper/sampler={sampler}")
+        settings = check_settings(OmegaConf.to_container(base.hydra.sweeper, resolve=True))
+        assert type(make_sampler(settings, 0)).__name__ == expected and len(jobs) == 12 + 1  # covering, centre
+    assert settings.sampler["n_startup_trials"] == 10  # TPE's own default, from its node
+
+
+def test_a_sampler_option_the_chosen_sampler_lacks_is_refused_naming_its_options():
+    from cerebellum_lab.errors import ConfigError
+
+    for given in ("hydra.sweeper.sampler.n_startup_trials=5", "+hydra.sweeper.sampler.n_startup_trials=5"):
+        with pytest.raises(ConfigError) as refused:
+            _tune_cb_base("hydra/sweeper/sampler=random", given)
+        assert str(refused.value) == ("hydra.sweeper.sampler.n_startup_trials=5: RandomSampler (hydra/sweeper/"
+                                      "sampler=random) takes only seed; n_startup_trials is TPESampler's "
+                                      "(hydra/sweeper/sampler=tpe) option")
+
+
+def test_the_tuned_preset_goes_to_the_users_presets_folder_where_controller_cb_finds_it(tmp_path, monkeypatch):
+    """By default the study writes controller/cb/tuned.yaml into the user's presets folder
+    ($XDG_CONFIG_HOME/cerebellum-lab), not into the installed package; the config search path holds that
+    folder, so controller/cb=tuned selects the preset from any working directory, no --config-dir."""
+    from hydra.core.global_hydra import GlobalHydra
+    from omegaconf import OmegaConf
+
+    from cerebellum_lab.paths import CONFIG_DIR
+    from cerebellum_lab.tuning.space import check_settings, preset_file
+    from cerebellum_lab.tuning.study import write_preset
+    from tests.experiments.conftest import make
+
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "xdg"))
+    base, _, _ = _tune_cb_base()
+    settings = check_settings(OmegaConf.to_container(base.hydra.sweeper, resolve=True))
+    target = preset_file(settings.preset_path)
+    assert target == tmp_path / "xdg" / "cerebellum-lab" / "controller" / "cb" / "tuned.yaml"
+    assert CONFIG_DIR not in target.parents
+    results = {"best_params": {"controller.cb.coding.io_rate_hz": 33.5}, "best_value": 0.4, "best_trial": 7,
+               "study_trials": 9}
+    assert write_preset(settings, results, tmp_path / "sweep", ["experiment=study/tune_cb"]) == target
+    assert (tmp_path / "sweep" / "tuned.yaml").read_text() == target.read_text()  # the sweep folder's copy
+    monkeypatch.chdir(tmp_path / "sweep")
+    GlobalHydra.instance().clear()
+    try:
+        tuned = make("experiment=study/tuned_vs_hand", "controller/cb=tuned")
+    finally:
+        GlobalHydra.instance().clear()
+    assert tuned["controller"]["cb"]["coding"]["io_rate_hz"] == 33.5
 
 
 def test_the_comparison_runs_the_task_that_was_tuned():

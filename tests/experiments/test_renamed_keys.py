@@ -94,7 +94,7 @@ def test_an_old_name_sweep_replaces_the_experiment_files_sweep_of_the_new_name(n
 
     argv = split_argv(renamed_overrides(["-m", "experiment=classical_table", f"{name}=5"]))
     with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
-        _, jobs = _job_configs("config", argv, OverridesParser.create())
+        _, jobs, _ = _job_configs("config", argv, OverridesParser.create())
     delays = {o for job in jobs for o in job if o.startswith("robot.camera.delay")}
     assert delays == {"robot.camera.delay_periods=5"}, delays
 

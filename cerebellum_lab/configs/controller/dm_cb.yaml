@@ -9,7 +9,8 @@ defaults:
   - _self_
   # A preset of the cerebellum's free parameters (configs/controller/cb/, merged at controller.cb after
   # this file): hand, the values below and in network/cerebellum.yaml; tuned, the Optuna study's best
-  # (experiment=study/tune_cb writes it). Select with controller/cb=tuned.
+  # (experiment=study/tune_cb writes it into ~/.config/cerebellum-lab/controller/cb/). Select with
+  # controller/cb=tuned.
   - cb: hand
 
 name: dm_cb

@@ -14,8 +14,9 @@
 # rotated by 22.5°) the untrained and the trained-then-frozen CB. The trial's value is the mean over its
 # seeds of learning_gain = 1 − trained_cb / untrained_cb of the mean maximum deviation (the app's return
 # value, cerebellum_lab/cli.py): > 0 when the learning helps. When the study ends, the best parameters are
-# written as the preset configs/controller/cb/tuned.yaml (selected with controller/cb=tuned), and a copy
-# into the sweep folder with optimization_results.yaml and optuna.log.
+# written as the preset controller/cb/tuned.yaml in your presets folder, ~/.config/cerebellum-lab (preset
+# below; selected with controller/cb=tuned), and a copy into the sweep folder with
+# optimization_results.yaml and optuna.log.
 #
 # The study is stored in runs/optuna/tune_cb.db (SQLite, relative to the directory you start in): the same
 # command again adds n_trials more trials to it. A changed search space, task or objective is refused
@@ -61,11 +62,21 @@ hydra:
     n_trials: 40
     n_jobs: 1               # trials per batch: each is 2 jobs, which joblib's 2 workers run side by side
     max_wall_s: 21600       # 6 h: no new trial starts after it (a running one finishes)
+    # The sampler: hydra/sweeper/sampler=tpe (the default) or random. Only the option every sampler has
+    # is set here; a sampler's own options keep their node's values (TPE: n_startup_trials 10, the random
+    # trials before TPE models the results), so that hydra/sweeper/sampler=random drops them instead of
+    # being handed an option it lacks. Change one on the command line
+    # (hydra.sweeper.sampler.n_startup_trials=20); one the chosen sampler lacks is refused in one line
+    # that lists its options.
     sampler:
       seed: 0
-      n_startup_trials: 10  # random trials before TPE models the results
+    # The preset of the best values, written when the sweep ends. user:// is the user's presets folder,
+    # $XDG_CONFIG_HOME/cerebellum-lab (by default ~/.config/cerebellum-lab): writable, kept across
+    # reinstalls (unlike the installed package), the same from any working directory, and in the config
+    # search path after the shipped configs, so controller/cb=tuned selects this file. Another place:
+    # hydra.sweeper.preset.path=<file>.yaml (e.g. <your --config-dir>/controller/cb/tuned.yaml); null: none.
     preset:
-      path: pkg://cerebellum_lab.configs/controller/cb/tuned.yaml
+      path: user://controller/cb/tuned.yaml
       package: controller.cb
     params:
       # The hand-chosen value of each is inside its range (configs/controller/dm_cb.yaml and

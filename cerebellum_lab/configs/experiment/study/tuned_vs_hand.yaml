@@ -8,7 +8,8 @@
 # aggregate_controller_cb.png into the sweep folder.
 #   cerebellum-lab -m experiment=study/tuned_vs_hand hydra.sweep.dir=runs/tuned_vs_hand   # 10 paper runs
 #   cerebellum-lab-aggregate runs/tuned_vs_hand --x controller/cb
-# Until the study has written configs/controller/cb/tuned.yaml, controller/cb=tuned is refused (one line).
+# Until the study has written controller/cb/tuned.yaml into your presets folder (~/.config/cerebellum-lab,
+# or $XDG_CONFIG_HOME/cerebellum-lab; study/tune_cb's hydra.sweeper.preset), controller/cb=tuned is refused.
 # Keep the task below as study/tune_cb's (tests/experiments/test_optuna_sweeper.py checks they agree).
 defaults:
   - override /task: radial

@@ -1,0 +1,138 @@
+"""Two providers of one name (a task, a controller, a connector): one line naming the name and both
+providers, exit 2, never a traceback (cerebellum_lab/plugins.py).
+
+The installed packages are faked: ``importlib.metadata.entry_points`` is replaced by one that returns
+entry points of a distribution "other-pkg 1.2", as an installed package that declares them would.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import sys
+from dataclasses import dataclass
+
+import pytest
+
+from cerebellum_lab.closed_loop import task_registry
+from cerebellum_lab.closed_loop.task_registry import ReachingTask
+from cerebellum_lab.control import base
+from cerebellum_lab.network import connector_registry
+from cerebellum_lab.network.connector_registry import Connector, register_connector
+from cerebellum_lab.plugins import PluginConflictError
+
+
+class FakeDistribution:
+    name = "other-pkg"
+    version = "1.2"
+
+
+class FakeEntryPoint:
+    """An entry point of the distribution other-pkg 1.2; ``load`` returns (or runs) ``target``."""
+
+    dist = FakeDistribution()
+
+    def __init__(self, group: str, name: str, target):
+        self.group, self.name, self.target = group, name, target
+
+    def load(self):
+        return self.target() if getattr(self.target, "_runs_on_import", False) else self.target
+
+
+def _installed(monkeypatch: pytest.MonkeyPatch, *entries: FakeEntryPoint) -> None:
+    """Make ``entries`` the installed entry points; the registries are copies, restored afterwards."""
+    monkeypatch.setattr(importlib.metadata, "entry_points",
+                        lambda group: [e for e in entries if e.group == group])
+    for module in (base, task_registry, connector_registry):
+        monkeypatch.setattr(module, "_REGISTRY", dict(module._REGISTRY))
+        monkeypatch.setattr(module, "_PROVIDERS", dict(module._PROVIDERS))
+    base.load_plugins.cache_clear()
+    task_registry.load_task_plugins.cache_clear()
+
+
+@pytest.fixture(autouse=True)
+def _real_entry_points_afterwards():
+    yield
+    base.load_plugins.cache_clear()  # the next lookup reads the real entry points
+    task_registry.load_task_plugins.cache_clear()
+
+
+def other_jacobian(cfg, ctx):  # a package's controller that claims the shipped name "jacobian"
+    raise AssertionError("never built")
+
+
+def test_a_controller_name_taken_by_the_package_names_both_providers(monkeypatch):
+    _installed(monkeypatch, FakeEntryPoint(base.ENTRY_POINT_GROUP, "jacobian", other_jacobian))
+    with pytest.raises(PluginConflictError) as refused:
+        base.load_plugins()
+    line = str(refused.value)
+    assert "\n" not in line and line.startswith("controller 'jacobian' is already registered, by "
+                                                "cerebellum_lab.control.classical (cerebellum-lab ")
+    assert (f"; {__name__} (other-pkg 1.2, entry point cerebellum_lab.controllers:jacobian) registers it too"
+            in line)
+    with pytest.raises(PluginConflictError):  # not cached as loaded: the CLI's own call meets it again
+        base.load_plugins()
+
+
+def test_two_packages_with_one_task_name_are_named_both(monkeypatch):
+    @dataclass
+    class ProbeConfig:
+        name: str = "conflict_probe"
+
+    class First(ReachingTask):
+        name = "conflict_probe"
+        schema = ProbeConfig
+
+        def goal_count(self, t):
+            return "task.n", 1.0
+
+        def plan(self, t, robot, seed, margin):
+            raise AssertionError("never planned")
+
+    class Second(First):
+        pass
+
+    first = FakeEntryPoint(task_registry.ENTRY_POINT_GROUP, "conflict_probe", First)
+    second = FakeEntryPoint(task_registry.ENTRY_POINT_GROUP, "conflict_probe_too", Second)
+    second.dist = type("Dist", (), {"name": "third-pkg", "version": "0.3"})()
+    _installed(monkeypatch, first, second)
+    with pytest.raises(PluginConflictError) as refused:
+        task_registry.available_tasks()
+    line = str(refused.value)
+    assert line.startswith(f"task 'conflict_probe' is already registered, by {__name__} (other-pkg 1.2, entry "
+                           "point cerebellum_lab.tasks:conflict_probe); ")
+    assert f"{__name__} (third-pkg 0.3, entry point cerebellum_lab.tasks:conflict_probe_too) registers it" in line
+
+
+def test_a_plugin_module_that_registers_a_shipped_connector_name_is_refused_on_import(monkeypatch):
+    """A connector registers when its module is imported, here through a task entry point."""
+
+    def plugin_module():  # what importing the plugin's module does
+        @register_connector("Rand")
+        @dataclass(frozen=True, kw_only=True)
+        class MyRand(Connector):
+            n: int = 1
+
+    plugin_module._runs_on_import = True
+    _installed(monkeypatch, FakeEntryPoint(task_registry.ENTRY_POINT_GROUP, "with_a_connector", plugin_module))
+    with pytest.raises(PluginConflictError) as refused:
+        task_registry.load_task_plugins()
+    line = str(refused.value)
+    assert line.startswith("connector 'Rand' is already registered, by cerebellum_lab.network.connectors "
+                           "(cerebellum-lab ")
+    assert "(other-pkg 1.2, entry point cerebellum_lab.tasks:with_a_connector) registers it too" in line
+    assert connector_registry.connector_class("Rand").__module__ == "cerebellum_lab.network.connectors"
+
+
+def test_the_command_prints_one_line_and_exits_2(monkeypatch, capsys, tmp_path):
+    import cerebellum_lab.cli as cli
+
+    _installed(monkeypatch, FakeEntryPoint(base.ENTRY_POINT_GROUP, "jacobian", other_jacobian))
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "argv", ["cerebellum-lab", "task=radial", "controller=jacobian"])
+    with pytest.raises(SystemExit) as stop:
+        cli.main()
+    assert stop.value.code == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 1 and err[0].startswith("cerebellum-lab: error: controller 'jacobian' is already registered")
+    assert "other-pkg 1.2" in err[0] and "cerebellum_lab.control.classical" in err[0]
+    assert list(tmp_path.iterdir()) == []  # nothing written
