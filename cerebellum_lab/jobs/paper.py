@@ -284,10 +284,13 @@ def _targets_in_dm_region(plain: dict[str, Any], paper: dict[str, Any]) -> None:
     if not wanted:
         return
     region = plain["task"].get("region") or {}
+    reliable = plain["controller"]["dm"]["reliable_region"]
+    if region == reliable:  # resolved already (the job's checks run before the job, on the same config)
+        return
     if any(value is not None for value in region.values()):
         raise ConfigError("task.region", region, "is set from controller.dm.reliable_region while "
                           "paper.targets_in_dm_region=true: give the region there, or set the flag false")
-    plain["task"]["region"] = copy.deepcopy(plain["controller"]["dm"]["reliable_region"])
+    plain["task"]["region"] = copy.deepcopy(reliable)
 
 
 def _check(plain: dict[str, Any]) -> dict[str, Any]:

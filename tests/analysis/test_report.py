@@ -84,6 +84,7 @@ def test_random_targets_lie_where_the_dm_is_trusted() -> None:
     from omegaconf import OmegaConf
 
     from cerebellum_lab.config.schema import register_schemas
+    from cerebellum_lab.jobs.job_checks import check_job
     from cerebellum_lab.jobs.paper import validate_paper_config
     from cerebellum_lab.paths import CONFIG_DIR
 
@@ -93,6 +94,7 @@ def test_random_targets_lie_where_the_dm_is_trusted() -> None:
         with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
             plain = OmegaConf.to_container(compose("config", ["experiment=paper/random_reach", f"paper_dm={choice}"]),
                                            resolve=True)
+        check_job(plain)  # the runner checks the job, then the experiment checks its config again
         validate_paper_config(plain)
         regions[choice] = plain["task"]["region"]
     assert regions["paper"] == {"center": [0.315, 0.2], "radius": 0.15}
