@@ -25,14 +25,14 @@ recording:                  # what log.mcap holds (docs: cerebellum_lab/recordin
   # times smaller; off: none (no DCN rasters in the paper report).
   spikes: json              # json | compact | off
 engine:                     # the spiking engine: the same spikes and weights on any thread count (bit for bit)
-  # auto: `cores` threads for a network of at least auto_min_neurons neurons, 1 below (measured on 2 cores,
-  # benchmarks/scale.py: 2 threads slow the paper's 1200-neuron cerebellum 2.4x, and win from ~20 000
-  # neurons); or a number of threads (1 ... NUMBA_NUM_THREADS) for every network.
+  # auto: `cores` threads for a network of at least auto_min_neurons neurons, 1 below (measured on 2 idle
+  # cores, benchmarks/scale.py: 2 threads take 1.34x the time of 1 on the paper's 1200-neuron cerebellum,
+  # 0.98x at 2200 neurons, 0.76x at 4200, 0.63x at 10 200); or a number of threads (1 ... NUMBA_NUM_THREADS).
   threads: auto
   # The cores auto may use. null: every core for one run, 1 in a sweep job (-m) and in the paper suite's
   # parallel experiments: a thread sharing its core with another job makes each step wait (measured 30x).
   cores: null
-  auto_min_neurons: 20000
+  auto_min_neurons: 4000
 limits:                     # a config that needs more is refused up front, naming the key that makes it big
   memory_gb: null           # null: this machine's physical memory; raise it only if the machine has more
   max_hours: 168            # estimated run time (every goal timing out) above which a run is refused: a week

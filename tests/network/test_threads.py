@@ -80,3 +80,22 @@ def test_each_kernel_is_compiled_once(results: dict) -> None:
     assert results["signatures"]["run"] == 1
     assert results["signatures"]["threaded_run"] == 1
     assert results["signatures"]["threaded_apply_stdp"] == 1
+
+
+def test_the_shipped_auto_keeps_the_papers_cerebellum_on_one_thread() -> None:
+    """configs/config.yaml's engine: the 1200-neuron cerebellum (slower on 2 threads: 1.34×, measured)
+    runs on 1 thread; a 10 000-neuron one on every core the run may use."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from cerebellum_lab.config.schema import register_schemas
+    from cerebellum_lab.config.validate import thread_policy
+    from cerebellum_lab.paths import CONFIG_DIR
+
+    register_schemas()
+    with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
+        engine = OmegaConf.to_container(compose("config", ["engine.cores=2"]).engine)
+    policy = thread_policy(engine) if available_threads() >= 2 else None
+    if policy is not None:
+        assert policy.for_network(1200) == 1 and policy.for_network(10_000) == 2
+    assert engine["threads"] == "auto" and 1200 < engine["auto_min_neurons"] <= 10_000
