@@ -23,6 +23,14 @@ def lesion_label(lesion: Any) -> str:
     return f"gc_fraction={float(lesion['fraction']):g}" if lesion["kind"] == "gc_fraction" else str(lesion["kind"])
 
 
+def _dm_network(controller: Any) -> str | None:
+    """The DM's network name (``differential_map``: the paper's; ``dm_conjunctive``: the better map), or
+    None for a controller without a DM."""
+    dm = {"dm_cb": controller.get("dm"), "dm": controller}.get(controller.get("name"))
+    network = (dm or {}).get("network") or {}
+    return str(network["name"]) if "name" in network else None
+
+
 def build_summary(cfg: Any, result: LoopResult, plan: TaskPlan, run_dir: str) -> dict[str, Any]:
     task = cfg["task"]
     s: dict[str, Any] = {
@@ -30,6 +38,8 @@ def build_summary(cfg: Any, result: LoopResult, plan: TaskPlan, run_dir: str) ->
         "task": task["name"],
         "controller": cfg["controller"]["name"],
         "cerebellum": cfg["controller"]["name"] == "dm_cb",  # figures draw with-CB paths green, as the paper
+        # which map a DM controller is (controller=dm and dm_paper share the name dm): its network's name
+        "dm_network": _dm_network(cfg["controller"]),
         "seed": int(cfg["seed"]),
         "lesion": lesion_label(cfg.get("lesion")),
         "camera_delay": int(cfg["robot"]["camera"]["delay_periods"]),

@@ -119,6 +119,9 @@ def test_the_smith_loop_lowers_the_deviation_under_camera_delay(make_cfg, dm_run
     alone = run_experiment(make_cfg("controller=dm_paper", *DELAYED, *SMALL_DM, f"controller.cache_dir={cache}"),
                            tmp_path / "alone")
     with_cb = run_experiment(make_cfg("controller=dm_cb", *common, *dm_part), tmp_path / "with_cb")
+    # the summaries say which map ran (dm and dm_paper share the controller name dm)
+    assert alone["dm_network"] == with_cb["dm_network"] == "differential_map"
+    assert dm_runs["summaries"][0]["dm_network"] == "dm_conjunctive" and with_cb["engine_threads"] == {"dm": 1, "cb": 1}
     assert with_cb["success_rate"] == 1.0
     assert with_cb["mean_max_deviation_mm"] < 0.5 * alone["mean_max_deviation_mm"], (alone, with_cb)
     assert with_cb["mean_reach_time_s"] < alone["mean_reach_time_s"]
