@@ -342,6 +342,7 @@ class Study:
         from cerebellum_lab.storage.atomic_files import write_text_atomic
 
         write_text_atomic(path, OmegaConf.to_yaml(OmegaConf.create(results)))
+        self._draw(trials, done)
         if not complete:
             self.say(f"optuna: no trial of the study has completed; {path} holds no best parameters")
             return
@@ -351,6 +352,18 @@ class Study:
             task = [line for line in self.space.fixed if not line.lstrip("+~").startswith("hydra")]
             target = write_preset(self.settings, results, self.sweep_dir, task)
             self.say(f"optuna: the best parameters as a preset: {target}")
+
+
+    def _draw(self, trials: Sequence[Any], done: int) -> None:
+        """``optimization_history.png`` in the sweep folder: every trial of the study, the best so far."""
+        from optuna.trial import TrialState
+
+        from cerebellum_lab.analysis.study_figure import STUDY_FIGURE, plot_study
+
+        values = [t.value if t.state == TrialState.COMPLETE else None for t in trials]
+        plot_study(values, self.settings.objective or "value", self.settings.direction,
+                   self.sweep_dir / STUDY_FIGURE, first_of_this_sweep=max(0, len(trials) - done))
+        self.say(f"optuna: the study's history: {self.sweep_dir / STUDY_FIGURE}")
 
 
 def _job_folder(result: Any) -> str | None:

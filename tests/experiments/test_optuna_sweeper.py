@@ -106,6 +106,9 @@ def test_a_sweep_runs_its_trials_through_the_launcher_and_resumes_the_study(resu
     assert (results["best_trial"], results["best_value"], results["study_trials"]) == (best.number, best.value, 5)
     assert results["best_params"] == best.params and results["stopped_by"] == "n_trials"
     assert (folders[-1] / "multirun.yaml").is_file() and "2/2 trials done" in (folders[-1] / "optuna.log").read_text()
+    for folder in folders:  # each sweep draws the study's history (the resumed one: all 5 trials)
+        assert (folder / "optimization_history.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "the study's history" in second
     preset = yaml.safe_load((resumed["cwd"] / "preset" / "tuned.yaml").read_text())
     assert preset == {k.split(".", 1)[1]: v for k, v in best.params.items()}  # the keys below task
 
