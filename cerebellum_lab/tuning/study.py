@@ -358,7 +358,7 @@ class Study:
         """``optimization_history.png`` in the sweep folder: every trial of the study, the best so far."""
         from optuna.trial import TrialState
 
-        from cerebellum_lab.analysis.study_figure import STUDY_FIGURE, plot_study
+        from cerebellum_lab.tuning.history_figure import STUDY_FIGURE, plot_study
 
         values = [t.value if t.state == TrialState.COMPLETE else None for t in trials]
         plot_study(values, self.settings.objective or "value", self.settings.direction,

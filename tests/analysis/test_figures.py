@@ -338,19 +338,3 @@ def test_plot_run_unknown_task(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="juggling"):
         fg.plot_run(tmp_path)
 
-
-def test_study_figure_draws_every_trial_and_the_best_so_far(tmp_path) -> None:
-    """optimization_history.png: one point per complete trial, a cross per failed one, the best-so-far
-    line stepping where a trial improved on all before it."""
-    from cerebellum_lab.analysis.study_figure import plot_study
-
-    fig = plot_study([0.2, None, 0.5, 0.3, 0.6], "learning_gain", "maximize", tmp_path / "h.png", first_of_this_sweep=2)
-    ax = fig.axes[0]
-    lines = {line.get_label(): line for line in ax.get_lines()}
-    assert list(lines["trial (an earlier sweep)"].get_xdata()) == [0]
-    assert list(lines["trial"].get_xdata()) == [2, 3, 4]
-    assert list(lines["failed"].get_xdata()) == [1]
-    assert list(lines["best so far"].get_ydata()) == [0.2, 0.2, 0.5, 0.5, 0.6]
-    assert (tmp_path / "h.png").read_bytes()[:4] == b"\x89PNG"
-    low = plot_study([0.4, 0.1, 0.3], "mean_reach_time_s", "minimize").axes[0]
-    assert list(next(l for l in low.get_lines() if l.get_label() == "best so far").get_ydata()) == [0.4, 0.1, 0.1]
