@@ -27,16 +27,12 @@ import numpy as np
 from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
 from cerebellum_lab.network.kernels import (
-    _F32_QUARTER,
-    _F32_THIRTY,
     _F32_ZERO,
-    _FIX_INV,
-    _INT32_MAX,
-    _INT32_MIN,
     _LUT_STRIDE,
     _U64_ONE,
     _U64_ZERO,
     _bits_since,
+    _update_neurons,
 )
 
 __all__ = ["block_bounds", "stdp_work_capacity", "threaded_apply_kernel", "threaded_run_kernel"]
@@ -55,47 +51,6 @@ def stdp_work_capacity(target_ptr: np.ndarray, plastic_ptr: np.ndarray) -> int:
     """The most STDP work items a step can have: every plastic target's synapses, in chunks."""
     sizes = np.diff(np.asarray(plastic_ptr, np.int64))
     return int(np.sum((sizes + _STDP_CHUNK - 1) // _STDP_CHUNK)) + 1
-
-
-@numba.njit(nogil=True)
-def _update_block(a, b, c, d, bias, v, u, hist, current, fired, exc, inh, xs, fs):
-    """Steps 2a–2c of the serial kernel for one block of neurons (every argument that block's slice;
-    ``exc``, ``inh`` its halves of the input sums); returns how many fired.
-
-    A function of its own over slices, so its loops run from 0: Numba then knows the index is never
-    negative and drops the wraparound check that would keep the loops from vectorising (measured: the
-    same loops over ``range(lo, hi)`` of the whole arrays ran 2.5× slower)."""
-    m = v.shape[0]
-    for i in range(m):
-        e = np.int32(min(max(exc[i], _INT32_MIN), _INT32_MAX))
-        h = np.int32(min(max(inh[i], _INT32_MIN), _INT32_MAX))
-        exc[i] = 0
-        inh[i] = 0
-        x = xs[i]
-        current[i] = (np.float32(e) * _FIX_INV + np.float32(h) * _FIX_INV) + (x if x == x else bias[i])
-        fired[i] = False
-    for _ in range(4):
-        for i in range(m):
-            vi = v[i]
-            ui = u[i]
-            fi = fired[i]
-            vd = np.float64(vi)
-            vn = np.float32(vd + 0.25 * ((0.04 * vd + 5.0) * vd + 140.0 - np.float64(ui) + np.float64(current[i])))
-            un = ui + _F32_QUARTER * (a[i] * (b[i] * vn - ui))
-            v[i] = vi if fi else vn
-            u[i] = ui if fi else un
-            fired[i] = fi | (vn >= _F32_THIRTY)
-    count = 0
-    for i in range(m):
-        fi = fired[i] | fs[i]
-        fired[i] = fi
-        hist[i] = (hist[i] << _U64_ONE) | (_U64_ONE if fi else _U64_ZERO)
-        vi = c[i] if fi else v[i]
-        ui = (u[i] + d[i]) if fi else u[i]
-        v[i] = vi
-        u[i] = ui
-        count += 1 if fi else 0
-    return count
 
 
 @numba.njit(nogil=True)
@@ -161,7 +116,7 @@ def threaded_run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fsti
         fs = fstim[t] if has_fstim else fstim[0]
         for blk in numba.prange(n_blocks):
             lo, hi = blocks[blk], blocks[blk + 1]
-            block_count[blk] = _update_block(a[lo:hi], b[lo:hi], c[lo:hi], d[lo:hi], bias[lo:hi], v[lo:hi], u[lo:hi],
+            block_count[blk] = _update_neurons(a[lo:hi], b[lo:hi], c[lo:hi], d[lo:hi], bias[lo:hi], v[lo:hi], u[lo:hi],
                                              hist[lo:hi], current[lo:hi], fired[lo:hi], isum[lo:hi],
                                              isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
 
