@@ -277,6 +277,20 @@ def _close_window_kernel(hist, stdp, t_last, stdp_t_start):
 
 
 @numba.njit(nogil=True)
+def _deliver(hist, delay_mask, row_ptr, slot, wfix, isum):
+    """Step 1: every spike that arrives now adds its synapse's current Q11.20 weight to ``isum``: ``history &
+    delay_mask`` names a source's delay rows that deliver (bit k: fired k + 1 steps ago), ``slot`` is the
+    target in the excitatory (slot < N) or the inhibitory (slot ≥ N) half."""
+    for src in range(hist.shape[0]):
+        f = hist[src] & delay_mask[src]
+        while f != _U64_ZERO:
+            row = src * 64 + np.int64(trailing_zeros(f))
+            f &= f - _U64_ONE
+            for k in range(row_ptr[row], row_ptr[row + 1]):
+                isum[slot[k]] += wfix[k]
+
+
+@numba.njit(nogil=True)
 def _update_neurons(a, b, c, d, bias, v, u, hist, current, fired, exc, inh, xs, fs):
     """Step 2 of a step for a run of neurons: every argument that run's slice (all neurons in the serial
     kernel, one block in the threaded one); ``exc``, ``inh`` its halves of the input sums. Returns how
@@ -347,15 +361,8 @@ def _run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_f
         if n_spk + n > cap:
             return t, n_spk, -1
 
-        # 1. deliver the spikes that arrive in this step (weights as they are now): ``slot`` is the
-        #    target in the excitatory (slot < n) or inhibitory (slot >= n) half of ``isum``
-        for src in range(n):
-            f = hist[src] & delay_mask[src]
-            while f != _U64_ZERO:
-                row = src * 64 + np.int64(trailing_zeros(f))
-                f &= f - _U64_ONE
-                for k in range(row_ptr[row], row_ptr[row + 1]):
-                    isum[slot[k]] += wfix[k]
+        # 1. deliver the spikes that arrive in this step (weights as they are now)
+        _deliver(hist, delay_mask, row_ptr, slot, wfix, isum)
 
         # 2. input current, Izhikevich sub-steps, forced firing, reset, history (_update_neurons);
         #    then the non-finite check (fstim: a row of False if none)

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
+from numba.cpython.unsafe.numbers import leading_zeros
 
 from cerebellum_lab.network.kernels import (
     _F32_ZERO,
@@ -32,6 +32,7 @@ from cerebellum_lab.network.kernels import (
     _U64_ONE,
     _U64_ZERO,
     _bits_since,
+    _deliver,
     _update_neurons,
 )
 
@@ -103,13 +104,7 @@ def threaded_run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fsti
             return t, n_spk, -1
 
         # 1. deliver (serial; integer sums, so the order never matters)
-        for src in range(n):
-            f = hist[src] & delay_mask[src]
-            while f != _U64_ZERO:
-                row = src * 64 + np.int64(trailing_zeros(f))
-                f &= f - _U64_ONE
-                for k in range(row_ptr[row], row_ptr[row + 1]):
-                    isum[slot[k]] += wfix[k]
+        _deliver(hist, delay_mask, row_ptr, slot, wfix, isum)
 
         # 2. every neuron of a block: input current, sub-steps, forced firing, reset, history
         xs = istim[t] if has_istim else istim[0]
