@@ -20,8 +20,9 @@
 #
 # The study is stored in runs/optuna/tune_cb.db (SQLite, relative to the directory you start in): the same
 # command again adds n_trials more trials to it. A changed search space, task or objective is refused
-# (another study_name starts a new study). Cost: one paper job at D = 8 takes about 5 min on a core, so a
-# trial (2 seeds, run side by side on joblib's 2 workers) about 5 min; 40 trials about 3-4 h on 2 cores.
+# (another study_name starts a new study). Cost, measured on 2 cores (2026-12-18): one paper job at D = 8
+# takes 85-190 s, a trial (2 seeds, run side by side on joblib's 2 workers) 1 min 51 s to 4 min; 12 trials
+# took 28 min 39 s, so 40 trials about 1 h 30 min.
 # The first job of each tuning seed also trains that seed's DM once (cached in runs/cache/dm).
 #
 # The comparison with the hand-chosen values is on seeds never used here: experiment=study/tuned_vs_hand.
