@@ -483,6 +483,8 @@ _RUN_PLOTTERS: dict[str, Callable[[Any, Mapping[str, Any], Path], Figure]] = {
     "radial": _plot_radial,
     "contour": _plot_contour,
 }
+#: The log topics the run plotters read (the rest of log.mcap is not decoded for them): the true path.
+_RUN_TOPICS = ("/ee/true",)
 #: The reaching figure's title per task (others: "<task> reaching").
 _REACH_TITLES = {"random": "Random target reaching"}
 
@@ -516,8 +518,8 @@ def run_figure(run_dir: str | Path) -> Figure:
     if plotter is None:
         raise ValueError(f"summary.json task {task!r} has no figure; known: {sorted(_RUN_PLOTTERS)} and any task "
                          "with reaches")
-    # the task figures draw the true end-effector path only: the rest of the log is not decoded
-    return plotter(read_run(run_dir / "log.mcap", topics=("/ee/true",)), summary, run_dir)
+    # only the topics the run figures draw are decoded (a plotter that reads another adds it to _RUN_TOPICS)
+    return plotter(read_run(run_dir / "log.mcap", topics=_RUN_TOPICS), summary, run_dir)
 
 
 def plot_run(run_dir: str | Path) -> Path:

@@ -189,6 +189,7 @@ def run_report(run: Path, summary: dict[str, Any], figures: list[Path], out: Pat
         "seed": summary.get("seed"),
         # runs from before the better map knew only the paper's DM (network differential_map)
         "dm_network": summary.get("dm_network", PAPER_DM_NETWORK),
+        "lesion": summary.get("lesion", "none"),
         "camera_delay": summary.get("camera_delay"),
         "wall_time_s": summary.get("wall_time_s"),
         "phases": summary.get("phases") or {},
@@ -287,28 +288,34 @@ def dm_label(network: str) -> str:
 
 
 def dm_comparison(entries: list[dict[str, Any]]) -> tuple[list[str], list[list[str]]] | None:
-    """The same experiments (and seed, camera delay) run with two or more DMs side by side: one column of
-    our numbers per DM, then the paper's; None when the report has one DM only.
+    """The same experiments (and seed, camera delay, lesion) run with two or more DMs side by side: one
+    column of our numbers per DM, then the paper's; None when the report has one DM only. Two runs of one
+    DM under the same key differ in something else (speed, preset): that experiment is left out, not
+    paired by guess.
 
     This is the paper's remark put to the test: its DM "does not hold much improvement at the correct
     sensory values" — does the cerebellum still reduce deviation and time when the map is right?"""
     networks = sorted({e["dm_network"] for e in entries}, key=lambda n: (n != PAPER_DM_NETWORK, n))
     if len(networks) < 2:
         return None
-    by_key: dict[tuple, dict[str, dict[str, Any]]] = {}
+    by_key: dict[tuple, dict[str, list[dict[str, Any]]]] = {}
     for e in entries:
-        by_key.setdefault((e["experiment"], e["seed"], e["camera_delay"]), {})[e["dm_network"]] = e
+        key = (e["experiment"], e["seed"], e["camera_delay"], e.get("lesion", "none"))
+        by_key.setdefault(key, {}).setdefault(e["dm_network"], []).append(e)
     rows = []
-    for (experiment, seed, delay), runs in by_key.items():
-        if len(runs) < 2:
+    for (experiment, seed, delay, lesion), listed in by_key.items():
+        # two runs of one DM here differ in something the key does not name: not paired by guess
+        if len(listed) < 2 or any(len(runs) > 1 for runs in listed.values()):
             continue
+        runs = {network: runs[0] for network, runs in listed.items()}
         cells = {network: {c[0]: c for c in comparison_cells(entry)} for network, entry in runs.items()}
         quantities = list(dict.fromkeys(q for network in networks if network in cells for q in cells[network]))
         for quantity in quantities:
             ours = [cells.get(n, {}).get(quantity, [quantity, "–", "", ""])[1] or "–" for n in networks]
             paper = next((cells[n][quantity][2] for n in networks if quantity in cells.get(n, {})), "")
             if any(v != "–" for v in ours) or paper:
-                rows.append([f"{experiment} (seed {seed}, D = {delay})", quantity, *ours, paper or "–"])
+                lesioned = "" if lesion == "none" else f", lesion {lesion}"
+                rows.append([f"{experiment} (seed {seed}, D = {delay}{lesioned})", quantity, *ours, paper or "–"])
     if not rows:
         return None
     return ["experiment", "quantity", *[f"ours, {dm_label(n)}" for n in networks], "paper"], rows

@@ -90,8 +90,8 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     grid_n, directions, margin = int(job["grid"]), int(job["directions"]), float(job.get("margin_deg", 0.0))
     ctx = babbling_context(plain)
     network, coding, settings, meta = dm_setup(plain["controller"], ctx)
-    trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed), build_babbling_arm(ctx), settings, ctx.seed,
-                              meta)
+    dm = DifferentialMap(network, coding, ctx.seed, threads=ctx.threads.for_network(network.n_neurons))
+    trainer = BabblingTrainer(dm, build_babbling_arm(ctx), settings, ctx.seed, meta)
     resume = job.get("resume")
     if resume:
         trainer.resume(Path(resume))  # refuses a checkpoint of another config (CheckpointError)

@@ -123,9 +123,10 @@ def main(argv: list[str] | None = None) -> None:
                 raise ConfigError(key, item.partition("=")[2], "is chosen by cerebellum-lab-paper: use --only for "
                                   "the experiments and --out for the folder")
         base, rest = _base_seed(args.overrides)
-        if args.jobs > 1 and not any(item.partition("=")[0].lstrip("+~") == "engine.cores" for item in rest):
+        chosen = any(item.partition("=")[0].lstrip("+~") in ("engine", "engine.cores") for item in rest)
+        if args.jobs > 1 and len(names) * args.seeds > 1 and not chosen:
             # parallel experiments share the cores: a threaded network among them would wait on the others
-            # at every step (cerebellum_lab.network.thread_policy); a user's engine.cores is kept
+            # at every step (cerebellum_lab.network.thread_policy); a user's engine.cores (or engine) is kept
             rest.append("engine.cores=1")
         seeds = [base + k for k in range(args.seeds)]
         for name in names:  # fail on a bad override or value before anything runs or is written

@@ -323,6 +323,8 @@ def read_run(path: str | Path, topics: Collection[str] | None = None) -> dict[st
     """Load every topic of a run log (complete or truncated), or only ``topics``, into numpy arrays (see
     module doc). A figure needs one or two topics of a log that holds a dozen: reading only those skips
     decoding the rest (a with-CB run's DCN rasters are most of its log)."""
+    if isinstance(topics, str):  # one topic: not its characters
+        topics = (topics,)
     items, _ = _read_items(path, topics)
     return _group(items)
 

@@ -75,7 +75,8 @@ def test_threads_are_chosen_recorded_and_shared_in_sweeps(tmp_path) -> None:
         assert summary["wall_s_per_simulated_s"] > 0 and summary["wall_s_after_first_iteration"] < summary["wall_s"]
         spikes[threads] = np.load(run_dir / "spikes.npz")["neurons"]
     assert all(np.array_equal(spikes["1"], s) for s in spikes.values()) and spikes["1"].size > 0
-    p = run(["-m", "seed=0", "iterations=2", "progress=false"], tmp_path / "t1")
+    # auto_min_neurons=1: auto would thread this network, so its 1 thread comes from the sweep's cores
+    p = run(["-m", "seed=0", "iterations=2", "progress=false", "engine.auto_min_neurons=1"], tmp_path / "t1")
     assert p.returncode == 0, p.stderr
     (config,) = (tmp_path / "t1").glob("runs/multirun/network/*/0/config.yaml")
     assert OmegaConf.load(config).engine.cores == 1

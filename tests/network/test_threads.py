@@ -21,7 +21,7 @@ from cerebellum_lab.network.engine import Simulation, available_threads
 from cerebellum_lab.network.thread_policy import ThreadPolicy
 
 COUNTS = (1, 2, 3)
-CASES = ("izh2003", "dm_symmetric", "cerebellum", "mixed_network", "non_finite")
+CASES = ("izh2003", "dm_symmetric", "cerebellum", "mixed_network", "hub_and_tiny", "non_finite")
 
 
 @pytest.fixture(scope="module")
@@ -51,6 +51,7 @@ def test_threaded_replays_equal_nemo_itself(results: dict, case: str) -> None:
 def test_the_cases_exercise_the_engine(results: dict) -> None:
     """A case that produced nothing would pass the comparison trivially."""
     assert results["1"]["cerebellum"]["dcn_spikes"] > 100
+    assert results["1"]["hub_and_tiny"]["hub_synapses"] > 2 * 4096  # several STDP work items per rule
     assert [results[str(k)]["cerebellum"]["threads_used"] for k in COUNTS] == list(COUNTS)
     bad = results["1"]["non_finite"]
     assert bad["message"] is not None and "neuron 23" in bad["message"] and bad["step"] == 10 + 1

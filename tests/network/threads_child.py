@@ -109,6 +109,32 @@ def mixed_network(threads: int) -> dict:
     return {"digest": digest.hex()}
 
 
+def hub_and_tiny(threads: int) -> dict:
+    """A target with 6000 plastic synapses of each rule (more than one STDP work item of 4096), and
+    networks of 1 and 3 neurons (fewer than the blocks), with forced firing and STDP."""
+    rng = np.random.default_rng(9)
+    digest = Digest()
+    for n, s in ((60, 20_000), (3, 6), (1, 2)):
+        neurons = NeuronArrays.create(np.full(n, 0.02), np.full(n, 0.2), np.full(n, -65.0), np.full(n, 8.0),
+                                      np.full(n, -65.0), np.full(n, -13.0))
+        source = rng.integers(0, n, s)
+        target = np.where(rng.random(s) < 0.6, 0, rng.integers(0, n, s))
+        synapses = SynapseArrays.create(source, target, rng.integers(1, 21, s), rng.uniform(0.1, 2.0, s),
+                                        np.ones(s, bool), rule=np.where(rng.random(s) < 0.5, 0, 1))
+        tables = [StdpTable.create([0.2, 0.1, 0.05], [-0.1, -0.05, -0.02], [0.0, 4.0, 0.0, -4.0]),
+                  StdpTable.create([0.1] * 20, [-0.12] * 20, [0.01, 4.0, -0.01, -4.0])]
+        sim = Simulation(neurons, synapses, tables, threads=threads)
+        for k in range(6):
+            istim = rng.normal(8.0, 4.0, (50, n)).astype(np.float32)
+            train = sim.run(50, istim, rng.random((50, n)) < 0.05, learn=True, closed_window=k % 2 == 1)
+            digest.add(train.as_array())
+            sim.apply_stdp(rng.normal(0.0, 1.0, n).astype(np.float32) if k % 2 else 1.0)
+        state_digest(digest, sim)
+        if n == 60:
+            hub = int(np.sum(np.asarray(synapses.target) == 0))
+    return {"digest": digest.hex(), "hub_synapses": hub}
+
+
 def non_finite(threads: int) -> dict:
     """A current that overflows v: the same neuron and step in the error, on every count."""
     neurons = NeuronArrays.create([0.02] * 40, [0.2] * 40, [-65.0] * 40, [8.0] * 40, [-65.0] * 40, [-13.0] * 40)
@@ -131,6 +157,7 @@ def main() -> None:
             "dm_symmetric": nemo_case("dm_symmetric", threads),
             "cerebellum": cerebellum(threads),
             "mixed_network": mixed_network(threads),
+            "hub_and_tiny": hub_and_tiny(threads),
             "non_finite": non_finite(threads),
         }
     from cerebellum_lab.network.engine import KERNELS

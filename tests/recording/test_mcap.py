@@ -133,6 +133,7 @@ def test_reading_some_topics_gives_exactly_those(tmp_path: Path) -> None:
                 assert np.array_equal(values, full[topic][name]), (log.name, topic, name)
     assert len(everything) > 5 and len(everything["/ee/true"]["t"]) == 40
     assert read_run(path, topics=("/no/such/topic",)) == {}
+    assert set(read_run(path, topics="/ee/true")) == set(read_run(cut, topics="/ee/true")) == {"/ee/true"}  # not "/ee"
 
 
 def test_non_finite_values_are_valid_json_and_read_as_nan(tmp_path: Path) -> None:
