@@ -205,6 +205,26 @@ def _bits_since(age):
     return (_U64_ONE << np.uint64(age + 1)) - _U64_ONE
 
 
+@numba.njit(nogil=True, inline="always")  # inlined: with lift = 0 the shift folds away
+def _pair_values(hist, pair_source, pair_shift, pair_window, pair_dw, lut, lift, in_window, pot_bits, dep_bits,
+                 pre_post_bits, post_pre_bits):
+    """The STDP value of each (source, delay) pair of a slice of one rule's pairs (``lut``: the rule's
+    table; slices, so the loop runs from 0): its arrivals ``(history[source] >> delay) << lift``, masked to
+    the rule's window and ``in_window``; the nearest arrival on each side of the post spike in each sign
+    group is a bit count, and the group's value a lookup (``stdp_lut``, built by ``_stdp_group``)."""
+    for p in range(pair_source.shape[0]):
+        arrivals = ((hist[pair_source[p]] >> pair_shift[p]) << lift) & pair_window[p] & in_window
+        pot = arrivals & pot_bits
+        dep = arrivals & dep_bits
+        pot_pre = pot & pre_post_bits
+        dep_pre = dep & pre_post_bits
+        i_pot = np.int64(leading_zeros(pot_pre & (_U64_ZERO - pot_pre))) * _LUT_STRIDE + np.int64(
+            leading_zeros(pot & post_pre_bits))
+        i_dep = np.int64(leading_zeros(dep_pre & (_U64_ZERO - dep_pre))) * _LUT_STRIDE + np.int64(
+            leading_zeros(dep & post_pre_bits))
+        pair_dw[p] = lut[i_pot] + lut[i_dep]
+
+
 @numba.njit(nogil=True, inline="always")  # inlined: in the run kernel ``lift`` = 0 folds away
 def _evaluate_post_spikes(hist, r, fired_bit, lift, in_window, stdp):
     """Add the STDP change of every plastic synapse of rule ``r`` whose target fired ``fired_bit`` steps ago.
@@ -234,19 +254,8 @@ def _evaluate_post_spikes(hist, r, fired_bit, lift, in_window, stdp):
     # the change of a synapse depends only on its (source, delay) arrivals: one per pair,
     # branch-free: the nearest arrival on each side of the post spike in each sign group
     # is a bit count, and the group's value a lookup (``stdp_lut``, built by _stdp_group)
-    for p in range(pair_source.shape[0]):
-        arrivals = ((hist[pair_source[p]] >> pair_shift[p]) << lift) & pair_window[p] & in_window
-        pot = arrivals & pot_bits
-        dep = arrivals & dep_bits
-        pot_pre = pot & pre_post_bits
-        dep_pre = dep & pre_post_bits
-        i_pot = np.int64(leading_zeros(pot_pre & (_U64_ZERO - pot_pre))) * _LUT_STRIDE + np.int64(
-            leading_zeros(pot & post_pre_bits)
-        )
-        i_dep = np.int64(leading_zeros(dep_pre & (_U64_ZERO - dep_pre))) * _LUT_STRIDE + np.int64(
-            leading_zeros(dep & post_pre_bits)
-        )
-        pair_dw[p] = stdp_lut[i_pot] + stdp_lut[i_dep]
+    _pair_values(hist, pair_source, pair_shift, pair_window, pair_dw, stdp_lut, lift, in_window, pot_bits, dep_bits,
+                 pre_post_bits, post_pre_bits)
     for j in range(targets.shape[0]):
         post = targets[j]
         if (hist[post] >> fired_bit) & _U64_ONE:

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba.cpython.unsafe.numbers import leading_zeros
 
 from cerebellum_lab.network.kernels import (
     _F32_ZERO,
@@ -33,6 +32,7 @@ from cerebellum_lab.network.kernels import (
     _U64_ZERO,
     _bits_since,
     _deliver,
+    _pair_values,
     _update_neurons,
 )
 
@@ -52,24 +52,6 @@ def stdp_work_capacity(target_ptr: np.ndarray, plastic_ptr: np.ndarray) -> int:
     """The most STDP work items a step can have: every plastic target's synapses, in chunks."""
     sizes = np.diff(np.asarray(plastic_ptr, np.int64))
     return int(np.sum((sizes + _STDP_CHUNK - 1) // _STDP_CHUNK)) + 1
-
-
-@numba.njit(nogil=True)
-def _pair_values(hist, pair_source, pair_shift, pair_window, pair_dw, lut, in_window, pot_bits, dep_bits,
-                 pre_post_bits, post_pre_bits):
-    """The STDP value of each (source, delay) pair of a slice, as ``kernels._evaluate_post_spikes``
-    computes it (``lut``: the rule's table; slices, so the loop runs from 0)."""
-    for p in range(pair_source.shape[0]):
-        arrivals = (hist[pair_source[p]] >> pair_shift[p]) & pair_window[p] & in_window
-        pot = arrivals & pot_bits
-        dep = arrivals & dep_bits
-        pot_pre = pot & pre_post_bits
-        dep_pre = dep & pre_post_bits
-        i_pot = np.int64(leading_zeros(pot_pre & (_U64_ZERO - pot_pre))) * _LUT_STRIDE + np.int64(
-            leading_zeros(pot & post_pre_bits))
-        i_dep = np.int64(leading_zeros(dep_pre & (_U64_ZERO - dep_pre))) * _LUT_STRIDE + np.int64(
-            leading_zeros(dep & post_pre_bits))
-        pair_dw[p] = lut[i_pot] + lut[i_dep]
 
 
 @numba.njit(nogil=True)
@@ -139,7 +121,7 @@ def threaded_run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fsti
                     lo = p_lo + (n_pairs * pblk) // n_pair_blocks
                     hi = p_lo + (n_pairs * (pblk + 1)) // n_pair_blocks
                     _pair_values(hist, pair_source[lo:hi], pair_shift[lo:hi], pair_window[lo:hi], pair_dw[lo:hi], lut,
-                                 in_window, pot_bits, dep_bits, pre_post_bits, post_pre_bits)
+                                 _U64_ZERO, in_window, pot_bits, dep_bits, pre_post_bits, post_pre_bits)
                 row = r * n
                 n_items = 0
                 for j in range(target_ptr[r], target_ptr[r + 1]):
