@@ -32,6 +32,19 @@ visited bins over its own count, within [1/cap, cap]. Where babbling has been of
 taught less per visit and where it seldom goes more, so the taught map approaches one that had seen
 every (posture, direction) equally often: the output neurons' votes are a histogram of what was taught,
 and a histogram skewed toward the directions the arm happens to move in most pulls the read-out there.
+
+Error-driven revisiting (``revisit: largest_error``, the ``even`` strategy): the paper's future work
+asks for a babbling that goes where the map is worst. Every ``probe_every``-th presented sample the
+trainer first asks the DM what it would command for the motion it is about to be taught (an inference
+run, no learning), and the schedule keeps per joint cell a running estimate of the relative error
+‖θ̇_DM − θ̇_taught‖ / ‖θ̇_taught‖ (exponential smoothing ``error_smoothing``: the map changes as it
+learns, so old probes go stale). Babbling needs no kinematic model for this: the taught θ̇ is what the
+encoders measured. A new waypoint's cell is drawn among the never-probed cells while there are any (the
+coverage first), then with probability ∝ error^``error_exponent`` — sampling in proportion, as
+prioritised experience replay does (Schaul et al. 2016), rather than always the worst cell, so a
+cell whose error the network's form cannot remove (the paper's two layers add what θ̇ = J⁻¹ẋ
+multiplies) does not capture the whole budget. ``least_visited`` (the default) draws among the
+least-visited cells and probes nothing.
 """
 
 from __future__ import annotations
@@ -42,6 +55,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 STRATEGIES = ("random", "coverage", "even")
+#: How the ``even`` strategy picks the cell of its next waypoint (see the module docstring).
+REVISITS = ("least_visited", "largest_error")
 #: Part of the DM cache fingerprint: bump when a schedule's behaviour changes, so old caches are not reused.
 BABBLING_VERSION = 2
 
@@ -75,6 +90,10 @@ class BabblingSchedule:
     novelty_directions: int | None = None  # novelty weighting: direction bins per joint cell (None: off)
     novelty_cap: float | None = None  # the weights lie in [1/cap, cap]
     direction_visits: np.ndarray | None = None
+    revisit: str = "least_visited"  # the waypoint cell: least visited, or drawn by the probed error
+    error_exponent: float | None = None  # largest_error: cell probability ∝ error ** exponent
+    error_smoothing: float | None = None  # largest_error: weight of a new probe in its cell's estimate
+    cell_error: np.ndarray | None = None  # largest_error: the running error estimate per cell (NaN: unprobed)
 
     def __post_init__(self) -> None:
         if self.strategy not in STRATEGIES:
@@ -84,12 +103,46 @@ class BabblingSchedule:
         if self.novelty_directions is not None and (self.novelty_directions < 1 or self.novelty_cap is None
                                                     or not self.novelty_cap >= 1.0):
             raise ValueError("novelty weighting needs novelty_directions ≥ 1 and novelty_cap ≥ 1")
+        if self.revisit not in REVISITS:
+            raise ValueError(f"revisit {self.revisit!r}; choose one of {list(REVISITS)}")
+        if self.revisit == "largest_error" and (
+                self.strategy != "even" or self.error_exponent is None or not self.error_exponent >= 0.0
+                or self.error_smoothing is None or not 0.0 < self.error_smoothing <= 1.0):
+            raise ValueError("revisit largest_error needs the even strategy, error_exponent ≥ 0 and "
+                             "error_smoothing in (0, 1]")
         self.lower = np.asarray(self.lower, dtype=np.float64)
         self.upper = np.asarray(self.upper, dtype=np.float64)
         if self.visits is None:
             self.visits = np.zeros((self.grid,) * self.lower.size, dtype=np.int64)
         if self.novelty_directions is not None and self.direction_visits is None:
             self.direction_visits = np.zeros((self.grid,) * self.lower.size + (self.novelty_directions,), np.int64)
+        if self.revisit == "largest_error" and self.cell_error is None:
+            self.cell_error = np.full((self.grid,) * self.lower.size, np.nan)
+
+    @property
+    def probes(self) -> bool:
+        """Whether this schedule wants the DM's prediction errors (:meth:`record_error`)."""
+        return self.revisit == "largest_error"
+
+    def record_error(self, theta: np.ndarray, error: float) -> None:
+        """Fold one probe's relative prediction error at posture θ into its cell's running estimate."""
+        assert self.cell_error is not None, "record_error needs revisit largest_error"
+        cell = self._cell(theta)
+        old = self.cell_error[cell]
+        self.cell_error[cell] = error if np.isnan(old) else old + self.error_smoothing * (error - old)
+
+    def _waypoint_cell(self, rng: np.random.Generator) -> np.ndarray:
+        """The joint cell of the next waypoint (see the module docstring)."""
+        if self.revisit == "least_visited":
+            cells = np.argwhere(self.visits == self.visits.min())
+            return cells[rng.integers(len(cells))]
+        assert self.cell_error is not None
+        unprobed = np.argwhere(np.isnan(self.cell_error))
+        if len(unprobed):
+            return unprobed[rng.integers(len(unprobed))]
+        priority = np.maximum(self.cell_error.ravel(), 1e-6) ** self.error_exponent
+        flat = int(rng.choice(priority.size, p=priority / priority.sum()))
+        return np.array(np.unravel_index(flat, self.cell_error.shape))
 
     def _cell(self, theta: np.ndarray) -> tuple[int, ...]:
         fraction = (np.asarray(theta) - self.lower) / (self.upper - self.lower)
@@ -115,8 +168,7 @@ class BabblingSchedule:
         where = (theta - self.lower) / span
         if self.waypoint is None or np.all(np.abs((self.waypoint - theta) / span) < 0.5 / self.grid):
             self.leg += 1
-            cells = np.argwhere(self.visits == self.visits.min())
-            cell = cells[rng.integers(len(cells))]
+            cell = self._waypoint_cell(rng)
             self.waypoint = self.lower + (cell + rng.uniform(0.2, 0.8, theta.size)) / self.grid * span
         toward = (self.waypoint - self.lower) / span - where
         norm = float(np.linalg.norm(toward))
@@ -171,6 +223,8 @@ class BabblingSchedule:
                  "waypoint": waypoint.copy(), "leg_speed": np.array(self.leg_speed)}
         if self.direction_visits is not None:  # only with novelty weighting: the paper's checkpoints are unchanged
             state["direction_visits"] = self.direction_visits.copy()
+        if self.cell_error is not None:  # only with error-driven revisiting
+            state["cell_error"] = self.cell_error.copy()
         return state
 
     def set_state(self, state: dict[str, np.ndarray]) -> None:
@@ -185,6 +239,11 @@ class BabblingSchedule:
             if visits.shape != self.direction_visits.shape:
                 raise ValueError(f"direction_visits has shape {visits.shape}, expected {self.direction_visits.shape}")
             self.direction_visits = visits.copy()
+        if self.cell_error is not None:
+            errors = np.asarray(state["cell_error"], dtype=np.float64)
+            if errors.shape != self.cell_error.shape:
+                raise ValueError(f"cell_error has shape {errors.shape}, expected {self.cell_error.shape}")
+            self.cell_error = errors.copy()
 
 
 def rng_state_json(rng: np.random.Generator) -> str:

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.control.babbling import BABBLING_VERSION, STRATEGIES
+from cerebellum_lab.control.babbling import BABBLING_VERSION, REVISITS, STRATEGIES
 from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
 from cerebellum_lab.control.differential_map import ConjunctiveCode, DifferentialMap, DMCoding
 from cerebellum_lab.control.dm_training import (
@@ -140,7 +140,8 @@ def dm_coding(cfg: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: 
 
 def babbling_settings(cfg: Mapping[str, Any]) -> BabblingSettings:
     b = dict(cfg["babbling"])
-    optional = {key: b.get(key) for key in ("drift", "novelty_directions", "novelty_cap")}
+    optional = {key: b.get(key) for key in ("drift", "novelty_directions", "novelty_cap", "probe_every",
+                                            "error_exponent", "error_smoothing")}
     settings = BabblingSettings(
         strategy=str(b["strategy"]), iterations=int(b["iterations"]), theta_dot_max=float(b["theta_dot_max"]),
         checkpoint_every=int(b["checkpoint_every"]), grid=int(b["grid"]),
@@ -148,6 +149,10 @@ def babbling_settings(cfg: Mapping[str, Any]) -> BabblingSettings:
         drift=None if optional["drift"] is None else float(optional["drift"]),
         novelty_directions=None if optional["novelty_directions"] is None else int(optional["novelty_directions"]),
         novelty_cap=None if optional["novelty_cap"] is None else float(optional["novelty_cap"]),
+        revisit="least_visited" if b.get("revisit") is None else str(b["revisit"]),
+        probe_every=None if optional["probe_every"] is None else int(optional["probe_every"]),
+        error_exponent=None if optional["error_exponent"] is None else float(optional["error_exponent"]),
+        error_smoothing=None if optional["error_smoothing"] is None else float(optional["error_smoothing"]),
     )
     if settings.teach_velocity not in ("measured", "commanded"):
         raise ConfigError("controller.babbling.teach_velocity", settings.teach_velocity,
@@ -164,11 +169,34 @@ def babbling_settings(cfg: Mapping[str, Any]) -> BabblingSettings:
         if settings.novelty_cap is None or not 1.0 <= settings.novelty_cap <= 100.0:
             raise ConfigError("controller.babbling.novelty_cap", settings.novelty_cap,
                               "novelty weighting needs a cap in [1, 100]")
+    _check_revisit(settings)
     if settings.iterations < 0:
         raise ConfigError("controller.babbling.iterations", f"{settings.iterations} is not allowed; must be ≥ 0")
     if not settings.theta_dot_max > 0:
         raise ConfigError("controller.babbling.theta_dot_max", "must be > 0 rad/s")
     return settings
+
+
+def _check_revisit(settings: BabblingSettings) -> None:
+    """Error-driven revisiting's keys: set with it, null without it (one line naming the key)."""
+    key = "controller.babbling"
+    if settings.revisit not in REVISITS:
+        raise ConfigError(f"{key}.revisit", settings.revisit, f"choose one of {', '.join(REVISITS)} (or null)")
+    if settings.revisit == "least_visited":
+        for name in ("probe_every", "error_exponent", "error_smoothing"):
+            if getattr(settings, name) is not None:
+                raise ConfigError(f"{key}.{name}", getattr(settings, name),
+                                  "only with revisit=largest_error; null otherwise")
+        return
+    if settings.strategy != "even":
+        raise ConfigError(f"{key}.revisit", settings.revisit,
+                          f"largest_error needs strategy=even (its waypoints), not {settings.strategy!r}")
+    if settings.probe_every is None or not 1 <= settings.probe_every <= 1000:
+        raise ConfigError(f"{key}.probe_every", settings.probe_every, "must be an integer in 1 … 1000 (iterations)")
+    if settings.error_exponent is None or not 0.0 <= settings.error_exponent <= 10.0:
+        raise ConfigError(f"{key}.error_exponent", settings.error_exponent, "must be in [0, 10]")
+    if settings.error_smoothing is None or not 0.0 < settings.error_smoothing <= 1.0:
+        raise ConfigError(f"{key}.error_smoothing", settings.error_smoothing, "must be in (0, 1]")
 
 
 def build_babbling_arm(ctx: ControllerContext) -> BabblingArm:
@@ -214,11 +242,14 @@ def _connectors_as_given(network: Mapping[str, Any]) -> dict[str, Any]:
 #: Keys added to the DM's config after its first maps were cached. Unset (null) they do what the code
 #: did before them, and they enter the fingerprint only when set: the paper's DM (controller=dm_paper)
 #: keeps the fingerprints, and so the cached maps, it had before they existed.
-LATER_KEYS = {"coding": ("input_code",), "babbling": ("drift", "novelty_directions", "novelty_cap")}
+LATER_KEYS = {"coding": ("input_code",), "babbling": ("drift", "novelty_directions", "novelty_cap", "revisit",
+                                                     "probe_every", "error_exponent", "error_smoothing")}
 
 
 def _fingerprinted(cfg: Mapping[str, Any], node: str) -> dict[str, Any]:
     part = dict(cfg[node])
+    if node == "babbling" and part.get("revisit") == "least_visited":  # what null does
+        part["revisit"] = None
     for key in LATER_KEYS[node]:
         if part.get(key) is None:
             part.pop(key, None)

@@ -47,6 +47,10 @@ class BabblingSettings:
     drift: float | None  # strategy even: the pull toward the waypoint (None for the others)
     novelty_directions: int | None  # novelty weighting's direction bins per joint cell; None: off
     novelty_cap: float | None  # novelty weights lie in [1/cap, cap]
+    revisit: str  # the even strategy's waypoint cells: least_visited, or largest_error (control/babbling.py)
+    probe_every: int | None  # largest_error: probe the DM's prediction at every this many-th iteration
+    error_exponent: float | None  # largest_error: a cell's draw probability ∝ its error ** exponent
+    error_smoothing: float | None  # largest_error: a new probe's weight in its cell's running error
 
 
 class BabblingArm:
@@ -99,11 +103,15 @@ class BabblingTrainer:
         self.schedule = BabblingSchedule(settings.strategy, arm.plant.lower, arm.plant.upper, settings.theta_dot_max,
                                          arm.dt, grid=settings.grid, drift=settings.drift,
                                          novelty_directions=settings.novelty_directions,
-                                         novelty_cap=settings.novelty_cap)
+                                         novelty_cap=settings.novelty_cap, revisit=settings.revisit,
+                                         error_exponent=settings.error_exponent,
+                                         error_smoothing=settings.error_smoothing)
         self.iteration = 0
         #: iterations whose sample the input code did not present (too slow for a direction); counted
         #: since this trainer was made, not across a resume
         self.skipped = 0
+        #: samples probed before teaching (error-driven revisiting, :meth:`_probe`) since this trainer was made
+        self.probed = 0
         self.meta = dict(meta)
 
     # --- checkpoints ------------------------------------------------------------------------------
@@ -145,6 +153,19 @@ class BabblingTrainer:
         self.iteration = int(arrays["iteration"])
 
     # --- training ---------------------------------------------------------------------------------
+    def _probe(self, x_dot: np.ndarray, theta: np.ndarray, taught: np.ndarray) -> None:
+        """With error-driven revisiting, at every ``probe_every``-th iteration whose sample is presented: what the DM commands
+        now for the motion it is about to be taught, its relative error against the taught θ̇ (capped at
+        2, the error of the opposite command) given to the schedule. The probe is decided by the
+        iteration count, so a resumed run probes where an uninterrupted one does."""
+        if not self.schedule.probes or self.iteration % int(self.settings.probe_every) != 0:
+            return
+        predicted, _ = self.dm.infer(x_dot, theta)
+        norm = float(np.linalg.norm(taught))
+        if norm > 0:
+            self.schedule.record_error(theta, min(float(np.linalg.norm(predicted - taught)) / norm, 2.0))
+            self.probed += 1
+
     def run(self, until: int | None = None, checkpoint_path: Path | None = None, progress: bool = True,
             on_iteration: Callable[[int], None] | None = None,
             should_stop: Callable[[], bool] | None = None) -> bool:
@@ -168,6 +189,7 @@ class BabblingTrainer:
                 if self.dm.presented(x_dot, taught) is None:
                     self.skipped += 1
                 else:
+                    self._probe(x_dot, theta, taught)
                     self.dm.train(x_dot, theta, taught, self.schedule.novelty(theta, x_dot))
                 self.iteration += 1
                 bar.update(1)

@@ -187,7 +187,7 @@ def run_one(settings: CurveSettings, form: str, schedule: str, seed: int, chosen
     cpu = time.process_time() - started_cpu - grading_cpu
     return {"form": form, "network": plain["controller"]["network"]["name"], "schedule": schedule, "seed": seed,
             "strategy": babbling.strategy, "iterations": trainer.iteration,
-            "presented": trainer.iteration - trainer.skipped,
+            "presented": trainer.iteration - trainer.skipped, "probed": trainer.probed,
             "babbling_wall_s": wall, "babbling_cpu_s": cpu, "joint_space_coverage": trainer.schedule.coverage(),
             "grades": grades,
             "fingerprint": meta["fingerprint"]}

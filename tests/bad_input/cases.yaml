@@ -255,6 +255,11 @@
 - {id: dm_even_drift_too_big, prog: cerebellum-lab, args: [controller=dm, controller.babbling.drift=2], key: controller.babbling.drift}
 - {id: dm_even_without_drift, prog: cerebellum-lab, args: [controller=dm_paper, controller.babbling.strategy=even], key: controller.babbling.drift}
 - {id: dm_novelty_cap_below_one, prog: cerebellum-lab, args: [controller=dm, controller.babbling.novelty_cap=0.5], key: controller.babbling.novelty_cap}
+- {id: dm_revisit_unknown, prog: cerebellum-lab, args: [controller=dm, controller.babbling.revisit=worst], key: controller.babbling.revisit}
+- {id: dm_revisit_error_with_random, prog: cerebellum-lab, args: [controller=dm_paper, controller.babbling.revisit=largest_error, controller.babbling.probe_every=2, controller.babbling.error_exponent=1, controller.babbling.error_smoothing=0.2], key: controller.babbling.revisit}
+- {id: dm_probe_every_without_revisit, prog: cerebellum-lab, args: [controller=dm, controller.babbling.revisit=least_visited, controller.babbling.probe_every=2], key: controller.babbling.probe_every}
+- {id: dm_revisit_error_probe_zero, prog: cerebellum-lab, args: [controller=dm, controller.babbling.revisit=largest_error, controller.babbling.probe_every=0, controller.babbling.error_exponent=1, controller.babbling.error_smoothing=0.2], key: controller.babbling.probe_every}
+- {id: dm_revisit_error_smoothing_zero, prog: cerebellum-lab, args: [controller=dm, controller.babbling.revisit=largest_error, controller.babbling.probe_every=2, controller.babbling.error_exponent=1, controller.babbling.error_smoothing=0], key: controller.babbling.error_smoothing}
 - {id: dm_cb_filter_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.smith.e_pred_filter_periods=-1], key: controller.smith.e_pred_filter_periods}
 - {id: dm_cb_gain_zero, prog: cerebellum-lab, args: [controller=dm_cb, controller.smith.gain=0], key: controller.smith.gain}
 - {id: dm_cb_settle_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.settle_steps=-1], key: controller.cb.coding.settle_steps}

@@ -51,7 +51,9 @@ def arm(robot: PlanarUR3, seed: int = 0) -> BabblingArm:
 def trainer(robot, iterations: int, seed: int = 0, strategy: str = "random", size: int = 20) -> BabblingTrainer:
     settings = BabblingSettings(strategy=strategy, iterations=iterations, theta_dot_max=0.3, checkpoint_every=0, grid=6,
                                 teach_velocity="measured", drift=0.5 if strategy == "even" else None,
-                                novelty_directions=None, novelty_cap=None)
+                                novelty_directions=None, novelty_cap=None,
+                                revisit="least_visited", probe_every=None, error_exponent=None,
+                                error_smoothing=None)
     dm = small_dm(seed, size)
     meta = {"fingerprint": f"test-{seed}-{strategy}-{size}", "n_neurons": dm.network.n_neurons,
             "n_synapses": dm.network.n_synapses,
