@@ -198,7 +198,7 @@ class BabblingConfig:
     drift: float | None = None               # strategy even (control/babbling.py)
     novelty_directions: int | None = None    # novelty weighting; null: off
     novelty_cap: float | None = None
-    revisit: str | None = None               # least_visited (null) or largest_error (control/babbling.py)
+    revisit: str | None = None               # least_visited (null), largest_error, largest_error_per_visit
     probe_every: int | None = None           # largest_error only
     error_exponent: float | None = None
     error_smoothing: float | None = None

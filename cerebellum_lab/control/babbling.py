@@ -43,8 +43,17 @@ encoders measured. A new waypoint's cell is drawn among the never-probed cells w
 coverage first), then with probability ∝ error^``error_exponent`` — sampling in proportion, as
 prioritised experience replay does (Schaul et al. 2016), rather than always the worst cell, so a
 cell whose error the network's form cannot remove (the paper's two layers add what θ̇ = J⁻¹ẋ
-multiplies) does not capture the whole budget. ``least_visited`` (the default) draws among the
-least-visited cells and probes nothing.
+multiplies) does not capture the whole budget; ``error_exponent=inf`` (YAML ``.inf``) is the limit,
+always the worst cell. ``largest_error_per_visit`` divides each cell's error by the samples it has had
+(visits, transits included): the arm crosses the middle of the joint box on its way anywhere, so
+the edges, where the error stays largest, get few samples unless the choice corrects for it, as
+``least_visited`` does. ``least_visited`` (the default) draws among the least-visited cells and
+probes nothing.
+
+Measured (README, "Error-driven revisiting"): neither error-driven choice beats ``least_visited``.
+The cells whose error stays largest are the edges and corners of the joint box, where the range's
+reflections shape what babbling can teach, and more samples there do not lower it; samples taken
+from the rest raise the error there. So ``controller=dm`` keeps ``least_visited``.
 """
 
 from __future__ import annotations
@@ -56,7 +65,7 @@ import numpy as np
 
 STRATEGIES = ("random", "coverage", "even")
 #: How the ``even`` strategy picks the cell of its next waypoint (see the module docstring).
-REVISITS = ("least_visited", "largest_error")
+REVISITS = ("least_visited", "largest_error", "largest_error_per_visit")
 #: Part of the DM cache fingerprint: bump when a schedule's behaviour changes, so old caches are not reused.
 BABBLING_VERSION = 2
 
@@ -90,7 +99,7 @@ class BabblingSchedule:
     novelty_directions: int | None = None  # novelty weighting: direction bins per joint cell (None: off)
     novelty_cap: float | None = None  # the weights lie in [1/cap, cap]
     direction_visits: np.ndarray | None = None
-    revisit: str = "least_visited"  # the waypoint cell: least visited, or drawn by the probed error
+    revisit: str = "least_visited"  # the waypoint cell: least visited, or drawn by the probed error (REVISITS)
     error_exponent: float | None = None  # largest_error: cell probability ∝ error ** exponent
     error_smoothing: float | None = None  # largest_error: weight of a new probe in its cell's estimate
     cell_error: np.ndarray | None = None  # largest_error: the running error estimate per cell (NaN: unprobed)
@@ -105,10 +114,10 @@ class BabblingSchedule:
             raise ValueError("novelty weighting needs novelty_directions ≥ 1 and novelty_cap ≥ 1")
         if self.revisit not in REVISITS:
             raise ValueError(f"revisit {self.revisit!r}; choose one of {list(REVISITS)}")
-        if self.revisit == "largest_error" and (
+        if self.revisit != "least_visited" and (
                 self.strategy != "even" or self.error_exponent is None or not self.error_exponent >= 0.0
                 or self.error_smoothing is None or not 0.0 < self.error_smoothing <= 1.0):
-            raise ValueError("revisit largest_error needs the even strategy, error_exponent ≥ 0 and "
+            raise ValueError(f"revisit {self.revisit} needs the even strategy, error_exponent ≥ 0 and "
                              "error_smoothing in (0, 1]")
         self.lower = np.asarray(self.lower, dtype=np.float64)
         self.upper = np.asarray(self.upper, dtype=np.float64)
@@ -116,17 +125,17 @@ class BabblingSchedule:
             self.visits = np.zeros((self.grid,) * self.lower.size, dtype=np.int64)
         if self.novelty_directions is not None and self.direction_visits is None:
             self.direction_visits = np.zeros((self.grid,) * self.lower.size + (self.novelty_directions,), np.int64)
-        if self.revisit == "largest_error" and self.cell_error is None:
+        if self.revisit != "least_visited" and self.cell_error is None:
             self.cell_error = np.full((self.grid,) * self.lower.size, np.nan)
 
     @property
     def probes(self) -> bool:
         """Whether this schedule wants the DM's prediction errors (:meth:`record_error`)."""
-        return self.revisit == "largest_error"
+        return self.revisit != "least_visited"
 
     def record_error(self, theta: np.ndarray, error: float) -> None:
         """Fold one probe's relative prediction error at posture θ into its cell's running estimate."""
-        assert self.cell_error is not None, "record_error needs revisit largest_error"
+        assert self.cell_error is not None, "record_error needs an error-driven revisit"
         cell = self._cell(theta)
         old = self.cell_error[cell]
         self.cell_error[cell] = error if np.isnan(old) else old + self.error_smoothing * (error - old)
@@ -140,7 +149,13 @@ class BabblingSchedule:
         unprobed = np.argwhere(np.isnan(self.cell_error))
         if len(unprobed):
             return unprobed[rng.integers(len(unprobed))]
-        priority = np.maximum(self.cell_error.ravel(), 1e-6) ** self.error_exponent
+        error = np.maximum(self.cell_error, 1e-6)
+        if self.revisit == "largest_error_per_visit":  # the error per sample the cell has already had
+            error = error / np.maximum(self.visits, 1)
+        if np.isinf(self.error_exponent):  # the limit of p ∝ e^α: the largest, ties at random
+            cells = np.argwhere(error == error.max())
+            return cells[rng.integers(len(cells))]
+        priority = (error / error.max()).ravel() ** self.error_exponent
         flat = int(rng.choice(priority.size, p=priority / priority.sum()))
         return np.array(np.unravel_index(flat, self.cell_error.shape))
 

@@ -149,7 +149,9 @@ class CerebellarForwardModel:
         self._settle = int(coding.settle_steps)
         # rows 0 … settle−1: the settling steps; the window's steps follow
         self._istim = np.full((self._settle + steps, network.n_neurons), np.nan, np.float32)
-        self._fstim = np.zeros((steps, network.n_neurons), np.bool_)
+        # forced firing (the IO's climbing-fibre spikes) for the same rows: none while settling
+        self._fstim_rows = np.zeros((self._settle + steps, network.n_neurons), np.bool_)
+        self._fstim = self._fstim_rows[self._settle:]
         self._reward = np.zeros(network.n_neurons, np.float32)
         self.last_dcn_spikes: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int32), np.zeros(0, np.int32))
         #: the network's absolute step at the first step of the last prediction window (its spikes' origin)
@@ -202,14 +204,20 @@ class CerebellarForwardModel:
             self.simulation.run(self._settle, self._istim[: self._settle], None, learn=False)
 
     def predict(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """ẋ_cereb for the command θ̇ at θ (IO silent, no learning); returns (ẋ_cereb, DCN rates in Hz)."""
-        self.drive(theta, theta_dot, x_dot_ref)
-        self.last_window_start = self.simulation.step
-        spikes = self.simulation.run(self.coding.steps_per_iteration, self.window_currents, None, learn=False)
-        rates = firing_rates_hz(spikes.counts, spikes.n_steps)
+        """ẋ_cereb for the command θ̇ at θ (IO silent, no learning); returns (ẋ_cereb, DCN rates in Hz).
+
+        The settling (:meth:`drive`) and the window run in one engine call, the same steps as two calls
+        (bit for bit); only the window's spikes are decoded."""
+        self._set_mossy_fibres(theta, theta_dot, x_dot_ref)
+        self.last_window_start = self.simulation.step + self._settle
+        spikes = self.simulation.run(self._settle + self.coding.steps_per_iteration, self._istim, None, learn=False)
+        in_window = spikes.steps >= self.last_window_start
+        steps, neurons = spikes.steps[in_window], spikes.neurons[in_window]
+        counts = np.bincount(neurons, minlength=self.network.n_neurons) if self._settle else spikes.counts
+        rates = firing_rates_hz(counts, self.coding.steps_per_iteration)
         dcn = self.network.populations["DCN"]
-        in_dcn = (spikes.neurons >= dcn.start) & (spikes.neurons < dcn.stop)
-        self.last_dcn_spikes = (spikes.steps[in_dcn], spikes.neurons[in_dcn])
+        in_dcn = (neurons >= dcn.start) & (neurons < dcn.stop)
+        self.last_dcn_spikes = (steps[in_dcn], neurons[in_dcn])
         x_dot = np.array([
             dcn_decode(rates[self._dcn[2 * j]], rates[self._dcn[2 * j + 1]], self.coding.dcn_rate_max_hz,
                        self.coding.x_dot_max)
@@ -227,13 +235,18 @@ class CerebellarForwardModel:
                 for e in e_pred]
 
     def teach(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray, e_pred: np.ndarray) -> None:
-        """One teaching iteration: the state that made the prediction, the IO rule for its error, STDP."""
-        self.drive(theta, theta_dot, x_dot_ref)
-        self._fstim.fill(False)
+        """One teaching iteration: the state that made the prediction, the IO rule for its error, STDP.
+
+        The settling (IO silent, no learning) and the teaching window run in one engine call: the closed
+        STDP window opens after the settling steps (``window_from``), bit for bit the two calls of
+        :meth:`drive` and a window. Without a closed window (NeMo's rule) they stay two calls, since an
+        open window would pair the settling steps too."""
+        self._set_mossy_fibres(theta, theta_dot, x_dot_ref)
+        self._fstim_rows.fill(False)
         self._reward.fill(0.0)
-        steps = self.coding.steps_per_iteration
+        steps, settle = self.coding.steps_per_iteration, self._settle
         if self.lesion.kind == "io":  # no climbing fibre: the window passes, nothing is taught
-            self.simulation.run(steps, self.window_currents, None, learn=False)
+            self.simulation.run(settle + steps, self._istim, None, learn=False)
             return
         for j, (rate_pos, rate_neg) in enumerate(self.io_signal(np.asarray(e_pred, float))):
             for sign, rate in ((0, rate_pos), (1, rate_neg)):
@@ -247,10 +260,15 @@ class CerebellarForwardModel:
                 if self.coding.teaching == "push_pull":
                     self._reward[opposite] = self.coding.opposite_reward
         if self.lesion.kind == "pf_plasticity":  # the IO fires and drives PC and DCN; the PF cannot change
-            self.simulation.run(steps, self.window_currents, self._fstim, learn=False)
+            self.simulation.run(settle + steps, self._istim, self._fstim_rows, learn=False)
             return
-        self.simulation.run(steps, self.window_currents, self._fstim, learn=True,
-                            closed_window=self.coding.closed_window)
+        if self.coding.closed_window:
+            self.simulation.run(settle + steps, self._istim, self._fstim_rows, learn=True, closed_window=True,
+                                window_from=settle)
+        else:
+            if settle:
+                self.simulation.run(settle, self._istim[:settle], None, learn=False)
+            self.simulation.run(steps, self.window_currents, self._fstim, learn=True)
         if self.coding.teaching == "global":
             self.simulation.apply_stdp(1.0)
         else:

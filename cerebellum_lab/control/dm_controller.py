@@ -186,15 +186,16 @@ def _check_revisit(settings: BabblingSettings) -> None:
         for name in ("probe_every", "error_exponent", "error_smoothing"):
             if getattr(settings, name) is not None:
                 raise ConfigError(f"{key}.{name}", getattr(settings, name),
-                                  "only with revisit=largest_error; null otherwise")
+                                  "only with an error-driven revisit (largest_error…); null otherwise")
         return
     if settings.strategy != "even":
         raise ConfigError(f"{key}.revisit", settings.revisit,
-                          f"largest_error needs strategy=even (its waypoints), not {settings.strategy!r}")
+                          f"{settings.revisit} needs strategy=even (its waypoints), not {settings.strategy!r}")
     if settings.probe_every is None or not 1 <= settings.probe_every <= 1000:
         raise ConfigError(f"{key}.probe_every", settings.probe_every, "must be an integer in 1 … 1000 (iterations)")
-    if settings.error_exponent is None or not 0.0 <= settings.error_exponent <= 10.0:
-        raise ConfigError(f"{key}.error_exponent", settings.error_exponent, "must be in [0, 10]")
+    exponent = settings.error_exponent
+    if exponent is None or not (0.0 <= exponent <= 10.0 or exponent == float("inf")):
+        raise ConfigError(f"{key}.error_exponent", exponent, "must be in [0, 10], or inf (always the worst cell)")
     if settings.error_smoothing is None or not 0.0 < settings.error_smoothing <= 1.0:
         raise ConfigError(f"{key}.error_smoothing", settings.error_smoothing, "must be in (0, 1]")
 

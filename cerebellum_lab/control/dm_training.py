@@ -47,10 +47,10 @@ class BabblingSettings:
     drift: float | None  # strategy even: the pull toward the waypoint (None for the others)
     novelty_directions: int | None  # novelty weighting's direction bins per joint cell; None: off
     novelty_cap: float | None  # novelty weights lie in [1/cap, cap]
-    revisit: str  # the even strategy's waypoint cells: least_visited, or largest_error (control/babbling.py)
-    probe_every: int | None  # largest_error: probe the DM's prediction at every this many-th iteration
-    error_exponent: float | None  # largest_error: a cell's draw probability ∝ its error ** exponent
-    error_smoothing: float | None  # largest_error: a new probe's weight in its cell's running error
+    revisit: str  # the even strategy's waypoint cells: least_visited, or error-driven (control/babbling.py)
+    probe_every: int | None  # error-driven: probe the DM's prediction at every this many-th iteration
+    error_exponent: float | None  # error-driven: a cell's draw probability ∝ its error ** exponent (inf: the worst)
+    error_smoothing: float | None  # error-driven: a new probe's weight in its cell's running error
 
 
 class BabblingArm:
@@ -154,13 +154,17 @@ class BabblingTrainer:
 
     # --- training ---------------------------------------------------------------------------------
     def _probe(self, x_dot: np.ndarray, theta: np.ndarray, taught: np.ndarray) -> None:
-        """With error-driven revisiting, at every ``probe_every``-th iteration whose sample is presented: what the DM commands
-        now for the motion it is about to be taught, its relative error against the taught θ̇ (capped at
-        2, the error of the opposite command) given to the schedule. The probe is decided by the
-        iteration count, so a resumed run probes where an uninterrupted one does."""
+        """With error-driven revisiting, at every ``probe_every``-th iteration whose sample is presented:
+        what the DM commands now for the motion it is about to be taught, and its relative error against
+        the taught θ̇ (capped at 2, the error of the opposite command), given to the schedule. The probe
+        runs inside ``Simulation.probe()``: it leaves the network as it was, so it does not prime the
+        teaching run with the map's own answer (measured, without it: 10.6° → 14° on seeds 0–4 from
+        the probes alone). The probe is decided by the iteration count, so a resumed run probes where an
+        uninterrupted one does."""
         if not self.schedule.probes or self.iteration % int(self.settings.probe_every) != 0:
             return
-        predicted, _ = self.dm.infer(x_dot, theta)
+        with self.dm.simulation.probe():  # the probe must not prime the teaching run (measured: it did)
+            predicted, _ = self.dm.infer(x_dot, theta)
         norm = float(np.linalg.norm(taught))
         if norm > 0:
             self.schedule.record_error(theta, min(float(np.linalg.norm(predicted - taught)) / norm, 2.0))

@@ -8,7 +8,8 @@ kernel call) at a time. The step's rules are in :mod:`cerebellum_lab.network.ker
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -212,6 +213,7 @@ class Simulation:
         self._n_pre = np.array([prefire.size for prefire, _, _ in tables], np.int64)
         self._n_post = np.array([postfire.size for _, postfire, _ in tables], np.int64)
         self._open_from = _ALWAYS_OPEN  # NeMo's rule until a closed window is run
+        self._probing = False  # inside probe(): no learning
         self._pre_fix = np.zeros((n_rules, MAX_STDP_WINDOW), np.int32)
         self._post_fix = np.zeros((n_rules, MAX_STDP_WINDOW), np.int32)
         self._pot_bits = np.zeros(n_rules, np.uint64)
@@ -339,6 +341,7 @@ class Simulation:
         fstim: np.ndarray | None = None,
         learn: bool = True,
         closed_window: bool = False,
+        window_from: int = 0,
     ) -> SpikeTrain:
         """Advance ``n_steps`` steps inside one kernel call and return their spikes.
 
@@ -351,7 +354,10 @@ class Simulation:
         are counted, and the postsynaptic spikes of its last P steps are evaluated at its end, with
         the arrivals up to its last step. NeMo's rule (``False``, the default) evaluates a spike P
         steps after it, so a call's last P steps would be credited to the next ``apply_stdp`` and
-        the previous call's to this one.
+        the previous call's to this one. ``window_from`` (with ``closed_window``) opens that window
+        so many steps into the call: its earlier steps count for no pair, exactly as a ``learn=False``
+        call of them before a closed window of the rest would (the same spikes and weights, bit for
+        bit), in one kernel call instead of two — a network settling on a new input before it is taught.
         Raises NonFiniteStateError right after the step in which a v or u became NaN or infinite.
         """
         n_steps = int(n_steps)
@@ -367,6 +373,12 @@ class Simulation:
         else:
             fstim_k, has_fstim = _as_kernel_array(fstim, np.bool_, (n_steps, n), "fstim"), True
         stdp_on = bool(learn) and self._stdp_enabled and self._stdp_acc.size > 0
+        window_from = int(window_from)
+        if window_from and not (closed_window and 0 <= window_from < n_steps):
+            raise ValueError(f"window_from={window_from} needs closed_window=True and 0 ≤ window_from < n_steps "
+                             f"({n_steps})")
+        if stdp_on and self._probing:
+            raise RuntimeError("a run inside probe() must not learn (learn=False)")
 
         cap = max(n, min(n_steps * n, 1 << 16))
         spk_step = np.empty(cap, np.int32)
@@ -374,7 +386,7 @@ class Simulation:
         t, n_spk, bad = 0, 0, -1
         # an open run after a closed window starts where that window ended: the window has already
         # evaluated its last P steps' postsynaptic spikes, which would otherwise be counted twice
-        stdp_t_start = np.int64(self._step) if closed_window else self._open_from
+        stdp_t_start = np.int64(self._step + window_from) if closed_window else self._open_from
         if self._threads > 1:
             numba.set_num_threads(self._threads)
         while True:
@@ -405,6 +417,23 @@ class Simulation:
         counts = np.bincount(neurons, minlength=n).astype(np.int32)
         return SpikeTrain(steps=steps, neurons=neurons, counts=counts, n_steps=int(t))
 
+    @contextmanager
+    def probe(self) -> Iterator[None]:
+        """Runs inside leave the network as they found it: membrane state, firing history (and with it
+        every spike still in flight and every STDP evaluation still pending), the step count and the STDP
+        window are restored on leaving. For asking a network what it would do without that question
+        changing what it does next (babbling's probes of the map's prediction): a probe run right before
+        a teaching run otherwise leaves its own answer in the history, and the teaching run pairs with it.
+        Inside, runs must not learn and ``apply_stdp`` is refused: weights and accumulators cannot change."""
+        saved = (self._v.copy(), self._u.copy(), self._hist.copy(), self._step, self._open_from)
+        self._probing = True
+        try:
+            yield
+        finally:
+            self._probing = False
+            v, u, hist, self._step, self._open_from = saved
+            self._v[:], self._u[:], self._hist[:] = v, u, hist
+
     def _non_finite_message(self, neuron: int, step: int) -> str:
         """``non-finite membrane state in population 'PC' (neuron 1101, v=nan) at step 123``."""
         values = (("v", float(self._v[neuron])), ("u", float(self._u[neuron])))
@@ -424,6 +453,8 @@ class Simulation:
         """
         if not self._stdp_enabled:
             raise RuntimeError("apply_stdp called, but the simulation has no STDP function")
+        if self._probing:
+            raise RuntimeError("apply_stdp inside probe(): a probe must leave the weights as they are")
         rewards = np.asarray(reward, dtype=np.float32)
         if rewards.ndim == 0:
             rewards = np.full(self._n, rewards, np.float32)

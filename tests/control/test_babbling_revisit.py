@@ -102,3 +102,16 @@ def test_revisiting_by_error_changes_the_babbling_and_least_visited_is_the_defau
     assert np.array_equal(default.dm.simulation.weights, explicit.dm.simulation.weights)
     assert default.probed == 0 and revisit.probed > 0
     assert not np.array_equal(default.dm.simulation.weights, revisit.dm.simulation.weights)
+
+
+def test_per_visit_and_the_infinite_exponent_pick_the_worst_error_per_sample() -> None:
+    """``largest_error_per_visit`` with α = ∞: the cell of the largest error per visit, ties at random."""
+    s = BabblingSchedule("even", LOWER, UPPER, 0.45, 0.08, grid=6, drift=0.5, revisit="largest_error_per_visit",
+                         error_exponent=float("inf"), error_smoothing=0.5)
+    s.cell_error[:] = 0.5
+    s.visits[:] = 100
+    s.cell_error[2, 2] = 0.9  # the largest error, but visited most
+    s.visits[2, 2] = 400
+    s.visits[5, 0] = s.visits[0, 5] = 20  # an ordinary error, seldom visited: 0.025 per visit
+    rng = np.random.default_rng(0)
+    assert {tuple(s._waypoint_cell(rng)) for _ in range(100)} == {(5, 0), (0, 5)}

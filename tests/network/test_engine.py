@@ -436,3 +436,52 @@ def test_input_normalisation_keeps_one_signature() -> None:
     sim.run(20, istim=ro, fstim=np.broadcast_to(np.zeros(60, bool), (20, 60)))  # read-only, broadcast
     for name, kernel in KERNELS.items():
         assert len(kernel.signatures) <= 1, name
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_a_probe_leaves_the_network_as_it_found_it(closed) -> None:
+    """Runs inside ``probe()`` change nothing that follows: the same spikes, weights and state as a
+    simulation that never probed (open and closed STDP windows, spikes in flight across the probe)."""
+    istim = drive(300, 60, 11)
+    plain, probed = Simulation(*random_network()), Simulation(*random_network())
+    for sim in (plain, probed):
+        sim.run(150, istim=istim[:150], closed_window=closed)
+    with probed.probe():
+        answer = probed.run(80, istim=drive(80, 60, 12), learn=False)
+        with pytest.raises(RuntimeError, match="must not learn"):
+            probed.run(1)
+        with pytest.raises(RuntimeError, match="leave the weights"):
+            probed.apply_stdp(1.0)
+    assert len(answer) > 0 and probed.step == plain.step == 150
+    rest = [sim.run(150, istim=istim[150:], closed_window=closed) for sim in (plain, probed)]
+    for sim in (plain, probed):
+        sim.apply_stdp(1.0)
+    assert len(rest[0]) > 0 and np.array_equal(rest[0].as_array(), rest[1].as_array())
+    assert np.array_equal(plain.weights, probed.weights)
+    assert not np.array_equal(plain.weights, random_network()[1].weight)
+    assert np.array_equal(plain.v, probed.v) and np.array_equal(plain.u, probed.u)
+
+
+@pytest.mark.parametrize("settle", [1, 20, 79])
+def test_a_window_opened_inside_a_call_is_two_calls_in_one(settle) -> None:
+    """``window_from``: a learn=False settling run followed by a closed window, fused into one call, gives
+    the same spikes, weights and state, bit for bit (spikes in flight and pending evaluations across the
+    boundary included)."""
+    istim, fstim = drive(100, 60, 21), np.random.default_rng(22).random((100, 60)) < 0.02
+    two, one = Simulation(*random_network()), Simulation(*random_network())
+    for sim in (two, one):
+        sim.run(120, istim=drive(120, 60, 20), closed_window=True)
+        sim.apply_stdp(1.0)
+    first = two.run(settle, istim=istim[:settle], fstim=fstim[:settle], learn=False)
+    second = two.run(100 - settle, istim=istim[settle:], fstim=fstim[settle:], closed_window=True)
+    fused = one.run(100, istim=istim, fstim=fstim, closed_window=True, window_from=settle)
+    assert np.array_equal(np.concatenate([first.as_array(), second.as_array()]), fused.as_array())
+    for sim in (two, one):
+        sim.apply_stdp(1.0)
+        sim.run(50, istim=drive(50, 60, 23))  # an open run after it starts where the window ended
+        sim.apply_stdp(1.0)
+    assert np.array_equal(two.weights, one.weights) and np.array_equal(two.v, one.v)
+    before = random_network()[1].weight
+    assert not np.array_equal(one.weights, before)
+    with pytest.raises(ValueError, match="window_from"):
+        one.run(10, window_from=3)
