@@ -158,9 +158,9 @@ class BabblingTrainer:
         what the DM commands now for the motion it is about to be taught, and its relative error against
         the taught θ̇ (capped at 2, the error of the opposite command), given to the schedule. The probe
         runs inside ``Simulation.probe()``: it leaves the network as it was, so it does not prime the
-        teaching run with the map's own answer (measured, without it: 10.6° → 14° on seeds 0–4 from
-        the probes alone). The probe is decided by the iteration count, so a resumed run probes where an
-        uninterrupted one does."""
+        teaching run with the map's own answer (measured in a study script, seeds 0–4, waypoints
+        unchanged: the probes alone took the conjunctive map from 10.6° to 14°). The probe is decided by
+        the iteration count, so a resumed run probes where an uninterrupted one does."""
         if not self.schedule.probes or self.iteration % int(self.settings.probe_every) != 0:
             return
         with self.dm.simulation.probe():  # the probe must not prime the teaching run (measured: it did)

@@ -15,7 +15,11 @@ A *form* is a controller config (``controller=<form>``): ``dm_paper`` is the pap
 
 - ``random`` — the paper's independent random commands; ``coverage`` — legs to least-visited cells;
 - ``even`` — random directions pulled toward least-visited cells (``control/babbling.py``);
-- ``even_novelty`` — ``even`` with novelty-weighted learning.
+- ``even_novelty`` — ``even`` with novelty-weighted learning;
+- ``even_novelty_error`` — ``even_novelty`` whose waypoints revisit the cells of largest probed error
+  (``revisit=largest_error``, drawn ∝ error); ``even_novelty_error_per_visit`` — the cell of largest
+  error per sample it has had (``revisit=largest_error_per_visit``, ``error_exponent=inf``). Their
+  probing (:data:`ERROR_DRIVEN`) is this study's: the package's babbling does not revisit by error.
 
 ``even``'s drift and the novelty weighting's bins and cap are those of ``controller=dm``'s YAML (the
 package's chosen babbling), so the YAML stays the one source of the numbers. The grading in a run uses a
@@ -42,7 +46,16 @@ from cerebellum_lab.jobs.dm_grading import DIRECTIONS, GRID, MARGIN_DEG, SPEED, 
 log = logging.getLogger(__name__)
 
 FORMS = ("dm_paper", "dm")
-SCHEDULES = ("random", "coverage", "even", "even_novelty")
+SCHEDULES = ("random", "coverage", "even", "even_novelty", "even_novelty_error", "even_novelty_error_per_visit")
+#: The probing of the error-driven schedules: every 2nd iteration (the map changes within a leg of a few
+#: iterations), each probe a fifth of its cell's running estimate (~ the last 5 probes, ~40 per cell in
+#: 3000 iterations). Chosen on seeds 0–4 (README, "Error-driven revisiting"), not tuned further: neither
+#: schedule beat even_novelty there.
+ERROR_DRIVEN = {"even_novelty_error": {"revisit": "largest_error", "error_exponent": 1.0},
+                "even_novelty_error_per_visit": {"revisit": "largest_error_per_visit", "error_exponent": "inf"}}
+PROBING = {"probe_every": 2, "error_smoothing": 0.2}
+#: What ``--curve`` runs unless ``--babbling`` says otherwise: the schedules of the README's main table.
+DEFAULT_SCHEDULES = ("random", "coverage", "even", "even_novelty")
 AT = (0, 250, 500, 1000, 2000, 3000)
 SEEDS = (0, 1, 2, 3, 4)
 #: The statistics of a grade that the curve aggregates over seeds.
@@ -57,7 +70,7 @@ class CurveSettings:
     """What ``--curve`` runs; checked by :func:`check_curve` before any babbling."""
 
     forms: tuple[str, ...] = FORMS
-    schedules: tuple[str, ...] = SCHEDULES
+    schedules: tuple[str, ...] = DEFAULT_SCHEDULES
     seeds: tuple[int, ...] = SEEDS
     at: tuple[int, ...] = AT
     overrides: tuple[str, ...] = ()  # Hydra overrides for every run
@@ -107,9 +120,11 @@ def schedule_overrides(schedule: str, chosen: Mapping[str, Any]) -> list[str]:
     even = [f"{key}.strategy=even", f"{key}.drift={chosen['drift']}"]
     if schedule == "even":
         return [*even, *off]
+    novelty = [f"{key}.novelty_directions={chosen['novelty_directions']}", f"{key}.novelty_cap={chosen['novelty_cap']}"]
     if schedule == "even_novelty":
-        return [*even, f"{key}.novelty_directions={chosen['novelty_directions']}",
-                f"{key}.novelty_cap={chosen['novelty_cap']}"]
+        return [*even, *novelty]
+    if schedule in ERROR_DRIVEN:
+        return [*even, *novelty, *(f"{key}.{k}={v}" for k, v in {**ERROR_DRIVEN[schedule], **PROBING}.items())]
     raise ValueError(f"unknown babbling schedule {schedule!r}; choose from {list(SCHEDULES)}")
 
 
@@ -235,8 +250,10 @@ def plot_curve(groups: Sequence[Mapping[str, Any]], save_to: Path | None = None)
         ax.axhline(90.0, color="0.7", lw=0.8)
     axes[0].set_ylabel("direction error (°)")
     handles, labels = axes[0].get_legend_handles_labels()
-    figure.legend(handles, labels, loc="lower center", ncol=min(4, max(1, len(labels))), fontsize=7, frameon=False)
-    rows = -(-len(labels) // 4)
+    # as many columns as the longest label lets fit across the figure (~150 characters at this size)
+    columns = max(1, min(4, len(labels), 150 // max(1, max((len(label) for label in labels), default=1))))
+    figure.legend(handles, labels, loc="lower center", ncol=columns, fontsize=7, frameon=False)
+    rows = -(-len(labels) // columns)
     figure.tight_layout(rect=(0, 0.04 + 0.045 * rows, 1, 1))
     if save_to is not None:
         figure.savefig(save_to, dpi=150)

@@ -83,8 +83,9 @@ def main(argv: list[str] | None = None) -> None:
                        help="draw the learning curves into folder OUT (instead of grading a checkpoint)")
     curve.add_argument("--forms", nargs="+", default=list(dm_curve.FORMS), metavar="CONFIG",
                        help=f"controller configs to babble (default: {' '.join(dm_curve.FORMS)})")
-    curve.add_argument("--babbling", nargs="+", default=list(dm_curve.SCHEDULES), choices=dm_curve.SCHEDULES,
-                       metavar="SCHEDULE", help=f"babbling schedules (default: {' '.join(dm_curve.SCHEDULES)})")
+    curve.add_argument("--babbling", nargs="+", default=list(dm_curve.DEFAULT_SCHEDULES), choices=dm_curve.SCHEDULES,
+                       metavar="SCHEDULE", help=f"babbling schedules, of {' '.join(dm_curve.SCHEDULES)} (default: "
+                       f"{' '.join(dm_curve.DEFAULT_SCHEDULES)})")
     curve.add_argument("--seeds", nargs="+", type=non_negative_int, default=list(dm_curve.SEEDS),
                        help="seeds (default: 0 1 2 3 4)")
     curve.add_argument("--at", nargs="+", type=non_negative_int, default=list(dm_curve.AT), metavar="ITERATIONS",

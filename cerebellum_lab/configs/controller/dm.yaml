@@ -51,3 +51,10 @@ babbling:
   drift: 0.5                # the pull toward the least-visited cell's waypoint
   novelty_directions: 16    # direction bins per joint cell for the novelty weights
   novelty_cap: 3.0          # novelty weights lie in [1/3, 3]
+  # Error-driven revisiting (control/babbling.py): off. Drawing the waypoints' cells by the DM's probed
+  # prediction error (largest_error, largest_error_per_visit) made this map worse on held-out seeds
+  # (README, "Error-driven revisiting"); null keeps the least-visited cells and probes nothing.
+  revisit: null
+  probe_every: null
+  error_exponent: null
+  error_smoothing: null
