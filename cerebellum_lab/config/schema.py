@@ -311,15 +311,19 @@ def _importable(cls: type) -> type:
 
 def network_schema() -> type:
     """:class:`~cerebellum_lab.network.spec.NetworkSpec` for Hydra, with each connector typed as the union of
-    the registered connectors' parameters (null unless given; ``type`` required).
+    the registered connectors' parameters (null unless given; ``type`` required) and each population's
+    neuron as the union of the registered neuron models' parameters (null unless given; no ``model``:
+    Izhikevich's).
 
-    Hydra types a node against one dataclass, and a connector's parameters depend on its ``type``; the
-    union keeps composition typed (a misspelled key fails), lets ``connector={type: Prob, p: 0.1}``
-    override a connector of another type, and :func:`~cerebellum_lab.network.connector_registry.parse_connector`
+    Hydra types a node against one dataclass, and a connector's parameters depend on its ``type`` (a neuron's
+    on its ``model``); the union keeps composition typed (a misspelled key fails), lets
+    ``connector={type: Prob, p: 0.1}`` override a connector of another type, and
+    :func:`~cerebellum_lab.network.connector_registry.parse_connector` (``neuron_models.parse_neuron_model``)
     keeps the parameters of the chosen one.
     """
     from cerebellum_lab.network.connector_registry import connector_parameters
-    from cerebellum_lab.network.spec import NetworkSpec, ProjectionSpec
+    from cerebellum_lab.network.neuron_models import neuron_model_parameters
+    from cerebellum_lab.network.spec import NetworkSpec, PopulationSpec, ProjectionSpec
 
     parameters = connector_parameters()
     connector = _importable(dataclasses.make_dataclass(
@@ -328,8 +332,21 @@ def network_schema() -> type:
         + [(name, tp | None if tp is not Any else Any, field(default=None))
            for name, tp in parameters.items() if name != "type"],
     ))
+    neuron = _importable(dataclasses.make_dataclass(
+        "NeuronSpec",  # "Key 'tau' not in 'NeuronSpec'"
+        [(name, _nullable(tp), field(default=None)) for name, tp in neuron_model_parameters().items()],
+    ))
     projection = _retyped(ProjectionSpec, "ProjectionSpec", {"connector": connector})
-    return _retyped(NetworkSpec, "NetworkSpec", {"projections": dict[str, projection]})
+    population = _retyped(PopulationSpec, "PopulationSpec", {"neuron": neuron})
+    return _retyped(NetworkSpec, "NetworkSpec", {"projections": dict[str, projection],
+                                                 "populations": dict[str, population]})
+
+
+def _nullable(tp: Any) -> Any:
+    """``tp | None`` (``Any`` stays ``Any``; a type that already allows null stays as it is)."""
+    if tp is Any or type(None) in typing.get_args(tp):
+        return tp
+    return tp | None
 
 
 def register_schemas() -> None:

@@ -228,14 +228,21 @@ def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
 
 
 def _connectors_as_given(network: Mapping[str, Any]) -> dict[str, Any]:
-    """``network`` with each connector's null parameters left out. Hydra's connector schema holds every
-    registered connector's parameters (null unless given), so installing a new connector would otherwise
-    change every DM's fingerprint and retrain every cached map."""
+    """``network`` with each connector's and each neuron's null parameters left out. Hydra's connector schema
+    holds every registered connector's parameters (null unless given), its neuron schema every neuron model's
+    (``model`` included), so installing a new connector or neuron model would otherwise change every DM's
+    fingerprint and retrain every cached map."""
     network = dict(network)
     network["projections"] = {
         name: {**projection, "connector": {k: v for k, v in dict(projection["connector"]).items() if v is not None}}
         for name, projection in dict(network.get("projections") or {}).items()
     }
+    if isinstance(network.get("populations"), Mapping):
+        network["populations"] = {
+            name: {**population, "neuron": {k: v for k, v in dict(population["neuron"]).items() if v is not None}}
+            if isinstance(population, Mapping) and isinstance(population.get("neuron"), Mapping) else population
+            for name, population in dict(network["populations"]).items()
+        }
     return network
 
 

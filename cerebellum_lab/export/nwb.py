@@ -188,7 +188,9 @@ def _add_network(nwb, run: RunFolder, weights: list[NetworkWeights]) -> int:
     def param(p, key: str) -> float:
         if p.spec is None:
             return float("nan")
-        return float(getattr(p.spec.neuron, key)) if key in "abcd" else float(getattr(p.spec, key))
+        if key in "abcd":  # Izhikevich's; NaN for a population of another neuron model (a LIF's has none)
+            return float(getattr(p.spec.neuron, key, float("nan")))
+        return float(getattr(p.spec, key))
 
     module.add(_table("populations", "Populations of the run's networks (Izhikevich neurons, NeMo parameters).", {
         "network": ("the network", [p.network for p in pops]),

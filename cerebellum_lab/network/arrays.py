@@ -27,43 +27,102 @@ def _frozen_array(values, dtype) -> np.ndarray:
     return array
 
 
+#: The neuron dynamics the kernels update, by id (``NeuronArrays.dynamics``' first column): each has its own
+#: update function in :mod:`.kernels`. A neuron *model* (:mod:`.neuron_models`) is a parameterisation of
+#: one of them.
+IZHIKEVICH = 0
+LIF = 1
+DYNAMICS = {"izhikevich": IZHIKEVICH, "lif": LIF}
+#: Rows of ``NeuronArrays.params``: the most parameters a dynamics reads (LIF's six). Izhikevich's rows
+#: 0 … 3 are a, b, c, d; LIF's 0 … 5 are decay, v_rest, gain, v_threshold, v_reset, refractory steps
+#: (``kernels._update_lif``). Rows a dynamics does not read are 0.
+PARAMETER_ROWS = 6
+
+
 @dataclass(frozen=True)
 class NeuronArrays:
-    """Izhikevich parameters and initial state of N neurons (float32 [N] each).
+    """Parameters and initial state of N neurons.
+
+    ``params`` (float32 [6, N]) holds each neuron's parameters, one row each, in its dynamics' order;
+    ``dynamics`` (int64 [M, 3]) the contiguous ranges (dynamics id, start, stop) that cover 0 … N in
+    order, one per run of neurons with the same dynamics: the kernel updates each range with its
+    dynamics' function (the compiler lays the neurons out by population, so a range is one or more whole
+    populations). ``v0``, ``u0`` (float32 [N]) are the initial state: v the membrane potential, u
+    Izhikevich's recovery variable or LIF's refractory steps left. ``a``, ``b``, ``c``, ``d`` are rows 0 … 3,
+    an Izhikevich neuron's parameters (NeMo's replay and the benchmarks read them by these names).
 
     ``bias`` is the constant external current a neuron receives in every step in which the caller
     gives it no other external current; a current given for a step replaces it for that step
     (NeMo's ``istim`` semantics). The paper's constant inhibition of the Purkinje cells is a bias.
     """
 
-    a: np.ndarray
-    b: np.ndarray
-    c: np.ndarray
-    d: np.ndarray
+    params: np.ndarray
+    dynamics: np.ndarray
     v0: np.ndarray
     u0: np.ndarray
     bias: np.ndarray
 
     @classmethod
     def create(cls, a, b, c, d, v0, u0, bias=None) -> NeuronArrays:
+        """N Izhikevich neurons (NeMo's only model): one range of dynamics 0."""
         a = _frozen_array(a, np.float32)
         n = a.shape[0]
+        rows = [a]
+        for name, values in (("b", b), ("c", c), ("d", d)):
+            rows.append(_checked(name, values, n))
+        params = np.zeros((PARAMETER_ROWS, n), np.float32)
+        params[:4] = rows
+        return cls.from_params(params, [(IZHIKEVICH, 0, n)], v0, u0, bias)
+
+    @classmethod
+    def from_params(cls, params, dynamics, v0, u0, bias=None) -> NeuronArrays:
+        """Neurons of any dynamics: ``params`` [≤ 6, N] (missing rows are 0), ``dynamics`` (id, start, stop) rows."""
+        given = np.asarray(params, np.float32)
+        if given.ndim != 2 or given.shape[0] > PARAMETER_ROWS:
+            raise ValueError(f"neuron params must be [<= {PARAMETER_ROWS}, N], got shape {given.shape}")
+        n = given.shape[1]
+        full = np.zeros((PARAMETER_ROWS, n), np.float32)
+        full[: given.shape[0]] = given
+        ranges = np.array(dynamics, dtype=np.int64).reshape(-1, 3)
+        bounds = [0, *ranges[:, 2].tolist()]
+        if (ranges[:, 1].tolist() != bounds[:-1] or bounds[-1] != n or np.any(ranges[:, 2] < ranges[:, 1])
+                or not np.all(np.isin(ranges[:, 0], list(DYNAMICS.values())))):
+            raise ValueError(f"neuron dynamics ranges must be (id in {sorted(DYNAMICS.values())}, start, stop) rows "
+                             f"covering 0 ... {n} in order, got {ranges.tolist()}")
         bias = np.zeros(n, np.float32) if bias is None else bias
-        fields = {"a": a}
-        for name, values in (("b", b), ("c", c), ("d", d), ("v0", v0), ("u0", u0), ("bias", bias)):
-            array = _frozen_array(values, np.float32)
-            if array.shape != (n,):
-                raise ValueError(f"neuron array {name!r} has shape {array.shape}, expected ({n},)")
-            fields[name] = array
-        return cls(**fields)
+        return cls(params=_frozen_array(full, np.float32), dynamics=_frozen_array(ranges, np.int64),
+                   v0=_checked("v0", v0, n), u0=_checked("u0", u0, n), bias=_checked("bias", bias, n))
+
+    @property
+    def a(self) -> np.ndarray:
+        return self.params[0]
+
+    @property
+    def b(self) -> np.ndarray:
+        return self.params[1]
+
+    @property
+    def c(self) -> np.ndarray:
+        return self.params[2]
+
+    @property
+    def d(self) -> np.ndarray:
+        return self.params[3]
 
     @property
     def n(self) -> int:
-        return int(self.a.shape[0])
+        return int(self.params.shape[1])
 
     @property
     def nbytes(self) -> int:
-        return sum(getattr(self, f).nbytes for f in ("a", "b", "c", "d", "v0", "u0", "bias"))
+        return sum(getattr(self, f).nbytes for f in ("params", "dynamics", "v0", "u0", "bias"))
+
+
+def _checked(name: str, values, n: int) -> np.ndarray:
+    array = _frozen_array(values, np.float32)
+    if array.shape != (n,):
+        raise ValueError(f"neuron array {name!r} has shape {array.shape}, expected ({n},)")
+    return array
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.network.arrays import NeuronArrays, StdpTable, SynapseArrays
+from cerebellum_lab.network.arrays import PARAMETER_ROWS, NeuronArrays, StdpTable, SynapseArrays
 from cerebellum_lab.network.csr import CsrSynapses, build_csr
 from cerebellum_lab.network.plasticity import sample_stdp_table
 from cerebellum_lab.network.spec import NetworkSpec, PopulationSpec, ProjectionSpec, validate_network_spec
@@ -130,18 +130,34 @@ class CompiledNetwork:
 
 
 def _population_arrays(population: PopulationSpec) -> dict[str, np.ndarray]:
+    """The population's rows of ``NeuronArrays``: its model's kernel parameters, v0, u0 and bias."""
     n = population.size
     neuron = population.neuron
-    u0 = population.u0 if population.u0 is not None else float(np.float32(neuron.b) * np.float32(population.v0))
+    u0 = population.u0 if population.u0 is not None else neuron.initial_u(population.v0)
+    rows = neuron.kernel_parameters()
+    params = np.zeros((PARAMETER_ROWS, n), np.float32)
+    for k, value in enumerate(rows):
+        params[k] = np.full(n, value, np.float32)
     return {
-        "a": np.full(n, neuron.a, np.float32),
-        "b": np.full(n, neuron.b, np.float32),
-        "c": np.full(n, neuron.c, np.float32),
-        "d": np.full(n, neuron.d, np.float32),
+        "params": params,
         "v0": np.full(n, population.v0, np.float32),
         "u0": np.full(n, u0, np.float32),
         "bias": np.full(n, population.bias, np.float32),
     }
+
+
+def _dynamics_ranges(spec: NetworkSpec, populations: dict[str, Slice]) -> list[tuple[int, int, int]]:
+    """(dynamics, start, stop) of each run of consecutive populations with one dynamics: the kernel updates
+    a range with one function over slices, so an Izhikevich-only network is one range (the loops of the
+    engine before there were other models)."""
+    ranges: list[list[int]] = []
+    for name, population in spec.populations.items():
+        kind, piece = population.neuron.dynamics, populations[name]
+        if ranges and ranges[-1][0] == kind:
+            ranges[-1][2] = piece.stop
+        else:
+            ranges.append([kind, piece.start, piece.stop])
+    return [(k, lo, hi) for k, lo, hi in ranges]
 
 
 def _projection_weights(
@@ -160,7 +176,7 @@ def compile_network(spec: NetworkSpec, seed: int) -> CompiledNetwork:
     validate_network_spec(spec)
     populations: dict[str, Slice] = {}
     assemblies: dict[str, MappingProxyType] = {}
-    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("a", "b", "c", "d", "v0", "u0", "bias")}
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("params", "v0", "u0", "bias")}
     start = 0
     for name, population in spec.populations.items():
         populations[name] = Slice(start, start + population.size)
@@ -173,7 +189,8 @@ def compile_network(spec: NetworkSpec, seed: int) -> CompiledNetwork:
         for key, values in _population_arrays(population).items():
             parts[key].append(values)
         start += population.size
-    neurons = NeuronArrays.create(**{k: np.concatenate(v) for k, v in parts.items()})
+    neurons = NeuronArrays.from_params(np.concatenate(parts["params"], axis=1), _dynamics_ranges(spec, populations),
+                                       *(np.concatenate(parts[k]) for k in ("v0", "u0", "bias")))
 
     rule_names = spec.rule_names()
     rule_index = {rule: k for k, rule in enumerate(rule_names)}

@@ -40,7 +40,7 @@ from cerebellum_lab.network.kernels import (
     to_fixed,
 )
 from cerebellum_lab.network.threaded_kernels import (
-    block_bounds,
+    dynamics_blocks,
     stdp_work_capacity,
     threaded_apply_kernel,
     threaded_run_kernel,
@@ -146,7 +146,8 @@ def _stdp_tables(stdp: StdpTable | Sequence[StdpTable] | None,
 
 
 class Simulation:
-    """A network of Izhikevich neurons with NeMo's exact update, delivery and STDP rules.
+    """A network of Izhikevich (and leaky integrate-and-fire) neurons with NeMo's exact update, delivery and
+    STDP rules (the Izhikevich update is NeMo's; LIF is ``kernels._update_lif``, on the same input current).
 
     ``labels`` are ``(population, start, stop)`` ranges used only to name a neuron in error messages.
     ``threads`` > 1 runs the threaded kernels (:mod:`.threaded_kernels`): the same spikes, weights and
@@ -188,10 +189,8 @@ class Simulation:
             raise ValueError("csr does not match the neuron and synapse arrays")
         cs = self._csr
 
-        self._a = _owned(neurons.a, np.float32)
-        self._b = _owned(neurons.b, np.float32)
-        self._c = _owned(neurons.c, np.float32)
-        self._d = _owned(neurons.d, np.float32)
+        self._params = _owned(neurons.params, np.float32)
+        self._dynamics = _owned(neurons.dynamics, np.int64)
         self._bias = _owned(neurons.bias, np.float32)
         self._v = _owned(neurons.v0, np.float32)
         self._u = _owned(neurons.u0, np.float32)
@@ -256,7 +255,7 @@ class Simulation:
         self._empty_istim = np.full((1, n), np.nan, np.float32)
         self._empty_fstim = np.zeros((1, n), np.bool_)
         # the kernels' arguments, grouped by name (the arrays are the ones above, changed in place)
-        self._neuron_state = NeuronState(self._a, self._b, self._c, self._d, self._bias, self._v, self._u,
+        self._neuron_state = NeuronState(self._params, self._dynamics, self._bias, self._v, self._u,
                                          self._hist, self._current, self._fired)
         self._synapse_state = SynapseState(self._delay_mask, self._row_ptr, self._slot, self._wfix, self._isum)
         self._stdp_state = StdpState(self._plastic_targets, self._target_ptr, self._plastic_ptr, self._plastic_pair,
@@ -264,8 +263,8 @@ class Simulation:
                                      self._pair_ptr, self._stdp_acc, self._stdp_lut, self._pot_bits, self._dep_bits,
                                      self._pre_post_bits, self._post_pre_bits, self._n_post, self._n_pre)
         # the threaded kernels' scratch: fixed neuron blocks (4 per thread, so a slow thread is not the
-        # step's tail) and the STDP work items; the results do not depend on either
-        self._blocks = block_bounds(n, 4 * self._threads)
+        # step's tail; none straddles two dynamics) and the STDP work items; the results do not depend on either
+        self._blocks, self._block_dynamics = dynamics_blocks(self._dynamics, 4 * self._threads)
         self._block_count = np.zeros(self._blocks.size - 1, np.int64)
         capacity = stdp_work_capacity(self._target_ptr, self._plastic_ptr) if self._threads > 1 else 1
         self._item_lo = np.zeros(capacity, np.int64)
@@ -382,7 +381,7 @@ class Simulation:
                 t, n_spk, bad = threaded_run_kernel(
                     self._neuron_state, self._synapse_state, self._stdp_state, stdp_on, istim_k, has_istim, fstim_k,
                     has_fstim, t, n_steps, spk_step, spk_neuron, n_spk, self._step, stdp_t_start, self._blocks,
-                    self._block_count, self._item_lo, self._item_hi)
+                    self._block_dynamics, self._block_count, self._item_lo, self._item_hi)
             else:
                 t, n_spk, bad = _run_kernel(self._neuron_state, self._synapse_state, self._stdp_state, stdp_on,
                                             istim_k, has_istim, fstim_k, has_fstim, t, n_steps, spk_step, spk_neuron,

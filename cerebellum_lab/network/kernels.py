@@ -9,7 +9,10 @@ One step, as in NeMo (see ``shared/reference/nemo.md``):
    ``I = I_exc + I_inh + I_ext`` in float32, where ``I_ext`` is the step's istim when given (not
    NaN), else the neuron's bias; four 0.25 ms Izhikevich sub-steps (v's right-hand side in double, u
    in float32) stop once ``v >= 30``; forced firing is OR-ed in; fired neurons reset ``v = c; u += d``;
-   the history shifts in the step's firing bit;
+   the history shifts in the step's firing bit. NeMo has only Izhikevich neurons; here the neurons are
+   laid out in ranges of one dynamics (``NeuronArrays.dynamics``) and a range of leaky integrate-and-fire
+   neurons takes the same current through its own update (``_update_lif``, dispatched by ``_update_range``);
+   a network of Izhikevich neurons only is one range, and NeMo's step;
 3. STDP bookkeeping: a postsynaptic spike P steps ago (history bit P) is evaluated now against the
    arrivals of each plastic incoming synapse (``history[pre] >> delay``), the nearest arrival in the
    potentiating and in the depressing group each contributing its table value to an int32
@@ -42,6 +45,8 @@ import numba
 import numpy as np
 from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
+from cerebellum_lab.network.arrays import IZHIKEVICH
+
 __all__ = ["FRACTIONAL_BITS", "NeuronState", "StdpState", "SynapseState", "from_fixed", "to_fixed"]
 
 #: NeMo's CPU backend keeps weights (and STDP values) in Q11.20 fixed point.
@@ -53,6 +58,7 @@ _INT32_MAX = np.int64(2**31 - 1)
 _F32_QUARTER = np.float32(0.25)
 _F32_THIRTY = np.float32(30.0)
 _F32_ZERO = np.float32(0.0)
+_F32_ONE = np.float32(1.0)
 _U64_ZERO = np.uint64(0)
 _U64_ONE = np.uint64(1)
 #: the window start of NeMo's rule: always open (a start this far back never excludes a spike)
@@ -60,14 +66,13 @@ _ALWAYS_OPEN = np.int64(-(2**62))
 
 
 class NeuronState(NamedTuple):
-    """The neurons as the run kernel sees them (float32 [N] unless said): Izhikevich parameters, the
-    constant ``bias``, the state ``v``, ``u``, the 64-step firing history (uint64), and the step's
-    input ``current`` and ``fired`` flags (bool) as scratch."""
+    """The neurons as the run kernel sees them (float32 [N] unless said): each neuron's parameters
+    ``params`` (float32 [6, N], rows in its dynamics' order), the ranges of one dynamics ``dynamics``
+    (int64 [M, 3]: id, start, stop), the constant ``bias``, the state ``v``, ``u``, the 64-step firing
+    history (uint64), and the step's input ``current`` and ``fired`` flags (bool) as scratch."""
 
-    a: np.ndarray
-    b: np.ndarray
-    c: np.ndarray
-    d: np.ndarray
+    params: np.ndarray
+    dynamics: np.ndarray
     bias: np.ndarray
     v: np.ndarray
     u: np.ndarray
@@ -348,6 +353,57 @@ def _update_neurons(a, b, c, d, bias, v, u, hist, current, fired, exc, inh, xs, 
 
 
 @numba.njit(nogil=True)
+def _update_lif(decay, v_rest, gain, v_threshold, v_reset, t_ref, bias, v, u, hist, current, fired, exc, inh, xs, fs):
+    """Step 2 for a run of leaky integrate-and-fire neurons (current-based): the same slices and the same
+    input current as :func:`_update_neurons`, its own membrane update; returns how many fired.
+
+    τ dv/dt = v_rest − v + R·I with I held for the 1-ms step (the engine's current is one value per step),
+    integrated exactly: v ← v_rest + (v − v_rest)·decay + gain·I, decay = exp(−1 ms/τ), gain = R·(1 − decay)
+    (``neuron_models.LifModel``), in double, v rounded to float32 as Izhikevich's. Exact, so the only
+    approximation is the 1-ms grid of spike times (a 1-ms Euler step would be off by Δt/2τ: 5 % at
+    τ = 10 ms). A neuron fires when v ≥ v_threshold (or is forced, ``fs``); then v ← v_reset and u, its
+    refractory steps left, ← t_ref: for the next t_ref steps v is held and only u counts down. One pass,
+    branch-free (selects), so it vectorises as the Izhikevich passes do."""
+    m = v.shape[0]
+    count = 0
+    for i in range(m):
+        e = np.int32(min(max(exc[i], _INT32_MIN), _INT32_MAX))
+        h = np.int32(min(max(inh[i], _INT32_MIN), _INT32_MAX))
+        exc[i] = 0
+        inh[i] = 0
+        x = xs[i]
+        ci = (np.float32(e) * _FIX_INV + np.float32(h) * _FIX_INV) + (x if x == x else bias[i])
+        current[i] = ci
+        vi = v[i]
+        ui = u[i]
+        held = ui > _F32_ZERO
+        rest = np.float64(v_rest[i])
+        vn = np.float32(rest + (np.float64(vi) - rest) * np.float64(decay[i]) + np.float64(gain[i]) * np.float64(ci))
+        vn = vi if held else vn
+        fi = ((vn >= v_threshold[i]) & (not held)) | fs[i]
+        fired[i] = fi
+        hist[i] = (hist[i] << _U64_ONE) | (_U64_ONE if fi else _U64_ZERO)
+        v[i] = v_reset[i] if fi else vn
+        u[i] = t_ref[i] if fi else (ui - _F32_ONE if held else ui)
+        count += 1 if fi else 0
+    return count
+
+
+@numba.njit(nogil=True, inline="always")
+def _update_range(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, xs, fs):
+    """Step 2 for neurons ``lo … hi − 1``, all of dynamics ``kind``: its update function over their slices
+    (loops from 0; see :func:`_update_neurons`). ``isum`` is the whole [2 N] input sum."""
+    n = v.shape[0]
+    if kind == IZHIKEVICH:
+        return _update_neurons(params[0, lo:hi], params[1, lo:hi], params[2, lo:hi], params[3, lo:hi], bias[lo:hi],
+                               v[lo:hi], u[lo:hi], hist[lo:hi], current[lo:hi], fired[lo:hi], isum[lo:hi],
+                               isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
+    return _update_lif(params[0, lo:hi], params[1, lo:hi], params[2, lo:hi], params[3, lo:hi], params[4, lo:hi],
+                       params[5, lo:hi], bias[lo:hi], v[lo:hi], u[lo:hi], hist[lo:hi], current[lo:hi], fired[lo:hi],
+                       isum[lo:hi], isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
+
+
+@numba.njit(nogil=True)
 def _run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step, spk_neuron,
                 n_spk, step_base, stdp_t_start):
     """Run steps ``t0 ... t1-1`` of a call; return (steps done, spikes stored, bad neuron or -1).
@@ -359,12 +415,14 @@ def _run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_f
     Stops early, at a step boundary, when the spike buffer might overflow (the caller grows it and
     calls again) or right after the step in which some neuron's v or u became non-finite.
     """
-    a, b, c, d, bias, v, u, hist, current, fired = neurons
+    params, dynamics, bias, v, u, hist, current, fired = neurons
     delay_mask, row_ptr, slot, wfix, isum = synapses
     n_post = stdp.n_post
     n_rules = n_post.shape[0]
     n = v.shape[0]
     cap = spk_step.shape[0]
+    a, b, c, d = params[0], params[1], params[2], params[3]
+    one_izhikevich = dynamics.shape[0] == 1 and dynamics[0, 0] == IZHIKEVICH
 
     for t in range(t0, t1):
         if n_spk + n > cap:
@@ -373,11 +431,16 @@ def _run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_f
         # 1. deliver the spikes that arrive in this step (weights as they are now)
         _deliver(hist, delay_mask, row_ptr, slot, wfix, isum)
 
-        # 2. input current, Izhikevich sub-steps, forced firing, reset, history (_update_neurons);
-        #    then the non-finite check (fstim: a row of False if none)
+        # 2. input current, each range's dynamics (Izhikevich sub-steps or LIF), forced firing, reset,
+        #    history (_update_range); then the non-finite check (fstim: a row of False if none)
         xs = istim[t] if has_istim else istim[0]
         fs = fstim[t] if has_fstim else fstim[0]
-        _update_neurons(a, b, c, d, bias, v, u, hist, current, fired, isum[:n], isum[n:], xs, fs)
+        if one_izhikevich:  # NeMo's network: the whole arrays, as before there were other dynamics
+            _update_neurons(a, b, c, d, bias, v, u, hist, current, fired, isum[:n], isum[n:], xs, fs)
+        else:
+            for k in range(dynamics.shape[0]):
+                _update_range(dynamics[k, 0], params, dynamics[k, 1], dynamics[k, 2], bias, v, u, hist, current,
+                              fired, isum, xs, fs)
         bad = np.uint8(0)
         for i in range(n):
             bad |= np.uint8((v[i] - v[i] != _F32_ZERO) | (u[i] - u[i] != _F32_ZERO))

@@ -1,19 +1,24 @@
 """Typed description of a spiking network: populations, projections, plasticity rules.
 
-The vocabulary is PyNN's: a network is made of :class:`PopulationSpec` (Izhikevich neurons, split into
-named assemblies), :class:`ProjectionSpec` (pre → post through a *connector*, with a weight, a delay
+The vocabulary is PyNN's: a network is made of :class:`PopulationSpec` (neurons of one registered model,
+split into named assemblies), :class:`ProjectionSpec` (pre → post through a *connector*, with a weight, a delay
 and optionally a plasticity rule) and :class:`PlasticitySpec` (an STDP rule sampled into NeMo's tables).
 A connector is one of the registered connection rules (:mod:`cerebellum_lab.network.connector_registry`;
 the built-in ones, with the paper's and PyNN's names, are in :mod:`cerebellum_lab.network.connectors`).
-Each plastic projection names its own rule in the network's ``plasticity`` table.
+Each plastic projection names its own rule in the network's ``plasticity`` table. A population's neuron
+model is one of the registered models (:mod:`cerebellum_lab.network.neuron_models`: ``neuron: {model: lif,
+tau_m: 10, ...}``); a ``neuron`` without ``model`` is Izhikevich's ``{a, b, c, d}``, as every config written
+before there were other models.
 
 The dataclasses have no defaults of their own except "absent" ones (``None``, an empty list or
-table: no assemblies, no plasticity, ``u0`` from ``b · v0``): every number comes from the YAML, which
-says why it is what it is. Hydra types a network YAML (``defaults: [/schema/network@_here_, _self_]``)
-against these dataclasses when it composes it (a misspelled key is an error), with the connector typed as
-the union of the registered connectors' parameters (``config/schema.py``). :func:`network_spec_from_config`
-does the same for a config loaded without Hydra, then runs the cross-checks that a schema cannot express
-(unknown population, probability outside (0, 1], ...). Every error is a :class:`SpecError` whose
+table: no assemblies, no plasticity, no ``model`` (Izhikevich), ``u0`` from the model: ``b · v0`` for
+Izhikevich's): every number comes from the YAML, which says why it is what it is. Hydra types a network
+YAML (``defaults: [/schema/network@_here_, _self_]``) against these dataclasses when it composes it (a
+misspelled key is an error), with the connector typed as the union of the registered connectors'
+parameters and the neuron as the union of the registered neuron models' (``config/schema.py``).
+:func:`network_spec_from_config` does the same for a config loaded without Hydra, then runs the
+cross-checks that a schema cannot express (unknown population, probability outside (0, 1], a LIF's
+τ_m ≤ 0, ...). Every error is a :class:`SpecError` whose
 one-line message names the config key and what is allowed.
 """
 
@@ -28,6 +33,12 @@ import cerebellum_lab.network.connectors  # noqa: F401 - registers the built-in 
 from cerebellum_lab.errors import BadInputError
 from cerebellum_lab.network.arrays import MAX_ABS_WEIGHT, MAX_DELAY, MAX_STDP_WINDOW
 from cerebellum_lab.network.connector_registry import Connector, ConnectorError, Ends, parse_connector
+from cerebellum_lab.network.neuron_models import (
+    IzhikevichSpec,  # noqa: F401 - the spec's name for the Izhikevich model, as before the registry
+    NeuronModel,
+    NeuronModelError,
+    parse_neuron_model,
+)
 from cerebellum_lab.typed_config import PARSER, from_mapping
 
 
@@ -44,26 +55,19 @@ class SpecError(BadInputError):
 
 
 @dataclass(kw_only=True)
-class IzhikevichSpec:
-    """Izhikevich (2003) parameters: v' = 0.04v² + 5v + 140 − u + I, u' = a(bv − u), reset v←c, u←u+d."""
-
-    a: float
-    b: float
-    c: float
-    d: float
-
-
-@dataclass(kw_only=True)
 class PopulationSpec:
-    """A population of ``assembly_size × len(assemblies)`` identical Izhikevich neurons.
+    """A population of ``assembly_size × len(assemblies)`` identical neurons of one model.
 
+    ``neuron`` is ``{model: <registered name>, <its parameters>}`` in the YAML (no ``model``: Izhikevich's
+    a, b, c, d) and the registered :class:`~cerebellum_lab.network.neuron_models.NeuronModel` once parsed.
     ``assemblies`` names the groups that code one variable each (e.g. one per joint); a population
-    without named assemblies is one anonymous assembly. ``u0`` null means ``b · v0`` (the usual
-    Izhikevich start). ``bias`` is a constant external current in every step that is given no other
+    without named assemblies is one anonymous assembly. ``u0`` null means the model's start (``b · v0``,
+    the usual Izhikevich start; a LIF neuron starts out of its refractory period and takes no ``u0``).
+    ``bias`` is a constant external current in every step that is given no other
     current (the paper's constant inhibition of the Purkinje cells).
     """
 
-    neuron: IzhikevichSpec
+    neuron: Any = field(metadata={PARSER: parse_neuron_model})
     assembly_size: int
     assemblies: list[str] = field(default_factory=list)
     v0: float
@@ -190,7 +194,8 @@ def network_spec_from_config(config: Any, key: str = "network") -> NetworkSpec:
 def _unknown_key_error(key: str, problem: str) -> SpecError:
     if problem.startswith("unknown key"):
         problem += ("; check the spelling against the schema in cerebellum_lab.network.spec "
-                    "(a connector's in cerebellum_lab.network.connectors)")
+                    "(a connector's in cerebellum_lab.network.connectors, a neuron model's in "
+                    "cerebellum_lab.network.neuron_models)")
     return SpecError(key, problem)
 
 
@@ -216,11 +221,22 @@ def _validate_population(population: PopulationSpec, key: str) -> None:
         raise SpecError(f"{key}.assembly_size", f"{population.assembly_size} is not allowed; a size must be ≥ 1")
     if len(set(population.assemblies)) != len(population.assemblies):
         raise SpecError(f"{key}.assemblies", f"assembly names must be unique, got {population.assemblies}")
-    for parameter in ("a", "b", "c", "d"):
-        _require_finite(getattr(population.neuron, parameter), f"{key}.neuron.{parameter}")
+    neuron = population.neuron
+    if not isinstance(neuron, NeuronModel):
+        raise SpecError(f"{key}.neuron", f"expected a registered neuron model, got {type(neuron).__name__}; "
+                                         "network_spec_from_config parses the YAML mapping into one")
+    try:
+        neuron.check()
+        misfit = None
+    except NeuronModelError as error:
+        misfit = error
+    if misfit is not None:  # raised outside the handler: the one-line message has no chained cause
+        raise SpecError(f"{key}.neuron.{misfit.parameter}", misfit.problem)
     _require_finite(population.v0, f"{key}.v0")
     _require_finite(population.bias, f"{key}.bias")
     if population.u0 is not None:
+        if not neuron.takes_u0:
+            raise SpecError(f"{key}.u0", f"the {neuron.name} model takes no u0 (its u is its own state); leave it null")
         _require_finite(population.u0, f"{key}.u0")
 
 

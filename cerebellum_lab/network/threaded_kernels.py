@@ -2,10 +2,10 @@
 
 Why the results cannot depend on the thread count or the schedule:
 
-* every neuron's update (input current, the four Izhikevich sub-steps, forced firing, reset, history)
-  reads and writes only that neuron's state, with the same operations in the same order as the serial
-  kernel; the neurons are split into fixed blocks (``prange`` over blocks, a plain loop inside, so
-  the inner loop vectorises as the serial one does);
+* every neuron's update (input current, the four Izhikevich sub-steps or LIF's one step, forced firing,
+  reset, history) reads and writes only that neuron's state, with the same operations in the same order
+  as the serial kernel; the neurons are split into fixed blocks (``prange`` over blocks, a plain loop
+  inside, so the inner loop vectorises as the serial one does), none straddling two dynamics;
 * spike delivery adds integer (Q11.20) weights into int64 sums: integer addition is associative, so
   any order gives the same sums. It stays serial (a sparse network delivers few spikes per step, and
   the scan over sources is cheap next to the neuron update);
@@ -33,10 +33,10 @@ from cerebellum_lab.network.kernels import (
     _bits_since,
     _deliver,
     _pair_values,
-    _update_neurons,
+    _update_range,
 )
 
-__all__ = ["block_bounds", "stdp_work_capacity", "threaded_apply_kernel", "threaded_run_kernel"]
+__all__ = ["block_bounds", "dynamics_blocks", "stdp_work_capacity", "threaded_apply_kernel", "threaded_run_kernel"]
 
 #: Plastic synapses of one fired target are split into work items of at most this many synapses.
 _STDP_CHUNK = 4096
@@ -46,6 +46,32 @@ def block_bounds(n: int, n_blocks: int) -> np.ndarray:
     """int64 [n_blocks + 1] bounds of ``n_blocks`` contiguous neuron blocks of near-equal size."""
     n_blocks = max(1, min(int(n_blocks), max(1, n)))
     return np.linspace(0, n, n_blocks + 1).round().astype(np.int64)
+
+
+def dynamics_blocks(dynamics: np.ndarray, n_blocks: int) -> tuple[np.ndarray, np.ndarray]:
+    """About ``n_blocks`` neuron blocks that never straddle two dynamics: (bounds int64 [B + 1], each
+    block's dynamics id int64 [B]).
+
+    A block is updated by one call of its dynamics' function over slices (``kernels._update_range``), so
+    it must lie in one range of ``NeuronArrays.dynamics``. Each range gets blocks in proportion to its
+    size, at least one; a network of one dynamics gets exactly :func:`block_bounds` (the blocks, and so
+    the speed, of the Izhikevich-only engine)."""
+    ranges = np.asarray(dynamics, np.int64).reshape(-1, 3)
+    n = int(ranges[-1, 2]) if ranges.shape[0] else 0
+    if ranges.shape[0] <= 1:
+        kind = int(ranges[0, 0]) if ranges.shape[0] else 0
+        bounds = block_bounds(n, n_blocks)
+        return bounds, np.full(bounds.size - 1, kind, np.int64)
+    bounds, kinds = [np.zeros(1, np.int64)], []
+    for kind, start, stop in ranges.tolist():
+        if stop == start:
+            continue
+        share = block_bounds(stop - start, max(1, round(n_blocks * (stop - start) / max(n, 1))))
+        bounds.append(share[1:] + start)
+        kinds.append(np.full(share.size - 1, kind, np.int64))
+    if not kinds:
+        return np.zeros(2, np.int64), np.zeros(1, np.int64)
+    return np.concatenate(bounds), np.concatenate(kinds)
 
 
 def stdp_work_capacity(target_ptr: np.ndarray, plastic_ptr: np.ndarray) -> int:
@@ -63,11 +89,13 @@ def _accumulate(stdp_acc, plastic_pair, pair_dw):
 
 @numba.njit(nogil=True, parallel=True)
 def threaded_run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step,
-                        spk_neuron, n_spk, step_base, stdp_t_start, blocks, block_count, item_lo, item_hi):
+                        spk_neuron, n_spk, step_base, stdp_t_start, blocks, block_dynamics, block_count, item_lo,
+                        item_hi):
     """``kernels._run_kernel`` over threads: the same arguments, plus the neuron ``blocks`` (int64
-    [B + 1]), a per-block spike count scratch ``block_count`` (int64 [B]) and the STDP work-item
+    [B + 1]) and each block's dynamics (``block_dynamics``, int64 [B]: :func:`dynamics_blocks`, a block
+    never straddles two dynamics), a per-block spike count scratch ``block_count`` (int64 [B]) and the STDP work-item
     scratch ``item_lo``, ``item_hi`` (int64, :func:`stdp_work_capacity`). Same return value."""
-    a, b, c, d, bias, v, u, hist, current, fired = neurons
+    params, _, bias, v, u, hist, current, fired = neurons
     delay_mask, row_ptr, slot, wfix, isum = synapses
     n_post = stdp.n_post
     n_rules = n_post.shape[0]
@@ -88,14 +116,12 @@ def threaded_run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fsti
         # 1. deliver (serial; integer sums, so the order never matters)
         _deliver(hist, delay_mask, row_ptr, slot, wfix, isum)
 
-        # 2. every neuron of a block: input current, sub-steps, forced firing, reset, history
+        # 2. every neuron of a block: input current, its dynamics' update, forced firing, reset, history
         xs = istim[t] if has_istim else istim[0]
         fs = fstim[t] if has_fstim else fstim[0]
         for blk in numba.prange(n_blocks):
-            lo, hi = blocks[blk], blocks[blk + 1]
-            block_count[blk] = _update_neurons(a[lo:hi], b[lo:hi], c[lo:hi], d[lo:hi], bias[lo:hi], v[lo:hi], u[lo:hi],
-                                             hist[lo:hi], current[lo:hi], fired[lo:hi], isum[lo:hi],
-                                             isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
+            block_count[blk] = _update_range(block_dynamics[blk], params, blocks[blk], blocks[blk + 1], bias, v, u,
+                                             hist, current, fired, isum, xs, fs)
 
         # 3. STDP, rule by rule: one value per (source, delay) pair, then the fired targets' synapses
         if stdp_on:

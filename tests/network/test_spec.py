@@ -151,6 +151,7 @@ ABSENT_DEFAULTS = {
     **{("PlasticitySpec", p): None for p in ("S_a", "S_b", "tau_a", "tau_b", "S", "tau_1", "tau_2")},  # other rule's
     ("Connector", "allow_self"): None,  # only where pre is post, and there it must be given
     ("AssemblyToAssembly", "assembly_map"): None,  # pairs assemblies by name, else by position
+    ("NeuronModel", "model"): None,  # Izhikevich's, as every config written before the neuron-model registry
 }
 
 
@@ -162,6 +163,7 @@ def test_the_yaml_is_the_only_source_of_the_network_numbers() -> None:
     import yaml
 
     from cerebellum_lab.network.connector_registry import connector_class, connector_names
+    from cerebellum_lab.network.neuron_models import neuron_model_class, neuron_model_names
     from cerebellum_lab.network.spec import (
         IzhikevichSpec,
         NetworkSpec,
@@ -172,7 +174,8 @@ def test_the_yaml_is_the_only_source_of_the_network_numbers() -> None:
     from cerebellum_lab.paths import CONFIG_DIR
 
     classes = [IzhikevichSpec, PopulationSpec, PlasticitySpec, ProjectionSpec, NetworkSpec,
-               *dict.fromkeys(connector_class(name) for name in connector_names())]
+               *dict.fromkeys(connector_class(name) for name in connector_names()),
+               *dict.fromkeys(neuron_model_class(name) for name in neuron_model_names())]
     found = {}
     for cls in classes:
         for f in dataclasses.fields(cls):
@@ -196,7 +199,8 @@ def test_the_yaml_is_the_only_source_of_the_network_numbers() -> None:
         assert required(NetworkSpec) <= set(raw), path.stem
         for name, population in raw["populations"].items():
             assert required(PopulationSpec) <= set(population), (path.stem, name)
-            assert required(IzhikevichSpec) <= set(population["neuron"]), (path.stem, name)
+            model = neuron_model_class(population["neuron"].get("model", "izhikevich"))
+            assert required(model) <= set(population["neuron"]), (path.stem, name)
         for name, projection in raw["projections"].items():
             assert required(ProjectionSpec) <= set(projection), (path.stem, name)
             cls = connector_class(projection["connector"]["type"])

@@ -21,7 +21,7 @@ from cerebellum_lab.network.engine import Simulation, available_threads
 from cerebellum_lab.network.thread_policy import ThreadPolicy
 
 COUNTS = (1, 2, 3)
-CASES = ("izh2003", "dm_symmetric", "cerebellum", "mixed_network", "hub_and_tiny", "non_finite")
+CASES = ("izh2003", "dm_symmetric", "cerebellum", "mixed_network", "hub_and_tiny", "mixed_models", "non_finite")
 
 
 @pytest.fixture(scope="module")
@@ -37,8 +37,10 @@ def results() -> dict:
 def test_every_thread_count_gives_the_one_thread_result(results: dict, case: str) -> None:
     one = results["1"][case]
     for count in COUNTS[1:]:
-        assert results[str(count)][case] == {**one, **({"threads_used": count} if case == "cerebellum" else {})}, \
-            (case, count)
+        own = {"threads_used": count} if case == "cerebellum" else {}
+        if case == "mixed_models":  # the blocks differ with the count (that is the point); the results may not
+            own = {"blocks": results[str(count)][case]["blocks"]}
+        assert results[str(count)][case] == {**one, **own}, (case, count)
 
 
 @pytest.mark.parametrize("case", ["izh2003", "dm_symmetric"])
@@ -53,6 +55,10 @@ def test_the_cases_exercise_the_engine(results: dict) -> None:
     assert results["1"]["cerebellum"]["dcn_spikes"] > 100
     assert results["1"]["hub_and_tiny"]["hub_synapses"] > 2 * 4096  # several STDP work items per rule
     assert [results[str(k)]["cerebellum"]["threads_used"] for k in COUNTS] == list(COUNTS)
+    # Izhikevich and LIF neurons all fire, in blocks that never straddle two models (4 ranges: ≥ 4 blocks)
+    mixed = results["1"]["mixed_models"]
+    assert all(count > 20 for count in mixed["spikes_per_population"].values()), mixed
+    assert [results[str(k)]["mixed_models"]["blocks"] for k in COUNTS] == [4, 8, 12]
     bad = results["1"]["non_finite"]
     assert bad["message"] is not None and "neuron 23" in bad["message"] and bad["step"] == 10 + 1
 

@@ -135,6 +135,61 @@ def hub_and_tiny(threads: int) -> dict:
     return {"digest": digest.hex(), "hub_synapses": hub}
 
 
+#: Izhikevich and LIF populations in turn (four ranges of dynamics, so 2 and 3 threads cut them into blocks
+#: of other sizes), projections every way between them, one of them plastic. Used by test_neuron_models.py too.
+MIXED_MODELS = {
+    "name": "mixed_models",
+    "populations": {
+        "A": {"neuron": {"a": 0.02, "b": 0.2, "c": -65.0, "d": 8.0}, "assembly_size": 37, "v0": -65.0, "bias": 0.0},
+        "L": {"neuron": {"model": "lif", "tau_m": 10.0, "v_rest": -65.0, "v_reset": -70.0, "v_threshold": -50.0,
+                         "R": 2.0, "t_ref": 2.0}, "assembly_size": 25, "assemblies": ["l1", "l2"], "v0": -60.0,
+              "bias": 0.0},
+        "B": {"neuron": {"model": "izhikevich", "a": 0.1, "b": 0.2, "c": -65.0, "d": 2.0}, "assembly_size": 31,
+              "v0": -65.0, "bias": 3.0},
+        "M": {"neuron": {"model": "lif", "tau_m": 4.0, "v_rest": -70.0, "v_reset": -70.0, "v_threshold": -55.0,
+                         "R": 1.5, "t_ref": 0.0}, "assembly_size": 23, "v0": -70.0, "bias": 6.0},
+    },
+    "projections": {
+        "A_L": {"pre": "A", "post": "L", "connector": {"type": "Prob", "p": 0.3}, "weight": 4.0,
+                "weight_profile": "constant", "delay": 2, "plasticity": "stdp"},
+        "L_B": {"pre": "L", "post": "B", "connector": {"type": "Prob", "p": 0.2}, "weight": 3.0,
+                "weight_profile": "constant", "delay": 1},
+        "B_M": {"pre": "B", "post": "M", "connector": {"type": "Prob", "p": 0.25}, "weight": -2.5,
+                "weight_profile": "constant", "delay": 3},
+        "M_A": {"pre": "M", "post": "A", "connector": {"type": "Prob", "p": 0.3}, "weight": 2.0,
+                "weight_profile": "constant", "delay": 5},
+        "L_L": {"pre": "L", "post": "L", "connector": {"type": "Prob", "p": 0.1, "allow_self": False},
+                "weight": 1.5, "weight_profile": "constant", "delay": 7},
+    },
+    "plasticity": {
+        "stdp": {"rule": "antisymmetric", "S_a": 0.05, "S_b": 0.1, "tau_a": 10.0, "tau_b": 10.0, "pre_window": 10,
+                 "post_window": 10, "w_min_exc": 0.0, "w_max_exc": 8.0, "w_min_inh": 0.0, "w_max_inh": -8.0},
+    },
+}
+
+
+def mixed_models(threads: int) -> dict:
+    """Izhikevich and LIF populations driven by noisy currents (NaN: the bias), with forced firing and
+    STDP: every call's spikes and the final state."""
+    network = compile_network(network_spec_from_config(MIXED_MODELS), 2)
+    sim = Simulation.from_network(network, threads=threads)
+    n = network.n_neurons
+    rng = np.random.default_rng(13)
+    digest = Digest()
+    counts = np.zeros(n, np.int64)
+    for k in range(6):
+        steps = 1 if k == 3 else 60
+        istim = rng.normal(9.0, 6.0, (steps, n)).astype(np.float32)
+        istim[:, ::5] = np.nan
+        train = sim.run(steps, istim, rng.random((steps, n)) < 0.01, learn=True, closed_window=k % 2 == 1)
+        digest.add(train.as_array())
+        counts += train.counts
+        sim.apply_stdp(1.0)
+    state_digest(digest, sim)
+    fired = {name: int(counts[s.as_slice()].sum()) for name, s in network.populations.items()}
+    return {"digest": digest.hex(), "spikes_per_population": fired, "blocks": int(sim._blocks.size - 1)}
+
+
 def non_finite(threads: int) -> dict:
     """A current that overflows v: the same neuron and step in the error, on every count."""
     neurons = NeuronArrays.create([0.02] * 40, [0.2] * 40, [-65.0] * 40, [8.0] * 40, [-65.0] * 40, [-13.0] * 40)
@@ -158,6 +213,7 @@ def main() -> None:
             "cerebellum": cerebellum(threads),
             "mixed_network": mixed_network(threads),
             "hub_and_tiny": hub_and_tiny(threads),
+            "mixed_models": mixed_models(threads),
             "non_finite": non_finite(threads),
         }
     from cerebellum_lab.network.engine import KERNELS
