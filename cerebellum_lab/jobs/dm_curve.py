@@ -230,6 +230,28 @@ def aggregate(runs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
+def paired_differences(runs: Sequence[Mapping[str, Any]], schedules: Sequence[str]) -> list[dict[str, Any]]:
+    """Per form, each schedule's last grade minus the first schedule's (the baseline), seed by seed: the
+    mean and 95 % t-interval of the paired differences of the mean and the 90th-percentile error. Seeds
+    pair the same network, robot and camera, so the pairing removes what the seed alone decides."""
+    from cerebellum_lab.analysis.aggregate import describe
+
+    last = {(run["form"], run["schedule"], run["seed"]): run["grades"][-1] for run in runs}
+    out = []
+    for form in dict.fromkeys(run["form"] for run in runs):
+        for schedule in schedules[1:]:
+            seeds = [seed for (f, sch, seed) in last if f == form and sch == schedule
+                     and (form, schedules[0], seed) in last]
+            if not seeds:
+                continue
+            base = {seed: last[(form, schedules[0], seed)] for seed in seeds}
+            out.append({"form": form, "schedule": schedule, "baseline": schedules[0], "seeds": sorted(seeds),
+                        **{metric: describe([last[(form, schedule, seed)][metric] - base[seed][metric]
+                                             for seed in sorted(seeds)])
+                           for metric in ("direction_error_mean_deg", "direction_error_p90_deg")}})
+    return out
+
+
 def plot_curve(groups: Sequence[Mapping[str, Any]], save_to: Path | None = None) -> Any:
     """Mean and 90th-percentile direction error against iterations, 95 % bands over the seeds."""
     from matplotlib.figure import Figure
@@ -286,7 +308,7 @@ def run_curve(settings: CurveSettings, out: Path, jobs: int = 1) -> dict[str, An
                            "overrides": list(settings.overrides), "grid": settings.grid,
                            "directions": settings.directions, "speed_m_s": settings.speed,
                            "margin_deg": settings.margin_deg, "even_babbling": dict(chosen)},
-              "groups": groups, "runs": runs}
+              "groups": groups, "paired": paired_differences(runs, settings.schedules), "runs": runs}
     out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(out / "curve.json", json.dumps(result, indent=1) + "\n")
     plot_curve(groups, out / "dm_learning_curve.png")
@@ -314,4 +336,10 @@ def curve_table(result: Mapping[str, Any]) -> str:
                     f"{_fmt(last['direction_error_median_deg'])} | {_fmt(last['direction_error_p90_deg'])} | "
                     f"{_fmt(last['magnitude_ratio_median'])} | {_fmt(group['babbling_wall_s'])} | "
                     f"{_fmt(group['babbling_cpu_s'])} |")
+    paired = result.get("paired") or []
+    if paired:
+        rows += ["", f"paired against {paired[0]['baseline']} (the same seeds), last grade:", "",
+                 "| form | babbling | seeds | Δ mean error (°) | Δ p90 (°) |", "|---|---|---|---|---|"]
+        rows += [f"| {d['form']} | {d['schedule']} | {len(d['seeds'])} | {_fmt(d['direction_error_mean_deg'])} | "
+                 f"{_fmt(d['direction_error_p90_deg'])} |" for d in paired]
     return "\n".join(rows)

@@ -83,4 +83,13 @@ def test_the_learning_curve_command_writes_its_curves(tmp_path, capsys) -> None:
         assert group["babbling_wall_s"]["n"] == 2
     assert result["settings"]["even_babbling"]["drift"] is not None
     assert {r["strategy"] for r in result["runs"]} == {"random", "even"}
-    assert "| dm | dm_conjunctive | even_novelty | 2 | 20 |" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "| dm | dm_conjunctive | even_novelty | 2 | 20 |" in printed
+    # each schedule against the first, seed by seed
+    by = {(r["form"], r["schedule"], r["seed"]): r["grades"][-1]["direction_error_mean_deg"] for r in result["runs"]}
+    for paired in result["paired"]:
+        assert paired["baseline"] == "random" and paired["schedule"] == "even_novelty" and paired["seeds"] == [0, 1]
+        differences = [by[(paired["form"], "even_novelty", s)] - by[(paired["form"], "random", s)] for s in (0, 1)]
+        assert paired["direction_error_mean_deg"]["mean"] == pytest.approx(np.mean(differences))
+    assert [p["form"] for p in result["paired"]] == ["dm_paper", "dm"]
+    assert "paired against random (the same seeds)" in printed
