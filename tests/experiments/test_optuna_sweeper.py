@@ -9,10 +9,12 @@ tests/bad_input/cases.yaml (one line, exit 2, nothing on disk); here the ones th
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -323,9 +325,12 @@ def _tune_cb_base(*overrides: str):
     from cerebellum_lab.guards import preflight as pf
     from cerebellum_lab.paths import CONFIG_DIR
 
+    # the study's storage (runs/optuna/…) is relative to the working folder: an empty one, never the checkout's
+    # own runs/, whose studies a user made with other versions of the configs
     GlobalHydra.instance().clear()
     try:
-        with initialize_config_dir(str(CONFIG_DIR), version_base="1.3", job_name="cli"):
+        with tempfile.TemporaryDirectory() as empty, contextlib.chdir(empty), \
+                initialize_config_dir(str(CONFIG_DIR), version_base="1.3", job_name="cli"):
             parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
             return pf._job_configs("config", pf.split_argv(["-m", "experiment=study/tune_cb", *overrides]), parser)
     finally:
@@ -341,6 +346,7 @@ def test_tune_cb_searches_keys_that_exist_and_every_pair_of_range_ends_passes_th
     from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
     from cerebellum_lab.paths import CONFIG_DIR
 
+    monkeypatch.chdir(tmp_path)  # the preflight claims the sweep folder (runs/multirun/…) when every job passes
     base, jobs, points = _tune_cb_base()
     sweeper = base.hydra.sweeper
     assert sweeper._target_.endswith("OptunaSweeper") and sweeper.objective == "learning_gain"
@@ -361,7 +367,6 @@ def test_tune_cb_searches_keys_that_exist_and_every_pair_of_range_ends_passes_th
         checked.append({"cb": plain["controller"]["cb"], "seed": plain["seed"], "name": plain["controller"]["name"],
                         "delay": plain["robot"]["camera"]["delay_periods"], "values": values})
 
-    monkeypatch.chdir(tmp_path)  # the preflight claims the sweep folder (runs/multirun/…) when every job passes
     preflight(["-m", "experiment=study/tune_cb"], CONFIG_DIR, "config", check, job_name="cli",
               open_mappings=OPEN_MAPPINGS)
     assert len(checked) == len(jobs) and all(c["name"] == "dm_cb" and c["delay"] == 8 for c in checked)
