@@ -14,12 +14,16 @@ attributed to that entry and its distribution.
 from __future__ import annotations
 
 import contextvars
-from collections.abc import Iterator
+import dataclasses
+import typing
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 from cerebellum_lab.errors import BadInputError
+
+R = TypeVar("R")
 
 #: The entry point being loaded, if any: what registers meanwhile is its distribution's.
 _LOADING: contextvars.ContextVar[Any] = contextvars.ContextVar("cerebellum_lab_loading_entry_point", default=None)
@@ -92,3 +96,73 @@ class PluginConflictError(BadInputError):
 
     def __reduce__(self):  # rebuilt from its arguments, so it survives a trip through a process pool
         return (type(self), (self.kind, self.name, self.first, self.second))
+
+
+class ClassRegistry(Generic[R]):
+    """Names → dataclasses derived from one base: the registry behind connectors and neuron models.
+
+    ``register(*names)`` is a class decorator: the first name is canonical (set as ``cls.name``), the
+    rest are aliases. A name another class holds is refused (:class:`PluginConflictError`, one line
+    naming both providers) unless ``replace``: which rule a network is built with must not depend on
+    which package happened to be imported first. Each entry also records who provided it
+    (:func:`provider_of`).
+    """
+
+    def __init__(self, kind: str, base: type[R]):
+        self.kind, self.base = kind, base
+        self._classes: dict[str, type[R]] = {}
+        self._providers: dict[str, Provider] = {}
+
+    def register(self, *names: str, replace: bool = False) -> Callable[[type[R]], type[R]]:
+        if not names:
+            raise ValueError(f"a {self.kind} needs at least one name")
+
+        def register(cls: type[R]) -> type[R]:
+            if not (isinstance(cls, type) and issubclass(cls, self.base) and dataclasses.is_dataclass(cls)):
+                raise TypeError(f"{cls!r} is not a dataclass derived from {self.base.__name__}")
+            for name in names:
+                if name in self._classes and not replace and self._classes[name] is not cls:
+                    first = self._providers.get(name) or Provider(self._classes[name].__module__)
+                    raise PluginConflictError(self.kind, name, first, provider_of(cls))
+            cls.name = names[0]  # type: ignore[attr-defined]
+            for name in names:
+                self._classes[name] = cls
+                self._providers[name] = provider_of(cls)
+            return cls
+
+        return register
+
+    def unregister(self, name: str) -> None:
+        """Remove ``name`` and its aliases (a test's own class, once the test is done)."""
+        cls = self._classes.get(name)
+        for alias in [alias for alias, registered in self._classes.items() if registered is cls]:
+            del self._classes[alias]
+            self._providers.pop(alias, None)
+
+    def names(self) -> list[str]:
+        """Every name a config may write, aliases included, sorted."""
+        return sorted(self._classes)
+
+    def get(self, name: str) -> type[R] | None:
+        return self._classes.get(name)
+
+    def classes(self) -> list[type[R]]:
+        """Each registered class once, in the order of registration."""
+        return list(dict.fromkeys(self._classes.values()))
+
+    @staticmethod
+    def fields(cls: type) -> dict[str, dataclasses.Field]:
+        return {f.name: f for f in dataclasses.fields(cls)}
+
+    def parameter_union(self) -> dict[str, Any]:
+        """Every registered class's fields, name → type (``Any`` where two disagree).
+
+        Hydra types a composed config against one dataclass per node, so the schema of a node that names
+        one of these classes is the union of all of them (``config/schema.py``); the parser then keeps the
+        chosen class's fields."""
+        union: dict[str, Any] = {}
+        for cls in self.classes():
+            hints = typing.get_type_hints(cls)
+            for name in self.fields(cls):
+                union[name] = hints[name] if union.get(name, hints[name]) == hints[name] else Any
+        return union

@@ -27,10 +27,52 @@ from omegaconf import MISSING
 
 from cerebellum_lab.config.help import SCHEMA_GROUP, register_helps
 from cerebellum_lab.config.renamed_keys import register_renamed_keys_resolver
+from cerebellum_lab.control.cb_controller import SmithSettings
+from cerebellum_lab.control.cerebellum import CBCoding
+from cerebellum_lab.control.dm_training import BabblingSettings
 
 #: A renamed key's schema value: its old name's, when a file sets only that (config.renamed_keys); the number
 #: itself is in the YAML.
 ALIASED_DELAY: Any = "${renamed_from:delay}"
+
+
+def _importable(cls: type) -> type:
+    """Make the generated dataclass ``cls`` a module attribute (``Generated<name>``), so that pickle finds it by
+    reference. A launcher ships Hydra's ConfigStore to its workers (joblib, submitit and Ray pickle it);
+    a class made at run time and named nowhere would arrive without its fields there. Its ``__name__``
+    stays as given, since Hydra's messages name it ("Key 'm' not in 'ConnectorSpec'")."""
+    attribute = f"Generated{cls.__name__}"
+    cls.__module__, cls.__qualname__ = __name__, attribute
+    globals()[attribute] = cls
+    return cls
+
+
+def _nullable(tp: Any) -> Any:
+    """``tp | None`` (``Any`` stays ``Any``; a type that already allows null stays as it is)."""
+    if tp is Any or type(None) in typing.get_args(tp):
+        return tp
+    return tp | None
+
+
+def _schema_of(runtime: type, name: str, exclude: tuple[str, ...] = (), nullable: tuple[str, ...] = ()) -> type:
+    """The schema of a runtime settings dataclass: its fields (less ``exclude``, what the program derives),
+    each required ("???") unless its type allows null (then null: "absent", as the spec's rule is) or it is
+    in ``nullable`` (made ``T | None``, null: what the program's parser reads as its default). Mutable and
+    not frozen, as Hydra merges into it; the runtime class stays the one declaration of the fields."""
+    hints = typing.get_type_hints(runtime)
+    unknown = (set(exclude) | set(nullable)) - {f.name for f in dataclasses.fields(runtime)}
+    if unknown:
+        raise ValueError(f"{runtime.__name__} has no fields {sorted(unknown)}")
+    specs = []
+    for f in dataclasses.fields(runtime):
+        if f.name in exclude:
+            continue
+        tp = _nullable(hints[f.name]) if f.name in nullable else hints[f.name]
+        default = None if type(None) in typing.get_args(tp) else MISSING
+        specs.append((f.name, tp, field(default=default)))
+    return _importable(dataclasses.make_dataclass(name, specs))
+
+
 
 
 @dataclass
@@ -187,21 +229,9 @@ class DMCodingConfig:
     input_code: ConjunctiveCodeConfig | None = None
 
 
-@dataclass
-class BabblingConfig:
-    strategy: str = MISSING
-    iterations: int = MISSING
-    theta_dot_max: float = MISSING
-    checkpoint_every: int = MISSING
-    grid: int = MISSING
-    teach_velocity: str = MISSING
-    drift: float | None = None               # strategy even (control/babbling.py)
-    novelty_directions: int | None = None    # novelty weighting; null: off
-    novelty_cap: float | None = None
-    revisit: str | None = None               # least_visited (null), largest_error, largest_error_per_visit
-    probe_every: int | None = None           # largest_error only
-    error_exponent: float | None = None
-    error_smoothing: float | None = None
+# The controllers' settings are declared once, as their runtime dataclasses (no defaults: the YAML sets every
+# value); their schemas are made from them (_schema_of), so a field is added, renamed or retyped in one place.
+BabblingConfig = _schema_of(BabblingSettings, "BabblingConfig", nullable=("revisit",))  # null revisit: least_visited
 
 
 @dataclass
@@ -217,23 +247,9 @@ class DMControllerConfig(ControllerConfig):
     reliable_region: TargetRegionConfig = MISSING   # where the map is trusted to reach (random targets)
 
 
-@dataclass
-class CBCodingConfig:
-    inputs: list[str] = MISSING
-    closed_window: bool = MISSING
-    settle_steps: int = MISSING
-    theta_dot_max: float = MISSING
-    x_dot_ref_max: float = MISSING
-    x_dot_max: float = MISSING
-    mf_amplitude: float = MISSING
-    mf_width: float = MISSING
-    io_rate_hz: float = MISSING
-    dcn_rate_max_hz: float = MISSING
-    teaching: str = MISSING
-    opposite_reward: float = MISSING
-    io_dead_zone: float = MISSING
-    io_full_scale: float = MISSING
-    dcn_noise_std: float = MISSING
+#: the runtime coding without what the controller derives (the joint range from the robot, the steps from the
+#: control period)
+CBCodingConfig = _schema_of(CBCoding, "CBCodingConfig", exclude=("theta_lower", "theta_upper", "steps_per_iteration"))
 
 
 @dataclass
@@ -242,17 +258,7 @@ class CBConfig:
     coding: CBCodingConfig = field(default_factory=CBCodingConfig)
 
 
-@dataclass
-class SmithConfig:
-    correction: str = MISSING
-    gain: float = MISSING
-    position_prediction: bool = MISSING
-    teach_with: str = MISSING
-    learning: bool = MISSING
-    max_input_ratio: float = MISSING
-    e_pred_filter_periods: float = MISSING
-    use_e_pred: bool = MISSING
-    predict: str = MISSING
+SmithConfig = _schema_of(SmithSettings, "SmithConfig")
 
 
 @dataclass
@@ -298,17 +304,6 @@ def _retyped(cls: type, name: str, types: dict[str, Any]) -> type:
     return _importable(dataclasses.make_dataclass(name, specs, kw_only=True))
 
 
-def _importable(cls: type) -> type:
-    """Make the generated dataclass ``cls`` a module attribute (``Generated<name>``), so that pickle finds it by
-    reference. A launcher ships Hydra's ConfigStore to its workers (joblib, submitit and Ray pickle it);
-    a class made at run time and named nowhere would arrive without its fields there. Its ``__name__``
-    stays as given, since Hydra's messages name it ("Key 'm' not in 'ConnectorSpec'")."""
-    attribute = f"Generated{cls.__name__}"
-    cls.__module__, cls.__qualname__ = __name__, attribute
-    globals()[attribute] = cls
-    return cls
-
-
 def network_schema() -> type:
     """:class:`~cerebellum_lab.network.spec.NetworkSpec` for Hydra, with each connector typed as the union of
     the registered connectors' parameters (null unless given; ``type`` required) and each population's
@@ -340,13 +335,6 @@ def network_schema() -> type:
     population = _retyped(PopulationSpec, "PopulationSpec", {"neuron": neuron})
     return _retyped(NetworkSpec, "NetworkSpec", {"projections": dict[str, projection],
                                                  "populations": dict[str, population]})
-
-
-def _nullable(tp: Any) -> Any:
-    """``tp | None`` (``Any`` stays ``Any``; a type that already allows null stays as it is)."""
-    if tp is Any or type(None) in typing.get_args(tp):
-        return tp
-    return tp | None
 
 
 def register_schemas() -> None:

@@ -18,15 +18,13 @@ The built-in connectors are in :mod:`cerebellum_lab.network.connectors`.
 
 from __future__ import annotations
 
-import dataclasses
-import typing
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
 import numpy as np
 
-from cerebellum_lab.plugins import PluginConflictError, Provider, provider_of
+from cerebellum_lab.plugins import ClassRegistry
 from cerebellum_lab.typed_config import ErrorFactory, from_mapping
 
 if TYPE_CHECKING:
@@ -98,70 +96,36 @@ class Connector:
 
 
 C = TypeVar("C", bound=type[Connector])
-_REGISTRY: dict[str, type[Connector]] = {}
-#: Who registered each name (its module, and the entry point whose import registered it): named when
-#: another class claims it (a plugin's module, imported through a task or controller entry point).
-_PROVIDERS: dict[str, Provider] = {}
+#: The connectors by name, and who provided each (its module, and the entry point whose import registered
+#: it): named when another class claims the name (a plugin's module, imported through an entry point).
+CONNECTORS: ClassRegistry[Connector] = ClassRegistry("connector", Connector)
+_parameters = ClassRegistry.fields
 
 
 def register_connector(*names: str, replace: bool = False) -> Callable[[C], C]:
-    """Class decorator: ``names[0]`` (canonical) and the aliases after it name this connector.
-
-    A name another class holds is refused (PluginConflictError: one line naming both providers), unless
-    ``replace``."""
-    if not names:
-        raise ValueError("a connector needs at least one name")
-
-    def register(cls: C) -> C:
-        if not (isinstance(cls, type) and issubclass(cls, Connector) and dataclasses.is_dataclass(cls)):
-            raise TypeError(f"{cls!r} is not a dataclass derived from Connector")
-        for name in names:
-            if name in _REGISTRY and not replace and _REGISTRY[name] is not cls:
-                # which of two packages' rules a network is wired with must not depend on import order
-                first = _PROVIDERS.get(name) or Provider(_REGISTRY[name].__module__)
-                raise PluginConflictError("connector", name, first, provider_of(cls))
-        cls.name = names[0]
-        for name in names:
-            _REGISTRY[name] = cls
-            _PROVIDERS[name] = provider_of(cls)
-        return cls
-
-    return register
+    """Class decorator: ``names[0]`` (canonical) and the aliases after it name this connector (a name
+    another class holds is refused unless ``replace``: :class:`~cerebellum_lab.plugins.ClassRegistry`)."""
+    return CONNECTORS.register(*names, replace=replace)  # type: ignore[return-value]
 
 
 def unregister_connector(name: str) -> None:
     """Remove ``name`` and its aliases (a test's own connector, once the test is done)."""
-    cls = _REGISTRY.get(name)
-    for alias in [alias for alias, registered in _REGISTRY.items() if registered is cls]:
-        del _REGISTRY[alias]
-        _PROVIDERS.pop(alias, None)
+    CONNECTORS.unregister(name)
 
 
 def connector_names() -> list[str]:
     """Every name a config may write, aliases included, sorted."""
-    return sorted(_REGISTRY)
+    return CONNECTORS.names()
 
 
 def connector_class(name: str) -> type[Connector] | None:
-    return _REGISTRY.get(name)
-
-
-def _parameters(cls: type[Connector]) -> dict[str, dataclasses.Field]:
-    return {f.name: f for f in dataclasses.fields(cls)}
+    return CONNECTORS.get(name)
 
 
 def connector_parameters() -> dict[str, Any]:
-    """Every registered connector's parameters, name → type (``Any`` where two disagree), ``type`` first.
-
-    Hydra types a composed config against one dataclass per node, so its schema for a connector is the
-    union of all of them (``config/schema.py``); :func:`parse_connector` then keeps the chosen one's.
-    """
-    union: dict[str, Any] = {}
-    for cls in dict.fromkeys(_REGISTRY.values()):
-        hints = typing.get_type_hints(cls)
-        for name in _parameters(cls):
-            union[name] = hints[name] if union.get(name, hints[name]) == hints[name] else Any
-    return union
+    """Every registered connector's parameters, name → type (``Any`` where two disagree), ``type`` first:
+    Hydra's schema for a connector (``config/schema.py``); :func:`parse_connector` keeps the chosen one's."""
+    return CONNECTORS.parameter_union()
 
 
 def parse_connector(data: Any, key: str, error: ErrorFactory) -> Connector:
@@ -176,13 +140,13 @@ def parse_connector(data: Any, key: str, error: ErrorFactory) -> Connector:
     if not isinstance(data, Mapping):
         raise error(key, f"expected a mapping {{type: <connector>, <its parameters>}}, got {type(data).__name__}")
     name = data.get("type")
-    cls = _REGISTRY.get(name) if isinstance(name, str) else None
+    cls = CONNECTORS.get(name) if isinstance(name, str) else None
     if cls is None:
         if name is None:
             raise error(f"{key}.type", f"is missing; choose one of {connector_names()}")
         raise error(f"{key}.type", f"unknown connector {name!r}; choose one of {connector_names()}")
     own = _parameters(cls)
-    others = [other for other in dict.fromkeys(_REGISTRY.values()) if other is not cls]
+    others = [other for other in CONNECTORS.classes() if other is not cls]
     kept = {}
     for parameter, value in data.items():
         takers = [other for other in others if parameter in _parameters(other)]

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import typing
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar, TypeVar
@@ -35,7 +34,7 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from cerebellum_lab.network.arrays import IZHIKEVICH, LIF
-from cerebellum_lab.plugins import PluginConflictError, Provider, provider_of
+from cerebellum_lab.plugins import ClassRegistry
 from cerebellum_lab.typed_config import ErrorFactory, from_mapping
 
 #: The model of a ``neuron`` node without a ``model`` key: NeMo's, the only one before the registry.
@@ -88,67 +87,36 @@ class NeuronModel:
 
 
 M = TypeVar("M", bound=type[NeuronModel])
-_REGISTRY: dict[str, type[NeuronModel]] = {}
-_PROVIDERS: dict[str, Provider] = {}
+#: The neuron models by name, and who provided each.
+NEURON_MODELS: ClassRegistry[NeuronModel] = ClassRegistry("neuron model", NeuronModel)
+_parameters = ClassRegistry.fields
 
 
 def register_neuron_model(*names: str, replace: bool = False) -> Callable[[M], M]:
-    """Class decorator: ``names[0]`` (canonical) and the aliases after it name this neuron model.
-
-    A name another class holds is refused (PluginConflictError: one line naming both providers), unless
-    ``replace``: which dynamics a population runs must not depend on import order."""
-    if not names:
-        raise ValueError("a neuron model needs at least one name")
-
-    def register(cls: M) -> M:
-        if not (isinstance(cls, type) and issubclass(cls, NeuronModel) and dataclasses.is_dataclass(cls)):
-            raise TypeError(f"{cls!r} is not a dataclass derived from NeuronModel")
-        for name in names:
-            if name in _REGISTRY and not replace and _REGISTRY[name] is not cls:
-                first = _PROVIDERS.get(name) or Provider(_REGISTRY[name].__module__)
-                raise PluginConflictError("neuron model", name, first, provider_of(cls))
-        cls.name = names[0]
-        for name in names:
-            _REGISTRY[name] = cls
-            _PROVIDERS[name] = provider_of(cls)
-        return cls
-
-    return register
+    """Class decorator: ``names[0]`` (canonical) and the aliases after it name this neuron model (a name
+    another class holds is refused unless ``replace``: which dynamics a population runs must not depend on
+    import order; :class:`~cerebellum_lab.plugins.ClassRegistry`)."""
+    return NEURON_MODELS.register(*names, replace=replace)  # type: ignore[return-value]
 
 
 def unregister_neuron_model(name: str) -> None:
     """Remove ``name`` and its aliases (a test's own model, once the test is done)."""
-    cls = _REGISTRY.get(name)
-    for alias in [alias for alias, registered in _REGISTRY.items() if registered is cls]:
-        del _REGISTRY[alias]
-        _PROVIDERS.pop(alias, None)
+    NEURON_MODELS.unregister(name)
 
 
 def neuron_model_names() -> list[str]:
     """Every name a config may write, aliases included, sorted."""
-    return sorted(_REGISTRY)
+    return NEURON_MODELS.names()
 
 
 def neuron_model_class(name: str) -> type[NeuronModel] | None:
-    return _REGISTRY.get(name)
-
-
-def _parameters(cls: type[NeuronModel]) -> dict[str, dataclasses.Field]:
-    return {f.name: f for f in dataclasses.fields(cls)}
+    return NEURON_MODELS.get(name)
 
 
 def neuron_model_parameters() -> dict[str, Any]:
-    """Every registered model's parameters, name → type (``Any`` where two disagree), ``model`` first.
-
-    Hydra types a composed config against one dataclass per node, so its schema for ``neuron`` is the union
-    of all of them (``config/schema.py``); :func:`parse_neuron_model` then keeps the chosen model's.
-    """
-    union: dict[str, Any] = {}
-    for cls in dict.fromkeys(_REGISTRY.values()):
-        hints = typing.get_type_hints(cls)
-        for name in _parameters(cls):
-            union[name] = hints[name] if union.get(name, hints[name]) == hints[name] else Any
-    return union
+    """Every registered model's parameters, name → type (``Any`` where two disagree), ``model`` first:
+    Hydra's schema for ``neuron`` (``config/schema.py``); :func:`parse_neuron_model` keeps the chosen model's."""
+    return NEURON_MODELS.parameter_union()
 
 
 def parse_neuron_model(data: Any, key: str, error: ErrorFactory) -> NeuronModel:
@@ -164,7 +132,7 @@ def parse_neuron_model(data: Any, key: str, error: ErrorFactory) -> NeuronModel:
     if not isinstance(data, Mapping):
         raise error(key, f"expected a mapping {{model: <neuron model>, <its parameters>}}, got {type(data).__name__}")
     name = data.get("model")
-    cls = _REGISTRY.get(DEFAULT_MODEL if name is None else name) if isinstance(name, (str, type(None))) else None
+    cls = NEURON_MODELS.get(DEFAULT_MODEL if name is None else name) if isinstance(name, (str, type(None))) else None
     if cls is None:
         raise error(f"{key}.model", f"unknown neuron model {name!r}; choose one of {neuron_model_names()} "
                                     f"(none given: {DEFAULT_MODEL})")
@@ -173,7 +141,7 @@ def parse_neuron_model(data: Any, key: str, error: ErrorFactory) -> NeuronModel:
     for parameter, value in data.items():
         if value is None:
             continue  # not given: the model's default, or "is missing"
-        takers = [other.name for other in dict.fromkeys(_REGISTRY.values())
+        takers = [other.name for other in NEURON_MODELS.classes()
                   if other is not cls and parameter in _parameters(other)]
         if parameter not in own and takers:
             listed = ", ".join(p for p in own if p != "model")

@@ -68,3 +68,29 @@ def test_the_delay_study_is_a_valid_paper_experiment_for_each_task(make_cfg, tas
     paper = validate_paper_config(cfg)
     assert paper["experiment"] == task and paper["held_out"] == held_out
     assert paper["baselines"] == ["jacobian", "smith"]
+
+
+@pytest.mark.parametrize(("schema", "runtime", "derived", "node", "number"), [
+    ("SmithConfig", "cerebellum_lab.control.cb_controller:SmithSettings", (), "controller.smith", "gain"),
+    ("BabblingConfig", "cerebellum_lab.control.dm_training:BabblingSettings", (), "controller.dm.babbling",
+     "iterations"),
+    ("CBCodingConfig", "cerebellum_lab.control.cerebellum:CBCoding", ("theta_lower", "theta_upper",
+                                                                      "steps_per_iteration"),
+     "controller.cb.coding", "mf_amplitude"),
+])
+def test_a_controller_settings_schema_is_made_from_its_runtime_dataclass(make_cfg, schema, runtime, derived, node,
+                                                                         number):
+    """One declaration of each field: the schema holds the runtime class's fields less what the controller
+    derives, so a field added there is typed at composition at once; a misspelled or mistyped key is refused."""
+    import dataclasses
+    import importlib
+
+    from cerebellum_lab.config import schema as schemas
+
+    module, name = runtime.split(":")
+    runtime_fields = [f.name for f in dataclasses.fields(getattr(importlib.import_module(module), name))]
+    assert [f.name for f in dataclasses.fields(getattr(schemas, schema))] == [f for f in runtime_fields
+                                                                           if f not in derived]
+    for bad in (f"{node}.not_a_field=1", f"{node}.{number}=not_a_number"):
+        with pytest.raises((ConfigCompositionException, ConfigKeyError)):
+            make_cfg("controller=dm_cb", bad)

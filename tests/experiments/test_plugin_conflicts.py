@@ -16,7 +16,7 @@ import pytest
 from cerebellum_lab.closed_loop import task_registry
 from cerebellum_lab.closed_loop.task_registry import ReachingTask
 from cerebellum_lab.control import base
-from cerebellum_lab.network import connector_registry
+from cerebellum_lab.network import connector_registry, neuron_models
 from cerebellum_lab.network.connector_registry import Connector, register_connector
 from cerebellum_lab.plugins import PluginConflictError
 
@@ -42,9 +42,12 @@ def _installed(monkeypatch: pytest.MonkeyPatch, *entries: FakeEntryPoint) -> Non
     """Make ``entries`` the installed entry points; the registries are copies, restored afterwards."""
     monkeypatch.setattr(importlib.metadata, "entry_points",
                         lambda group: [e for e in entries if e.group == group])
-    for module in (base, task_registry, connector_registry):
+    for module in (base, task_registry):
         monkeypatch.setattr(module, "_REGISTRY", dict(module._REGISTRY))
         monkeypatch.setattr(module, "_PROVIDERS", dict(module._PROVIDERS))
+    for registry in (connector_registry.CONNECTORS, neuron_models.NEURON_MODELS):
+        monkeypatch.setattr(registry, "_classes", dict(registry._classes))
+        monkeypatch.setattr(registry, "_providers", dict(registry._providers))
     base.load_plugins.cache_clear()
     task_registry.load_task_plugins.cache_clear()
 
@@ -121,6 +124,24 @@ def test_a_plugin_module_that_registers_a_shipped_connector_name_is_refused_on_i
                            "(cerebellum-lab ")
     assert "(other-pkg 1.2, entry point cerebellum_lab.tasks:with_a_connector) registers it too" in line
     assert connector_registry.connector_class("Rand").__module__ == "cerebellum_lab.network.connectors"
+
+
+def test_a_plugin_module_that_registers_a_shipped_neuron_model_name_is_refused_on_import(monkeypatch):
+    def plugin_module():
+        @neuron_models.register_neuron_model("lif")
+        @dataclass(frozen=True, kw_only=True)
+        class MyLif(neuron_models.NeuronModel):
+            tau: float = 5.0
+
+    plugin_module._runs_on_import = True
+    _installed(monkeypatch, FakeEntryPoint(task_registry.ENTRY_POINT_GROUP, "with_a_neuron", plugin_module))
+    with pytest.raises(PluginConflictError) as refused:
+        task_registry.load_task_plugins()
+    line = str(refused.value)
+    assert "\n" not in line and line.startswith("neuron model 'lif' is already registered, by "
+                                                "cerebellum_lab.network.neuron_models (cerebellum-lab ")
+    assert "(other-pkg 1.2, entry point cerebellum_lab.tasks:with_a_neuron) registers it too" in line
+    assert neuron_models.neuron_model_class("lif").__module__ == "cerebellum_lab.network.neuron_models"
 
 
 def test_the_command_prints_one_line_and_exits_2(monkeypatch, capsys, tmp_path):
