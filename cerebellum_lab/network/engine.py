@@ -17,6 +17,7 @@ import numba
 import numpy as np
 
 from cerebellum_lab.network.arrays import (
+    IZHIKEVICH,
     MAX_ABS_WEIGHT,
     MAX_STDP_WINDOW,
     NeuronArrays,
@@ -34,6 +35,7 @@ from cerebellum_lab.network.kernels import (
     _apply_kernel,
     _close_window_kernel,
     _run_kernel,
+    _run_mixed_kernel,
     _stdp_group,
     _stdp_lut_kernel,
     _window_masks,
@@ -192,6 +194,9 @@ class Simulation:
 
         self._params = _owned(neurons.params, np.float32)
         self._dynamics = _owned(neurons.dynamics, np.int64)
+        # NeMo's network (Izhikevich neurons only) runs the kernel that knows no other dynamics
+        only_izhikevich = self._dynamics.shape[0] == 1 and int(self._dynamics[0, 0]) == IZHIKEVICH
+        self._serial_run = _run_kernel if only_izhikevich else _run_mixed_kernel
         self._bias = _owned(neurons.bias, np.float32)
         self._v = _owned(neurons.v0, np.float32)
         self._u = _owned(neurons.u0, np.float32)
@@ -395,7 +400,7 @@ class Simulation:
                     has_fstim, t, n_steps, spk_step, spk_neuron, n_spk, self._step, stdp_t_start, self._blocks,
                     self._block_dynamics, self._block_count, self._item_lo, self._item_hi)
             else:
-                t, n_spk, bad = _run_kernel(self._neuron_state, self._synapse_state, self._stdp_state, stdp_on,
+                t, n_spk, bad = self._serial_run(self._neuron_state, self._synapse_state, self._stdp_state, stdp_on,
                                             istim_k, has_istim, fstim_k, has_fstim, t, n_steps, spk_step, spk_neuron,
                                             n_spk, self._step, stdp_t_start)
             if bad >= 0 or t >= n_steps:
@@ -519,7 +524,8 @@ class Simulation:
 
 
 #: The kernels, for benchmarks and signature checks.
-KERNELS = {"run": _run_kernel, "apply_stdp": _apply_kernel, "threaded_run": threaded_run_kernel,
+KERNELS = {"run": _run_kernel, "run_mixed": _run_mixed_kernel, "apply_stdp": _apply_kernel,
+           "threaded_run": threaded_run_kernel,
            "threaded_apply_stdp": threaded_apply_kernel, "close_window": _close_window_kernel,
            "stdp_group": _stdp_group, "stdp_lut": _stdp_lut_kernel,
            "window_masks": _window_masks}

@@ -404,68 +404,90 @@ def _update_range(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, 
 
 
 @numba.njit(nogil=True)
-def _run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step, spk_neuron,
-                n_spk, step_base, stdp_t_start):
-    """Run steps ``t0 ... t1-1`` of a call; return (steps done, spikes stored, bad neuron or -1).
-
-    ``stdp_t_start`` (absolute step) opens a closed STDP window: a postsynaptic spike before it is
-    not evaluated and an arrival before it is not paired. NeMo's rule is the window that is always
-    open (``stdp_t_start`` far in the past), and then the kernel is NeMo's, bit for bit.
-
-    Stops early, at a step boundary, when the spike buffer might overflow (the caller grows it and
-    calls again) or right after the step in which some neuron's v or u became non-finite.
-    """
-    params, dynamics, bias, v, u, hist, current, fired = neurons
-    delay_mask, row_ptr, slot, wfix, isum = synapses
-    n_post = stdp.n_post
-    n_rules = n_post.shape[0]
+def _update_izhikevich_network(params, dynamics, bias, v, u, hist, current, fired, isum, xs, fs):
+    """Step 2 of a network of Izhikevich neurons only (NeMo's): the whole arrays, one call."""
     n = v.shape[0]
-    cap = spk_step.shape[0]
-    a, b, c, d = params[0], params[1], params[2], params[3]
-    one_izhikevich = dynamics.shape[0] == 1 and dynamics[0, 0] == IZHIKEVICH
+    _update_neurons(params[0], params[1], params[2], params[3], bias, v, u, hist, current, fired, isum[:n], isum[n:],
+                    xs, fs)
 
-    for t in range(t0, t1):
-        if n_spk + n > cap:
-            return t, n_spk, -1
 
-        # 1. deliver the spikes that arrive in this step (weights as they are now)
-        _deliver(hist, delay_mask, row_ptr, slot, wfix, isum)
+@numba.njit(nogil=True)
+def _update_mixed_network(params, dynamics, bias, v, u, hist, current, fired, isum, xs, fs):
+    """Step 2 of a network of several dynamics: each range of one dynamics through its update."""
+    for k in range(dynamics.shape[0]):
+        _update_range(dynamics[k, 0], params, dynamics[k, 1], dynamics[k, 2], bias, v, u, hist, current, fired, isum,
+                      xs, fs)
 
-        # 2. input current, each range's dynamics (Izhikevich sub-steps or LIF), forced firing, reset,
-        #    history (_update_range); then the non-finite check (fstim: a row of False if none)
-        xs = istim[t] if has_istim else istim[0]
-        fs = fstim[t] if has_fstim else fstim[0]
-        if one_izhikevich:  # NeMo's network: the whole arrays, as before there were other dynamics
-            _update_neurons(a, b, c, d, bias, v, u, hist, current, fired, isum[:n], isum[n:], xs, fs)
-        else:
-            for k in range(dynamics.shape[0]):
-                _update_range(dynamics[k, 0], params, dynamics[k, 1], dynamics[k, 2], bias, v, u, hist, current,
-                              fired, isum, xs, fs)
-        bad = np.uint8(0)
-        for i in range(n):
-            bad |= np.uint8((v[i] - v[i] != _F32_ZERO) | (u[i] - u[i] != _F32_ZERO))
 
-        # 3. STDP: evaluate each postsynaptic spike n_post steps after it (per rule: its own P). Nothing
-        #    to do unless some plastic target has its spike-P-steps-ago bit set (most steps of a sparse network).
-        if stdp_on:
-            t_abs = np.int64(step_base + t)
-            for r in range(n_rules):
-                if t_abs - n_post[r] >= stdp_t_start:
-                    _evaluate_post_spikes(hist, r, np.uint64(n_post[r]), _U64_ZERO, _bits_since(t_abs - stdp_t_start),
-                                          stdp)
+def _make_run_kernel(update_neurons):
+    """The run kernel with ``update_neurons`` as its step 2. Two kernels from one source: a network of
+    Izhikevich neurons only (every shipped network, NeMo's) runs the one that knows no other dynamics, so a
+    process that never builds another pays only its compilation (measured: the dispatching kernel took
+    1.4 s more to compile on its first call); each kernel keeps one signature."""
 
-        # 4. report firings (ascending neuron index), branch-free compaction
-        step_abs = np.int32(step_base + t)
-        for i in range(n):
-            spk_step[n_spk] = step_abs
-            spk_neuron[n_spk] = i
-            n_spk += 1 if fired[i] else 0
+    @numba.njit(nogil=True)
+    def run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step, spk_neuron,
+                   n_spk, step_base, stdp_t_start):
+        """Run steps ``t0 ... t1-1`` of a call; return (steps done, spikes stored, bad neuron or -1).
 
-        if bad:
+        ``stdp_t_start`` (absolute step) opens a closed STDP window: a postsynaptic spike before it is
+        not evaluated and an arrival before it is not paired. NeMo's rule is the window that is always
+        open (``stdp_t_start`` far in the past), and then the kernel is NeMo's, bit for bit.
+
+        Stops early, at a step boundary, when the spike buffer might overflow (the caller grows it and
+        calls again) or right after the step in which some neuron's v or u became non-finite.
+        """
+        params, dynamics, bias, v, u, hist, current, fired = neurons
+        delay_mask, row_ptr, slot, wfix, isum = synapses
+        n_post = stdp.n_post
+        n_rules = n_post.shape[0]
+        n = v.shape[0]
+        cap = spk_step.shape[0]
+
+        for t in range(t0, t1):
+            if n_spk + n > cap:
+                return t, n_spk, -1
+
+            # 1. deliver the spikes that arrive in this step (weights as they are now)
+            _deliver(hist, delay_mask, row_ptr, slot, wfix, isum)
+
+            # 2. input current, each range's dynamics (Izhikevich sub-steps or LIF), forced firing, reset,
+            #    history (_update_range); then the non-finite check (fstim: a row of False if none)
+            xs = istim[t] if has_istim else istim[0]
+            fs = fstim[t] if has_fstim else fstim[0]
+            update_neurons(params, dynamics, bias, v, u, hist, current, fired, isum, xs, fs)
+            bad = np.uint8(0)
             for i in range(n):
-                if v[i] - v[i] != _F32_ZERO or u[i] - u[i] != _F32_ZERO:
-                    return t + 1, n_spk, i
-    return t1, n_spk, -1
+                bad |= np.uint8((v[i] - v[i] != _F32_ZERO) | (u[i] - u[i] != _F32_ZERO))
+
+            # 3. STDP: evaluate each postsynaptic spike n_post steps after it (per rule: its own P). Nothing
+            #    to do unless some plastic target has its spike-P-steps-ago bit set (most steps of a sparse network).
+            if stdp_on:
+                t_abs = np.int64(step_base + t)
+                for r in range(n_rules):
+                    if t_abs - n_post[r] >= stdp_t_start:
+                        _evaluate_post_spikes(hist, r, np.uint64(n_post[r]), _U64_ZERO,
+                                              _bits_since(t_abs - stdp_t_start), stdp)
+
+            # 4. report firings (ascending neuron index), branch-free compaction
+            step_abs = np.int32(step_base + t)
+            for i in range(n):
+                spk_step[n_spk] = step_abs
+                spk_neuron[n_spk] = i
+                n_spk += 1 if fired[i] else 0
+
+            if bad:
+                for i in range(n):
+                    if v[i] - v[i] != _F32_ZERO or u[i] - u[i] != _F32_ZERO:
+                        return t + 1, n_spk, i
+        return t1, n_spk, -1
+
+    return run_kernel
+
+
+#: NeMo's networks (Izhikevich neurons only), and networks with another dynamics (``NeuronArrays.dynamics``)
+_run_kernel = _make_run_kernel(_update_izhikevich_network)
+_run_mixed_kernel = _make_run_kernel(_update_mixed_network)
 
 
 @numba.njit(nogil=True)
