@@ -47,6 +47,7 @@ from cerebellum_lab.network.threaded_kernels import (
     stdp_work_capacity,
     threaded_apply_kernel,
     threaded_run_kernel,
+    threaded_run_mixed_kernel,
 )
 
 __all__ = ["NonFiniteStateError", "Simulation", "SpikeTrain", "to_fixed", "from_fixed", "FRACTIONAL_BITS"]
@@ -197,6 +198,7 @@ class Simulation:
         # NeMo's network (Izhikevich neurons only) runs the kernel that knows no other dynamics
         only_izhikevich = self._dynamics.shape[0] == 1 and int(self._dynamics[0, 0]) == IZHIKEVICH
         self._serial_run = _run_kernel if only_izhikevich else _run_mixed_kernel
+        self._threaded_run = threaded_run_kernel if only_izhikevich else threaded_run_mixed_kernel
         self._bias = _owned(neurons.bias, np.float32)
         self._v = _owned(neurons.v0, np.float32)
         self._u = _owned(neurons.u0, np.float32)
@@ -395,7 +397,7 @@ class Simulation:
             numba.set_num_threads(self._threads)
         while True:
             if self._threads > 1:
-                t, n_spk, bad = threaded_run_kernel(
+                t, n_spk, bad = self._threaded_run(
                     self._neuron_state, self._synapse_state, self._stdp_state, stdp_on, istim_k, has_istim, fstim_k,
                     has_fstim, t, n_steps, spk_step, spk_neuron, n_spk, self._step, stdp_t_start, self._blocks,
                     self._block_dynamics, self._block_count, self._item_lo, self._item_hi)
@@ -525,7 +527,7 @@ class Simulation:
 
 #: The kernels, for benchmarks and signature checks.
 KERNELS = {"run": _run_kernel, "run_mixed": _run_mixed_kernel, "apply_stdp": _apply_kernel,
-           "threaded_run": threaded_run_kernel,
+           "threaded_run": threaded_run_kernel, "threaded_run_mixed": threaded_run_mixed_kernel,
            "threaded_apply_stdp": threaded_apply_kernel, "close_window": _close_window_kernel,
            "stdp_group": _stdp_group, "stdp_lut": _stdp_lut_kernel,
            "window_masks": _window_masks}

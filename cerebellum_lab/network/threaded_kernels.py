@@ -33,10 +33,12 @@ from cerebellum_lab.network.kernels import (
     _bits_since,
     _deliver,
     _pair_values,
+    _update_neurons,
     _update_range,
 )
 
-__all__ = ["block_bounds", "dynamics_blocks", "stdp_work_capacity", "threaded_apply_kernel", "threaded_run_kernel"]
+__all__ = ["block_bounds", "dynamics_blocks", "stdp_work_capacity", "threaded_apply_kernel", "threaded_run_kernel",
+           "threaded_run_mixed_kernel"]
 
 #: Plastic synapses of one fired target are split into work items of at most this many synapses.
 _STDP_CHUNK = 4096
@@ -87,108 +89,128 @@ def _accumulate(stdp_acc, plastic_pair, pair_dw):
         stdp_acc[s] += pair_dw[plastic_pair[s]]
 
 
-@numba.njit(nogil=True, parallel=True)
-def threaded_run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step,
-                        spk_neuron, n_spk, step_base, stdp_t_start, blocks, block_dynamics, block_count, item_lo,
-                        item_hi):
-    """``kernels._run_kernel`` over threads: the same arguments, plus the neuron ``blocks`` (int64
-    [B + 1]) and each block's dynamics (``block_dynamics``, int64 [B]: :func:`dynamics_blocks`, a block
-    never straddles two dynamics), a per-block spike count scratch ``block_count`` (int64 [B]) and the STDP work-item
-    scratch ``item_lo``, ``item_hi`` (int64, :func:`stdp_work_capacity`). Same return value."""
-    params, _, bias, v, u, hist, current, fired = neurons
-    delay_mask, row_ptr, slot, wfix, isum = synapses
-    n_post = stdp.n_post
-    n_rules = n_post.shape[0]
+@numba.njit(nogil=True)
+def _update_izhikevich_block(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, xs, fs):
+    """Step 2 for a block of a network of Izhikevich neurons only (``kind`` is always Izhikevich's)."""
     n = v.shape[0]
-    n_blocks = blocks.shape[0] - 1
-    cap = spk_step.shape[0]
-    lut_size = _LUT_STRIDE * _LUT_STRIDE
-    # the STDP arrays as locals: Numba's parallel loops read and write plain arrays, not tuple fields
-    plastic_targets, target_ptr, plastic_ptr, plastic_pair = (stdp.plastic_targets, stdp.target_ptr,
-                                                              stdp.plastic_ptr, stdp.plastic_pair)
-    pair_source, pair_shift, pair_window, pair_dw = stdp.pair_source, stdp.pair_shift, stdp.pair_window, stdp.pair_dw
-    pair_ptr, stdp_acc, stdp_lut = stdp.pair_ptr, stdp.stdp_acc, stdp.stdp_lut
+    return _update_neurons(params[0, lo:hi], params[1, lo:hi], params[2, lo:hi], params[3, lo:hi], bias[lo:hi],
+                           v[lo:hi], u[lo:hi], hist[lo:hi], current[lo:hi], fired[lo:hi], isum[lo:hi],
+                           isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
 
-    for t in range(t0, t1):
-        if n_spk + n > cap:
-            return t, n_spk, -1
 
-        # 1. deliver (serial; integer sums, so the order never matters)
-        _deliver(hist, delay_mask, row_ptr, slot, wfix, isum)
+def _make_threaded_run_kernel(update_block):
+    """The threaded run kernel with ``update_block`` as each block's step 2: for networks of Izhikevich
+    neurons only, one that never compiles another dynamics (as ``kernels._make_run_kernel``)."""
 
-        # 2. every neuron of a block: input current, its dynamics' update, forced firing, reset, history
-        xs = istim[t] if has_istim else istim[0]
-        fs = fstim[t] if has_fstim else fstim[0]
-        for blk in numba.prange(n_blocks):
-            block_count[blk] = _update_range(block_dynamics[blk], params, blocks[blk], blocks[blk + 1], bias, v, u,
-                                             hist, current, fired, isum, xs, fs)
+    @numba.njit(nogil=True, parallel=True)
+    def threaded_run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step,
+                            spk_neuron, n_spk, step_base, stdp_t_start, blocks, block_dynamics, block_count, item_lo,
+                            item_hi):
+        """``kernels._run_kernel`` over threads: the same arguments, plus the neuron ``blocks`` (int64
+        [B + 1]) and each block's dynamics (``block_dynamics``, int64 [B]: :func:`dynamics_blocks`, a block
+        never straddles two dynamics), a per-block spike count scratch ``block_count`` (int64 [B]) and the STDP
+        work-item scratch ``item_lo``, ``item_hi`` (int64, :func:`stdp_work_capacity`). Same return value."""
+        params, _, bias, v, u, hist, current, fired = neurons
+        delay_mask, row_ptr, slot, wfix, isum = synapses
+        n_post = stdp.n_post
+        n_rules = n_post.shape[0]
+        n = v.shape[0]
+        n_blocks = blocks.shape[0] - 1
+        cap = spk_step.shape[0]
+        lut_size = _LUT_STRIDE * _LUT_STRIDE
+        # the STDP arrays as locals: Numba's parallel loops read and write plain arrays, not tuple fields
+        plastic_targets, target_ptr, plastic_ptr, plastic_pair = (stdp.plastic_targets, stdp.target_ptr,
+                                                                  stdp.plastic_ptr, stdp.plastic_pair)
+        pair_source, pair_shift = stdp.pair_source, stdp.pair_shift
+        pair_window, pair_dw = stdp.pair_window, stdp.pair_dw
+        pair_ptr, stdp_acc, stdp_lut = stdp.pair_ptr, stdp.stdp_acc, stdp.stdp_lut
 
-        # 3. STDP, rule by rule: one value per (source, delay) pair, then the fired targets' synapses
-        if stdp_on:
-            t_abs = np.int64(step_base + t)
-            for r in range(n_rules):
-                if t_abs - n_post[r] < stdp_t_start:
-                    continue
-                fired_bit = np.uint64(n_post[r])
-                in_window = _bits_since(t_abs - stdp_t_start)
-                any_post = _U64_ZERO
-                for j in range(target_ptr[r], target_ptr[r + 1]):
-                    any_post |= hist[plastic_targets[j]] >> fired_bit
-                if not any_post & _U64_ONE:
-                    continue
-                pot_bits, dep_bits = stdp.pot_bits[r], stdp.dep_bits[r]
-                pre_post_bits, post_pre_bits = stdp.pre_post_bits[r], stdp.post_pre_bits[r]
-                lut_base = r * lut_size
-                p_lo = pair_ptr[r]
-                n_pairs = pair_ptr[r + 1] - p_lo
-                n_pair_blocks = min(n_blocks, n_pairs // 256 + 1)
-                lut = stdp_lut[lut_base:lut_base + lut_size]
-                for pblk in numba.prange(n_pair_blocks):
-                    lo = p_lo + (n_pairs * pblk) // n_pair_blocks
-                    hi = p_lo + (n_pairs * (pblk + 1)) // n_pair_blocks
-                    _pair_values(hist, pair_source[lo:hi], pair_shift[lo:hi], pair_window[lo:hi], pair_dw[lo:hi], lut,
-                                 _U64_ZERO, in_window, pot_bits, dep_bits, pre_post_bits, post_pre_bits)
-                row = r * n
-                n_items = 0
-                for j in range(target_ptr[r], target_ptr[r + 1]):
-                    post = plastic_targets[j]
-                    if (hist[post] >> fired_bit) & _U64_ONE:
-                        s = plastic_ptr[row + post]
-                        end = plastic_ptr[row + post + 1]
-                        while s < end:
-                            item_lo[n_items] = s
-                            item_hi[n_items] = min(s + _STDP_CHUNK, end)
-                            n_items += 1
-                            s += _STDP_CHUNK
-                for item in numba.prange(n_items):
-                    lo, hi = item_lo[item], item_hi[item]
-                    _accumulate(stdp_acc[lo:hi], plastic_pair[lo:hi], pair_dw)
+        for t in range(t0, t1):
+            if n_spk + n > cap:
+                return t, n_spk, -1
 
-        # 4. report firings in ascending neuron order: each block writes at its offset
-        step_abs = np.int32(step_base + t)
-        offset = n_spk
-        for blk in range(n_blocks):
-            count = block_count[blk]
-            block_count[blk] = offset
-            offset += count
-        for blk in numba.prange(n_blocks):
-            k = block_count[blk]
-            for i in range(blocks[blk], blocks[blk + 1]):
-                if fired[i]:
-                    spk_step[k] = step_abs
-                    spk_neuron[k] = i
-                    k += 1
-        n_spk = offset
+            # 1. deliver (serial; integer sums, so the order never matters)
+            _deliver(hist, delay_mask, row_ptr, slot, wfix, isum)
 
-        bad = 0
-        for blk in numba.prange(n_blocks):
-            for i in range(blocks[blk], blocks[blk + 1]):
-                bad += 1 if (v[i] - v[i] != _F32_ZERO) | (u[i] - u[i] != _F32_ZERO) else 0
-        if bad:
-            for i in range(n):
-                if v[i] - v[i] != _F32_ZERO or u[i] - u[i] != _F32_ZERO:
-                    return t + 1, n_spk, i
-    return t1, n_spk, -1
+            # 2. every neuron of a block: input current, its dynamics' update, forced firing, reset, history
+            xs = istim[t] if has_istim else istim[0]
+            fs = fstim[t] if has_fstim else fstim[0]
+            for blk in numba.prange(n_blocks):
+                block_count[blk] = update_block(block_dynamics[blk], params, blocks[blk], blocks[blk + 1], bias, v,
+                                                u, hist, current, fired, isum, xs, fs)
+
+            # 3. STDP, rule by rule: one value per (source, delay) pair, then the fired targets' synapses
+            if stdp_on:
+                t_abs = np.int64(step_base + t)
+                for r in range(n_rules):
+                    if t_abs - n_post[r] < stdp_t_start:
+                        continue
+                    fired_bit = np.uint64(n_post[r])
+                    in_window = _bits_since(t_abs - stdp_t_start)
+                    any_post = _U64_ZERO
+                    for j in range(target_ptr[r], target_ptr[r + 1]):
+                        any_post |= hist[plastic_targets[j]] >> fired_bit
+                    if not any_post & _U64_ONE:
+                        continue
+                    pot_bits, dep_bits = stdp.pot_bits[r], stdp.dep_bits[r]
+                    pre_post_bits, post_pre_bits = stdp.pre_post_bits[r], stdp.post_pre_bits[r]
+                    lut_base = r * lut_size
+                    p_lo = pair_ptr[r]
+                    n_pairs = pair_ptr[r + 1] - p_lo
+                    n_pair_blocks = min(n_blocks, n_pairs // 256 + 1)
+                    lut = stdp_lut[lut_base:lut_base + lut_size]
+                    for pblk in numba.prange(n_pair_blocks):
+                        lo = p_lo + (n_pairs * pblk) // n_pair_blocks
+                        hi = p_lo + (n_pairs * (pblk + 1)) // n_pair_blocks
+                        _pair_values(hist, pair_source[lo:hi], pair_shift[lo:hi], pair_window[lo:hi], pair_dw[lo:hi],
+                                     lut, _U64_ZERO, in_window, pot_bits, dep_bits, pre_post_bits, post_pre_bits)
+                    row = r * n
+                    n_items = 0
+                    for j in range(target_ptr[r], target_ptr[r + 1]):
+                        post = plastic_targets[j]
+                        if (hist[post] >> fired_bit) & _U64_ONE:
+                            s = plastic_ptr[row + post]
+                            end = plastic_ptr[row + post + 1]
+                            while s < end:
+                                item_lo[n_items] = s
+                                item_hi[n_items] = min(s + _STDP_CHUNK, end)
+                                n_items += 1
+                                s += _STDP_CHUNK
+                    for item in numba.prange(n_items):
+                        lo, hi = item_lo[item], item_hi[item]
+                        _accumulate(stdp_acc[lo:hi], plastic_pair[lo:hi], pair_dw)
+
+            # 4. report firings in ascending neuron order: each block writes at its offset
+            step_abs = np.int32(step_base + t)
+            offset = n_spk
+            for blk in range(n_blocks):
+                count = block_count[blk]
+                block_count[blk] = offset
+                offset += count
+            for blk in numba.prange(n_blocks):
+                k = block_count[blk]
+                for i in range(blocks[blk], blocks[blk + 1]):
+                    if fired[i]:
+                        spk_step[k] = step_abs
+                        spk_neuron[k] = i
+                        k += 1
+            n_spk = offset
+
+            bad = 0
+            for blk in numba.prange(n_blocks):
+                for i in range(blocks[blk], blocks[blk + 1]):
+                    bad += 1 if (v[i] - v[i] != _F32_ZERO) | (u[i] - u[i] != _F32_ZERO) else 0
+            if bad:
+                for i in range(n):
+                    if v[i] - v[i] != _F32_ZERO or u[i] - u[i] != _F32_ZERO:
+                        return t + 1, n_spk, i
+        return t1, n_spk, -1
+
+    return threaded_run_kernel
+
+
+threaded_run_kernel = _make_threaded_run_kernel(_update_izhikevich_block)
+threaded_run_mixed_kernel = _make_threaded_run_kernel(_update_range)
 
 
 @numba.njit(nogil=True, parallel=True)

@@ -85,7 +85,7 @@ def test_auto_uses_the_cores_only_for_large_networks() -> None:
 def test_each_kernel_is_compiled_once(results: dict) -> None:
     """1, 2 and 3 threads, every case: one compiled signature per kernel (no silent second one)."""
     assert results["signatures"]["run"] == 1 and results["signatures"]["run_mixed"] == 1  # the mixed_models case
-    assert results["signatures"]["threaded_run"] == 1
+    assert results["signatures"]["threaded_run"] == 1 and results["signatures"]["threaded_run_mixed"] == 1
     assert results["signatures"]["threaded_apply_stdp"] == 1
 
 
