@@ -249,10 +249,23 @@ def _compose_naming(name: str, overrides: list[str]) -> DictConfig:
     try:
         return _compose_naming_override(name, overrides)
     except (HydraException, OmegaConfBaseException) as error:
-        refusal = _sampler_option_refusal(error, overrides)
+        refusal = _sampler_option_refusal(error, overrides) or _paper_dm_refusal(error, overrides)
         if refusal is None:
             raise
     raise refusal  # outside the except clause: the one line is not joined to Hydra's report
+
+
+def _paper_dm_refusal(error: BaseException, overrides: list[str]) -> ConfigError | None:
+    """``paper_dm=best`` with a controller that has no DM inside (Hydra: "Could not override
+    'controller@controller.dm'"): say what it is for and what to choose instead."""
+    if "controller@controller.dm" not in str(error):
+        return None
+    chosen = [item.partition("=")[2] for item in overrides if item.lstrip("+~").startswith("paper_dm=")]
+    if not chosen or chosen[-1] == "paper":
+        return None
+    return ConfigError("paper_dm", chosen[-1], "puts the better DM inside controller=dm_cb (as controller.dm), the "
+                       "paper experiments' controller; add controller=dm_cb (or run cerebellum-lab-paper), or use "
+                       "controller=dm for the better map alone")
 
 
 def _compose_naming_override(name: str, overrides: list[str]) -> DictConfig:

@@ -260,6 +260,7 @@
 - {id: dm_even_drift_too_big, prog: cerebellum-lab, args: [controller=dm, controller.babbling.drift=2], key: controller.babbling.drift}
 - {id: dm_even_without_drift, prog: cerebellum-lab, args: [controller=dm_paper, controller.babbling.strategy=even], key: controller.babbling.drift}
 - {id: dm_novelty_cap_below_one, prog: cerebellum-lab, args: [controller=dm, controller.babbling.novelty_cap=0.5], key: controller.babbling.novelty_cap}
+- {id: paper_dm_best_without_dm_cb, prog: cerebellum-lab, args: [paper_dm=best, controller=jacobian], key: paper_dm}
 - {id: dm_revisit_unknown, prog: cerebellum-lab, args: [controller=dm, controller.babbling.revisit=worst], key: controller.babbling.revisit}
 - {id: dm_revisit_error_with_random, prog: cerebellum-lab, args: [controller=dm_paper, controller.babbling.revisit=largest_error, controller.babbling.probe_every=2, controller.babbling.error_exponent=1, controller.babbling.error_smoothing=0.2], key: controller.babbling.revisit}
 - {id: dm_probe_every_without_revisit, prog: cerebellum-lab, args: [controller=dm, controller.babbling.revisit=least_visited, controller.babbling.probe_every=2], key: controller.babbling.probe_every}
