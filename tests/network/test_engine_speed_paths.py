@@ -155,8 +155,9 @@ def test_small_network_mixed_delays_signs_and_windows() -> None:
     _single_calls_equal_one_run(make, stimuli, rewards, spikes, state)
     for name, kernel in KERNELS.items():
         # the closed-window kernel runs only for closed windows (tests/network/test_stdp_window.py), the
-        # threaded ones only on more than one thread (tests/network/test_threads.py)
-        if name in ("close_window", "threaded_run", "threaded_apply_stdp"):
+        # threaded ones only on more than one thread (tests/network/test_threads.py), the mixed ones only for
+        # networks of several dynamics (tests/network/test_neuron_models.py)
+        if name in ("close_window", "threaded_run", "threaded_apply_stdp", "run_mixed", "threaded_run_mixed"):
             assert len(kernel.signatures) <= 1, name
         else:
             assert len(kernel.signatures) == 1, name
