@@ -247,19 +247,22 @@ def _connectors_as_given(network: Mapping[str, Any]) -> dict[str, Any]:
     return network
 
 
-#: Keys added to the DM's config after its first maps were cached. Unset (null) they do what the code
-#: did before them, and they enter the fingerprint only when set: the paper's DM (controller=dm_paper)
-#: keeps the fingerprints, and so the cached maps, it had before they existed.
-LATER_KEYS = {"coding": ("input_code",), "babbling": ("drift", "novelty_directions", "novelty_cap", "revisit",
-                                                     "probe_every", "error_exponent", "error_smoothing")}
+#: Keys added to the DM's config after its first maps were cached, each with the values that do what the code
+#: did before it (null always; ``revisit: least_visited`` too). With such a value a key is left out of the
+#: fingerprint: the paper's DM (controller=dm_paper) keeps the fingerprints, and so the cached maps, it had
+#: before they existed.
+_OFF = (None,)
+LATER_KEYS: dict[str, dict[str, tuple[Any, ...]]] = {
+    "coding": {"input_code": _OFF},
+    "babbling": {"drift": _OFF, "novelty_directions": _OFF, "novelty_cap": _OFF, "revisit": (None, "least_visited"),
+                 "probe_every": _OFF, "error_exponent": _OFF, "error_smoothing": _OFF},
+}
 
 
 def _fingerprinted(cfg: Mapping[str, Any], node: str) -> dict[str, Any]:
     part = dict(cfg[node])
-    if node == "babbling" and part.get("revisit") == "least_visited":  # what null does
-        part["revisit"] = None
-    for key in LATER_KEYS[node]:
-        if part.get(key) is None:
+    for key, as_before in LATER_KEYS[node].items():
+        if part.get(key) in as_before:
             part.pop(key, None)
     return part
 

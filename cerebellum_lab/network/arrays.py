@@ -67,11 +67,7 @@ class NeuronArrays:
         """N Izhikevich neurons (NeMo's only model): one range of dynamics 0."""
         a = _frozen_array(a, np.float32)
         n = a.shape[0]
-        rows = [a]
-        for name, values in (("b", b), ("c", c), ("d", d)):
-            rows.append(_checked(name, values, n))
-        params = np.zeros((PARAMETER_ROWS, n), np.float32)
-        params[:4] = rows
+        params = np.stack([a, *(_checked(name, values, n) for name, values in (("b", b), ("c", c), ("d", d)))])
         return cls.from_params(params, [(IZHIKEVICH, 0, n)], v0, u0, bias)
 
     @classmethod

@@ -134,10 +134,9 @@ def _population_arrays(population: PopulationSpec) -> dict[str, np.ndarray]:
     n = population.size
     neuron = population.neuron
     u0 = population.u0 if population.u0 is not None else neuron.initial_u(population.v0)
-    rows = neuron.kernel_parameters()
+    rows = np.asarray(neuron.kernel_parameters(), np.float32)
     params = np.zeros((PARAMETER_ROWS, n), np.float32)
-    for k, value in enumerate(rows):
-        params[k] = np.full(n, value, np.float32)
+    params[: rows.size] = rows[:, None]
     return {
         "params": params,
         "v0": np.full(n, population.v0, np.float32),

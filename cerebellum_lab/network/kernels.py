@@ -304,6 +304,16 @@ def _deliver(hist, delay_mask, row_ptr, slot, wfix, isum):
                 isum[slot[k]] += wfix[k]
 
 
+@numba.njit(nogil=True, inline="always")
+def _input_current(exc, inh, x, bias):
+    """A neuron's input current this step (float32), the same for every dynamics: the excitatory and
+    inhibitory fixed-point sums saturated to int32, plus the external current (istim, NaN when not given,
+    replaces the bias)."""
+    e = np.int32(min(max(exc, _INT32_MIN), _INT32_MAX))
+    h = np.int32(min(max(inh, _INT32_MIN), _INT32_MAX))
+    return (np.float32(e) * _FIX_INV + np.float32(h) * _FIX_INV) + (x if x == x else bias)
+
+
 @numba.njit(nogil=True)
 def _update_neurons(a, b, c, d, bias, v, u, hist, current, fired, exc, inh, xs, fs):
     """Step 2 of a step for a run of neurons: every argument that run's slice (all neurons in the serial
@@ -321,12 +331,9 @@ def _update_neurons(a, b, c, d, bias, v, u, hist, current, fired, exc, inh, xs, 
     loops over ``range(lo, hi)`` of whole arrays ran 2.5× slower)."""
     m = v.shape[0]
     for i in range(m):
-        e = np.int32(min(max(exc[i], _INT32_MIN), _INT32_MAX))
-        h = np.int32(min(max(inh[i], _INT32_MIN), _INT32_MAX))
+        current[i] = _input_current(exc[i], inh[i], xs[i], bias[i])
         exc[i] = 0
         inh[i] = 0
-        x = xs[i]
-        current[i] = (np.float32(e) * _FIX_INV + np.float32(h) * _FIX_INV) + (x if x == x else bias[i])
         fired[i] = False
     for _ in range(4):
         for i in range(m):
@@ -367,12 +374,9 @@ def _update_lif(decay, v_rest, gain, v_threshold, v_reset, t_ref, bias, v, u, hi
     m = v.shape[0]
     count = 0
     for i in range(m):
-        e = np.int32(min(max(exc[i], _INT32_MIN), _INT32_MAX))
-        h = np.int32(min(max(inh[i], _INT32_MIN), _INT32_MAX))
+        ci = _input_current(exc[i], inh[i], xs[i], bias[i])
         exc[i] = 0
         inh[i] = 0
-        x = xs[i]
-        ci = (np.float32(e) * _FIX_INV + np.float32(h) * _FIX_INV) + (x if x == x else bias[i])
         current[i] = ci
         vi = v[i]
         ui = u[i]
@@ -390,37 +394,39 @@ def _update_lif(decay, v_rest, gain, v_threshold, v_reset, t_ref, bias, v, u, hi
 
 
 @numba.njit(nogil=True, inline="always")
-def _update_range(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, xs, fs):
-    """Step 2 for neurons ``lo … hi − 1``, all of dynamics ``kind``: its update function over their slices
-    (loops from 0; see :func:`_update_neurons`). ``isum`` is the whole [2 N] input sum."""
+def _update_izhikevich_range(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, xs, fs):
+    """Step 2 for Izhikevich neurons ``lo … hi − 1``: :func:`_update_neurons` over their slices (loops from 0).
+    ``isum`` is the whole [2 N] input sum; ``kind`` is there for the signature that :func:`_update_range`
+    shares, so either can be a kernel's range update."""
     n = v.shape[0]
+    return _update_neurons(params[0, lo:hi], params[1, lo:hi], params[2, lo:hi], params[3, lo:hi], bias[lo:hi],
+                           v[lo:hi], u[lo:hi], hist[lo:hi], current[lo:hi], fired[lo:hi], isum[lo:hi],
+                           isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
+
+
+@numba.njit(nogil=True, inline="always")
+def _update_range(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, xs, fs):
+    """Step 2 for neurons ``lo … hi − 1``, all of dynamics ``kind``: its update function over their slices."""
     if kind == IZHIKEVICH:
-        return _update_neurons(params[0, lo:hi], params[1, lo:hi], params[2, lo:hi], params[3, lo:hi], bias[lo:hi],
-                               v[lo:hi], u[lo:hi], hist[lo:hi], current[lo:hi], fired[lo:hi], isum[lo:hi],
-                               isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
+        return _update_izhikevich_range(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, xs, fs)
+    n = v.shape[0]
     return _update_lif(params[0, lo:hi], params[1, lo:hi], params[2, lo:hi], params[3, lo:hi], params[4, lo:hi],
                        params[5, lo:hi], bias[lo:hi], v[lo:hi], u[lo:hi], hist[lo:hi], current[lo:hi], fired[lo:hi],
                        isum[lo:hi], isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
 
 
 @numba.njit(nogil=True)
-def _update_izhikevich_network(params, dynamics, bias, v, u, hist, current, fired, isum, xs, fs):
-    """Step 2 of a network of Izhikevich neurons only (NeMo's): the whole arrays, one call."""
-    n = v.shape[0]
-    _update_neurons(params[0], params[1], params[2], params[3], bias, v, u, hist, current, fired, isum[:n], isum[n:],
-                    xs, fs)
+def _first_non_finite(v, u):
+    """The first neuron whose v or u is NaN or infinite, or −1 (both kernels stop right after that step)."""
+    for i in range(v.shape[0]):
+        if v[i] - v[i] != _F32_ZERO or u[i] - u[i] != _F32_ZERO:
+            return i
+    return -1
 
 
-@numba.njit(nogil=True)
-def _update_mixed_network(params, dynamics, bias, v, u, hist, current, fired, isum, xs, fs):
-    """Step 2 of a network of several dynamics: each range of one dynamics through its update."""
-    for k in range(dynamics.shape[0]):
-        _update_range(dynamics[k, 0], params, dynamics[k, 1], dynamics[k, 2], bias, v, u, hist, current, fired, isum,
-                      xs, fs)
-
-
-def _make_run_kernel(update_neurons):
-    """The run kernel with ``update_neurons`` as its step 2. Two kernels from one source: a network of
+def _make_run_kernel(update_range):
+    """The run kernel with ``update_range`` as step 2 of each range of one dynamics (:func:`_update_range`,
+    or :func:`_update_izhikevich_range`). Two kernels from one source: a network of
     Izhikevich neurons only (every shipped network, NeMo's) runs the one that knows no other dynamics, so a
     process that never builds another pays only its compilation (measured: the dispatching kernel took
     1.4 s more to compile on its first call); each kernel keeps one signature."""
@@ -455,7 +461,9 @@ def _make_run_kernel(update_neurons):
             #    history (_update_range); then the non-finite check (fstim: a row of False if none)
             xs = istim[t] if has_istim else istim[0]
             fs = fstim[t] if has_fstim else fstim[0]
-            update_neurons(params, dynamics, bias, v, u, hist, current, fired, isum, xs, fs)
+            for k in range(dynamics.shape[0]):
+                update_range(dynamics[k, 0], params, dynamics[k, 1], dynamics[k, 2], bias, v, u, hist, current,
+                             fired, isum, xs, fs)
             bad = np.uint8(0)
             for i in range(n):
                 bad |= np.uint8((v[i] - v[i] != _F32_ZERO) | (u[i] - u[i] != _F32_ZERO))
@@ -477,17 +485,15 @@ def _make_run_kernel(update_neurons):
                 n_spk += 1 if fired[i] else 0
 
             if bad:
-                for i in range(n):
-                    if v[i] - v[i] != _F32_ZERO or u[i] - u[i] != _F32_ZERO:
-                        return t + 1, n_spk, i
+                return t + 1, n_spk, _first_non_finite(v, u)
         return t1, n_spk, -1
 
     return run_kernel
 
 
 #: NeMo's networks (Izhikevich neurons only), and networks with another dynamics (``NeuronArrays.dynamics``)
-_run_kernel = _make_run_kernel(_update_izhikevich_network)
-_run_mixed_kernel = _make_run_kernel(_update_mixed_network)
+_run_kernel = _make_run_kernel(_update_izhikevich_range)
+_run_mixed_kernel = _make_run_kernel(_update_range)
 
 
 @numba.njit(nogil=True)

@@ -32,8 +32,9 @@ from cerebellum_lab.network.kernels import (
     _U64_ZERO,
     _bits_since,
     _deliver,
+    _first_non_finite,
     _pair_values,
-    _update_neurons,
+    _update_izhikevich_range,
     _update_range,
 )
 
@@ -89,18 +90,10 @@ def _accumulate(stdp_acc, plastic_pair, pair_dw):
         stdp_acc[s] += pair_dw[plastic_pair[s]]
 
 
-@numba.njit(nogil=True)
-def _update_izhikevich_block(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, xs, fs):
-    """Step 2 for a block of a network of Izhikevich neurons only (``kind`` is always Izhikevich's)."""
-    n = v.shape[0]
-    return _update_neurons(params[0, lo:hi], params[1, lo:hi], params[2, lo:hi], params[3, lo:hi], bias[lo:hi],
-                           v[lo:hi], u[lo:hi], hist[lo:hi], current[lo:hi], fired[lo:hi], isum[lo:hi],
-                           isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
-
-
 def _make_threaded_run_kernel(update_block):
-    """The threaded run kernel with ``update_block`` as each block's step 2: for networks of Izhikevich
-    neurons only, one that never compiles another dynamics (as ``kernels._make_run_kernel``)."""
+    """The threaded run kernel with ``update_block`` as each block's step 2 (a block lies in one range of one
+    dynamics): ``kernels._update_izhikevich_range`` for networks of Izhikevich neurons only, which never
+    compiles another dynamics, or ``kernels._update_range`` (as ``kernels._make_run_kernel``)."""
 
     @numba.njit(nogil=True, parallel=True)
     def threaded_run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step,
@@ -201,15 +194,13 @@ def _make_threaded_run_kernel(update_block):
                 for i in range(blocks[blk], blocks[blk + 1]):
                     bad += 1 if (v[i] - v[i] != _F32_ZERO) | (u[i] - u[i] != _F32_ZERO) else 0
             if bad:
-                for i in range(n):
-                    if v[i] - v[i] != _F32_ZERO or u[i] - u[i] != _F32_ZERO:
-                        return t + 1, n_spk, i
+                return t + 1, n_spk, _first_non_finite(v, u)
         return t1, n_spk, -1
 
     return threaded_run_kernel
 
 
-threaded_run_kernel = _make_threaded_run_kernel(_update_izhikevich_block)
+threaded_run_kernel = _make_threaded_run_kernel(_update_izhikevich_range)
 threaded_run_mixed_kernel = _make_threaded_run_kernel(_update_range)
 
 
