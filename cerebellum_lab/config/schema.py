@@ -73,8 +73,6 @@ def _schema_of(runtime: type, name: str, exclude: tuple[str, ...] = (), nullable
     return _importable(dataclasses.make_dataclass(name, specs))
 
 
-
-
 @dataclass
 class CameraConfig:
     width: int = MISSING

@@ -200,6 +200,10 @@ class CerebellarForwardModel:
         window with the IO firing); without settling, the first tens of ms of a window decode, or are
         paired with a teaching signal, while the GC and PC still answer the previous input."""
         self._set_mossy_fibres(theta, theta_dot, x_dot_ref)
+        self._settle_on_input()
+
+    def _settle_on_input(self) -> None:
+        """The settling steps alone, in a call of their own (IO silent, no learning)."""
         if self._settle:
             self.simulation.run(self._settle, self._istim[: self._settle], None, learn=False)
 
@@ -213,7 +217,7 @@ class CerebellarForwardModel:
         spikes = self.simulation.run(self._settle + self.coding.steps_per_iteration, self._istim, None, learn=False)
         in_window = spikes.steps >= self.last_window_start
         steps, neurons = spikes.steps[in_window], spikes.neurons[in_window]
-        counts = np.bincount(neurons, minlength=self.network.n_neurons) if self._settle else spikes.counts
+        counts = np.bincount(neurons, minlength=self.network.n_neurons)
         rates = firing_rates_hz(counts, self.coding.steps_per_iteration)
         dcn = self.network.populations["DCN"]
         in_dcn = (neurons >= dcn.start) & (neurons < dcn.stop)
@@ -266,8 +270,7 @@ class CerebellarForwardModel:
             self.simulation.run(settle + steps, self._istim, self._fstim_rows, learn=True, closed_window=True,
                                 window_from=settle)
         else:
-            if settle:
-                self.simulation.run(settle, self._istim[:settle], None, learn=False)
+            self._settle_on_input()
             self.simulation.run(steps, self.window_currents, self._fstim, learn=True)
         if self.coding.teaching == "global":
             self.simulation.apply_stdp(1.0)

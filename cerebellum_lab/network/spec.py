@@ -227,11 +227,8 @@ def _validate_population(population: PopulationSpec, key: str) -> None:
                                          "network_spec_from_config parses the YAML mapping into one")
     try:
         neuron.check()
-        misfit = None
     except NeuronModelError as error:
-        misfit = error
-    if misfit is not None:  # raised outside the handler: the one-line message has no chained cause
-        raise SpecError(f"{key}.neuron.{misfit.parameter}", misfit.problem)
+        raise SpecError(f"{key}.neuron.{error.parameter}", error.problem) from None
     _require_finite(population.v0, f"{key}.v0")
     _require_finite(population.bias, f"{key}.bias")
     if population.u0 is not None:
