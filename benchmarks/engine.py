@@ -110,6 +110,8 @@ def numpy_reference(
 # The paper's cerebellum: the YAML network (configs/network/cerebellum.yaml) through the compiler
 # --------------------------------------------------------------------------------------------------
 
+#: The composed controller's cerebellum is laid out for the paper's planar UR3 (network.dimensions)
+UR3_JOINTS = {"joints": 2}
 DM_CB_OVERRIDES = ("projections.MF_GC.connector.type=RandPerAssembly", "projections.MF_GC.connector.n=1")
 
 
@@ -307,7 +309,8 @@ def forward_model_figures(repeats: int, n_calls: int = 25) -> list[dict]:
     coding = cb_coding(cfg["controller"]["cb"]["coding"], robot.lower, robot.upper, dt)
     seed = int(cfg["seed"])
     net = build_cerebellum_network(seed, DM_CB_OVERRIDES)
-    composed = compile_network(network_spec_from_config(cfg["controller"]["cb"]["network"]), seed)
+    composed = compile_network(network_spec_from_config(cfg["controller"]["cb"]["network"], dimensions=UR3_JOINTS),
+                               seed)
     same = net.summary() == composed.summary() and np.array_equal(net.synapses.source, composed.synapses.source)
 
     rng = np.random.default_rng(2)

@@ -29,6 +29,7 @@ from cerebellum_lab.config.help import SCHEMA_GROUP, register_helps
 from cerebellum_lab.config.renamed_keys import register_renamed_keys_resolver
 from cerebellum_lab.control.cb_controller import SmithSettings
 from cerebellum_lab.control.cerebellum import CBCoding
+from cerebellum_lab.control.differential_map import ConjunctiveCode, DMCoding
 from cerebellum_lab.control.dm_training import BabblingSettings
 
 #: A renamed key's schema value: its old name's, when a file sets only that (config.renamed_keys); the number
@@ -54,16 +55,20 @@ def _nullable(tp: Any) -> Any:
     return tp | None
 
 
-def _schema_of(runtime: type, name: str, exclude: tuple[str, ...] = (), nullable: tuple[str, ...] = ()) -> type:
+def _schema_of(runtime: type, name: str, exclude: tuple[str, ...] = (), nullable: tuple[str, ...] = (),
+               retype: dict[str, Any] | None = None, first: tuple[tuple[str, Any], ...] = ()) -> type:
     """The schema of a runtime settings dataclass: its fields (less ``exclude``, what the program derives),
     each required ("???") unless its type allows null (then null: "absent", as the spec's rule is) or it is
-    in ``nullable`` (made ``T | None``, null: what the program's parser reads as its default). Mutable and
-    not frozen, as Hydra merges into it; the runtime class stays the one declaration of the fields."""
-    hints = typing.get_type_hints(runtime)
-    unknown = (set(exclude) | set(nullable)) - {f.name for f in dataclasses.fields(runtime)}
+    in ``nullable`` (made ``T | None``, null: what the program's parser reads as its default). ``retype``
+    gives a field the schema's type where the runtime holds a built object (the DM's ``input_code``: the
+    code's schema, where the runtime holds the code); ``first`` are (name, type) fields of the config only,
+    required, put first (the code's ``kind``, which picks the runtime class). Mutable and not frozen, as
+    Hydra merges into it; the runtime class stays the one declaration of the fields."""
+    hints = {**typing.get_type_hints(runtime), **(retype or {})}
+    unknown = (set(exclude) | set(nullable) | set(retype or {})) - {f.name for f in dataclasses.fields(runtime)}
     if unknown:
         raise ValueError(f"{runtime.__name__} has no fields {sorted(unknown)}")
-    specs = []
+    specs = [(field_name, tp, field(default=MISSING)) for field_name, tp in first]
     for f in dataclasses.fields(runtime):
         if f.name in exclude:
             continue
@@ -202,33 +207,14 @@ class CoarseSmithControllerConfig(CoarseControllerConfig):
     delay: int | None = None      # the old name of delay_periods (config.renamed_keys)
 
 
-@dataclass
-class ConjunctiveCodeConfig:
-    kind: str = MISSING
-    theta_grid: list[int] = MISSING
-    directions: int = MISSING
-    theta_width: float = MISSING
-    direction_width: float = MISSING
-    normalise: str = MISSING
-    min_speed: float = MISSING
-
-
-@dataclass
-class DMCodingConfig:
-    x_dot_max: float = MISSING
-    theta_dot_max: float = MISSING
-    input_amplitude: float = MISSING
-    output_amplitude: float = MISSING
-    width: float = MISSING
-    noise_std: float = MISSING
-    reference_speed: float = MISSING
-    # null: the paper's separate ẋ and θ assemblies; a ConjunctiveCodeConfig: the gain-field code
-    # (control/differential_map.ConjunctiveCode; configs/controller/dm.yaml)
-    input_code: ConjunctiveCodeConfig | None = None
-
-
 # The controllers' settings are declared once, as their runtime dataclasses (no defaults: the YAML sets every
 # value); their schemas are made from them (_schema_of), so a field is added, renamed or retyped in one place.
+# The DM's input code: `kind` picks the code (conjunctive: control/differential_map.ConjunctiveCode), the rest
+# are the code's own fields. The DM's coding: the runtime DMCoding less what the robot gives (the joint range,
+# the period's steps); its input_code null is the paper's separate ẋ and θ assemblies.
+ConjunctiveCodeConfig = _schema_of(ConjunctiveCode, "ConjunctiveCodeConfig", first=(("kind", str),))
+DMCodingConfig = _schema_of(DMCoding, "DMCodingConfig", exclude=("theta_lower", "theta_upper", "steps_per_iteration"),
+                            retype={"input_code": ConjunctiveCodeConfig | None})
 BabblingConfig = _schema_of(BabblingSettings, "BabblingConfig", nullable=("revisit",))  # null revisit: least_visited
 
 

@@ -70,6 +70,24 @@ REVISITS = ("least_visited", "largest_error", "largest_error_per_visit")
 BABBLING_VERSION = 2
 
 
+#: The coverage schedule's Halton sequences, one base per joint: the waypoint's point, its jitter, and (base 5)
+#: the leg's speed. Distinct primes, so no two coordinates correlate; a 2-joint arm's are 2, 3 and 7, 11, as
+#: they were before arms of more joints (its cached maps stay valid). At most 6 joints.
+HALTON_POINT_BASES = (2, 3, 13, 17, 19, 23)
+HALTON_JITTER_BASES = (7, 11, 29, 31, 37, 41)
+
+
+def random_direction(n: int, rng: np.random.Generator) -> np.ndarray:
+    """A direction uniform on the unit sphere of n joints: on the circle from one uniform angle for two joints
+    (the draw of the schedule before arms of more joints, so a 2-joint arm babbles as it did), otherwise a
+    normalised Gaussian vector."""
+    if n == 2:
+        angle = rng.uniform(0.0, 2.0 * np.pi)
+        return np.array([np.cos(angle), np.sin(angle)])
+    vector = rng.standard_normal(n)
+    return vector / max(float(np.linalg.norm(vector)), 1e-12)
+
+
 def van_der_corput(k: int, base: int = 2) -> float:
     """The k-th element (k ≥ 1) of the base-``base`` van der Corput sequence in [0, 1)."""
     value, denominator = 0.0, 1.0
@@ -121,6 +139,9 @@ class BabblingSchedule:
                              "error_smoothing in (0, 1]")
         self.lower = np.asarray(self.lower, dtype=np.float64)
         self.upper = np.asarray(self.upper, dtype=np.float64)
+        if self.strategy == "coverage" and self.lower.size > len(HALTON_POINT_BASES):
+            raise ValueError(f"the coverage strategy's Halton points have bases for {len(HALTON_POINT_BASES)} joints "
+                             f"at most, not {self.lower.size}")
         if self.visits is None:
             self.visits = np.zeros((self.grid,) * self.lower.size, dtype=np.int64)
         if self.novelty_directions is not None and self.direction_visits is None:
@@ -188,8 +209,7 @@ class BabblingSchedule:
         toward = (self.waypoint - self.lower) / span - where
         norm = float(np.linalg.norm(toward))
         toward = toward / norm if norm > 0 else toward
-        angle = rng.uniform(0.0, 2.0 * np.pi)
-        direction = (1.0 - self.drift) * np.array([np.cos(angle), np.sin(angle)]) + self.drift * toward
+        direction = (1.0 - self.drift) * random_direction(theta.size, rng) + self.drift * toward
         direction = direction / max(float(np.linalg.norm(direction)), 1e-12)
         return self.theta_dot_max * rng.uniform(0.5, 1.0) * direction
 
@@ -213,10 +233,11 @@ class BabblingSchedule:
             # the least-visited cells of the joint grid; among them the one a Halton point falls closest to
             counts = self.visits
             cells = np.argwhere(counts == counts.min())
-            fraction = np.array([van_der_corput(self.leg, 2), van_der_corput(self.leg, 3)])
+            n = theta.size
+            fraction = np.array([van_der_corput(self.leg, base) for base in HALTON_POINT_BASES[:n]])
             centres = (cells + 0.5) / self.grid
             pick = centres[np.argmin(((centres - fraction) ** 2).sum(axis=1))]
-            jitter = (np.array([van_der_corput(self.leg, 7), van_der_corput(self.leg, 11)]) - 0.5) / self.grid
+            jitter = (np.array([van_der_corput(self.leg, base) for base in HALTON_JITTER_BASES[:n]]) - 0.5) / self.grid
             self.waypoint = self.lower + np.clip(pick + jitter, 0.02, 0.98) * span
             self.leg_speed = self.theta_dot_max * (0.3 + 0.7 * van_der_corput(self.leg, 5))
         direction = self.waypoint - theta

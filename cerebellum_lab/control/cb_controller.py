@@ -301,7 +301,8 @@ def smith_settings(s: Mapping[str, Any]) -> SmithSettings:
 
 
 def build_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext) -> CerebellarForwardModel:
-    spec = network_spec_from_config(cfg["network"], key="controller.cb.network")
+    spec = network_spec_from_config(cfg["network"], key="controller.cb.network",
+                                    dimensions={"joints": ctx.robot.n_joints})
     network = compile_network(spec, ctx.seed)
     coding = cb_coding(cfg["coding"], ctx.robot.lower, ctx.robot.upper, ctx.dt)
     lesion = NO_LESION if ctx.lesion is None else Lesion(str(ctx.lesion["kind"]), float(ctx.lesion["fraction"]))

@@ -34,7 +34,8 @@ from cerebellum_lab.robot.plant import VelocityJointPlant
 
 
 class IdealInverse:
-    """θ̇ = J(θ)⁻¹ ẋ from Pinocchio (J is 2x2 and well conditioned inside the paper's joint range)."""
+    """θ̇ = J(θ)⁺ ẋ, the minimum-norm joint velocity (J is the UR3's well-conditioned 2×2 inside the paper's
+    joint range, where J⁺ = J⁻¹; a redundant arm's 2×n)."""
 
     def __init__(self, robot: Any):
         self.robot = robot
@@ -47,8 +48,8 @@ class IdealInverse:
 class SmoothErrorField:
     """A seeded, smooth scalar field over the joint range: a sum of low-frequency sinusoids.
 
-    f(θ) = Σ_m c_m sin(2π n_m · s(θ) + ψ_m) / Σ_m |c_m|,  s = (θ − lower)/(upper − lower) ∈ [0, 1]²,
-    with integer wave numbers n_m ∈ {−max_wavenumber..max_wavenumber}² (not both 0), so |f| ≤ 1 and f
+    f(θ) = Σ_m c_m sin(2π n_m · s(θ) + ψ_m) / Σ_m |c_m|,  s = (θ − lower)/(upper − lower) ∈ [0, 1]ⁿ,
+    with integer wave numbers n_m ∈ {−max_wavenumber..max_wavenumber}ⁿ (not all 0), so |f| ≤ 1 and f
     varies on the scale of the whole range, as the error of a coarse learned map does.
     """
 
@@ -58,10 +59,10 @@ class SmoothErrorField:
         self.span = np.asarray(upper, float) - self.lower
         n = []
         while len(n) < n_modes:
-            k = rng.integers(-max_wavenumber, max_wavenumber + 1, size=2)
+            k = rng.integers(-max_wavenumber, max_wavenumber + 1, size=self.lower.size)
             if np.any(k != 0):
                 n.append(k)
-        self.n = np.array(n, dtype=float).reshape(n_modes, 2)
+        self.n = np.array(n, dtype=float).reshape(n_modes, self.lower.size)
         self.phase = rng.uniform(0.0, 2.0 * np.pi, size=n_modes)
         c = rng.normal(size=n_modes)
         self.c = c / np.sum(np.abs(c))

@@ -124,7 +124,10 @@ class DMCoding:
     """How values become currents and spikes become values (all SI units).
 
     No field has a default: the YAML (``configs/controller/dm.yaml`` or ``dm_paper.yaml``, ``coding:``) is
-    the one source of every number, built by ``control.dm_controller.dm_coding``.
+    the one source of every number, built by ``control.dm_controller.dm_coding``. Hydra's schema of
+    ``coding`` is made from this class (``config/schema.DMCodingConfig``, less the joint range and the
+    period's steps, which the robot gives), and that of ``input_code`` from :class:`ConjunctiveCode` (plus
+    its ``kind``), so a field is declared here once.
     """
 
     x_dot_max: float  # m/s: the ẋ assemblies code [−x_dot_max, x_dot_max]

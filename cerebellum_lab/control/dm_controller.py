@@ -35,8 +35,9 @@ from cerebellum_lab.control.dm_training import (
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.mappings import plain
 from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
-from cerebellum_lab.network.spec import network_spec_from_config
+from cerebellum_lab.network.spec import laid_out_config, network_spec_from_config
 from cerebellum_lab.network.thread_policy import ThreadPolicy
+from cerebellum_lab.robot.models import robot_model
 
 log = logging.getLogger(__name__)
 
@@ -100,11 +101,16 @@ def input_code(c: Mapping[str, Any]) -> ConjunctiveCode | None:
                            normalise=str(node["normalise"]), min_speed=float(speed))
 
 
-def check_input_layout(cfg: Mapping[str, Any], key: str = "controller") -> None:
-    """A conjunctive code needs an input population of exactly its size (a ConfigError naming the key)."""
+def check_input_layout(cfg: Mapping[str, Any], key: str, n_joints: int) -> None:
+    """A conjunctive code needs one grid axis per joint and an input population of exactly its size (a
+    ConfigError naming the key)."""
     code = input_code(dict(cfg["coding"]))
     if code is None:
         return
+    if len(code.theta_grid) != n_joints:
+        raise ConfigError(f"{key}.coding.input_code.theta_grid", list(code.theta_grid),
+                          f"needs one entry (cells) per joint: the robot has {n_joints} (and the input population "
+                          f"{key}.network.populations.input then needs their product × directions neurons)")
     population = dict(dict(cfg["network"].get("populations") or {}).get("input") or {})
     size = population.get("assembly_size")
     assemblies = population.get("assemblies") or []
@@ -225,7 +231,10 @@ def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
     camera = {k: v for k, v in dict(r.get("camera", {})).items() if k not in ("delay_periods", "delay")}
     keep = ("control_period", "locked_posture_deg", "shoulder_range_deg", "elbow_range_deg", "speed_limit",
             "lag_time_constant")
-    return {**{k: r.get(k) for k in keep}, "camera": camera}
+    # another model and its geometry (a link chain's): the UR3's part, and so its cached maps, stay as before
+    geometry = {} if robot_model(r) == "ur3_planar" else {k: r[k] for k in ("model", "link_lengths", "joint_names",
+                                                                            "joint_range_deg", "base") if k in r}
+    return {**{k: r.get(k) for k in keep}, **geometry, "camera": camera}
 
 
 def _connectors_as_given(network: Mapping[str, Any]) -> dict[str, Any]:
@@ -271,8 +280,10 @@ def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNe
                                                                        dict[str, Any]]:
     """The DM's network, coding and babbling settings, and the metadata its checkpoints carry."""
     cfg = plain(cfg)
-    spec = network_spec_from_config(cfg["network"], key="controller.network")
-    check_input_layout(cfg)
+    spec = network_spec_from_config(cfg["network"], key="controller.network",
+                                    dimensions={"joints": ctx.robot.n_joints})
+    cfg["network"] = laid_out_config(cfg["network"], spec)  # the fingerprint and the meta: names, no counts
+    check_input_layout(cfg, "controller", ctx.robot.n_joints)
     network = compile_network(spec, ctx.seed)
     coding = dm_coding(cfg, ctx.robot.lower, ctx.robot.upper, ctx.dt)
     settings = babbling_settings(cfg)
@@ -282,6 +293,7 @@ def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNe
                       "robot": _robot_part(ctx.robot_config), "seed": ctx.seed})
     meta = {
         "fingerprint": fp, "n_neurons": network.n_neurons, "n_synapses": network.n_synapses,
+        "n_joints": ctx.robot.n_joints,
         "projections": {k: s.size for k, s in network.projections.items()}, "seed": ctx.seed,
         "controller": {"network": cfg["network"], "coding": _fingerprinted(cfg, "coding"),
                        "babbling": _fingerprinted(cfg, "babbling")}, "robot": _robot_part(ctx.robot_config),

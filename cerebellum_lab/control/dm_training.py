@@ -256,9 +256,11 @@ def load_checkpoint(
     if arrays["weights"].shape != (int(meta.get("n_synapses", -1)),):
         raise CheckpointError(f"{path}: {arrays['weights'].shape[0]} weights, but the network it names has "
                               f"{meta.get('n_synapses')} synapses (a damaged checkpoint)")
+    joints = int(meta.get("n_joints", 2))  # a map cached before n-joint arms: the UR3's 2
     for key in ("plant_theta", "plant_theta_dot"):
-        if arrays[key].shape != (2,):
-            raise CheckpointError(f"{path}: {key} has shape {arrays[key].shape}; a planar arm has 2 joints")
+        if arrays[key].shape != (joints,):
+            raise CheckpointError(f"{path}: {key} has shape {arrays[key].shape}; the arm it is for has {joints} "
+                                  "joints")
     if require_same_fingerprint and saved.get("fingerprint") != meta.get("fingerprint"):
         raise CheckpointError(
             f"cannot resume from {path}: it was made with another DM/babbling configuration or seed "

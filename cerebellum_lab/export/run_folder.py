@@ -36,7 +36,7 @@ import numpy as np
 import yaml
 
 from cerebellum_lab.errors import BadInputError, ConfigError, FileFormatError
-from cerebellum_lab.network.spec import PopulationSpec, network_spec_from_config
+from cerebellum_lab.network.spec import PopulationSpec, laid_out_config, network_spec_from_config
 from cerebellum_lab.recording import is_complete, read_run
 from cerebellum_lab.storage import run_dir as rd
 from cerebellum_lab.storage.file_checks import read_json, yaml_error_line
@@ -187,7 +187,10 @@ def _started(path: Path, summary: dict[str, Any]) -> datetime:
 
 def networks_of(config: Mapping[str, Any], path: Path) -> list[NetworkConfig]:
     """The spiking networks of the run's controller: its own ``network`` (controller=dm) and those of its
-    sub-controllers (controller=dm_cb: ``dm`` and ``cb``); none for the classical controllers."""
+    sub-controllers (controller=dm_cb: ``dm`` and ``cb``); none for the classical controllers. Each is laid out
+    for the run's robot (``network.dimensions``), and its section holds the network as laid out."""
+    from cerebellum_lab.robot.models import build_robot
+
     controller = config["controller"]
     sections: list[tuple[str, Mapping[str, Any]]] = [("controller", controller)]
     sections += [(f"controller.{k}", v) for k, v in controller.items() if isinstance(v, dict)]
@@ -197,10 +200,12 @@ def networks_of(config: Mapping[str, Any], path: Path) -> list[NetworkConfig]:
         if not isinstance(network, dict) or not isinstance(network.get("populations"), dict):
             continue
         try:
-            spec = network_spec_from_config(network, key=f"{key}.network")
-        except ConfigError as error:
+            joints = build_robot(config["robot"]).n_joints
+            spec = network_spec_from_config(network, key=f"{key}.network", dimensions={"joints": joints})
+        except (ConfigError, KeyError, TypeError, ValueError) as error:
             raise FileFormatError(path / rd.CONFIG, str(error)) from None
         name = str(network.get("name") or key)
+        section = {**section, "network": laid_out_config(network, spec)}
         found.append(NetworkConfig(name, key, section, dict(spec.populations)))
     return found
 

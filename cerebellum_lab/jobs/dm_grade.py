@@ -146,15 +146,16 @@ def main(argv: list[str] | None = None) -> None:
         except (KeyError, TypeError, ValueError) as error:
             raise CheckpointError(f"{args.checkpoint}: its meta's robot or controller.coding is unusable "
                                   f"({type(error).__name__}: {error})") from None
-        if robot.n_joints != 2:
-            raise CheckpointError(f"{args.checkpoint}: its meta's robot has {robot.n_joints} joints; the DM is laid "
-                                  "out for 2")
         network = compile_network(spec, seed)
         if network.n_synapses != weights.size:
             raise CheckpointError(f"{args.checkpoint}: {weights.size} weights for a network of {network.n_synapses} "
                                   "synapses (a damaged checkpoint)")
     if not args.margin_deg < 0.5 * float(np.degrees(np.min(robot.upper - robot.lower))):
         parser.error(f"argument --margin-deg: {args.margin_deg} leaves no joint range to grade")
+    if args.grid**robot.n_joints * args.directions > MAX_PROBES:  # the grid has one axis per joint
+        parser.error(f"arguments --grid/--directions: {args.grid}^{robot.n_joints} × {args.directions} probes for "
+                     f"the checkpoint's {robot.n_joints}-joint arm; at most {MAX_PROBES} (about 1 ms each): make "
+                     "them smaller")
     result = grade_weights(network, coding, weights, robot, seed, args.grid, args.directions, args.speed,
                            args.margin_deg)
     summary = result.summary()

@@ -25,6 +25,7 @@ maps grade with the same code as the spiking DM (``tests/control/test_dm_grade.p
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,7 +38,7 @@ from cerebellum_lab.control.differential_map import DifferentialMap
 
 @dataclass(frozen=True)
 class GradeResult:
-    theta: np.ndarray  # [G, 2] grid of joint configurations
+    theta: np.ndarray  # [G, n] grid of joint configurations
     position: np.ndarray  # [G, 2] marker position at each (m)
     direction_error_deg: np.ndarray  # [G, D]
     magnitude_ratio: np.ndarray  # [G, D]
@@ -74,9 +75,10 @@ class GradeResult:
 
 
 def joint_grid(lower: np.ndarray, upper: np.ndarray, n: int, margin: float) -> np.ndarray:
-    """An n × n grid over the joint box, ``margin`` rad inside its limits (0: the limits included)."""
+    """An n × … × n grid over the joint box (one axis per joint, the last varying fastest), ``margin`` rad
+    inside its limits (0: the limits included)."""
     axes = [np.linspace(lo + margin, hi - margin, n) for lo, hi in zip(lower, upper, strict=True)]
-    return np.array([(a, b) for a in axes[0] for b in axes[1]])
+    return np.array(list(itertools.product(*axes)))
 
 
 #: The grade's defaults, shared by ``cerebellum-lab-grade-dm``, ``--curve`` and ``job: dm_babbling``

@@ -35,9 +35,6 @@ from cerebellum_lab.network.spec import network_spec_from_config
 from cerebellum_lab.robot.models import build_robot
 
 JOBS = ("servo", "dm_babbling", "paper")
-#: Controllers whose networks (DM, CB) or error fields are laid out for two joints; the loop, the tasks,
-#: the camera and the classical jacobian and smith controllers work for any number.
-TWO_JOINT_CONTROLLERS = ("dm", "dm_cb", "coarse", "coarse_smith")
 #: Mappings whose keys a job checks itself, so ``+<mapping>.<key>=`` may add one (paper.held_out takes
 #: any task key; validate_paper_config refuses the others).
 OPEN_MAPPINGS = ("paper.held_out",)
@@ -68,8 +65,9 @@ def add_networks(plain: Mapping[str, Any], steps: float, fp: Footprint,
     is too long (the network's size is named when its memory is).
     """
     per_step = 0.0
+    dimensions = {"joints": build_robot(plain["robot"]).n_joints} if "robot" in plain else {}
     for path, node in networks_in({k: v for k, v in plain.items() if k not in ("hydra", "paper")}):
-        spec = network_spec_from_config(node, path)
+        spec = network_spec_from_config(node, path, dimensions)  # laid out for the run's robot, as the controller
         size = footprint(spec)
         biggest = max(spec.populations, key=lambda name: spec.populations[name].size)
         key = f"{path}.populations.{biggest}.assembly_size"
@@ -141,10 +139,6 @@ def check_geometry(plain: Mapping[str, Any]) -> None:
     """The task's targets and paths inside the workspace, and the workspace inside the image."""
     r = plain["robot"]
     robot = build_robot(r)
-    name = plain["controller"]["name"]
-    if name in TWO_JOINT_CONTROLLERS and robot.n_joints != 2:
-        raise ConfigError("controller", name, f"is built for 2 joints (its networks and error fields are); robot "
-                          f"{r['name']} has {robot.n_joints}: choose one of jacobian, smith")
     check_camera_view(robot, build_camera(r, robot, int(plain["seed"])))
     check_controller_settings(plain, robot)
     check_plan(plain["task"], r, robot, int(plain["seed"]))
@@ -183,6 +177,7 @@ def check_sections(plain: Mapping[str, Any]) -> None:
 
 def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
     """The learning controllers' settings, checked by their own builders (no network is built)."""
+    from cerebellum_lab.control.babbling import HALTON_POINT_BASES
     from cerebellum_lab.control.cb_controller import cb_coding, smith_settings
     from cerebellum_lab.control.dm_controller import babbling_settings, check_input_layout, dm_coding
 
@@ -193,8 +188,12 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
         if dm is None:
             continue
         dm_coding(dm, robot.lower, robot.upper, dt)
-        check_input_layout(dm, dm_key)
+        check_input_layout(dm, dm_key, robot.n_joints)
         b = babbling_settings(dm)
+        if b.strategy == "coverage" and robot.n_joints > len(HALTON_POINT_BASES):
+            raise ConfigError(f"{dm_key}.babbling.strategy", b.strategy, f"its waypoints are laid out for at "
+                              f"most {len(HALTON_POINT_BASES)} joints; the robot has {robot.n_joints}: choose random "
+                              "or even")
         if not 1 <= b.grid <= 100:
             raise ConfigError(f"{dm_key}.babbling.grid", b.grid, "must be an integer in 1 … 100 (cells per joint)")
         if b.checkpoint_every < 0:
@@ -249,9 +248,6 @@ def check_job(plain: Mapping[str, Any]) -> None:
 
         iterations = check_babbling_job(plain)
         validate_robot(plain["robot"])
-        if build_robot(plain["robot"]).n_joints != 2:
-            raise ConfigError("robot", plain["robot"]["name"], "job=dm_babbling trains the DM, which is laid out "
-                              "for 2 joints: use robot=ur3")
         steps = iterations * max(1.0, round(float(plain["robot"]["control_period"]) * 1000.0))
         fp.add_time("controller.babbling.iterations", iterations, iterations * SECONDS_PER_PERIOD, "babbling")
         add_networks(plain, steps, fp, ("controller.babbling.iterations", iterations))

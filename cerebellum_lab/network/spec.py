@@ -25,6 +25,7 @@ one-line message names the config key and what is allowed.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -61,8 +62,11 @@ class PopulationSpec:
     ``neuron`` is ``{model: <registered name>, <its parameters>}`` in the YAML (no ``model``: Izhikevich's
     a, b, c, d) and the registered :class:`~cerebellum_lab.network.neuron_models.NeuronModel` once parsed.
     ``assemblies`` names the groups that code one variable each (e.g. one per joint); a population
-    without named assemblies is one anonymous assembly. ``u0`` null means the model's start (``b · v0``,
-    the usual Izhikevich start; a LIF neuron starts out of its refractory period and takes no ``u0``).
+    without named assemblies is one anonymous assembly. A name holding a dimension of the network in braces
+    stands for one assembly per unit of it: ``theta_{joints}`` is ``theta_1 … theta_n`` for
+    ``dimensions: {joints: n}`` (:attr:`NetworkSpec.dimensions`); the parsed spec holds the expanded names.
+    ``u0`` null means the model's start (``b · v0``, the usual Izhikevich start; a LIF neuron starts out of its
+    refractory period and takes no ``u0``).
     ``bias`` is a constant external current in every step that is given no other
     current (the paper's constant inhibition of the Purkinje cells).
     """
@@ -159,12 +163,19 @@ class ProjectionSpec:
 
 @dataclass(kw_only=True)
 class NetworkSpec:
-    """A whole network; population, projection and plasticity names are the YAML keys."""
+    """A whole network; population, projection and plasticity names are the YAML keys.
+
+    ``dimensions`` counts what the network is laid out for (``joints``: the arm's joints). An assembly name
+    holding ``{joints}`` expands to one assembly per joint, so one YAML serves a 2-joint and a 3-joint arm.
+    A count of null is given by whoever builds the network: a controller gives its robot's joint count
+    (``network_spec_from_config(..., dimensions=)``), and refuses a count written in the YAML that differs.
+    """
 
     name: str
     populations: dict[str, PopulationSpec]
     projections: dict[str, ProjectionSpec] = field(default_factory=dict)
     plasticity: dict[str, PlasticitySpec] = field(default_factory=dict)
+    dimensions: dict[str, int | None] = field(default_factory=dict)
 
     def ends(self, projection: ProjectionSpec) -> Ends:
         """The populations ``projection`` joins, as its connector sees them (both must exist)."""
@@ -176,19 +187,82 @@ class NetworkSpec:
         return list(dict.fromkeys(p.plasticity for p in self.projections.values() if p.plasticity is not None))
 
 
-def network_spec_from_config(config: Any, key: str = "network") -> NetworkSpec:
+def network_spec_from_config(config: Any, key: str = "network",
+                             dimensions: Mapping[str, int] | None = None) -> NetworkSpec:
     """Type-check ``config`` (a mapping: a plain dict or a composed DictConfig) against :class:`NetworkSpec`,
     then validate it.
 
     ``key`` is the config path of the node, used in error messages (``network.projections.X.delay``).
+    ``dimensions`` are the counts the builder lays the network out for (a controller: ``{"joints": n}`` of its
+    robot); each fills a null of ``config``'s ``dimensions`` and must equal a count written there. The
+    returned spec's assembly names are expanded (``theta_{joints}`` → ``theta_1 … theta_n``).
     Raises :class:`SpecError` with a one-line message.
     """
     if not isinstance(config, Mapping):
         raise SpecError(key, f"expected a mapping describing a network, got {type(config).__name__}")
     config = {k: v for k, v in config.items() if k != "defaults"}  # Hydra's defaults list, if composed by hand
     spec = from_mapping(NetworkSpec, config, key, _unknown_key_error)
+    _set_dimensions(spec, dimensions or {}, key)
+    for name, population in spec.populations.items():
+        population.assemblies = _expanded(population.assemblies, spec.dimensions,
+                                          f"{key}.populations.{name}.assemblies", key)
     validate_network_spec(spec, key)
     return spec
+
+
+def laid_out_config(config: Mapping[str, Any], spec: NetworkSpec) -> dict[str, Any]:
+    """``config`` (a plain network mapping) as ``spec`` laid it out: each population's assembly names
+    expanded, no ``dimensions``. It builds the same network with no builder's counts (a checkpoint's
+    meta, grading, export), and for a network without assembly families it is ``config`` itself, so a
+    fingerprint made of it is the one made before families existed."""
+    out = {k: v for k, v in config.items() if k != "dimensions"}
+    populations = dict(out.get("populations") or {})
+    for name, population in populations.items():
+        if isinstance(population, Mapping) and population.get("assemblies") and name in spec.populations:
+            populations[name] = {**population, "assemblies": list(spec.populations[name].assemblies)}
+    out["populations"] = populations
+    return out
+
+
+#: The most units a dimension may count (a network of 1000 joints is a typo, not an arm).
+MAX_DIMENSION = 1000
+#: A dimension named in an assembly name: ``{joints}``.
+_DIMENSION_FIELD = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
+
+
+def _set_dimensions(spec: NetworkSpec, given: Mapping[str, int], key: str) -> None:
+    """Fill the spec's null dimensions from the builder's, refuse a written count that differs, check ranges."""
+    for name, count in given.items():
+        written = spec.dimensions.get(name)
+        if written is not None and written != count:
+            raise SpecError(f"{key}.dimensions.{name}", f"{written} is not allowed here; this network is built for "
+                                                        f"{count} {name} (leave it null to take that count)")
+        spec.dimensions[name] = int(count)
+    for name, count in spec.dimensions.items():
+        if count is not None and not 1 <= count <= MAX_DIMENSION:
+            raise SpecError(f"{key}.dimensions.{name}", f"{count} is not allowed; a count must be 1 … {MAX_DIMENSION}")
+
+
+def _expanded(names: list[str], dimensions: Mapping[str, int | None], where: str, key: str) -> list[str]:
+    """``names`` with each ``prefix_{dimension}`` replaced by one name per unit of that dimension."""
+    out: list[str] = []
+    for name in names:
+        fields = set(_DIMENSION_FIELD.findall(name))
+        if not fields:
+            out.append(name)
+            continue
+        if len(fields) > 1:
+            raise SpecError(where, f"{name!r} names {len(fields)} dimensions; an assembly name may hold one")
+        (dimension,) = fields
+        if dimension not in dimensions:
+            raise SpecError(where, f"{name!r} names the dimension {dimension!r}, which {key}.dimensions does not "
+                                   f"declare (it declares {sorted(dimensions)})")
+        count = dimensions[dimension]
+        if count is None:
+            raise SpecError(f"{key}.dimensions.{dimension}", f"null: {name!r} needs a count of {dimension} (a "
+                                                             f"controller gives its robot's; on its own, write one)")
+        out.extend(name.replace(f"{{{dimension}}}", str(k)) for k in range(1, count + 1))
+    return out
 
 
 def _unknown_key_error(key: str, problem: str) -> SpecError:

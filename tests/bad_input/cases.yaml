@@ -277,7 +277,10 @@
 - {id: locked_posture_nan, prog: cerebellum-lab, args: [robot.locked_posture_deg.wrist_1_joint=nan], key: robot.locked_posture_deg.wrist_1_joint}
 - {id: smith_delay_huge, prog: cerebellum-lab, args: [controller=smith, controller.delay=1000000000], key: controller.delay}
 - {id: coarse_modes_huge, prog: cerebellum-lab, args: [controller=coarse, controller.n_modes=1000000000], key: controller.n_modes}
-- {id: three_joints_with_the_dm, prog: cerebellum-lab, args: [robot=planar3, controller=dm, "task.center=[0.27,0.0]", task.radius=0.04], key: controller}
+- {id: three_joints_conjunctive_grid_of_two, prog: cerebellum-lab, args: [robot=planar3, controller=dm, "task.center=[0.27,0.0]", task.radius=0.04], key: controller.coding.input_code.theta_grid}
+- {id: three_joints_network_written_for_two, prog: cerebellum-lab, args: [robot=planar3, controller=dm_paper, controller.network.dimensions.joints=2, "task.center=[0.27,0.0]", task.radius=0.04], key: controller.network.dimensions.joints}
+- {id: cerebellum_dimension_zero, prog: cerebellum-lab-network, args: [network.dimensions.joints=0], key: network.dimensions.joints}
+- {id: assembly_family_unknown_dimension, prog: cerebellum-lab-network, args: ["network.populations.MF.assemblies=['JS_theta_{links}']"], key: network.populations.MF.assemblies}
 - {id: link_lengths_negative, prog: cerebellum-lab, args: [robot=planar3, "robot.link_lengths=[0.2,-0.1,0.1]", "task.center=[0.27,0.0]"], key: robot.link_lengths}
 - {id: joint_ranges_too_few, prog: cerebellum-lab, args: [robot=planar3, "robot.joint_range_deg=[[10,80]]", "task.center=[0.27,0.0]"], key: robot.joint_range_deg}
 - {id: run_dir_empty, prog: cerebellum-lab, args: ["hydra.run.dir="], key: hydra.run.dir}
@@ -345,7 +348,7 @@
 - {id: dm_coverage_grid_huge, prog: cerebellum-lab, args: [controller=dm, controller.babbling.strategy=coverage, controller.babbling.grid=100000], key: controller.babbling.grid}
 - {id: babbling_job_grid_huge, prog: cerebellum-lab, args: [experiment=dm_babbling, babbling_job.grid=100000], key: babbling_job.grid}
 - {id: babbling_job_directions_huge, prog: cerebellum-lab, args: [experiment=dm_babbling, babbling_job.directions=10000000], key: babbling_job.directions}
-- {id: babbling_three_joints, prog: cerebellum-lab, args: [experiment=dm_babbling, robot=planar3], key: robot}
+- {id: babbling_cerebellum_written_for_two, prog: cerebellum-lab, args: [robot=planar3, controller=dm_cb, controller.cb.network.dimensions.joints=2, "task.center=[0.27,0.0]", task.radius=0.04], key: controller.cb.network.dimensions.joints}
 - {id: many_links_camera_check, prog: cerebellum-lab, args: [robot=planar3, "robot.link_lengths=[0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015]", "robot.joint_names=[a,b,c,d,e,f,g,h,i,j,k,l]", "robot.joint_range_deg=[[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0]]", "task.center=[5,5]"], key: task.center}
 - {id: sweep_subdir_same, prog: cerebellum-lab, args: ["-m", "seed=0,1", hydra.sweep.subdir=same], key: hydra.sweep.subdir}
 - {id: sweep_subdir_escape, prog: cerebellum-lab, args: ["-m", "seed=0,1", "hydra.sweep.subdir=../escaped_${hydra.job.num}"], key: hydra.sweep.subdir}

@@ -19,10 +19,15 @@ POSTURE = {"shoulder_pan_joint": 0.0, "wrist_1_joint": -np.pi / 2, "wrist_2_join
 
 
 def dm_cb_config(*overrides: str) -> dict[str, Any]:
-    """``controller=dm_cb`` composed with ``overrides`` (keys below ``controller.``), as a plain dict."""
+    """``controller=dm_cb`` composed with ``overrides`` (keys below ``controller.``), as a plain dict, its
+    networks laid out for the UR3's 2 joints (``network.dimensions``), as the controller lays them out for it."""
     with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
         cfg = compose(config_name="config", overrides=["controller=dm_cb", *(f"controller.{o}" for o in overrides)])
-    return OmegaConf.to_container(cfg.controller, resolve=True)  # type: ignore[return-value]
+    plain: dict[str, Any] = OmegaConf.to_container(cfg.controller, resolve=True)  # type: ignore[assignment]
+    for network in (plain["cb"]["network"], plain["dm"]["network"]):
+        if network["dimensions"]["joints"] is None:
+            network["dimensions"]["joints"] = len(LOWER)
+    return plain
 
 
 def forward_model(*overrides: str, seed: int = 0) -> CerebellarForwardModel:

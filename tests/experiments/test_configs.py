@@ -70,16 +70,22 @@ def test_the_delay_study_is_a_valid_paper_experiment_for_each_task(make_cfg, tas
     assert paper["baselines"] == ["jacobian", "smith"]
 
 
-@pytest.mark.parametrize(("schema", "runtime", "derived", "node", "number"), [
-    ("SmithConfig", "cerebellum_lab.control.cb_controller:SmithSettings", (), "controller.smith", "gain"),
-    ("BabblingConfig", "cerebellum_lab.control.dm_training:BabblingSettings", (), "controller.dm.babbling",
+DERIVED_FROM_THE_ROBOT = ("theta_lower", "theta_upper", "steps_per_iteration")
+
+
+@pytest.mark.parametrize(("schema", "runtime", "derived", "controller", "node", "number"), [
+    ("SmithConfig", "cerebellum_lab.control.cb_controller:SmithSettings", (), "dm_cb", "controller.smith", "gain"),
+    ("BabblingConfig", "cerebellum_lab.control.dm_training:BabblingSettings", (), "dm_cb", "controller.dm.babbling",
      "iterations"),
-    ("CBCodingConfig", "cerebellum_lab.control.cerebellum:CBCoding", ("theta_lower", "theta_upper",
-                                                                      "steps_per_iteration"),
+    ("CBCodingConfig", "cerebellum_lab.control.cerebellum:CBCoding", DERIVED_FROM_THE_ROBOT, "dm_cb",
      "controller.cb.coding", "mf_amplitude"),
+    ("DMCodingConfig", "cerebellum_lab.control.differential_map:DMCoding", DERIVED_FROM_THE_ROBOT, "dm_cb",
+     "controller.dm.coding", "input_amplitude"),
+    ("ConjunctiveCodeConfig", "cerebellum_lab.control.differential_map:ConjunctiveCode", (), "dm",
+     "controller.coding.input_code", "directions"),
 ])
-def test_a_controller_settings_schema_is_made_from_its_runtime_dataclass(make_cfg, schema, runtime, derived, node,
-                                                                         number):
+def test_a_controller_settings_schema_is_made_from_its_runtime_dataclass(make_cfg, schema, runtime, derived,
+                                                                         controller, node, number):
     """One declaration of each field: the schema holds the runtime class's fields less what the controller
     derives, so a field added there is typed at composition at once; a misspelled or mistyped key is refused."""
     import dataclasses
@@ -89,8 +95,9 @@ def test_a_controller_settings_schema_is_made_from_its_runtime_dataclass(make_cf
 
     module, name = runtime.split(":")
     runtime_fields = [f.name for f in dataclasses.fields(getattr(importlib.import_module(module), name))]
-    assert [f.name for f in dataclasses.fields(getattr(schemas, schema))] == [f for f in runtime_fields
-                                                                           if f not in derived]
+    own = [f.name for f in dataclasses.fields(getattr(schemas, schema))]
+    assert [f for f in own if f != "kind"] == [f for f in runtime_fields if f not in derived]  # kind: the code's pick
+    make_cfg(f"controller={controller}", f"{node}.{number}=3")  # the node is where the test says it is
     for bad in (f"{node}.not_a_field=1", f"{node}.{number}=not_a_number"):
         with pytest.raises((ConfigCompositionException, ConfigKeyError)):
-            make_cfg("controller=dm_cb", bad)
+            make_cfg(f"controller={controller}", bad)

@@ -29,6 +29,7 @@ from tests.experiments.conftest import make
 load_plugins()
 
 STEP_S = 1e-3
+UR3_JOINTS = {"joints": 2}  # the run's robot (the paper's planar UR3): the controllers lay their networks out for it
 DCN_TOPIC = "/cerebellum/dcn_spikes"
 #: One reach of at most 4 s with a briefly babbled DM: the export, not the control, is under test.
 SMALL_RUN = ["controller=dm_cb", "task=radial", "task.n_targets=1", "task.repetitions=1", "task.timeout_s=4",
@@ -118,7 +119,8 @@ def test_the_dm_weights_are_the_runs_checkpoint_on_the_compiled_connectivity(sma
     weights = np.concatenate([tables[t]["weight"].to_numpy() for t in projections["table"]])
     assert weights.dtype == np.float32 and np.array_equal(weights, _weights(small_run / "dm_checkpoint.npz"))
     config = yaml.safe_load((small_run / "config.yaml").read_text())
-    network = compile_network(network_spec_from_config(config["controller"]["dm"]["network"]), config["seed"])
+    spec = network_spec_from_config(config["controller"]["dm"]["network"], dimensions=UR3_JOINTS)
+    network = compile_network(spec, config["seed"])
     for _, projection in projections.iterrows():
         table, part = tables[projection["table"]], network.projections[projection["projection"]].as_slice()
         pre, post = network.populations[projection["pre"]], network.populations[projection["post"]]
@@ -135,7 +137,8 @@ def test_the_cerebellums_weights_are_those_the_run_ended_with(small_run, exporte
     projections = tables["projections"][tables["projections"]["network"] == "cerebellum"]
     assert set(projections["source"]) == {str(small_run / "cerebellum_weights.npz")}
     config = yaml.safe_load((small_run / "config.yaml").read_text())
-    network = compile_network(network_spec_from_config(config["controller"]["cb"]["network"]), config["seed"])
+    spec = network_spec_from_config(config["controller"]["cb"]["network"], dimensions=UR3_JOINTS)
+    network = compile_network(spec, config["seed"])
     assert list(projections["projection"]) == list(network.projections)
     weights = np.concatenate([tables[t]["weight"].to_numpy() for t in projections["table"]])
     assert np.array_equal(weights, _weights(small_run / "cerebellum_weights.npz"))

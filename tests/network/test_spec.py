@@ -148,6 +148,7 @@ ABSENT_DEFAULTS = {
     ("ProjectionSpec", "plasticity"): None,  # a static projection
     ("NetworkSpec", "projections"): {},
     ("NetworkSpec", "plasticity"): {},  # no plastic projection
+    ("NetworkSpec", "dimensions"): {},  # no assembly families (names holding {joints})
     **{("PlasticitySpec", p): None for p in ("S_a", "S_b", "tau_a", "tau_b", "S", "tau_1", "tau_2")},  # other rule's
     ("Connector", "allow_self"): None,  # only where pre is post, and there it must be given
     ("AssemblyToAssembly", "assembly_map"): None,  # pairs assemblies by name, else by position
@@ -227,3 +228,62 @@ def test_a_config_saved_before_the_connector_registry_builds_the_same_network() 
         shipped = compile_network(load_network_spec(name), 3)
         for field in ("source", "target", "delay", "weight", "plastic", "rule"):
             assert np.array_equal(getattr(saved.synapses, field), getattr(shipped.synapses, field)), (name, field)
+
+
+# --- assembly families: names holding a dimension ({joints}) ---------------------------------------------
+
+
+def _dm_config(**dimensions) -> dict:
+    return {"name": "dm", "dimensions": dimensions,
+            "populations": {"input": {"neuron": {"a": 0.02, "b": 0.2, "c": -65.0, "d": 8.0}, "assembly_size": 3,
+                                      "assemblies": ["x_dot_1", "x_dot_2", "theta_{joints}"], "v0": -65.0,
+                                      "bias": 0.0}}}
+
+
+def test_an_assembly_family_expands_to_one_assembly_per_joint() -> None:
+    from cerebellum_lab.network.spec import network_spec_from_config
+
+    for joints in (1, 2, 3, 6):
+        spec = network_spec_from_config(_dm_config(joints=None), dimensions={"joints": joints})
+        names = spec.populations["input"].assemblies
+        assert names == ["x_dot_1", "x_dot_2", *(f"theta_{k}" for k in range(1, joints + 1))]
+        assert spec.populations["input"].size == 3 * (2 + joints) and spec.dimensions == {"joints": joints}
+    written = network_spec_from_config(_dm_config(joints=2))  # on its own: the count written
+    assert written.populations["input"].assemblies == ["x_dot_1", "x_dot_2", "theta_1", "theta_2"]
+
+
+def test_the_shipped_networks_on_their_own_are_the_papers_two_joint_layout() -> None:
+    """No shipped name changed: the DM's and the cerebellum's assemblies read as they did when they were listed."""
+    from cerebellum_lab.network.spec import laid_out_config
+
+    dm, cb = load_network_spec("differential_map"), load_network_spec("cerebellum")
+    assert dm.populations["input"].assemblies == ["x_dot_1", "x_dot_2", "theta_1", "theta_2"]
+    assert dm.populations["output"].assemblies == ["theta_dot_1", "theta_dot_2"]
+    assert cb.populations["MF"].assemblies == ["JS_theta_1", "JS_theta_2", "JS_theta_dot_1", "JS_theta_dot_2",
+                                               "TS_x_dot_ref_1", "TS_x_dot_ref_2"]
+    laid_out = laid_out_config(_dm_config(joints=None), dm)
+    assert "dimensions" not in laid_out and laid_out["populations"]["input"]["assemblies"][2:] == ["theta_1",
+                                                                                                   "theta_2"]
+
+
+@pytest.mark.parametrize(("config", "given", "key", "allowed"), [
+    (_dm_config(joints=None), None, "network.dimensions.joints", "needs a count of joints"),
+    (_dm_config(joints=2), {"joints": 3}, "network.dimensions.joints", "this network is built for 3 joints"),
+    (_dm_config(joints=0), None, "network.dimensions.joints", "a count must be 1 … 1000"),
+    (_dm_config(links=2), None, "network.populations.input.assemblies", "does not declare"),
+])
+def test_a_dimension_without_a_count_or_against_the_builders_is_refused(config, given, key, allowed) -> None:
+    from cerebellum_lab.network.spec import network_spec_from_config
+
+    with pytest.raises(SpecError) as error:
+        network_spec_from_config(config, dimensions=given)
+    assert error.value.key == key and allowed in error.value.problem
+
+
+def test_an_assembly_name_holds_one_dimension_at_most() -> None:
+    from cerebellum_lab.network.spec import network_spec_from_config
+
+    config = _dm_config(joints=2, links=2)
+    config["populations"]["input"]["assemblies"] = ["theta_{joints}_{links}"]
+    with pytest.raises(SpecError, match="an assembly name may hold one"):
+        network_spec_from_config(config)

@@ -17,6 +17,8 @@ name: dm                    # the controller (control/dm_controller.py); control
 checkpoint: null            # path to a DM checkpoint (.npz); null: use/train the cached one
 cache_dir: runs/cache/dm    # trained maps, one file per (DM config, babbling, robot, seed) fingerprint
 progress: ${progress}       # babbling progress bar
+network:
+  dimensions: {joints: null}   # laid out for the robot's joints (network.dimensions: null takes its count)
 # Where this map is trusted to reach (the paper experiments' random targets): everywhere. Graded over the
 # paper's whole joint range (README, "Two DMs"): 50 of 50 random reaches over the whole workspace.
 reliable_region: {center: null, radius: null}

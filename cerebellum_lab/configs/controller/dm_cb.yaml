@@ -58,6 +58,7 @@ smith:
 
 cb:
   network:
+    dimensions: {joints: null}   # laid out for the robot's joints (the network's dimensions: null takes its count)
     projections:
       # The table prints MF → GC "Rand, P 4" (4 random MF per GC); the text says "each neuron in the GC
       # is connected to one random neuron from each assembly of neurons in the MF layer". With J_MF = 6

@@ -15,6 +15,8 @@ name: dm                    # the controller (control/dm_controller.py); this fi
 checkpoint: null            # path to a DM checkpoint (.npz); null: use/train the cached one
 cache_dir: runs/cache/dm    # trained maps, one file per (DM config, babbling, robot, seed) fingerprint
 progress: ${progress}       # babbling progress bar
+network:
+  dimensions: {joints: null}   # laid out for the robot's joints (network.dimensions: null takes its count)
 # Where this map is trusted to reach: the paper experiments' random targets are drawn here. Within 15 cm
 # of the centre shared with the radial star and the contour. Above y ≈ 0.38 m (shoulder raised beyond
 # −90°) the Jacobian turns with the shoulder angle, which a two-layer map whose θ inputs add to its output

@@ -14,6 +14,13 @@ defaults:
 
 name: cerebellum
 
+# What the network is laid out for: an assembly name holding {joints} is one assembly per joint
+# (theta_{joints} is theta_1, theta_2 for 2 joints). 2 is the paper's planar UR3, for the network on its
+# own (cerebellum-lab-network, the benchmarks); a controller lays it out for its robot's joints (its file
+# sets null here, and the robot's count fills it), so robot=planar3 gets theta_1 … theta_3.
+dimensions:
+  joints: 2
+
 populations:
   # MF: a 0.1, b 0.2, c -65, d 2, N 20.
   # N is read as neurons PER ASSEMBLY: the text gives every encoded dimension its own assembly of MF
@@ -25,7 +32,7 @@ populations:
   MF:
     neuron: {a: 0.1, b: 0.2, c: -65.0, d: 2.0}
     assembly_size: 20
-    assemblies: [JS_theta_1, JS_theta_2, JS_theta_dot_1, JS_theta_dot_2, TS_x_dot_ref_1, TS_x_dot_ref_2]
+    assemblies: ["JS_theta_{joints}", "JS_theta_dot_{joints}", TS_x_dot_ref_1, TS_x_dot_ref_2]
     v0: -65.0
     bias: 0.0   # no constant current: the MF fire only under their receptive-field currents
   # GC: a 0.02, b 0.25, c -65, d 2, N 1000 — one population of 1000 (the granular layer has no

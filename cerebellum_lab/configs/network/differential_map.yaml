@@ -13,6 +13,13 @@ defaults:
 
 name: differential_map
 
+# What the network is laid out for: an assembly name holding {joints} is one assembly per joint
+# (theta_{joints} is theta_1, theta_2 for 2 joints). 2 is the paper's planar UR3, for the network on its
+# own (cerebellum-lab-network, the benchmarks); a controller lays it out for its robot's joints (its file
+# sets null here, and the robot's count fills it), so robot=planar3 gets theta_1 … theta_3.
+dimensions:
+  joints: 2
+
 populations:
   # 50 neurons per assembly: enough for a population code whose decoding error (spacing / √active
   # neurons) is a few per cent of the range, small enough that 3000 babbling iterations take seconds
@@ -21,13 +28,13 @@ populations:
   input:
     neuron: {a: 0.02, b: 0.2, c: -65.0, d: 8.0}
     assembly_size: 50
-    assemblies: [x_dot_1, x_dot_2, theta_1, theta_2]
+    assemblies: [x_dot_1, x_dot_2, "theta_{joints}"]
     v0: -65.0
     bias: 0.0   # no constant current: both layers fire under their receptive-field currents (and noise)
   output:
     neuron: {a: 0.02, b: 0.2, c: -65.0, d: 8.0}
     assembly_size: 50
-    assemblies: [theta_dot_1, theta_dot_2]
+    assemblies: ["theta_dot_{joints}"]
     v0: -65.0
     bias: 0.0
 

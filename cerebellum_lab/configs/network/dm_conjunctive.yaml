@@ -12,6 +12,13 @@ defaults:
 
 name: dm_conjunctive
 
+# What the network is laid out for: an assembly name holding {joints} is one assembly per joint
+# (theta_{joints} is theta_1, theta_2 for 2 joints). 2 is the paper's planar UR3, for the network on its
+# own (cerebellum-lab-network, the benchmarks); a controller lays it out for its robot's joints (its file
+# sets null here, and the robot's count fills it), so robot=planar3 gets theta_1 … theta_3.
+dimensions:
+  joints: 2
+
 populations:
   # 7 x 6 joint cells x 20 directions = 840 neurons (controller.coding.input_code.theta_grid, .directions:
   # the sizes must agree, the DM refuses others). Measured on seeds 0-4 (3000 even, novelty-weighted
@@ -28,7 +35,7 @@ populations:
   output:
     neuron: {a: 0.02, b: 0.2, c: -65.0, d: 8.0}
     assembly_size: 50         # as the paper's DM (40: 10.9 / 20.8 deg, no faster on 2 cores)
-    assemblies: [theta_dot_1, theta_dot_2]
+    assemblies: ["theta_dot_{joints}"]
     v0: -65.0
     bias: 0.0
 
