@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cerebellum_lab.network.dynamics import IZHIKEVICH, PARAMETER_ROWS, registered_ids
+
 #: NeMo's CPU backend supports delays of 1 ... 64 steps (1 ms each).
 MAX_DELAY = 64
 #: NeMo stores weights in fixed point Q11.20: |w| must stay below 2**11.
@@ -27,29 +29,18 @@ def _frozen_array(values, dtype) -> np.ndarray:
     return array
 
 
-#: The neuron dynamics the kernels update, by id (``NeuronArrays.dynamics``' first column): each has its own
-#: update function in :mod:`.kernels`. A neuron *model* (:mod:`.neuron_models`) is a parameterisation of
-#: one of them.
-IZHIKEVICH = 0
-LIF = 1
-DYNAMICS = {"izhikevich": IZHIKEVICH, "lif": LIF}
-#: Rows of ``NeuronArrays.params``: the most parameters a dynamics reads (LIF's six). Izhikevich's rows
-#: 0 … 3 are a, b, c, d; LIF's 0 … 5 are decay, v_rest, gain, v_threshold, v_reset, refractory steps
-#: (``kernels._update_lif``). Rows a dynamics does not read are 0.
-PARAMETER_ROWS = 6
-
-
 @dataclass(frozen=True)
 class NeuronArrays:
     """Parameters and initial state of N neurons.
 
-    ``params`` (float32 [6, N]) holds each neuron's parameters, one row each, in its dynamics' order;
-    ``dynamics`` (int64 [M, 3]) the contiguous ranges (dynamics id, start, stop) that cover 0 … N in
-    order, one per run of neurons with the same dynamics: the kernel updates each range with its
-    dynamics' function (the compiler lays the neurons out by population, so a range is one or more whole
-    populations). ``v0``, ``u0`` (float32 [N]) are the initial state: v the membrane potential, u
-    Izhikevich's recovery variable or LIF's refractory steps left. ``a``, ``b``, ``c``, ``d`` are rows 0 … 3,
-    an Izhikevich neuron's parameters (NeMo's replay and the benchmarks read them by these names).
+    ``params`` (float32 [``dynamics.PARAMETER_ROWS``, N]) holds each neuron's parameters, one row each, in
+    its dynamics' order; ``dynamics`` (int64 [M, 3]) the contiguous ranges (dynamics id, start, stop) that
+    cover 0 … N in order, one per run of neurons with the same dynamics (an id of :mod:`.dynamics`' registry):
+    the kernel updates each range with its dynamics' function (the compiler lays the neurons out by
+    population, so a range is one or more whole populations). ``v0``, ``u0`` (float32 [N]) are the initial
+    state: v the membrane potential, u Izhikevich's recovery variable or LIF's refractory steps left (a
+    dynamics' second variable). ``a``, ``b``, ``c``, ``d`` are rows 0 … 3, an Izhikevich neuron's parameters
+    (NeMo's replay and the benchmarks read them by these names).
 
     ``bias`` is the constant external current a neuron receives in every step in which the caller
     gives it no other external current; a current given for a step replaces it for that step
@@ -72,7 +63,8 @@ class NeuronArrays:
 
     @classmethod
     def from_params(cls, params, dynamics, v0, u0, bias=None) -> NeuronArrays:
-        """Neurons of any dynamics: ``params`` [≤ 6, N] (missing rows are 0), ``dynamics`` (id, start, stop) rows."""
+        """Neurons of any registered dynamics: ``params`` [≤ PARAMETER_ROWS, N] (missing rows are 0), ``dynamics``
+        (id, start, stop) rows."""
         given = np.asarray(params, np.float32)
         if given.ndim != 2 or given.shape[0] > PARAMETER_ROWS:
             raise ValueError(f"neuron params must be [<= {PARAMETER_ROWS}, N], got shape {given.shape}")
@@ -81,9 +73,10 @@ class NeuronArrays:
         full[: given.shape[0]] = given
         ranges = np.array(dynamics, dtype=np.int64).reshape(-1, 3)
         bounds = [0, *ranges[:, 2].tolist()]
+        known = registered_ids()
         if (ranges[:, 1].tolist() != bounds[:-1] or bounds[-1] != n or np.any(ranges[:, 2] < ranges[:, 1])
-                or not np.all(np.isin(ranges[:, 0], list(DYNAMICS.values())))):
-            raise ValueError(f"neuron dynamics ranges must be (id in {sorted(DYNAMICS.values())}, start, stop) rows "
+                or not np.all(np.isin(ranges[:, 0], list(known)))):
+            raise ValueError(f"neuron dynamics ranges must be (id in {known}, start, stop) rows "
                              f"covering 0 ... {n} in order, got {ranges.tolist()}")
         bias = np.zeros(n, np.float32) if bias is None else bias
         return cls(params=_frozen_array(full, np.float32), dynamics=_frozen_array(ranges, np.int64),

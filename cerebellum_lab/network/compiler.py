@@ -16,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.network.arrays import PARAMETER_ROWS, NeuronArrays, StdpTable, SynapseArrays
+from cerebellum_lab.network.arrays import NeuronArrays, StdpTable, SynapseArrays
 from cerebellum_lab.network.csr import CsrSynapses, build_csr
+from cerebellum_lab.network.dynamics import PARAMETER_ROWS, dynamics_id, registered_dynamics
 from cerebellum_lab.network.plasticity import sample_stdp_table
 from cerebellum_lab.network.spec import NetworkSpec, PopulationSpec, ProjectionSpec, validate_network_spec
 from cerebellum_lab.rng import named_rng
@@ -135,6 +136,10 @@ def _population_arrays(population: PopulationSpec) -> dict[str, np.ndarray]:
     neuron = population.neuron
     u0 = population.u0 if population.u0 is not None else neuron.initial_u(population.v0)
     rows = np.asarray(neuron.kernel_parameters(), np.float32)
+    readable = registered_dynamics(neuron.dynamics).parameter_rows
+    if rows.size > readable:
+        raise ValueError(f"neuron model {neuron.name!r} gives {rows.size} kernel parameters; its dynamics "
+                         f"{neuron.dynamics!r} reads {readable}")
     params = np.zeros((PARAMETER_ROWS, n), np.float32)
     params[: rows.size] = rows[:, None]
     return {
@@ -151,7 +156,7 @@ def _dynamics_ranges(spec: NetworkSpec, populations: dict[str, Slice]) -> list[t
     engine before there were other models)."""
     ranges: list[list[int]] = []
     for name, population in spec.populations.items():
-        kind, piece = population.neuron.dynamics, populations[name]
+        kind, piece = dynamics_id(population.neuron.dynamics), populations[name]
         if ranges and ranges[-1][0] == kind:
             ranges[-1][2] = piece.stop
         else:

@@ -8,7 +8,7 @@ kernel call) at a time. The step's rules are in :mod:`cerebellum_lab.network.ker
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
@@ -17,7 +17,6 @@ import numba
 import numpy as np
 
 from cerebellum_lab.network.arrays import (
-    IZHIKEVICH,
     MAX_ABS_WEIGHT,
     MAX_STDP_WINDOW,
     NeuronArrays,
@@ -25,29 +24,32 @@ from cerebellum_lab.network.arrays import (
     SynapseArrays,
 )
 from cerebellum_lab.network.csr import CsrSynapses, build_csr
+from cerebellum_lab.network.dynamics import IZHIKEVICH, dynamics_name, registered_ids
 from cerebellum_lab.network.kernels import (
     _ALWAYS_OPEN,
     _LUT_STRIDE,
     FRACTIONAL_BITS,
+    RUN_KERNELS,
     NeuronState,
     StdpState,
     SynapseState,
     _apply_kernel,
     _close_window_kernel,
     _run_kernel,
-    _run_mixed_kernel,
     _stdp_group,
     _stdp_lut_kernel,
     _window_masks,
     from_fixed,
+    run_kernel_for,
     to_fixed,
 )
 from cerebellum_lab.network.threaded_kernels import (
+    THREADED_RUN_KERNELS,
     dynamics_blocks,
     stdp_work_capacity,
     threaded_apply_kernel,
     threaded_run_kernel,
-    threaded_run_mixed_kernel,
+    threaded_run_kernel_for,
 )
 
 __all__ = ["NonFiniteStateError", "Simulation", "SpikeTrain", "to_fixed", "from_fixed", "FRACTIONAL_BITS"]
@@ -151,7 +153,8 @@ def _stdp_tables(stdp: StdpTable | Sequence[StdpTable] | None,
 
 class Simulation:
     """A network of Izhikevich (and leaky integrate-and-fire) neurons with NeMo's exact update, delivery and
-    STDP rules (the Izhikevich update is NeMo's; LIF is ``kernels._update_lif``, on the same input current).
+    STDP rules (the Izhikevich update is NeMo's; LIF, or any dynamics registered in :mod:`.dynamics`, takes the
+    same input current through its own update).
 
     ``labels`` are ``(population, start, stop)`` ranges used only to name a neuron in error messages.
     ``threads`` > 1 runs the threaded kernels (:mod:`.threaded_kernels`): the same spikes, weights and
@@ -195,10 +198,12 @@ class Simulation:
 
         self._params = _owned(neurons.params, np.float32)
         self._dynamics = _owned(neurons.dynamics, np.int64)
-        # NeMo's network (Izhikevich neurons only) runs the kernel that knows no other dynamics
-        only_izhikevich = self._dynamics.shape[0] == 1 and int(self._dynamics[0, 0]) == IZHIKEVICH
-        self._serial_run = _run_kernel if only_izhikevich else _run_mixed_kernel
-        self._threaded_run = threaded_run_kernel if only_izhikevich else threaded_run_mixed_kernel
+        # the kernel of this network's set of dynamics, the one it runs on (built on first use, then shared by
+        # every network of the same set); NeMo's network (Izhikevich neurons only) runs the kernel that
+        # knows no other dynamics
+        kinds = self._dynamics[:, 0].tolist()
+        self._serial_run = run_kernel_for(kinds) if self._threads == 1 else None
+        self._threaded_run = threaded_run_kernel_for(kinds) if self._threads > 1 else None
         self._bias = _owned(neurons.bias, np.float32)
         self._v = _owned(neurons.v0, np.float32)
         self._u = _owned(neurons.u0, np.float32)
@@ -525,9 +530,40 @@ class Simulation:
         self._step = int(arrays["step"])
 
 
-#: The kernels, for benchmarks and signature checks.
-KERNELS = {"run": _run_kernel, "run_mixed": _run_mixed_kernel, "apply_stdp": _apply_kernel,
-           "threaded_run": threaded_run_kernel, "threaded_run_mixed": threaded_run_mixed_kernel,
-           "threaded_apply_stdp": threaded_apply_kernel, "close_window": _close_window_kernel,
-           "stdp_group": _stdp_group, "stdp_lut": _stdp_lut_kernel,
-           "window_masks": _window_masks}
+class _KernelTable(Mapping[str, Any]):
+    """The kernels by name, for benchmarks and signature checks: the fixed ones (``run`` and ``threaded_run``
+    are the Izhikevich-only kernels), and each run kernel built so far for another set of dynamics, named by
+    the set (``run[izhikevich+lif]``, ``threaded_run[izhikevich+lif]``). Live: a kernel built after this
+    table was read is in it the next time, so a signature check covers every kernel a process compiled."""
+
+    def __init__(self, fixed: dict[str, Any]) -> None:
+        self._fixed = fixed
+
+    def _all(self) -> dict[str, Any]:
+        built = {f"{prefix}[{'+'.join(_dynamics_label(k) for k in key)}]": kernel
+                 for prefix, cache in (("run", RUN_KERNELS), ("threaded_run", THREADED_RUN_KERNELS))
+                 for key, kernel in cache.items() if key != (IZHIKEVICH,)}
+        return {**self._fixed, **built}
+
+    def __getitem__(self, name: str) -> Any:
+        return self._all()[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._all())
+
+    def __len__(self) -> int:
+        return len(self._all())
+
+
+def _dynamics_label(kind: int) -> str:
+    """A dynamics' name in a kernel's label; ``name#id`` once unregistered (its kernel stays built, and a
+    dynamics registered later under the same name has another id, so two kernels must not share a label)."""
+    name = dynamics_name(kind)
+    return name if kind in registered_ids() else f"{name}#{kind}"
+
+
+#: The kernels, for benchmarks and signature checks (:class:`_KernelTable`).
+KERNELS: Mapping[str, Any] = _KernelTable({
+    "run": _run_kernel, "apply_stdp": _apply_kernel, "threaded_run": threaded_run_kernel,
+    "threaded_apply_stdp": threaded_apply_kernel, "close_window": _close_window_kernel, "stdp_group": _stdp_group,
+    "stdp_lut": _stdp_lut_kernel, "window_masks": _window_masks})

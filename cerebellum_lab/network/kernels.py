@@ -10,9 +10,10 @@ One step, as in NeMo (see ``shared/reference/nemo.md``):
    NaN), else the neuron's bias; four 0.25 ms Izhikevich sub-steps (v's right-hand side in double, u
    in float32) stop once ``v >= 30``; forced firing is OR-ed in; fired neurons reset ``v = c; u += d``;
    the history shifts in the step's firing bit. NeMo has only Izhikevich neurons; here the neurons are
-   laid out in ranges of one dynamics (``NeuronArrays.dynamics``) and a range of leaky integrate-and-fire
-   neurons takes the same current through its own update (``_update_lif``, dispatched by ``_update_range``);
-   a network of Izhikevich neurons only is one range, and NeMo's step;
+   laid out in ranges of one dynamics (``NeuronArrays.dynamics``) and each range takes the same current
+   through its own dynamics' range update (:mod:`.dynamics`: Izhikevich, LIF, or one registered there; the
+   kernel of a network's set of dynamics is built on demand, :func:`run_kernel_for`); a network of
+   Izhikevich neurons only is one range, and NeMo's step;
 3. STDP bookkeeping: a postsynaptic spike P steps ago (history bit P) is evaluated now against the
    arrivals of each plastic incoming synapse (``history[pre] >> delay``), the nearest arrival in the
    potentiating and in the depressing group each contributing its table value to an int32
@@ -39,28 +40,28 @@ kernel keeps exactly one compiled signature.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Iterable
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
 from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
-from cerebellum_lab.network.arrays import IZHIKEVICH
+from cerebellum_lab.network.dynamics import (
+    _F32_ZERO,
+    _FIX_INV,
+    _U64_ONE,
+    _U64_ZERO,
+    FRACTIONAL_BITS,
+    IZHIKEVICH,
+    _update_izhikevich_range,
+    dispatch_for,
+    dynamics_key,
+)
 
-__all__ = ["FRACTIONAL_BITS", "NeuronState", "StdpState", "SynapseState", "from_fixed", "to_fixed"]
+__all__ = ["FRACTIONAL_BITS", "NeuronState", "StdpState", "SynapseState", "from_fixed", "run_kernel_for", "to_fixed"]
 
-#: NeMo's CPU backend keeps weights (and STDP values) in Q11.20 fixed point.
-FRACTIONAL_BITS = 20
 _FIX_SCALE = np.float32(2.0**FRACTIONAL_BITS)
-_FIX_INV = np.float32(2.0**-FRACTIONAL_BITS)
-_INT32_MIN = np.int64(-(2**31))
-_INT32_MAX = np.int64(2**31 - 1)
-_F32_QUARTER = np.float32(0.25)
-_F32_THIRTY = np.float32(30.0)
-_F32_ZERO = np.float32(0.0)
-_F32_ONE = np.float32(1.0)
-_U64_ZERO = np.uint64(0)
-_U64_ONE = np.uint64(1)
 #: the window start of NeMo's rule: always open (a start this far back never excludes a spike)
 _ALWAYS_OPEN = np.int64(-(2**62))
 
@@ -304,117 +305,6 @@ def _deliver(hist, delay_mask, row_ptr, slot, wfix, isum):
                 isum[slot[k]] += wfix[k]
 
 
-@numba.njit(nogil=True, inline="always")
-def _input_current(exc, inh, x, bias):
-    """A neuron's input current this step (float32), the same for every dynamics: the excitatory and
-    inhibitory fixed-point sums saturated to int32, plus the external current (istim, NaN when not given,
-    replaces the bias)."""
-    e = np.int32(min(max(exc, _INT32_MIN), _INT32_MAX))
-    h = np.int32(min(max(inh, _INT32_MIN), _INT32_MAX))
-    return (np.float32(e) * _FIX_INV + np.float32(h) * _FIX_INV) + (x if x == x else bias)
-
-
-@numba.njit(nogil=True)
-def _update_neurons(a, b, c, d, bias, v, u, hist, current, fired, exc, inh, xs, fs):
-    """Step 2 of a step for a run of neurons: every argument that run's slice (all neurons in the serial
-    kernel, one block in the threaded one); ``exc``, ``inh`` its halves of the input sums. Returns how
-    many fired.
-
-    2a the input current: the saturated fixed-point sums plus the external current (istim replaces the
-    bias; without istim ``xs`` is a row of NaN, so the loop has no branch and vectorises); 2b the four
-    0.25-ms Izhikevich sub-steps, one pass over the neurons per sub-step (each neuron's arithmetic is its
-    own, the same operations in the same order as four sub-steps in a row, so the passes are bit-identical
-    to a per-neuron loop, and each pass is independent work that vectorises without waiting on the previous
-    sub-step's latency; a neuron stops once v ≥ 30, ``fired`` holds it); 2c forced firing (``fs``), reset,
-    the firing history. A function over slices so that its loops run from 0: Numba then knows an index is
-    never negative and drops the wraparound check that keeps a loop from vectorising (measured: the same
-    loops over ``range(lo, hi)`` of whole arrays ran 2.5× slower)."""
-    m = v.shape[0]
-    for i in range(m):
-        current[i] = _input_current(exc[i], inh[i], xs[i], bias[i])
-        exc[i] = 0
-        inh[i] = 0
-        fired[i] = False
-    for _ in range(4):
-        for i in range(m):
-            vi = v[i]
-            ui = u[i]
-            fi = fired[i]
-            vd = np.float64(vi)
-            vn = np.float32(vd + 0.25 * ((0.04 * vd + 5.0) * vd + 140.0 - np.float64(ui) + np.float64(current[i])))
-            un = ui + _F32_QUARTER * (a[i] * (b[i] * vn - ui))
-            v[i] = vi if fi else vn
-            u[i] = ui if fi else un
-            fired[i] = fi | (vn >= _F32_THIRTY)
-    count = 0
-    for i in range(m):
-        fi = fired[i] | fs[i]
-        fired[i] = fi
-        hist[i] = (hist[i] << _U64_ONE) | (_U64_ONE if fi else _U64_ZERO)
-        vi = c[i] if fi else v[i]
-        ui = (u[i] + d[i]) if fi else u[i]
-        v[i] = vi
-        u[i] = ui
-        count += 1 if fi else 0
-    return count
-
-
-@numba.njit(nogil=True)
-def _update_lif(decay, v_rest, gain, v_threshold, v_reset, t_ref, bias, v, u, hist, current, fired, exc, inh, xs, fs):
-    """Step 2 for a run of leaky integrate-and-fire neurons (current-based): the same slices and the same
-    input current as :func:`_update_neurons`, its own membrane update; returns how many fired.
-
-    τ dv/dt = v_rest − v + R·I with I held for the 1-ms step (the engine's current is one value per step),
-    integrated exactly: v ← v_rest + (v − v_rest)·decay + gain·I, decay = exp(−1 ms/τ), gain = R·(1 − decay)
-    (``neuron_models.LifModel``), in double, v rounded to float32 as Izhikevich's. Exact, so the only
-    approximation is the 1-ms grid of spike times (a 1-ms Euler step would be off by Δt/2τ: 5 % at
-    τ = 10 ms). A neuron fires when v ≥ v_threshold (or is forced, ``fs``); then v ← v_reset and u, its
-    refractory steps left, ← t_ref: for the next t_ref steps v is held and only u counts down. One pass,
-    branch-free (selects), so it vectorises as the Izhikevich passes do."""
-    m = v.shape[0]
-    count = 0
-    for i in range(m):
-        ci = _input_current(exc[i], inh[i], xs[i], bias[i])
-        exc[i] = 0
-        inh[i] = 0
-        current[i] = ci
-        vi = v[i]
-        ui = u[i]
-        held = ui > _F32_ZERO
-        rest = np.float64(v_rest[i])
-        vn = np.float32(rest + (np.float64(vi) - rest) * np.float64(decay[i]) + np.float64(gain[i]) * np.float64(ci))
-        vn = vi if held else vn
-        fi = ((vn >= v_threshold[i]) & (not held)) | fs[i]
-        fired[i] = fi
-        hist[i] = (hist[i] << _U64_ONE) | (_U64_ONE if fi else _U64_ZERO)
-        v[i] = v_reset[i] if fi else vn
-        u[i] = t_ref[i] if fi else (ui - _F32_ONE if held else ui)
-        count += 1 if fi else 0
-    return count
-
-
-@numba.njit(nogil=True, inline="always")
-def _update_izhikevich_range(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, xs, fs):
-    """Step 2 for Izhikevich neurons ``lo … hi − 1``: :func:`_update_neurons` over their slices (loops from 0).
-    ``isum`` is the whole [2 N] input sum; ``kind`` is there for the signature that :func:`_update_range`
-    shares, so either can be a kernel's range update."""
-    n = v.shape[0]
-    return _update_neurons(params[0, lo:hi], params[1, lo:hi], params[2, lo:hi], params[3, lo:hi], bias[lo:hi],
-                           v[lo:hi], u[lo:hi], hist[lo:hi], current[lo:hi], fired[lo:hi], isum[lo:hi],
-                           isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
-
-
-@numba.njit(nogil=True, inline="always")
-def _update_range(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, xs, fs):
-    """Step 2 for neurons ``lo … hi − 1``, all of dynamics ``kind``: its update function over their slices."""
-    if kind == IZHIKEVICH:
-        return _update_izhikevich_range(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, xs, fs)
-    n = v.shape[0]
-    return _update_lif(params[0, lo:hi], params[1, lo:hi], params[2, lo:hi], params[3, lo:hi], params[4, lo:hi],
-                       params[5, lo:hi], bias[lo:hi], v[lo:hi], u[lo:hi], hist[lo:hi], current[lo:hi], fired[lo:hi],
-                       isum[lo:hi], isum[n + lo:n + hi], xs[lo:hi], fs[lo:hi])
-
-
 @numba.njit(nogil=True)
 def _first_non_finite(v, u):
     """The first neuron whose v or u is NaN or infinite, or −1 (both kernels stop right after that step)."""
@@ -425,11 +315,12 @@ def _first_non_finite(v, u):
 
 
 def _make_run_kernel(update_range):
-    """The run kernel with ``update_range`` as step 2 of each range of one dynamics (:func:`_update_range`,
-    or :func:`_update_izhikevich_range`). Two kernels from one source: a network of
+    """The run kernel with ``update_range`` as step 2 of each range of one dynamics: Izhikevich's range update
+    (``dynamics._update_izhikevich_range``), or the dispatch over a network's set of dynamics
+    (``dynamics.dispatch_for``, through :func:`run_kernel_for`). Several kernels from one source: a network of
     Izhikevich neurons only (every shipped network, NeMo's) runs the one that knows no other dynamics, so a
-    process that never builds another pays only its compilation (measured: the dispatching kernel took
-    1.4 s more to compile on its first call); each kernel keeps one signature."""
+    process that never builds another pays only its compilation (measured: the kernel dispatching to LIF too
+    took 1.4 s more to compile on its first call); each kernel keeps one signature."""
 
     @numba.njit(nogil=True)
     def run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step, spk_neuron,
@@ -457,8 +348,8 @@ def _make_run_kernel(update_range):
             # 1. deliver the spikes that arrive in this step (weights as they are now)
             _deliver(hist, delay_mask, row_ptr, slot, wfix, isum)
 
-            # 2. input current, each range's dynamics (Izhikevich sub-steps or LIF), forced firing, reset,
-            #    history (_update_range); then the non-finite check (fstim: a row of False if none)
+            # 2. input current, each range's dynamics (Izhikevich sub-steps, LIF, ...), forced firing, reset,
+            #    history (update_range); then the non-finite check (fstim: a row of False if none)
             xs = istim[t] if has_istim else istim[0]
             fs = fstim[t] if has_fstim else fstim[0]
             for k in range(dynamics.shape[0]):
@@ -491,9 +382,21 @@ def _make_run_kernel(update_range):
     return run_kernel
 
 
-#: NeMo's networks (Izhikevich neurons only), and networks with another dynamics (``NeuronArrays.dynamics``)
+#: NeMo's networks (Izhikevich neurons only): the kernel that knows no other dynamics
 _run_kernel = _make_run_kernel(_update_izhikevich_range)
-_run_mixed_kernel = _make_run_kernel(_update_range)
+#: the run kernel of each set of dynamics a network has used (``dynamics.dynamics_key``), built on first use
+RUN_KERNELS: dict[tuple[int, ...], Any] = {(IZHIKEVICH,): _run_kernel}
+
+
+def run_kernel_for(kinds: Iterable[int]) -> Any:
+    """The serial run kernel of a network whose ranges have the dynamics ``kinds``: :data:`_run_kernel` for
+    Izhikevich alone, else one built on ``dynamics.dispatch_for`` and cached by the set, so that a second
+    network of the same mix reuses it (one compiled signature each, compiled on its first call)."""
+    key = dynamics_key(kinds)
+    kernel = RUN_KERNELS.get(key)
+    if kernel is None:
+        kernel = RUN_KERNELS[key] = _make_run_kernel(dispatch_for(key))
+    return kernel
 
 
 @numba.njit(nogil=True)

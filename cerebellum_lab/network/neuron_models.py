@@ -16,11 +16,13 @@ population's ``neuron``) and whose methods say what the rest of the package asks
 written before the registry means what it meant), the compiler calls its ``kernel_parameters``, and Hydra's
 schema (``config/schema.py``) learns its parameters from :func:`neuron_model_parameters`.
 
-A model is a *parameterisation* of one of the dynamics the kernels implement (``arrays.DYNAMICS``: NeMo's
-Izhikevich and a current-based LIF, each with its own update function in :mod:`.kernels`); a new model of an
-existing dynamics is one class in one file (``tests/network/test_neuron_models.py`` registers a perfect
-integrate-and-fire on LIF's dynamics, and :class:`IzhikevichClass` names Izhikevich's 2003 cell classes).
-A new dynamics needs its update function in both kernels too.
+A model is a *parameterisation* of one of the registered dynamics (:mod:`.dynamics`: NeMo's Izhikevich, a
+current-based LIF, or any registered with ``dynamics.register_dynamics``), which it names by its registered
+name (:attr:`NeuronModel.dynamics`). A new model of an existing dynamics is one class in one file
+(``tests/network/test_neuron_models.py`` registers a perfect integrate-and-fire on LIF's dynamics, and
+:class:`IzhikevichClass` names Izhikevich's 2003 cell classes); so is a new dynamics with its model: its range
+update, its registration and the class, in one module (the same test file registers a perfect integrator with
+a threshold, a dynamics of its own, and runs it beside Izhikevich neurons), no kernel edited.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
-from cerebellum_lab.network.arrays import IZHIKEVICH, LIF
+from cerebellum_lab.network.dynamics import registered_dynamics
 from cerebellum_lab.plugins import ClassRegistry
 from cerebellum_lab.typed_config import ErrorFactory, from_mapping
 
@@ -65,8 +67,8 @@ class NeuronModel:
 
     #: the canonical name, set by :func:`register_neuron_model`
     name: ClassVar[str] = ""
-    #: the kernel update that runs it (``arrays.IZHIKEVICH`` or ``arrays.LIF``)
-    dynamics: ClassVar[int] = IZHIKEVICH
+    #: the registered name of the dynamics that runs it (:mod:`.dynamics`: ``"izhikevich"``, ``"lif"``, ...)
+    dynamics: ClassVar[str] = "izhikevich"
     #: whether the population's ``u0`` may be given (Izhikevich's recovery variable; LIF's u is its own)
     takes_u0: ClassVar[bool] = True
 
@@ -95,8 +97,15 @@ _parameters = ClassRegistry.fields
 def register_neuron_model(*names: str, replace: bool = False) -> Callable[[M], M]:
     """Class decorator: ``names[0]`` (canonical) and the aliases after it name this neuron model (a name
     another class holds is refused unless ``replace``: which dynamics a population runs must not depend on
-    import order; :class:`~cerebellum_lab.plugins.ClassRegistry`)."""
-    return NEURON_MODELS.register(*names, replace=replace)  # type: ignore[return-value]
+    import order; :class:`~cerebellum_lab.plugins.ClassRegistry`). The dynamics it names must be registered
+    first (refused in one line otherwise: a model the kernels cannot run would fail only when compiled)."""
+    register = NEURON_MODELS.register(*names, replace=replace)
+
+    def checked(cls: M) -> M:
+        registered_dynamics(cls.dynamics)
+        return register(cls)  # type: ignore[return-value]
+
+    return checked
 
 
 def unregister_neuron_model(name: str) -> None:
@@ -158,7 +167,7 @@ def parse_neuron_model(data: Any, key: str, error: ErrorFactory) -> NeuronModel:
 @dataclass(frozen=True, kw_only=True)
 class IzhikevichSpec(NeuronModel):
     """Izhikevich (2003) parameters: v' = 0.04v² + 5v + 140 − u + I, u' = a(bv − u), reset v←c, u←u+d
-    (NeMo's update, bit for bit: ``kernels._update_neurons``)."""
+    (NeMo's update, bit for bit: ``dynamics._update_neurons``)."""
 
     a: float
     b: float
@@ -214,7 +223,7 @@ class IzhikevichClass(NeuronModel):
 @dataclass(frozen=True, kw_only=True)
 class LifModel(NeuronModel):
     """A current-based leaky integrate-and-fire neuron: τ_m dv/dt = v_rest − v + R·I, a spike when
-    v ≥ v_threshold, then v ← v_reset, held there for ``t_ref`` ms (``kernels._update_lif``).
+    v ≥ v_threshold, then v ← v_reset, held there for ``t_ref`` ms (``dynamics._update_lif``).
 
     I is the current an Izhikevich neuron gets (NeMo's fixed-point synaptic sum plus istim or the bias, in
     NeMo's units); ``R`` converts it to mV (R = 1: a current of 1 unit holds v 1 mV above rest). ``tau_m`` and
@@ -230,7 +239,7 @@ class LifModel(NeuronModel):
     R: float
     t_ref: float
 
-    dynamics: ClassVar[int] = LIF
+    dynamics: ClassVar[str] = "lif"
     takes_u0: ClassVar[bool] = False
 
     def check(self) -> None:

@@ -22,24 +22,31 @@ on 1, 2 and 3 threads, on the NeMo cases and on the cerebellum.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any
+
 import numba
 import numpy as np
 
-from cerebellum_lab.network.kernels import (
+from cerebellum_lab.network.dynamics import (
     _F32_ZERO,
-    _LUT_STRIDE,
     _U64_ONE,
     _U64_ZERO,
+    IZHIKEVICH,
+    _update_izhikevich_range,
+    dispatch_for,
+    dynamics_key,
+)
+from cerebellum_lab.network.kernels import (
+    _LUT_STRIDE,
     _bits_since,
     _deliver,
     _first_non_finite,
     _pair_values,
-    _update_izhikevich_range,
-    _update_range,
 )
 
-__all__ = ["block_bounds", "dynamics_blocks", "stdp_work_capacity", "threaded_apply_kernel", "threaded_run_kernel",
-           "threaded_run_mixed_kernel"]
+__all__ = ["THREADED_RUN_KERNELS", "block_bounds", "dynamics_blocks", "stdp_work_capacity", "threaded_apply_kernel",
+           "threaded_run_kernel", "threaded_run_kernel_for"]
 
 #: Plastic synapses of one fired target are split into work items of at most this many synapses.
 _STDP_CHUNK = 4096
@@ -55,10 +62,10 @@ def dynamics_blocks(dynamics: np.ndarray, n_blocks: int) -> tuple[np.ndarray, np
     """About ``n_blocks`` neuron blocks that never straddle two dynamics: (bounds int64 [B + 1], each
     block's dynamics id int64 [B]).
 
-    A block is updated by one call of its dynamics' function over slices (``kernels._update_range``), so
-    it must lie in one range of ``NeuronArrays.dynamics``. Each range gets blocks in proportion to its
-    size, at least one; a network of one dynamics gets exactly :func:`block_bounds` (the blocks, and so
-    the speed, of the Izhikevich-only engine)."""
+    A block is updated by one call of its dynamics' range update (``dynamics.dispatch_for``), so it must lie
+    in one range of ``NeuronArrays.dynamics``. Each range gets blocks in proportion to its size, at least one;
+    a network of one dynamics gets exactly :func:`block_bounds` (the blocks, and so the speed, of the
+    Izhikevich-only engine)."""
     ranges = np.asarray(dynamics, np.int64).reshape(-1, 3)
     n = int(ranges[-1, 2]) if ranges.shape[0] else 0
     if ranges.shape[0] <= 1:
@@ -92,8 +99,9 @@ def _accumulate(stdp_acc, plastic_pair, pair_dw):
 
 def _make_threaded_run_kernel(update_block):
     """The threaded run kernel with ``update_block`` as each block's step 2 (a block lies in one range of one
-    dynamics): ``kernels._update_izhikevich_range`` for networks of Izhikevich neurons only, which never
-    compiles another dynamics, or ``kernels._update_range`` (as ``kernels._make_run_kernel``)."""
+    dynamics): ``dynamics._update_izhikevich_range`` for networks of Izhikevich neurons only, which never
+    compiles another dynamics, or the dispatch over a network's set (:func:`threaded_run_kernel_for`, as
+    ``kernels._make_run_kernel``)."""
 
     @numba.njit(nogil=True, parallel=True)
     def threaded_run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step,
@@ -201,7 +209,18 @@ def _make_threaded_run_kernel(update_block):
 
 
 threaded_run_kernel = _make_threaded_run_kernel(_update_izhikevich_range)
-threaded_run_mixed_kernel = _make_threaded_run_kernel(_update_range)
+#: the threaded run kernel of each set of dynamics a network has used, built on first use (as ``kernels.RUN_KERNELS``)
+THREADED_RUN_KERNELS: dict[tuple[int, ...], Any] = {(IZHIKEVICH,): threaded_run_kernel}
+
+
+def threaded_run_kernel_for(kinds: Iterable[int]) -> Any:
+    """:data:`threaded_run_kernel` for Izhikevich alone, else the threaded kernel of that set of dynamics, built
+    on ``dynamics.dispatch_for`` and cached by the set (``kernels.run_kernel_for``'s rule)."""
+    key = dynamics_key(kinds)
+    kernel = THREADED_RUN_KERNELS.get(key)
+    if kernel is None:
+        kernel = THREADED_RUN_KERNELS[key] = _make_threaded_run_kernel(dispatch_for(key))
+    return kernel
 
 
 @numba.njit(nogil=True, parallel=True)

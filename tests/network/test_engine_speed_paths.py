@@ -155,9 +155,9 @@ def test_small_network_mixed_delays_signs_and_windows() -> None:
     _single_calls_equal_one_run(make, stimuli, rewards, spikes, state)
     for name, kernel in KERNELS.items():
         # the closed-window kernel runs only for closed windows (tests/network/test_stdp_window.py), the
-        # threaded ones only on more than one thread (tests/network/test_threads.py), the mixed ones only for
-        # networks of several dynamics (tests/network/test_neuron_models.py)
-        if name in ("close_window", "threaded_run", "threaded_apply_stdp", "run_mixed", "threaded_run_mixed"):
+        # threaded ones only on more than one thread (tests/network/test_threads.py), those of another set of
+        # dynamics (``run[izhikevich+lif]``, ...) only for such networks (tests/network/test_neuron_models.py)
+        if name in ("close_window", "threaded_run", "threaded_apply_stdp") or "[" in name:
             assert len(kernel.signatures) <= 1, name
         else:
             assert len(kernel.signatures) == 1, name

@@ -1,7 +1,7 @@
 """The neuron-model registry: LIF against its analytic firing rate, models mixed in one network, a model
-registered in this file, Izhikevich's 2003 classes, and bad input in one line.
+and a dynamics registered in this file, Izhikevich's 2003 classes, and bad input in one line.
 
-The LIF neuron (``kernels._update_lif``) integrates τ dv/dt = v_rest − v + R·I exactly over each 1-ms step
+The LIF neuron (``dynamics._update_lif``) integrates τ dv/dt = v_rest − v + R·I exactly over each 1-ms step
 (the current is one value per step), so under a constant current its only departure from the continuous
 model is that a spike lands on the step grid. From v_reset the continuous model reaches θ after
 
@@ -27,12 +27,23 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
+import numba
 import numpy as np
 import pytest
 
-from cerebellum_lab.network.arrays import IZHIKEVICH, LIF
 from cerebellum_lab.network.compiler import compile_network
-from cerebellum_lab.network.engine import Simulation
+from cerebellum_lab.network.dynamics import (
+    IZHIKEVICH,
+    LIF,
+    PARAMETER_ROWS,
+    dynamics_id,
+    dynamics_key,
+    input_current,
+    register_dynamics,
+    unregister_dynamics,
+)
+from cerebellum_lab.network.engine import KERNELS, Simulation, available_threads
+from cerebellum_lab.network.kernels import run_kernel_for
 from cerebellum_lab.network.neuron_models import (
     IZHIKEVICH_2003_CLASSES,
     NeuronModel,
@@ -42,6 +53,7 @@ from cerebellum_lab.network.neuron_models import (
     unregister_neuron_model,
 )
 from cerebellum_lab.network.spec import SpecError, network_spec_from_config
+from cerebellum_lab.plugins import PluginConflictError
 
 HERE = Path(__file__).resolve().parent
 LIF_NEURON = {"model": "lif", "tau_m": 10.0, "v_rest": -65.0, "v_reset": -65.0, "v_threshold": -50.0, "R": 1.0,
@@ -182,14 +194,14 @@ def test_izhikevich_neurons_beside_lif_ones_fire_as_on_their_own() -> None:
 @dataclass(frozen=True, kw_only=True)
 class PerfectIntegrator(NeuronModel):
     """C dv/dt = I (no leak), fire at v_threshold, reset to v_reset, refractory t_ref ms: LIF's update with
-    decay 1 and gain 1/C (``kernels._update_lif``: v ← v_rest + (v − v_rest)·1 + I/C)."""
+    decay 1 and gain 1/C (``dynamics._update_lif``: v ← v_rest + (v − v_rest)·1 + I/C)."""
 
     C: float
     v_reset: float
     v_threshold: float
     t_ref: float
 
-    dynamics: ClassVar[int] = LIF
+    dynamics: ClassVar[str] = "lif"
     takes_u0: ClassVar[bool] = False
 
     def check(self) -> None:
@@ -252,6 +264,188 @@ def test_hydra_types_a_registered_model_from_the_registry(pif) -> None:
     finally:
         unregister_neuron_model("pif")
         register_schemas()
+
+
+# --- a dynamics registered here: a perfect integrator with a threshold, beside Izhikevich neurons ---------
+#
+# Everything a new dynamics needs, in this file only: its range update (the kernels' one signature), its
+# registration (``register_dynamics``: an id, and the kernels are built for it on demand) and a neuron model
+# that names it. No edit of kernels.py, threaded_kernels.py, arrays.py or engine.py.
+
+#: the dynamics' registered name; it reads rows 0 (threshold) and 1 (reset) of ``NeuronArrays.params``
+INTEGRATOR = "test_threshold_integrator"
+_U64_ONE = np.uint64(1)
+_U64_ZERO = np.uint64(0)
+
+
+@numba.njit(nogil=True, inline="always")
+def _update_integrator_range(kind, params, lo, hi, bias, v, u, hist, current, fired, isum, xs, fs):
+    """v ← v + I each step, in float32 (no leak, no refractory period: not LIF's rule); a spike when v ≥ θ
+    (or forced), then v ← v_reset; u counts the neuron's spikes (a dynamics' second variable is its own)."""
+    n = v.shape[0]
+    count = 0
+    for i in range(lo, hi):
+        ci = input_current(isum[i], isum[n + i], xs[i], bias[i])
+        isum[i] = 0
+        isum[n + i] = 0
+        current[i] = ci
+        vn = v[i] + ci
+        fi = (vn >= params[0, i]) | fs[i]
+        fired[i] = fi
+        hist[i] = (hist[i] << _U64_ONE) | (_U64_ONE if fi else _U64_ZERO)
+        v[i] = params[1, i] if fi else vn
+        u[i] = u[i] + np.float32(1.0) if fi else u[i]
+        count += 1 if fi else 0
+    return count
+
+
+@dataclass(frozen=True, kw_only=True)
+class ThresholdIntegrator(NeuronModel):
+    """C dv/dt = I with C = 1 ms: v rises by I each step until v_threshold, then resets to v_reset."""
+
+    v_threshold: float
+    v_reset: float
+
+    dynamics: ClassVar[str] = INTEGRATOR
+    takes_u0: ClassVar[bool] = False
+
+    def check(self) -> None:
+        super().check()
+        if not self.v_threshold > self.v_reset:
+            raise NeuronModelError("v_threshold", f"{self.v_threshold} is not allowed; above v_reset, please")
+
+    def kernel_parameters(self) -> tuple[float, ...]:
+        return (self.v_threshold, self.v_reset)
+
+    def initial_u(self, v0: float) -> float:
+        return 0.0  # no spikes yet
+
+
+@pytest.fixture
+def integrator():
+    """The dynamics and its model, registered for one test (the dynamics' id is returned)."""
+    kind = register_dynamics(INTEGRATOR, _update_integrator_range, 2)
+    register_neuron_model("threshold_integrator")(ThresholdIntegrator)
+    try:
+        yield kind
+    finally:
+        unregister_neuron_model("threshold_integrator")
+        unregister_dynamics(INTEGRATOR)
+
+
+#: constant currents of the integrators: dyadic ones (every v on the way exact, so the analytic spike times
+#: hold), one that rounds (0.3: only the float32 loop predicts it), one that never reaches θ
+INTEGRATOR_CURRENTS = np.array([0.5, 1.25, 3.0, 7.5, 0.3, 0.0], np.float32)
+IZHIKEVICH_POPULATION = {"neuron": {"a": 0.02, "b": 0.2, "c": -65.0, "d": 8.0}, "assembly_size": 30, "v0": -65.0,
+                         "bias": 0.0}
+#: recurrent Izhikevich synapses: the Izhikevich part is a network, not independent neurons
+IZHIKEVICH_RECURRENT = {"pre": "I", "post": "I", "connector": {"type": "Prob", "p": 0.2, "allow_self": False},
+                        "weight": 3.0, "weight_profile": "constant", "delay": 2}
+STEPS = 400
+
+
+def integrator_network() -> dict:
+    """Integrators, then Izhikevich neurons, then integrators again (three ranges, two dynamics)."""
+    q = {"neuron": {"model": "threshold_integrator", "v_threshold": -60.0, "v_reset": -70.0},
+         "assembly_size": INTEGRATOR_CURRENTS.size, "v0": -70.0, "bias": 0.0}
+    return {"name": "integrators", "populations": {"Q1": q, "I": IZHIKEVICH_POPULATION, "Q2": q},
+            "projections": {"I_I": IZHIKEVICH_RECURRENT}}
+
+
+def integrator_reference(currents: np.ndarray, steps: int, v0: float, theta: float, reset: float) -> np.ndarray:
+    """The same rule in numpy, float32 throughout: bool [steps, n] spikes."""
+    v = np.full(currents.size, v0, np.float32)
+    raster = np.zeros((steps, currents.size), bool)
+    for t in range(steps):
+        v = v + currents
+        raster[t] = v >= np.float32(theta)
+        v = np.where(raster[t], np.float32(reset), v)
+    return raster
+
+
+def run_integrators(threads: int) -> tuple[Simulation, np.ndarray, dict]:
+    """The integrator network under constant currents (Izhikevich neurons: a noisy drive); (sim, spikes [K, 2],
+    populations)."""
+    network = compile_network(network_spec_from_config(integrator_network()), 4)
+    sim = Simulation.from_network(network, threads=threads)
+    istim = np.zeros((STEPS, network.n_neurons), np.float32)
+    for name in ("Q1", "Q2"):
+        istim[:, network.populations[name].as_slice()] = INTEGRATOR_CURRENTS
+    istim[:, network.populations["I"].as_slice()] = izhikevich_drive()
+    return sim, sim.run(STEPS, istim).as_array(), network.populations
+
+
+def izhikevich_drive() -> np.ndarray:
+    return np.random.default_rng(8).normal(7.0, 5.0, (STEPS, IZHIKEVICH_POPULATION["assembly_size"])).astype(
+        np.float32)
+
+
+def test_a_dynamics_registered_in_one_file_runs_beside_izhikevich_neurons(integrator) -> None:
+    """The integrators fire exactly when the float32 loop of their rule (and, for dyadic currents, the formula:
+    ⌈(θ − v_reset)/I⌉ steps apart, the first after as many from v_reset) says; the Izhikevich neurons between
+    them fire, and end, bit for bit as the same Izhikevich network alone; a second network of the same mix
+    runs the same kernel, compiled once."""
+    assert (dynamics_id("izhikevich"), dynamics_id("lif"), dynamics_id(INTEGRATOR)) == (IZHIKEVICH, LIF, integrator)
+    assert integrator > LIF  # the built-ins keep their ids; a registered dynamics comes after them
+    sim, train, populations = run_integrators(threads=1)
+    expected = integrator_reference(INTEGRATOR_CURRENTS, STEPS, -70.0, -60.0, -70.0)
+    for name in ("Q1", "Q2"):
+        piece = populations[name]
+        own = train[(train[:, 1] >= piece.start) & (train[:, 1] < piece.stop)]
+        raster = np.zeros((STEPS, piece.stop - piece.start), bool)
+        raster[own[:, 0], own[:, 1] - piece.start] = True
+        assert np.array_equal(raster, expected), name
+        for k, current in enumerate(INTEGRATOR_CURRENTS[:4]):  # the dyadic ones: the formula
+            k_star = math.ceil(10.0 / float(current))
+            assert np.array_equal(np.flatnonzero(raster[:, k]), k_star - 1 + k_star * np.arange(STEPS // k_star))
+        assert raster[:, 4].sum() > 5 and not raster[:, 5].any()
+        assert np.array_equal(sim.u[piece.as_slice()], raster.sum(axis=0).astype(np.float32))  # its spike count
+
+    alone_config = {"name": "alone", "populations": {"I": IZHIKEVICH_POPULATION},
+                    "projections": {"I_I": IZHIKEVICH_RECURRENT}}
+    alone = Simulation.from_network(compile_network(network_spec_from_config(alone_config), 4))
+    alone_train = alone.run(STEPS, izhikevich_drive()).as_array()
+    izh = populations["I"]
+    mine = train[(train[:, 1] >= izh.start) & (train[:, 1] < izh.stop)]
+    assert np.array_equal(mine - [0, izh.start], alone_train) and alone_train.shape[0] > 200
+    assert np.array_equal(sim.v[izh.as_slice()], alone.v) and np.array_equal(sim.u[izh.as_slice()], alone.u)
+
+    name = f"run[izhikevich+{INTEGRATOR}]"
+    kernel = KERNELS[name]
+    assert run_kernel_for(dynamics_key([integrator, IZHIKEVICH, integrator])) is kernel
+    again, again_train, _ = run_integrators(threads=1)
+    assert np.array_equal(again_train, train) and len(kernel.signatures) == 1
+
+
+@pytest.mark.skipif(available_threads() < 2, reason="needs Numba's pool of 2 threads (NUMBA_NUM_THREADS >= 2)")
+def test_a_registered_dynamics_gives_the_one_thread_result_on_two(integrator) -> None:
+    """Threaded, the integrators and the Izhikevich neurons are cut into blocks of one dynamics each; the spikes
+    and the final state are those of one thread, bit for bit."""
+    one, train_one, _ = run_integrators(threads=1)
+    two, train_two, _ = run_integrators(threads=2)
+    assert np.array_equal(train_one, train_two) and train_one.shape[0] > 300
+    assert np.array_equal(one.v, two.v) and np.array_equal(one.u, two.u)
+    assert len(KERNELS[f"threaded_run[izhikevich+{INTEGRATOR}]"].signatures) == 1
+
+
+def test_a_dynamics_that_clashes_or_does_not_fit_is_refused_in_one_line(integrator) -> None:
+    with pytest.raises(PluginConflictError) as clash:
+        register_dynamics("lif", _update_integrator_range, 2)
+    assert "'lif' is already registered" in str(clash.value) and "\n" not in str(clash.value)
+    assert register_dynamics(INTEGRATOR, _update_integrator_range, 2) == integrator  # the same again: its id
+    refusals = [
+        (lambda: register_dynamics("wide", _update_integrator_range, PARAMETER_ROWS + 1), ValueError,
+         "PARAMETER_ROWS"),
+        (lambda: register_dynamics("plain", _update_integrator_range.py_func, 2), TypeError, "numba.njit"),
+        (lambda: register_dynamics("short", numba.njit(lambda kind, params: 0), 2), TypeError, "takes 2 arguments"),
+        (lambda: register_neuron_model("orphan")(type("Orphan", (ThresholdIntegrator,), {"dynamics": "none"})),
+         ValueError, "unknown neuron dynamics 'none'"),
+        (lambda: unregister_dynamics("lif"), ValueError, "built in"),
+    ]
+    for attempt, error, needle in refusals:
+        with pytest.raises(error) as refused:
+            attempt()
+        assert needle in str(refused.value) and "\n" not in str(refused.value), needle
 
 
 # --- Izhikevich (2003)'s named classes -------------------------------------------------------------

@@ -84,9 +84,12 @@ def test_auto_uses_the_cores_only_for_large_networks() -> None:
 
 def test_each_kernel_is_compiled_once(results: dict) -> None:
     """1, 2 and 3 threads, every case: one compiled signature per kernel (no silent second one)."""
-    assert results["signatures"]["run"] == 1 and results["signatures"]["run_mixed"] == 1  # the mixed_models case
-    assert results["signatures"]["threaded_run"] == 1 and results["signatures"]["threaded_run_mixed"] == 1
-    assert results["signatures"]["threaded_apply_stdp"] == 1
+    signatures = results["signatures"]
+    # the mixed_models case: its kernels, built for Izhikevich + LIF on first use, once for every count
+    assert signatures["run"] == 1 and signatures["run[izhikevich+lif]"] == 1
+    assert signatures["threaded_run"] == 1 and signatures["threaded_run[izhikevich+lif]"] == 1
+    assert signatures["threaded_apply_stdp"] == 1
+    assert all(count <= 1 for count in signatures.values()), signatures
 
 
 def test_the_shipped_auto_keeps_the_papers_cerebellum_on_one_thread() -> None:
