@@ -172,7 +172,7 @@ class CerebellarSmithController(Controller):
         return x_dot_in * (limit / norm) if norm > limit > 0 else x_dot_in
 
     def _command(self, x_dot_in: np.ndarray, theta: np.ndarray) -> np.ndarray:
-        return self.dm.infer(x_dot_in, theta)[0] if np.any(x_dot_in) else np.zeros(2)
+        return self.dm.infer(x_dot_in, theta)[0] if np.any(x_dot_in) else np.zeros(len(theta))  # θ̇: one per joint
 
     def _predict(self, obs: Observation, theta_dot: np.ndarray) -> np.ndarray:
         """ẋ_cereb (m/s) for the command θ̇ at the observed state."""
@@ -306,11 +306,14 @@ def build_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext) -> Cerebell
     network = compile_network(spec, ctx.seed)
     coding = cb_coding(cfg["coding"], ctx.robot.lower, ctx.robot.upper, ctx.dt)
     lesion = NO_LESION if ctx.lesion is None else Lesion(str(ctx.lesion["kind"]), float(ctx.lesion["fraction"]))
+    problem: str | None = None
     try:
         threads = ctx.threads.for_network(network.n_neurons)
         return CerebellarForwardModel(network, coding, ctx.seed, lesion, threads=threads)
     except ValueError as e:  # the MF assemblies do not match the inputs named
-        raise ConfigError("controller.cb.coding.inputs", list(coding.inputs), str(e)) from None
+        problem = str(e)
+    # raised outside the handler, so that the one line is ours alone (the handler's error would be its context)
+    raise ConfigError("controller.cb.coding.inputs", list(coding.inputs), problem)
 
 
 def make_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:

@@ -45,8 +45,9 @@ from cerebellum_lab.rng import named_rng
 class ConjunctiveCode:
     """A gain-field input code over (θ, direction of ẋ) pairs; see the module docstring.
 
-    Neuron ``(i, j, d)`` (index ``(i·theta_grid[1] + j)·directions + d``) prefers the joint angles
-    (ψ_1,i, ψ_2,j) of an even grid over the joint range, ends included, and the direction 2π·d/directions.
+    Neuron ``(i_1, …, i_m, d)`` (row-major over ``theta_grid``, then the direction: for 2 joints index
+    ``(i·theta_grid[1] + j)·directions + d``) prefers the joint angles (ψ_1,i_1, …, ψ_m,i_m) of an even grid
+    over the joint range, ends included (one axis per joint), and the direction 2π·d/directions.
     Its current is ``amplitude · exp(−Σ_k (θ_k − ψ_k)² / 2σ_k²) · exp(−Δφ² / 2σ_φ²)`` with σ_k =
     ``theta_width`` grid spacings and σ_φ = ``direction_width`` ring spacings (Δφ wrapped to ±π).
     ``normalise: max`` divides the activations by their largest, so the best-tuned neuron always gets

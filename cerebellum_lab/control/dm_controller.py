@@ -35,7 +35,7 @@ from cerebellum_lab.control.dm_training import (
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.mappings import plain
 from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
-from cerebellum_lab.network.spec import laid_out_config, network_spec_from_config
+from cerebellum_lab.network.spec import NetworkSpec, laid_out_config, network_spec_from_config
 from cerebellum_lab.network.thread_policy import ThreadPolicy
 from cerebellum_lab.robot.models import robot_model
 
@@ -119,6 +119,30 @@ def check_input_layout(cfg: Mapping[str, Any], key: str, n_joints: int) -> None:
         raise ConfigError(f"{key}.network.populations.input.assembly_size", size,
                           f"the conjunctive input code ({grid} joint cells × {code.directions} directions) needs "
                           f"{code.size} input neurons in one assembly (controller.coding.input_code)")
+
+
+#: The components of ẋ the DM is asked for: the task space is the camera's plane, whatever the arm's joints.
+TASK_DIMENSIONS = 2
+
+
+def check_network_layout(cfg: Mapping[str, Any], spec: NetworkSpec, key: str, n_joints: int) -> None:
+    """The DM's assemblies as laid out for the robot (``spec``, its names expanded): one θ̇ output assembly per
+    joint, and for the paper's code the ẋ input assemblies then one θ assembly per joint (a ConfigError naming
+    the key, where the map itself would fail at its first iteration)."""
+    populations = spec.populations
+    if "input" not in populations or "output" not in populations:
+        raise ConfigError(f"{key}.network.populations", sorted(populations), "a DM needs populations input and output")
+    output = populations["output"]
+    if output.n_assemblies != n_joints:
+        raise ConfigError(f"{key}.network.populations.output.assemblies", output.assembly_names,
+                          f"needs one θ̇ assembly per joint: the robot has {n_joints} (\"theta_dot_{{joints}}\" "
+                          "lays them out)")
+    inputs = populations["input"]
+    if input_code(dict(cfg["coding"])) is None and inputs.n_assemblies != TASK_DIMENSIONS + n_joints:
+        raise ConfigError(f"{key}.network.populations.input.assemblies", inputs.assembly_names,
+                          f"needs {TASK_DIMENSIONS} ẋ assemblies (the camera's plane) then one θ assembly per joint: "
+                          f"{TASK_DIMENSIONS + n_joints} for the robot's {n_joints} "
+                          "(x_dot_1, x_dot_2, \"theta_{joints}\")")
 
 
 def dm_coding(cfg: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: float) -> DMCoding:
@@ -284,6 +308,7 @@ def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNe
                                     dimensions={"joints": ctx.robot.n_joints})
     cfg["network"] = laid_out_config(cfg["network"], spec)  # the fingerprint and the meta: names, no counts
     check_input_layout(cfg, "controller", ctx.robot.n_joints)
+    check_network_layout(cfg, spec, "controller", ctx.robot.n_joints)
     network = compile_network(spec, ctx.seed)
     coding = dm_coding(cfg, ctx.robot.lower, ctx.robot.upper, ctx.dt)
     settings = babbling_settings(cfg)

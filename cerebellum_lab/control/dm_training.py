@@ -247,6 +247,12 @@ def load_checkpoint(
     saved = json_text(path, arrays, "meta")
     if not isinstance(saved, dict):
         raise CheckpointError(f"{path}: its meta is not a mapping")
+    made_for, built_for = saved.get("n_joints", 2), meta.get("n_joints", 2)  # made before n-joint arms: the UR3's 2
+    if isinstance(made_for, bool) or not isinstance(made_for, int):
+        raise CheckpointError(f"{path}: its meta's n_joints {made_for!r} is not a joint count (a damaged checkpoint)")
+    if made_for != built_for:
+        raise CheckpointError(f"controller.checkpoint: {path} was trained for an arm of {made_for} joints, but this "
+                              f"robot has {built_for}; train a new one or pick a matching checkpoint")
     for key in ("n_neurons", "n_synapses", "projections"):
         if saved.get(key) != meta.get(key):
             raise CheckpointError(
@@ -256,10 +262,9 @@ def load_checkpoint(
     if arrays["weights"].shape != (int(meta.get("n_synapses", -1)),):
         raise CheckpointError(f"{path}: {arrays['weights'].shape[0]} weights, but the network it names has "
                               f"{meta.get('n_synapses')} synapses (a damaged checkpoint)")
-    joints = int(meta.get("n_joints", 2))  # a map cached before n-joint arms: the UR3's 2
     for key in ("plant_theta", "plant_theta_dot"):
-        if arrays[key].shape != (joints,):
-            raise CheckpointError(f"{path}: {key} has shape {arrays[key].shape}; the arm it is for has {joints} "
+        if arrays[key].shape != (made_for,):
+            raise CheckpointError(f"{path}: {key} has shape {arrays[key].shape}; the arm it is for has {made_for} "
                                   "joints")
     if require_same_fingerprint and saved.get("fingerprint") != meta.get("fingerprint"):
         raise CheckpointError(

@@ -141,6 +141,8 @@ def check_curve(settings: CurveSettings) -> dict[str, Any]:
     from cerebellum_lab.control.dm_controller import babbling_settings, dm_coding
     from cerebellum_lab.errors import ConfigError
     from cerebellum_lab.jobs.dm_babbling import babbling_context
+    from cerebellum_lab.jobs.dm_grading import MAX_PROBES
+    from cerebellum_lab.jobs.job_checks import check_dm_for_robot
     from cerebellum_lab.paths import CONFIG_DIR
 
     controllers = sorted(p.stem for p in (CONFIG_DIR / "controller").glob("*.yaml"))
@@ -167,6 +169,11 @@ def check_curve(settings: CurveSettings) -> dict[str, Any]:
             ctx = babbling_context(plain)
             dm_coding(plain["controller"], ctx.robot.lower, ctx.robot.upper, ctx.dt)
             babbling_settings(plain["controller"])
+            check_dm_for_robot(plain["controller"], "controller", ctx.robot)  # laid out for --set robot=…
+            n = ctx.robot.n_joints
+            if settings.grid**n * settings.directions > MAX_PROBES:  # the grade's grid has one axis per joint
+                raise ConfigError("--grid", settings.grid, f"{settings.grid}^{n} postures × {settings.directions} "
+                                  f"directions for the {n}-joint arm; at most {MAX_PROBES} probes (about 1 ms each)")
     return dict(chosen)
 
 

@@ -45,7 +45,7 @@ def main(argv: list[str] | None = None) -> None:
     import json
 
     from cerebellum_lab.config.validate import check_numbers_finite, validate_seed
-    from cerebellum_lab.control.dm_controller import dm_coding
+    from cerebellum_lab.control.dm_controller import check_network_layout, dm_coding
     from cerebellum_lab.control.dm_training import CheckpointError, read_checkpoint
     from cerebellum_lab.errors import ConfigError
     from cerebellum_lab.guards.arguments import (
@@ -146,6 +146,14 @@ def main(argv: list[str] | None = None) -> None:
         except (KeyError, TypeError, ValueError) as error:
             raise CheckpointError(f"{args.checkpoint}: its meta's robot or controller.coding is unusable "
                                   f"({type(error).__name__}: {error})") from None
+        layout = None
+        try:  # the network it names must be laid out for that robot's joints (a meta of another arm's map)
+            check_network_layout(meta["controller"], spec, "meta.controller", robot.n_joints)
+        except ConfigError as error:
+            layout = str(error)
+        if layout is not None:  # raised outside the handler, so that the one line is ours alone
+            raise CheckpointError(f"{args.checkpoint}: its network is not laid out for its robot's {robot.n_joints} "
+                                  f"joints ({layout})")
         network = compile_network(spec, seed)
         if network.n_synapses != weights.size:
             raise CheckpointError(f"{args.checkpoint}: {weights.size} weights for a network of {network.n_synapses} "

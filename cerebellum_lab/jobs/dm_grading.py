@@ -120,7 +120,8 @@ def grade_map(
 
 def grade_range(command: Callable[[np.ndarray, np.ndarray], np.ndarray], robot: Any, grid_n: int = GRID,
                 directions: int = DIRECTIONS, speed: float = SPEED, margin_deg: float = MARGIN_DEG) -> GradeResult:
-    """Grade ``command`` on a ``grid_n`` × ``grid_n`` grid over ``robot``'s joint range (``margin_deg`` inside)."""
+    """Grade ``command`` on a grid of ``grid_n`` points per joint over ``robot``'s joint range (``margin_deg``
+    inside): ``grid_n``^joints postures."""
     grid = joint_grid(robot.lower, robot.upper, grid_n, np.radians(margin_deg))
     result = grade_map(command, robot.jacobian, robot.fk, grid, directions, speed)
     settings = {"grid": int(grid_n), "directions": int(directions), "speed_m_s": float(speed),
@@ -196,5 +197,6 @@ def grade_weights(network: Any, coding: Any, weights: np.ndarray, robot: Any, se
     return grade_range(lambda x_dot, theta: dm.infer(x_dot, theta)[0], robot, grid_n, directions, speed, margin_deg)
 
 
-#: The most probes one grade makes (grid² × directions); the default 9² × 8 is 648.
+#: The most probes one grade makes (grid^joints × directions); the default 9² × 8 is 648 on the UR3, 9³ × 8 = 5832
+#: on a 3-joint arm.
 MAX_PROBES = 100_000

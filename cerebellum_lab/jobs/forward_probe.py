@@ -67,6 +67,14 @@ def _untouched(simulation: Any, *generators: np.random.Generator) -> Iterator[No
             g.bit_generator.state = position
 
 
+def _ideal_command(J: np.ndarray, x_dot: np.ndarray) -> np.ndarray:
+    """The joint velocity the true Jacobian needs for ``x_dot``: J⁻¹ẋ for a square J (the UR3's), the
+    minimum-norm J⁺ẋ for a redundant arm's 2 × n (as ``control.classical.IdealInverse``)."""
+    if J.shape[0] == J.shape[1]:
+        return np.linalg.solve(J, x_dot)
+    return np.linalg.lstsq(J, x_dot, rcond=None)[0]
+
+
 def draw_probe(robot: Any, dm: Any, centre: np.ndarray, radius: float, speed: float, settings: ProbeSettings,
                seed: int, margin: float = 0.0) -> ProbeSet:
     """The probe's states, references, perturbed DM commands and true motions."""
@@ -88,7 +96,7 @@ def draw_probe(robot: Any, dm: Any, centre: np.ndarray, radius: float, speed: fl
             for angle in 2.0 * np.pi * rng.random(settings.n_directions):
                 x_dot_ref = speed * np.array([np.cos(angle), np.sin(angle)])
                 theta_dot = np.asarray(dm.infer(x_dot_ref, theta)[0], float)
-                size = float(np.linalg.norm(theta_dot)) or float(np.linalg.norm(np.linalg.solve(J, x_dot_ref)))
+                size = float(np.linalg.norm(theta_dot)) or float(np.linalg.norm(_ideal_command(J, x_dot_ref)))
                 theta_dot = theta_dot + settings.perturbation * size * rng.normal(size=theta_dot.shape)
                 thetas.append(theta)
                 commands.append(theta_dot)

@@ -175,11 +175,60 @@ def check_sections(plain: Mapping[str, Any]) -> None:
             raise ConfigError(key, plain.get(key), f"is required: choose one of configs/{key}/ (e.g. {key}=...)")
 
 
-def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
-    """The learning controllers' settings, checked by their own builders (no network is built)."""
+#: The most cells a joint grid may have: the 100 × 100 that a 2-joint arm's grids allow (babbling's visit counts,
+#: a grade's postures), so that an arm of more joints gets fewer per joint (21 for 3), never more memory or time.
+MAX_JOINT_CELLS = 100**2
+
+
+def check_joint_cells(key: str, grid: int, n_joints: int) -> None:
+    """``grid`` points per joint for ``n_joints`` joints: at most :data:`MAX_JOINT_CELLS` in all (ConfigError)."""
+    if grid**n_joints > MAX_JOINT_CELLS:
+        per_joint = 1
+        while (per_joint + 1) ** n_joints <= MAX_JOINT_CELLS:
+            per_joint += 1
+        raise ConfigError(key, grid, f"{grid} per joint is {grid}^{n_joints} cells for the robot's {n_joints} joints; "
+                          f"at most {MAX_JOINT_CELLS} in all ({per_joint} per joint)")
+
+
+def check_dm_for_robot(dm: Mapping[str, Any], dm_key: str, robot: Any) -> None:
+    """What of a DM's config depends on the robot's joint count (no network is compiled): the conjunctive
+    code's grid, the assemblies as laid out for the robot, the babbling's waypoints and joint grid."""
     from cerebellum_lab.control.babbling import HALTON_POINT_BASES
+    from cerebellum_lab.control.dm_controller import babbling_settings, check_input_layout, check_network_layout
+
+    check_input_layout(dm, dm_key, robot.n_joints)
+    spec = network_spec_from_config(dm["network"], f"{dm_key}.network", {"joints": robot.n_joints})
+    check_network_layout(dm, spec, dm_key, robot.n_joints)
+    b = babbling_settings(dm)
+    if b.strategy == "coverage" and robot.n_joints > len(HALTON_POINT_BASES):
+        raise ConfigError(f"{dm_key}.babbling.strategy", b.strategy, f"its waypoints are laid out for at "
+                          f"most {len(HALTON_POINT_BASES)} joints; the robot has {robot.n_joints}: choose random "
+                          "or even")
+    if not 1 <= b.grid <= 100:
+        raise ConfigError(f"{dm_key}.babbling.grid", b.grid, "must be an integer in 1 … 100 (cells per joint)")
+    check_joint_cells(f"{dm_key}.babbling.grid", b.grid, robot.n_joints)
+
+
+def check_mossy_fibres(cb: Mapping[str, Any], inputs: tuple[str, ...], n_joints: int) -> None:
+    """The cerebellum's MF assemblies as laid out for the robot: per input, one per joint (θ, θ̇) or one per task
+    DOF (ẋ_ref: the DCN's assembly pairs), as ``control.cerebellum.CerebellarForwardModel`` reads them (which
+    refuses them only once the run has started, after the DM)."""
+    spec = network_spec_from_config(cb["network"], "controller.cb.network", {"joints": n_joints})
+    if "MF" not in spec.populations or "DCN" not in spec.populations:
+        return  # the forward model names the populations it needs
+    dims = {"theta": n_joints, "theta_dot": n_joints, "x_dot_ref": spec.populations["DCN"].n_assemblies // 2}
+    mf = spec.populations["MF"]
+    if mf.n_assemblies != sum(dims[x] for x in inputs):
+        layout = ", ".join(f"{dims[x]} {x}" for x in inputs)
+        raise ConfigError("controller.cb.network.populations.MF.assemblies", mf.assembly_names,
+                          f"needs {layout} assemblies (in that order) for controller.cb.coding.inputs {list(inputs)} "
+                          f"on the robot's {n_joints} joints")
+
+
+def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
+    """The learning controllers' settings, checked by their own builders (no network is compiled)."""
     from cerebellum_lab.control.cb_controller import cb_coding, smith_settings
-    from cerebellum_lab.control.dm_controller import babbling_settings, check_input_layout, dm_coding
+    from cerebellum_lab.control.dm_controller import babbling_settings, dm_coding
 
     c = plain["controller"]
     dt = float(plain["robot"]["control_period"])
@@ -188,14 +237,8 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
         if dm is None:
             continue
         dm_coding(dm, robot.lower, robot.upper, dt)
-        check_input_layout(dm, dm_key, robot.n_joints)
+        check_dm_for_robot(dm, dm_key, robot)
         b = babbling_settings(dm)
-        if b.strategy == "coverage" and robot.n_joints > len(HALTON_POINT_BASES):
-            raise ConfigError(f"{dm_key}.babbling.strategy", b.strategy, f"its waypoints are laid out for at "
-                              f"most {len(HALTON_POINT_BASES)} joints; the robot has {robot.n_joints}: choose random "
-                              "or even")
-        if not 1 <= b.grid <= 100:
-            raise ConfigError(f"{dm_key}.babbling.grid", b.grid, "must be an integer in 1 … 100 (cells per joint)")
         if b.checkpoint_every < 0:
             raise ConfigError(f"{dm_key}.babbling.checkpoint_every", b.checkpoint_every,
                               "must be an integer ≥ 0 (0: only at the end)")
@@ -204,7 +247,8 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
         if checkpoint is not None and not (isinstance(checkpoint, str) and Path(checkpoint).is_file()):
             raise ConfigError(f"{dm_key}.checkpoint", checkpoint, "must be the path of a DM checkpoint (.npz) or null")
     if c["name"] == "dm_cb":
-        cb_coding(c["cb"]["coding"], robot.lower, robot.upper, dt)
+        coding = cb_coding(c["cb"]["coding"], robot.lower, robot.upper, dt)
+        check_mossy_fibres(c["cb"], coding.inputs, robot.n_joints)
         smith = smith_settings(c["smith"])
         if not smith.e_pred_filter_periods >= 0:
             raise ConfigError("controller.smith.e_pred_filter_periods", smith.e_pred_filter_periods,
@@ -248,6 +292,9 @@ def check_job(plain: Mapping[str, Any]) -> None:
 
         iterations = check_babbling_job(plain)
         validate_robot(plain["robot"])
+        robot = build_robot(plain["robot"])
+        check_dm_for_robot(plain["controller"], "controller", robot)
+        check_joint_cells("babbling_job.grid", int(plain["babbling_job"]["grid"]), robot.n_joints)
         steps = iterations * max(1.0, round(float(plain["robot"]["control_period"]) * 1000.0))
         fp.add_time("controller.babbling.iterations", iterations, iterations * SECONDS_PER_PERIOD, "babbling")
         add_networks(plain, steps, fp, ("controller.babbling.iterations", iterations))

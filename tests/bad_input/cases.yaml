@@ -281,6 +281,11 @@
 - {id: three_joints_network_written_for_two, prog: cerebellum-lab, args: [robot=planar3, controller=dm_paper, controller.network.dimensions.joints=2, "task.center=[0.27,0.0]", task.radius=0.04], key: controller.network.dimensions.joints}
 - {id: cerebellum_dimension_zero, prog: cerebellum-lab-network, args: [network.dimensions.joints=0], key: network.dimensions.joints}
 - {id: assembly_family_unknown_dimension, prog: cerebellum-lab-network, args: ["network.populations.MF.assemblies=['JS_theta_{links}']"], key: network.populations.MF.assemblies}
+- {id: three_joints_dm_output_written_for_two, prog: cerebellum-lab, args: [robot=planar3, controller=dm_paper, "controller.network.populations.output.assemblies=[theta_dot_1,theta_dot_2]", "task.center=[0.27,0.0]", task.radius=0.04], key: controller.network.populations.output.assemblies}
+- {id: three_joints_dm_x_dot_per_joint, prog: cerebellum-lab, args: [experiment=dm_babbling, robot=planar3, controller=dm_paper, "controller.network.populations.input.assemblies=['x_dot_{joints}','theta_{joints}']"], key: controller.network.populations.input.assemblies}
+- {id: three_joints_babbling_grid_too_fine, prog: cerebellum-lab, args: [robot=planar3, controller=dm_cb, controller.dm.babbling.grid=50, "task.center=[0.27,0.0]", task.radius=0.04], key: controller.dm.babbling.grid}
+- {id: three_joints_curve_grid_too_fine, prog: cerebellum-lab-grade-dm, args: [--curve, curve, --forms, dm_paper, --babbling, random, --seeds, "0", --at, "2", --grid, "60", --set, robot=planar3], key: "--grid"}
+- {id: three_joints_mossy_fibres_task_per_joint, prog: cerebellum-lab, args: [robot=planar3, controller=dm_cb, "controller.cb.network.populations.MF.assemblies=['JS_theta_{joints}','JS_theta_dot_{joints}','TS_x_dot_ref_{joints}']", "task.center=[0.27,0.0]", task.radius=0.04], key: controller.cb.network.populations.MF.assemblies}
 - {id: link_lengths_negative, prog: cerebellum-lab, args: [robot=planar3, "robot.link_lengths=[0.2,-0.1,0.1]", "task.center=[0.27,0.0]"], key: robot.link_lengths}
 - {id: joint_ranges_too_few, prog: cerebellum-lab, args: [robot=planar3, "robot.joint_range_deg=[[10,80]]", "task.center=[0.27,0.0]"], key: robot.joint_range_deg}
 - {id: run_dir_empty, prog: cerebellum-lab, args: ["hydra.run.dir="], key: hydra.run.dir}

@@ -81,3 +81,120 @@ def test_the_smith_loop_with_the_cerebellum_runs_a_three_joint_arm(cache, tmp_pa
     for reach in summary["reaches"]:
         assert reach["final_error_mm"] < 0.8 * radius_mm, reach  # the arm moved toward the target
     assert np.isfinite(summary["mean_max_deviation_mm"])
+
+
+# --- what the layout for n joints must also hold (review) ----------------------------------------------------
+
+
+def test_the_forward_probe_of_a_silent_dm_on_a_redundant_arm_sizes_its_perturbation_by_the_min_norm_command():
+    """The paper job's probe: where the DM answers nothing its perturbation is sized by the true command, which
+    for the 3-joint arm's 2 × 3 Jacobian is the minimum-norm J⁺ẋ (np.linalg.solve refuses a non-square J)."""
+    from types import SimpleNamespace
+
+    from cerebellum_lab.jobs.forward_probe import ProbeSettings, draw_probe
+    from cerebellum_lab.robot.models import build_robot
+
+    robot = build_robot(make(*PLANAR3)["robot"])
+    simulation = SimpleNamespace(get_state=lambda: None, set_state=lambda state: None)
+    silent = SimpleNamespace(simulation=simulation, noise_rng=np.random.default_rng(0),
+                             infer=lambda x_dot, theta: (np.zeros(robot.n_joints), 0))
+    probe = draw_probe(robot, silent, np.array([0.27, 0.0]), 0.04, 0.02, ProbeSettings(3, 2, 0.3), seed=0)
+    assert probe.theta.shape == probe.theta_dot.shape == (6, 3) and probe.x_dot_true.shape == (6, 2)
+    assert np.all(np.isfinite(probe.theta_dot)) and np.all(np.linalg.norm(probe.theta_dot, axis=1) > 0)
+
+
+@pytest.mark.parametrize(("override", "key"), [
+    ("controller.network.populations.output.assemblies=[theta_dot_1,theta_dot_2]",
+     "controller.network.populations.output.assemblies"),
+    ('controller.network.populations.input.assemblies=["x_dot_{joints}","theta_{joints}"]',
+     "controller.network.populations.input.assemblies"),
+    ("controller.babbling.grid=22", "controller.babbling.grid"),  # 22³ > the 100² cells of the UR3's largest grid
+])
+def test_a_dm_not_laid_out_for_the_robots_joints_is_refused_before_the_run(override, key):
+    """Assemblies written for 2 joints, or ẋ written per joint, on the 3-joint arm: one line naming the key (the
+    map itself would fail at its first iteration with a traceback)."""
+    from cerebellum_lab.errors import ConfigError
+    from cerebellum_lab.jobs.job_checks import check_job
+
+    for job in ([], ["experiment=dm_babbling", "babbling_job.grade_at=[10]", "controller.babbling.iterations=10"]):
+        plain = make(*PLANAR3, "controller=dm_paper", *job, override, "log_mcap=false")
+        with pytest.raises(ConfigError) as error:
+            check_job(plain)
+        assert error.value.key == key, str(error.value)
+
+
+def test_the_joint_grids_keep_the_ur3s_bounds_and_give_more_joints_fewer_cells_each():
+    from cerebellum_lab.errors import ConfigError
+    from cerebellum_lab.jobs.job_checks import check_job, check_joint_cells
+
+    check_joint_cells("k", 100, 2)  # the UR3's largest grid stays allowed
+    check_joint_cells("k", 21, 3)
+    with pytest.raises(ConfigError, match="at most 10000 in all"):
+        check_joint_cells("k", 22, 3)
+    check_job(make("controller=dm_paper", "controller.babbling.grid=100", "log_mcap=false"))
+    with pytest.raises(ConfigError) as error:
+        check_job(make(*PLANAR3, "experiment=dm_babbling", "controller=dm_paper", "babbling_job.grid=22",
+                       "log_mcap=false"))
+    assert error.value.key == "babbling_job.grid"
+
+
+def test_the_learning_curves_refuse_a_dm_or_a_grade_too_big_for_the_set_robot_before_any_babbling():
+    from cerebellum_lab.errors import ConfigError
+    from cerebellum_lab.jobs.dm_curve import CurveSettings, check_curve
+
+    run = {"schedules": ("random",), "seeds": (0,), "at": (2,), "overrides": ("robot=planar3",)}
+    with pytest.raises(ConfigError) as error:  # the conjunctive code's grid is written for 2 joints
+        check_curve(CurveSettings(forms=("dm_paper", "dm"), **run))
+    assert error.value.key == "controller.coding.input_code.theta_grid"
+    with pytest.raises(ConfigError) as error:  # 60³ × 8 postures and directions: hours of grading
+        check_curve(CurveSettings(forms=("dm_paper",), grid=60, **run))
+    assert error.value.key == "--grid"
+    check_curve(CurveSettings(forms=("dm_paper",), grid=9, **run))
+
+
+def test_a_checkpoint_of_another_arm_is_refused_naming_the_joints(tmp_path):
+    """A map babbled on the 3-joint arm, loaded for the UR3 (and back): one line that says why."""
+    from cerebellum_lab.control.dm_training import CheckpointError
+
+    contexts = {}
+    for name, robot in (("planar3", PLANAR3), ("ur3", ["robot=ur3"])):
+        plain = make(*robot, "controller=dm_paper", f"controller.cache_dir={tmp_path / name}",
+                     "controller.babbling.iterations=0", "log_mcap=false")
+        contexts[name] = (plain, babbling_context(plain))
+    made = {name: prepare_dm(plain["controller"], ctx, progress=False).path for name, (plain, ctx) in contexts.items()}
+    for checkpoint, robot, joints in ((made["planar3"], "ur3", (3, 2)), (made["ur3"], "planar3", (2, 3))):
+        plain, ctx = contexts[robot]
+        with pytest.raises(CheckpointError, match=f"an arm of {joints[0]} joints, but this robot has {joints[1]}"):
+            prepare_dm({**plain["controller"], "checkpoint": str(checkpoint)}, ctx, progress=False)
+
+
+def test_the_smith_loop_asks_every_joint_to_stop_when_no_motion_is_wanted(tmp_path):
+    """At the target (ẋ_ref = 0) the dm_cb controller commands θ̇ = 0 for each of the arm's 3 joints."""
+    from cerebellum_lab.control.base import Observation
+    from cerebellum_lab.control.cb_controller import make_dm_cb
+
+    plain = make(*PLANAR3, "controller=dm_cb", f"controller.dm.cache_dir={tmp_path}",
+                 "controller.dm.babbling.iterations=0", "log_mcap=false")
+    ctx = babbling_context(plain)
+    controller = make_dm_cb(plain["controller"], ctx)
+    theta = 0.5 * (ctx.robot.lower + ctx.robot.upper)
+    x = ctx.robot.fk(theta)
+    obs = Observation(0.0, 0, x, np.zeros(2), theta, np.zeros(3), x.copy(), np.zeros(2), True)
+    controller.reset(obs)
+    command = controller.step(obs)
+    assert np.asarray(command.theta_dot).shape == (3,) and not np.any(command.theta_dot)
+
+
+def test_mossy_fibres_laid_out_per_joint_for_the_task_velocity_are_refused_before_the_dm_babbles():
+    """ẋ_ref is the camera plane's 2 components, not one per joint: refused in the preflight, not after babbling."""
+    from cerebellum_lab.errors import ConfigError
+    from cerebellum_lab.jobs.job_checks import check_job
+
+    check_job(make(*PLANAR3, "controller=dm_cb", "log_mcap=false"))
+    plain = make(*PLANAR3, "controller=dm_cb", "log_mcap=false",
+                 'controller.cb.network.populations.MF.assemblies=["JS_theta_{joints}","JS_theta_dot_{joints}",'
+                 '"TS_x_dot_ref_{joints}"]')
+    with pytest.raises(ConfigError) as error:
+        check_job(plain)
+    assert error.value.key == "controller.cb.network.populations.MF.assemblies"
+    assert "3 theta, 3 theta_dot, 2 x_dot_ref" in str(error.value)
