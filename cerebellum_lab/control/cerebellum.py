@@ -44,6 +44,13 @@ TEACHING_MODES = ("push_pull", "gate", "global")
 MF_INPUTS = ("theta", "theta_dot", "x_dot_ref")
 
 
+def mossy_fibre_counts(n_joints: int, n_dof: int) -> dict[str, int]:
+    """How many MF assemblies each of :data:`MF_INPUTS` takes: one per joint for θ and θ̇_cmd, one per task
+    DOF (the DCN's assembly pairs) for ẋ_ref. The forward model reads the MF in this layout, and the pre-run
+    check (``jobs.job_checks.check_mossy_fibres``) refuses a network that is not laid out so."""
+    return {"theta": n_joints, "theta_dot": n_joints, "x_dot_ref": n_dof}
+
+
 @dataclass(frozen=True)
 class CBCoding:
     """Ranges and rates of the cerebellum's input and output coding (units of the task speed, Hz, NeMo
@@ -119,7 +126,7 @@ class CerebellarForwardModel:
                 raise ValueError(f"a cerebellum needs populations MF, GC, PC, IO, DCN; got {list(network.populations)}")
         mf = list(network.assemblies["MF"].values())
         self.n_dof = len(network.assemblies["DCN"]) // 2
-        dims = {"theta": m, "theta_dot": m, "x_dot_ref": self.n_dof}
+        dims = mossy_fibre_counts(m, self.n_dof)
         expected = sum(dims[x] for x in coding.inputs)
         if len(mf) != expected:
             layout = ", ".join(f"{dims[x]} {x}" for x in coding.inputs)

@@ -213,10 +213,12 @@ def check_mossy_fibres(cb: Mapping[str, Any], inputs: tuple[str, ...], n_joints:
     """The cerebellum's MF assemblies as laid out for the robot: per input, one per joint (θ, θ̇) or one per task
     DOF (ẋ_ref: the DCN's assembly pairs), as ``control.cerebellum.CerebellarForwardModel`` reads them (which
     refuses them only once the run has started, after the DM)."""
+    from cerebellum_lab.control.cerebellum import mossy_fibre_counts
+
     spec = network_spec_from_config(cb["network"], "controller.cb.network", {"joints": n_joints})
     if "MF" not in spec.populations or "DCN" not in spec.populations:
         return  # the forward model names the populations it needs
-    dims = {"theta": n_joints, "theta_dot": n_joints, "x_dot_ref": spec.populations["DCN"].n_assemblies // 2}
+    dims = mossy_fibre_counts(n_joints, spec.populations["DCN"].n_assemblies // 2)
     mf = spec.populations["MF"]
     if mf.n_assemblies != sum(dims[x] for x in inputs):
         layout = ", ".join(f"{dims[x]} {x}" for x in inputs)
