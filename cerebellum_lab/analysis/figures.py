@@ -489,7 +489,7 @@ _RUN_TOPICS = ("/ee/true",)
 _REACH_TITLES = {"random": "Random target reaching"}
 
 
-def run_figure(run_dir: str | Path) -> Figure:
+def run_figure(run_dir: str | Path, run: Mapping[str, Mapping[str, np.ndarray]] | None = None) -> Figure:
     """The task figure of a run folder, drawn but not saved (what :func:`plot_run` writes).
 
     Separate from :func:`plot_run` so that a notebook or a test can look at the figure without
@@ -519,13 +519,15 @@ def run_figure(run_dir: str | Path) -> Figure:
         raise ValueError(f"summary.json task {task!r} has no figure; known: {sorted(_RUN_PLOTTERS)} and any task "
                          "with reaches")
     # only the topics the run figures draw are decoded (a plotter that reads another adds it to _RUN_TOPICS)
-    return plotter(read_run(run_dir / "log.mcap", topics=_RUN_TOPICS), summary, run_dir)
+    return plotter(read_run(run_dir / "log.mcap", topics=_RUN_TOPICS) if run is None else run, summary, run_dir)
 
 
-def plot_run(run_dir: str | Path) -> Path:
-    """Draw the task figure of a run folder (:func:`run_figure`) and write it to ``run_dir/<task>.png``."""
+def plot_run(run_dir: str | Path, run: Mapping[str, Mapping[str, np.ndarray]] | None = None) -> Path:
+    """Draw the task figure of a run folder (:func:`run_figure`) and write it to ``run_dir/<task>.png``.
+    ``run``: its logged topics (``/ee/true``), read from ``log.mcap`` when not given (a run kept without a
+    log passes the path it kept, ``closed_loop.phase.logged_path``)."""
     run_dir = Path(run_dir)
-    fig = run_figure(run_dir)
+    fig = run_figure(run_dir, run)
     out = run_dir / f"{json.loads((run_dir / 'summary.json').read_text())['task']}.png"
     _save(fig, out)
     return out

@@ -47,7 +47,10 @@ def error_text(error: BaseException) -> str:
     while current is not None and current not in chain:
         chain.append(current)
         full_key = full_key or getattr(current, "full_key", None)
-        current = current.__cause__ or current.__context__
+        # Python's own rule for the chain it prints: the cause, else the context unless ``raise … from None``
+        # suppressed it (a refusal that replaces a library's error says it once)
+        cause = current.__cause__
+        current = cause if cause is not None or current.__suppress_context__ else current.__context__
     yaml_errors = [e for e in chain if isinstance(e, yaml.YAMLError)]
     if yaml_errors:
         text = yaml_error_line(yaml_errors[0])

@@ -131,7 +131,11 @@ def main(argv: list[str] | None = None) -> None:
         seeds = [base + k for k in range(args.seeds)]
         for name in names:  # fail on a bad override or value before anything runs or is written
             for seed in seeds:
-                check_job(compose_experiment(name, [*rest, f"seed={seed}"]))
+                plain = compose_experiment(name, [*rest, f"seed={seed}"])
+                check_job(plain)
+                if not plain.get("log_mcap", True):
+                    raise ConfigError("log_mcap", False, "the suite's report reads every run's log.mcap: keep "
+                                      "log_mcap=true here (cerebellum-lab experiment=paper/... runs one without)")
         if args.out is not None:  # checked now, claimed once the DMs are ready
             check_output_folder_free(args.out)
         for seed in seeds:  # each seed has its own DM (the DM's babbling is seeded too)
@@ -156,7 +160,7 @@ def main(argv: list[str] | None = None) -> None:
             bar.update(1)
     from cerebellum_lab.analysis.report import main as report_main
 
-    report_main([*(folders[(n, s)] for s in seeds for n in names), "--out", str(out / "report")])
+    report_code = report_main([*(folders[(n, s)] for s in seeds for n in names), "--out", str(out / "report")])
     if args.seeds > 1:
         from cerebellum_lab.analysis.aggregate import write_seed_aggregate
 
@@ -172,6 +176,8 @@ def main(argv: list[str] | None = None) -> None:
              "provenance": provenance()}
     write_text_atomic(out / SUITE_JSON, json.dumps(suite, indent=2) + "\n")
     report(f"{_count(names, seeds)} in {wall_time:.0f} s wall; folder {out}")
+    if report_code:  # the runs and suite.json are kept; the report's own line said what it lacked
+        raise SystemExit(report_code)
 
 
 def _count(names: tuple[str, ...], seeds: list[int]) -> str:

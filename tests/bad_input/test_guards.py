@@ -156,3 +156,28 @@ def test_a_broken_network_yaml_is_one_spec_error_naming_the_file(tmp_path, text)
     with pytest.raises(SpecError) as info:
         load_network_spec(path)
     assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
+def _raised(make):
+    try:
+        make()
+    except Exception as error:  # noqa: BLE001 - the error itself is what is checked
+        return error
+    raise AssertionError("nothing was raised")
+
+
+def test_one_line_follows_the_chain_python_prints():
+    def replaced():  # ``raise … from None``: the library's error is not part of the refusal
+        try:
+            int("x")
+        except ValueError:
+            raise ConfigError("seed", "x", "must be an integer ≥ 0") from None
+
+    def caused():
+        try:
+            int("x")
+        except ValueError as error:
+            raise ConfigError("seed", "x", "must be an integer ≥ 0") from error
+
+    assert one_line(_raised(replaced), "prog") == "prog: error: seed=x: must be an integer ≥ 0"
+    assert "invalid literal" in one_line(_raised(caused), "prog")
