@@ -47,7 +47,8 @@ from cerebellum_lab.jobs.paper import EXPERIMENTS  # noqa: E402
 PARTS = ("network kernels", "encode", "controller Python", "plant and camera", "MCAP writing", "MCAP reading",
          "figures", "compilation", "loop and other Python")
 
-_KERNEL_FUNCTIONS = ("run", "apply_stdp", "_close_window_kernel", "_run_kernel", "_apply_kernel")
+_KERNEL_FUNCTIONS = ("run", "apply_stdp", "_close_window_kernel", "run_kernel", "threaded_run_kernel", "_apply_kernel",
+                     "threaded_apply_kernel")
 _ENCODE_FUNCTIONS = ("_fill_input", "_fill_conjunctive", "_set_mossy_fibres", "currents", "activation")
 
 

@@ -483,8 +483,9 @@ _RUN_PLOTTERS: dict[str, Callable[[Any, Mapping[str, Any], Path], Figure]] = {
     "radial": _plot_radial,
     "contour": _plot_contour,
 }
-#: The log topics the run plotters read (the rest of log.mcap is not decoded for them): the true path.
-_RUN_TOPICS = ("/ee/true",)
+#: The log topics the run plotters and the paper's figures read (the rest of log.mcap is not decoded for
+#: them): the true path.
+RUN_TOPICS = ("/ee/true",)
 #: The reaching figure's title per task (others: "<task> reaching").
 _REACH_TITLES = {"random": "Random target reaching"}
 
@@ -518,8 +519,8 @@ def run_figure(run_dir: str | Path, run: Mapping[str, Mapping[str, np.ndarray]] 
     if plotter is None:
         raise ValueError(f"summary.json task {task!r} has no figure; known: {sorted(_RUN_PLOTTERS)} and any task "
                          "with reaches")
-    # only the topics the run figures draw are decoded (a plotter that reads another adds it to _RUN_TOPICS)
-    return plotter(read_run(run_dir / "log.mcap", topics=_RUN_TOPICS) if run is None else run, summary, run_dir)
+    # only the topics the run figures draw are decoded (a plotter that reads another adds it to RUN_TOPICS)
+    return plotter(read_run(run_dir / "log.mcap", topics=RUN_TOPICS) if run is None else run, summary, run_dir)
 
 
 def plot_run(run_dir: str | Path, run: Mapping[str, Mapping[str, np.ndarray]] | None = None) -> Path:
@@ -536,6 +537,7 @@ def plot_run(run_dir: str | Path, run: Mapping[str, Mapping[str, np.ndarray]] | 
 __all__ = [
     "COLOR_WITHOUT_CB",
     "COLOR_WITH_CB",
+    "RUN_TOPICS",
     "compare_reaches",
     "contour_error_mm",
     "contour_reference",

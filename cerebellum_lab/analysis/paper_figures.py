@@ -152,10 +152,12 @@ def phase_summary(run: RunPath, phase: str) -> dict[str, Any]:
 
 
 def phase_log(run: RunPath, phase: str) -> dict[str, dict[str, np.ndarray]]:
-    """``read_run`` of a phase's ``log.mcap``, cached by (path, mtime, size).
+    """``read_run`` of a phase's ``log.mcap``, its topics the figures draw (``figures.RUN_TOPICS``), cached
+    by (path, mtime, size).
 
     The radial figures read the same with_cb log twice (comparison and star); a long run's log takes
-    seconds to parse, so the last few are kept."""
+    seconds to parse, so the last few are kept. Only the drawn topics are decoded: the joints, link
+    frames and DCN rasters are most of a log (the suite's report of one seed: 9.9 → 3.6 s, the same files)."""
     path = Path(run) / phase / LOG
     if not path.is_file():
         raise PaperRunError(f"{run}: missing {phase}/{LOG} (was the run made with log_mcap=false?)")
@@ -165,7 +167,7 @@ def phase_log(run: RunPath, phase: str) -> dict[str, dict[str, np.ndarray]]:
         if len(_LOG_CACHE) >= _LOG_CACHE_SIZE:
             _LOG_CACHE.pop(next(iter(_LOG_CACHE)))
         try:
-            log = read_run(path)
+            log = read_run(path, topics=fg.RUN_TOPICS)
         except Exception as error:  # noqa: BLE001 - whatever a foreign or damaged file makes the reader raise
             raise PaperRunError(f"{path}: not a readable MCAP log ({type(error).__name__}: {error})") from None
         if not log:

@@ -175,6 +175,7 @@ class DifferentialMap:
         self.simulation = Simulation.from_network(network, threads=threads)
         self.noise_rng = named_rng(seed, "dm/background_noise")
         self._istim = np.empty((coding.steps_per_iteration, network.n_neurons), np.float32)
+        self._noise = np.empty(self._istim.shape, np.float64)  # the background noise's draws (paper's code)
         self._input_slices = [a.as_slice() for a in network.assemblies[self.INPUT].values()]
         self._output_slices = [a.as_slice() for a in network.assemblies[self.OUTPUT].values()]
         inputs = network.populations[self.INPUT]
@@ -218,7 +219,13 @@ class DifferentialMap:
         if self.conjunctive:
             self._fill_conjunctive(x_dot, theta)
             return
-        self._istim[:] = self.noise_rng.normal(0.0, self.coding.noise_std, self._istim.shape).astype(np.float32)
+        # Generator.normal(0, σ) is 0 + σ·z, z its standard normal draws in order: the same draws into a
+        # buffer kept between calls, scaled, then cast as astype would (the same floats; no new arrays)
+        noise = self._noise
+        self.noise_rng.standard_normal(out=noise)
+        np.multiply(noise, self.coding.noise_std, out=noise)
+        noise += 0.0
+        np.copyto(self._istim, noise, casting="same_kind")
         for k, encoder in enumerate(self.x_dot_encoders):
             self._istim[:, self._input_slices[k]] += encoder.currents(float(x_dot[k]))
         for j, encoder in enumerate(self.theta_encoders):

@@ -94,6 +94,16 @@ def _base_seed(overrides: list[str]) -> tuple[int, list[str]]:
     return seed, rest
 
 
+def default_jobs(n_runs: int, per_seed: int, cores: int) -> int:
+    """How many experiments run at once: at least one per core, and at least a seed's experiments.
+
+    One seed's three experiments take very different times (on 2 cores, 2026-12-24: radial 76 s, random
+    reach 76 s, contour 23 s), so two at a time leave a core idle while the third runs alone (111 s wall);
+    all three at once share the two cores to the end (104 s). Each runs its networks on one thread
+    (``engine.cores=1``), so a third process time-shares a core and never spins waiting on another."""
+    return max(1, min(n_runs, max(cores, per_seed)))
+
+
 def main(argv: list[str] | None = None) -> None:
     from cerebellum_lab.errors import ConfigError
     from cerebellum_lab.guards.arguments import OneLineArgumentParser, positive_int
@@ -101,13 +111,16 @@ def main(argv: list[str] | None = None) -> None:
 
     parser = OneLineArgumentParser(prog="cerebellum-lab-paper", description=__doc__.splitlines()[0])
     parser.add_argument("overrides", nargs="*", help="Hydra overrides for every experiment (e.g. seed=1)")
-    parser.add_argument("--jobs", type=positive_int, default=min(2, os.cpu_count() or 1), help="parallel experiments")
+    parser.add_argument("--jobs", type=positive_int, default=None,
+                        help="parallel experiments (default: the three of a seed at once, or one per core if more)")
     parser.add_argument("--out", type=Path, default=None, help="folder (default runs/paper/<time>)")
     parser.add_argument("--only", choices=EXPERIMENTS, action="append", help="run only these experiments")
     parser.add_argument("--seeds", type=positive_int, default=1, help="run every experiment for this many seeds")
     args = parser.parse_args(argv)
     log_to_console()  # the DM's status lines before the folder exists; the log file joins once it does
     names = tuple(args.only) if args.only else EXPERIMENTS
+    if args.jobs is None:
+        args.jobs = default_jobs(len(names) * args.seeds, len(names), os.cpu_count() or 1)
     started = time.perf_counter()
     from cerebellum_lab.guards.run_folder import check_output_folder_free, claim_run_folder
     from cerebellum_lab.jobs.job_checks import check_job

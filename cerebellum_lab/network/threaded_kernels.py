@@ -39,6 +39,7 @@ from cerebellum_lab.network.dynamics import (
 )
 from cerebellum_lab.network.kernels import (
     _LUT_STRIDE,
+    _accumulate,
     _bits_since,
     _deliver,
     _first_non_finite,
@@ -88,13 +89,6 @@ def stdp_work_capacity(target_ptr: np.ndarray, plastic_ptr: np.ndarray) -> int:
     """The most STDP work items a step can have: every plastic target's synapses, in chunks."""
     sizes = np.diff(np.asarray(plastic_ptr, np.int64))
     return int(np.sum((sizes + _STDP_CHUNK - 1) // _STDP_CHUNK)) + 1
-
-
-@numba.njit(nogil=True)
-def _accumulate(stdp_acc, plastic_pair, pair_dw):
-    """Add each synapse's pair value into its accumulator (slices of one work item)."""
-    for s in range(stdp_acc.shape[0]):
-        stdp_acc[s] += pair_dw[plastic_pair[s]]
 
 
 def _make_threaded_run_kernel(update_block):
