@@ -364,7 +364,10 @@ def _dcn_rasters(out: Path, first: Path, last: Path, window_s: float = 4.0) -> s
 
     arrays: dict[str, np.ndarray] = {}
     for name, folder in (("start", first), ("end", last)):
-        log = read_run(folder / rd.LOG, topics=("/cerebellum/dcn_spikes",)).get("/cerebellum/dcn_spikes")
+        # only the log's first or last seconds are read (a second more than kept: the cut below is the
+        # one that decides, so the window read only has to hold it); the whole log took 7 s in radial
+        window = ("first" if name == "start" else "last", window_s + 1.0)
+        log = read_run(folder / rd.LOG, topics=("/cerebellum/dcn_spikes",), window=window).get("/cerebellum/dcn_spikes")
         if not log or not len(log["t"]):
             return None
         message_t = np.asarray(log["t"])[np.asarray(log["message"], dtype=int)]

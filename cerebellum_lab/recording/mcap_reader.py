@@ -86,10 +86,41 @@ def _ends_with_magic(f: Any) -> bool:
     return f.read(len(_MAGIC)) == _MAGIC
 
 
-def _read_indexed(f: Any,
-                  topics: Collection[str] | None = None) -> tuple[list[_Item], dict[str, dict[str, str]]] | None:
-    """All messages (of ``topics``; None: every topic) through the summary/chunk index, or None when the
-    file is not complete."""
+#: Which messages to read: all (None), or those of the first or the last so many seconds of the messages
+#: read (``("first", s)``, ``("last", s)``), both ends inclusive.
+Window = tuple[str, float] | None
+
+
+def _within(items: list[_Item], window: Window) -> list[_Item]:
+    """The items of ``window`` (``items`` in time order)."""
+    if window is None or not items:
+        return items
+    end, seconds = window
+    span = int(round(seconds * 1e9))
+    if end == "first":
+        first = items[0][2].log_time
+        return [item for item in items if item[2].log_time <= first + span]
+    last = items[-1][2].log_time
+    return [item for item in items if item[2].log_time >= last - span]
+
+
+def _window_from_index(reader: Any, topics: list[str] | None, window: tuple[str, float]) -> list[_Item]:
+    """The messages of ``window`` read from the index from that end on, so that only the chunks the window
+    spans are decompressed (a with-CB run's last seconds, from a log of thousands of chunks)."""
+    end, seconds = window
+    span = int(round(seconds * 1e9))
+    items: list[_Item] = []
+    for item in reader.iter_messages(topics=topics, log_time_order=True, reverse=end == "last"):
+        if items and abs(item[2].log_time - items[0][2].log_time) > span:
+            break
+        items.append(item)
+    return items[::-1] if end == "last" else items
+
+
+def _read_indexed(f: Any, topics: Collection[str] | None = None,
+                  window: Window = None) -> tuple[list[_Item], dict[str, dict[str, str]]] | None:
+    """All messages (of ``topics``; None: every topic; of ``window``) through the summary/chunk index, or
+    None when the file is not complete."""
     if not _ends_with_magic(f):  # a cut file: do not let the indexed reader parse garbage as a footer
         return None
     try:
@@ -98,7 +129,11 @@ def _read_indexed(f: Any,
         summary = reader.get_summary()
         if summary is None or not summary.chunk_indexes:
             return None
-        items = list(reader.iter_messages(topics=None if topics is None else list(topics), log_time_order=False))
+        chosen = None if topics is None else list(topics)
+        if window is None:
+            items = list(reader.iter_messages(topics=chosen, log_time_order=False))
+        else:
+            items = _window_from_index(reader, chosen, window)
         meta = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
     except _TRUNCATION_ERRORS:
         return None
@@ -133,16 +168,18 @@ def _read_stream(f: Any, topics: Collection[str] | None = None) -> tuple[list[_I
     return items, meta, complete
 
 
-def _read_items(path: str | Path,
-                topics: Collection[str] | None = None) -> tuple[list[_Item], dict[str, dict[str, str]]]:
+def _read_items(path: str | Path, topics: Collection[str] | None = None,
+                window: Window = None) -> tuple[list[_Item], dict[str, dict[str, str]]]:
     with open(path, "rb") as f:
         head = f.read(len(_MAGIC))
         if len(head) == len(_MAGIC) and head != _MAGIC:  # shorter: killed before the header was out
             raise ValueError(f"{path} is not an MCAP file")
-        got = _read_indexed(f, topics)
+        got = _read_indexed(f, topics, window)
         if got is not None:
             return got
         items, meta, _ = _read_stream(f, topics)
+        if window is not None:  # a cut log has no index: all of it, then the window
+            items = _within(sorted(items, key=lambda item: item[2].log_time), window)
         return items, meta
 
 
@@ -319,13 +356,18 @@ def _group(items: Iterable[_Item]) -> dict[str, dict[str, np.ndarray]]:
     return run
 
 
-def read_run(path: str | Path, topics: Collection[str] | None = None) -> dict[str, dict[str, np.ndarray]]:
+def read_run(path: str | Path, topics: Collection[str] | None = None,
+             window: Window = None) -> dict[str, dict[str, np.ndarray]]:
     """Load every topic of a run log (complete or truncated), or only ``topics``, into numpy arrays (see
     module doc). A figure needs one or two topics of a log that holds a dozen: reading only those skips
-    decoding the rest (a with-CB run's DCN rasters are most of its log)."""
+    decoding the rest (a with-CB run's DCN rasters are most of its log). ``window`` ``("first", s)`` or
+    ``("last", s)``: only the messages (of ``topics``, together) within ``s`` seconds of the first or the
+    last of them, both ends inclusive (a complete log reads only the chunks that hold them)."""
     if isinstance(topics, str):  # one topic: not its characters
         topics = (topics,)
-    items, _ = _read_items(path, topics)
+    if window is not None and (window[0] not in ("first", "last") or not float(window[1]) >= 0):
+        raise ValueError(f"window must be ('first' or 'last', seconds ≥ 0), got {window!r}")
+    items, _ = _read_items(path, topics, window)
     return _group(items)
 
 

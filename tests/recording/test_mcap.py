@@ -389,3 +389,40 @@ def test_empty_and_foreign_files(tmp_path: Path) -> None:
     foreign.write_text("definitely not an MCAP file")
     with pytest.raises(ValueError, match="not an MCAP"):
         read_run(foreign)
+
+
+@pytest.mark.parametrize(("end", "seconds"), [("first", 1.0), ("last", 1.0), ("first", 0.0), ("last", 2.4),
+                                              ("first", 100.0)])
+def test_a_window_reads_the_messages_of_its_seconds_complete_or_cut(tmp_path: Path, end: str, seconds: float) -> None:
+    """``read_run(window=…)`` gives the messages of the first or last seconds, as a cut of the whole read does
+    (both ends inclusive, in the log's nanoseconds), from the index of a complete log and from a killed one."""
+    path = tmp_path / "log.mcap"
+    _write_run(path, n=60)
+    whole = read_run(path, topics=("/cerebellum/spikes", "/ee/true"))
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(path.read_bytes()[:-1])  # the footer's last byte missing: no index, read as a stream
+    for log in (path, cut):
+        got = read_run(log, topics=("/cerebellum/spikes", "/ee/true"), window=(end, seconds))
+        for topic in ("/ee/true", "/cerebellum/spikes"):
+            t_all = np.round(whole["/ee/true"]["t"] * 1e9).astype(np.int64)
+            lo, hi = (t_all[0], t_all[0] + round(seconds * 1e9)) if end == "first" else \
+                (t_all[-1] - round(seconds * 1e9), t_all[-1])
+            t = np.round(whole[topic]["t"] * 1e9).astype(np.int64)
+            keep = (t >= lo) & (t <= hi)
+            assert np.array_equal(got[topic]["t"], whole[topic]["t"][keep]), (log.name, topic)
+        messages = np.round(got["/ee/true"]["t"] * 1e9).astype(np.int64)
+        assert len(messages) == min(60, int(round(seconds / DT)) + 1)
+        # the spikes of exactly those messages, message by message
+        sent = whole["/cerebellum/spikes"]
+        kept_t = np.round(sent["t"][sent["message"]] * 1e9).astype(np.int64)  # each spike's message time
+        inside = (kept_t >= messages.min()) & (kept_t <= messages.max())
+        assert inside.any() == (seconds > 0)  # the first message has no spikes
+        assert np.array_equal(got["/cerebellum/spikes"]["neurons"], sent["neurons"][inside])
+
+
+def test_a_window_is_refused_by_name(tmp_path: Path) -> None:
+    path = tmp_path / "log.mcap"
+    _write_run(path, n=3)
+    for bad in (("middle", 1.0), ("first", -1.0), ("last", float("nan"))):
+        with pytest.raises(ValueError, match="window must be"):
+            read_run(path, window=bad)
