@@ -55,13 +55,14 @@ def run_phase(plain: dict[str, Any], out: Path, controller: Controller | None = 
     if plain.get("figures", False) if figures is None else figures:
         from cerebellum_lab.analysis.figures import plot_run
 
-        plot_run(out, None if recorder is not None else logged_path(result))
+        plot_run(out, logged_path(result))  # the path in memory: the log need not be read back (3 s in radial)
     return summary, result, setup
 
 
 def logged_path(result: LoopResult) -> dict[str, dict[str, Any]]:
     """The marker's true path as :func:`~cerebellum_lab.recording.read_run` returns it from ``log.mcap``
-    (``/ee/true``: ``t`` s, ``xy`` plane m; the loop logs the samples it keeps): a run's figure without its log."""
+    (``/ee/true``: ``t`` s, ``xy`` plane m; the loop logs the samples it keeps): a run's figure drawn without
+    reading its log back (or without one, ``log_mcap=false``)."""
     return {"/ee/true": {"t": result.t, "xy": result.x_true}}
 
 
