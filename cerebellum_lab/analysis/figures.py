@@ -494,8 +494,9 @@ def run_figure(run_dir: str | Path, run: Mapping[str, Mapping[str, np.ndarray]] 
     """The task figure of a run folder, drawn but not saved (what :func:`plot_run` writes).
 
     Separate from :func:`plot_run` so that a notebook or a test can look at the figure without
-    writing into the run folder. Reads ``run_dir/log.mcap`` (via
-    :func:`cerebellum_lab.recording.read_run`) and ``run_dir/summary.json``. Expected from the loop:
+    writing into the run folder. Reads ``run_dir/summary.json``, and ``run_dir/log.mcap`` (via
+    :func:`cerebellum_lab.recording.read_run`, its :data:`RUN_TOPICS`) unless ``run`` gives those topics
+    (the closed loop passes the path it kept). Expected from the loop:
 
     * log topic ``/ee/true``: true end-effector positions (``McapRecorder.point``, metres);
     * summary ``task``: ``"random"``, ``"radial"`` or ``"contour"``, or another task whose summary has

@@ -171,7 +171,8 @@ def phase_log(run: RunPath, phase: str) -> dict[str, dict[str, np.ndarray]]:
         except Exception as error:  # noqa: BLE001 - whatever a foreign or damaged file makes the reader raise
             raise PaperRunError(f"{path}: not a readable MCAP log ({type(error).__name__}: {error})") from None
         if not log:
-            raise PaperRunError(f"{path}: not an MCAP log of a run (no complete message in it)")
+            raise PaperRunError(f"{path}: not an MCAP log of a run (no complete message of {', '.join(fg.RUN_TOPICS)} "
+                                "in it)")
         _LOG_CACHE[key] = log
     return _LOG_CACHE[key]
 

@@ -60,9 +60,10 @@ def run_phase(plain: dict[str, Any], out: Path, controller: Controller | None = 
 
 
 def logged_path(result: LoopResult) -> dict[str, dict[str, Any]]:
-    """The marker's true path as :func:`~cerebellum_lab.recording.read_run` returns it from ``log.mcap``
-    (``/ee/true``: ``t`` s, ``xy`` plane m; the loop logs the samples it keeps): a run's figure drawn without
-    reading its log back (or without one, ``log_mcap=false``)."""
+    """The fields of the marker's true path that the run figures read (``/ee/true``: ``t`` s, ``xy`` plane m),
+    as :func:`~cerebellum_lab.recording.read_run` gives them from ``log.mcap`` up to its nanosecond times (the
+    loop logs the samples it keeps): a run's figure drawn without reading its log back, or without one
+    (``log_mcap=false``). The PNG is the same, byte for byte, as the one drawn from the log."""
     return {"/ee/true": {"t": result.t, "xy": result.x_true}}
 
 

@@ -143,6 +143,11 @@ class DMCoding:
     reference_speed: float  # m/s; 0 → present ẋ_ref unscaled
     input_code: ConjunctiveCode | None  # None: the paper's separate ẋ and θ assemblies
 
+    def __post_init__(self) -> None:
+        # the noise is drawn as σ·z (not Generator.normal, which refused σ < 0 itself): refused here
+        if not (np.isfinite(self.noise_std) and self.noise_std >= 0):
+            raise ValueError(f"DMCoding.noise_std must be a finite number ≥ 0, got {self.noise_std!r}")
+
 
 class DifferentialMap:
     """A compiled DM network with its encoders; one ``train``/``infer`` call per control iteration."""

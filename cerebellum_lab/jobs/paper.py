@@ -357,18 +357,34 @@ def _check(plain: dict[str, Any]) -> dict[str, Any]:
 validate_paper_config = _check
 
 
+def _holds_window(log: dict[str, np.ndarray] | None, end: str, margin: float) -> bool:
+    """Whether a read of a log's first (``end`` "start") or last window_s + ``margin`` seconds holds all of
+    :func:`_dcn_rasters`' window: it has a spike, and the first (last) message with one is no more than
+    ``margin`` from the log's end (its cut then ends inside what was read)."""
+    if not log or not len(log["t"]) or not len(log["message"]):
+        return False
+    spiking = np.asarray(log["t"])[np.asarray(log["message"], dtype=int)]
+    gap = spiking.min() - log["t"][0] if end == "start" else log["t"][-1] - spiking.max()
+    return bool(gap <= margin)
+
+
 def _dcn_rasters(out: Path, first: Path, last: Path, window_s: float = 4.0) -> str | None:
     """Save the DCN spikes of the first ``window_s`` of training (in ``first``) and of its last
     ``window_s`` (in ``last``) to dcn_rasters.npz: the paper's rasters "at the beginning and the end"."""
     from cerebellum_lab.recording import read_run
 
     arrays: dict[str, np.ndarray] = {}
+    topic = "/cerebellum/dcn_spikes"
+    margin = 1.0  # s read beyond the window, for the DCN's silent periods at the log's ends
     for name, folder in (("start", first), ("end", last)):
-        # only the log's first or last seconds are read (a second more than kept: the cut below is the
-        # one that decides, so the window read only has to hold it); the whole log took 7 s in radial
-        window = ("first" if name == "start" else "last", window_s + 1.0)
-        log = read_run(folder / rd.LOG, topics=("/cerebellum/dcn_spikes",), window=window).get("/cerebellum/dcn_spikes")
-        if not log or not len(log["t"]):
+        # the cut below is measured from the first (last) message that holds spikes. Only the log's first
+        # (last) window_s + margin seconds are read (the whole log took 7 s in radial); when the DCN were
+        # silent for longer than the margin there, that read may miss some, and the whole log is read
+        log = read_run(folder / rd.LOG, topics=(topic,), window=("first" if name == "start" else "last",
+                                                               window_s + margin)).get(topic)
+        if not _holds_window(log, name, margin):
+            log = read_run(folder / rd.LOG, topics=(topic,)).get(topic)
+        if not log or not len(log["t"]) or not len(log["message"]):  # no DCN spike in the whole log
             return None
         message_t = np.asarray(log["t"])[np.asarray(log["message"], dtype=int)]
         if name == "start":

@@ -1,6 +1,6 @@
 """``cerebellum-lab-paper``: the paper's three experiments and the report, in one command.
 
-    cerebellum-lab-paper                         # defaults: seed 0, camera delay 2, 2 parallel jobs
+    cerebellum-lab-paper                         # defaults: seed 0, camera delay 2, the three at once
     cerebellum-lab-paper seed=1 robot.camera.delay_periods=3 --jobs 1
     cerebellum-lab-paper --seeds 5               # seeds 0 … 4: every number as mean ± 95 % CI
 
@@ -94,6 +94,12 @@ def _base_seed(overrides: list[str]) -> tuple[int, list[str]]:
     return seed, rest
 
 
+def usable_cores() -> int:
+    """The cores this process may run on (its affinity, as a container or ``taskset`` limits it), else all."""
+    affinity = getattr(os, "sched_getaffinity", None)  # not on macOS
+    return len(affinity(0)) if affinity is not None else (os.cpu_count() or 1)
+
+
 def default_jobs(n_runs: int, per_seed: int, cores: int) -> int:
     """How many experiments run at once: at least one per core, and at least a seed's experiments.
 
@@ -112,7 +118,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = OneLineArgumentParser(prog="cerebellum-lab-paper", description=__doc__.splitlines()[0])
     parser.add_argument("overrides", nargs="*", help="Hydra overrides for every experiment (e.g. seed=1)")
     parser.add_argument("--jobs", type=positive_int, default=None,
-                        help="parallel experiments (default: the three of a seed at once, or one per core if more)")
+                        help="parallel experiments (default: a seed's experiments at once, or one per core if more)")
     parser.add_argument("--out", type=Path, default=None, help="folder (default runs/paper/<time>)")
     parser.add_argument("--only", choices=EXPERIMENTS, action="append", help="run only these experiments")
     parser.add_argument("--seeds", type=positive_int, default=1, help="run every experiment for this many seeds")
@@ -120,7 +126,7 @@ def main(argv: list[str] | None = None) -> None:
     log_to_console()  # the DM's status lines before the folder exists; the log file joins once it does
     names = tuple(args.only) if args.only else EXPERIMENTS
     if args.jobs is None:
-        args.jobs = default_jobs(len(names) * args.seeds, len(names), os.cpu_count() or 1)
+        args.jobs = default_jobs(len(names) * args.seeds, len(names), usable_cores())
     started = time.perf_counter()
     from cerebellum_lab.guards.run_folder import check_output_folder_free, claim_run_folder
     from cerebellum_lab.jobs.job_checks import check_job
@@ -147,7 +153,7 @@ def main(argv: list[str] | None = None) -> None:
                 plain = compose_experiment(name, [*rest, f"seed={seed}"])
                 check_job(plain)
                 if not plain.get("log_mcap", True):
-                    raise ConfigError("log_mcap", False, "the suite's report reads every run's log.mcap: keep "
+                    raise ConfigError("log_mcap", "false", "the suite's report reads every run's log.mcap: keep "
                                       "log_mcap=true here (cerebellum-lab experiment=paper/... runs one without)")
         if args.out is not None:  # checked now, claimed once the DMs are ready
             check_output_folder_free(args.out)
@@ -189,8 +195,8 @@ def main(argv: list[str] | None = None) -> None:
              "provenance": provenance()}
     write_text_atomic(out / SUITE_JSON, json.dumps(suite, indent=2) + "\n")
     report(f"{_count(names, seeds)} in {wall_time:.0f} s wall; folder {out}")
-    if report_code:  # the runs and suite.json are kept; the report's own line said what it lacked
-        raise SystemExit(report_code)
+    if report_code:  # the runs and suite.json are kept; the report's own line said what it lacked. Not 2,
+        raise SystemExit(1)  # which says "bad input, nothing written"
 
 
 def _count(names: tuple[str, ...], seeds: list[int]) -> str:

@@ -58,30 +58,40 @@ class Plane(NamedTuple):
 def _finite(values: ArrayLike, n: int, what: str) -> list[float]:
     a = np.asarray(values, dtype=float).ravel()
     if a.shape != (n,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"a frame's {what} must be {n} finite numbers, got {a}")
+        raise ValueError(f"the {what} must be {n} finite numbers, got {a}")
     return a.tolist()
+
+
+def _check_frame(parent: str, child: str, translation: ArrayLike, rotation: ArrayLike) -> None:
+    """One frame's translation, rotation and unit norm, in that order: a ValueError naming the frame."""
+    where = f"the frame {parent} → {child}"
+    _finite(translation, 3, f"translation of {where}")
+    q = _finite(rotation, 4, f"rotation of {where}")
+    norm = float(np.sqrt(np.sum(np.square(q))))
+    if abs(norm - 1.0) > 1e-6:
+        raise ValueError(f"the rotation of {parent} → {child} is not a unit quaternion (norm {norm})")
 
 
 def frame_transforms(stamp: dict[str, int], frames: Iterable[LinkFrame]) -> dict[str, Any]:
     """A ``foxglove.FrameTransforms`` message (JSON) of ``frames``, all at ``stamp``.
 
     Every period of a run logs its arm's frames, so they are checked as two arrays (translations [F, 3],
-    rotations [F, 4]) rather than number by number (measured: a third of the log's writing time went to
-    the per-frame checks); a frame that fails is named by the per-frame check."""
+    rotations [F, 4]) rather than number by number (measured: a quarter of the log's writing time went to
+    the per-frame checks). When the arrays fail, the frames are checked one by one, in order, and the first
+    that fails is named."""
     frames = list(frames)
     try:
         t = np.array([f[2] for f in frames], dtype=float).reshape(len(frames), 3)
         q = np.array([f[3] for f in frames], dtype=float).reshape(len(frames), 4)
-        ok = bool(np.isfinite(t).all() and np.isfinite(q).all())
-    except ValueError:  # ragged or wrongly sized: the per-frame check says which
+        ok = bool(np.isfinite(t).all() and np.isfinite(q).all()
+                  and np.all(np.abs(np.sqrt(np.sum(q * q, axis=1)) - 1.0) <= 1e-6))
+    except ValueError:  # ragged or wrongly sized
         ok = False
     if not ok:
-        t = np.array([_finite(f[2], 3, "translation") for f in frames], dtype=float).reshape(len(frames), 3)
-        q = np.array([_finite(f[3], 4, "rotation") for f in frames], dtype=float).reshape(len(frames), 4)
-    norms = np.sqrt(np.sum(q * q, axis=1))
-    for k in np.flatnonzero(np.abs(norms - 1.0) > 1e-6):
-        parent, child = frames[k][0], frames[k][1]
-        raise ValueError(f"the rotation of {parent} → {child} is not a unit quaternion (norm {norms[k]})")
+        for parent, child, translation, rotation in frames:
+            _check_frame(parent, child, translation, rotation)
+        t = np.array([np.asarray(f[2], dtype=float).ravel() for f in frames], dtype=float).reshape(len(frames), 3)
+        q = np.array([np.asarray(f[3], dtype=float).ravel() for f in frames], dtype=float).reshape(len(frames), 4)
     transforms = [{
         "timestamp": stamp,
         "parent_frame_id": str(parent),

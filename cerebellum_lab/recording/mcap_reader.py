@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import struct
 from collections import defaultdict
 from collections.abc import Collection, Iterable
@@ -365,10 +366,22 @@ def read_run(path: str | Path, topics: Collection[str] | None = None,
     last of them, both ends inclusive (a complete log reads only the chunks that hold them)."""
     if isinstance(topics, str):  # one topic: not its characters
         topics = (topics,)
-    if window is not None and (window[0] not in ("first", "last") or not float(window[1]) >= 0):
-        raise ValueError(f"window must be ('first' or 'last', seconds ≥ 0), got {window!r}")
-    items, _ = _read_items(path, topics, window)
+    items, _ = _read_items(path, topics, _checked_window(window))
     return _group(items)
+
+
+def _checked_window(window: Any) -> Window:
+    """``window`` as ``(end, seconds)`` with a finite number of seconds ≥ 0, or a ValueError naming it."""
+    if window is None:
+        return None
+    try:
+        end, seconds = window
+        seconds = float(seconds)
+    except (TypeError, ValueError):
+        end, seconds = None, math.nan
+    if end not in ("first", "last") or not (math.isfinite(seconds) and seconds >= 0):
+        raise ValueError(f"window must be ('first' or 'last', a finite number of seconds ≥ 0), got {window!r}")
+    return end, seconds
 
 
 def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:

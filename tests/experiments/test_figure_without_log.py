@@ -6,6 +6,7 @@ run passes to the figure is the path its log would hold (checked against a logge
 
 import numpy as np
 
+from cerebellum_lab.analysis.figures import plot_run
 from cerebellum_lab.closed_loop.phase import logged_path, run_phase
 from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.recording import read_run
@@ -20,6 +21,10 @@ def test_the_kept_path_is_the_logged_one(make_cfg, tmp_path):
     assert len(kept["t"]) == len(logged["t"]) > 100
     assert np.allclose(kept["t"], logged["t"], rtol=0, atol=1e-9)  # the log stores nanoseconds
     assert np.allclose(kept["xy"], logged["xy"], rtol=0, atol=1e-12)  # world points mapped back to the plane
+    # and the figure drawn from either is the same, byte for byte
+    run = tmp_path / "run"
+    from_memory = plot_run(run, logged_path(result)).read_bytes()
+    assert plot_run(run).read_bytes() == from_memory
 
 
 def test_figures_without_a_log(make_cfg, tmp_path):

@@ -1,8 +1,10 @@
 """How many of the suite's experiments run at once by default (``cerebellum-lab-paper`` without ``--jobs``)."""
 
+import os
+
 import pytest
 
-from cerebellum_lab.jobs.paper_suite import default_jobs
+from cerebellum_lab.jobs.paper_suite import default_jobs, usable_cores
 
 
 @pytest.mark.parametrize(("runs", "per_seed", "cores", "jobs"), [
@@ -15,3 +17,9 @@ from cerebellum_lab.jobs.paper_suite import default_jobs
 ])
 def test_default_jobs(runs, per_seed, cores, jobs):
     assert default_jobs(runs, per_seed, cores) == jobs
+
+
+def test_usable_cores_are_those_the_process_may_run_on():
+    assert 1 <= usable_cores() <= (os.cpu_count() or 1)
+    if hasattr(os, "sched_getaffinity"):
+        assert usable_cores() == len(os.sched_getaffinity(0))

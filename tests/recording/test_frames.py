@@ -34,13 +34,20 @@ def test_lists_tuples_and_no_frames():
 
 
 @pytest.mark.parametrize(("translation", "rotation", "said"), [
-    ([0.0, np.nan, 0.0], [0, 0, 0, 1.0], "translation must be 3 finite numbers"),
-    ([0.0, 0.0], [0, 0, 0, 1.0], "translation must be 3 finite numbers"),
-    ([0.0, 0.0, 0.0], [0, 0, 1.0], "rotation must be 4 finite numbers"),
-    ([0.0, 0.0, 0.0], [0, 0, np.inf, 1.0], "rotation must be 4 finite numbers"),
+    ([0.0, np.nan, 0.0], [0, 0, 0, 1.0], "translation of the frame b → c must be 3 finite numbers"),
+    ([0.0, 0.0], [0, 0, 0, 1.0], "translation of the frame b → c must be 3 finite numbers"),
+    ([0.0, 0.0, 0.0], [0, 0, 1.0], "rotation of the frame b → c must be 4 finite numbers"),
+    ([0.0, 0.0, 0.0], [0, 0, np.inf, 1.0], "rotation of the frame b → c must be 4 finite numbers"),
     ([0.0, 0.0, 0.0], [0, 0, 0.5, 1.0], "rotation of b → c is not a unit quaternion"),
 ])
 def test_a_bad_frame_is_refused_by_name(translation, rotation, said):
     frames = [("a", "b", [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]), ("b", "c", translation, rotation)]
     with pytest.raises(ValueError, match=said):
+        frame_transforms(STAMP, frames)
+
+
+def test_the_first_bad_frame_is_the_one_named():
+    """Frames are checked in order, each whole: a bad norm in the first is named before a NaN in the second."""
+    frames = [("a", "b", [0.0, 0.0, 0.0], [0.0, 0.0, 0.5, 1.0]), ("b", "c", [np.nan, 0.0, 0.0], [0, 0, 0, 1.0])]
+    with pytest.raises(ValueError, match="rotation of a → b is not a unit quaternion"):
         frame_transforms(STAMP, frames)

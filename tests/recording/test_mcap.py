@@ -423,6 +423,7 @@ def test_a_window_reads_the_messages_of_its_seconds_complete_or_cut(tmp_path: Pa
 def test_a_window_is_refused_by_name(tmp_path: Path) -> None:
     path = tmp_path / "log.mcap"
     _write_run(path, n=3)
-    for bad in (("middle", 1.0), ("first", -1.0), ("last", float("nan"))):
+    for bad in (("middle", 1.0), ("first", -1.0), ("last", float("nan")), ("first", float("inf")), ("first", "1s"),
+                ("first",), "last", ("last", None)):
         with pytest.raises(ValueError, match="window must be"):
             read_run(path, window=bad)
