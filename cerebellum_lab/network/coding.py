@@ -76,6 +76,40 @@ class GaussianEncoder:
         return float(counts @ self.centres / total)
 
 
+class EncoderBank:
+    """Several :class:`GaussianEncoder` of one size, evaluated in one NumPy expression.
+
+    Why: a controller encodes six to eight values every period, each into 20–50 neurons, so the per-call
+    overhead of NumPy was most of the cost of encoding (measured: 56 µs per cerebellum call, three calls a
+    control period). Row k of :meth:`currents` is ``encoders[k].currents(values[k])``, bit for bit: the same
+    clip, and the same float64 operations in the same order, element by element (a test checks it).
+    """
+
+    def __init__(self, encoders: list[GaussianEncoder]) -> None:
+        if not encoders or len({e.n for e in encoders}) != 1:
+            raise ValueError(f"an encoder bank needs one or more encoders of one size, got "
+                             f"{sorted({e.n for e in encoders})}")
+        self.encoders = list(encoders)
+        self.n = encoders[0].n
+        self._lo = np.array([e.lo for e in encoders], np.float64)
+        self._hi = np.array([e.hi for e in encoders], np.float64)
+        self._centres = np.stack([e.centres for e in encoders])
+        # each row's divisor and gain as the encoder computes them (Python floats, then float64: exact)
+        self._two_sigma_sq = np.array([2.0 * e.sigma**2 for e in encoders], np.float64)[:, None]
+        self._amplitude = np.array([e.amplitude for e in encoders], np.float64)[:, None]
+
+    def currents(self, values: np.ndarray) -> np.ndarray:
+        """amplitude·α of every encoder's neurons for its value (float32 [E, n])."""
+        values = np.asarray(values, dtype=np.float64).reshape(-1)
+        if values.shape != (len(self.encoders),):
+            raise ValueError(f"expected {len(self.encoders)} values, got {values.size}")
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"cannot encode a non-finite value ({values[~np.isfinite(values)][0]})")
+        clipped = np.minimum(np.maximum(values, self._lo), self._hi)[:, None]
+        activation = np.exp(-((clipped - self._centres) ** 2) / self._two_sigma_sq)
+        return (self._amplitude * activation).astype(np.float32)
+
+
 def firing_rates_hz(counts: np.ndarray, n_steps: int, step_ms: float = 1.0) -> np.ndarray:
     """Spike counts over ``n_steps`` steps of ``step_ms`` → rates in Hz."""
     if n_steps <= 0:

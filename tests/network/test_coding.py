@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from cerebellum_lab.network.coding import (
+    EncoderBank,
     GaussianEncoder,
     dcn_decode,
     firing_rates_hz,
@@ -61,3 +62,33 @@ def test_io_rule_and_rates() -> None:
 def test_regular_mask_fires_at_the_rate(rate: float) -> None:
     mask = regular_spike_mask(rate, 4000, 3, phase=np.array([0.0, 13.0, 57.0]))
     assert np.all(np.abs(mask.sum(axis=0) - rate * 4.0) <= 1)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_an_encoder_bank_gives_each_encoders_currents_bit_for_bit(seed):
+    """The bank is the encoders' own arithmetic, element by element: the controllers' inputs (and with them
+    every spike of a run) do not change when they encode through it."""
+    rng = np.random.default_rng(seed)
+    for _ in range(50):
+        n = int(rng.integers(2, 60))
+        encoders = []
+        for _ in range(int(rng.integers(1, 9))):
+            lo = float(rng.uniform(-3.0, 1.0))
+            encoders.append(GaussianEncoder(lo, lo + float(rng.uniform(0.01, 5.0)), n, float(rng.uniform(1.0, 80.0)),
+                                            float(rng.uniform(0.3, 2.0))))
+        bank = EncoderBank(encoders)
+        for _ in range(10):  # inside, outside (clipped) and on the bounds of each range
+            values = np.array([rng.choice([rng.uniform(e.lo - 1.0, e.hi + 1.0), e.lo, e.hi]) for e in encoders])
+            expected = np.stack([e.currents(float(v)) for e, v in zip(encoders, values, strict=True)])
+            got = bank.currents(values)
+            assert got.dtype == np.float32 and np.array_equal(got.view(np.uint32), expected.view(np.uint32))
+
+
+def test_an_encoder_bank_refuses_what_its_encoders_refuse():
+    bank = EncoderBank([GaussianEncoder(0.0, 1.0, 5), GaussianEncoder(-1.0, 1.0, 5)])
+    with pytest.raises(ValueError, match="non-finite"):
+        bank.currents([0.5, np.nan])
+    with pytest.raises(ValueError, match="expected 2 values"):
+        bank.currents([0.5])
+    with pytest.raises(ValueError, match="one size"):
+        EncoderBank([GaussianEncoder(0.0, 1.0, 5), GaussianEncoder(0.0, 1.0, 6)])
