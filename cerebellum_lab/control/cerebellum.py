@@ -151,11 +151,7 @@ class CerebellarForwardModel:
         }
         self.encoders = [encoder(lo, hi) for name in coding.inputs for lo, hi in ranges[name]]
         self._mf = [a.as_slice() for a in mf]
-        # every MF current in one expression (bit for bit the encoders'), written as one block when the
-        # assemblies lie in order, back to back (every shipped layout)
-        self._mf_bank = EncoderBank(self.encoders)
-        contiguous = all(a.stop == b.start for a, b in zip(self._mf, self._mf[1:], strict=False))
-        self._mf_block = slice(self._mf[0].start, self._mf[-1].stop) if contiguous else None
+        self._mf_bank = EncoderBank(self.encoders, self._mf)  # every MF current in one expression
         self._io = [a for a in network.assemblies["IO"].values()]
         self._pc = [a.as_slice() for a in network.assemblies["PC"].values()]
         self._dcn = [a.as_slice() for a in network.assemblies["DCN"].values()]
@@ -201,12 +197,7 @@ class CerebellarForwardModel:
     def _set_mossy_fibres(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray) -> None:
         given = {"theta": theta, "theta_dot": theta_dot, "x_dot_ref": x_dot_ref}
         values = np.concatenate([np.asarray(given[name], float).reshape(-1) for name in self.coding.inputs])
-        currents = self._mf_bank.currents(values)
-        if self._mf_block is not None:
-            self._istim[:, self._mf_block] = currents.reshape(-1)
-        else:
-            for part, row in zip(self._mf, currents, strict=True):
-                self._istim[:, part] = row
+        self._mf_bank.write(self._istim, values)
         if self.coding.dcn_noise_std > 0:
             noise = self._noise.normal(0.0, self.coding.dcn_noise_std, (self._istim.shape[0], self._dcn_bias.size))
             self._istim[:, self._dcn_all] = self._dcn_bias[None, :] + noise.astype(np.float32)

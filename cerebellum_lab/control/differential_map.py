@@ -182,12 +182,9 @@ class DifferentialMap:
         self._istim = np.empty((coding.steps_per_iteration, network.n_neurons), np.float32)
         self._noise = np.empty(self._istim.shape, np.float64)  # the background noise's draws (paper's code)
         self._input_slices = [a.as_slice() for a in network.assemblies[self.INPUT].values()]
-        # the paper's code: the ẋ then θ encoders in one expression (bit for bit theirs), added as one block
-        # when their assemblies lie in order, back to back (every shipped layout)
-        self._input_bank = None if self.conjunctive else EncoderBank(self.x_dot_encoders + self.theta_encoders)
-        inputs = self._input_slices[: self.n_task + n_dims]
-        contiguous = all(a.stop == b.start for a, b in zip(inputs, inputs[1:], strict=False))
-        self._input_block = slice(inputs[0].start, inputs[-1].stop) if contiguous and not self.conjunctive else None
+        # the paper's code: the ẋ then θ encoders in one expression (bit for bit theirs)
+        self._input_bank = None if self.conjunctive else EncoderBank(
+            self.x_dot_encoders + self.theta_encoders, self._input_slices[: self.n_task + n_dims])
         self._output_slices = [a.as_slice() for a in network.assemblies[self.OUTPUT].values()]
         inputs = network.populations[self.INPUT]
         self._outside_input = np.setdiff1d(np.arange(network.n_neurons), np.arange(inputs.start, inputs.stop))
@@ -239,12 +236,7 @@ class DifferentialMap:
         np.copyto(self._istim, noise, casting="same_kind")
         values = np.concatenate([np.asarray(x_dot, float).reshape(-1)[: self.n_task],
                                  np.asarray(theta, float).reshape(-1)[: len(self.theta_encoders)]])
-        currents = self._input_bank.currents(values)
-        if self._input_block is not None:
-            self._istim[:, self._input_block] += currents.reshape(-1)
-        else:
-            for part, row in zip(self._input_slices, currents, strict=False):
-                self._istim[:, part] += row
+        self._input_bank.write(self._istim, values, add=True)
 
     def _fill_conjunctive(self, x_dot: np.ndarray, theta: np.ndarray) -> None:
         """The gain-field input. Background noise goes to the output layer and to the input neurons the

@@ -77,7 +77,8 @@ class GaussianEncoder:
 
 
 class EncoderBank:
-    """Several :class:`GaussianEncoder` of one size, evaluated in one NumPy expression.
+    """Several :class:`GaussianEncoder` of one size, evaluated in one NumPy expression, and written into
+    the neurons they drive (``slices``: one per encoder, of a step's row of currents).
 
     Why: a controller encodes six to eight values every period, each into 20–50 neurons, so the per-call
     overhead of NumPy was most of the cost of encoding (measured: 56 µs per cerebellum call, three calls a
@@ -85,12 +86,20 @@ class EncoderBank:
     clip, and the same float64 operations in the same order, element by element (a test checks it).
     """
 
-    def __init__(self, encoders: list[GaussianEncoder]) -> None:
+    def __init__(self, encoders: list[GaussianEncoder], slices: list[slice] | None = None) -> None:
         if not encoders or len({e.n for e in encoders}) != 1:
             raise ValueError(f"an encoder bank needs one or more encoders of one size, got "
                              f"{sorted({e.n for e in encoders})}")
         self.encoders = list(encoders)
         self.n = encoders[0].n
+        self._slices = list(slices) if slices is not None else []
+        if slices is not None and (len(self._slices) != len(encoders)
+                                   or any(p.stop - p.start != self.n for p in self._slices)):
+            raise ValueError(f"an encoder bank of {len(encoders)} encoders of {self.n} neurons needs as many "
+                             f"slices of that size, got {self._slices}")
+        # assemblies in order, back to back (every shipped layout): one block, one write
+        back_to_back = all(a.stop == b.start for a, b in zip(self._slices, self._slices[1:], strict=False))
+        self._block = slice(self._slices[0].start, self._slices[-1].stop) if self._slices and back_to_back else None
         self._lo = np.array([e.lo for e in encoders], np.float64)
         self._hi = np.array([e.hi for e in encoders], np.float64)
         self._centres = np.stack([e.centres for e in encoders])
@@ -108,6 +117,22 @@ class EncoderBank:
         clipped = np.minimum(np.maximum(values, self._lo), self._hi)[:, None]
         activation = np.exp(-((clipped - self._centres) ** 2) / self._two_sigma_sq)
         return (self._amplitude * activation).astype(np.float32)
+
+    def write(self, rows: np.ndarray, values: np.ndarray, add: bool = False) -> None:
+        """Every row of ``rows`` (float32 [steps, N]) gets the currents of ``values`` at the bank's slices:
+        set, or added to what is there (``add``: the DM's input on top of its noise)."""
+        if not self._slices:
+            raise ValueError("this encoder bank was made without the slices it writes to")
+        currents = self.currents(values)
+        if self._block is not None:
+            parts = [(self._block, currents.reshape(-1))]
+        else:
+            parts = list(zip(self._slices, currents, strict=True))
+        for part, row in parts:
+            if add:
+                rows[:, part] += row
+            else:
+                rows[:, part] = row
 
 
 def firing_rates_hz(counts: np.ndarray, n_steps: int, step_ms: float = 1.0) -> np.ndarray:

@@ -92,30 +92,16 @@ def _ends_with_magic(f: Any) -> bool:
 Window = tuple[str, float] | None
 
 
-def _within(items: list[_Item], window: Window) -> list[_Item]:
-    """The items of ``window`` (``items`` in time order)."""
-    if window is None or not items:
-        return items
-    end, seconds = window
-    span = int(round(seconds * 1e9))
-    if end == "first":
-        first = items[0][2].log_time
-        return [item for item in items if item[2].log_time <= first + span]
-    last = items[-1][2].log_time
-    return [item for item in items if item[2].log_time >= last - span]
-
-
-def _window_from_index(reader: Any, topics: list[str] | None, window: tuple[str, float]) -> list[_Item]:
-    """The messages of ``window`` read from the index from that end on, so that only the chunks the window
-    spans are decompressed (a with-CB run's last seconds, from a log of thousands of chunks)."""
-    end, seconds = window
+def _take_window(ordered: Iterable[_Item], seconds: float) -> list[_Item]:
+    """The items of ``ordered`` (in time order from one end of the log) until one lies more than ``seconds``
+    from the first: what a window reads, stopping there (the index then decompresses no further chunk)."""
     span = int(round(seconds * 1e9))
     items: list[_Item] = []
-    for item in reader.iter_messages(topics=topics, log_time_order=True, reverse=end == "last"):
+    for item in ordered:
         if items and abs(item[2].log_time - items[0][2].log_time) > span:
             break
         items.append(item)
-    return items[::-1] if end == "last" else items
+    return items
 
 
 def _read_indexed(f: Any, topics: Collection[str] | None = None,
@@ -133,8 +119,11 @@ def _read_indexed(f: Any, topics: Collection[str] | None = None,
         chosen = None if topics is None else list(topics)
         if window is None:
             items = list(reader.iter_messages(topics=chosen, log_time_order=False))
-        else:
-            items = _window_from_index(reader, chosen, window)
+        else:  # read from that end on (ties in file order once turned back)
+            end, seconds = window
+            items = _take_window(reader.iter_messages(topics=chosen, log_time_order=True, reverse=end == "last"),
+                                 seconds)
+            items = items[::-1] if end == "last" else items
         meta = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
     except _TRUNCATION_ERRORS:
         return None
@@ -179,8 +168,10 @@ def _read_items(path: str | Path, topics: Collection[str] | None = None,
         if got is not None:
             return got
         items, meta, _ = _read_stream(f, topics)
-        if window is not None:  # a cut log has no index: all of it, then the window
-            items = _within(sorted(items, key=lambda item: item[2].log_time), window)
+        if window is not None:  # a cut log has no index: all of it, then the window, as the index reads it
+            end, seconds = window
+            ordered = sorted(items, key=lambda item: item[2].log_time)
+            items = _take_window(reversed(ordered), seconds)[::-1] if end == "last" else _take_window(ordered, seconds)
         return items, meta
 
 

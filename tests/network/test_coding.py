@@ -92,3 +92,23 @@ def test_an_encoder_bank_refuses_what_its_encoders_refuse():
         bank.currents([0.5])
     with pytest.raises(ValueError, match="one size"):
         EncoderBank([GaussianEncoder(0.0, 1.0, 5), GaussianEncoder(0.0, 1.0, 6)])
+
+
+@pytest.mark.parametrize("layout", ["back_to_back", "scattered"])
+def test_an_encoder_bank_writes_each_encoders_currents_into_its_neurons(layout):
+    encoders = [GaussianEncoder(-1.0, 1.0, 4, 10.0), GaussianEncoder(0.0, 2.0, 4, 5.0), GaussianEncoder(0.0, 1.0, 4)]
+    starts = (2, 6, 10) if layout == "back_to_back" else (14, 2, 8)
+    slices = [slice(a, a + 4) for a in starts]
+    values = np.array([0.3, 1.7, -2.0])
+    rows = np.random.default_rng(0).normal(size=(3, 20)).astype(np.float32)
+    expected_set, expected_add = rows.copy(), rows.copy()
+    for encoder, part, value in zip(encoders, slices, values, strict=True):
+        expected_set[:, part] = encoder.currents(float(value))
+        expected_add[:, part] += encoder.currents(float(value))
+    bank = EncoderBank(encoders, slices)
+    added = rows.copy()
+    bank.write(added, values, add=True)
+    bank.write(rows, values)
+    assert np.array_equal(rows, expected_set) and np.array_equal(added, expected_add)
+    with pytest.raises(ValueError, match="needs as many slices"):
+        EncoderBank(encoders, slices[:2])
