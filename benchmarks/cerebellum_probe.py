@@ -1,6 +1,7 @@
 """The cerebellum's learning, offline: teach it the arm's forward model, then probe it on held-out states.
 
-    python benchmarks/cerebellum_probe.py [--iterations 4000] [--stages] [overrides ...]
+    python benchmarks/cerebellum_probe.py [--iterations 4000] [--stages] [--points 4] [overrides ...] > probe.jsonl
+    python benchmarks/cerebellum_curve.py probe.jsonl [other.jsonl ...] --out curve.png   # the learning curves
 
 Outside the closed loop, so that what the network *can* learn is measured apart from what a task's
 schedule gives it: ``--iterations`` teaching iterations on states and perturbed DM commands drawn over
@@ -87,6 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--noise", type=float, default=0.0,
                         help="sd of Gaussian noise on the taught motion, in units of the speed (the camera's "
                              "velocity noise is ≈ 0.5 at 5 mm/s)")
+    parser.add_argument("--points", type=int, default=4, help="probes during teaching (evenly spaced)")
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args(argv)
     from cerebellum_lab.closed_loop.build import build_run
@@ -111,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
         theta, theta_dot, x_dot_ref = train.theta[k], train.theta_dot[k] / speed, train.x_dot_ref[k] / speed
         predicted, _ = cb.predict(theta, theta_dot, x_dot_ref)
         cb.teach(theta, theta_dot, x_dot_ref, train.x_dot_true[k] / speed + noise[k] - predicted)
-        if (k + 1) % max(1, args.iterations // 4) == 0:
+        if (k + 1) % max(1, args.iterations // max(1, args.points)) == 0:
             emit({"figure": "probe", "iterations": k + 1, **probe_cerebellum(cb, test), **cb.pf_report(),
                   "wall_s": time.perf_counter() - started})
     if args.stages:

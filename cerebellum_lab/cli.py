@@ -98,8 +98,9 @@ def _app(cfg: DictConfig) -> Any:
 
         report(describe_paper(summary), f"Run folder: {run_dir}")
         # learning_gain: 1 − trained_cb/untrained_cb of the headline metric, the Optuna sweeper's objective
-        return {**{k: summary[k] for k in ("without_cb", "with_cb", "untrained_cb", "trained_cb", "reduction",
-                                           "learning_effect")}, "learning_gain": learning_gain(summary)}
+        conditions = ("without_cb", "with_cb", "untrained_cb", "trained_cb", "without_cb_held_out", "reduction",
+                      "learning_effect")
+        return {**{k: summary[k] for k in conditions}, "learning_gain": learning_gain(summary)}
     if summary.get("job") == "dm_babbling":
         from cerebellum_lab.jobs.dm_babbling import describe_babbling
 

@@ -29,7 +29,7 @@ _T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 
          2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048,
          2.045, 2.042)
 #: (condition, baseline) pairs whose per-seed differences are reported.
-PAIRS = (("trained_cb", "untrained_cb"), ("with_cb", "without_cb"))
+PAIRS = (("trained_cb", "untrained_cb"), ("with_cb", "without_cb"), ("trained_cb", "without_cb_held_out"))
 AXES = ("x", "y")
 
 
@@ -69,8 +69,8 @@ def flatten(summary: Mapping[str, Any], prefix: str = "") -> dict[str, float]:
 
 
 #: Parts of a paper summary that are metrics (the rest is bookkeeping: phases, cycles, paths).
-METRIC_PARTS = ("without_cb", "with_cb", "untrained_cb", "trained_cb", "reduction", "learning_effect",
-                "forward_model", "parallel_fibres", "baselines")
+METRIC_PARTS = ("without_cb", "with_cb", "untrained_cb", "trained_cb", "without_cb_held_out", "babbled_cb",
+                "reduction", "learning_effect", "forward_model", "parallel_fibres", "baselines")
 
 
 def metrics_of(summary: Mapping[str, Any]) -> dict[str, float]:
@@ -159,8 +159,10 @@ _SEED_ROWS = (
     ("DM + CB, learning online", "with_cb.{metric}"),
     ("untrained CB, held-out", "untrained_cb.{metric}"),
     ("trained CB (frozen), held-out", "trained_cb.{metric}"),
+    ("DM alone, held-out", "without_cb_held_out.{metric}"),
     ("trained / untrained", "learning_effect.{ratio}"),
     ("trained − untrained (paired)", "trained_cb - untrained_cb.{metric}"),
+    ("trained − DM alone, held-out (paired)", "trained_cb - without_cb_held_out.{metric}"),
     ("probe R² x, trained", "forward_model.trained.r2.x"),
     ("probe R² y, trained", "forward_model.trained.r2.y"),
     ("probe slope x, trained", "forward_model.trained.slope.x"),
@@ -203,9 +205,9 @@ def seed_table(result: Mapping[str, Any]) -> str:
 
 
 #: The conditions of a study table, in its column order: (metric prefix, column head).
-STUDY_COLUMNS = (("without_cb", "DM alone"), ("untrained_cb", "untrained CB"),
-                 ("trained_cb", "trained CB"), ("with_cb", "CB online"), ("baselines.jacobian", "Jacobian"),
-                 ("baselines.smith", "Smith (true model)"))
+STUDY_COLUMNS = (("without_cb", "DM alone"), ("untrained_cb", "untrained CB"), ("trained_cb", "trained CB"),
+                 ("with_cb", "CB online"), ("baselines.jacobian", "Jacobian"),
+                 ("baselines.smith", "Smith (true model)"), ("without_cb_held_out", "DM alone, held-out"))
 
 
 def study_table(result: Mapping[str, Any], x_key: str) -> str:

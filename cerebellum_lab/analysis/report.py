@@ -40,10 +40,11 @@ from cerebellum_lab.storage.run_dir import LOG, SUMMARY, write_text_atomic
 
 #: Phase folders a paper run must have, for the figures and the per-phase numbers.
 REQUIRED_PHASES = ("without_cb", "with_cb")
-#: The four conditions of a paper run's summary (the held-out pair is absent from older runs).
-CONDITIONS = ("without_cb", "with_cb", "untrained_cb", "trained_cb")
+#: The conditions of a paper run's summary (the held-out ones are absent from older runs).
+CONDITIONS = ("without_cb", "with_cb", "untrained_cb", "trained_cb", "without_cb_held_out")
 CONDITION_LABELS = {"without_cb": "DM alone", "with_cb": "DM + CB (learning)",
-                    "untrained_cb": "untrained CB (held-out)", "trained_cb": "trained CB, frozen (held-out)"}
+                    "untrained_cb": "untrained CB (held-out)", "trained_cb": "trained CB, frozen (held-out)",
+                    "without_cb_held_out": "DM alone (held-out)"}
 
 Row = dict[str, Any]
 

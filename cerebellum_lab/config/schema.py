@@ -29,6 +29,7 @@ from cerebellum_lab.config.help import SCHEMA_GROUP, register_helps
 from cerebellum_lab.config.renamed_keys import register_renamed_keys_resolver
 from cerebellum_lab.control.cb_controller import SmithSettings
 from cerebellum_lab.control.cerebellum import CBCoding
+from cerebellum_lab.control.cerebellum_babbling import CBBabbling
 from cerebellum_lab.control.differential_map import ConjunctiveCode, DMCoding
 from cerebellum_lab.control.dm_training import BabblingSettings
 
@@ -236,10 +237,14 @@ class DMControllerConfig(ControllerConfig):
 CBCodingConfig = _schema_of(CBCoding, "CBCodingConfig", exclude=("theta_lower", "theta_upper", "steps_per_iteration"))
 
 
+CBBabblingConfig = _schema_of(CBBabbling, "CBBabblingConfig")
+
+
 @dataclass
 class CBConfig:
     network: Any = MISSING  # configs/network/cerebellum.yaml
     coding: CBCodingConfig = field(default_factory=CBCodingConfig)
+    babbling: CBBabblingConfig = field(default_factory=CBBabblingConfig)
 
 
 SmithConfig = _schema_of(SmithSettings, "SmithConfig")

@@ -54,6 +54,7 @@ from cerebellum_lab.control.cerebellum import (
     CerebellarForwardModel,
     Lesion,
 )
+from cerebellum_lab.control.cerebellum_babbling import CBBabbling, babble_cerebellum
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.mappings import plain
@@ -261,6 +262,10 @@ def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: fl
     reward = float(c["opposite_reward"])
     if not (-10.0 <= reward <= -1e-3 or reward == 0.0):  # NeMo's fixed point cannot hold a smaller reward
         raise ConfigError("controller.cb.coding.opposite_reward", c["opposite_reward"], "must be 0 or in [-10, -0.001]")
+    if not 0.0 < float(c["cf_gain"]) <= 1.0:
+        raise ConfigError("controller.cb.coding.cf_gain", c["cf_gain"], "must be in (0, 1] (weight per PF-CF pair)")
+    if not 0.0 <= float(c["pf_balance"]) <= 4.0:
+        raise ConfigError("controller.cb.coding.pf_balance", c["pf_balance"], "must be in [0, 4] (1: balanced)")
     for key in ("io_dead_zone", "dcn_noise_std"):
         if not 0.0 <= float(c[key]) <= 1e3:
             raise ConfigError(f"controller.cb.coding.{key}", c[key], "must be in [0, 1000]")
@@ -277,7 +282,7 @@ def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: fl
         io_dead_zone=float(c["io_dead_zone"]), io_full_scale=float(c["io_full_scale"]),
         dcn_noise_std=float(c["dcn_noise_std"]),
         steps_per_iteration=int(round(dt * 1000)), closed_window=bool(c["closed_window"]),
-        settle_steps=int(c["settle_steps"]),
+        settle_steps=int(c["settle_steps"]), cf_gain=float(c["cf_gain"]), pf_balance=float(c["pf_balance"]),
     )
 
 
@@ -316,13 +321,52 @@ def build_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext) -> Cerebell
     raise ConfigError("controller.cb.coding.inputs", list(coding.inputs), problem)
 
 
+def cb_babbling(c: Mapping[str, Any]) -> CBBabbling:
+    """``controller.cb.babbling`` checked, naming the key."""
+    iterations, perturbation = c["iterations"], c["perturbation"]
+    if isinstance(iterations, bool) or not isinstance(iterations, int) or not 0 <= iterations <= 1_000_000:
+        raise ConfigError("controller.cb.babbling.iterations", iterations, "must be an integer in [0, 1000000]")
+    if isinstance(perturbation, bool) or not isinstance(perturbation, (int, float)) or not 0 <= perturbation <= 2:
+        raise ConfigError("controller.cb.babbling.perturbation", perturbation, "must be a number in [0, 2]")
+    return CBBabbling(int(iterations), float(perturbation))
+
+
+def _babbling_region(dm_cfg: Mapping[str, Any]) -> tuple[np.ndarray, float]:
+    region = dm_cfg.get("reliable_region") or {}
+    if region.get("center") is None or region.get("radius") is None:
+        raise ConfigError("controller.dm.reliable_region", region, "the cerebellum babbles over it "
+                          "(controller.cb.babbling.iterations > 0): give its center and radius")
+    return np.asarray(region["center"], float), float(region["radius"])
+
+
+def babble(cb: CerebellarForwardModel, dm: DifferentialMap, babbling: CBBabbling, region: tuple[np.ndarray, float],
+           ctx: ControllerContext) -> None:
+    """The cerebellum's developmental phase (:mod:`~cerebellum_lab.control.cerebellum_babbling`), timed."""
+    import logging
+    import time
+
+    log = logging.getLogger(__name__)
+    log.info(f"CB: babbling {babbling.iterations} iterations over the DM's reliable region")
+    started = time.perf_counter()
+    margin = float(np.radians(float((ctx.robot_config or {}).get("workspace_margin_deg", 0.0))))
+    babble_cerebellum(cb, dm, ctx.robot, region[0], region[1], float(ctx.target_generator.speed), babbling,
+                      ctx.seed, margin)
+    log.info(f"CB: babbled in {time.perf_counter() - started:.1f} s")
+
+
 def make_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
     cfg = plain(cfg)
     settings = smith_settings(cfg["smith"])
+    babbling = cb_babbling(cfg["cb"]["babbling"])
+    region = _babbling_region(cfg["dm"]) if babbling.iterations else None
     cb = build_cerebellum(cfg["cb"], ctx)
     from cerebellum_lab.control.dm_controller import make_dm
 
     dm_controller = make_dm(cfg["dm"], ctx)  # loads, finds in the cache or trains the DM
+    cb.initial_weights = cb.weight_state()
+    if region is not None and cb.lesion.kind not in ("io", "pf_plasticity"):  # a lesioned CB cannot learn
+        babble(cb, dm_controller.dm, babbling, region, ctx)
+    cb.babbled_weights = cb.weight_state()
     return CerebellarSmithController(dm_controller.dm, cb, settings, ctx, prepared=dm_controller.prepared)
 
 

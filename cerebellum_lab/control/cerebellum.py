@@ -43,9 +43,10 @@ from cerebellum_lab.network.coding import (
 )
 from cerebellum_lab.network.compiler import CompiledNetwork
 from cerebellum_lab.network.engine import Simulation
+from cerebellum_lab.network.taught_plasticity import TaughtRule, TaughtRuleSettings
 from cerebellum_lab.rng import named_rng
 
-TEACHING_MODES = ("push_pull", "gate", "global")
+TEACHING_MODES = ("push_pull", "gate", "global", "climbing_fibre")
 #: The variables the mossy fibres can carry, in the order of the MF assemblies: the joint angles θ
 #: (m assemblies), the command θ̇_cmd (m) and the desired task velocity ẋ_ref (one per task DOF).
 MF_INPUTS = ("theta", "theta_dot", "x_dot_ref")
@@ -81,6 +82,10 @@ class CBCoding:
     steps_per_iteration: int
     settle_steps: int  # steps run on a new input before each prediction or teaching window (no IO, no learning)
     closed_window: bool  # teaching counts exactly the pairings of its own iteration (engine closed window)
+    # teaching ``climbing_fibre`` (network.taught_plasticity): the change per (PF spike, CF spike) pair, and
+    # the non-associative change per PF spike as a share of the balanced one (1: the common mode never drifts)
+    cf_gain: float
+    pf_balance: float
 
     def __post_init__(self) -> None:
         if self.teaching not in TEACHING_MODES:
@@ -171,7 +176,24 @@ class CerebellarForwardModel:
         self.last_dcn_spikes: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int32), np.zeros(0, np.int32))
         #: the network's absolute step at the first step of the last prediction window (its spikes' origin)
         self.last_window_start = 0
+        self._taught = self._taught_rule() if coding.teaching == "climbing_fibre" else None
         self._apply_lesion(seed)
+        #: the weights before any learning, and after the babbling phase (set by whoever babbles it)
+        self.initial_weights = self.weight_state()
+        self.babbled_weights = self.initial_weights
+
+    def _taught_rule(self) -> TaughtRule:
+        """The climbing-fibre rule on the parallel fibres, balanced for the sign rule: in each teaching
+        window one IO assembly of a DOF fires c_max = α_IO_max·T spikes per neuron, so a PC receives c_max/2 on
+        average, and ``spike_gain = cf_gain·c_max/2·pf_balance`` (the bounds are the GC → PC rule's)."""
+        table = self.network.stdp_table("GC_PC")
+        if table is None:
+            raise ValueError("teaching climbing_fibre needs a plastic GC_PC projection (its rule gives the bounds)")
+        c_max = self.coding.io_rate_hz * self.coding.steps_per_iteration / 1000.0
+        settings = TaughtRuleSettings(teacher_gain=self.coding.cf_gain,
+                                      spike_gain=self.coding.cf_gain * c_max / 2.0 * self.coding.pf_balance,
+                                      lower=float(table.bounds[0]), upper=float(table.bounds[1]))
+        return TaughtRule(self.network, "GC_PC", "IO_PC", settings)
 
     def _apply_lesion(self, seed: int) -> None:
         """Cut the synapses of lesioned cells (a weight of exactly 0 stays 0: NeMo never revives it)."""
@@ -280,6 +302,12 @@ class CerebellarForwardModel:
         if self.lesion.kind == "pf_plasticity":  # the IO fires and drives PC and DCN; the PF cannot change
             self.simulation.run(settle + steps, self._istim, self._fstim_rows, learn=False)
             return
+        if self._taught is not None:  # the climbing-fibre rule: the window's spikes, then the weights' change
+            start = self.simulation.step + settle
+            spikes = self.simulation.run(settle + steps, self._istim, self._fstim_rows, learn=False)
+            in_window = spikes.steps >= start
+            self._taught.update(self.simulation, spikes.steps[in_window], spikes.neurons[in_window])
+            return
         if self.coding.closed_window:
             self.simulation.run(settle + steps, self._istim, self._fstim_rows, learn=True, closed_window=True,
                                 window_from=settle)
@@ -290,6 +318,20 @@ class CerebellarForwardModel:
             self.simulation.apply_stdp(1.0)
         else:
             self.simulation.apply_stdp(self._reward)
+
+    def weight_state(self) -> np.ndarray:
+        """Every synapse's weight as the engine holds it (Q11.20 fixed point, input order): what learning
+        changed, exactly, for :meth:`load_weight_state` of a cerebellum compiled from the same spec and seed."""
+        return self.simulation.get_state()["weight_fixed"].copy()
+
+    def load_weight_state(self, weight_fixed: np.ndarray) -> None:
+        """Take another cerebellum's :meth:`weight_state`, bit for bit; the network's state is left as it is."""
+        state = self.simulation.get_state()
+        if np.shape(weight_fixed) != state["weight_fixed"].shape:
+            raise ValueError(f"weights of {np.shape(weight_fixed)} synapses for a cerebellum of "
+                             f"{state['weight_fixed'].shape}: not the same network")
+        state["weight_fixed"] = np.asarray(weight_fixed, np.int32)
+        self.simulation.set_state(state)
 
     def pf_weights(self) -> np.ndarray:
         """The parallel-fibre (GC → PC) weights, for monitoring learning."""

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.control.cerebellum_babbling import draw_motor_commands
 from cerebellum_lab.rng import named_rng
 
 
@@ -67,42 +68,14 @@ def _untouched(simulation: Any, *generators: np.random.Generator) -> Iterator[No
             g.bit_generator.state = position
 
 
-def _ideal_command(J: np.ndarray, x_dot: np.ndarray) -> np.ndarray:
-    """The joint velocity the true Jacobian needs for ``x_dot``: J⁻¹ẋ for a square J (the UR3's), the
-    minimum-norm J⁺ẋ for a redundant arm's 2 × n (as ``control.classical.IdealInverse``)."""
-    if J.shape[0] == J.shape[1]:
-        return np.linalg.solve(J, x_dot)
-    return np.linalg.lstsq(J, x_dot, rcond=None)[0]
-
-
 def draw_probe(robot: Any, dm: Any, centre: np.ndarray, radius: float, speed: float, settings: ProbeSettings,
                seed: int, margin: float = 0.0) -> ProbeSet:
     """The probe's states, references, perturbed DM commands and true motions."""
-    rng = named_rng(seed, "probe/forward_model")
-    thetas, commands, references, truths = [], [], [], []
-    tries = 0
     with _untouched(dm.simulation, dm.noise_rng):
-        while len(thetas) < settings.n_states * settings.n_directions:
-            tries += 1
-            if tries > 1000 * settings.n_states:
-                raise ValueError(f"the probe's disc (centre {list(centre)}, radius {radius} m) hardly meets the "
-                                 "workspace: no states to draw")
-            r, phi = radius * np.sqrt(rng.random()), 2.0 * np.pi * rng.random()
-            point = np.asarray(centre, float) + r * np.array([np.cos(phi), np.sin(phi)])
-            if not robot.in_workspace(point, margin):
-                continue
-            theta = robot.ik(point)
-            J = robot.jacobian(theta)
-            for angle in 2.0 * np.pi * rng.random(settings.n_directions):
-                x_dot_ref = speed * np.array([np.cos(angle), np.sin(angle)])
-                theta_dot = np.asarray(dm.infer(x_dot_ref, theta)[0], float)
-                size = float(np.linalg.norm(theta_dot)) or float(np.linalg.norm(_ideal_command(J, x_dot_ref)))
-                theta_dot = theta_dot + settings.perturbation * size * rng.normal(size=theta_dot.shape)
-                thetas.append(theta)
-                commands.append(theta_dot)
-                references.append(x_dot_ref)
-                truths.append(J @ theta_dot)
-    return ProbeSet(np.array(thetas), np.array(commands), np.array(references), np.array(truths), float(speed))
+        drawn = draw_motor_commands(robot, lambda x, theta: dm.infer(x, theta)[0], centre, radius, speed,
+                                    settings.n_states, settings.n_directions, settings.perturbation,
+                                    named_rng(seed, "probe/forward_model"), margin)
+    return ProbeSet(drawn.theta, drawn.theta_dot, drawn.x_dot_ref, drawn.x_dot_true, float(speed))
 
 
 def fit(prediction: np.ndarray, truth: np.ndarray) -> dict[str, list[float]]:

@@ -20,7 +20,13 @@ traversed the other way round):
 
 - ``untrained_cb/``: the same Smith loop with a cerebellum that never learned (a fresh network of the
   same seed, learning off): neutral, its predictions near zero;
-- ``trained_cb/``: the cerebellum as ``with_cb`` left it, frozen (learning off).
+- ``trained_cb/``: the cerebellum as ``with_cb`` left it, frozen (learning off);
+- ``without_cb_held_out/``: the DM alone on the same held-out targets.
+
+The three are paired: each is built afresh from the seed, so they share every random stream (the DM's
+noise, the camera's noise, the target order, the networks' initial states), and ``trained_cb`` then takes
+the weights training left. ``untrained_cb`` and ``trained_cb`` differ in the cerebellum's weights alone: where
+no weight changed (``lesion=io``, ``lesion=pf_plasticity``) they are the same run, to the last digit.
 
 The forward-model probe (``cerebellum_lab.jobs.forward_probe``) asks the untrained and the
 trained cerebellum for the motion of held-out commands, against the truth J(θ)·θ̇ and the trivial
@@ -58,7 +64,7 @@ log = logging.getLogger(__name__)
 
 EXPERIMENTS = ("random_reach", "radial", "contour")
 #: The conditions every paper experiment reports, each with the same flat metric keys.
-CONDITIONS = ("without_cb", "with_cb", "untrained_cb", "trained_cb")
+CONDITIONS = ("without_cb", "with_cb", "untrained_cb", "trained_cb", "without_cb_held_out")
 REACHING_KEYS = ("mean_max_deviation_mm", "std_max_deviation_mm", "mean_reach_time_s", "success_rate")
 CONTOUR_KEYS = ("max_error_mm", "max_error_raw_mm", "mean_error_mm", "completion_time_s", "skipped_points")
 
@@ -429,8 +435,11 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
                                      "n_questions": int(len(probe_set.theta)), "settings": dict(paper["probe"])}
     parallel_fibres = {"untrained": controller.cb.pf_report()}
 
-    def phase(name: str, config: dict[str, Any], learning: bool | None = None, carry: bool = True,
-              figures: bool | None = None) -> dict[str, Any]:
+    def phase(name: str, config: dict[str, Any], carry: bool = True, figures: bool | None = None,
+              cb_weights: np.ndarray | None = None) -> dict[str, Any]:
+        """One phase into ``out/name``: with the experiment's controller (``carry``, what it learnt kept), or
+        with a controller built afresh from ``config`` and the seed (the cerebellum's weights replaced by
+        ``cb_weights``, a :meth:`~CerebellarForwardModel.weight_state`, when given)."""
         log.info(f"paper/{experiment}: {name}")
         t0 = time.perf_counter()
         try:
@@ -439,7 +448,10 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
                 controller.prediction_log_t = []
                 summary, result, _ = run_phase(config, out / name, controller=controller, figures=figures)
             else:
-                summary, _, phase_setup = run_phase(config, out / name, figures=figures)
+                fresh = build_run(config)
+                if cb_weights is not None:
+                    fresh.controller.cb.load_weight_state(cb_weights)
+                summary, _, phase_setup = run_phase(config, out / name, setup=fresh, figures=figures)
                 phase_setup.controller.close()
         except RunInterruptedError as stop:  # the phases done so far, and this one's partial run, are kept
             rd.write_summary(out, {"job": "paper", "experiment": experiment, "interrupted": stop.signal_name,
@@ -504,12 +516,18 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         }
     forward_model["trained"] = probe_cerebellum(controller.cb, probe_set)
     parallel_fibres["trained"] = controller.cb.pf_report()
-    # the deciding comparison, on held-out targets: the cerebellum as training left it, frozen, against
-    # one that never learned (built afresh from the same seed: the network as it was before training)
-    controller.set_learning(False)
-    trained = phase("trained_cb", _held_out(plain, paper, learning=False))
-    untrained = phase("untrained_cb", _held_out(plain, paper, learning=False), carry=False)
-    controller.set_learning(bool(plain["controller"]["smith"]["learning"]))
+    # the deciding comparison, on held-out targets, paired: both controllers are built afresh from the same
+    # seed (the same DM noise, camera noise, target order, network states), and the trained one then takes
+    # the weights training left; they differ in the cerebellum's weights alone
+    # (built without the babbling phase: each takes its weights, the untrained one those before any learning)
+    held_out = _held_out(plain, paper, learning=False)
+    held_out["controller"]["cb"]["babbling"]["iterations"] = 0
+    cb = controller.cb
+    untrained = phase("untrained_cb", held_out, carry=False, cb_weights=cb.initial_weights)
+    babbled = (phase("babbled_cb", held_out, carry=False, cb_weights=cb.babbled_weights)
+               if plain["controller"]["cb"]["babbling"]["iterations"] else None)
+    trained = phase("trained_cb", held_out, carry=False, cb_weights=cb.weight_state())
+    without_held_out = phase("without_cb_held_out", _dm_only(held_out), carry=False)
     baselines = {name: _metrics(phase(f"baselines/{name}", _baseline(plain, paper, name), carry=False))
                  for name in paper.get("baselines") or []}
     learning_effect = _learning_effect(_metrics(untrained), _metrics(trained), plain["task"]["name"],
@@ -531,6 +549,10 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         "with_cb": with_metrics,
         "untrained_cb": _metrics(untrained),
         "trained_cb": _metrics(trained),
+        # the DM alone on the held-out targets, built afresh as the two above (paired with them by target)
+        "without_cb_held_out": _metrics(without_held_out),
+        # the cerebellum after its babbling phase, before the task (null without one)
+        "babbled_cb": None if babbled is None else _metrics(babbled),
         "held_out": dict(paper["held_out"]),
         "reduction": reductions,
         "learning_effect": learning_effect,

@@ -343,6 +343,24 @@ class Simulation:
         self._wfix[:] = to_fixed(w[self._csr.order])
         self._update_slots()
 
+    def add_to_weights(self, synapses: np.ndarray, delta: np.ndarray, lower: float, upper: float) -> None:
+        """Add ``delta`` to the weights of excitatory ``synapses`` (input order) in NeMo's fixed point, each
+        kept in [``lower``, ``upper``]: a plasticity rule that is not NeMo's STDP (applied between runs, as
+        ``apply_stdp``). The change is rounded to Q11.20 as NeMo rounds a weight it is given."""
+        if self._probing:
+            raise RuntimeError("add_to_weights inside probe(): a probe must leave the weights as they are")
+        if not 0.0 <= lower <= upper < MAX_ABS_WEIGHT:
+            raise ValueError(f"bounds [{lower}, {upper}] must satisfy 0 ≤ lower ≤ upper < {MAX_ABS_WEIGHT:g}")
+        delta = np.asarray(delta, dtype=np.float64)
+        if not np.all(np.isfinite(delta)):
+            raise ValueError("delta must be finite")
+        position = self._csr.position[np.asarray(synapses, dtype=np.int64)]
+        if np.any(self._wfix[position] < 0):
+            raise ValueError("add_to_weights changes excitatory synapses only")
+        bounds = to_fixed(np.array([lower, upper], np.float32)).astype(np.int64)
+        changed = self._wfix[position].astype(np.int64) + to_fixed(np.clip(delta, -upper, upper)).astype(np.int64)
+        self._wfix[position] = np.clip(changed, bounds[0], bounds[1]).astype(np.int32)
+
     # ---- running -----------------------------------------------------------------------------------
 
     def run(

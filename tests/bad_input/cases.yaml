@@ -348,6 +348,9 @@
 - {id: report_into_its_run, prog: cerebellum-lab-report, make: {run: paper_run}, args: ["{run}", "--out", "{run}"], key: "--out"}
 - {id: report_deep_json, prog: cerebellum-lab-report, make: {run: paper_run_deep_json}, args: ["{run}", "--out", "rep"], key: summary.json}
 - {id: cb_opposite_reward_tiny, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.opposite_reward=-1e-9], key: controller.cb.coding.opposite_reward}
+- {id: cb_babbling_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.babbling.iterations=-1], key: controller.cb.babbling.iterations}
+- {id: cb_babbling_perturbation, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.babbling.perturbation=5], key: controller.cb.babbling.perturbation}
+- {id: cb_cf_gain_zero, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.teaching=climbing_fibre, controller.cb.coding.cf_gain=0], key: controller.cb.coding.cf_gain}
 - {id: cb_dead_zone_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.io_dead_zone=-0.5], key: controller.cb.coding.io_dead_zone}
 - {id: cb_dcn_noise_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.dcn_noise_std=-2], key: controller.cb.coding.dcn_noise_std}
 - {id: dm_output_amplitude_huge, prog: cerebellum-lab, args: [controller=dm, controller.coding.output_amplitude=1e30], key: controller.coding.output_amplitude}

@@ -67,6 +67,14 @@ cb:
       # (measured). configs/network/cerebellum.yaml keeps the table's value; delete this to use it.
       MF_GC:
         connector: {type: RandPerAssembly, n: 1}
+  # The cerebellum's developmental phase (control/cerebellum_babbling.py), before any task, as the DM's
+  # babbling: random states over the DM's reliable region (controller.dm.reliable_region), references in
+  # random directions, the DM's command perturbed by `perturbation`, taught with the arm's motion J(θ)·θ̇.
+  # 0 iterations: the paper's cerebellum, which learns only in the task. The paper experiments' untrained_cb
+  # is the cerebellum before babbling and task (never learnt); babbled_cb, after babbling, before the task.
+  babbling:
+    iterations: 0
+    perturbation: 0.3       # as the forward-model probe's: the command is not a function of ẋ_ref alone
   # The cerebellum codes velocities in units of the task speed v (ẋ/v, θ̇/v): the forward model
   # ẋ = J̃(θ)θ̇ is linear in v, so one trained CB serves every speed. Ranges below are in those units.
   coding:
@@ -102,8 +110,19 @@ cb:
     dcn_rate_max_hz: 100.0
     # push_pull: the PC assembly whose IO fired gets reward +1 and the opposite assembly of its DOF −1
     # (plasticity gated per PC by its climbing fibre; see control/cerebellum.py); gate: opposite 0;
-    # global: NeMo's reward 1 for every synapse (measured: both PC assemblies drift to their bound).
+    # global: NeMo's reward 1 for every synapse (measured: both PC assemblies drift to their bound);
+    # climbing_fibre: the PF change is paired with the climbing-fibre spikes onto its PC, not with the PC's own
+    # spikes, with a non-associative change per PF spike of the opposite sign (the Marr–Albus–Ito form,
+    # network/taught_plasticity.py): its fixed point is a zero median error, and the common mode of a PC
+    # pair never drifts. Measured against push_pull below and in README "What the cerebellum adds".
     teaching: push_pull
+    # climbing_fibre only: the weight change per (PF spike, CF spike) pair in a teaching window. 0.04: a GC
+    # firing its typical 1–2 spikes in a window with c_max = 4 CF spikes moves its synapse by ~0.1, the step
+    # of the paper's rule at S_b = 0.1 (measured at 0.01: the same R² after twice the iterations).
+    cf_gain: 0.04
+    # climbing_fibre only: the non-associative change per PF spike as a share of the balanced one
+    # (cf_gain · c_max / 2, c_max = α_IO_max · 80 ms): 1 keeps the pair's common mode fixed under the sign rule.
+    pf_balance: 1.0
     # The reward of the opposite PC assembly under push_pull. A climbing-fibre spike makes its PC fire,
     # so the taught assembly always potentiates (its CF-evoked spikes follow the active parallel fibres),
     # while the opposite assembly depresses only through the spikes its parallel fibres drive. With −1

@@ -1,0 +1,113 @@
+"""The cerebellum's developmental phase: motor babbling of the forward model, before any task.
+
+In the loop the Smith correction makes the motion follow the reference, ẋ ≈ ẋ_ref, so a cerebellum taught
+only there learns that shortcut and never what depends on the command (the DM's errors; README, "What the
+cerebellum adds"). As the DM is first trained by babbling, the cerebellum is first taught where the command
+varies: ``controller.cb.babbling.iterations`` teaching iterations, each a state θ drawn uniformly over the
+DM's reliable region (the disc where its reaches are trusted), a reference ẋ_ref of the task speed in a
+uniformly drawn direction, the DM's command for it perturbed by a relative ``perturbation`` (so that the
+command is not a function of ẋ_ref alone), and the arm's motion for that command, J(θ)·θ̇ (what a camera
+without delay or noise would see; the loop's online learning later sees the delayed, noisy one). The DM is
+left as it was: its network state and noise stream are restored, so a babbled run's DM is the same as an
+unbabbled one's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from cerebellum_lab.rng import named_rng
+
+
+@dataclass(frozen=True)
+class CBBabbling:
+    """``iterations`` teaching iterations (0: none, the paper's cerebellum); ``perturbation``: the relative size
+    of the random change of the DM's command."""
+
+    iterations: int
+    perturbation: float
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.iterations <= 1_000_000:
+            raise ValueError(f"babbling iterations {self.iterations}: must be in [0, 1000000]")
+        if not 0.0 <= self.perturbation <= 2.0:
+            raise ValueError(f"babbling perturbation {self.perturbation}: must be in [0, 2]")
+
+
+@dataclass(frozen=True)
+class MotorCommands:
+    """States, references, commands and the arm's motion for them (SI units), one row per command."""
+
+    theta: np.ndarray  # [K, m]
+    theta_dot: np.ndarray  # [K, m]
+    x_dot_ref: np.ndarray  # [K, n]
+    x_dot_true: np.ndarray  # [K, n] J(θ)·θ̇
+
+
+def _ideal_command(J: np.ndarray, x_dot: np.ndarray) -> np.ndarray:
+    """J⁻¹ẋ for a square J (the UR3's), the minimum-norm J⁺ẋ for a redundant arm's 2 × n."""
+    if J.shape[0] == J.shape[1]:
+        return np.linalg.solve(J, x_dot)
+    return np.linalg.lstsq(J, x_dot, rcond=None)[0]
+
+
+def draw_motor_commands(robot: Any, command: Callable[[np.ndarray, np.ndarray], np.ndarray], centre: np.ndarray,
+                        radius: float, speed: float, n_states: int, n_directions: int, perturbation: float,
+                        rng: np.random.Generator, margin: float = 0.0) -> MotorCommands:
+    """``n_states`` states uniform in the disc (through the inverse kinematics), ``n_directions`` references of
+    ``speed`` at each in uniform directions, ``command(ẋ_ref, θ)`` perturbed, and J(θ)·θ̇."""
+    thetas, commands, references, truths = [], [], [], []
+    tries = 0
+    while len(thetas) < n_states * n_directions:
+        tries += 1
+        if tries > 1000 * n_states:
+            raise ValueError(f"the disc (centre {list(centre)}, radius {radius} m) hardly meets the workspace: "
+                             "no states to draw")
+        r, phi = radius * np.sqrt(rng.random()), 2.0 * np.pi * rng.random()
+        point = np.asarray(centre, float) + r * np.array([np.cos(phi), np.sin(phi)])
+        if not robot.in_workspace(point, margin):
+            continue
+        theta = robot.ik(point)
+        J = robot.jacobian(theta)
+        for angle in 2.0 * np.pi * rng.random(n_directions):
+            x_dot_ref = speed * np.array([np.cos(angle), np.sin(angle)])
+            theta_dot = np.asarray(command(x_dot_ref, theta), float)
+            size = float(np.linalg.norm(theta_dot)) or float(np.linalg.norm(_ideal_command(J, x_dot_ref)))
+            theta_dot = theta_dot + perturbation * size * rng.normal(size=theta_dot.shape)
+            thetas.append(theta)
+            commands.append(theta_dot)
+            references.append(x_dot_ref)
+            truths.append(J @ theta_dot)
+    return MotorCommands(np.array(thetas), np.array(commands), np.array(references), np.array(truths))
+
+
+def babble_cerebellum(cb: Any, dm: Any, robot: Any, centre: np.ndarray, radius: float, speed: float,
+                      settings: CBBabbling, seed: int, margin: float = 0.0,
+                      progress: Callable[[int], None] | None = None) -> MotorCommands:
+    """Teach ``cb`` ``settings.iterations`` babbled commands (predict, then teach with the error against the
+    arm's motion), in units of ``speed``; the DM's network and noise stream are left as they were. Returns the
+    commands taught."""
+    n_directions = 8
+    n_states = -(-settings.iterations // n_directions)
+    state = dm.simulation.get_state()
+    noise = dm.noise_rng.bit_generator.state
+    try:
+        commands = draw_motor_commands(robot, lambda x, th: dm.infer(x, th)[0], centre, radius, speed, n_states,
+                                       n_directions, settings.perturbation, named_rng(seed, "cb/babbling"), margin)
+    finally:
+        dm.simulation.set_state(state)
+        dm.noise_rng.bit_generator.state = noise
+    for k in range(settings.iterations):
+        theta, theta_dot, x_dot_ref = commands.theta[k], commands.theta_dot[k] / speed, commands.x_dot_ref[k] / speed
+        predicted, _ = cb.predict(theta, theta_dot, x_dot_ref)
+        cb.teach(theta, theta_dot, x_dot_ref, commands.x_dot_true[k] / speed - predicted)
+        if progress is not None:
+            progress(k + 1)
+    return commands
+
+
+__all__ = ["CBBabbling", "MotorCommands", "babble_cerebellum", "draw_motor_commands"]

@@ -1,0 +1,52 @@
+"""The held-out conditions are paired: untrained_cb, trained_cb and without_cb_held_out are built afresh from
+the seed (the same DM noise, camera noise, target order, network states), and trained_cb differs from
+untrained_cb in the cerebellum's weights alone. Where no weight can change, the two are one run."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from cerebellum_lab.jobs.paper import run_paper_experiment
+
+SMALL = ("experiment=paper/radial", "task.n_targets=2", "task.repetitions=1", "paper.rounds=1",
+         "paper.snapshots=[1]", "task.timeout_s=3", "paper.probe.n_states=4", "log_mcap=false",
+         "robot.camera.delay_periods=3", "controller.dm.babbling.iterations=300")
+
+
+@pytest.fixture(scope="module")
+def dm_cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("dm_cache")
+
+
+def _run(make_cfg, out, cache, *overrides: str) -> dict:
+    cfg = make_cfg(*SMALL, f"controller.dm.cache_dir={cache}", *overrides)
+    return run_paper_experiment(cfg, out)
+
+
+def _reaches(folder) -> list[dict]:
+    return json.loads((folder / "summary.json").read_text())["reaches"]
+
+
+@pytest.mark.parametrize("lesion", ["io", "pf_plasticity"])
+def test_without_a_weight_change_trained_and_untrained_are_the_same_run(make_cfg, tmp_path, dm_cache, lesion) -> None:
+    summary = _run(make_cfg, tmp_path / lesion, dm_cache, f"lesion={lesion}")
+    assert summary["trained_cb"] == summary["untrained_cb"]
+    trained, untrained = _reaches(tmp_path / lesion / "trained_cb"), _reaches(tmp_path / lesion / "untrained_cb")
+    for a, b in zip(trained, untrained, strict=True):  # every reach to the last digit, times included
+        assert a == b
+    assert summary["learning_effect"]["mean_max_deviation_ratio"] == 1.0
+
+
+def test_with_learning_only_the_weights_differ_and_every_condition_has_the_metric_keys(make_cfg, tmp_path,
+                                                                                      dm_cache) -> None:
+    summary = _run(make_cfg, tmp_path / "intact", dm_cache)
+    keys = {"mean_max_deviation_mm", "mean_reach_time_s", "success_rate", "n_reaches"}
+    for condition in ("without_cb", "with_cb", "untrained_cb", "trained_cb", "without_cb_held_out"):
+        assert keys <= set(summary[condition]), condition
+    assert summary["trained_cb"] != summary["untrained_cb"]  # the cerebellum learnt, and it shows
+    # the three held-out conditions reach the same targets in the same order
+    targets = [[r["target"] for r in _reaches(tmp_path / "intact" / c)]
+               for c in ("untrained_cb", "trained_cb", "without_cb_held_out")]
+    assert targets[0] == targets[1] == targets[2]
