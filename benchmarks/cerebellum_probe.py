@@ -57,27 +57,35 @@ def _counts(cb: Any, probe: Any, k: int) -> np.ndarray:
 
 
 def stages(cb: Any, train: Any, test: Any, n_train: int = 2000) -> dict[str, list[float]]:
-    """corr² with the truth at each stage: best linear GC readout, PC difference, DCN difference."""
+    """R² against the truth at each stage: the best linear readout (ridge, fitted on the training draw) of the
+    GC, of the PC and of the DCN counts, and the count differences the circuit itself uses (PC+ − PC−, DCN+ −
+    DCN−). A readout far above its difference says the cells hold what their fixed wiring does not read."""
     network = cb.network
     snapshot = cb.snapshot()
-    gc = network.populations["GC"].as_slice()
+    populations = {name: network.populations[name].as_slice() for name in ("GC", "PC", "DCN")}
     pc = [a.as_slice() for a in network.assemblies["PC"].values()]
     dcn = [a.as_slice() for a in network.assemblies["DCN"].values()]
     try:
-        x_train = np.array([_counts(cb, train, k)[gc] for k in range(min(n_train, len(train.theta)))], float)
-        rows = [_counts(cb, test, k) for k in range(len(test.theta))]
+        x_train = np.array([_counts(cb, train, k) for k in range(min(n_train, len(train.theta)))], float)
+        x_test = np.array([_counts(cb, test, k) for k in range(len(test.theta))], float)
     finally:
         cb.restore(snapshot)
-    x_test = np.array([r[gc] for r in rows], float)
-    design = np.c_[x_train, np.ones(len(x_train))]
-    ridge = np.linalg.solve(design.T @ design + 100.0 * np.eye(design.shape[1]),
-                            design.T @ train.x_dot_true[: len(x_train)])
-    gc_fit = fit(np.c_[x_test, np.ones(len(x_test))] @ ridge, test.x_dot_true)["r2"]
     truth = test.x_dot_true
-    pc_diff = np.array([[r[pc[2 * j]].sum() - r[pc[2 * j + 1]].sum() for j in range(2)] for r in rows], float)
-    dcn_diff = np.array([[r[dcn[2 * j]].sum() - r[dcn[2 * j + 1]].sum() for j in range(2)] for r in rows], float)
-    return {"gc_linear_readout_r2": gc_fit, "pc_difference_r2": fit(pc_diff, truth)["r2"],
-            "dcn_difference_r2": fit(dcn_diff, truth)["r2"]}
+
+    def readout(cells: slice) -> list[float]:
+        design = np.c_[x_train[:, cells], np.ones(len(x_train))]
+        ridge = np.linalg.solve(design.T @ design + 100.0 * np.eye(design.shape[1]),
+                                design.T @ train.x_dot_true[: len(x_train)])
+        return fit(np.c_[x_test[:, cells], np.ones(len(x_test))] @ ridge, truth)["r2"]
+
+    def difference(assemblies: list[slice]) -> list[float]:
+        diff = np.array([[r[assemblies[2 * j]].sum() - r[assemblies[2 * j + 1]].sum() for j in range(2)]
+                         for r in x_test], float)
+        return fit(diff, truth)["r2"]
+
+    return {"gc_linear_readout_r2": readout(populations["GC"]), "pc_linear_readout_r2": readout(populations["PC"]),
+            "pc_difference_r2": difference(pc), "dcn_linear_readout_r2": readout(populations["DCN"]),
+            "dcn_difference_r2": difference(dcn)}
 
 
 def main(argv: list[str] | None = None) -> int:
