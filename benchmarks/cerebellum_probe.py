@@ -83,9 +83,39 @@ def stages(cb: Any, train: Any, test: Any, n_train: int = 2000) -> dict[str, lis
                          for r in x_test], float)
         return fit(diff, truth)["r2"]
 
-    return {"gc_linear_readout_r2": readout(populations["GC"]), "pc_linear_readout_r2": readout(populations["PC"]),
-            "pc_difference_r2": difference(pc), "dcn_linear_readout_r2": readout(populations["DCN"]),
-            "dcn_difference_r2": difference(dcn)}
+    # the parallel fibres' drive of each PC over the window, Σ_i w_ij·n_i (the learnt weights on the GC counts):
+    # what the PC would code if its spike count followed its input linearly
+    gc_pc = network.projections["GC_PC"].as_slice()
+    source = network.synapses.source[gc_pc]
+    target = network.synapses.target[gc_pc] - network.populations["PC"].start
+    weight = cb.pf_weights().astype(np.float64)
+    drive = np.zeros((len(x_test), network.populations["PC"].size))
+    for j in range(drive.shape[1]):
+        mine = target == j
+        drive[:, j] = x_test[:, source[mine]] @ weight[mine]
+    local = [slice(a.start - network.populations["PC"].start, a.stop - network.populations["PC"].start)
+             for a in network.assemblies["PC"].values()]
+    drive_diff = np.array([[d[local[2 * j]].sum() - d[local[2 * j + 1]].sum() for j in range(2)] for d in drive])
+    return {"gc_linear_readout_r2": readout(populations["GC"]), "pf_drive_difference_r2": fit(drive_diff, truth)["r2"],
+            "pc_linear_readout_r2": readout(populations["PC"]), "pc_difference_r2": difference(pc),
+            "dcn_linear_readout_r2": readout(populations["DCN"]), "dcn_difference_r2": difference(dcn),
+            **decode_noise(cb, test)}
+
+
+def decode_noise(cb: Any, test: Any, repeats: int = 3) -> dict[str, list[float]]:
+    """The decode's own noise: each question asked ``repeats`` times (the network carried on between), the sd
+    of ẋ_cereb/v within a question, and the reliability var(signal) / var(single decode) per axis. Its R²
+    ceiling for a perfect mean prediction is the reliability."""
+    v = test.speed
+    snapshot = cb.snapshot()
+    try:
+        predictions = np.array([[cb.predict(test.theta[k], test.theta_dot[k] / v, test.x_dot_ref[k] / v)[0]
+                                 for k in range(len(test.theta))] for _ in range(repeats)])
+    finally:
+        cb.restore(snapshot)
+    noise = predictions.var(axis=0, ddof=1).mean(axis=0)
+    signal = predictions.mean(axis=0).var(axis=0) - noise / repeats
+    return {"decode_noise_sd": np.sqrt(noise).tolist(), "decode_reliability": (signal / (signal + noise)).tolist()}
 
 
 def main(argv: list[str] | None = None) -> int:
