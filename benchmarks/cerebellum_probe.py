@@ -96,10 +96,32 @@ def stages(cb: Any, train: Any, test: Any, n_train: int = 2000) -> dict[str, lis
     local = [slice(a.start - network.populations["PC"].start, a.stop - network.populations["PC"].start)
              for a in network.assemblies["PC"].values()]
     drive_diff = np.array([[d[local[2 * j]].sum() - d[local[2 * j + 1]].sum() for j in range(2)] for d in drive])
+    pc_counts = x_test[:, populations["PC"]]
+    follows = [float(np.corrcoef(drive[:, j], pc_counts[:, j])[0, 1] ** 2) for j in range(drive.shape[1])
+               if pc_counts[:, j].std() > 0 and drive[:, j].std() > 0]
+    # each DCN assembly against the PC assembly that inhibits it (PC_DCN's assembly map)
+    inhibiting = _inhibiting_assembly(network)
+    dcn_follows = [float(np.corrcoef(x_test[:, pc_slice].sum(1), x_test[:, dcn_slice].sum(1))[0, 1] ** 2)
+                   for dcn_slice, pc_slice in inhibiting]
     return {"gc_linear_readout_r2": readout(populations["GC"]), "pf_drive_difference_r2": fit(drive_diff, truth)["r2"],
             "pc_linear_readout_r2": readout(populations["PC"]), "pc_difference_r2": difference(pc),
             "dcn_linear_readout_r2": readout(populations["DCN"]), "dcn_difference_r2": difference(dcn),
-            **decode_noise(cb, test)}
+            "pc_count_follows_drive_r2_median": float(np.median(follows)) if follows else None,
+            "dcn_follows_its_pc_assembly_r2": dcn_follows, **decode_noise(cb, test)}
+
+
+def _inhibiting_assembly(network: Any) -> list[tuple[slice, slice]]:
+    """(DCN assembly, the PC assembly whose synapses reach it), read from the compiled PC → DCN synapses."""
+    pc_dcn = network.projections["PC_DCN"].as_slice()
+    source, target = network.synapses.source[pc_dcn], network.synapses.target[pc_dcn]
+    pairs = []
+    for dcn_assembly in network.assemblies["DCN"].values():
+        into = (target >= dcn_assembly.start) & (target < dcn_assembly.stop)
+        for pc_assembly in network.assemblies["PC"].values():
+            if np.any((source[into] >= pc_assembly.start) & (source[into] < pc_assembly.stop)):
+                pairs.append((dcn_assembly.as_slice(), pc_assembly.as_slice()))
+                break
+    return pairs
 
 
 def decode_noise(cb: Any, test: Any, repeats: int = 3) -> dict[str, list[float]]:
@@ -118,6 +140,33 @@ def decode_noise(cb: Any, test: Any, repeats: int = 3) -> dict[str, list[float]]
     return {"decode_noise_sd": np.sqrt(noise).tolist(), "decode_reliability": (signal / (signal + noise)).tolist()}
 
 
+def ideal_learners(cb: Any, train: Any, test: Any, n: int, steps: tuple[float, ...] = (1e-4, 3e-4, 3e-3)
+                   ) -> dict[str, Any]:
+    """What the learning rule would reach on the granule cells' spike counts, with no spiking PC or DCN: the
+    PC pair as two rectified units of the counts, y = max(0, n·w⁺) − max(0, n·w⁻), w ≥ 0, taught online, one
+    pass over ``n`` training questions, by the climbing-fibre rule's sign form (the taught side +step·n, the
+    other −step·n: the balanced rule, common mode fixed). Against the ridge readout of the same counts."""
+    gc = cb.network.populations["GC"].as_slice()
+    snapshot = cb.snapshot()
+    try:
+        x_train = np.array([_counts(cb, train, k)[gc] for k in range(n)], float)
+        x_test = np.array([_counts(cb, test, k)[gc] for k in range(len(test.theta))], float)
+    finally:
+        cb.restore(snapshot)
+    y_train, truth = train.x_dot_true[:n] / train.speed, test.x_dot_true / test.speed
+    out: dict[str, Any] = {}
+    for step in steps:
+        w_pos = np.full((x_train.shape[1], truth.shape[1]), 0.002)
+        w_neg = w_pos.copy()
+        for k in range(n):
+            predicted = np.maximum(x_train[k] @ w_pos, 0) - np.maximum(x_train[k] @ w_neg, 0)
+            change = step * np.outer(x_train[k], np.sign(y_train[k] - predicted))
+            w_pos, w_neg = np.maximum(w_pos + change, 1e-5), np.maximum(w_neg - change, 1e-5)
+        predicted = np.maximum(x_test @ w_pos, 0) - np.maximum(x_test @ w_neg, 0)
+        out[f"sign_rule_step_{step:g}_r2"] = fit(predicted, truth)["r2"]
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--iterations", type=int, default=4000)
@@ -127,6 +176,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="sd of Gaussian noise on the taught motion, in units of the speed (the camera's "
                              "velocity noise is ≈ 0.5 at 5 mm/s)")
     parser.add_argument("--points", type=int, default=4, help="probes during teaching (evenly spaced)")
+    parser.add_argument("--ideal", action="store_true", help="also the rule on the GC counts, without spiking PC/DCN")
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args(argv)
     from cerebellum_lab.closed_loop.build import build_run
@@ -156,6 +206,8 @@ def main(argv: list[str] | None = None) -> int:
                   "wall_s": time.perf_counter() - started})
     if args.stages:
         emit({"figure": "stages", "iterations": args.iterations, **stages(cb, train, test)})
+    if args.ideal:
+        emit({"figure": "ideal", "iterations": args.iterations, **ideal_learners(cb, train, test, args.iterations)})
     return 0
 
 
