@@ -28,23 +28,24 @@ import shutil
 import sys
 import time
 from collections.abc import Sequence
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
 from cerebellum_lab.analysis import paper_figures as pf
 from cerebellum_lab.errors import BadInputError, FileFormatError
 from cerebellum_lab.guards.run_folder import check_output_folder
-from cerebellum_lab.paths import REPO_ROOT
 from cerebellum_lab.storage.file_checks import inside
 from cerebellum_lab.storage.run_dir import LOG, SUMMARY, write_text_atomic
 
 #: Phase folders a paper run must have, for the figures and the per-phase numbers.
 REQUIRED_PHASES = ("without_cb", "with_cb")
 #: The conditions of a paper run's summary (the held-out ones are absent from older runs).
-CONDITIONS = ("without_cb", "with_cb", "untrained_cb", "trained_cb", "without_cb_held_out")
+CONDITIONS = ("without_cb", "with_cb", "untrained_cb", "babbled_cb", "trained_cb", "without_cb_held_out")
 CONDITION_LABELS = {"without_cb": "DM alone", "with_cb": "DM + CB (learning)",
                     "untrained_cb": "untrained CB (held-out)", "trained_cb": "trained CB, frozen (held-out)",
-                    "without_cb_held_out": "DM alone (held-out)"}
+                    "without_cb_held_out": "DM alone (held-out)",
+                    "babbled_cb": "babbled CB, before the task (held-out)"}
 
 Row = dict[str, Any]
 
@@ -424,7 +425,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = OneLineArgumentParser(prog="cerebellum-lab-report", description=__doc__.split("\n")[0])
     parser.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR", help="paper run folders")
     parser.add_argument("--out", type=Path, default=None,
-                        help="output folder (default: runs/report/<time>/ in the repository)")
+                        help="output folder (default: runs/report/<time>/ under the working folder, as every "
+                             "command's output)")
     args = parser.parse_args(argv)
     runs: list[tuple[Path, dict[str, Any]]] = []
     for run in args.run_dirs:
@@ -434,7 +436,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"cerebellum-lab-report: error: {exc}", file=sys.stderr)
             return 2
     created = time.strftime("%Y-%m-%d %H:%M:%S")
-    out: Path = args.out or REPO_ROOT / "runs" / "report" / time.strftime("%Y-%m-%d_%H-%M-%S-%f")
+    # microseconds in the name (datetime's %f; time.strftime has none), so two reports in one second do not share it
+    out: Path = args.out or Path("runs") / "report" / datetime.now().strftime("%Y-%m-%d_%H-%M-%S-%f")
     for run, _ in runs:
         resolved_run, resolved_out = run.resolve(), out.resolve()
         if resolved_out == resolved_run or resolved_run in resolved_out.parents:

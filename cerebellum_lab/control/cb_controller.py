@@ -363,7 +363,6 @@ def make_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
     from cerebellum_lab.control.dm_controller import make_dm
 
     dm_controller = make_dm(cfg["dm"], ctx)  # loads, finds in the cache or trains the DM
-    cb.initial_weights = cb.weight_state()
     if region is not None and cb.lesion.kind not in ("io", "pf_plasticity"):  # a lesioned CB cannot learn
         babble(cb, dm_controller.dm, babbling, region, ctx)
     cb.babbled_weights = cb.weight_state()

@@ -151,3 +151,14 @@ def test_console_script_is_installed(tmp_path: Path) -> None:
         pytest.skip("cerebellum-lab-report not on PATH (pip install -e .)")
     done = subprocess.run([str(exe), str(tmp_path)], capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and str(tmp_path) in done.stderr
+
+
+def test_the_default_folder_lies_under_the_working_folder_and_is_unique(small_paper_run, tmp_path, monkeypatch) -> None:
+    """Without --out, a report goes to ./runs/report/<time with microseconds>/, like every command's output (not
+    into the package's folder, and not a name holding a literal '%f', which two reports in one second shared)."""
+    monkeypatch.chdir(tmp_path)
+    assert main([str(small_paper_run)]) == 0
+    assert main([str(small_paper_run)]) == 0
+    made = sorted((tmp_path / "runs" / "report").iterdir())
+    assert len(made) == 2 and all("%f" not in folder.name for folder in made)
+    assert all((folder / "report.md").is_file() for folder in made)
