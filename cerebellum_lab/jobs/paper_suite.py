@@ -125,6 +125,11 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     log_to_console()  # the DM's status lines before the folder exists; the log file joins once it does
     names = tuple(args.only) if args.only else EXPERIMENTS
+    if len(set(names)) != len(names):  # each experiment has one folder: a repeat would fail on it after its run
+        repeated = next(name for name in names if names.count(name) > 1)
+        parser.error(f"argument --only: {repeated!r} is given twice; name each experiment once")
+    if args.jobs is not None and args.jobs > 4 * usable_cores():
+        parser.error(f"argument --jobs: {args.jobs} is not allowed; at most {4 * usable_cores()} (4 per usable core)")
     if args.jobs is None:
         args.jobs = default_jobs(len(names) * args.seeds, len(names), usable_cores())
     started = time.perf_counter()

@@ -102,6 +102,8 @@
 - {id: recording_spikes_unknown, prog: cerebellum-lab, args: [recording.spikes=binary], key: recording.spikes}
 - {id: paper_recording_spikes_unknown, prog: cerebellum-lab-paper, args: [recording.spikes=JSON], key: recording.spikes}
 - {id: paper_without_logs, prog: cerebellum-lab-paper, args: ["--only", "contour", log_mcap=false], key: log_mcap}
+- {id: paper_only_twice, prog: cerebellum-lab-paper, args: ["--only", "contour", "--only", "contour"], key: "--only"}
+- {id: paper_jobs_unbounded, prog: cerebellum-lab-paper, args: ["--jobs", "100000"], key: "--jobs"}
 # --- engine threads: a count the machine cannot give, or a word for one
 - {id: engine_threads_zero, prog: cerebellum-lab, args: [engine.threads=0], key: engine.threads}
 - {id: engine_threads_word, prog: cerebellum-lab, args: [engine.threads=all], key: engine.threads}
