@@ -30,6 +30,8 @@ once (``cb.coding``).
 
 from __future__ import annotations
 
+import logging
+import time
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -60,6 +62,8 @@ from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.mappings import plain
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.spec import network_spec_from_config
+
+log = logging.getLogger(__name__)
 
 CORRECTIONS = ("proportional", "integral", "none")
 #: The cerebellum's final weights in a run folder (:meth:`CerebellarSmithController.outputs`).
@@ -328,7 +332,7 @@ def cb_babbling(c: Mapping[str, Any]) -> CBBabbling:
         raise ConfigError("controller.cb.babbling.iterations", iterations, "must be an integer in [0, 1000000]")
     if isinstance(perturbation, bool) or not isinstance(perturbation, (int, float)) or not 0 <= perturbation <= 2:
         raise ConfigError("controller.cb.babbling.perturbation", perturbation, "must be a number in [0, 2]")
-    return CBBabbling(int(iterations), float(perturbation))
+    return CBBabbling(iterations, float(perturbation))
 
 
 def _babbling_region(dm_cfg: Mapping[str, Any]) -> tuple[np.ndarray, float]:
@@ -342,10 +346,6 @@ def _babbling_region(dm_cfg: Mapping[str, Any]) -> tuple[np.ndarray, float]:
 def babble(cb: CerebellarForwardModel, dm: DifferentialMap, babbling: CBBabbling, region: tuple[np.ndarray, float],
            ctx: ControllerContext) -> None:
     """The cerebellum's developmental phase (:mod:`~cerebellum_lab.control.cerebellum_babbling`), timed."""
-    import logging
-    import time
-
-    log = logging.getLogger(__name__)
     log.info(f"CB: babbling {babbling.iterations} iterations over the DM's reliable region")
     started = time.perf_counter()
     margin = float(np.radians(float((ctx.robot_config or {}).get("workspace_margin_deg", 0.0))))

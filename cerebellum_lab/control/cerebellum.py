@@ -305,8 +305,7 @@ class CerebellarForwardModel:
         if self._taught is not None:  # the climbing-fibre rule: the window's spikes, then the weights' change
             start = self.simulation.step + settle
             spikes = self.simulation.run(settle + steps, self._istim, self._fstim_rows, learn=False)
-            in_window = spikes.steps >= start
-            self._taught.update(self.simulation, spikes.steps[in_window], spikes.neurons[in_window])
+            self._taught.update(self.simulation, spikes.neurons[spikes.steps >= start])
             return
         if self.coding.closed_window:
             self.simulation.run(settle + steps, self._istim, self._fstim_rows, learn=True, closed_window=True,
@@ -322,7 +321,7 @@ class CerebellarForwardModel:
     def weight_state(self) -> np.ndarray:
         """Every synapse's weight as the engine holds it (Q11.20 fixed point, input order): what learning
         changed, exactly, for :meth:`load_weight_state` of a cerebellum compiled from the same spec and seed."""
-        return self.simulation.get_state()["weight_fixed"].copy()
+        return self.simulation.get_state()["weight_fixed"]
 
     def load_weight_state(self, weight_fixed: np.ndarray) -> None:
         """Take another cerebellum's :meth:`weight_state`, bit for bit; the network's state is left as it is."""

@@ -14,7 +14,8 @@ unbabbled one's.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -46,6 +47,20 @@ class MotorCommands:
     theta_dot: np.ndarray  # [K, m]
     x_dot_ref: np.ndarray  # [K, n]
     x_dot_true: np.ndarray  # [K, n] J(θ)·θ̇
+
+
+@contextmanager
+def untouched(simulation: Any, *generators: np.random.Generator) -> Iterator[None]:
+    """Run the body, then put the network's state and the generators' positions back where they were (a DM asked
+    for commands by the probe or by babbling runs on afterwards as if it had not been asked)."""
+    state = simulation.get_state()
+    positions = [g.bit_generator.state for g in generators]
+    try:
+        yield
+    finally:
+        simulation.set_state(state)
+        for g, position in zip(generators, positions, strict=True):
+            g.bit_generator.state = position
 
 
 def _ideal_command(J: np.ndarray, x_dot: np.ndarray) -> np.ndarray:
@@ -86,28 +101,20 @@ def draw_motor_commands(robot: Any, command: Callable[[np.ndarray, np.ndarray], 
 
 
 def babble_cerebellum(cb: Any, dm: Any, robot: Any, centre: np.ndarray, radius: float, speed: float,
-                      settings: CBBabbling, seed: int, margin: float = 0.0,
-                      progress: Callable[[int], None] | None = None) -> MotorCommands:
+                      settings: CBBabbling, seed: int, margin: float = 0.0) -> MotorCommands:
     """Teach ``cb`` ``settings.iterations`` babbled commands (predict, then teach with the error against the
     arm's motion), in units of ``speed``; the DM's network and noise stream are left as they were. Returns the
     commands taught."""
     n_directions = 8
     n_states = -(-settings.iterations // n_directions)
-    state = dm.simulation.get_state()
-    noise = dm.noise_rng.bit_generator.state
-    try:
+    with untouched(dm.simulation, dm.noise_rng):
         commands = draw_motor_commands(robot, lambda x, th: dm.infer(x, th)[0], centre, radius, speed, n_states,
                                        n_directions, settings.perturbation, named_rng(seed, "cb/babbling"), margin)
-    finally:
-        dm.simulation.set_state(state)
-        dm.noise_rng.bit_generator.state = noise
     for k in range(settings.iterations):
         theta, theta_dot, x_dot_ref = commands.theta[k], commands.theta_dot[k] / speed, commands.x_dot_ref[k] / speed
         predicted, _ = cb.predict(theta, theta_dot, x_dot_ref)
         cb.teach(theta, theta_dot, x_dot_ref, commands.x_dot_true[k] / speed - predicted)
-        if progress is not None:
-            progress(k + 1)
     return commands
 
 
-__all__ = ["CBBabbling", "MotorCommands", "babble_cerebellum", "draw_motor_commands"]
+__all__ = ["CBBabbling", "MotorCommands", "babble_cerebellum", "draw_motor_commands", "untouched"]

@@ -22,14 +22,13 @@ generators are restored after it, so a run with a probe gives the same spikes as
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.control.cerebellum_babbling import draw_motor_commands
+from cerebellum_lab.control.cerebellum_babbling import draw_motor_commands, untouched
 from cerebellum_lab.rng import named_rng
 
 
@@ -55,23 +54,10 @@ class ProbeSet:
     speed: float
 
 
-@contextmanager
-def _untouched(simulation: Any, *generators: np.random.Generator) -> Iterator[None]:
-    """Run the body, then put the network and the generators back where they were."""
-    state = simulation.get_state()
-    positions = [g.bit_generator.state for g in generators]
-    try:
-        yield
-    finally:
-        simulation.set_state(state)
-        for g, position in zip(generators, positions, strict=True):
-            g.bit_generator.state = position
-
-
 def draw_probe(robot: Any, dm: Any, centre: np.ndarray, radius: float, speed: float, settings: ProbeSettings,
                seed: int, margin: float = 0.0) -> ProbeSet:
     """The probe's states, references, perturbed DM commands and true motions."""
-    with _untouched(dm.simulation, dm.noise_rng):
+    with untouched(dm.simulation, dm.noise_rng):
         drawn = draw_motor_commands(robot, lambda x, theta: dm.infer(x, theta)[0], centre, radius, speed,
                                     settings.n_states, settings.n_directions, settings.perturbation,
                                     named_rng(seed, "probe/forward_model"), margin)

@@ -24,6 +24,7 @@ the fixed point is a zero median error in every state a fibre codes. Weights sta
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -65,8 +66,8 @@ class TaughtRule:
         self._teacher_post = synapses.target[taught].astype(np.int64)
         self._n = network.n_neurons
 
-    def update(self, simulation, steps: np.ndarray, neurons: np.ndarray) -> None:
-        """Apply the change of one window whose spikes are (``steps``, ``neurons``) to ``simulation``."""
+    def update(self, simulation: Any, neurons: np.ndarray) -> None:
+        """Apply to ``simulation`` the change of one window whose spikes fired ``neurons`` (one entry a spike)."""
         counts = np.bincount(neurons, minlength=self._n).astype(np.float64)
         teacher_spikes = np.bincount(self._teacher_post, weights=counts[self._teacher_pre], minlength=self._n)
         n_pre = counts[self._pre]
