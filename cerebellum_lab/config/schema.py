@@ -232,9 +232,10 @@ class DMControllerConfig(ControllerConfig):
     reliable_region: TargetRegionConfig = MISSING   # where the map is trusted to reach (random targets)
 
 
-#: the runtime coding without what the controller derives (the joint range from the robot, the steps from the
-#: control period)
-CBCodingConfig = _schema_of(CBCoding, "CBCodingConfig", exclude=("theta_lower", "theta_upper", "steps_per_iteration"))
+#: the runtime coding without what the controller derives (the joint range from the robot, the steps from
+#: ``window_ms`` or the control period)
+CBCodingConfig = _schema_of(CBCoding, "CBCodingConfig", exclude=("theta_lower", "theta_upper", "steps_per_iteration"),
+                            first=(("window_ms", typing.Optional[int]),))
 
 
 CBBabblingConfig = _schema_of(CBBabbling, "CBBabblingConfig")

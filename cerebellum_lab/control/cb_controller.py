@@ -270,7 +270,7 @@ def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: fl
         raise ConfigError("controller.cb.coding.cf_gain", c["cf_gain"], "must be in (0, 1] (weight per PF-CF pair)")
     if not 0.0 <= float(c["pf_balance"]) <= 4.0:
         raise ConfigError("controller.cb.coding.pf_balance", c["pf_balance"], "must be in [0, 4] (1: balanced)")
-    for key in ("io_dead_zone", "dcn_noise_std"):
+    for key in ("io_dead_zone", "dcn_noise_std", "pc_noise_std"):
         if not 0.0 <= float(c[key]) <= 1e3:
             raise ConfigError(f"controller.cb.coding.{key}", c[key], "must be in [0, 1000]")
     if not 0.0 < float(c["mf_amplitude"]) <= 1e3:
@@ -284,10 +284,31 @@ def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: fl
         io_rate_hz=float(c["io_rate_hz"]), dcn_rate_max_hz=float(c["dcn_rate_max_hz"]), teaching=str(c["teaching"]),
         opposite_reward=float(c["opposite_reward"]),
         io_dead_zone=float(c["io_dead_zone"]), io_full_scale=float(c["io_full_scale"]),
-        dcn_noise_std=float(c["dcn_noise_std"]),
-        steps_per_iteration=int(round(dt * 1000)), closed_window=bool(c["closed_window"]),
+        io_tonic=_io_tonic(c),
+        dcn_noise_std=float(c["dcn_noise_std"]), pc_noise_std=float(c["pc_noise_std"]),
+        steps_per_iteration=_window_steps(c["window_ms"], dt), closed_window=bool(c["closed_window"]),
         settle_steps=int(c["settle_steps"]), cf_gain=float(c["cf_gain"]), pf_balance=float(c["pf_balance"]),
     )
+
+
+def _io_tonic(c: Mapping[str, Any]) -> bool:
+    tonic = c["io_tonic"]
+    if not isinstance(tonic, bool):
+        raise ConfigError("controller.cb.coding.io_tonic", tonic, "must be true or false")
+    if tonic and (c["teaching"] != "climbing_fibre" or not float(c["io_full_scale"]) > 0):
+        raise ConfigError("controller.cb.coding.io_tonic", tonic, "needs coding.teaching=climbing_fibre and "
+                          "coding.io_full_scale > 0 (the error that moves the olive's rate to 0 or α_IO_max)")
+    return tonic
+
+
+def _window_steps(window_ms: Any, dt: float) -> int:
+    """The network steps (1 ms) of one prediction or teaching window: ``window_ms``, or the control period."""
+    if window_ms is None:
+        return int(round(dt * 1000))
+    if isinstance(window_ms, bool) or not isinstance(window_ms, int) or not 10 <= window_ms <= 1000:
+        raise ConfigError("controller.cb.coding.window_ms", window_ms, "must be null (the control period) or an "
+                          "integer number of 1-ms steps in [10, 1000]")
+    return window_ms
 
 
 def smith_settings(s: Mapping[str, Any]) -> SmithSettings:

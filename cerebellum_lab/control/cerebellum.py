@@ -78,7 +78,11 @@ class CBCoding:
     opposite_reward: float  # push_pull: the reward of the opposite PC assembly of the taught DOF (≤ 0)
     io_dead_zone: float  # |e_pred| (in the CB's units: of the task speed) below this signals no error
     io_full_scale: float  # 0: the paper's sign rule (α_IO_max for any error); > 0: α_IO_max·min(1, |e|/this)
+    # the olive fires tonically at α_IO_max/2 on both assemblies of a DOF, the error moving them apart:
+    # α± = α_IO_max/2·(1 ± clip(e/io_full_scale, −1, 1)) (needs io_full_scale > 0 and teaching climbing_fibre)
+    io_tonic: bool
     dcn_noise_std: float  # background current noise of the DCN: decorrelates the neurons of an assembly
+    pc_noise_std: float  # background current noise of the PC: dithers their all-or-none onset (0: the paper's)
     steps_per_iteration: int
     settle_steps: int  # steps run on a new input before each prediction or teaching window (no IO, no learning)
     closed_window: bool  # teaching counts exactly the pairings of its own iteration (engine closed window)
@@ -90,6 +94,8 @@ class CBCoding:
     def __post_init__(self) -> None:
         if self.teaching not in TEACHING_MODES:
             raise ValueError(f"teaching {self.teaching!r}; choose one of {list(TEACHING_MODES)}")
+        if self.io_tonic and (self.io_full_scale <= 0 or self.teaching != "climbing_fibre"):
+            raise ValueError("io_tonic needs io_full_scale > 0 and teaching climbing_fibre")
         if not self.inputs or any(x not in MF_INPUTS for x in self.inputs) or len(set(self.inputs)) != len(self.inputs):
             raise ValueError(f"inputs {list(self.inputs)}; choose distinct names from {list(MF_INPUTS)}")
 
@@ -165,6 +171,9 @@ class CerebellarForwardModel:
         self._noise = named_rng(seed, "cb/dcn_noise")
         self._dcn_all = network.populations["DCN"].as_slice()
         self._dcn_bias = network.neurons.bias[self._dcn_all]
+        self._pc_noise = named_rng(seed, "cb/pc_noise")  # its own stream: the DCN's is the same with or without
+        self._pc_all = network.populations["PC"].as_slice()
+        self._pc_bias = network.neurons.bias[self._pc_all]
         steps = coding.steps_per_iteration
         self._settle = int(coding.settle_steps)
         # rows 0 … settle−1: the settling steps; the window's steps follow
@@ -223,6 +232,9 @@ class CerebellarForwardModel:
         if self.coding.dcn_noise_std > 0:
             noise = self._noise.normal(0.0, self.coding.dcn_noise_std, (self._istim.shape[0], self._dcn_bias.size))
             self._istim[:, self._dcn_all] = self._dcn_bias[None, :] + noise.astype(np.float32)
+        if self.coding.pc_noise_std > 0:
+            noise = self._pc_noise.normal(0.0, self.coding.pc_noise_std, (self._istim.shape[0], self._pc_bias.size))
+            self._istim[:, self._pc_all] = self._pc_bias[None, :] + noise.astype(np.float32)
 
     @property
     def window_currents(self) -> np.ndarray:
@@ -271,6 +283,9 @@ class CerebellarForwardModel:
         """(α_IO+, α_IO−) per DOF by the paper's sign rule (with the optional dead zone)."""
         e_pred = np.where(np.abs(e_pred) < self.coding.io_dead_zone, 0.0, e_pred)
         scale = self.coding.io_full_scale
+        if self.coding.io_tonic:
+            half = self.coding.io_rate_hz / 2.0
+            return [(half * (1.0 + z), half * (1.0 - z)) for z in np.clip(e_pred / scale, -1.0, 1.0)]
         return [io_rates(float(e), self.coding.io_rate_hz * (1.0 if scale <= 0 else min(1.0, abs(float(e)) / scale)))
                 for e in e_pred]
 
@@ -354,9 +369,10 @@ class CerebellarForwardModel:
     def snapshot(self) -> dict[str, object]:
         """Everything a prediction changes: the network's state and the noise generator's position."""
         return {"simulation": self.simulation.get_state(), "noise": self._noise.bit_generator.state,
-                "io_phase": self._rng.bit_generator.state}
+                "pc_noise": self._pc_noise.bit_generator.state, "io_phase": self._rng.bit_generator.state}
 
     def restore(self, snapshot: dict[str, object]) -> None:
         self.simulation.set_state(snapshot["simulation"])  # type: ignore[arg-type]
         self._noise.bit_generator.state = snapshot["noise"]
+        self._pc_noise.bit_generator.state = snapshot["pc_noise"]
         self._rng.bit_generator.state = snapshot["io_phase"]

@@ -84,6 +84,13 @@ cb:
     # window). NeMo's rule evaluates a PC spike 20 ms after it, so the last quarter of each teaching
     # window would be lost and the next prediction run's last 20 ms credited to the next reward.
     closed_window: true
+    # The network time of one prediction or teaching window, in 1-ms steps. null: the control period (80 ms),
+    # the paper's "an iteration means introducing the inputs for 80ms and the output is decoded based on neural
+    # activity during that period". The network is simulated, not run in real time (the paper: 240 s of
+    # simulation in 30 s), so its window may be longer than the camera's period: a PC firing ~50 Hz gives
+    # ~4 spikes in 80 ms, too few for its count to follow its drive (r² 0.68, measured), and spike counts
+    # grow with the window. Costs the network time in proportion.
+    window_ms: null
     # Steps (ms) each prediction and each teaching window first runs on its new input, IO silent and no
     # learning: the network comes from another state (the previous command, or a teaching window with
     # the IO firing), and the GC/PC need ~20 ms to answer the new one. Without it that transient is
@@ -143,4 +150,15 @@ cb:
     io_full_scale: 0.0
     # Measured (benchmarks/cerebellum_probe.py, 3000 iterations): probe R² 0.53/0.65 at 0.5 against
     # 0.56/0.64 with the sign rule: no gain, so the paper's rule stays.
+    # A tonic olive (climbing_fibre teaching only, io_full_scale > 0): both IO assemblies of a DOF fire at
+    # α_IO_max/2 and the error moves them apart, α± = α_IO_max/2·(1 ± clip(e/io_full_scale, −1, 1)), as the real
+    # olive's ~1–10 Hz firing is modulated up and down by the error. With the climbing-fibre rule's balanced
+    # non-associative term (c_max/2 per PF spike) each PC pair's change is then ∝ the error: least mean squares,
+    # not sign-LMS, and the common mode still cannot drift. false: the paper's one-sided IO.
+    io_tonic: false
     dcn_noise_std: 2.0      # current noise of the DCN, decorrelating the neurons of an assembly
+    # Current noise of the PC (sd, NeMo units, every step; its own random stream). The table's PC (a 1, b 1.5)
+    # is all-or-none: silent below an input of ≈ −64, 167 Hz just above. The PCs of an assembly share most of
+    # their parallel fibres and all of their teaching, so without noise they switch together and the
+    # assembly's count is a staircase of its drive; independent noise dithers the onset. 0: the paper's PC.
+    pc_noise_std: 0.0
