@@ -200,7 +200,7 @@ def main(argv: list[str] | None = None) -> int:
     for k in range(args.iterations):
         theta, theta_dot, x_dot_ref = train.theta[k], train.theta_dot[k] / speed, train.x_dot_ref[k] / speed
         predicted, _ = cb.predict(theta, theta_dot, x_dot_ref)
-        cb.teach(theta, theta_dot, x_dot_ref, train.x_dot_true[k] / speed + noise[k] - predicted)
+        cb.teach(theta, theta_dot, x_dot_ref, train.x_dot_true[k] / speed + noise[k] - predicted, cb.last_trace)
         if (k + 1) % max(1, args.iterations // max(1, args.points)) == 0:
             emit({"figure": "probe", "iterations": k + 1, **probe_cerebellum(cb, test), **cb.pf_report(),
                   "wall_s": time.perf_counter() - started})

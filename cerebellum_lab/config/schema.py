@@ -235,7 +235,7 @@ class DMControllerConfig(ControllerConfig):
 #: the runtime coding without what the controller derives (the joint range from the robot, the steps from
 #: ``window_ms`` or the control period)
 CBCodingConfig = _schema_of(CBCoding, "CBCodingConfig", exclude=("theta_lower", "theta_upper", "steps_per_iteration"),
-                            first=(("window_ms", typing.Optional[int]),))
+                            first=(("window_ms", int | None),))
 
 
 CBBabblingConfig = _schema_of(CBBabbling, "CBBabblingConfig")

@@ -49,6 +49,7 @@ from cerebellum_lab.control.base import (
     register_controller,
 )
 from cerebellum_lab.control.cerebellum import (
+    ELIGIBILITIES,
     MF_INPUTS,
     NO_LESION,
     TEACHING_MODES,
@@ -115,6 +116,7 @@ class _Period:
     theta_dot: np.ndarray  # normalised by the speed
     x_dot_ref: np.ndarray  # normalised
     x_dot_cereb: np.ndarray  # m/s
+    trace: np.ndarray  # the prediction window's spike counts (the eligibility trace, coding.eligibility: trace)
 
 
 class CerebellarSmithController(Controller):
@@ -197,7 +199,7 @@ class CerebellarSmithController(Controller):
             self.e_pred_smooth = self.e_pred_smooth + alpha * (self.e_pred - self.e_pred_smooth)
             if self.learning:
                 if self.settings.teach_with == "replay":
-                    self.cb.teach(past.theta, past.theta_dot, past.x_dot_ref, self.e_pred / self.speed)
+                    self.cb.teach(past.theta, past.theta_dot, past.x_dot_ref, self.e_pred / self.speed, past.trace)
                 else:
                     theta, theta_dot, x_dot_ref = self._state(obs, past.theta_dot * self.speed)
                     self.cb.teach(theta, theta_dot, x_dot_ref, self.e_pred / self.speed)
@@ -237,7 +239,7 @@ class CerebellarSmithController(Controller):
         theta_dot = self._command(self.x_dot_in, obs.theta)
         theta, theta_dot_n, x_dot_ref_n = self._state(obs, theta_dot)
         x_dot_cereb = self.cb.predict(theta, theta_dot_n, x_dot_ref_n)[0] * self.speed
-        self.history.append(_Period(theta, theta_dot_n, x_dot_ref_n, x_dot_cereb))
+        self.history.append(_Period(theta, theta_dot_n, x_dot_ref_n, x_dot_cereb, self.cb.last_trace))
         self.prediction_log_t.append((float(obs.t), float(x_dot_cereb[0]), float(x_dot_cereb[1])))
         self.since_reset += 1
         internals.update({
@@ -284,7 +286,7 @@ def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: fl
         io_rate_hz=float(c["io_rate_hz"]), dcn_rate_max_hz=float(c["dcn_rate_max_hz"]), teaching=str(c["teaching"]),
         opposite_reward=float(c["opposite_reward"]),
         io_dead_zone=float(c["io_dead_zone"]), io_full_scale=float(c["io_full_scale"]),
-        io_tonic=_io_tonic(c),
+        io_tonic=_io_tonic(c), eligibility=_eligibility(c),
         dcn_noise_std=float(c["dcn_noise_std"]), pc_noise_std=float(c["pc_noise_std"]),
         steps_per_iteration=_window_steps(c["window_ms"], dt), closed_window=bool(c["closed_window"]),
         settle_steps=int(c["settle_steps"]), cf_gain=float(c["cf_gain"]), pf_balance=float(c["pf_balance"]),
@@ -299,6 +301,16 @@ def _io_tonic(c: Mapping[str, Any]) -> bool:
         raise ConfigError("controller.cb.coding.io_tonic", tonic, "needs coding.teaching=climbing_fibre and "
                           "coding.io_full_scale > 0 (the error that moves the olive's rate to 0 or α_IO_max)")
     return tonic
+
+
+def _eligibility(c: Mapping[str, Any]) -> str:
+    eligibility = c["eligibility"]
+    if eligibility not in ELIGIBILITIES:
+        raise ConfigError("controller.cb.coding.eligibility", eligibility, f"choose one of {list(ELIGIBILITIES)}")
+    if eligibility == "trace" and c["teaching"] != "climbing_fibre":
+        raise ConfigError("controller.cb.coding.eligibility", eligibility,
+                          "trace needs coding.teaching=climbing_fibre (the rule that pairs counts, not spike times)")
+    return str(eligibility)
 
 
 def _window_steps(window_ms: Any, dt: float) -> int:

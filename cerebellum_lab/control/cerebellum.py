@@ -47,6 +47,7 @@ from cerebellum_lab.network.taught_plasticity import TaughtRule, TaughtRuleSetti
 from cerebellum_lab.rng import named_rng
 
 TEACHING_MODES = ("push_pull", "gate", "global", "climbing_fibre")
+ELIGIBILITIES = ("replay", "trace")
 #: The variables the mossy fibres can carry, in the order of the MF assemblies: the joint angles θ
 #: (m assemblies), the command θ̇_cmd (m) and the desired task velocity ẋ_ref (one per task DOF).
 MF_INPUTS = ("theta", "theta_dot", "x_dot_ref")
@@ -81,6 +82,10 @@ class CBCoding:
     # the olive fires tonically at α_IO_max/2 on both assemblies of a DOF, the error moving them apart:
     # α± = α_IO_max/2·(1 ± clip(e/io_full_scale, −1, 1)) (needs io_full_scale > 0 and teaching climbing_fibre)
     io_tonic: bool
+    # replay: a teaching window runs the network again on the state that made the prediction; trace: the
+    # climbing-fibre rule pairs the error with the GC counts of the prediction's own window, kept as an
+    # eligibility trace until the error is seen (needs teaching climbing_fibre; no network run to teach)
+    eligibility: str
     dcn_noise_std: float  # background current noise of the DCN: decorrelates the neurons of an assembly
     pc_noise_std: float  # background current noise of the PC: dithers their all-or-none onset (0: the paper's)
     steps_per_iteration: int
@@ -94,6 +99,10 @@ class CBCoding:
     def __post_init__(self) -> None:
         if self.teaching not in TEACHING_MODES:
             raise ValueError(f"teaching {self.teaching!r}; choose one of {list(TEACHING_MODES)}")
+        if self.eligibility not in ELIGIBILITIES:
+            raise ValueError(f"eligibility {self.eligibility!r}; choose one of {list(ELIGIBILITIES)}")
+        if self.eligibility == "trace" and self.teaching != "climbing_fibre":
+            raise ValueError("eligibility trace needs teaching climbing_fibre")
         if self.io_tonic and (self.io_full_scale <= 0 or self.teaching != "climbing_fibre"):
             raise ValueError("io_tonic needs io_full_scale > 0 and teaching climbing_fibre")
         if not self.inputs or any(x not in MF_INPUTS for x in self.inputs) or len(set(self.inputs)) != len(self.inputs):
@@ -183,6 +192,8 @@ class CerebellarForwardModel:
         self._fstim = self._fstim_rows[self._settle:]
         self._reward = np.zeros(network.n_neurons, np.float32)
         self.last_dcn_spikes: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int32), np.zeros(0, np.int32))
+        #: the spike count per neuron of the last prediction window: the eligibility trace its teaching pairs
+        self.last_trace = np.zeros(network.n_neurons, np.int64)
         #: the network's absolute step at the first step of the last prediction window (its spikes' origin)
         self.last_window_start = 0
         self._taught = self._taught_rule() if coding.teaching == "climbing_fibre" else None
@@ -266,6 +277,7 @@ class CerebellarForwardModel:
         in_window = spikes.steps >= self.last_window_start
         steps, neurons = spikes.steps[in_window], spikes.neurons[in_window]
         counts = np.bincount(neurons, minlength=self.network.n_neurons)
+        self.last_trace = counts
         rates = firing_rates_hz(counts, self.coding.steps_per_iteration)
         dcn = self.network.populations["DCN"]
         in_dcn = (neurons >= dcn.start) & (neurons < dcn.stop)
@@ -289,13 +301,19 @@ class CerebellarForwardModel:
         return [io_rates(float(e), self.coding.io_rate_hz * (1.0 if scale <= 0 else min(1.0, abs(float(e)) / scale)))
                 for e in e_pred]
 
-    def teach(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray, e_pred: np.ndarray) -> None:
+    def teach(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray, e_pred: np.ndarray,
+              trace: np.ndarray | None = None) -> None:
         """One teaching iteration: the state that made the prediction, the IO rule for its error, STDP.
 
+        With ``eligibility: trace`` and the ``trace`` of the prediction (its :attr:`last_trace`), the climbing-fibre
+        rule pairs the error with that window's counts and the network does not run (:meth:`_teach_trace`).
         The settling (IO silent, no learning) and the teaching window run in one engine call: the closed
         STDP window opens after the settling steps (``window_from``), bit for bit the two calls of
         :meth:`drive` and a window. Without a closed window (NeMo's rule) they stay two calls, since an
         open window would pair the settling steps too."""
+        if self.coding.eligibility == "trace" and trace is not None:
+            self._teach_trace(trace, np.asarray(e_pred, float))
+            return
         self._set_mossy_fibres(theta, theta_dot, x_dot_ref)
         self._fstim_rows.fill(False)
         self._reward.fill(0.0)
@@ -332,6 +350,27 @@ class CerebellarForwardModel:
             self.simulation.apply_stdp(1.0)
         else:
             self.simulation.apply_stdp(self._reward)
+
+    def _teach_trace(self, trace: np.ndarray, e_pred: np.ndarray) -> None:
+        """The climbing-fibre rule on a kept window: the parallel fibres' counts of the prediction window, the
+        IO's counts the rule would have forced for this error (the same regular trains and random phases as a
+        teaching window). The granule cells do not see the IO, so a replayed window would give them (nearly)
+        the same counts; the trace is exactly the activity that made the prediction."""
+        if self.lesion.kind in ("io", "pf_plasticity"):
+            return
+        assert self._taught is not None  # CBCoding admits trace only with the climbing-fibre rule
+        counts = np.array(trace, np.int64, copy=True)
+        steps = self.coding.steps_per_iteration
+        for io in self._io:
+            counts[io.as_slice()] = 0
+        for j, (rate_pos, rate_neg) in enumerate(self.io_signal(e_pred)):
+            for sign, rate in ((0, rate_pos), (1, rate_neg)):
+                if rate <= 0:
+                    continue
+                io = self._io[2 * j + sign]
+                phase = self._rng.random(io.size) * 1000.0 / rate
+                counts[io.as_slice()] = regular_spike_mask(rate, steps, io.size, phase).sum(axis=0)
+        self._taught.update_counts(self.simulation, counts)
 
     def weight_state(self) -> np.ndarray:
         """Every synapse's weight as the engine holds it (Q11.20 fixed point, input order): what learning

@@ -113,7 +113,7 @@ def babble_cerebellum(cb: Any, dm: Any, robot: Any, centre: np.ndarray, radius: 
     for k in range(settings.iterations):
         theta, theta_dot, x_dot_ref = commands.theta[k], commands.theta_dot[k] / speed, commands.x_dot_ref[k] / speed
         predicted, _ = cb.predict(theta, theta_dot, x_dot_ref)
-        cb.teach(theta, theta_dot, x_dot_ref, commands.x_dot_true[k] / speed - predicted)
+        cb.teach(theta, theta_dot, x_dot_ref, commands.x_dot_true[k] / speed - predicted, cb.last_trace)
     return commands
 
 

@@ -68,7 +68,15 @@ class TaughtRule:
 
     def update(self, simulation: Any, neurons: np.ndarray) -> None:
         """Apply to ``simulation`` the change of one window whose spikes fired ``neurons`` (one entry a spike)."""
-        counts = np.bincount(neurons, minlength=self._n).astype(np.float64)
+        self.update_counts(simulation, np.bincount(neurons, minlength=self._n))
+
+    def update_counts(self, simulation: Any, counts: np.ndarray) -> None:
+        """Apply the change of a window whose spike count per neuron was ``counts`` (length: the network's
+        neurons): the same change as :meth:`update` of those spikes, for a caller that kept the counts (an
+        eligibility trace of the presynaptic activity) instead of running the window again."""
+        counts = np.asarray(counts, np.float64)
+        if counts.shape != (self._n,):
+            raise ValueError(f"counts of {counts.shape} for a network of {self._n} neurons")
         teacher_spikes = np.bincount(self._teacher_post, weights=counts[self._teacher_pre], minlength=self._n)
         n_pre = counts[self._pre]
         s = self.settings

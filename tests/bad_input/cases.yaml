@@ -355,6 +355,11 @@
 - {id: cb_cf_gain_zero, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.teaching=climbing_fibre, controller.cb.coding.cf_gain=0], key: controller.cb.coding.cf_gain}
 - {id: cb_dead_zone_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.io_dead_zone=-0.5], key: controller.cb.coding.io_dead_zone}
 - {id: cb_dcn_noise_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.dcn_noise_std=-2], key: controller.cb.coding.dcn_noise_std}
+- {id: cb_pc_noise_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.pc_noise_std=-1], key: controller.cb.coding.pc_noise_std}
+- {id: cb_window_too_short, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.window_ms=5], key: controller.cb.coding.window_ms}
+- {id: cb_window_fractional, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.window_ms=80.5], key: controller.cb.coding.window_ms}
+- {id: cb_tonic_olive_with_stdp, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.io_tonic=true, controller.cb.coding.io_full_scale=1], key: controller.cb.coding.io_tonic}
+- {id: cb_tonic_olive_without_scale, prog: cerebellum-lab, args: [controller=dm_cb, controller/cb=lms, controller.cb.coding.io_full_scale=0], key: controller.cb.coding.io_tonic}
 - {id: dm_output_amplitude_huge, prog: cerebellum-lab, args: [controller=dm, controller.coding.output_amplitude=1e30], key: controller.coding.output_amplitude}
 - {id: dm_coverage_grid_huge, prog: cerebellum-lab, args: [controller=dm, controller.babbling.strategy=coverage, controller.babbling.grid=100000], key: controller.babbling.grid}
 - {id: babbling_job_grid_huge, prog: cerebellum-lab, args: [experiment=dm_babbling, babbling_job.grid=100000], key: babbling_job.grid}

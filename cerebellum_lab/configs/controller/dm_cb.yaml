@@ -156,6 +156,12 @@ cb:
     # non-associative term (c_max/2 per PF spike) each PC pair's change is then ∝ the error: least mean squares,
     # not sign-LMS, and the common mode still cannot drift. false: the paper's one-sided IO.
     io_tonic: false
+    # What a teaching window pairs the error with. replay: the network runs again on the state that made the
+    # prediction, τ = D + 1 periods ago (smith.teach_with). trace: the prediction window's own granule-cell
+    # counts, kept as an eligibility trace until the camera sees the motion (the teaching delay; Herreros &
+    # Verschure's eligibility matched to it): no network run to teach, and the pairing is with exactly the
+    # activity that made the prediction. Needs teaching climbing_fibre, whose change reads counts.
+    eligibility: replay
     dcn_noise_std: 2.0      # current noise of the DCN, decorrelating the neurons of an assembly
     # Current noise of the PC (sd, NeMo units, every step; its own random stream). The table's PC (a 1, b 1.5)
     # is all-or-none: silent below an input of ≈ −64, 167 Hz just above. The PCs of an assembly share most of
