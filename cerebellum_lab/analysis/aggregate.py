@@ -23,6 +23,8 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.errors import FileFormatError
+
 #: 97.5 % quantiles of Student's t (two-sided 95 %) for 1 … 30 degrees of freedom; beyond, the
 #: Cornish–Fisher expansion about the normal's 1.96 (2.042 at 30, within 0.001 of the table).
 _T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
@@ -113,17 +115,96 @@ def aggregate(records: Iterable[tuple[Mapping[str, str], Mapping[str, Any]]]) ->
 # --- sweep folders ---------------------------------------------------------------------------------------
 
 
-def _overrides(job: Path) -> dict[str, str]:
-    """A Hydra job's command-line overrides (``.hydra/overrides.yaml``), as key → value."""
+#: A job's overrides file is a few lines; larger is not one (and is not read).
+MAX_OVERRIDES_BYTES = 2**20
+
+
+def job_overrides(job: Path) -> dict[str, str]:
+    """A Hydra job's command-line overrides (``.hydra/overrides.yaml``), as key → value; none if the file is
+    absent. Refused in one line (naming the file) unless it is a UTF-8 YAML list of ``key=value`` strings."""
     import yaml
 
+    from cerebellum_lab.storage.file_checks import yaml_error_line
+
     path = job / ".hydra" / "overrides.yaml"
-    items = yaml.safe_load(path.read_text()) if path.is_file() else []
+    if not path.is_file():
+        return {}
+    if path.stat().st_size > MAX_OVERRIDES_BYTES:
+        raise FileFormatError(path, f"{path.stat().st_size} bytes: not a job's overrides "
+                                    f"(at most {MAX_OVERRIDES_BYTES})")
+    try:
+        items = yaml.safe_load(path.read_bytes().decode("utf-8"))
+    except UnicodeDecodeError as error:
+        raise FileFormatError(path, f"not UTF-8 text ({error.reason} at byte {error.start})") from None
+    except yaml.YAMLError as error:
+        raise FileFormatError(path, yaml_error_line(error, "overrides.yaml")) from None
+    except RecursionError:
+        raise FileFormatError(path, "nested too deeply to be a list of overrides") from None
+    if items is None:
+        return {}
+    if not isinstance(items, list) or not all(isinstance(i, str) and "=" in i for i in items):
+        raise FileFormatError(path, "not a list of key=value strings (Hydra writes the job's overrides so)")
     out = {}
-    for item in items or []:
-        key, _, value = str(item).partition("=")
+    for item in items:
+        key, _, value = item.partition("=")
         out[key.lstrip("+~")] = value
     return out
+
+
+def expected_jobs(folder: Path) -> list[dict[str, str]] | None:
+    """The jobs a basic-sweeper sweep launched, from its ``multirun.yaml`` (the command line's overrides over
+    ``hydra.sweeper.params``, expanded as Hydra's BasicSweeper does); None where that cannot be known (no file,
+    another sweeper such as Optuna's, whose trials are not a grid)."""
+    import itertools
+
+    import yaml
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    path = folder / "multirun.yaml"
+    if not path.is_file() or path.stat().st_size > MAX_OVERRIDES_BYTES * 16:
+        return None
+    try:
+        config = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+        hydra = config["hydra"]
+        if "BasicSweeper" not in str(hydra["sweeper"].get("_target_", "")):
+            return None
+        params = hydra["sweeper"].get("params") or {}
+        given = [str(o) for o in hydra["overrides"]["task"]]
+        keys_given = {o.partition("=")[0].lstrip("+~") for o in given}
+        overrides = [f"{k}={v}" for k, v in params.items() if k not in keys_given] + given
+        axes = []
+        for override in OverridesParser.create().parse_overrides(overrides):
+            key = override.get_key_element().lstrip("+~")
+            values = (list(override.sweep_string_iterator()) if override.is_sweep_override()
+                      else [override.get_value_element_as_str()])
+            axes.append([(key, v) for v in values])
+        return [dict(combination) for combination in itertools.product(*axes)]
+    except Exception:  # noqa: BLE001 - a sweep folder aggregate cannot read the plan of still aggregates
+        return None
+
+
+def missing_jobs(folder: Path, finished: Sequence[Mapping[str, str]]) -> list[str] | None:
+    """The planned jobs (``expected_jobs``) with no finished job of the same overrides, as ``k=v, …`` lines."""
+    expected = expected_jobs(folder)
+    if expected is None:
+        return None
+    def done(job: Mapping[str, str]) -> bool:
+        return any(all(str(f.get(k)) == v for k, v in job.items()) for f in finished)
+    return [", ".join(f"{k}={v}" for k, v in job.items()) for job in expected if not done(job)]
+
+
+def missing_lines(result: Mapping[str, Any]) -> list[str]:
+    """What aggregate.json says is missing, as warning lines (one per job, at most 10, then a count)."""
+    missing = result.get("missing_jobs") or []
+    if not missing:
+        return []
+    planned = result.get("planned_jobs")
+    lines = [f"{len(missing)} of {planned} planned jobs have no summary.json (failed, killed or not yet run); "
+             "the statistics are over the others:"]
+    lines += [f"  missing: {job}" for job in missing[:10]]
+    if len(missing) > 10:
+        lines.append(f"  … and {len(missing) - 10} more (aggregate.json, missing_jobs)")
+    return lines
 
 
 def sweep_records(folder: Path) -> list[tuple[dict[str, str], dict[str, Any]]]:
@@ -131,7 +212,7 @@ def sweep_records(folder: Path) -> list[tuple[dict[str, str], dict[str, Any]]]:
     records = []
     for summary_path in sorted(folder.glob("*/summary.json")):
         job = summary_path.parent
-        records.append((_overrides(job), json.loads(summary_path.read_text())))
+        records.append((job_overrides(job), json.loads(summary_path.read_text())))
     return records
 
 
@@ -139,15 +220,23 @@ def aggregate_sweep(folder: Path, figure_x: str | None = None) -> Path:
     """Write ``aggregate.json`` (and, with ``figure_x``, ``aggregate_<x>.png``) into a sweep folder."""
     from cerebellum_lab.storage.run_dir import write_text_atomic
 
-    result = aggregate(sweep_records(folder))
+    records = sweep_records(folder)
+    result = aggregate(records)
     result["folder"] = str(folder)
+    missing = missing_jobs(folder, [overrides for overrides, _ in records])
+    if missing is not None:
+        result["planned_jobs"], result["missing_jobs"] = len(missing) + len(records), missing
+    figure = None
+    if figure_x:
+        name = figure_x.replace(".", "_").replace("/", "_")  # robot.camera.delay, controller/cb
+        figure = folder / f"aggregate_{name}.png"
+        result["figure"] = str(figure)
     path = folder / "aggregate.json"
     write_text_atomic(path, json.dumps(result, indent=2) + "\n")
-    if figure_x:
+    if figure is not None:
         from cerebellum_lab.analysis.aggregate_figure import plot_conditions_against
 
-        name = figure_x.replace(".", "_").replace("/", "_")  # robot.camera.delay, controller/cb
-        plot_conditions_against(result, figure_x, folder / f"aggregate_{name}.png")
+        plot_conditions_against(result, str(figure_x), figure)
     return path
 
 
@@ -266,5 +355,6 @@ class AggregateCallback(_HydraCallback):  # type: ignore[misc,valid-type]
         print(f"aggregate: {path}")
 
 
-__all__ = ["AggregateCallback", "aggregate", "aggregate_sweep", "describe", "flatten", "metrics_of",
-           "seed_table", "study_table", "sweep_records", "t_quantile", "write_seed_aggregate"]
+__all__ = ["AggregateCallback", "aggregate", "aggregate_sweep", "describe", "expected_jobs", "flatten",
+           "job_overrides", "metrics_of", "missing_jobs", "missing_lines", "seed_table", "study_table",
+           "sweep_records", "t_quantile", "write_seed_aggregate"]

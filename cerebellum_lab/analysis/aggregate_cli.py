@@ -17,8 +17,15 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from cerebellum_lab.analysis.aggregate import _fmt, aggregate_sweep, study_table
-from cerebellum_lab.errors import FileFormatError
+from cerebellum_lab.analysis.aggregate import (
+    METRIC_PARTS,
+    _fmt,
+    aggregate_sweep,
+    job_overrides,
+    missing_lines,
+    study_table,
+)
+from cerebellum_lab.errors import ConfigError, FileFormatError
 from cerebellum_lab.guards.arguments import OneLineArgumentParser
 from cerebellum_lab.guards.one_line import bad_input_exits
 from cerebellum_lab.storage.file_checks import read_json
@@ -38,15 +45,76 @@ def plain_table(result: Mapping[str, Any]) -> str:
     return "\n".join(rows)
 
 
+#: A job's files are derived data, read before any statistic: larger than this is not a job's file.
+MAX_JOB_FILE_BYTES = 64 * 2**20
+
+
 def _check_sweep(folder: Path) -> None:
+    """Everything aggregate reads, checked before it reads it: each job's summary.json is a JSON object whose
+    metrics are numbers, all of one kind of job, and its ``.hydra/overrides.yaml`` a list of ``key=value``
+    strings (``aggregate.job_overrides``)."""
     if not folder.is_dir():
         raise FileFormatError(folder, "not a folder (give a sweep folder, e.g. runs/multirun/<time>)")
     summaries = sorted(folder.glob("*/summary.json"))
     if not summaries:
         raise FileFormatError(folder, "holds no job with a summary.json (not a sweep folder, or no job finished)")
-    for path in summaries:  # every summary must be a JSON object before any statistic is made
-        if not isinstance(read_json(path, "summary"), dict):
+    kinds: dict[str, Path] = {}
+    for path in summaries:  # every summary must be a summary before any statistic is made
+        if path.stat().st_size > MAX_JOB_FILE_BYTES:
+            raise FileFormatError(path, f"{path.stat().st_size} bytes: larger than a job's summary can be "
+                                        f"({MAX_JOB_FILE_BYTES} bytes at most)")
+        summary = read_json(path, "summary")
+        if not isinstance(summary, dict):
             raise FileFormatError(path, "not a JSON object")
+        _check_metrics(path, summary)
+        kinds.setdefault(_kind(summary), path)
+        job_overrides(path.parent)
+    if len(kinds) > 1:
+        (a, first), (b, second) = list(kinds.items())[:2]
+        raise FileFormatError(folder, f"mixes kinds of jobs ({first.parent.name} is a {a}, {second.parent.name} "
+                                      f"a {b}); aggregate one sweep at a time")
+
+
+def _check_metrics(path: Path, summary: Mapping[str, Any]) -> None:
+    """What aggregate averages must be numbers: every leaf of a paper summary's metric parts, a plain run's
+    headline metrics. A string there (``"12.5"``) would be left out of the statistics without a word."""
+    if not isinstance(summary.get("job", "servo"), str):
+        raise FileFormatError(path, f"job is {summary.get('job')!r}; a job's summary names its job as text")
+    def check(value: Any, name: str) -> None:
+        if isinstance(value, Mapping):
+            for key, item in value.items():
+                check(item, f"{name}.{key}")
+        elif isinstance(value, list):
+            for item in value:
+                check(item, name)
+        elif value is not None and not isinstance(value, (bool, int, float)):
+            raise FileFormatError(path, f"{name} is {str(value)[:60]!r}; a metric is a number or null")
+    if summary.get("job") == "paper":
+        for part in METRIC_PARTS:
+            if part in summary:
+                check(summary[part], part)
+    else:
+        for name in HEADLINES:
+            if name in summary:
+                check(summary[name], name)
+
+
+def _kind(summary: Mapping[str, Any]) -> str:
+    """``paper experiment`` or ``<job> run``: what can be averaged with what."""
+    return "paper experiment" if summary.get("job") == "paper" else f"{summary.get('job', 'servo')} run"
+
+
+def _check_x(folder: Path, x: str | None) -> None:
+    """``--x`` must be a key the sweep varied: another draws an empty figure."""
+    if x is None:
+        return
+    values: dict[str, set[str | None]] = {}
+    jobs = [job_overrides(path.parent) for path in folder.glob("*/summary.json")]
+    for key in {k for job in jobs for k in job}:
+        values[key] = {job.get(key) for job in jobs}
+    varied = sorted(k for k, v in values.items() if len(v) > 1 and k != "seed")
+    if x not in varied:
+        raise ConfigError("--x", x, f"not a key this sweep varied; choose one of {varied or '(none)'}")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -57,11 +125,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     with bad_input_exits(prog):
         _check_sweep(args.sweep)
+        _check_x(args.sweep, args.x)
         path = aggregate_sweep(args.sweep, args.x)
     result = read_json(path)
+    for line in missing_lines(result):
+        print(f"{prog}: warning: {line}", file=sys.stderr)
     paper = any(k.startswith(("with_cb.", "without_cb.")) for g in result["groups"] for k in g["metrics"])
     print(study_table(result, args.x or "seed") if paper else plain_table(result))
-    print(f"wrote {path}" + (f" and the figure for {args.x}" if args.x else ""))
+    figure = result.get("figure")
+    print(f"wrote {path}" + (f" and {figure}" if figure else ""))
     return 0
 
 

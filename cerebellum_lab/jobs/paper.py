@@ -145,6 +145,16 @@ def _true_prediction_error(controller: Any, result: Any) -> np.ndarray:
     return np.array(rows, dtype=float).reshape(-1, 3)
 
 
+def _probe_with(cb: Any, weights: np.ndarray, probe_set: Any) -> dict[str, list[float]]:
+    """The probe of ``cb`` with ``weights`` (its weight state), its own weights put back bit for bit after."""
+    own = cb.weight_state()
+    cb.load_weight_state(weights)
+    try:
+        return probe_cerebellum(cb, probe_set)
+    finally:
+        cb.load_weight_state(own)
+
+
 def _e_pred_cycles(controller: Any, summary: dict[str, Any], cycle_offset: int, per: str,
                    true_error: np.ndarray | None = None) -> list[dict[str, Any]]:
     """Mean |e_pred| (mm/s) per training cycle of one phase, from the controller's log of the phase,
@@ -430,9 +440,14 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     centre, radius = probe_region(plain["task"])
     probe_set = draw_probe(setup.robot, controller.dm, centre, radius, float(plain["task"]["speed"]),
                            ProbeSettings.from_config(paper["probe"]), int(plain["seed"]), setup.margin)
-    forward_model: dict[str, Any] = {"reference_only": probe_reference_only(probe_set),
-                                     "untrained": probe_cerebellum(controller.cb, probe_set),
-                                     "n_questions": int(len(probe_set.theta)), "settings": dict(paper["probe"])}
+    babbled_first = bool(plain["controller"]["cb"]["babbling"]["iterations"])  # a babbling phase came first
+    forward_model: dict[str, Any] = {
+        "reference_only": probe_reference_only(probe_set),
+        "untrained": (_probe_with(controller.cb, controller.cb.initial_weights, probe_set) if babbled_first
+                      else probe_cerebellum(controller.cb, probe_set)),
+        "n_questions": int(len(probe_set.theta)), "settings": dict(paper["probe"])}
+    if babbled_first:  # the forward model the task starts from
+        forward_model["babbled"] = probe_cerebellum(controller.cb, probe_set)
     parallel_fibres = {"untrained": controller.cb.pf_report()}
 
     def phase(name: str, config: dict[str, Any], carry: bool = True, figures: bool | None = None,

@@ -108,3 +108,29 @@ def test_the_aggregate_command_groups_a_sweep_by_its_overrides_less_seed(tmp_pat
     first = (tmp_path / "aggregate.json").read_text()
     assert main([str(tmp_path)]) == 0 and json.loads((tmp_path / "aggregate.json").read_text())["groups"] == json.loads(
         first)["groups"]  # derived data: a second run replaces it with the same
+
+
+def test_the_aggregate_names_the_planned_jobs_that_have_no_summary(tmp_path, capsys) -> None:
+    """A killed or failed job leaves no summary: the statistics are over fewer seeds, and the command says which
+    jobs are missing, from the sweep's plan (multirun.yaml: the sweeper's params under the command line's)."""
+    from cerebellum_lab.analysis.aggregate_cli import main
+
+    (tmp_path / "multirun.yaml").write_text(
+        "hydra:\n  sweeper:\n    _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper\n"
+        "    params: {seed: '0,1,2', robot.camera.delay_periods: '0,8'}\n"
+        "  overrides:\n    task:\n    - robot.camera.delay_periods=2,4\n")
+    for job, (delay, seed) in enumerate([(2, 0), (2, 1), (2, 2), (4, 0)]):  # (4, 1) and (4, 2) never finished
+        folder = tmp_path / f"{job}_radial"
+        (folder / ".hydra").mkdir(parents=True)
+        (folder / ".hydra" / "overrides.yaml").write_text(f"- robot.camera.delay_periods={delay}\n- seed={seed}\n")
+        (folder / "summary.json").write_text(json.dumps({"seed": seed, "mean_max_deviation_mm": 1.0 + seed}))
+    assert main([str(tmp_path)]) == 0
+    result = json.loads((tmp_path / "aggregate.json").read_text())
+    assert result["planned_jobs"] == 6
+    missing = {frozenset(job.split(", ")) for job in result["missing_jobs"]}
+    assert missing == {frozenset({"robot.camera.delay_periods=4", f"seed={s}"}) for s in (1, 2)}
+    err = capsys.readouterr().err
+    assert "2 of 6 planned jobs have no summary.json" in err and "seed=2" in err
+    (tmp_path / "4_radial" / ".hydra").mkdir(parents=True)
+    assert main([str(tmp_path)]) == 0  # an unfinished job's folder changes nothing
+    assert "2 of 6" in capsys.readouterr().err

@@ -314,6 +314,14 @@
 - {id: aggregate_empty_folder, prog: cerebellum-lab-aggregate, make: {d: empty_folder}, args: ["{d}"], key: "{d}"}
 - {id: aggregate_garbage_summary, prog: cerebellum-lab-aggregate, make: {d: sweep_garbage_summary}, args: ["{d}"], key: summary.json}
 - {id: aggregate_no_arguments, prog: cerebellum-lab-aggregate, args: [], key: SWEEP_DIR}
+- {id: aggregate_overrides_scalar, prog: cerebellum-lab-aggregate, make: {d: sweep_overrides_scalar}, args: ["{d}"], key: overrides.yaml}
+- {id: aggregate_overrides_mapping, prog: cerebellum-lab-aggregate, make: {d: sweep_overrides_mapping}, args: ["{d}"], key: overrides.yaml}
+- {id: aggregate_overrides_binary, prog: cerebellum-lab-aggregate, make: {d: sweep_overrides_binary}, args: ["{d}"], key: overrides.yaml}
+- {id: aggregate_overrides_deep, prog: cerebellum-lab-aggregate, make: {d: sweep_overrides_deep}, args: ["{d}"], key: overrides.yaml}
+- {id: aggregate_overrides_alias_bomb, prog: cerebellum-lab-aggregate, make: {d: sweep_overrides_alias_bomb}, args: ["{d}"], key: overrides.yaml}
+- {id: aggregate_metric_as_text, prog: cerebellum-lab-aggregate, make: {d: sweep_metric_strings}, args: ["{d}"], key: trained_cb.mean_max_deviation_mm}
+- {id: aggregate_mixed_kinds, prog: cerebellum-lab-aggregate, make: {d: sweep_mixed_kinds}, args: ["{d}"], key: mixes kinds}
+- {id: aggregate_x_not_swept, prog: cerebellum-lab-aggregate, make: {d: sweep_two_delays}, args: ["{d}", "--x", "task.speed"], key: "--x"}
 
 # --- cerebellum-lab-export ------------------------------------------------------------------------
 - {id: export_not_a_folder, prog: cerebellum-lab-export, args: [nowhere], key: RUN_DIR=nowhere}

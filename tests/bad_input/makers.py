@@ -252,6 +252,54 @@ def sweep_garbage_summary(folder: Path) -> Path:
     return sweep
 
 
+def _sweep(folder: Path, jobs: list[tuple[str | bytes, dict]]) -> Path:
+    """A sweep folder of jobs (``.hydra/overrides.yaml`` text, summary) as aggregate reads them."""
+    sweep = folder / "sweep"
+    for number, (overrides, summary) in enumerate(jobs):
+        job = sweep / f"{number}_radial_dm_cb_seed{number}"
+        path = job / ".hydra" / "overrides.yaml"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(overrides if isinstance(overrides, bytes) else overrides.encode())
+        _write(job / "summary.json", json.dumps(summary))
+    return sweep
+
+
+_PAPER_JOB = {"job": "paper", "seed": 0, "trained_cb": {"mean_max_deviation_mm": 5.0},
+              "untrained_cb": {"mean_max_deviation_mm": 6.0}}
+
+
+def _with_overrides(text: str | bytes) -> Callable[[Path], Path]:
+    """A maker of a two-job sweep whose second job's overrides file holds ``text``."""
+    def make(folder: Path) -> Path:
+        return _sweep(folder, [("- seed=0\n", _PAPER_JOB), (text, _PAPER_JOB)])
+    return make
+
+
+sweep_overrides_scalar = _with_overrides("42\n")
+sweep_overrides_mapping = _with_overrides("seed: 1\n")
+sweep_overrides_binary = _with_overrides(b"- seed=\xff\xfe\x00\n")
+sweep_overrides_deep = _with_overrides("[" * 20000)
+sweep_overrides_alias_bomb = _with_overrides(
+    "a: &a [x, x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
+    "c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b]\nd: &d [*c, *c, *c, *c, *c, *c, *c, *c, *c]\n"
+    "e: [*d, *d, *d, *d, *d, *d, *d, *d, *d]\n")
+
+
+def sweep_metric_strings(folder: Path) -> Path:
+    written_as_text = {**_PAPER_JOB, "trained_cb": {"mean_max_deviation_mm": "5.0"}}
+    return _sweep(folder, [("- seed=0\n", _PAPER_JOB), ("- seed=1\n", written_as_text)])
+
+
+def sweep_mixed_kinds(folder: Path) -> Path:
+    servo = {"job": "servo", "seed": 1, "mean_max_deviation_mm": 3.0}
+    return _sweep(folder, [("- seed=0\n", _PAPER_JOB), ("- seed=1\n", servo)])
+
+
+def sweep_two_delays(folder: Path) -> Path:
+    servo = {"job": "servo", "mean_max_deviation_mm": 3.0}
+    return _sweep(folder, [(f"- robot.camera.delay_periods={d}\n- seed=0\n", servo) for d in (2, 4)])
+
+
 def nemo_case_bad_bounds(folder: Path) -> Path:
     with np.load(NEMO_CASES / "dm_symmetric.npz", allow_pickle=False) as data:
         arrays = {k: data[k] for k in data.files}

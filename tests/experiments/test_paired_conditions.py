@@ -50,3 +50,16 @@ def test_with_learning_only_the_weights_differ_and_every_condition_has_the_metri
     targets = [[r["target"] for r in _reaches(tmp_path / "intact" / c)]
                for c in ("untrained_cb", "trained_cb", "without_cb_held_out")]
     assert targets[0] == targets[1] == targets[2]
+
+
+def test_a_babbled_run_probes_the_untrained_the_babbled_and_the_trained_forward_model(make_cfg, tmp_path,
+                                                                                     dm_cache) -> None:
+    summary = _run(make_cfg, tmp_path / "babbled", dm_cache, "controller/cb=lms",
+                   "controller.cb.babbling.iterations=2000")  # a 300-iteration DM: babbling needs more to show
+    probe = summary["forward_model"]
+    assert {"untrained", "babbled", "trained"} <= set(probe)
+    untrained, babbled = (sum(probe[k]["r2"]) / 2 for k in ("untrained", "babbled"))
+    assert untrained < 0.2 < babbled, (untrained, babbled)  # the weights before any learning predict ~nothing
+    assert summary["babbled_cb"] is not None
+    without = _run(make_cfg, tmp_path / "plain", dm_cache)
+    assert "babbled" not in without["forward_model"] and without["babbled_cb"] is None
