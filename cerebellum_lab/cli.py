@@ -42,7 +42,7 @@ from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
 from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH
 from cerebellum_lab.plugins import PluginConflictError
-from cerebellum_lab.storage.provenance import record_command
+from cerebellum_lab.storage.provenance import print_version_if_asked, record_command
 
 CHECKED_GROUPS = ("task", "controller", "robot", "experiment", "lesion", "paper_dm")
 PROG = "cerebellum-lab"
@@ -115,6 +115,7 @@ def _app(cfg: DictConfig) -> Any:
 def main() -> None:
     """Console-script entry point (``cerebellum_lab.cli:main``)."""
     os.environ.setdefault("HYDRA_FULL_ERROR", "1")
+    print_version_if_asked(PROG, sys.argv[1:])
     with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
         load_all_plugins()  # a name two installed packages register: its one line, exit 2
         user_dir = split_argv(sys.argv[1:]).config_dir

@@ -39,7 +39,7 @@ from cerebellum_lab.network.spec import network_spec_from_config
 from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH
 from cerebellum_lab.rng import named_rng
 from cerebellum_lab.storage import run_dir as rd
-from cerebellum_lab.storage.provenance import record_command
+from cerebellum_lab.storage.provenance import print_version_if_asked, record_command
 
 
 def _whole(value: Any, key: str, low: int, high: int) -> int:
@@ -220,6 +220,7 @@ def main() -> None:
     import os
 
     os.environ.setdefault("HYDRA_FULL_ERROR", "1")
+    print_version_if_asked(PROG, sys.argv[1:])
     with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
         argv = preflight(sys.argv[1:], CONFIG_DIR, "network_run", check_network_job, job_name="network_cli")
     record_command(list(sys.argv))

@@ -8,13 +8,29 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE
 
 
+class _PrintVersion(argparse.Action):
+    """``--version``: the line as it is (argparse's own action wraps it to the terminal's width)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: Any) -> NoReturn:
+        from cerebellum_lab.storage.provenance import version_line
+
+        print(version_line(parser.prog), flush=True)
+        raise SystemExit(0)
+
+
 class OneLineArgumentParser(argparse.ArgumentParser):
-    """Errors in one line; ``--help`` without the docstrings' reStructuredText literals (````x````)."""
+    """Errors in one line; ``--help`` without the docstrings' reStructuredText literals (````x````); ``--version``
+    gives the package's version and commit, as every command's does."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.add_argument("--version", action=_PrintVersion, nargs=0, help="print the package's version and commit, "
+                          "and exit")
 
     def format_help(self) -> str:
         return super().format_help().replace("``", "")

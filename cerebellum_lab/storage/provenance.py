@@ -61,3 +61,20 @@ def provenance() -> dict[str, Any]:
     """The run's provenance (the static part is computed once per process)."""
     argv = _COMMAND or sys.argv
     return {**_static(), "command": shlex.join([Path(argv[0]).name, *argv[1:]]), "started": STARTED}
+
+
+def version_line(prog: str) -> str:
+    """What ``PROG --version`` prints: the package's version and the commit it runs from."""
+    static = _static()
+    commit = static["git_commit"]
+    where = "not a git checkout" if commit == "unknown" else f"commit {commit[:12]}" + (
+        ", with uncommitted changes" if static["dirty"] else "")
+    return f"{prog} {static['version']} ({where}; Python {static['python']})"
+
+
+def print_version_if_asked(prog: str, argv: list[str]) -> None:
+    """For the Hydra apps, whose own ``--version`` is Hydra's: ``--version`` anywhere before ``--`` prints
+    :func:`version_line` and exits 0."""
+    if "--version" in (argv[: argv.index("--")] if "--" in argv else argv):
+        print(version_line(prog))
+        raise SystemExit(0)
