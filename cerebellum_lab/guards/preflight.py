@@ -140,6 +140,20 @@ def check_added_keys(config_name: str, job: list[str], parser: OverridesParser |
 _ABSENT = object()
 
 
+def check_switch_overrides(config: DictConfig, job: list[str], parser: OverridesParser) -> None:
+    """A switch (a key the config holds as true or false) given on the command line must be given as true or
+    false: OmegaConf's bool reads ``2``, ``yes`` or ``off`` as one, so ``controller.smith.use_e_pred=2`` would
+    run as true without a word."""
+    for override in parser.parse_overrides(job):
+        if override.is_delete() or _is_group(override.key_or_group) or override.is_sweep_override():
+            continue
+        key = override.key_or_group
+        if key.startswith("hydra.") or not isinstance(OmegaConf.select(config, key, default=None), bool):
+            continue
+        if not isinstance(override.value(), bool):
+            raise ConfigError(key, override.get_value_element_as_str(), "must be true or false")
+
+
 def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser
                  ) -> tuple[DictConfig, list[list[str]], list[str] | None]:
     """The base config (with the hydra node), every job's override list, as the basic sweeper makes them,
@@ -354,6 +368,7 @@ def _check_one(name: str, number: int, job: list[str], parser: OverridesParser, 
     """Compose job ``number`` with Hydra's compose API and hand its plain config to ``check``."""
     check_added_keys(name, job, parser, open_mappings)
     config = _compose_naming(name, job)
+    check_switch_overrides(config, job, parser)
     if args.multirun:
         OmegaConf.update(config, "hydra.job.num", number, force_add=True)
     HydraConfig.instance().set_config(config)

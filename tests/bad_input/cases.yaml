@@ -363,6 +363,9 @@
 - {id: cb_cf_gain_zero, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.teaching=climbing_fibre, controller.cb.coding.cf_gain=0], key: controller.cb.coding.cf_gain}
 - {id: cb_dead_zone_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.io_dead_zone=-0.5], key: controller.cb.coding.io_dead_zone}
 - {id: cb_dcn_noise_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.dcn_noise_std=-2], key: controller.cb.coding.dcn_noise_std}
+- {id: smith_use_e_pred_two, prog: cerebellum-lab, args: [controller=dm_cb, controller.smith.use_e_pred=2], key: controller.smith.use_e_pred}
+- {id: smith_learning_yes, prog: cerebellum-lab, args: [controller=dm_cb, controller.smith.learning=yes], key: controller.smith.learning}
+- {id: cb_io_tonic_one, prog: cerebellum-lab, args: [controller=dm_cb, controller/cb=lms, controller.cb.coding.io_tonic=1], key: controller.cb.coding.io_tonic}
 - {id: cb_pc_noise_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.pc_noise_std=-1], key: controller.cb.coding.pc_noise_std}
 - {id: cb_window_too_short, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.window_ms=5], key: controller.cb.coding.window_ms}
 - {id: cb_window_fractional, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.window_ms=80.5], key: controller.cb.coding.window_ms}
