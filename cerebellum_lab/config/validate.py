@@ -112,9 +112,12 @@ def _validate_link_chain(r: Mapping[str, Any]) -> None:
         raise ConfigError("robot.link_lengths", lengths, "must be one or more finite lengths > 0 (m)")
     n = len(lengths)
     names = list(r["joint_names"])
+    ranges = list(r["joint_range_deg"])
+    if len(names) == len(ranges) != n:  # the lengths disagree with both: the links are what changed
+        raise ConfigError("robot.link_lengths", lengths, f"gives {n} links, but robot.joint_names and "
+                          f"robot.joint_range_deg give {len(names)} joints; give one length per joint")
     if len(names) != n or len(set(names)) != n:
         raise ConfigError("robot.joint_names", names, f"must be {n} distinct names, one per link")
-    ranges = list(r["joint_range_deg"])
     if len(ranges) != n:
         raise ConfigError("robot.joint_range_deg", ranges, f"must be {n} [lower, upper] pairs, one per joint")
     for k, pair in enumerate(ranges):

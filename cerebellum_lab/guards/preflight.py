@@ -140,6 +140,19 @@ def check_added_keys(config_name: str, job: list[str], parser: OverridesParser |
 _ABSENT = object()
 
 
+def _refuse_a_sweep_without_multirun(base: DictConfig, overrides: Sequence[str]) -> None:
+    """An experiment that declares a sweep (``hydra.sweeper.params``), run without ``-m``: Hydra would run one job
+    of its defaults and say nothing of the sweep."""
+    params = OmegaConf.select(base, "hydra.sweeper.params", default=None)
+    if not params:
+        return
+    chosen = [o for o in overrides if o.lstrip("+").startswith("experiment=")]
+    key, value = (chosen[-1].lstrip("+").partition("=")[::2] if chosen else ("hydra.sweeper.params", ""))
+    swept = ", ".join(str(k) for k in params)
+    raise ConfigError(key, value or list(params), f"declares a sweep over {swept}; run it with -m (without it, "
+                      "one job of the defaults would run)")
+
+
 def check_switch_overrides(config: DictConfig, job: list[str], parser: OverridesParser) -> None:
     """A switch (a key the config holds as true or false) given on the command line must be given as true or
     false: OmegaConf's bool reads ``2``, ``yes`` or ``off`` as one, so ``controller.smith.use_e_pred=2`` would
@@ -385,6 +398,8 @@ def _checked_argv(args: HydraArgv, overrides: list[str], config_dir: Path, name:
     with initialize_config_dir(str(Path(config_dir).absolute()), version_base="1.3", job_name=job_name):
         parser = OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
         base, jobs, points = _job_configs(name, args, parser)
+        if not args.multirun:
+            _refuse_a_sweep_without_multirun(base, overrides)
         subdirs: set[str] = set()
         for number, job in enumerate(jobs):
             refusal = None

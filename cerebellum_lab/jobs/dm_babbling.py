@@ -80,6 +80,10 @@ def check_babbling_job(plain: dict[str, Any]) -> int:
     resume = job.get("resume")
     if resume is not None and not (isinstance(resume, str) and Path(resume).is_file()):
         raise ConfigError("babbling_job.resume", resume, "must be the path of a DM checkpoint (.npz) or null")
+    if resume is not None:
+        from cerebellum_lab.jobs.job_checks import check_checkpoint_file
+
+        check_checkpoint_file("babbling_job.resume", resume)
     return iterations
 
 

@@ -191,10 +191,13 @@
 - {id: grade_wrong_weight_shape, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint_wrong_shape}, args: ["{c}"], key: weights}
 - {id: grade_meta_not_json, prog: cerebellum-lab-grade-dm, make: {c: checkpoint_bad_meta}, args: ["{c}"], key: meta}
 - {id: grade_object_array, prog: cerebellum-lab-grade-dm, make: {c: checkpoint_object_array}, args: ["{c}"], key: "{c}"}
-- {id: resume_text_file, prog: cerebellum-lab, make: {c: text_file}, args: [experiment=dm_babbling, "babbling_job.resume={c}"], key: "{c}"}
+- {id: resume_text_file, prog: cerebellum-lab, make: {c: text_file}, args: [experiment=dm_babbling, "babbling_job.resume={c}"], key: "babbling_job.resume={c}"}
 - {id: resume_missing, prog: cerebellum-lab, args: [experiment=dm_babbling, babbling_job.resume=nothing.npz], key: babbling_job.resume}
 - {id: resume_other_config, prog: cerebellum-lab, make: {c: other_config_checkpoint}, args: [experiment=dm_babbling, controller.babbling.iterations=5, "babbling_job.grade_at=[5]", "babbling_job.resume={c}"], key: "{c}"}
-- {id: dm_checkpoint_npy, prog: cerebellum-lab, make: {c: npy_named_npz}, args: [controller=dm, "controller.checkpoint={c}"], key: "{c}"}
+- {id: dm_checkpoint_npy, prog: cerebellum-lab, make: {c: npy_named_npz}, args: [controller=dm, "controller.checkpoint={c}"], key: "controller.checkpoint={c}"}
+- {id: dm_cb_checkpoint_text, prog: cerebellum-lab, make: {c: text_file}, args: [controller=dm_cb, "controller.dm.checkpoint={c}"], key: "controller.dm.checkpoint={c}"}
+- {id: study_without_multirun, prog: cerebellum-lab, args: [experiment=study/delay], key: experiment=study/delay}
+- {id: planar3_two_link_lengths, prog: cerebellum-lab, args: [robot=planar3, "robot.link_lengths=[0.2,0.15]"], key: robot.link_lengths}
 - {id: dm_checkpoint_missing, prog: cerebellum-lab, args: [controller=dm, controller.checkpoint=nothing.npz], key: controller.checkpoint}
 - {id: report_garbage_mcap, prog: cerebellum-lab-report, make: {run: paper_run_garbage_mcap}, args: ["{run}", "--out", "report"], key: log.mcap}
 - {id: report_not_a_run, prog: cerebellum-lab-report, make: {run: empty_folder}, args: ["{run}", "--out", "report"], key: "{run}"}
