@@ -13,6 +13,7 @@ from __future__ import annotations
 import errno
 import os
 import shutil
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -150,7 +151,11 @@ def check_output_folder_free(path: str | Path, key: str = "--out") -> None:
     if path.exists() and (not path.is_dir() or any(path.iterdir())):
         raise ConfigError(key, str(path), "already holds files (or is a file); a run folder is never reused")
     try:
-        _missing_parents(path)
+        missing = _missing_parents(path)
+        # the nearest folder that exists must take a new folder, as the claim will make one there (a probe
+        # folder, made and removed at once: permissions, a read-only or full filesystem, /proc)
+        existing = missing[-1].parent if missing else path
+        Path(tempfile.mkdtemp(prefix=".cerebellum_lab_probe_", dir=existing)).rmdir()
     except OSError as error:
         raise ConfigError(key, str(path), _describe(error)) from None
 

@@ -23,6 +23,7 @@
 - {id: sweep_dir_earlier_sweep, prog: cerebellum-lab, make: {old: earlier_sweep}, args: ["-m", "seed=0,1", "hydra.sweep.dir={old}"], key: hydra.sweep.dir}
 - {id: sweep_dir_under_a_file, prog: cerebellum-lab, make: {f: text_file}, args: ["-m", "seed=0,1", "hydra.sweep.dir={f}/sweep"], key: hydra.sweep.dir}
 - {id: run_dir_with_quote, prog: cerebellum-lab, args: ["hydra.run.dir='it''s'"], key: hydra.run.dir}
+- {id: paper_out_unwritable, prog: cerebellum-lab-paper, args: ["--out", "/sys/cerebellum_lab_out"], key: "--out"}
 - {id: paper_out_earlier_run, prog: cerebellum-lab-paper, make: {old: earlier_run}, args: ["--out", "{old}"], key: "--out"}
 - {id: paper_out_is_a_file, prog: cerebellum-lab-paper, make: {f: text_file}, args: ["--out", "{f}"], key: "--out"}
 - {id: grade_out_is_a_file, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint, f: text_file}, args: ["{c}", "--out", "{f}"], key: "--out"}
