@@ -604,7 +604,9 @@ def _round_means(cycles: list[dict[str, Any]], rounds: int) -> list[dict[str, An
 def describe_paper(summary: dict[str, Any]) -> str:
     """The lines printed at the end of a paper experiment."""
     w, c, r = summary["without_cb"], summary["with_cb"], summary["reduction"]
-    head = f"paper/{summary['experiment']} (seed {summary['seed']}, camera delay {summary['camera_delay']})"
+    lesion = summary.get("lesion") or "none"
+    head = (f"paper/{summary['experiment']} (seed {summary['seed']}, camera delay {summary['camera_delay']}"
+            + ("" if lesion == "none" else f", lesion {lesion}") + ")")  # a lesion study's lines differ by it
     if summary["task"] == "contour":
         return (f"{head}: max error {w['max_error_mm']:.2f} → {c['max_error_mm']:.2f} mm, completion "
                 f"{w['completion_time_s']:.1f} → {c['completion_time_s']:.1f} s, skipped {w['skipped_points']} → "

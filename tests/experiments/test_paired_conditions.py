@@ -37,6 +37,9 @@ def test_without_a_weight_change_trained_and_untrained_are_the_same_run(make_cfg
     for a, b in zip(trained, untrained, strict=True):  # every reach to the last digit, times included
         assert a == b
     assert summary["learning_effect"]["mean_max_deviation_ratio"] == 1.0
+    from cerebellum_lab.jobs.paper import describe_paper
+
+    assert f", lesion {lesion})" in describe_paper(summary)  # a lesion study's result lines differ by their lesion
 
 
 def test_with_learning_only_the_weights_differ_and_every_condition_has_the_metric_keys(make_cfg, tmp_path,
@@ -46,6 +49,9 @@ def test_with_learning_only_the_weights_differ_and_every_condition_has_the_metri
     for condition in ("without_cb", "with_cb", "untrained_cb", "trained_cb", "without_cb_held_out"):
         assert keys <= set(summary[condition]), condition
     assert summary["trained_cb"] != summary["untrained_cb"]  # the cerebellum learnt, and it shows
+    from cerebellum_lab.jobs.paper import describe_paper
+
+    assert "lesion" not in describe_paper(summary)
     # the three held-out conditions reach the same targets in the same order
     targets = [[r["target"] for r in _reaches(tmp_path / "intact" / c)]
                for c in ("untrained_cb", "trained_cb", "without_cb_held_out")]

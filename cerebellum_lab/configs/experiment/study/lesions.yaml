@@ -32,6 +32,8 @@ paper:
   baselines: []
 
 hydra:
+  sweep:
+    subdir: ${hydra.job.num}_${task.name}_lesion_${lesion.kind}_seed${seed}   # the folder names its lesion
   sweeper:
     params:
       lesion: none,io,pf_plasticity,pc,dcn,gc_fraction
