@@ -181,27 +181,35 @@ class BabblingTrainer:
         """
         until = self.settings.iterations if until is None else int(until)
         stopped = False
+
+        def one_iteration() -> None:
+            theta_dot = self.schedule.command(self.arm.plant.theta, self.rng)
+            theta, x_dot, theta_dot_measured = self.arm.move(theta_dot)
+            taught = theta_dot_measured if self.settings.teach_velocity == "measured" else theta_dot
+            if self.dm.presented(x_dot, taught) is None:
+                self.skipped += 1
+            else:
+                self._probe(x_dot, theta, taught)
+                self.dm.train(x_dot, theta, taught, self.schedule.novelty(theta, x_dot))
+            self.iteration += 1
+            if on_iteration is not None:
+                on_iteration(self.iteration)
+            every = self.settings.checkpoint_every
+            if checkpoint_path is not None and every > 0 and self.iteration % every == 0:
+                self.save(checkpoint_path)
+
+        # the first iteration compiles the kernels (seconds): run it before the bar, whose rate and time left
+        # would otherwise start from it (1/3000 [00:08<7:06:05])
+        if self.iteration < until and not (should_stop is not None and should_stop()):
+            one_iteration()
         with progress_bar(total=until, initial=self.iteration, desc="babbling", unit="it", disable=not progress,
                           mininterval=0.5) as bar:
             while self.iteration < until:
                 if should_stop is not None and should_stop():
                     stopped = True
                     break
-                theta_dot = self.schedule.command(self.arm.plant.theta, self.rng)
-                theta, x_dot, theta_dot_measured = self.arm.move(theta_dot)
-                taught = theta_dot_measured if self.settings.teach_velocity == "measured" else theta_dot
-                if self.dm.presented(x_dot, taught) is None:
-                    self.skipped += 1
-                else:
-                    self._probe(x_dot, theta, taught)
-                    self.dm.train(x_dot, theta, taught, self.schedule.novelty(theta, x_dot))
-                self.iteration += 1
+                one_iteration()
                 bar.update(1)
-                if on_iteration is not None:
-                    on_iteration(self.iteration)
-                every = self.settings.checkpoint_every
-                if checkpoint_path is not None and every > 0 and self.iteration % every == 0:
-                    self.save(checkpoint_path)
         if checkpoint_path is not None:
             self.save(checkpoint_path)
         return not stopped
