@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.arguments import OneLineArgumentParser
+from cerebellum_lab.guards.interrupt import stop_now_on_signals
 from cerebellum_lab.guards.one_line import bad_input_exits
 
 if TYPE_CHECKING:  # the writer imports pynwb: only when there is something to write
@@ -67,7 +68,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=None, metavar="FILE",
                         help=f"where to write it (default: RUN_DIR/{DEFAULT_NAME})")
     args = parser.parse_args(argv)
-    with bad_input_exits(PROG):
+    with bad_input_exits(PROG), stop_now_on_signals("nothing was written (the file is written whole or not at all)"):
         from cerebellum_lab.export.run_folder import check_run_folder, read_run_folder
 
         check_run_folder(args.run_dir)  # the cheap checks first: a bad --out is refused before the log is read

@@ -75,3 +75,23 @@ def stop_at_safe_points() -> Iterator[StopRequest]:
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
+
+
+@contextmanager
+def stop_now_on_signals(kept: str) -> Iterator[None]:
+    """For a command without safe points (an export writes one file whole): SIGINT or SIGTERM raises
+    :class:`RunInterruptedError` at once, which ``guards.one_line.bad_input_exits`` turns into one line naming
+    ``kept`` and the shell's exit code, instead of a KeyboardInterrupt traceback and −2."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def raise_now(signum: int, frame: FrameType | None) -> None:
+        raise RunInterruptedError(signum, kept)
+
+    previous = {s: signal.signal(s, raise_now) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)

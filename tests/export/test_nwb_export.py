@@ -271,6 +271,30 @@ def test_a_failed_write_leaves_no_file_and_the_old_one_as_it_was(small_run, tmp_
     assert out.read_bytes() == b"an earlier export"
 
 
+def test_an_interrupted_export_says_so_in_one_line_and_leaves_no_file(small_run, tmp_path, monkeypatch,
+                                                                    capsys) -> None:
+    """SIGINT while the file is written: one line and exit 130, as the other commands give, not a
+    KeyboardInterrupt traceback and −2; the file is written whole or not at all."""
+    import os
+    import signal
+
+    out = tmp_path / "cut.nwb"
+    write = pynwb.NWBHDF5IO.write
+
+    def interrupted(self, *args, **kwargs):
+        os.kill(os.getpid(), signal.SIGINT)  # the handler runs here, before the write goes on
+        return write(self, *args, **kwargs)
+
+    monkeypatch.setattr(pynwb.NWBHDF5IO, "write", interrupted)
+    with pytest.raises(SystemExit) as stop:
+        main([str(small_run), "--out", str(out)])
+    assert stop.value.code == 130
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("cerebellum-lab-export: interrupted by SIGINT; nothing was written") and "\n" not in err
+    assert not list(tmp_path.iterdir())
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the handler is put back
+
+
 def test_neo_reads_the_spike_trains(small_run, exported) -> None:
     """What PyNN users get: Neo's NWBIO, one SpikeTrain per unit (optional: only where neo is installed)."""
     import neo  # the test extra installs it: Neo is how PyNN users read data
