@@ -20,9 +20,13 @@ CONDITIONS = (
     ("untrained_cb", "untrained CB (held-out)", "tab:blue"),
     ("trained_cb", "trained CB, frozen (held-out)", "tab:purple"),
     ("with_cb", "CB learning online", "tab:green"),
+    ("without_cb_held_out", "DM alone (held-out)", "tab:orange"),
+    ("babbled_cb", "babbled CB, before the task (held-out)", "tab:cyan"),
     ("baselines.jacobian", "ideal Jacobian, no predictor", "0.4"),
     ("baselines.smith", "Smith predictor, true model", "k"),
 )
+#: Category values drawn first, as the control of a categorical sweep (``lesion=none``, ``controller/cb=paper``).
+CONTROLS = ("none", "paper", "hand", "false")
 #: The saved figure's resolution (a sweep's figure has many panels: a smaller file than the runs' 150).
 DPI = 120
 #: The headline metric of a task: reaching deviation or contour error.
@@ -55,19 +59,29 @@ def plot_conditions_against(result: dict[str, Any], x_key: str, path: Path | Non
         try:
             groups = sorted(groups, key=lambda g: float(g["overrides"][x_key]))
             xs = np.array([float(g["overrides"][x_key]) for g in groups])
-        except ValueError:  # a swept value that is not a number: categories, in sweep order
+            categorical = False
+        except ValueError:  # a swept value that is not a number: categories, the control first
+            groups = sorted(groups, key=lambda g: (str(g["overrides"][x_key]) not in CONTROLS,
+                                                   str(g["overrides"][x_key])))
             xs = np.arange(len(groups), dtype=float)
             ax.set_xticks(xs, [str(g["overrides"][x_key]) for g in groups])
+            categorical = True
         metric = _metric(groups[0])
-        for prefix, label, colour in CONDITIONS:
+        drawn = [c for c in CONDITIONS if any((g["metrics"].get(f"{c[0]}.{metric}") or {}).get("mean") is not None
+                                              for g in groups)]
+        for k, (prefix, label, colour) in enumerate(drawn):
             stats = [g["metrics"].get(f"{prefix}.{metric}") for g in groups]
-            if not any(s and s["mean"] is not None for s in stats):
-                continue
             mean = np.array([s["mean"] if s and s["mean"] is not None else np.nan for s in stats])
             lo = np.array([s["ci95"][0] if s and s.get("ci95") else np.nan for s in stats])
             hi = np.array([s["ci95"][1] if s and s.get("ci95") else np.nan for s in stats])
-            ax.plot(xs, mean, "o-", color=colour, label=label, lw=1.5, ms=4)
-            ax.fill_between(xs, np.maximum(lo, 0.0), hi, color=colour, alpha=0.15, lw=0)  # ≥ 0: a distance
+            if categorical:  # points with their intervals side by side; a line would join unordered categories
+                x = xs + (k - (len(drawn) - 1) / 2) * 0.8 / max(1, len(drawn))
+                below, above = mean - np.maximum(lo, 0.0), hi - mean
+                ax.errorbar(x, mean, yerr=np.nan_to_num(np.vstack([below, above])), fmt="o", color=colour,
+                            label=label, ms=4, capsize=2, lw=1)
+            else:
+                ax.plot(xs, mean, "o-", color=colour, label=label, lw=1.5, ms=4)
+                ax.fill_between(xs, np.maximum(lo, 0.0), hi, color=colour, alpha=0.15, lw=0)  # ≥ 0: a distance
         ax.set_xlabel(x_key)
         ax.set_ylabel(metric.replace("_", " "))
         ax.set_title(", ".join(f"{k}={v}" for k, v in rest if k in varying) or "all jobs", fontsize=9)

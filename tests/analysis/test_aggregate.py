@@ -134,3 +134,16 @@ def test_the_aggregate_names_the_planned_jobs_that_have_no_summary(tmp_path, cap
     (tmp_path / "4_radial" / ".hydra").mkdir(parents=True)
     assert main([str(tmp_path)]) == 0  # an unfinished job's folder changes nothing
     assert "2 of 6" in capsys.readouterr().err
+
+
+def test_a_categorical_sweep_is_drawn_as_categories_with_the_control_first() -> None:
+    """``--x lesion``: points with their intervals per category, ``none`` first, no line through the categories."""
+    from cerebellum_lab.analysis.aggregate_figure import plot_conditions_against
+
+    records = [({"lesion": lesion, "seed": str(s)}, _summary(10.0 + s, 5.0 + s + k))
+               for k, lesion in enumerate(("pc", "io", "none")) for s in range(3)]
+    fig = plot_conditions_against(aggregate(records), "lesion")
+    ax = fig.axes[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["none", "io", "pc"]
+    assert not [line for line in ax.get_lines() if len(line.get_xdata()) > 1 and line.get_linestyle() != "None"]
+    assert len(ax.containers) == 4  # DM alone, untrained, trained, online: one errorbar set each
