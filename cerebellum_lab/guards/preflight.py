@@ -140,6 +140,15 @@ def check_added_keys(config_name: str, job: list[str], parser: OverridesParser |
 _ABSENT = object()
 
 
+def _resolved(node: Any) -> Any:
+    """A config node as plain data, its interpolations resolved where they can be (``${oc.env:RAY_ADDRESS,auto}``);
+    one that cannot be resolved here is left as written."""
+    try:
+        return OmegaConf.to_container(node, resolve=True)
+    except Exception:  # noqa: BLE001 - an interpolation only the launcher's process can resolve
+        return OmegaConf.to_container(node, resolve=False)
+
+
 def _refuse_a_sweep_without_multirun(base: DictConfig, overrides: Sequence[str]) -> None:
     """An experiment that declares a sweep (``hydra.sweeper.params``), run without ``-m``: Hydra would run one job
     of its defaults and say nothing of the sweep."""
@@ -400,6 +409,10 @@ def _checked_argv(args: HydraArgv, overrides: list[str], config_dir: Path, name:
         base, jobs, points = _job_configs(name, args, parser)
         if not args.multirun:
             _refuse_a_sweep_without_multirun(base, overrides)
+        else:
+            from cerebellum_lab.guards.launcher_checks import check_launcher
+
+            check_launcher({"launcher": _resolved(base.hydra.launcher)})
         subdirs: set[str] = set()
         for number, job in enumerate(jobs):
             refusal = None

@@ -381,6 +381,11 @@
 - {id: babbling_job_directions_huge, prog: cerebellum-lab, args: [experiment=dm_babbling, babbling_job.directions=10000000], key: babbling_job.directions}
 - {id: babbling_cerebellum_written_for_two, prog: cerebellum-lab, args: [robot=planar3, controller=dm_cb, controller.cb.network.dimensions.joints=2, "task.center=[0.27,0.0]", task.radius=0.04], key: controller.cb.network.dimensions.joints}
 - {id: many_links_camera_check, prog: cerebellum-lab, args: [robot=planar3, "robot.link_lengths=[0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015,0.015]", "robot.joint_names=[a,b,c,d,e,f,g,h,i,j,k,l]", "robot.joint_range_deg=[[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0],[-20.0,20.0]]", "task.center=[5,5]"], key: task.center}
+- {id: launcher_joblib_no_jobs, prog: cerebellum-lab, args: ["-m", "seed=0,1", hydra/launcher=joblib, hydra.launcher.n_jobs=0], key: hydra.launcher.n_jobs}
+- {id: launcher_joblib_backend_magic, prog: cerebellum-lab, args: ["-m", "seed=0,1", hydra/launcher=joblib, hydra.launcher.backend=magic], key: hydra.launcher.backend}
+- {id: launcher_submitit_negative_time, prog: cerebellum-lab, args: ["-m", "seed=0,1", hydra/launcher=submitit_local, hydra.launcher.timeout_min=-5], key: hydra.launcher.timeout_min}
+- {id: launcher_slurm_without_sbatch, prog: cerebellum-lab, args: ["-m", "seed=0,1", hydra/launcher=slurm], key: hydra/launcher=slurm}
+- {id: launcher_ray_unresolvable, prog: cerebellum-lab, args: ["-m", "seed=0,1", hydra/launcher=ray_cluster, hydra.launcher.ray.init.address=nohost.invalid:6379], key: hydra.launcher.ray.init.address}
 - {id: sweep_subdir_same, prog: cerebellum-lab, args: ["-m", "seed=0,1", hydra.sweep.subdir=same], key: hydra.sweep.subdir}
 - {id: sweep_subdir_escape, prog: cerebellum-lab, args: ["-m", "seed=0,1", "hydra.sweep.subdir=../escaped_${hydra.job.num}"], key: hydra.sweep.subdir}
 - {id: sweep_subdir_absolute, prog: cerebellum-lab, args: ["-m", "seed=0,1", hydra.sweep.subdir=/sys/cl_job], key: hydra.sweep.subdir}
