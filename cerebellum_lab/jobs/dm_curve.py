@@ -201,9 +201,9 @@ def run_one(settings: CurveSettings, form: str, schedule: str, seed: int, chosen
         grading += time.perf_counter() - started
         grading_cpu += time.process_time() - started_cpu
 
+    started, started_cpu = time.perf_counter(), time.process_time()  # before the grade at 0, which is subtracted
     if 0 in settings.at:
         grade(0)
-    started, started_cpu = time.perf_counter(), time.process_time()
     trainer.run(progress=False, on_iteration=lambda k: grade(k) if k in settings.at else None)
     wall = time.perf_counter() - started - grading
     cpu = time.process_time() - started_cpu - grading_cpu

@@ -81,6 +81,8 @@ def test_the_learning_curve_command_writes_its_curves(tmp_path, capsys) -> None:
         first = group["points"][0]["direction_error_mean_deg"]
         assert first["n"] == 2 and first["mean"] == 180.0  # an untrained map commands nothing
         assert group["babbling_wall_s"]["n"] == 2
+    # a grade at iteration 0 is not babbling, and not subtracted from a time that never held it
+    assert all(r["babbling_wall_s"] > 0 and r["babbling_cpu_s"] > 0 for r in result["runs"])
     assert result["settings"]["even_babbling"]["drift"] is not None
     assert {r["strategy"] for r in result["runs"]} == {"random", "even"}
     printed = capsys.readouterr().out
