@@ -282,6 +282,9 @@ def check_lesion(plain: Mapping[str, Any]) -> None:
     fraction = lesion["fraction"]
     if isinstance(fraction, bool) or not isinstance(fraction, (int, float)) or not 0.0 <= fraction < 1.0:
         raise ConfigError("lesion.fraction", fraction, "must be a fraction of the granule cells in [0, 1)")
+    if fraction and lesion["kind"] != "gc_fraction":  # only the granule-cell lesion has a size
+        raise ConfigError("lesion.fraction", fraction, f"applies to lesion=gc_fraction only; lesion={lesion['kind']} "
+                          "takes none (0)")
     if lesion["kind"] != "none" and plain["controller"]["name"] != "dm_cb":
         raise ConfigError("lesion", lesion["kind"], f"lesions the cerebellum, but controller="
                           f"{plain['controller']['name']} has none: use controller=dm_cb or a paper experiment")
