@@ -285,7 +285,8 @@ def _compose_naming(name: str, overrides: list[str]) -> DictConfig:
     try:
         return _compose_naming_override(name, overrides)
     except (HydraException, OmegaConfBaseException) as error:
-        refusal = _sampler_option_refusal(error, overrides) or _paper_dm_refusal(error, overrides)
+        refusal = (_sampler_option_refusal(error, overrides) or _paper_dm_refusal(error, overrides)
+                   or _nested_group_refusal(error, overrides))
         if refusal is None:
             raise
     raise refusal  # outside the except clause: the one line is not joined to Hydra's report
@@ -302,6 +303,27 @@ def _paper_dm_refusal(error: BaseException, overrides: list[str]) -> ConfigError
     return ConfigError("paper_dm", chosen[-1], "puts the better DM inside controller=dm_cb (as controller.dm), the "
                        "paper experiments' controller; add controller=dm_cb (or run cerebellum-lab-paper), or use "
                        "controller=dm for the better map alone")
+
+
+def _nested_group_refusal(error: BaseException, overrides: list[str]) -> ConfigError | None:
+    """A preset of a group that lives inside one choice of its parent (``controller/cb=hand``, the cerebellum's,
+    inside ``controller=dm_cb``) given with another choice: Hydra says "Could not override 'controller/cb'. No
+    match in the defaults list." and suggests appending it; say which choice of the parent has it."""
+    found = re.search(r"Could not override '([\w/]+)/(\w+)'\. No match in the defaults list", str(error))
+    if found is None:
+        return None
+    parent, child = found.groups()
+    group = f"{parent}/{child}"
+    given = [item.partition("=")[2] for item in overrides if item.lstrip("+~").partition("=")[0] == group]
+    chosen = [item.partition("=")[2] for item in overrides if item.lstrip("+~").partition("=")[0] == parent]
+    from cerebellum_lab.paths import CONFIG_DIR
+
+    owners = sorted(p.stem for p in (CONFIG_DIR / parent).glob("*.yaml")
+                    if re.search(rf"^\s*-\s*{child}\s*:", p.read_text(encoding="utf-8"), re.MULTILINE))
+    where = f"{parent}={chosen[-1]}" if chosen else f"the default {parent}"
+    inside = " or ".join(f"{parent}={o}" for o in owners) or f"another {parent}"
+    return ConfigError(group, given[-1] if given else "", f"is a preset inside {inside}; {where} has no {child}: "
+                       f"add {parent}={owners[0] if owners else '…'}")
 
 
 def _compose_naming_override(name: str, overrides: list[str]) -> DictConfig:
