@@ -286,7 +286,7 @@ def _compose_naming(name: str, overrides: list[str]) -> DictConfig:
         return _compose_naming_override(name, overrides)
     except (HydraException, OmegaConfBaseException) as error:
         refusal = (_sampler_option_refusal(error, overrides) or _paper_dm_refusal(error, overrides)
-                   or _nested_group_refusal(error, overrides))
+                   or _nested_group_refusal(error, overrides) or _old_schema_refusal(error))
         if refusal is None:
             raise
     raise refusal  # outside the except clause: the one line is not joined to Hydra's report
@@ -303,6 +303,21 @@ def _paper_dm_refusal(error: BaseException, overrides: list[str]) -> ConfigError
     return ConfigError("paper_dm", chosen[-1], "puts the better DM inside controller=dm_cb (as controller.dm), the "
                        "paper experiments' controller; add controller=dm_cb (or run cerebellum-lab-paper), or use "
                        "controller=dm for the better map alone")
+
+
+#: Schemas that earlier releases named as a defaults entry beside the file, and where they are now.
+OLD_SCHEMAS = {"network_schema": "/schema/network@_here_"}
+
+
+def _old_schema_refusal(error: BaseException) -> BadInputError | None:
+    """A config file written for an earlier release, whose defaults list names a schema by its old name
+    (``- network_schema``): Hydra says only "Could not load 'network/network_schema'"; say what it is now."""
+    found = re.search(r"In '([^']+)': Could not load '(?:[\w/]+/)?(\w+)'", str(error))
+    if found is None or found.group(2) not in OLD_SCHEMAS:
+        return None
+    file, old = found.groups()
+    return BadInputError(f"{file}.yaml: its defaults list names {old!r}, the schema's name before this release; "
+                         f"write '- {OLD_SCHEMAS[old]}' instead (then '- _self_')")
 
 
 def _nested_group_refusal(error: BaseException, overrides: list[str]) -> ConfigError | None:

@@ -183,6 +183,7 @@
 - {id: network_yaml_syntax_error, prog: cerebellum-lab-network, make: {cfg: user_configs}, args: ["--config-dir", "{cfg}", network=broken], key: broken.yaml}
 - {id: network_yaml_duplicate_key, prog: cerebellum-lab-network, make: {cfg: user_configs}, args: ["--config-dir", "{cfg}", network=duplicate], key: duplicate.yaml}
 - {id: network_yaml_python_tag, prog: cerebellum-lab-network, make: {cfg: user_configs}, args: ["--config-dir", "{cfg}", network=python_tag], key: python_tag.yaml}
+- {id: network_yaml_old_schema_name, prog: cerebellum-lab-network, make: {cfg: user_configs}, args: ["--config-dir", "{cfg}", network=old_schema], key: "/schema/network@_here_"}
 - {id: task_yaml_syntax_error, prog: cerebellum-lab, make: {cfg: user_configs}, args: ["--config-dir", "{cfg}", task=broken], key: broken.yaml}
 - {id: grade_missing_file, prog: cerebellum-lab-grade-dm, args: [nothing.npz], key: nothing.npz}
 - {id: grade_npy_named_npz, prog: cerebellum-lab-grade-dm, make: {c: npy_named_npz}, args: ["{c}"], key: "{c}"}

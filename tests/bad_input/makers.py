@@ -55,6 +55,7 @@ def user_configs(folder: Path) -> Path:
     _write(root / "network" / "duplicate.yaml", "name: duplicate\npopulations: {}\npopulations: {}\n")
     _write(root / "network" / "python_tag.yaml", "name: !!python/object/apply:os.system ['true']\n")
     _write(root / "task" / "broken.yaml", "name: radial\nspeed: : 0.02\n")
+    _write(root / "network" / "old_schema.yaml", "defaults:\n  - network_schema\n  - _self_\nname: old\n")
     return root
 
 
