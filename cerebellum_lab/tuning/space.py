@@ -71,6 +71,22 @@ class Settings:
         return Path(self.storage[len("sqlite:///"):]).expanduser()
 
 
+
+def _check_storage_driver(key: str, storage: str) -> None:
+    """The database driver of an Optuna storage URL must be importable here, or every trial fails in the sweep
+    (``postgresql://…`` without psycopg2): SQLAlchemy names the driver it would load."""
+    from sqlalchemy.engine import make_url
+    from sqlalchemy.exc import ArgumentError, NoSuchModuleError
+
+    try:
+        make_url(storage).get_dialect().import_dbapi()
+    except (ArgumentError, NoSuchModuleError, ValueError) as error:
+        raise ConfigError(key, storage, f"is not a database URL SQLAlchemy knows ({error})") from None
+    except ImportError as error:
+        raise ConfigError(key, storage, f"needs the database driver {error.name or str(error)!r}, which is not "
+                          "installed here (pip install it, or use sqlite:///<file>)") from None
+
+
 def _integer(key: str, value: Any, low: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < low:
         raise ConfigError(key, value, f"must be an integer ≥ {low}")
@@ -105,6 +121,7 @@ def check_settings(node: Mapping[str, Any]) -> Settings:
                                               not storage[len("sqlite:///"):].strip()):
             raise ConfigError(f"{key}.storage", storage, "an SQLite storage is sqlite:///<file> (relative to the "
                               "working directory) or sqlite:////<absolute file>")
+        _check_storage_driver(f"{key}.storage", storage)
     sampler = node.get("sampler")
     target = sampler.get("_target_") if isinstance(sampler, Mapping) else None
     if not isinstance(target, str) or target not in SAMPLERS:
