@@ -87,17 +87,29 @@ def _check_storage_driver(key: str, storage: str) -> None:
                           "installed here (pip install it, or use sqlite:///<file>)") from None
 
 
-def _integer(key: str, value: Any, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise ConfigError(key, value, f"must be an integer ≥ {low}")
+def _integer(key: str, value: Any, low: int, high: int | None = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):
+        raise ConfigError(key, value, f"must be an integer ≥ {low}" + (f" and ≤ {high}" if high is not None else ""))
     return value
+
+
+#: The most trials one sweep adds (a study is resumed for more), and the most jobs in one batch (a cluster's
+#: launcher runs a batch at once; more than this is a typo, not a cluster).
+MAX_TRIALS = 100_000
+MAX_BATCH = 10_000
+#: The samplers' integer options and their least values (``n_startup_trials=-3`` would reach Optuna's sampler).
+SAMPLER_COUNTS = {"n_startup_trials": 0, "n_ei_candidates": 1, "seed": 0}
 
 
 def check_settings(node: Mapping[str, Any]) -> Settings:
     """The sweeper's settings (a plain, resolved ``hydra.sweeper``), or a ConfigError naming the key."""
     key = "hydra.sweeper"
-    n_trials = _integer(f"{key}.n_trials", node.get("n_trials"), 1)
-    n_jobs = _integer(f"{key}.n_jobs", node.get("n_jobs"), 1)
+    n_trials = _integer(f"{key}.n_trials", node.get("n_trials"), 1, MAX_TRIALS)
+    n_jobs = _integer(f"{key}.n_jobs", node.get("n_jobs"), 1, MAX_BATCH)
+    for option, low in SAMPLER_COUNTS.items():
+        value = (node.get("sampler") or {}).get(option) if isinstance(node.get("sampler"), Mapping) else None
+        if value is not None:
+            _integer(f"{key}.sampler.{option}", value, low, 2**32 - 1 if option == "seed" else MAX_TRIALS)
     wall = node.get("max_wall_s")
     if wall is not None and (isinstance(wall, bool) or not isinstance(wall, (int, float)) or not math.isfinite(wall)
                              or wall <= 0):

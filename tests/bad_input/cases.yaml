@@ -422,6 +422,9 @@
 - {id: optuna_objective_not_a_key, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.objective='a b'"], key: hydra.sweeper.objective}
 - {id: optuna_study_name_slash, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.study_name=a/b"], key: hydra.sweeper.study_name}
 - {id: optuna_storage_unwritable, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.storage=sqlite:////sys/cl_study.db"], key: hydra.sweeper.storage}
+- {id: optuna_startup_trials_negative, prog: cerebellum-lab, args: ["-m", "experiment=study/tune_cb", "hydra.sweeper.sampler.n_startup_trials=-3"], key: hydra.sweeper.sampler.n_startup_trials}
+- {id: optuna_trials_huge, prog: cerebellum-lab, args: ["-m", "experiment=study/tune_cb", "hydra.sweeper.n_trials=1000000000"], key: hydra.sweeper.n_trials}
+- {id: optuna_jobs_huge, prog: cerebellum-lab, args: ["-m", "experiment=study/tune_cb", "hydra.sweeper.n_jobs=1000000000"], key: hydra.sweeper.n_jobs}
 - {id: optuna_storage_driver_missing, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.storage=mysql://user@localhost/study"], key: hydra.sweeper.storage}
 - {id: optuna_storage_unknown_dialect, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.storage=nosuch://host/study"], key: hydra.sweeper.storage}
 - {id: optuna_storage_not_a_url, prog: cerebellum-lab, args: ["-m", "hydra/sweeper=optuna", "task.speed=interval(0.005,0.02)", "hydra.sweeper.storage=study.db"], key: hydra.sweeper.storage}
