@@ -116,7 +116,7 @@ class _Period:
     theta_dot: np.ndarray  # normalised by the speed
     x_dot_ref: np.ndarray  # normalised
     x_dot_cereb: np.ndarray  # m/s
-    trace: np.ndarray  # the prediction window's spike counts (the eligibility trace, coding.eligibility: trace)
+    trace: np.ndarray | None  # the prediction window's spike counts (the eligibility trace, coding.eligibility: trace)
 
 
 class CerebellarSmithController(Controller):
@@ -239,7 +239,8 @@ class CerebellarSmithController(Controller):
         theta_dot = self._command(self.x_dot_in, obs.theta)
         theta, theta_dot_n, x_dot_ref_n = self._state(obs, theta_dot)
         x_dot_cereb = self.cb.predict(theta, theta_dot_n, x_dot_ref_n)[0] * self.speed
-        self.history.append(_Period(theta, theta_dot_n, x_dot_ref_n, x_dot_cereb, self.cb.last_trace))
+        # the window's counts, for a teaching from the trace (a forward model without spikes keeps none)
+        self.history.append(_Period(theta, theta_dot_n, x_dot_ref_n, x_dot_cereb, getattr(self.cb, "last_trace", None)))
         self.prediction_log_t.append((float(obs.t), float(x_dot_cereb[0]), float(x_dot_cereb[1])))
         self.since_reset += 1
         internals.update({

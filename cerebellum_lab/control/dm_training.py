@@ -21,7 +21,7 @@ import numpy as np
 from cerebellum_lab.console import progress_bar
 from cerebellum_lab.control.babbling import BabblingSchedule, restore_rng, rng_state_json
 from cerebellum_lab.control.differential_map import DifferentialMap
-from cerebellum_lab.errors import BadInputError, FileFormatError
+from cerebellum_lab.errors import BadInputError, ConfigError, FileFormatError
 from cerebellum_lab.rng import named_rng
 from cerebellum_lab.storage.atomic_files import write_npz_atomic
 from cerebellum_lab.storage.file_checks import json_text, read_npz
@@ -238,6 +238,15 @@ def read_checkpoint(path: Path, max_bytes: float | None = None) -> dict[str, np.
     if not 0 <= int(arrays["iteration"]) < 2**40:
         raise FileFormatError(path, f"iteration {int(arrays['iteration'])} is not a count of iterations")
     return arrays
+
+
+def check_checkpoint_file(key: str, path: str) -> None:
+    """A DM checkpoint's file, read and checked before any work, its refusal naming the key that pointed to it
+    (``controller.checkpoint``, ``controller.dm.checkpoint``, ``babbling_job.resume``)."""
+    try:
+        read_checkpoint(Path(path))
+    except FileFormatError as error:
+        raise ConfigError(key, path, str(error.problem)) from None
 
 
 def load_checkpoint(

@@ -25,7 +25,7 @@ from cerebellum_lab.config.validate import thread_policy, validate_robot
 from cerebellum_lab.control import ControllerContext, TargetGenerator
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.control.dm_controller import build_babbling_arm, cache_path, dm_setup
-from cerebellum_lab.control.dm_training import BabblingTrainer, compile_kernels
+from cerebellum_lab.control.dm_training import BabblingTrainer, check_checkpoint_file, compile_kernels
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
 from cerebellum_lab.jobs.dm_grading import grade_weights, plot_grade
@@ -81,8 +81,6 @@ def check_babbling_job(plain: dict[str, Any]) -> int:
     if resume is not None and not (isinstance(resume, str) and Path(resume).is_file()):
         raise ConfigError("babbling_job.resume", resume, "must be the path of a DM checkpoint (.npz) or null")
     if resume is not None:
-        from cerebellum_lab.jobs.job_checks import check_checkpoint_file
-
         check_checkpoint_file("babbling_job.resume", resume)
     return iterations
 

@@ -27,7 +27,7 @@ from cerebellum_lab.config.validate import (
     validate_robot,
     validate_seed,
 )
-from cerebellum_lab.errors import ConfigError, FileFormatError
+from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.resources import Footprint, limits_from_config
 from cerebellum_lab.guards.run_folder import check_folder_usable
 from cerebellum_lab.network.footprint import footprint
@@ -231,6 +231,7 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
     """The learning controllers' settings, checked by their own builders (no network is compiled)."""
     from cerebellum_lab.control.cb_controller import cb_coding, smith_settings
     from cerebellum_lab.control.dm_controller import babbling_settings, dm_coding
+    from cerebellum_lab.control.dm_training import check_checkpoint_file
 
     c = plain["controller"]
     dt = float(plain["robot"]["control_period"])
@@ -249,7 +250,7 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
         if checkpoint is not None and not (isinstance(checkpoint, str) and Path(checkpoint).is_file()):
             raise ConfigError(f"{dm_key}.checkpoint", checkpoint, "must be the path of a DM checkpoint (.npz) or null")
         if checkpoint is not None:
-            check_checkpoint_file(f"{dm_key}.checkpoint", checkpoint)
+            check_checkpoint_file(f"{dm_key}.checkpoint", checkpoint)  # read now: refused before any work
     if c["name"] == "dm_cb":
         coding = cb_coding(c["cb"]["coding"], robot.lower, robot.upper, dt)
         check_mossy_fibres(c["cb"], coding.inputs, robot.n_joints)
@@ -257,17 +258,6 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
         if not smith.e_pred_filter_periods >= 0:
             raise ConfigError("controller.smith.e_pred_filter_periods", smith.e_pred_filter_periods,
                               "must be ≥ 0 control periods (0: no filter)")
-
-
-def check_checkpoint_file(key: str, path: str) -> None:
-    """A DM checkpoint's file, read and checked before any work, its refusal naming the key that pointed to it
-    (``controller.checkpoint``, ``controller.dm.checkpoint``, ``babbling_job.resume``)."""
-    from cerebellum_lab.control.dm_training import read_checkpoint
-
-    try:
-        read_checkpoint(Path(path))
-    except FileFormatError as error:
-        raise ConfigError(key, path, str(error.problem)) from None
 
 
 def check_lesion(plain: Mapping[str, Any]) -> None:

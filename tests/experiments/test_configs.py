@@ -96,7 +96,8 @@ def test_a_controller_settings_schema_is_made_from_its_runtime_dataclass(make_cf
     module, name = runtime.split(":")
     runtime_fields = [f.name for f in dataclasses.fields(getattr(importlib.import_module(module), name))]
     own = [f.name for f in dataclasses.fields(getattr(schemas, schema))]
-    assert [f for f in own if f != "kind"] == [f for f in runtime_fields if f not in derived]  # kind: the code's pick
+    # config-only fields: kind (the code's pick), window_ms (the steps per window, or the control period's)
+    assert [f for f in own if f not in ("kind", "window_ms")] == [f for f in runtime_fields if f not in derived]
     make_cfg(f"controller={controller}", f"{node}.{number}=3")  # the node is where the test says it is
     for bad in (f"{node}.not_a_field=1", f"{node}.{number}=not_a_number"):
         with pytest.raises((ConfigCompositionException, ConfigKeyError)):
