@@ -292,7 +292,8 @@ class CerebellarForwardModel:
         return x_dot, rates[dcn.as_slice()]
 
     def io_signal(self, e_pred: np.ndarray) -> list[tuple[float, float]]:
-        """(α_IO+, α_IO−) per DOF by the paper's sign rule (with the optional dead zone)."""
+        """(α_IO+, α_IO−) per DOF: the paper's sign rule (with the optional dead zone and graded size), or with
+        ``io_tonic`` both assemblies at α_IO_max/2 moved apart by the error (their sum stays α_IO_max)."""
         e_pred = np.where(np.abs(e_pred) < self.coding.io_dead_zone, 0.0, e_pred)
         scale = self.coding.io_full_scale
         if self.coding.io_tonic:
