@@ -64,11 +64,18 @@ def thread_policy(engine: Mapping[str, Any] | None) -> ThreadPolicy:
                         cores=most if cores is None else int(cores), auto_min_neurons=int(minimum))
 
 
+#: Seeds are whole numbers below this (64-bit signed integers, as numpy and HDF5 store them).
+MAX_SEED = 2**63
+
+
 def validate_seed(seed: Any) -> int:
-    """The run's seed as an int; ConfigError for anything but a whole number ≥ 0 (``seed=1.5`` must not
-    silently run seed 1, nor ``seed=abc`` end in a traceback)."""
+    """The run's seed as an int; ConfigError for anything but a whole number in [0, 2⁶³) (``seed=1.5`` must not
+    silently run seed 1, nor ``seed=abc`` end in a traceback; a seed is stored as a 64-bit integer in the
+    checkpoints, the NWB export and every tool that reads a summary, so a larger one would not come back)."""
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError("seed", seed, "must be an integer ≥ 0")
+    if seed >= MAX_SEED:
+        raise ConfigError("seed", seed, f"must be below 2⁶³ ({MAX_SEED}): seeds are stored as 64-bit integers")
     return seed
 
 

@@ -370,6 +370,7 @@
 - {id: cb_dcn_noise_negative, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.dcn_noise_std=-2], key: controller.cb.coding.dcn_noise_std}
 - {id: lesion_io_with_fraction, prog: cerebellum-lab, args: [experiment=paper/radial, lesion=io, lesion.fraction=0.5], key: lesion.fraction}
 - {id: cb_preset_without_cerebellum, prog: cerebellum-lab, args: [controller=jacobian, controller/cb=hand], key: controller/cb=hand}
+- {id: seed_beyond_64_bits, prog: cerebellum-lab, args: [seed=18446744073709551617], key: seed}
 - {id: smith_use_e_pred_two, prog: cerebellum-lab, args: [controller=dm_cb, controller.smith.use_e_pred=2], key: controller.smith.use_e_pred}
 - {id: smith_learning_yes, prog: cerebellum-lab, args: [controller=dm_cb, controller.smith.learning=yes], key: controller.smith.learning}
 - {id: cb_io_tonic_one, prog: cerebellum-lab, args: [controller=dm_cb, controller/cb=lms, controller.cb.coding.io_tonic=1], key: controller.cb.coding.io_tonic}
