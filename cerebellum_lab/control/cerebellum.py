@@ -30,6 +30,7 @@ Two readings the paper leaves open, both config values (``controller.cb.*``):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -322,17 +323,11 @@ class CerebellarForwardModel:
         if self.lesion.kind == "io":  # no climbing fibre: the window passes, nothing is taught
             self.simulation.run(settle + steps, self._istim, None, learn=False)
             return
-        for j, (rate_pos, rate_neg) in enumerate(self.io_signal(np.asarray(e_pred, float))):
-            for sign, rate in ((0, rate_pos), (1, rate_neg)):
-                if rate <= 0:
-                    continue
-                io = self._io[2 * j + sign]
-                phase = self._rng.random(io.size) * 1000.0 / rate
-                self._fstim[:, io.as_slice()] = regular_spike_mask(rate, steps, io.size, phase)
-                self._reward[self._pc[2 * j + sign]] = 1.0
-                opposite = self._pc[2 * j + 1 - sign]
-                if self.coding.teaching == "push_pull":
-                    self._reward[opposite] = self.coding.opposite_reward
+        for j, sign, io, mask in self._olive_trains(np.asarray(e_pred, float)):
+            self._fstim[:, io.as_slice()] = mask
+            self._reward[self._pc[2 * j + sign]] = 1.0
+            if self.coding.teaching == "push_pull":
+                self._reward[self._pc[2 * j + 1 - sign]] = self.coding.opposite_reward
         if self.lesion.kind == "pf_plasticity":  # the IO fires and drives PC and DCN; the PF cannot change
             self.simulation.run(settle + steps, self._istim, self._fstim_rows, learn=False)
             return
@@ -361,17 +356,25 @@ class CerebellarForwardModel:
             return
         assert self._taught is not None  # CBCoding admits trace only with the climbing-fibre rule
         counts = np.array(trace, np.int64, copy=True)
-        steps = self.coding.steps_per_iteration
         for io in self._io:
             counts[io.as_slice()] = 0
+        for _, _, io, mask in self._olive_trains(e_pred):
+            counts[io.as_slice()] = mask.sum(axis=0)
+        self._taught.update_counts(self.simulation, counts)
+
+    def _olive_trains(self, e_pred: np.ndarray) -> list[tuple[int, int, Any, np.ndarray]]:
+        """(DOF, sign, IO assembly, its forced spikes [steps, neurons]) of every IO assembly the rule makes fire
+        for ``e_pred``: regular trains at the rule's rate, each neuron at a random phase (one draw per assembly,
+        in DOF and sign order, so a teaching window and a trace take the same stream)."""
+        trains = []
         for j, (rate_pos, rate_neg) in enumerate(self.io_signal(e_pred)):
             for sign, rate in ((0, rate_pos), (1, rate_neg)):
                 if rate <= 0:
                     continue
                 io = self._io[2 * j + sign]
                 phase = self._rng.random(io.size) * 1000.0 / rate
-                counts[io.as_slice()] = regular_spike_mask(rate, steps, io.size, phase).sum(axis=0)
-        self._taught.update_counts(self.simulation, counts)
+                trains.append((j, sign, io, regular_spike_mask(rate, self.coding.steps_per_iteration, io.size, phase)))
+        return trains
 
     def weight_state(self) -> np.ndarray:
         """Every synapse's weight as the engine holds it (Q11.20 fixed point, input order): what learning
