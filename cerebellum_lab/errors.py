@@ -58,10 +58,28 @@ class ResourceError(BadInputError):
     """A config whose estimated memory or time does not fit the limits; names the key to raise."""
 
 
+#: The most list items and characters an error line echoes of a value: a list of 10⁸ seeds or a value of
+#: 500 MB must still give one readable line, not the value itself.
+ECHO_ITEMS = 8
+ECHO_CHARS = 200
+
+
 def format_value(value: Any) -> str:
-    """A config value as the user typed it (lists in brackets, floats without trailing zeros)."""
+    """A config value as the user typed it (lists in brackets, floats without trailing zeros), shortened to
+    its first and last items (and its length) when it is long."""
     if isinstance(value, (list, tuple)) or (hasattr(value, "tolist") and hasattr(value, "ndim") and value.ndim):
-        return "[" + ", ".join(format_value(x) for x in list(value)) + "]"
+        items = list(value)
+        if len(items) > ECHO_ITEMS:
+            head = ", ".join(format_value(x) for x in items[: ECHO_ITEMS - 2])
+            tail = ", ".join(format_value(x) for x in items[-2:])
+            return _clip(f"[{head}, …, {tail}] ({len(items)} items)")
+        return _clip("[" + ", ".join(format_value(x) for x in items) + "]")
     if isinstance(value, float):
         return f"{value:g}"
-    return str(value)
+    return _clip(str(value))
+
+
+def _clip(text: str) -> str:
+    if len(text) <= ECHO_CHARS:
+        return text
+    return f"{text[: ECHO_CHARS - 40]}… ({len(text)} characters)"

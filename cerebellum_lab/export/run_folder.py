@@ -35,8 +35,10 @@ from typing import Any
 import numpy as np
 import yaml
 
-from cerebellum_lab.errors import BadInputError, ConfigError, FileFormatError
-from cerebellum_lab.network.spec import PopulationSpec, laid_out_config, network_spec_from_config
+from cerebellum_lab.config.validate import MAX_SEED
+from cerebellum_lab.errors import BadInputError, ConfigError, FileFormatError, format_value
+from cerebellum_lab.network.footprint import footprint
+from cerebellum_lab.network.spec import NetworkSpec, PopulationSpec, laid_out_config, network_spec_from_config
 from cerebellum_lab.recording import is_complete, read_run
 from cerebellum_lab.storage import run_dir as rd
 from cerebellum_lab.storage.file_checks import read_json, yaml_error_line
@@ -50,6 +52,9 @@ RUN_FILES = f"{rd.CONFIG}, {rd.SUMMARY} and {rd.LOG}"
 #: Namespace of the identifiers: uuid5(namespace, digest of the run's files) is the same for the same run.
 IDENTIFIER_NAMESPACE = uuid.uuid5(uuid.NAMESPACE_URL, "urn:cerebellum-lab:run")
 #: A spike topic named ``/<network>/<population>_spikes`` (e.g. ``/cerebellum/dcn_spikes``).
+#: What one neuron's row of the NWB units table costs while it is built (its Python dict, its three spike
+#: arrays and their index entries; measured ≈ 1.5 kB on CPython 3.11, rounded up).
+BYTES_PER_UNIT = 2048
 _SPIKE_TOPIC = re.compile(r"^/(?P<network>[^/]+)/(?P<population>[^/]+)_spikes$")
 
 
@@ -167,8 +172,8 @@ def _read_config(path: Path) -> tuple[dict[str, Any], str]:
     if not isinstance(config, dict) or not isinstance(config.get("controller"), dict):
         raise FileFormatError(path, "not a run's resolved config (a mapping with a controller section)")
     seed = config.get("seed")
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise FileFormatError(path, f"seed is {seed!r}; a run's config has an integer seed")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < MAX_SEED:
+        raise FileFormatError(path, f"seed is {format_value(seed)}; a run's config has an integer seed in [0, 2⁶³)")
     return config, text
 
 
@@ -202,12 +207,31 @@ def networks_of(config: Mapping[str, Any], path: Path) -> list[NetworkConfig]:
         try:
             joints = build_robot(config["robot"]).n_joints
             spec = network_spec_from_config(network, key=f"{key}.network", dimensions={"joints": joints})
-        except (ConfigError, KeyError, TypeError, ValueError) as error:
+        except KeyError as error:
+            raise FileFormatError(path / rd.CONFIG, f"has no {error} (not a run's resolved config)") from None
+        except (ConfigError, TypeError, ValueError) as error:
             raise FileFormatError(path / rd.CONFIG, str(error)) from None
+        _check_export_size(spec, f"{key}.network", path)
         name = str(network.get("name") or key)
         section = {**section, "network": laid_out_config(network, spec)}
         found.append(NetworkConfig(name, key, section, dict(spec.populations)))
     return found
+
+
+def _check_export_size(spec: NetworkSpec, key: str, path: Path) -> None:
+    """Refuse a config whose network cannot be exported on this machine before anything is allocated: the
+    export compiles the network (for its weights) and writes one NWB unit per neuron, so a crafted
+    ``config.yaml`` with 10⁹ neurons would otherwise take tens of GB before it failed."""
+    from cerebellum_lab.guards.resources import machine_memory_bytes
+
+    size = footprint(spec)
+    needed = size.peak_bytes + size.neurons * BYTES_PER_UNIT
+    if needed > machine_memory_bytes():
+        biggest = max(spec.populations, key=lambda name: spec.populations[name].size)
+        raise FileFormatError(path / rd.CONFIG, f"{key}.populations.{biggest}.assembly_size="
+                              f"{spec.populations[biggest].assembly_size}: {size.neurons} neurons and {size.synapses} "
+                              f"synapses need about {needed / 1e9:.3g} GB to export, more than this machine's memory "
+                              f"({machine_memory_bytes() / 1e9:.3g} GB)")
 
 
 def _population_of_topic(topic: str, networks: list[NetworkConfig]) -> tuple[NetworkConfig, str] | None:

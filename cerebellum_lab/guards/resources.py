@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from cerebellum_lab.errors import ConfigError, ResourceError
+from cerebellum_lab.errors import ConfigError, ResourceError, format_value
 
 GB = 1e9
 #: The Python process itself before any network or task array: interpreter, numpy, numba's compiled
@@ -107,7 +107,7 @@ class Footprint:
 def _short(value: Any) -> str:
     if isinstance(value, float) and value.is_integer() and abs(value) >= 1e6:
         return f"{value:.3g}"
-    return str(value)
+    return format_value(value)
 
 
 def _gb(nbytes: float) -> str:

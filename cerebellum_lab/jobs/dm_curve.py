@@ -63,6 +63,13 @@ METRICS = ("direction_error_mean_deg", "direction_error_median_deg", "direction_
            "magnitude_ratio_median", "silent_fraction")
 #: The most runs (forms × schedules × seeds) one command makes; each babbles for seconds to minutes.
 MAX_RUNS = 1000
+#: The keys that the curve's own options set for every run (and everything under them, but for the
+#: controller's own keys); a ``--set`` of one would be overwritten or would contradict them, so it is refused.
+OWNED_KEYS: dict[str, str | None] = {
+    "seed": "--seeds", "controller.babbling.iterations": "--at", "controller.babbling.strategy": "--babbling",
+    "controller": "--forms", "hydra": None}
+#: A grade's probe costs about 1 ms (a lower bound: the time check refuses only what is surely too long).
+SECONDS_PER_PROBE = 1e-3
 
 
 @dataclass(frozen=True)
@@ -160,6 +167,12 @@ def check_curve(settings: CurveSettings) -> dict[str, Any]:
         raise ConfigError("--seeds", list(settings.seeds), f"must be distinct, with at most {MAX_RUNS} runs in all")
     if not settings.at or len(set(settings.at)) != len(settings.at) or settings.iterations < 1:
         raise ConfigError("--at", list(settings.at), "must be distinct iteration counts, the largest ≥ 1")
+    for override in settings.overrides:
+        key = override.split("=", 1)[0].lstrip("+~")
+        for owned, option in OWNED_KEYS.items():
+            if key == owned or (key.startswith(f"{owned}.") and owned != "controller"):
+                raise ConfigError("--set", override, f"{owned} is set by {option}; give it there" if option else
+                                  "the curve runs no Hydra app (OUT is its folder); hydra.* does not apply")
     chosen = compose_config(["controller=dm", *settings.overrides])["controller"]["babbling"]
     for form in settings.forms:
         if compose_config([f"controller={form}", *settings.overrides])["controller"]["name"] != "dm":
@@ -171,10 +184,27 @@ def check_curve(settings: CurveSettings) -> dict[str, Any]:
             babbling_settings(plain["controller"])
             check_dm_for_robot(plain["controller"], "controller", ctx.robot)  # laid out for --set robot=…
             n = ctx.robot.n_joints
-            if settings.grid**n * settings.directions > MAX_PROBES:  # the grade's grid has one axis per joint
+            probes = settings.grid**n * settings.directions
+            if probes > MAX_PROBES:  # the grade's grid has one axis per joint
                 raise ConfigError("--grid", settings.grid, f"{settings.grid}^{n} postures × {settings.directions} "
                                   f"directions for the {n}-joint arm; at most {MAX_PROBES} probes (about 1 ms each)")
+            check_curve_time(settings, plain, probes)
     return dict(chosen)
+
+
+def check_curve_time(settings: CurveSettings, plain: Mapping[str, Any], probes: int) -> None:
+    """The whole command's babbling and grading time, held against the config's ``limits.max_hours``
+    before any babbling: ``--at 0 1000000000`` is refused at once, not after days."""
+    from cerebellum_lab.guards.resources import Footprint, limits_from_config
+    from cerebellum_lab.jobs.job_checks import SECONDS_PER_PERIOD
+
+    runs = len(settings.forms) * len(settings.schedules) * len(settings.seeds)
+    footprint = Footprint()
+    footprint.add_time("--at", settings.iterations, runs * settings.iterations * SECONDS_PER_PERIOD,
+                       f"{runs} maps babbled to the largest --at")
+    footprint.add_time("--at", settings.at, runs * len(settings.at) * probes * SECONDS_PER_PROBE,
+                       f"{runs} × {len(settings.at)} grades of {probes} probes")
+    footprint.check(limits_from_config(plain.get("limits")))
 
 
 def run_one(settings: CurveSettings, form: str, schedule: str, seed: int, chosen: Mapping[str, Any]) -> dict[str, Any]:

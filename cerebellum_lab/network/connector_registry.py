@@ -18,6 +18,7 @@ The built-in connectors are in :mod:`cerebellum_lab.network.connectors`.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
@@ -150,6 +151,8 @@ def parse_connector(data: Any, key: str, error: ErrorFactory) -> Connector:
     kept = {}
     for parameter, value in data.items():
         takers = [other for other in others if parameter in _parameters(other)]
+        if value is None and parameter in own and takers and _has_default(own[parameter]):
+            continue  # the schema's null for a parameter another connector shares: this one's default
         if parameter in own or not takers:
             kept[parameter] = value  # from_mapping types it, or refuses an unknown key
             continue
@@ -157,6 +160,10 @@ def parse_connector(data: Any, key: str, error: ErrorFactory) -> Connector:
         if value is not None and exclusive:
             raise error(f"{key}.{parameter}", f"only {', '.join(exclusive)} takes an {parameter}, not {name}")
     return from_mapping(cls, kept, key, error)
+
+
+def _has_default(parameter: dataclasses.Field) -> bool:
+    return parameter.default is not dataclasses.MISSING or parameter.default_factory is not dataclasses.MISSING
 
 
 # --- helpers the connectors share ---------------------------------------------------------------

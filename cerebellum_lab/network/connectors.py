@@ -102,15 +102,27 @@ def assembly_pairing(
     return [(k, k) for k in range(len(pre_names))]
 
 
-def group_one_to_one(pre: PopulationSpec, post: PopulationSpec, assembly_map: dict[str, str] | None = None) -> Pairs:
-    """All of pre assembly k → all of post assembly k (paired as :func:`assembly_pairing` says)."""
+def group_one_to_one(
+    pre: PopulationSpec,
+    post: PopulationSpec,
+    assembly_map: dict[str, str] | None = None,
+    p: float = 1.0,
+    rng: np.random.Generator | None = None,
+) -> Pairs:
+    """All of pre assembly k → all of post assembly k (paired as :func:`assembly_pairing` says).
+
+    With ``p`` < 1 each such pair is kept with probability ``p`` (one uniform draw per pair of each paired
+    assembly, in the pairing's order, from ``rng``), so that the post neurons of an assembly see different
+    subsets of their pre assembly; ``p`` = 1 draws nothing.
+    """
     pre_rows, post_rows = [], []
     for pre_assembly, post_assembly in assembly_pairing(pre, post, assembly_map):
         pre_index = pre_assembly * pre.assembly_size + np.arange(pre.assembly_size)
         post_index = post_assembly * post.assembly_size + np.arange(post.assembly_size)
         grid_post, grid_pre = np.meshgrid(post_index, pre_index, indexing="ij")
-        pre_rows.append(grid_pre.ravel())
-        post_rows.append(grid_post.ravel())
+        keep = np.ones(grid_pre.shape, bool) if p >= 1.0 else rng.random(grid_pre.shape) < p
+        pre_rows.append(grid_pre[keep].ravel())
+        post_rows.append(grid_post[keep].ravel())
     if not pre_rows:
         return sorted_pairs(np.zeros(0, np.int64), np.zeros(0, np.int64))
     return sorted_pairs(np.concatenate(pre_rows), np.concatenate(post_rows))
@@ -236,9 +248,15 @@ class AssemblyToAssembly(Connector):
     crossed, x_pos → x_neg)."""
 
     assembly_map: dict[str, str] | None = field(default=None, metadata={EXCLUSIVE: True})
+    #: The probability of each pair of a paired assembly (PyNN's FixedProbabilityConnector between two
+    #: assemblies). 1, the paper's, wires all pairs; below 1 the post neurons of an assembly see different
+    #: subsets of their pre assembly and stop being copies of one another.
+    p: float = 1.0
 
     def check(self, ends: Ends) -> None:
         pre, post = ends.pre, ends.post
+        if not 0.0 < self.p <= 1.0:
+            raise ConnectorError("p", f"{self.p} is not allowed; a probability must be in (0, 1]")
         if pre.n_assemblies != post.n_assemblies:
             raise ConnectorError("type", f"GroupO2O needs as many assemblies in {ends.pre_name} ({pre.n_assemblies}) "
                                          f"as in {ends.post_name} ({post.n_assemblies})")
@@ -251,10 +269,16 @@ class AssemblyToAssembly(Connector):
                                                                   f"{ends.post_name}; it has {post.assembly_names}")
 
     def build(self, ends: Ends, rng: np.random.Generator) -> Pairs:
-        return drop_self(group_one_to_one(ends.pre, ends.post, self.assembly_map), self.exclude_self(ends))
+        pairs = group_one_to_one(ends.pre, ends.post, self.assembly_map, self.p, rng)
+        return drop_self(pairs, self.exclude_self(ends))
 
     def count(self, ends: Ends) -> int:
+        """Exact for p = 1, else the expected number (binomial)."""
         pre, post = ends.pre, ends.post
         exclude = self.exclude_self(ends)
-        return sum(pre.assembly_size * post.assembly_size - (pre.assembly_size if exclude and k == m else 0)
-                   for k, m in assembly_pairing(pre, post, self.assembly_map))
+        pairs = sum(pre.assembly_size * post.assembly_size - (pre.assembly_size if exclude and k == m else 0)
+                    for k, m in assembly_pairing(pre, post, self.assembly_map))
+        return pairs if self.p >= 1.0 else int(round(self.p * pairs))
+
+    def build_bytes(self, ends: Ends) -> int:
+        return 0 if self.p >= 1.0 else BYTES_PER_PROB_PAIR * ends.pre.assembly_size * ends.post.assembly_size

@@ -107,6 +107,9 @@ def decode_compact(data: bytes) -> dict[str, Any]:
         if number in values:
             values[number] = value
     n_neurons, n_steps, raw = int(values[3]), int(values[4]), values[5]
+    if raw and len(raw) != -(-n_neurons * n_steps // 8):  # a bitmap is exactly its declared bits, packed
+        raise ValueError(f"a compact spike raster declares {n_neurons} neurons × {n_steps} steps "
+                         f"({-(-n_neurons * n_steps // 8)} bytes) but holds {len(raw)} bytes")
     bits = np.unpackbits(np.frombuffer(raw, dtype=np.uint8), count=n_neurons * n_steps) if raw else np.zeros(0, bool)
     grid = bits.reshape(n_neurons, n_steps) if raw else np.zeros((0, 0), bool)
     steps, neurons = np.nonzero(grid.T)  # step-major: ordered by step, then neuron

@@ -172,6 +172,7 @@
 - {id: timeout_huge, prog: cerebellum-lab, args: [task.timeout_s=1e12], key: task.n_targets}
 - {id: cb_gc_huge, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.network.populations.GC.assembly_size=1000000000], key: controller.cb.network.populations.GC.assembly_size}
 - {id: network_gc_huge, prog: cerebellum-lab-network, args: [network.populations.GC.assembly_size=1000000000], key: network.populations.GC.assembly_size}
+- {id: network_group_probability_above_one, prog: cerebellum-lab-network, args: [network.projections.PC_DCN.connector.p=1.5], key: network.projections.PC_DCN.connector.p}
 - {id: network_prob_huge, prog: cerebellum-lab-network, args: [network.populations.GC.assembly_size=20000000, "network.projections.MF_GC.connector={type: Prob, p: 0.001}"], key: network.populations.GC.assembly_size}
 - {id: network_iterations_forever, prog: cerebellum-lab-network, args: [iterations=1000000000], key: iterations}
 - {id: memory_limit_tiny, prog: cerebellum-lab, args: [limits.memory_gb=0.000001], key: limits.memory_gb}
@@ -235,6 +236,10 @@
 - {id: grade_curve_unknown_form, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--forms", "nothing"], key: "nothing"}
 - {id: grade_curve_out_is_a_file, prog: cerebellum-lab-grade-dm, make: {f: text_file}, args: ["--curve", "{f}"], key: "--curve"}
 - {id: grade_curve_repeated_seed, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--seeds", "1", "1"], key: "--seeds"}
+- {id: grade_curve_at_huge, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--at", "0", "1000000000"], key: "--at=1000000000: would run about"}
+- {id: grade_curve_set_seed, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--seeds", "0", "1", "--set", "seed=7"], key: "seed is set by --seeds"}
+- {id: grade_curve_set_iterations, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--at", "0", "10", "--set", "controller.babbling.iterations=5"], key: "set by --at"}
+- {id: grade_curve_set_hydra, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--set", "hydra.run.dir=elsewhere"], key: "hydra.* does not apply"}
 - {id: grade_grid_one, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--grid", "1"], key: "--grid"}
 - {id: grade_grid_text, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--grid", "many"], key: "--grid"}
 - {id: grade_directions_zero, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--directions", "0"], key: "--directions"}
@@ -337,6 +342,9 @@
 - {id: export_no_log, prog: cerebellum-lab-export, make: {run: run_without_log}, args: ["{run}"], key: log.mcap}
 - {id: export_garbage_log, prog: cerebellum-lab-export, make: {run: run_garbage_log}, args: ["{run}"], key: log.mcap}
 - {id: export_empty_log, prog: cerebellum-lab-export, make: {run: run_empty_log}, args: ["{run}"], key: "holds no messages"}
+- {id: export_compact_raster_lying_about_its_size, prog: cerebellum-lab-export, make: {run: run_lying_compact_raster}, args: ["{run}"], key: "declares 100000 neurons × 100000 steps"}
+- {id: export_config_of_a_huge_network, prog: cerebellum-lab-export, make: {run: run_of_a_huge_network}, args: ["{run}"], key: "controller.network.populations.input.assembly_size=1000000000"}
+- {id: export_negative_seed, prog: cerebellum-lab-export, make: {run: run_with_negative_seed}, args: ["{run}"], key: "seed is -5"}
 - {id: export_not_a_run_config, prog: cerebellum-lab-export, make: {run: earlier_run}, args: ["{run}"], key: config.yaml}
 - {id: export_no_provenance, prog: cerebellum-lab-export, make: {run: run_without_provenance}, args: ["{run}"], key: provenance.started}
 - {id: export_garbage_summary, prog: cerebellum-lab-export, make: {run: run_garbage_summary}, args: ["{run}"], key: summary.json}

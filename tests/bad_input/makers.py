@@ -13,6 +13,7 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from tests.conftest import NEMO_CASES
 
@@ -401,6 +402,48 @@ def jacobian_run(folder: Path) -> Path:
     return run
 
 
+def run_lying_compact_raster(folder: Path) -> Path:
+    """A 1-kB log whose compact spike raster declares 10⁵ neurons × 10⁵ steps (1.25 GB of bits) and holds one
+    byte: the reader must refuse it, not allocate what it declares."""
+    from unittest import mock
+
+    from cerebellum_lab.recording import McapRecorder
+    from cerebellum_lab.recording import protowire as pw
+    from cerebellum_lab.recording import spikes as sp
+
+    lie = pw.field_varint(3, 100_000) + pw.field_varint(4, 100_000) + pw.field_bytes(5, b"\x01")
+    run = _export_run(folder, _RUN_CONFIG, _RUN_SUMMARY, None)
+    with mock.patch.object(sp, "encode_compact", lambda *_: lie), \
+            McapRecorder(run / "log.mcap", spikes="compact") as recorder:
+        recorder.spikes("/spikes/DCN", 0.08, np.array([0]), np.array([0]))
+    return run
+
+
+def _logged_run(folder: Path, change: Callable[[dict], None]) -> Path:
+    """A run of controller=dm (its resolved config, changed by ``change``) with a one-message log."""
+    from cerebellum_lab.jobs.dm_curve import compose_config
+    from cerebellum_lab.recording import McapRecorder
+
+    config = compose_config(["controller=dm"])
+    change(config)
+    run = _export_run(folder, yaml.safe_dump(config), _RUN_SUMMARY, None)
+    with McapRecorder(run / "log.mcap") as recorder:
+        recorder.point("/ee/true", 0.0, np.zeros(2))
+    return run
+
+
+def run_of_a_huge_network(folder: Path) -> Path:
+    """A run folder whose config.yaml names a DM of 10⁹ neurons per assembly (a few kB on disk)."""
+    def change(config: dict) -> None:
+        population = next(iter(config["controller"]["network"]["populations"]))
+        config["controller"]["network"]["populations"][population]["assembly_size"] = 10**9
+    return _logged_run(folder, change)
+
+
+def run_with_negative_seed(folder: Path) -> Path:
+    return _logged_run(folder, lambda config: config.update(seed=-5))
+
+
 def nwb_named_folder(folder: Path) -> Path:
     (folder / "out.nwb").mkdir()
     return folder / "out.nwb"
@@ -408,7 +451,8 @@ def nwb_named_folder(folder: Path) -> Path:
 
 MAKERS: dict[str, Callable[[Path], Path]] = {
     name: f for name, f in globals().items()
-    if callable(f) and not name.startswith("_") and name not in ("lru_cache", "Callable", "Path", "json", "shutil")
+    if callable(f) and not name.startswith("_")
+    and name not in ("lru_cache", "Callable", "Path", "json", "shutil", "yaml")
     and getattr(f, "__module__", None) == __name__
 }
 MAKERS["paper_run_garbage_mcap"] = paper_run_garbage_mcap

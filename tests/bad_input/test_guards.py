@@ -181,3 +181,11 @@ def test_one_line_follows_the_chain_python_prints():
 
     assert one_line(_raised(replaced), "prog") == "prog: error: seed=x: must be an integer ≥ 0"
     assert "invalid literal" in one_line(_raised(caused), "prog")
+
+
+def test_an_error_line_echoes_a_long_value_shortened_to_its_ends_and_its_length():
+    line = str(ConfigError("--at", list(range(10**6)), "must be distinct"))
+    assert line == "--at=[0, 1, 2, 3, 4, 5, …, 999998, 999999] (1000000 items): must be distinct"
+    huge = str(ConfigError("task.name", "x" * 10**6, "choose one of radial, random"))
+    assert len(huge) < 300 and huge.endswith("(1000000 characters): choose one of radial, random")
+    assert str(ConfigError("seed", [1, 2, 3], "x")) == "seed=[1, 2, 3]: x"  # short values as typed

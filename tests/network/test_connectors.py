@@ -75,6 +75,31 @@ def test_group_o2o_connects_assembly_k_to_assembly_k_by_name() -> None:
         assert set(post[np.isin(pre, pre_index)]) == {post_index}
 
 
+def test_group_o2o_with_p_keeps_each_pair_of_its_assemblies_with_probability_p() -> None:
+    pc = _population(40, ["x_pos", "x_neg"])
+    dcn = _population(50, ["x_pos", "x_neg"])
+    ends = Ends("PC", "DCN", pc, dcn)
+    every = _connector(type="GroupO2O")
+    thinned = _connector(type="GroupO2O", p=0.3)
+    all_pre, all_post = every.build(ends, _rng())
+    pre, post = thinned.build(ends, _rng(5))
+    kept = set(zip(pre.tolist(), post.tolist(), strict=True))
+    assert kept < set(zip(all_pre.tolist(), all_post.tolist(), strict=True))
+    n_pairs = all_pre.size  # 2 × 40 × 50 = 4000: Binomial(4000, 0.3) has sd 29
+    assert abs(pre.size - 0.3 * n_pairs) < 4 * 29 and thinned.count(ends) == round(0.3 * n_pairs)
+    # The post neurons of one assembly see different subsets of it: no two share all their inputs.
+    subsets = {tuple(pre[post == j].tolist()) for j in range(dcn.size)}
+    assert len(subsets) == dcn.size
+    again = thinned.build(ends, _rng(5))
+    assert np.array_equal(again[0], pre) and np.array_equal(again[1], post)
+    # p = 1 draws nothing from the generator: the paper's wiring, and every stream after it, stay as they were.
+    rng = _rng(7)
+    every.build(ends, rng)
+    assert rng.random() == _rng(7).random()
+    with pytest.raises(ConnectorError, match="probability"):
+        _connector(type="GroupO2O", p=1.5).check(ends)
+
+
 def test_self_connections_dropped_within_one_population() -> None:
     population = _population(10, ["a", "b"])
     group = _connector(type="GroupO2O", allow_self=False)
