@@ -105,6 +105,7 @@ class RobotConfig:
 
     name: str = MISSING
     model: str = MISSING
+    runs_folder: str = ""  # the folder under runs/ that its runs land in ("": runs/ itself, the paper's UR3)
     control_period: float = MISSING
     speed_limit: float = MISSING
     lag_time_constant: float = MISSING

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 from collections.abc import Mapping
 from typing import Any
 
@@ -101,10 +102,17 @@ def check_pair(value: Any, key: str) -> np.ndarray:
     return a
 
 
+#: A robot's folder under runs/: one plain name and its slash, or nothing.
+_RUNS_FOLDER = re.compile(r"([A-Za-z0-9_][A-Za-z0-9_.-]*/)?")
+
+
 def validate_robot(r: Mapping[str, Any]) -> None:
     """Checks of ``robot.*`` that need no model: the common part, then the kinematic model's own."""
     check_positive(r, "robot", "control_period", "speed_limit")
     check_non_negative(r, "robot", "lag_time_constant", "workspace_margin_deg")
+    folder = r.get("runs_folder", "")
+    if not isinstance(folder, str) or not _RUNS_FOLDER.fullmatch(folder) or folder.startswith("."):
+        raise ConfigError("robot.runs_folder", folder, "must be '' or one plain folder name ending in / (planar3/)")
     model = robot_model(r)
     if model not in ROBOT_MODELS:
         raise ConfigError("robot.model", r.get("model"), f"choose one of {', '.join(ROBOT_MODELS)}")

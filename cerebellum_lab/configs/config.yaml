@@ -41,7 +41,8 @@ hydra:
   run:
     # The preflight creates this folder atomically before Hydra starts; if the name is taken (two runs
     # in the same microsecond) it takes <name>-1, -2, … An explicit hydra.run.dir must not hold files.
-    dir: runs/${task.name}/${controller.name}/${now:%Y-%m-%d_%H-%M-%S-%f}
+    # robot.runs_folder keeps another robot's runs apart: robot=planar3 runs land in runs/planar3/<task>/….
+    dir: runs/${robot.runs_folder}${task.name}/${controller.name}/${now:%Y-%m-%d_%H-%M-%S-%f}
   sweep:
     dir: runs/multirun/${now:%Y-%m-%d_%H-%M-%S-%f}
     subdir: ${hydra.job.num}_${task.name}_${controller.name}_seed${seed}

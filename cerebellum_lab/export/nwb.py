@@ -40,6 +40,10 @@ temporary name in the target folder, then renamed into place.
 
 from __future__ import annotations
 
+import random
+import uuid
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -74,6 +78,22 @@ def _version(package: str) -> str:
         return "unknown"
 
 
+@contextmanager
+def _object_ids_of(run: RunFolder) -> Iterator[None]:
+    """Every NWB object made inside gets an object id drawn from the run's identifier, not uuid4's entropy,
+    so that two exports of one run are the same file byte for byte (hdmf draws each container's id from
+    ``hdmf.container.uuid4`` when it is made; ids stay valid version-4 UUIDs, distinct within the file)."""
+    import hdmf.container
+
+    draw = random.Random(run.identifier)
+    original = hdmf.container.uuid4
+    hdmf.container.uuid4 = lambda: uuid.UUID(int=draw.getrandbits(128), version=4)
+    try:
+        yield
+    finally:
+        hdmf.container.uuid4 = original
+
+
 def _nwbfile(run: RunFolder, weights: list[NetworkWeights]):  # -> pynwb.NWBFile
     from pynwb import NWBFile
 
@@ -83,6 +103,8 @@ def _nwbfile(run: RunFolder, weights: list[NetworkWeights]):  # -> pynwb.NWBFile
         session_description=describe_run(run),
         identifier=run.identifier,
         session_start_time=run.started,
+        # the run's start, not the export's clock: the file is a function of the run folder alone
+        file_create_date=[run.started],
         session_id=run.name,
         experiment_description=f"Simulated closed-loop control of an arm ({robot}; {head}), re-implementing {PAPER}. "
                                "No animal, no recording hardware: every spike is simulated (NeMo-exact "
@@ -237,9 +259,10 @@ def write_nwb(run: RunFolder, weights: list[NetworkWeights], out: Path) -> Expor
     """Write ``run`` (and the ``weights`` found for it) as an NWB file at ``out``, whole or not at all."""
     from pynwb import NWBHDF5IO
 
-    nwb = _nwbfile(run, weights)
-    units, spikes = _add_units(nwb, run)
-    projections = _add_network(nwb, run, weights)
+    with _object_ids_of(run):
+        nwb = _nwbfile(run, weights)
+        units, spikes = _add_units(nwb, run)
+        projections = _add_network(nwb, run, weights)
 
     def write(temporary: Path) -> None:
         with NWBHDF5IO(str(temporary), "w") as io:

@@ -29,7 +29,7 @@ from cerebellum_lab.control.dm_training import BabblingTrainer, check_checkpoint
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
 from cerebellum_lab.jobs.dm_grading import grade_weights, plot_grade
-from cerebellum_lab.robot.models import build_robot
+from cerebellum_lab.robot.models import build_robot, robot_model
 from cerebellum_lab.storage import run_dir as rd
 
 log = logging.getLogger(__name__)
@@ -136,7 +136,8 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     shutil.copyfile(checkpoint, cache)
     final = grade_weights(network, coding, trainer.dm.simulation.weights, ctx.robot, ctx.seed, grid_n, directions,
                           speed, margin)
-    plot_grade(final, f"DM after {trainer.iteration} babbling iterations ({settings.strategy})", out / "dm_grade.png")
+    plot_grade(final, f"DM {network.name} on {robot_model(plain['robot'])}, seed {ctx.seed}: after {trainer.iteration} "
+               f"babbling iterations ({settings.strategy})", out / "dm_grade.png")
     if grades:
         plot_learning(grades, settings.strategy, out / "dm_learning.png")
     summary = {

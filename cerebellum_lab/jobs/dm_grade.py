@@ -62,7 +62,7 @@ def main(argv: list[str] | None = None) -> None:
     from cerebellum_lab.network.compiler import compile_network
     from cerebellum_lab.network.footprint import footprint
     from cerebellum_lab.network.spec import network_spec_from_config
-    from cerebellum_lab.robot.models import build_robot
+    from cerebellum_lab.robot.models import build_robot, robot_model
     from cerebellum_lab.storage.atomic_files import write_text_atomic
     from cerebellum_lab.storage.file_checks import json_text
 
@@ -170,7 +170,8 @@ def main(argv: list[str] | None = None) -> None:
     out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(out / "grade.json", json.dumps({"checkpoint": str(args.checkpoint), **summary,
                                                       "per_point": result.per_point()}, indent=2) + "\n")
-    plot_grade(result, f"DM {args.checkpoint.name}", out / "dm_grade.png")
+    plot_grade(result, f"DM {args.checkpoint.name}: network {spec.name} on {robot_model(robot_cfg)}, seed {seed}",
+               out / "dm_grade.png")
     print(f"direction error: mean {summary['direction_error_mean_deg']:.1f}°, median "
           f"{summary['direction_error_median_deg']:.1f}°, 90th percentile {summary['direction_error_p90_deg']:.1f}°; "
           f"magnitude ratio median {summary['magnitude_ratio_median']:.2f}; silent {summary['silent_fraction']:.0%}")

@@ -171,8 +171,9 @@ def plot_grade(result: GradeResult, title: str, save_to: str | Path | None = Non
     figure = Figure(figsize=(14, 4.6))
     ax_map, ax_ratio, ax_hist = figure.subplots(1, 3, gridspec_kw={"width_ratios": [1.2, 1.2, 1]})
     mean_error = result.direction_error_deg.mean(axis=1)
-    _workspace_map(figure, ax_map, result, mean_error, "mean direction error (°)", "direction error",
-                   "viridis_r", 0.0, max(90.0, float(mean_error.max())))
+    # on the histogram's axis, 0–180°: a posture whose mean error is 150° must not look like one of 90°
+    _workspace_map(figure, ax_map, result, mean_error, "mean direction error over the directions (°)",
+                   "direction error", "viridis_r", 0.0, 180.0)
     ratio = np.median(result.magnitude_ratio, axis=1)
     _workspace_map(figure, ax_ratio, result, ratio, "median ‖ẋ_DM‖ / ‖ẋ_ref‖", "magnitude ratio", "coolwarm",
                    0.0, 2.0)

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 #: The figure's file in the sweep folder.
 STUDY_FIGURE = "optimization_history.png"
@@ -42,6 +43,7 @@ def plot_study(values: Sequence[float | None], objective: str, direction: str, p
         bottom = np.nanmin(y) if done.any() else 0.0
         ax.plot(numbers[~done], np.full((~done).sum(), bottom), "x", color="tab:red", label="failed")
     ax.set_xlabel("trial")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # trials are numbered: no tick at trial 0.5
     ax.set_ylabel(objective)
     ax.set_title(f"Optuna study: {objective} ({direction}), {int(done.sum())} of {len(values)} trials complete")
     ax.grid(alpha=0.3)

@@ -97,6 +97,11 @@ def _integer(key: str, value: Any, low: int, high: int | None = None) -> int:
 #: launcher runs a batch at once; more than this is a typo, not a cluster).
 MAX_TRIALS = 100_000
 MAX_BATCH = 10_000
+#: The most jobs one trial averages over (the grid of ``average_over``): each is a whole run.
+MAX_AVERAGE_POINTS = 1000
+#: A range of at most this many values is expanded as Hydra expands it; a longer one (range(1, 1000000000))
+#: is taken from its ends and step, without listing its values.
+MAX_EXPANDED_RANGE = 100_000
 #: The samplers' integer options and their least values (``n_startup_trials=-3`` would reach Optuna's sampler).
 SAMPLER_COUNTS = {"n_startup_trials": 0, "n_ei_candidates": 1, "seed": 0}
 
@@ -158,6 +163,11 @@ def check_settings(node: Mapping[str, Any]) -> Settings:
             raise ConfigError(where, values, "must be a non-empty list of values")
         if any(not isinstance(v, (str, int, float, bool)) for v in values) or len(set(map(str, values))) < len(values):
             raise ConfigError(where, values, "must be a list of distinct plain values (numbers, words)")
+    points = math.prod(len(values) for values in average.values())
+    if points > MAX_AVERAGE_POINTS or n_trials * points > MAX_TRIALS:
+        raise ConfigError(f"{key}.average_over", {str(k): f"{len(v)} values" for k, v in average.items()},
+                          f"a grid of {points} jobs per trial ({n_trials * points} jobs in all); at most "
+                          f"{MAX_AVERAGE_POINTS} per trial and {MAX_TRIALS} in all")
     preset = node.get("preset") or {}
     path, package = preset.get("path"), preset.get("package") or ""
     if path is not None and (not isinstance(path, str) or not path.endswith(".yaml")):
@@ -407,6 +417,35 @@ def search_space(arguments: Sequence[str], settings: Settings, parser: Any) -> S
     return space
 
 
+def _long_range(value: Any) -> Any:
+    """Optuna's distribution of a range of more than :data:`MAX_EXPANDED_RANGE` values, from its ends and step
+    alone (listing range(1, 1000000000) would take gigabytes); None for a shorter range or one that is not a
+    plain, finite, increasing range (Hydra's iterator then expands it, or says what is wrong)."""
+    from optuna.distributions import FloatDistribution, IntDistribution
+
+    start, stop = value.start, value.stop
+    step = 1 if value.step is None else value.step
+    numbers = (start, stop, step)
+    if any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in numbers):
+        return None
+    if step <= 0 or stop <= start or (stop - start) / step <= MAX_EXPANDED_RANGE:
+        return None
+    count = math.ceil((stop - start) / step)
+    if start + step * (count - 1) >= stop:  # a float quotient that rounded up past the excluded end
+        count -= 1
+    if all(isinstance(x, int) for x in numbers):
+        return IntDistribution(start, start + step * (count - 1), step=step)
+    return FloatDistribution(float(start), float(start + step * (count - 1)), step=float(step))
+
+
+def _log_range(distribution: Any, key: str, text: str) -> Any:
+    from optuna.distributions import IntDistribution
+
+    if not isinstance(distribution, IntDistribution) or distribution.step != 1 or distribution.low < 1:
+        raise ConfigError(key, text, "tag(log, range(a, b)) needs integers, a ≥ 1 and a step of 1")
+    return IntDistribution(distribution.low, distribution.high, log=True)
+
+
 def _distribution(override: Any, key: str, text: str) -> Any:
     """Optuna's distribution for one sweep override."""
     from hydra.core.override_parser.types import IntervalSweep, RangeSweep, Transformer
@@ -431,6 +470,9 @@ def _distribution(override: Any, key: str, text: str) -> Any:
                           "give the values in order")
     if override.is_range_sweep():
         assert isinstance(value, RangeSweep)
+        long_range = _long_range(value)
+        if long_range is not None:
+            return long_range if not log else _log_range(long_range, key, text)
         try:
             values = list(override.sweep_iterator())
         except HydraException as error:

@@ -68,6 +68,17 @@ class TimedTask:
         return TimedReturn(value, time.perf_counter() - started)
 
 
+class MissingObjectiveError(ValueError):
+    """A job's return value has no ``hydra.sweeper.objective``: a misspelled key, not a failed job."""
+
+    def __init__(self, objective: str, keys: str):
+        super().__init__(f"the job's return value has no {objective!r} (it has: {keys})")
+        self.objective, self.keys = objective, keys
+
+    def __reduce__(self):  # rebuilt from its arguments, so it survives a trip through a process pool
+        return (type(self), (self.objective, self.keys))
+
+
 def objective_value(value: Any, objective: str | None) -> float:
     """The number a job returned (``objective``: its key in a returned mapping, dots for nested keys)."""
     if isinstance(value, TimedReturn):
@@ -76,7 +87,7 @@ def objective_value(value: Any, objective: str | None) -> float:
         for part in objective.split("."):
             if not isinstance(value, Mapping) or part not in value:
                 keys = ", ".join(map(str, value)) if isinstance(value, Mapping) else type(value).__name__
-                raise ValueError(f"the job's return value has no {objective!r} (it has: {keys})")
+                raise MissingObjectiveError(objective, keys)
             value = value[part]
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
         raise ValueError(f"the objective {objective or 'return value'} is {value!r}, not a finite number")
@@ -298,6 +309,11 @@ class Study:
         if errors:
             study.tell(trial, state=TrialState.FAIL)
             first = errors[0]
+            if len(errors) == len(results) and all(isinstance(e, MissingObjectiveError) for e in errors):
+                # every job ran and none returned the objective: the key is wrong, and every trial would fail
+                raise ConfigError("hydra.sweeper.objective", first.objective, f"no job returns it; they return "
+                                  f"{first.keys} (the study stops after its first trial, whose jobs are in "
+                                  f"{_job_folder(results[0])})")
             why = f"{type(first).__name__}: {str(first).splitlines()[0] if str(first) else ''}"
             self.say(f"optuna: trial {trial.number} failed after {cost}{jobs}: {why[:200]}; {params}")
             return

@@ -273,6 +273,19 @@ def test_a_refused_job_fails_its_trial_and_an_interrupt_still_ends_the_sweep():
         objective_value({"learning_gain": None}, "learning_gain")
 
 
+def test_an_objective_that_no_job_returns_stops_the_study_after_its_first_trial(tmp_path_factory):
+    cwd = _folder(tmp_path_factory, "optuna_objective")
+    p = sweep(cwd, "hydra.sweeper.objective=mean_reach_time")
+    assert p.returncode == 2
+    lines = [line for line in p.stderr.strip().splitlines() if line.strip()]
+    assert lines[-1].startswith("cerebellum-lab: error: hydra.sweeper.objective=mean_reach_time: no job returns it; "
+                                "they return mean_max_deviation_mm, mean_reach_time_s, success_rate")
+    assert "Traceback" not in p.stderr
+    assert len(trials(cwd)) == 1  # not three failed trials
+    jobs = [f for f in sweep_folders(cwd)[0].iterdir() if f.is_dir() and f.name[0].isdigit()]
+    assert len(jobs) == 1
+
+
 def test_a_failed_trial_is_marked_failed_and_the_study_goes_on(tmp_path):
     """A Study driven by a launcher whose second job raises and whose third refuses its config: both
     trials fail, the others are told, the results name the best of those that completed."""
@@ -558,3 +571,32 @@ def test_study_figure_draws_every_trial_and_the_best_so_far(tmp_path) -> None:
     assert (tmp_path / "h.png").read_bytes()[:4] == b"\x89PNG"
     low = plot_study([0.4, 0.1, 0.3], "mean_reach_time_s", "minimize").axes[0]
     assert list(next(l for l in low.get_lines() if l.get_label() == "best so far").get_ydata()) == [0.4, 0.1, 0.1]
+
+
+def test_a_long_range_is_taken_from_its_ends_without_listing_its_values():
+    """range(1, 1000000000) used to be expanded into 10⁹ Python ints before the study began."""
+    import tracemalloc
+
+    from optuna.distributions import FloatDistribution, IntDistribution
+
+    tracemalloc.start()
+    space = _space("a=range(1,1000000000)", "b=range(0,1,0.000000001)", "c=tag(log,range(1,100000000))",
+                   "d=range(0,3000000,3)")
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 20e6
+    d = space.distributions
+    assert d["a"] == IntDistribution(1, 999_999_999)  # the stop is excluded, as for a short range
+    assert isinstance(d["b"], FloatDistribution) and d["b"].step == pytest.approx(1e-9) and d["b"].high < 1.0
+    assert d["c"] == IntDistribution(1, 99_999_999, log=True)
+    assert d["d"] == IntDistribution(0, 2_999_997, step=3)
+    # the same as Hydra's own expansion where that is short enough to compare
+    assert _space("e=range(0,300000,3)").distributions["e"] == IntDistribution(0, 299_997, step=3)
+    assert _space("e=range(0,30000,3)").distributions["e"] == IntDistribution(0, 29_997, step=3)
+
+
+def test_an_average_over_grid_is_bounded_before_any_trial():
+    from cerebellum_lab.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"hydra\.sweeper\.average_over=.*a grid of 10000 jobs per trial"):
+        _space("a=interval(1,2)", average_over={"seed": list(range(100)), "task.speed": [0.01 + i for i in range(100)]})

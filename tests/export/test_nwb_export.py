@@ -193,6 +193,8 @@ def test_the_identifier_is_the_runs_and_out_puts_the_file_elsewhere(small_run, e
     line = export(str(small_run), "--out", str(tmp_path / "again.nwb"))
     assert line.startswith(f"wrote {tmp_path / 'again.nwb'}: ")
     assert read(tmp_path / "again.nwb")[2]["identifier"] == exported["meta"]["identifier"]
+    # the same run gives the same file, byte for byte (object ids and the create date come from the run)
+    assert (tmp_path / "again.nwb").read_bytes() == exported["path"].read_bytes()
     other = tmp_path / "other_run"  # another run (here: another summary) gets another identifier
     shutil.copytree(small_run, other, ignore=shutil.ignore_patterns("*.nwb"))
     with open(other / "summary.json", "a", encoding="utf-8") as f:

@@ -70,3 +70,17 @@ def test_a_three_joint_arm_from_yaml_reaches_every_radial_target_with_the_jacobi
 
     joints = read_run(tmp_path / "run" / "log.mcap")["/joint_states"]
     assert joints["position"].shape[1] == 3 and list(joints["name"][0]) == ["joint_1", "joint_2", "joint_3"]
+
+
+def test_another_robots_runs_land_in_their_own_folder():
+    """robot=planar3 runs used to land in runs/radial/jacobian/, where the UR3's do."""
+    from hydra import compose, initialize_config_dir
+
+    import cerebellum_lab.cli  # noqa: F401 - registers the schemas
+    from cerebellum_lab.paths import CONFIG_DIR
+
+    with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
+        folders = {robot: compose("config", [f"robot={robot}", "controller=jacobian"], return_hydra_config=True)
+                   .hydra.run.dir for robot in ("ur3", "planar3")}
+    assert folders["ur3"].startswith("runs/radial/jacobian/")
+    assert folders["planar3"].startswith("runs/planar3/radial/jacobian/")

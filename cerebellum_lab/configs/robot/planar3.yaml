@@ -8,6 +8,7 @@ defaults:
 
 name: planar3
 model: link_chain
+runs_folder: planar3/               # its runs land in runs/planar3/<task>/<controller>/, apart from the UR3's
 link_lengths: [0.2, 0.15, 0.1]      # m, base to marker
 joint_names: [joint_1, joint_2, joint_3]
 joint_range_deg:                    # each joint relative to the previous link; elbow-up only, no straight arm
