@@ -35,7 +35,12 @@ from cerebellum_lab.config.sweep_cores import share_cores_in_sweeps
 from cerebellum_lab.console import report
 from cerebellum_lab.control import load_plugins
 from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE
-from cerebellum_lab.guards.interrupt import stop_at_safe_points
+from cerebellum_lab.guards.interrupt import (
+    exit_if_the_sweep_is_gone,
+    mark_sweep_process,
+    stop_at_safe_points,
+    stop_when_the_sweep_is_gone,
+)
 from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_errors
 from cerebellum_lab.guards.preflight import preflight, run_in_claimed_folder, split_argv
 from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
@@ -91,8 +96,12 @@ def check_group_overrides(argv: list[str]) -> str | None:
 def _app(cfg: DictConfig) -> Any:
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     share_cores_in_sweeps(cfg)
-    with bad_input_exits(PROG, run_folder=run_dir), stop_at_safe_points():
-        summary = run_experiment(cfg, run_dir)
+    stop_when_the_sweep_is_gone()  # a joblib worker whose sweep was killed stops at its next safe point
+    try:
+        with bad_input_exits(PROG, run_folder=run_dir), stop_at_safe_points():
+            summary = run_experiment(cfg, run_dir)
+    finally:
+        exit_if_the_sweep_is_gone()
     if summary.get("job") == "paper":
         from cerebellum_lab.jobs.paper import describe_paper, learning_gain
 
@@ -128,6 +137,7 @@ def main() -> None:
         argv = preflight(renamed_overrides(sys.argv[1:]), CONFIG_DIR, "config", check_job, job_name="cli",
                          open_mappings=OPEN_MAPPINGS)
     record_command(list(sys.argv))
+    mark_sweep_process()
     sys.argv = [sys.argv[0], *argv]
     run_in_claimed_folder(lambda: run_with_clear_errors(_app, prog=PROG), argv)
 

@@ -8,8 +8,11 @@ The exit codes are the shell's: 128 + the signal number (130 for SIGINT, 143 for
 
 from __future__ import annotations
 
+import os
 import signal
+import sys
 import threading
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from types import FrameType
@@ -95,3 +98,53 @@ def stop_now_on_signals(kept: str) -> Iterator[None]:
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
+
+
+#: Set by a sweep's main process to its pid (its jobs' workers inherit it): a worker started by that process
+#: (joblib's loky workers are its children) watches it and stops when it is gone.
+SWEEP_PID_VARIABLE = "CEREBELLUM_LAB_SWEEP_PID"
+#: How often an orphaned worker looks for its sweep (s): the cost is one getppid() per period.
+ORPHAN_POLL_S = 0.5
+
+
+_WATCHER: threading.Thread | None = None
+
+
+def mark_sweep_process() -> None:
+    """In the command's own process: name it as the sweep that the jobs' workers watch."""
+    os.environ[SWEEP_PID_VARIABLE] = str(os.getpid())
+
+
+def stop_when_the_sweep_is_gone(poll_s: float = ORPHAN_POLL_S) -> threading.Thread | None:
+    """In a job's worker process, started by the sweep's main process: when that process dies (SIGKILL,
+    SIGTERM, a closed terminal), the worker is re-parented and its job stops at its next safe point as if it
+    had been sent SIGTERM, keeping what it has done, instead of running to its end unwatched. A job that runs
+    in the command's own process (a plain run, the basic launcher) or on another host watches nothing."""
+    global _WATCHER
+    sweep = os.environ.get(SWEEP_PID_VARIABLE, "")
+    if not sweep.isdigit() or int(sweep) == os.getpid() or int(sweep) != os.getppid():
+        return None
+    if _WATCHER is not None and _WATCHER.is_alive():  # a worker runs many jobs: one watcher for them all
+        return _WATCHER
+
+    def watch() -> None:
+        while os.getppid() == int(sweep):
+            time.sleep(poll_s)
+        if STOP.signum is None:
+            STOP.signum = signal.SIGTERM
+
+    _WATCHER = threading.Thread(target=watch, name="sweep-watch", daemon=True)
+    _WATCHER.start()
+    return _WATCHER
+
+
+def exit_if_the_sweep_is_gone() -> None:
+    """After a job, in a worker whose sweep has died: leave (exit 143) instead of idling as an orphan until
+    loky's idle timeout; the job's files are already written."""
+    if _WATCHER is None:
+        return
+    sweep = os.environ.get(SWEEP_PID_VARIABLE, "")
+    if sweep.isdigit() and os.getppid() != int(sweep):
+        for stream in (sys.stdout, sys.stderr):
+            stream.flush()
+        os._exit(128 + signal.SIGTERM)

@@ -99,6 +99,18 @@ def _probe_writable(folder: Path) -> None:
     probe.unlink()
 
 
+def _mark_claimed(folder: Path, key: str) -> None:
+    """Claim an explicit folder atomically: two runs started into the same empty folder at once both find it
+    empty, but only one can make its ``.hydra`` (``os.mkdir``); the other is refused before Hydra writes its
+    config there. Hydra then writes into the ``.hydra`` that the claim made."""
+    if key != "hydra.run.dir":
+        return
+    try:
+        os.mkdir(folder / ".hydra")
+    except FileExistsError:
+        raise ConfigError(key, str(folder), "was taken by another run just now; give a new folder") from None
+
+
 def claim_run_folder(path: str | Path, key: str = "hydra.run.dir", explicit: bool = False) -> Path:
     """Create a fresh, writable run folder at ``path`` (or the next free ``path-<n>``) and return it.
 
@@ -116,6 +128,7 @@ def claim_run_folder(path: str | Path, key: str = "hydra.run.dir", explicit: boo
                 raise ConfigError(key, str(path), "already holds files (an earlier run?); a run folder is never "
                                   "reused: give a new folder")
             _probe_writable(path)
+            _mark_claimed(path, key)
             return path
         path.parent.mkdir(parents=True, exist_ok=True)
         candidate, n = path, 0
@@ -133,6 +146,8 @@ def claim_run_folder(path: str | Path, key: str = "hydra.run.dir", explicit: boo
         except OSError:
             candidate.rmdir()
             raise
+        if explicit:
+            _mark_claimed(candidate, key)
     except OSError as error:
         for made in missing:  # the parents this claim created, deepest first
             try:

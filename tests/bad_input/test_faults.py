@@ -5,7 +5,9 @@
   one line and exits 130; resuming from that checkpoint ends with the same checkpoint, bit for bit,
   as a run that was never interrupted.
 - SIGTERM during a closed-loop run: exit 143, a summary marked ``interrupted``, a finished MCAP.
-- Two runs started at once get two folders; many processes claiming one name get distinct folders.
+- Two runs started at once get two folders; many processes claiming one name get distinct folders; two
+  runs into one explicit folder at once: one runs, the other is refused before Hydra writes there.
+- A killed joblib sweep: its workers stop their jobs at the next safe point and exit.
 """
 
 from __future__ import annotations
@@ -150,6 +152,85 @@ def test_an_explicit_run_folder_is_used_as_given_and_never_reused(tmp_path):
                            timeout=300)
     assert again.returncode == 2 and "hydra.run.dir" in again.stderr
     assert summary.read_bytes() == before
+
+
+def _claim_explicit(path: str) -> str:
+    from cerebellum_lab.errors import ConfigError
+
+    try:
+        return str(claim_run_folder(path, explicit=True))
+    except ConfigError as refused:
+        return f"refused: {refused}"
+
+
+def test_many_processes_claiming_one_explicit_folder_at_once_leave_it_to_one(tmp_path):
+    """Two runs into the same (empty or new) hydra.run.dir at once both passed the "new or empty" check, and
+    the winner's folder ended up with the loser's .hydra/config.yaml. Now one claims it, the rest are refused."""
+    for folder in (tmp_path / "made_by_the_user", tmp_path / "new" / "run"):
+        if folder.name == "made_by_the_user":
+            folder.mkdir()
+        with multiprocessing.get_context("spawn").Pool(4) as pool:
+            results = pool.map(_claim_explicit, [str(folder)] * 12)
+        assert results.count(str(folder)) == 1, results
+        refused = [r for r in results if r != str(folder)]
+        assert len(refused) == 11 and all("hydra.run.dir" in r and ("taken" in r or "already holds" in r)
+                                          for r in refused), refused
+
+
+def test_two_runs_into_one_explicit_folder_at_once_one_runs_and_one_is_refused(tmp_path):
+    runs = [subprocess.Popen([str(BIN / "cerebellum-lab-network"), "iterations=2", "progress=false", f"seed={s}",
+                              "hydra.run.dir=shared"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, env=QUIET) for s in (0, 1)]
+    outcomes = [(run.wait(timeout=300), run.communicate()[1]) for run in runs]
+    assert sorted(code for code, _ in outcomes) == [0, 2], outcomes
+    winner = next(k for k, (code, _) in enumerate(outcomes) if code == 0)
+    loser_err = outcomes[1 - winner][1].strip().splitlines()
+    assert len(loser_err) == 1 and "hydra.run.dir" in loser_err[0]
+    overrides = (tmp_path / "shared" / ".hydra" / "overrides.yaml").read_text()
+    assert f"seed={winner}" in overrides and f"seed={1 - winner}" not in overrides
+    assert json.loads((tmp_path / "shared" / "summary.json").read_text())["seed"] == winner
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (from /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def test_killing_a_joblib_sweep_stops_its_workers_and_keeps_their_jobs(tmp_path):
+    """The workers of a killed sweep used to run their jobs to the end, unwatched. Now each stops at its next
+    safe point (its summary says interrupted) and its process ends."""
+    sweep = _start(["-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "controller=jacobian",
+                    "task.repetitions=200", "seed=0,1", "hydra.sweep.dir=sweep", "progress=false", "figures=false"],
+                   tmp_path)
+    for job in ("0_radial_jacobian_seed0", "1_radial_jacobian_seed1"):
+        _wait_for(f"sweep/{job}/log.mcap", tmp_path, sweep, min_size=20_000)
+    workers = [pid for pid in _children(sweep.pid) if "LokyProcess" in Path(f"/proc/{pid}/cmdline").read_text()]
+    assert workers
+    sweep.kill()
+    sweep.communicate(timeout=30)
+    deadline = time.monotonic() + 60
+    while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not any(_alive(pid) for pid in workers)
+    for summary in sorted(tmp_path.glob("sweep/*/summary.json")):
+        assert json.loads(summary.read_text())["interrupted"] == "SIGTERM", summary
+    assert len(list(tmp_path.glob("sweep/*/summary.json"))) == 2
 
 
 def test_files_get_the_users_umask(tmp_path):

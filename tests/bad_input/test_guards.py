@@ -56,7 +56,8 @@ def test_a_folder_with_results_is_never_removed(tmp_path):
 def test_a_folder_the_user_made_stays_emptied_of_the_refused_jobs_files(tmp_path):
     (tmp_path / "mine").mkdir()
     folder = claim_run_folder(tmp_path / "mine", explicit=True)
-    (folder / ".hydra").mkdir()
+    assert (folder / ".hydra").is_dir()  # the claim's own mark, which Hydra then writes into
+    (folder / ".hydra" / "config.yaml").write_text("seed: 0\n")
     remove_unfinished(folder)
     assert folder.is_dir() and not any(folder.iterdir())
 
