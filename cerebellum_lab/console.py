@@ -48,24 +48,48 @@ def _marked(handler: logging.Handler) -> logging.Handler:
     return handler
 
 
+class _EarlyLines(logging.Handler):
+    """Keeps the lines logged before the command's log file exists (the DM's babbling, before the suite's
+    folder is claimed), so that the file, once it is known, holds them too, with their own times."""
+
+    #: More than any command logs before its folder exists; beyond it the oldest are dropped.
+    CAPACITY = 10_000
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.records = [*self.records[-(self.CAPACITY - 1):], record]
+
+
 def log_to_console(log_file: Path | None = None) -> None:
     """The apps' console for a command that is not a Hydra app (``cerebellum-lab-paper`` and its worker
     processes): results on stdout, status lines on stderr; with ``log_file``, both also go there, with
-    times.  Calling it again adds only what is missing (a log file once the folder is known)."""
+    times.  Calling it again adds only what is missing (a log file once the folder is known); the file then
+    starts with the lines logged before it was known."""
     fmt = logging.Formatter("[%(asctime)s][%(name)s][%(levelname)s] %(message)s")
     for name, stream in ((RESULTS, sys.stdout), ("cerebellum_lab", sys.stderr)):
         logger = logging.getLogger(name)
         logger.setLevel(logging.INFO)
         logger.propagate = False
         ours = [h for h in logger.handlers if getattr(h, "_cerebellum_lab", False)]
-        if not any(not isinstance(h, logging.FileHandler) for h in ours):
+        if not any(isinstance(h, logging.StreamHandler) and not isinstance(h, logging.FileHandler) for h in ours):
             logger.addHandler(_marked(logging.StreamHandler(stream)))
+        early = next((h for h in ours if isinstance(h, _EarlyLines)), None)
         wanted = None if log_file is None else str(Path(log_file).absolute())
-        if wanted is not None and not any(isinstance(h, logging.FileHandler) and h.baseFilename == wanted
-                                          for h in ours):
+        if wanted is None:
+            if early is None and not any(isinstance(h, logging.FileHandler) for h in ours):
+                logger.addHandler(_marked(_EarlyLines()))
+            continue
+        if not any(isinstance(h, logging.FileHandler) and h.baseFilename == wanted for h in ours):
             handler = logging.FileHandler(wanted)
             handler.setFormatter(fmt)
+            for record in early.records if early is not None else []:
+                handler.handle(record)
             logger.addHandler(_marked(handler))
+        if early is not None:
+            logger.removeHandler(early)
 
 
 class _ToItsLogger(logging.Handler):

@@ -39,3 +39,52 @@ def test_each_worker_line_arrives_once(capsys) -> None:
     err = capsys.readouterr().err
     for k in range(4):
         assert err.count(f"worker line {k}") == 1  # shown once, by the parent, not also by the worker
+
+
+def test_the_log_file_starts_with_the_lines_logged_before_it_was_known(tmp_path, capsys) -> None:
+    """suite.log used to miss the DM's babbling lines: they come before the suite's folder is claimed."""
+    loggers = [logging.getLogger(name) for name in ("cerebellum_lab.results", "cerebellum_lab")]
+    before = {logger.name: list(logger.handlers) for logger in loggers}
+    try:
+        for logger in loggers:
+            logger.handlers = [h for h in logger.handlers if not getattr(h, "_cerebellum_lab", False)]
+        log_to_console()
+        logging.getLogger("cerebellum_lab.control.dm_controller").info("DM: babbling 3000 iterations")
+        log_to_console(tmp_path / "suite.log")
+        logging.getLogger("cerebellum_lab.jobs.paper").info("paper/radial: with_cb")
+        log_to_console(tmp_path / "suite.log")  # again: nothing twice
+        logging.getLogger("cerebellum_lab.jobs.paper").info("paper/radial: done")
+    finally:
+        for logger in loggers:
+            for handler in logger.handlers:
+                if handler not in before[logger.name]:
+                    handler.close()
+            logger.handlers = before[logger.name]
+    lines = (tmp_path / "suite.log").read_text().splitlines()
+    assert [line.rsplit("] ", 1)[1] for line in lines] == ["DM: babbling 3000 iterations", "paper/radial: with_cb",
+                                                            "paper/radial: done"]
+    assert capsys.readouterr().err.count("DM: babbling 3000 iterations") == 1  # on the console once, at once
+
+
+def test_the_suites_bar_shows_the_phase_each_running_experiment_is_in() -> None:
+    from cerebellum_lab.jobs.paper_suite import phases_on_the_bar
+
+    class Bar:
+        postfix = ""
+
+        def set_postfix_str(self, text: str, refresh: bool = True) -> None:
+            self.postfix = text
+
+    bar = Bar()
+    paper = logging.getLogger("cerebellum_lab.jobs.paper")
+    with phases_on_the_bar(bar) as phases:
+        paper.info("paper/radial: without_cb")
+        paper.info("paper/contour: training/lap_01")
+        assert bar.postfix == "contour: training/lap_01, radial: without_cb"
+        paper.info("paper/radial: with_cb")
+        paper.info("paper/radial (seed 0): done in 12 s → runs/paper/x/radial")  # not a phase
+        assert bar.postfix == "contour: training/lap_01, radial: with_cb"
+        phases.finished("radial")
+        assert bar.postfix == "contour: training/lap_01"
+    paper.info("paper/random_reach: without_cb")  # the bar is closed: nothing is shown on it
+    assert bar.postfix == "contour: training/lap_01"

@@ -105,14 +105,6 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
     sensors = _Sensors(setup)
     if max_iterations is None:
         max_iterations = int(sum(np.ceil(g.timeout_s / dt) + 1 for g in plan.goals)) + 1
-    def periods_left(first: int) -> int:
-        """The bar's estimate of the periods still to run from goal ``first``: the straight-line time plus
-        a few periods per goal (delay, settling).  Re-estimated at each new goal, so the total follows
-        the goals that take longer (or shorter) than a straight line, and equals the count at the end."""
-        n_left = len(plan.goals) - first
-        return int(plan.nominal_duration(tg.speed, first) / dt) + n_left * (setup.camera_delay + 3)
-
-    est = min(max_iterations, periods_left(0))
     n_events = 0
 
     def reposition(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -142,7 +134,9 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
     reposition(plan.start if sup.pending_reposition is None else sup.pending_reposition)
     sup.pending_reposition = None
     episode_start = True
-    bar = tqdm(total=est, disable=not progress, file=sys.stderr, unit="it", mininterval=0.5,
+    # The bar counts goals, whose number is known: a count of periods needs an estimate of each goal's
+    # length, and its total drifted and overran (547 of 527) as the goals took longer or shorter than it.
+    bar = tqdm(total=len(plan.goals), disable=not progress, file=sys.stderr, unit="goal", mininterval=0.5,
                desc=f"{plan.name}/{ctrl.name}", leave=False)
     k = 0
     bar_goal = sup.index
@@ -173,7 +167,6 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                     n_events = len(sup.events)
                 keep(t, x_true, x_s, x_d)
                 k += 1
-                bar.update(1)
                 t = k * dt
                 x_s, enc = reposition(sup.pending_reposition)
                 sup.pending_reposition = None
@@ -181,10 +174,9 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                 sup.events.append((t, "repositioned"))
                 x_true = robot.fk(plant.theta)
                 episode_start = True
-            if sup.index != bar_goal and not sup.done:  # a new goal: what is left, from here
+            if sup.index != bar_goal:  # goals ended since the last period
+                bar.update(sup.index - bar_goal)
                 bar_goal = sup.index
-                bar.total = min(max_iterations, k + periods_left(sup.index))
-                bar.refresh()
             x_d = new_target
             xdot_s = np.zeros(2) if episode_start else (x_s - sensors.x_s_prev) / dt
             sensors.x_s_prev = x_s
@@ -210,10 +202,13 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
             keep(t, x_true, x_s, x_d)
             plant.step(u, dt)
             k += 1
-            bar.update(1)
+            if k % 25 == 0:
+                bar.set_postfix_str(f"{k} periods", refresh=False)
+        if not interrupted and sup.done:  # every goal ended (an interrupted run's bar stays where it stopped)
+            bar.update(bar.total - bar.n)
     finally:
-        bar.total = k  # the count it ran, also when it stopped early
-        bar.refresh()
+        bar.set_postfix_str(f"{k} periods", refresh=False)
+        bar.refresh()  # its last state is drawn, whatever mininterval skipped
         bar.close()
     t_end = k * dt
     if recorder is not None:

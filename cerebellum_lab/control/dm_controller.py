@@ -40,6 +40,8 @@ from cerebellum_lab.network.thread_policy import ThreadPolicy
 from cerebellum_lab.robot.models import robot_model
 
 log = logging.getLogger(__name__)
+#: The cache files this process has said it loads (each is announced once per process).
+_ANNOUNCED: set[Path] = set()
 
 
 #: The name of the DM's checkpoint in a run folder (``controller.checkpoint=<run>/dm_checkpoint.npz``
@@ -345,7 +347,9 @@ def prepare_dm(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = 
     cache = cache_path(cfg, meta)
     if cache.is_file():
         arrays = load_checkpoint(cache, meta, require_same_fingerprint=True)
-        log.info(f"DM: weights from cache {cache}")
+        if cache not in _ANNOUNCED:  # a paper experiment builds its controller for each phase: say it once
+            _ANNOUNCED.add(cache)
+            log.info(f"DM: weights from cache {cache}")
         return PreparedDM(network, coding, arrays["weights"], "cache", cache, meta)
     threads = ctx.threads.for_network(network.n_neurons)
     trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed, threads=threads), build_babbling_arm(ctx),

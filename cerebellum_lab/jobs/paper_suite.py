@@ -19,8 +19,11 @@ from __future__ import annotations
 import json
 import logging
 import os
+import re
 import time
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -174,13 +177,15 @@ def main(argv: list[str] | None = None) -> None:
     log_to_console(log_file)
     with bad_input_exits("cerebellum-lab-paper", run_folder=out), logs_from_workers() as worker_logs, \
             ProcessPoolExecutor(max_workers=args.jobs, initializer=log_to_queue, initargs=(worker_logs,)) as pool, \
-            progress_bar(total=len(runs), desc="paper experiments", unit="exp") as bar:
+            progress_bar(total=len(runs), desc="paper experiments", unit="exp") as bar, \
+            phases_on_the_bar(bar) as phases:
         futures = {pool.submit(_run_one, name, overrides, str(folder)): seed for name, seed, overrides, folder in runs}
         for future in as_completed(futures):
             name, folder, wall = future.result()
             folders[(name, futures[future])] = folder
             walls[(name, futures[future])] = wall
             log.info(f"paper/{name} (seed {futures[future]}): done in {wall:.0f} s → {folder}")
+            phases.finished(name)
             bar.update(1)
     from cerebellum_lab.analysis.report import main as report_main
 
@@ -202,6 +207,42 @@ def main(argv: list[str] | None = None) -> None:
     report(f"{_count(names, seeds)} in {wall_time:.0f} s wall; folder {out}")
     if report_code:  # the runs and suite.json are kept; the report's own line said what it lacked. Not 2,
         raise SystemExit(1)  # which says "bad input, nothing written"
+
+
+class _PhasesOnTheBar(logging.Handler):
+    """Shows, beside the suite's bar, the phase each running experiment is in, read from the workers'
+    ``paper/<experiment>: <phase>`` lines: an experiment takes minutes, and a bar that only counts finished
+    experiments would sit at 0/3 until the first one ends."""
+
+    PHASE = re.compile(r"paper/(?P<experiment>[a-z_]+): (?P<phase>[\w/]+)$")
+
+    def __init__(self, bar: Any) -> None:
+        super().__init__()
+        self.bar, self.current = bar, {}
+
+    def emit(self, record: logging.LogRecord) -> None:
+        match = self.PHASE.match(record.getMessage())
+        if match:
+            self.current[match["experiment"]] = match["phase"]
+            self._show()
+
+    def finished(self, experiment: str) -> None:
+        self.current.pop(experiment, None)
+        self._show()
+
+    def _show(self) -> None:
+        self.bar.set_postfix_str(", ".join(f"{k}: {v}" for k, v in sorted(self.current.items())), refresh=True)
+
+
+@contextmanager
+def phases_on_the_bar(bar: Any) -> Iterator[_PhasesOnTheBar]:
+    handler = _PhasesOnTheBar(bar)
+    logger = logging.getLogger("cerebellum_lab.jobs.paper")
+    logger.addHandler(handler)
+    try:
+        yield handler
+    finally:
+        logger.removeHandler(handler)
 
 
 def _count(names: tuple[str, ...], seeds: list[int]) -> str:
