@@ -24,7 +24,7 @@ from typing import Any
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig
+from omegaconf import DictConfig, open_dict
 
 from cerebellum_lab.closed_loop.summary import describe
 from cerebellum_lab.closed_loop.task_registry import load_task_plugins
@@ -48,6 +48,7 @@ from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH
 from cerebellum_lab.plugins import PluginConflictError
 from cerebellum_lab.storage.provenance import print_version_if_asked, record_command
+from cerebellum_lab.sweep_console import in_a_worker
 
 CHECKED_GROUPS = ("task", "controller", "robot", "experiment", "lesion", "paper_dm")
 PROG = "cerebellum-lab"
@@ -97,6 +98,9 @@ def _app(cfg: DictConfig) -> Any:
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     share_cores_in_sweeps(cfg)
     stop_when_the_sweep_is_gone()  # a joblib worker whose sweep was killed stops at its next safe point
+    if in_a_worker():  # a progress bar in a console that other jobs share is noise (sweep_console)
+        with open_dict(cfg):
+            cfg.progress = False
     try:
         with bad_input_exits(PROG, run_folder=run_dir), stop_at_safe_points():
             summary = run_experiment(cfg, run_dir)

@@ -46,5 +46,9 @@ hydra:
   sweep:
     dir: runs/multirun/${now:%Y-%m-%d_%H-%M-%S-%f}
     subdir: ${hydra.job.num}_${task.name}_${controller.name}_seed${seed}
+  callbacks:
+    # a sweep on Ray or submitit: one result line per job on the console (cerebellum_lab/sweep_console.py)
+    console:
+      _target_: cerebellum_lab.sweep_console.SweepConsole
   job:
     chdir: false            # relative paths stay relative to where the command was started (the repo root)

@@ -134,3 +134,22 @@ def test_the_slurm_preset_composes_onto_submitits_slurm_launcher(tmp_path: Path)
     launcher = yaml.safe_load(p.stdout)["hydra"]["launcher"]
     assert launcher["_target_"] == "hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher"
     assert (launcher["cpus_per_task"], launcher["partition"], launcher["max_num_timeout"]) == (1, "cpu", 0)
+
+
+@pytest.mark.parametrize("launcher", ["submitit_local", "ray"])
+def test_every_job_of_a_sweep_outside_the_process_shows_one_result_line(tmp_path: Path, launcher: str) -> None:
+    """submitit's jobs printed into .submitit/ files, and Ray de-duplicated lines that differ only in their
+    numbers (two seeds' result lines), coloured them and relayed the workers' progress bars."""
+    env = {k: v for k, v in os.environ.items() if k not in ("HYDRA_FULL_ERROR", "RAY_DEDUP_LOGS", "RAY_COLOR_PREFIX")}
+    exe = str(Path(sys.executable).parent / "cerebellum-lab")
+    p = subprocess.run([exe, "-m", "controller=jacobian", "task.n_targets=2", "task.repetitions=1", "seed=0,1,2",
+                        "hydra.sweep.dir=sweep", *LAUNCHERS[launcher]], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=300, env=env)
+    assert p.returncode == 0, p.stderr[-2000:]
+    results = [line for line in p.stdout.splitlines() if "radial task with jacobian" in line]
+    assert sorted(line.split("(seed ")[1][0] for line in results) == ["0", "1", "2"], p.stdout
+    assert all(f"Run folder: {tmp_path / 'sweep'}" in line for line in results)
+    assert "\x1b[" not in p.stdout  # no colour codes in a pipe
+    assert "goal/s" not in p.stderr + p.stdout  # no worker's progress bar
+    if launcher == "ray":
+        assert "ray: a local Ray instance keeps its session and logs in /tmp/ray/session_latest" in p.stdout
