@@ -198,11 +198,12 @@ class CerebellarSmithController(Controller):
             alpha = 1.0 if filter_periods <= 0 else 1.0 - np.exp(-1.0 / filter_periods)
             self.e_pred_smooth = self.e_pred_smooth + alpha * (self.e_pred - self.e_pred_smooth)
             if self.learning:
+                taught = self.e_pred / self.speed * self.cb.coding.online_rate  # the task's rate (coding.online_rate)
                 if self.settings.teach_with == "replay":
-                    self.cb.teach(past.theta, past.theta_dot, past.x_dot_ref, self.e_pred / self.speed, past.trace)
+                    self.cb.teach(past.theta, past.theta_dot, past.x_dot_ref, taught, past.trace)
                 else:
                     theta, theta_dot, x_dot_ref = self._state(obs, past.theta_dot * self.speed)
-                    self.cb.teach(theta, theta_dot, x_dot_ref, self.e_pred / self.speed)
+                    self.cb.teach(theta, theta_dot, x_dot_ref, taught)
                 self.e_pred_log_t.append((float(obs.t), float(self.e_pred[0]), float(self.e_pred[1])))
         # 6. the position the target generator should see
         x_dot_ref = obs.xdot_ref
@@ -291,7 +292,19 @@ def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: fl
         dcn_noise_std=float(c["dcn_noise_std"]), pc_noise_std=float(c["pc_noise_std"]),
         steps_per_iteration=_window_steps(c["window_ms"], dt), closed_window=bool(c["closed_window"]),
         settle_steps=int(c["settle_steps"]), cf_gain=float(c["cf_gain"]), pf_balance=float(c["pf_balance"]),
+        online_rate=_online_rate(c),
     )
+
+
+def _online_rate(c: Mapping[str, Any]) -> float:
+    rate = c["online_rate"]
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0.0 < float(rate) <= 1.0:
+        raise ConfigError("controller.cb.coding.online_rate", rate, "must be in (0, 1] (the task's learning rate "
+                          "relative to babbling's)")
+    if float(rate) != 1.0 and not c["io_tonic"]:
+        raise ConfigError("controller.cb.coding.online_rate", rate, "needs coding.io_tonic=true: only the tonic "
+                          "olive's change is in proportion to the error (the sign rule's is not scaled by it)")
+    return float(rate)
 
 
 def _io_tonic(c: Mapping[str, Any]) -> bool:

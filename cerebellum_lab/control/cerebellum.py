@@ -96,6 +96,9 @@ class CBCoding:
     # the non-associative change per PF spike as a share of the balanced one (1: the common mode never drifts)
     cf_gain: float
     pf_balance: float
+    # the task's teaching error is scaled by this before it reaches the olive (babbling's is not): with the
+    # tonic olive, whose change is ∝ the error, the task's learning rate relative to babbling's (1: the same)
+    online_rate: float
 
     def __post_init__(self) -> None:
         if self.teaching not in TEACHING_MODES:
@@ -106,6 +109,8 @@ class CBCoding:
             raise ValueError("eligibility trace needs teaching climbing_fibre")
         if self.io_tonic and (self.io_full_scale <= 0 or self.teaching != "climbing_fibre"):
             raise ValueError("io_tonic needs io_full_scale > 0 and teaching climbing_fibre")
+        if not 0.0 < self.online_rate <= 1.0 or (self.online_rate != 1.0 and not self.io_tonic):
+            raise ValueError(f"online_rate {self.online_rate}: must be in (0, 1], and 1 unless io_tonic")
         if not self.inputs or any(x not in MF_INPUTS for x in self.inputs) or len(set(self.inputs)) != len(self.inputs):
             raise ValueError(f"inputs {list(self.inputs)}; choose distinct names from {list(MF_INPUTS)}")
 

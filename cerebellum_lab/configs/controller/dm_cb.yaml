@@ -162,6 +162,11 @@ cb:
     # Verschure's eligibility matched to it): no network run to teach, and the pairing is with exactly the
     # activity that made the prediction. Needs teaching climbing_fibre, whose change reads counts.
     eligibility: replay
+    # The task's teaching error is scaled by this before it reaches the olive; babbling's is not. With the
+    # tonic olive (whose change is ∝ the error) it is the task's learning rate relative to babbling's: the
+    # babbled forward model is refined in the loop rather than overwritten by the loop's ẋ ≈ ẋ_ref. 1: the
+    # same rate (the paper has no babbling); below 1 needs io_tonic.
+    online_rate: 1.0
     dcn_noise_std: 2.0      # current noise of the DCN, decorrelating the neurons of an assembly
     # Current noise of the PC (sd, NeMo units, every step; its own random stream). The table's PC (a 1, b 1.5)
     # is all-or-none: silent below an input of ≈ −64, 167 Hz just above. The PCs of an assembly share most of

@@ -28,8 +28,8 @@ coding:
   # their graded range (measured; 6 amplifies the count noise: R² x 0.72).
   x_dot_max: 4.0
 # The output stage: in the paper's wiring every DCN of an assembly gets all the MF, all its IO and all
-# its (crossed) PCs, the same input with the same start, so its 4 DCN are copies of one neuron and
-# n_DCN = 4 averages nothing. Here each DCN takes each PC and IO of its assembly with probability 0.5
+# its (crossed) PCs, so its 4 DCN see the same input and differ only by their current noise (sd 2): n_DCN = 4
+# averages little of the PCs' timing. Here each DCN takes each PC and IO of its assembly with probability 0.5
 # (PyNN's FixedProbabilityConnector between two assemblies), at twice the weight so that its mean
 # input is the paper's, and an assembly has 16 DCN: the decode's noise sd halves (0.085 → 0.047 of the
 # speed) and the prediction's R² rises by 0.02–0.03 (measured; 32 DCN gained no more).
