@@ -133,6 +133,9 @@ class CerebellarSmithController(Controller):
         self.dt = float(ctx.dt)
         self.delay = int(ctx.camera_delay)
         self.learning = settings.learning
+        # the task's learning rate relative to babbling's (coding.online_rate); a stand-in model without a
+        # coding (a test's exact forward model) is taught at the full rate
+        self.online_rate = float(getattr(getattr(cb, "coding", None), "online_rate", 1.0))
         self.history: deque[_Period] = deque(maxlen=self.delay + 2)
         self.x_dot_in = np.zeros(2)
         self.e_pred = np.zeros(2)
@@ -198,7 +201,7 @@ class CerebellarSmithController(Controller):
             alpha = 1.0 if filter_periods <= 0 else 1.0 - np.exp(-1.0 / filter_periods)
             self.e_pred_smooth = self.e_pred_smooth + alpha * (self.e_pred - self.e_pred_smooth)
             if self.learning:
-                taught = self.e_pred / self.speed * self.cb.coding.online_rate  # the task's rate (coding.online_rate)
+                taught = self.e_pred / self.speed * self.online_rate
                 if self.settings.teach_with == "replay":
                     self.cb.teach(past.theta, past.theta_dot, past.x_dot_ref, taught, past.trace)
                 else:

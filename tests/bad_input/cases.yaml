@@ -58,6 +58,8 @@
 - {id: elbow_range_one_value, prog: cerebellum-lab, args: ["robot.elbow_range_deg=[60]"], key: robot.elbow_range_deg}
 - {id: locked_posture_extra_joint, prog: cerebellum-lab, args: ["+robot.locked_posture_deg.elbow_joint=3"], key: robot.locked_posture_deg}
 - {id: robot_runs_folder_escapes, prog: cerebellum-lab, args: [robot.runs_folder=../elsewhere/], key: robot.runs_folder}
+- {id: cb_online_rate_without_tonic_olive, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.online_rate=0.5], key: "controller.cb.coding.online_rate=0.5: needs coding.io_tonic=true"}
+- {id: cb_online_rate_zero, prog: cerebellum-lab, args: [controller=dm_cb, controller/cb=lms, controller.cb.coding.online_rate=0], key: controller.cb.coding.online_rate}
 - {id: camera_width_zero, prog: cerebellum-lab, args: [robot.camera.width=0], key: robot.camera.width}
 - {id: camera_focal_negative, prog: cerebellum-lab, args: [robot.camera.focal_px=-5], key: robot.camera.focal_px}
 - {id: camera_noise_negative, prog: cerebellum-lab, args: [robot.camera.noise_px=-1], key: robot.camera.noise_px}

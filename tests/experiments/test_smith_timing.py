@@ -69,3 +69,40 @@ def test_a_pairing_off_by_one_period_is_caught(make_cfg) -> None:
     # the controller believes the delay is one period longer than it is: the pairing is shifted
     assert e_pred_max(make_cfg, 1, shift=1) > 1e-3
     assert e_pred_max(make_cfg, 2, shift=-1) > 1e-3
+
+
+class RecordingBiasedModel(PerfectForwardModel):
+    """A forward model that is off by a constant and records the error each teaching window is given."""
+
+    def __init__(self, robot, online_rate: float):
+        super().__init__(robot)
+        self.coding = type("Coding", (), {"online_rate": online_rate})()
+        self.taught: list[np.ndarray] = []
+
+    def predict(self, theta, theta_dot, x_dot_ref):
+        return self.robot.jacobian(theta) @ theta_dot + 0.3, None
+
+    def teach(self, theta, theta_dot, x_dot_ref, e_pred, trace=None):
+        self.taught.append(np.array(e_pred, float))
+
+
+def _taught(make_cfg, online_rate: float) -> np.ndarray:
+    cfg = make_cfg("task=contour", "controller=jacobian", "robot.camera.delay_periods=2", "task.n_points=10")
+    setup = build_run(cfg)
+    ctx = ControllerContext(dt=setup.dt, camera_delay=2, encoder_delay=0, target_generator=setup.target_generator,
+                            seed=0, robot=setup.robot)
+    smith = make_cfg("controller=dm_cb")["controller"]["smith"]
+    model = RecordingBiasedModel(setup.robot, online_rate)
+    controller = CerebellarSmithController(ExactInverse(setup.robot), model, smith_settings(smith), ctx)
+    controller.spike_rasters = lambda: {}
+    setup.controller = controller
+    run_loop(setup)
+    return np.array(model.taught)
+
+
+def test_the_tasks_teaching_error_is_scaled_by_the_online_rate(make_cfg) -> None:
+    """coding.online_rate scales the error the loop teaches with (the tonic olive's change is ∝ it), and
+    nothing else: the model here does not learn, so both loops run the same periods."""
+    full, quarter = _taught(make_cfg, 1.0), _taught(make_cfg, 0.25)
+    assert full.shape == quarter.shape and len(full) > 10 and np.abs(full).max() > 0.1
+    assert np.allclose(quarter, 0.25 * full, rtol=0, atol=1e-12)
