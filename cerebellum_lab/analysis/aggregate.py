@@ -299,29 +299,44 @@ STUDY_COLUMNS = (("without_cb", "DM alone"), ("untrained_cb", "untrained CB"), (
                  ("baselines.smith", "Smith (true model)"), ("without_cb_held_out", "DM alone, held-out"))
 
 
-def study_table(result: Mapping[str, Any], x_key: str) -> str:
-    """Markdown: one row per value of ``x_key`` (and of the other swept keys), the task metric of every
-    condition (mean [95 % CI] over seeds) and trained / untrained."""
-    rows = []
-    def order(group: Mapping[str, Any]) -> tuple[Any, ...]:
-        value = str(group["overrides"].get(x_key, ""))
-        try:
-            number, text = float(value), ""
-        except ValueError:
-            number, text = 0.0, value
-        return sorted((k, v) for k, v in group["overrides"].items() if k != x_key), number, text
+#: Category values put first, as the control of a categorical sweep (``lesion=none``, ``controller/cb=paper``).
+CONTROLS = ("none", "paper", "hand", "false")
 
-    for group in sorted(result["groups"], key=order):
+
+def study_table(result: Mapping[str, Any], x_key: str | None = None) -> str:
+    """Markdown: one row per combination of the swept keys, one column per key that differs between rows
+    (``x_key`` first), the task metric of every condition (mean [95 % CI] over seeds) and trained /
+    untrained. The overrides every row shares are one line above the table, not a column."""
+    groups = list(result["groups"])
+    keys = sorted({k for g in groups for k in g["overrides"] if k != "experiment"})
+    varying = [k for k in keys if len({str(g["overrides"].get(k, "")) for g in groups}) > 1]
+    if x_key in keys and x_key not in varying:
+        varying.append(x_key)  # asked for: shown even when one value
+    columns = ([x_key] if x_key in varying else []) + [k for k in varying if k != x_key]
+    shared = [f"{k}={groups[0]['overrides'][k]}" for k in keys if k not in varying and k in groups[0]["overrides"]]
+
+    def order(group: Mapping[str, Any]) -> tuple[Any, ...]:
+        def value(key: str) -> tuple[int, float, str]:  # numbers by value, words alphabetically, a control first
+            text = str(group["overrides"].get(key, ""))
+            try:
+                return 1, float(text), ""
+            except ValueError:
+                return int(text not in CONTROLS), 0.0, text
+        # rows that share the other keys together, the x key ascending within them
+        return tuple(value(k) for k in ([*columns[1:], *columns[:1]] if x_key in columns else columns))
+
+    rows = []
+    for group in sorted(groups, key=order):
         contour = any(k.endswith(".max_error_mm") for k in group["metrics"])
         metric, ratio = ("max_error_mm", "max_error_ratio") if contour else ("mean_max_deviation_mm",
                                                                               "mean_max_deviation_ratio")
         cells = [_fmt(group["metrics"].get(f"{prefix}.{metric}"), 1) for prefix, _ in STUDY_COLUMNS]
-        rest = ", ".join(f"{k}={v}" for k, v in sorted(group["overrides"].items()) if k not in (x_key, "experiment"))
-        rows.append(f"| {rest} | {group['overrides'].get(x_key, '')} | {group['n']} | " + " | ".join(cells)
+        swept = [str(group["overrides"].get(k, "")) for k in columns]
+        rows.append("| " + " | ".join([*swept, str(group["n"]), *cells])
                     + f" | {_fmt(group['metrics'].get('learning_effect.' + ratio))} |")
-    head = ("| sweep | " + x_key + " | seeds | " + " | ".join(h for _, h in STUDY_COLUMNS)
-            + " | trained / untrained |")
-    return "\n".join([head, "|" + "---|" * (len(STUDY_COLUMNS) + 4), *rows])
+    head = "| " + " | ".join([*columns, "seeds", *(h for _, h in STUDY_COLUMNS), "trained / untrained"]) + " |"
+    table = [head, "|" + "---|" * (len(columns) + len(STUDY_COLUMNS) + 2), *rows]
+    return "\n".join(([f"every row: {', '.join(shared)}", ""] if shared else []) + table)
 
 
 def write_seed_aggregate(out: Path, runs: Sequence[tuple[str, int, Path]]) -> str:

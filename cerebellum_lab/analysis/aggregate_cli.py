@@ -131,7 +131,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for line in missing_lines(result):
         print(f"{prog}: warning: {line}", file=sys.stderr)
     paper = any(k.startswith(("with_cb.", "without_cb.")) for g in result["groups"] for k in g["metrics"])
-    print(study_table(result, args.x or "seed") if paper else plain_table(result))
+    print(study_table(result, args.x) if paper else plain_table(result))
     figure = result.get("figure")
     print(f"wrote {path}" + (f" and {figure}" if figure else ""))
     return 0

@@ -14,6 +14,8 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from cerebellum_lab.analysis.aggregate import CONTROLS
+
 #: (metric prefix, label, colour) of each condition, in drawing order.
 CONDITIONS = (
     ("without_cb", "DM alone", "tab:red"),
@@ -25,8 +27,6 @@ CONDITIONS = (
     ("baselines.jacobian", "ideal Jacobian, no predictor", "0.4"),
     ("baselines.smith", "Smith predictor, true model", "k"),
 )
-#: Category values drawn first, as the control of a categorical sweep (``lesion=none``, ``controller/cb=paper``).
-CONTROLS = ("none", "paper", "hand", "false")
 #: The saved figure's resolution (a sweep's figure has many panels: a smaller file than the runs' 150).
 DPI = 120
 #: The headline metric of a task: reaching deviation or contour error.

@@ -67,8 +67,22 @@ def test_groups_ignore_the_seed_and_pair_conditions_within_a_seed() -> None:
     assert "phases.with_cb.wall_s" not in delayed["metrics"]  # bookkeeping is not a metric
     assert "trained − untrained (paired) | −5.00 [−5.00, −5.00]" in seed_table(result)
     rows = study_table(result, "robot.camera.delay_periods").splitlines()
-    assert rows[2].startswith("|  | 0 | 1 | 8.0 | 4.0 | 4.0 | 3.0 |")  # D = 0 first, one seed: no interval
-    assert "| 4 | 3 | 8.0" in rows[3] and "6.0 [" in rows[3]
+    assert rows[0].startswith("| robot.camera.delay_periods | seeds | DM alone |")
+    assert rows[2].startswith("| 0 | 1 | 8.0 | 4.0 | 4.0 | 3.0 |")  # D = 0 first, one seed: no interval
+    assert rows[3].startswith("| 4 | 3 | 8.0") and "6.0 [" in rows[3]
+
+
+def test_the_study_table_gives_each_swept_key_a_column_and_the_shared_ones_a_line() -> None:
+    """A paper sweep's table had an empty seed column and every override in one column."""
+    records = [({"task": "radial", "lesion": lesion, "robot.camera.delay_periods": delay, "seed": str(s)},
+                _summary(10.0, 5.0 + s)) for lesion in ("none", "io") for delay in ("4", "8") for s in range(2)]
+    lines = study_table(aggregate(records)).splitlines()
+    assert lines[0] == "every row: task=radial"
+    assert lines[2].startswith("| lesion | robot.camera.delay_periods | seeds | DM alone |")
+    # the control first (lesion=none), then the lesions alphabetically; the delays by value within them
+    assert [line.split(" | ")[:2] for line in lines[4:]] == [["| none", "4"], ["| none", "8"], ["| io", "4"],
+                                                             ["| io", "8"]]
+    assert all(" | 2 | " in line for line in lines[4:])  # the seeds are counted, not a column
 
 
 def test_a_sweep_folder_is_aggregated_and_re_aggregated(tmp_path) -> None:
