@@ -329,6 +329,10 @@ def _decode_topic(schema: Schema | None, channel: Channel, msgs: list[dict[str, 
 
 
 def _group(items: Iterable[_Item]) -> dict[str, dict[str, np.ndarray]]:
+    from google.protobuf.message import DecodeError
+    from mcap_protobuf.decoder import DecoderFactory
+
+    protobuf = DecoderFactory()  # mcap-protobuf-support: message classes from each schema's FileDescriptorSet
     by_topic: dict[str, list[_Item]] = defaultdict(list)
     for item in items:
         by_topic[item[1].topic].append(item)
@@ -339,7 +343,13 @@ def _group(items: Iterable[_Item]) -> dict[str, dict[str, np.ndarray]]:
         if channel.message_encoding == sc.MESSAGE_ENCODING:
             fields.update(_decode_topic(schema, channel, [json.loads(m.data) for _, _, m in group]))
         elif channel.message_encoding == sp.PROTOBUF and schema is not None and schema.name == sp.BITMAP_SCHEMA_NAME:
-            fields.update(_decode_spikes([sp.decode_compact(m.data) for _, _, m in group]))
+            try:  # the channel's own descriptor, through mcap-protobuf-support
+                decode = protobuf.decoder_for(channel.message_encoding, schema)
+                messages = [decode(m.data) for _, _, m in group]
+            except (McapError, DecodeError, TypeError) as error:
+                raise ValueError(f"{topic}: its compact spike rasters cannot be decoded as {schema.name} "
+                                 f"({type(error).__name__}: {error})") from None
+            fields.update(_decode_spikes([sp.spikes_of(message) for message in messages]))
         else:  # an encoding this reader does not decode: the raw bytes
             data = np.empty(len(group), dtype=object)
             data[:] = [bytes(m.data) for _, _, m in group]

@@ -37,12 +37,11 @@ from dataclasses import dataclass, field
 from importlib.metadata import version
 from typing import Any
 
-from . import protowire as pw
+from google.protobuf import descriptor_pb2
 
-_UNSIGNED = {4, 6, 7, 13}  # uint64, fixed64, fixed32, uint32
-_SIGNED = {3, 5, 15, 16, 17, 18}  # int64, int32, sfixed32, sfixed64, sint32, sint64
-_DOUBLE, _FLOAT, _BOOL, _STRING, _MESSAGE, _BYTES, _ENUM = 1, 2, 8, 9, 11, 12, 14
-_REPEATED = 3
+_T = descriptor_pb2.FieldDescriptorProto
+_UNSIGNED = {_T.TYPE_UINT64, _T.TYPE_FIXED64, _T.TYPE_FIXED32, _T.TYPE_UINT32}
+_SIGNED = {_T.TYPE_INT64, _T.TYPE_INT32, _T.TYPE_SFIXED32, _T.TYPE_SFIXED64, _T.TYPE_SINT32, _T.TYPE_SINT64}
 
 _TIME = {
     "type": "object",
@@ -64,104 +63,38 @@ _WELL_KNOWN = {".google.protobuf.Timestamp": _TIME, ".google.protobuf.Duration":
 
 
 @dataclass
-class _Field:
-    name: str = ""
-    label: int = 1
-    type: int = 0
-    type_name: str = ""
-    optional: bool = False
-
-
-@dataclass
 class _Message:
     title: str
-    fields: list[_Field] = field(default_factory=list)
-
-
-def _text(value: int | bytes) -> str:
-    assert isinstance(value, bytes)
-    return value.decode()
-
-
-def _parse_field(data: bytes) -> _Field:
-    f = _Field()
-    for number, _, value in pw.fields(data):
-        if number == 1:
-            f.name = _text(value)
-        elif number == 4:
-            f.label = int(value)  # type: ignore[arg-type]
-        elif number == 5:
-            f.type = int(value)  # type: ignore[arg-type]
-        elif number == 6:
-            f.type_name = _text(value)
-        elif number == 17:
-            f.optional = bool(value)
-    return f
-
-
-def _parse_enum(data: bytes) -> tuple[str, list[tuple[str, int]]]:
-    name, values = "", []
-    for number, _, value in pw.fields(data):
-        if number == 1:
-            name = _text(value)
-        elif number == 2:
-            v_name, v_number = "", 0
-            for n2, _, v2 in pw.fields(value):  # type: ignore[arg-type]
-                if n2 == 1:
-                    v_name = _text(v2)
-                elif n2 == 2:
-                    v_number = int(v2)  # type: ignore[arg-type]
-                    v_number = v_number - (1 << 64) if v_number >= 1 << 63 else v_number
-            values.append((v_name, v_number))
-    return name, values
+    fields: list[descriptor_pb2.FieldDescriptorProto] = field(default_factory=list)
 
 
 class _Registry:
-    """Messages and enums of a FileDescriptorSet, by full name (``.foxglove.Log.Level``)."""
+    """Messages and enums of a FileDescriptorSet (read by protobuf's own ``descriptor_pb2``), by full name
+    (``.foxglove.Log.Level``)."""
 
     def __init__(self, descriptor_set: bytes) -> None:
         self.messages: dict[str, _Message] = {}
         self.enums: dict[str, tuple[str, list[tuple[str, int]]]] = {}
-        for number, _, file in pw.fields(descriptor_set):
-            if number == 1:
-                self._file(file)  # type: ignore[arg-type]
+        for file in descriptor_pb2.FileDescriptorSet.FromString(descriptor_set).file:
+            for message in file.message_type:
+                self._message(message, f".{file.package}", file.package, ())
+            for enum in file.enum_type:
+                self._enum(enum, f".{file.package}", file.package, ())
 
-    def _file(self, data: bytes) -> None:
-        package, bodies, enums = "", [], []
-        for number, _, value in pw.fields(data):
-            if number == 2:
-                package = _text(value)
-            elif number == 4:
-                bodies.append(value)
-            elif number == 5:
-                enums.append(value)
-        for body in bodies:
-            self._message(body, f".{package}", package, ())  # type: ignore[arg-type]
-        for body in enums:
-            self._enum(body, f".{package}", package, ())  # type: ignore[arg-type]
-
-    def _enum(self, data: bytes, scope: str, package: str, path: tuple[str, ...]) -> None:
-        name, values = _parse_enum(data)
+    def _enum(self, enum: descriptor_pb2.EnumDescriptorProto, scope: str, package: str,
+              path: tuple[str, ...]) -> None:
         # Foxglove names a nested enum by its parents and its name run together: foxglove.Log.Level → LogLevel
-        self.enums[f"{scope}.{name}"] = (f"{package}.{''.join((*path, name))}", values)
+        values = [(value.name, value.number) for value in enum.value]
+        self.enums[f"{scope}.{enum.name}"] = (f"{package}.{''.join((*path, enum.name))}", values)
 
-    def _message(self, data: bytes, scope: str, package: str, path: tuple[str, ...]) -> None:
-        name, fields, nested, enums = "", [], [], []
-        for number, _, value in pw.fields(data):
-            if number == 1:
-                name = _text(value)
-            elif number == 2:
-                fields.append(_parse_field(value))  # type: ignore[arg-type]
-            elif number == 3:
-                nested.append(value)
-            elif number == 4:
-                enums.append(value)
-        full = f"{scope}.{name}"
-        self.messages[full] = _Message(full[1:], fields)
-        for body in nested:
-            self._message(body, full, package, (*path, name))  # type: ignore[arg-type]
-        for body in enums:
-            self._enum(body, full, package, (*path, name))  # type: ignore[arg-type]
+    def _message(self, message: descriptor_pb2.DescriptorProto, scope: str, package: str,
+                 path: tuple[str, ...]) -> None:
+        full = f"{scope}.{message.name}"
+        self.messages[full] = _Message(full[1:], list(message.field))
+        for nested in message.nested_type:
+            self._message(nested, full, package, (*path, message.name))
+        for enum in message.enum_type:
+            self._enum(enum, full, package, (*path, message.name))
 
     def json_schema(self, full_name: str) -> dict[str, Any]:
         message = self.messages[full_name]
@@ -170,31 +103,31 @@ class _Registry:
             "title": message.title,
             "type": "object",
             "properties": properties,
-            "required": [f.name for f in message.fields if not f.optional],
+            "required": [f.name for f in message.fields if not f.proto3_optional],
         }
 
-    def _field_schema(self, f: _Field) -> dict[str, Any]:
-        if f.type in (_DOUBLE, _FLOAT):
+    def _field_schema(self, f: descriptor_pb2.FieldDescriptorProto) -> dict[str, Any]:
+        if f.type in (_T.TYPE_DOUBLE, _T.TYPE_FLOAT):
             schema: dict[str, Any] = {"type": "number"}
         elif f.type in _UNSIGNED:
             schema = {"type": "integer", "minimum": 0}
         elif f.type in _SIGNED:
             schema = {"type": "integer"}
-        elif f.type == _BOOL:
+        elif f.type == _T.TYPE_BOOL:
             schema = {"type": "boolean"}
-        elif f.type == _STRING:
+        elif f.type == _T.TYPE_STRING:
             schema = {"type": "string"}
-        elif f.type == _BYTES:
+        elif f.type == _T.TYPE_BYTES:
             schema = {"type": "string", "contentEncoding": "base64"}
-        elif f.type == _ENUM:
+        elif f.type == _T.TYPE_ENUM:
             title, values = self.enums[f.type_name]
             schema = {"title": title, "oneOf": [{"title": n, "const": v} for n, v in values]}
-        elif f.type == _MESSAGE:
+        elif f.type == _T.TYPE_MESSAGE:
             known = _WELL_KNOWN.get(f.type_name)
             schema = copy.deepcopy(known) if known is not None else self.json_schema(f.type_name)
         else:
             raise ValueError(f"protobuf field type {f.type} of {f.name!r} has no JSON Schema rule")
-        return {"type": "array", "items": schema} if f.label == _REPEATED else schema
+        return {"type": "array", "items": schema} if f.label == _T.LABEL_REPEATED else schema
 
 
 @functools.cache

@@ -33,47 +33,48 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-
-from . import protowire as pw
+from google.protobuf import descriptor_pb2, descriptor_pool, message_factory, timestamp_pb2
 
 #: The values of ``recording.spikes``.
 SPIKE_MODES: tuple[str, ...] = ("json", "compact", "off")
 BITMAP_SCHEMA_NAME = "cerebellum_lab.SpikeBitmap"
 PROTOBUF = "protobuf"
 
-_OPTIONAL = 1
-_INT64, _INT32, _UINT64, _UINT32, _MESSAGE, _BYTES = 3, 5, 4, 13, 11, 12
+
+def _bitmap_file() -> descriptor_pb2.FileDescriptorProto:
+    """``cerebellum_lab/SpikeBitmap.proto`` (the message in the module doc), as protobuf's own descriptor."""
+    F = descriptor_pb2.FieldDescriptorProto
+    file = descriptor_pb2.FileDescriptorProto(name="cerebellum_lab/SpikeBitmap.proto", package="cerebellum_lab",
+                                              syntax="proto3", dependency=["google/protobuf/timestamp.proto"])
+    message = file.message_type.add(name="SpikeBitmap")
+    message.field.add(name="timestamp", number=1, label=F.LABEL_OPTIONAL, type=F.TYPE_MESSAGE,
+                      type_name=".google.protobuf.Timestamp")
+    for name, number, kind in (("first_step", 2, F.TYPE_UINT64), ("n_neurons", 3, F.TYPE_UINT32),
+                               ("n_steps", 4, F.TYPE_UINT32), ("raster", 5, F.TYPE_BYTES)):
+        message.field.add(name=name, number=number, label=F.LABEL_OPTIONAL, type=kind)
+    return file
 
 
-def _field(name: str, number: int, kind: int, type_name: str = "") -> bytes:
-    """An optional FieldDescriptorProto (name 1, number 3, label 4, type 5, type_name 6)."""
-    body = pw.field_string(1, name) + pw.field_varint(3, number) + pw.field_varint(4, _OPTIONAL)
-    body += pw.field_varint(5, kind)
-    if type_name:
-        body += pw.field_string(6, type_name)
-    return pw.field_bytes(2, body)
-
-
-def _file(name: str, package: str, message: str, fields: bytes, dependency: str = "") -> bytes:
-    """A FileDescriptorProto with one message (name 1, package 2, dependency 3, message_type 4, syntax 12)."""
-    body = pw.field_string(1, name) + pw.field_string(2, package)
-    if dependency:
-        body += pw.field_string(3, dependency)
-    body += pw.field_bytes(4, pw.field_string(1, message) + fields)
-    body += pw.field_string(12, "proto3")
-    return pw.field_bytes(1, body)  # FileDescriptorSet.file
+def _timestamp_file() -> descriptor_pb2.FileDescriptorProto:
+    file = descriptor_pb2.FileDescriptorProto()
+    timestamp_pb2.DESCRIPTOR.CopyToProto(file)
+    return file
 
 
 #: The channel's schema: a FileDescriptorSet with google/protobuf/timestamp.proto and the bitmap.
-DESCRIPTOR_SET: bytes = _file(
-    "google/protobuf/timestamp.proto", "google.protobuf", "Timestamp",
-    _field("seconds", 1, _INT64) + _field("nanos", 2, _INT32),
-) + _file(
-    "cerebellum_lab/SpikeBitmap.proto", "cerebellum_lab", "SpikeBitmap",
-    _field("timestamp", 1, _MESSAGE, ".google.protobuf.Timestamp") + _field("first_step", 2, _UINT64)
-    + _field("n_neurons", 3, _UINT32) + _field("n_steps", 4, _UINT32) + _field("raster", 5, _BYTES),
-    dependency="google/protobuf/timestamp.proto",
-)
+DESCRIPTOR_SET: bytes = descriptor_pb2.FileDescriptorSet(file=[_timestamp_file(), _bitmap_file()]).SerializeToString(
+    deterministic=True)
+
+
+def _message_class() -> Any:
+    pool = descriptor_pool.DescriptorPool()
+    for file in descriptor_pb2.FileDescriptorSet.FromString(DESCRIPTOR_SET).file:
+        pool.Add(file)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(BITMAP_SCHEMA_NAME))
+
+
+#: The SpikeBitmap message class, built by protobuf from :data:`DESCRIPTOR_SET`.
+SpikeBitmap = _message_class()
 
 
 def bitmap(steps: np.ndarray, neurons: np.ndarray, n_neurons: int, n_steps: int) -> bytes:
@@ -87,34 +88,35 @@ def bitmap(steps: np.ndarray, neurons: np.ndarray, n_neurons: int, n_steps: int)
 
 def encode_compact(ns: int, first_step: int, steps: np.ndarray, neurons: np.ndarray,
                    n_neurons: int, n_steps: int) -> bytes:
-    """One protobuf SpikeBitmap (fields at their proto3 defaults are left out, as protobuf does)."""
-    sec, nsec = divmod(int(ns), 1_000_000_000)
-    stamp = (pw.field_varint(1, sec) if sec else b"") + (pw.field_varint(2, nsec) if nsec else b"")
-    out = pw.field_bytes(1, stamp)
-    for number, value in ((2, first_step), (3, n_neurons), (4, n_steps)):
-        if value:
-            out += pw.field_varint(number, int(value))
+    """One SpikeBitmap, serialised by protobuf (deterministically: the same raster gives the same bytes)."""
+    message = SpikeBitmap(first_step=int(first_step), n_neurons=int(n_neurons), n_steps=int(n_steps))
+    message.timestamp.SetInParent()
+    message.timestamp.seconds, message.timestamp.nanos = divmod(int(ns), 1_000_000_000)
     if steps.size:
-        out += pw.field_bytes(5, bitmap(steps, neurons, n_neurons, n_steps))
-    return out
+        message.raster = bitmap(steps, neurons, n_neurons, n_steps)
+    return message.SerializeToString(deterministic=True)
 
 
-def decode_compact(data: bytes) -> dict[str, Any]:
-    """A protobuf SpikeBitmap as the JSON message's fields: first_step, and steps and neurons (int64
-    arrays, ordered by step, then neuron)."""
-    values: dict[int, Any] = {2: 0, 3: 0, 4: 0, 5: b""}
-    for number, _, value in pw.fields(data):
-        if number in values:
-            values[number] = value
-    n_neurons, n_steps, raw = int(values[3]), int(values[4]), values[5]
+def spikes_of(message: Any) -> dict[str, Any]:
+    """A decoded SpikeBitmap (any protobuf message with its fields: ``mcap-protobuf-support``'s decoder
+    makes it from the channel's schema) as the JSON message's fields: first_step, and steps and neurons (int64
+    arrays, ordered by step, then neuron). A raster whose declared size is not its bytes is refused before
+    anything is allocated (a 3-kB log must not ask for gigabytes)."""
+    n_neurons, n_steps, raw = int(message.n_neurons), int(message.n_steps), bytes(message.raster)
     if raw and len(raw) != -(-n_neurons * n_steps // 8):  # a bitmap is exactly its declared bits, packed
         raise ValueError(f"a compact spike raster declares {n_neurons} neurons × {n_steps} steps "
                          f"({-(-n_neurons * n_steps // 8)} bytes) but holds {len(raw)} bytes")
     bits = np.unpackbits(np.frombuffer(raw, dtype=np.uint8), count=n_neurons * n_steps) if raw else np.zeros(0, bool)
     grid = bits.reshape(n_neurons, n_steps) if raw else np.zeros((0, 0), bool)
     steps, neurons = np.nonzero(grid.T)  # step-major: ordered by step, then neuron
-    return {"first_step": int(values[2]), "steps": steps.astype(np.int64), "neurons": neurons.astype(np.int64)}
+    return {"first_step": int(message.first_step), "steps": steps.astype(np.int64),
+            "neurons": neurons.astype(np.int64)}
 
 
-__all__ = ["BITMAP_SCHEMA_NAME", "DESCRIPTOR_SET", "PROTOBUF", "SPIKE_MODES", "bitmap", "decode_compact",
-           "encode_compact"]
+def decode_compact(data: bytes) -> dict[str, Any]:
+    """One serialised SpikeBitmap, decoded by protobuf with this module's class (:func:`spikes_of`)."""
+    return spikes_of(SpikeBitmap.FromString(data))
+
+
+__all__ = ["BITMAP_SCHEMA_NAME", "DESCRIPTOR_SET", "PROTOBUF", "SPIKE_MODES", "SpikeBitmap", "bitmap",
+           "decode_compact", "encode_compact", "spikes_of"]

@@ -408,10 +408,9 @@ def run_lying_compact_raster(folder: Path) -> Path:
     from unittest import mock
 
     from cerebellum_lab.recording import McapRecorder
-    from cerebellum_lab.recording import protowire as pw
     from cerebellum_lab.recording import spikes as sp
 
-    lie = pw.field_varint(3, 100_000) + pw.field_varint(4, 100_000) + pw.field_bytes(5, b"\x01")
+    lie = sp.SpikeBitmap(n_neurons=100_000, n_steps=100_000, raster=b"\x01").SerializeToString()
     run = _export_run(folder, _RUN_CONFIG, _RUN_SUMMARY, None)
     with mock.patch.object(sp, "encode_compact", lambda *_: lie), \
             McapRecorder(run / "log.mcap", spikes="compact") as recorder:

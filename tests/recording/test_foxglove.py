@@ -237,6 +237,38 @@ def test_compact_spikes_round_trip_any_raster_as_a_set(tmp_path) -> None:
     assert read_run(tmp_path / "off.mcap") == {}
 
 
+def test_a_compact_log_written_by_the_hand_encoder_reads_back_as_it_did() -> None:
+    """The compact channel is written and read through the protobuf library now (protowire.py is gone): a log
+    the hand encoder wrote (tests/data, made with the code before the change) decodes to the same arrays."""
+    data = Path(__file__).parents[1] / "data"
+    run = read_run(data / "compact_spikes_before_protobuf.mcap")
+    with np.load(data / "compact_spikes_before_protobuf.npz", allow_pickle=False) as before:
+        assert {f"{topic}|{key}" for topic, fields in run.items() for key in fields} == set(before.files)
+        for name in before.files:
+            topic, key = name.split("|")
+            np.testing.assert_array_equal(run[topic][key], before[name], err_msg=name)
+    assert run["/cerebellum/dcn_spikes"]["steps"].size == 964
+
+
+def test_the_compact_channel_is_the_protobuf_librarys_message_and_decodes_with_any_protobuf_tool(tmp_path) -> None:
+    from google.protobuf import descriptor_pb2
+    from mcap.reader import make_reader
+    from mcap_protobuf.decoder import DecoderFactory
+
+    from cerebellum_lab.recording import spikes as sp
+
+    with McapRecorder(tmp_path / "c.mcap", spikes="compact") as rec:
+        rec.spikes("/s", 1.25, np.array([0, 3, 3]), np.array([2, 0, 5]), first_step=100)
+    files = {f.name for f in descriptor_pb2.FileDescriptorSet.FromString(sp.DESCRIPTOR_SET).file}
+    assert files == {"google/protobuf/timestamp.proto", "cerebellum_lab/SpikeBitmap.proto"}
+    with open(tmp_path / "c.mcap", "rb") as f:
+        [(_, _, _, message)] = list(make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages())
+    assert (message.first_step, message.n_neurons, message.n_steps) == (100, 6, 4)
+    assert (message.timestamp.seconds, message.timestamp.nanos) == (1, 250_000_000)
+    decoded = sp.spikes_of(message)
+    assert decoded["steps"].tolist() == [0, 3, 3] and decoded["neurons"].tolist() == [2, 0, 5]
+
+
 def test_spike_steps_count_from_the_iteration_start(ur3_runs) -> None:
     sp = read_run(ur3_runs["json"] / "log.mcap")["/cerebellum/dcn_spikes"]
     assert sp["steps"].min() >= 0 and sp["steps"].max() < 80  # one 80-ms iteration of 1-ms steps
