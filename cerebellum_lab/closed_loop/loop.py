@@ -189,9 +189,9 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
             u = np.asarray(cmd.theta_dot, dtype=float)
             if recorder is not None:
                 log_state(t, plant.theta_dot, x_true, x_s, x_d)
-                recorder.vector("/velocity/reference", t, xdot_ref)
-                recorder.vector("/velocity/command", t, u)
-                recorder.vector("/velocity/camera", t, xdot_s)
+                recorder.plane_vector("/velocity/reference", t, xdot_ref)  # task-plane velocities: world frame
+                recorder.vector("/velocity/command", t, u)  # joint velocities (rad/s), one per joint
+                recorder.plane_vector("/velocity/camera", t, xdot_s)
                 if cmd.internals:
                     recorder.values("/controller/internals", t, cmd.internals)
                 for topic, raster in ctrl.spike_rasters().items():

@@ -79,14 +79,16 @@ def foxglove_layout() -> dict[str, Any]:
                             x_paths=["/ee/true.pose.position.x", "/ee/camera.pose.position.x",
                                      "/target.pose.position.x"], y_label="z [m]"),
     }
-    for axis, k, name in (("x", 0, "x"), ("y", 1, "y (world z)")):
+    # /velocity/reference is a world-frame vector (the plane's y is the world's z); the controller's
+    # internals are in the plane's two coordinates
+    for axis, world, k, name in (("x", "x", 0, "x"), ("y", "z", 1, "y (world z)")):
         panels[f"Plot!xdot_{axis}"] = _plot(
             f"ẋ_ref, ẋ_cmd, ẋ_pred — {name} [m/s]",
-            [(f"/velocity/reference.{axis}", "ẋ_ref"), (f"{_INTERNALS}.x_dot_dm_input[{k}]", "ẋ_cmd (DM input)"),
+            [(f"/velocity/reference.{world}", "ẋ_ref"), (f"{_INTERNALS}.x_dot_dm_input[{k}]", "ẋ_cmd (DM input)"),
              (f"{_INTERNALS}.x_dot_pred[{k}]", "ẋ_pred")])
     panels["Plot!e_pred"] = _plot("e_pred [m/s]", [(f"{_INTERNALS}.e_pred[0]", "e_pred x"),
                                                    (f"{_INTERNALS}.e_pred[1]", "e_pred y")])
-    panels["Plot!dcn"] = _plot("DCN raster (neuron per 80-ms period)",
+    panels["Plot!dcn"] = _plot("DCN raster (neuron per 80-ms period; needs recording.spikes=json)",
                                [("/cerebellum/dcn_spikes.neurons[:]", "DCN spikes")], points=True,
                                y_label="DCN neuron")
     plots = {"first": "Plot!xdot_x", "second": {"first": "Plot!xdot_y", "second": {

@@ -219,6 +219,10 @@ def _decode_transforms(msgs: list[dict[str, Any]]) -> dict[str, np.ndarray]:
 def _decode_vector3(msgs: list[dict[str, Any]], channel: Channel) -> dict[str, np.ndarray]:
     xyz = _floats([[m[k] for k in "xyz"] for m in msgs]).reshape(-1, 3)
     dim = int(channel.metadata.get("dim", 3))
+    plane = channel.metadata.get("plane")
+    if plane and dim == 2:  # a task-plane vector written in the world frame: its plane components
+        p = Plane.from_metadata(plane)
+        return {"xyz": xyz, "values": np.c_[xyz @ np.asarray(p.u), xyz @ np.asarray(p.v)]}
     return {"xyz": xyz, "values": xyz[:, :dim].copy()}
 
 

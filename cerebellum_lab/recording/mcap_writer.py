@@ -320,6 +320,23 @@ class McapRecorder:
         else:
             raise ValueError("a vector needs at least one component")
 
+    def plane_vector(self, topic: str, t_s: float, xy: ArrayLike) -> None:
+        """A task-plane vector (a velocity in the camera's plane, m/s) as a world-frame ``foxglove.Vector3``:
+        v_x·u + v_y·v through the recorder's ``plane`` (the UR3's plane is the world's x–z, so a plane y is a
+        world z), as the poses are; the channel's ``plane`` metadata lets :func:`read_run` give the plane's
+        two coordinates back as ``values``. Without a plane it is :meth:`vector` (z = 0)."""
+        v = _vec(xy, "vector")
+        if len(v) != 2:
+            raise ValueError(f"a plane vector has 2 components, got {len(v)}")
+        if self.plane is None:
+            self.vector(topic, t_s, v)
+            return
+        ns = _ns(t_s)
+        self._vector_dims.setdefault(topic, 2)
+        world = [v[0] * a + v[1] * b for a, b in zip(self.plane.u, self.plane.v, strict=True)]
+        ch = self._channel(topic, sc.VECTOR3, {"dim": "2", **(self._plane_meta or {})})
+        self._write(ch, ns, {"x": world[0], "y": world[1], "z": world[2]})
+
     def values(self, topic: str, t_s: float, values: Mapping[str, float | int | bool | Sequence[float]]) -> None:
         """Controller internals: a JSON schema is built from the keys and kinds on first use; later
         calls on the topic must give the same keys with the same kinds (scalar vs array)."""

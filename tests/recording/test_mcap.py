@@ -427,3 +427,23 @@ def test_a_window_is_refused_by_name(tmp_path: Path) -> None:
                 ("first",), "last", ("last", None)):
         with pytest.raises(ValueError, match="window must be"):
             read_run(path, window=bad)
+
+
+def test_a_task_plane_velocity_is_a_world_frame_vector_read_back_in_the_plane(tmp_path) -> None:
+    """/velocity/reference and /velocity/camera used to carry the plane's coordinates in x and y, so a plane
+    y (the UR3's world z) showed as a world y in Foxglove. Now they are world vectors, as the poses."""
+    from cerebellum_lab.recording.frames import Plane
+
+    plane = Plane.of([0.1, -0.2, 0.3], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0])  # the UR3's: world x–z
+    with McapRecorder(tmp_path / "v.mcap", plane=plane) as rec:
+        rec.plane_vector("/velocity/reference", 0.0, [0.01, -0.02])
+        rec.plane_vector("/velocity/reference", 0.08, [0.0, 0.005])
+    reference = read_run(tmp_path / "v.mcap")["/velocity/reference"]
+    np.testing.assert_allclose(reference["xyz"], [[0.01, 0.0, -0.02], [0.0, 0.0, 0.005]])  # no offset: a vector
+    np.testing.assert_allclose(reference["values"], [[0.01, -0.02], [0.0, 0.005]])
+    tilted = Plane.of([0, 0, 0], [0.6, 0.8, 0.0], [0.0, 0.0, 1.0])
+    with McapRecorder(tmp_path / "t.mcap", plane=tilted) as rec:
+        rec.plane_vector("/velocity/camera", 0.0, [1.0, 2.0])
+    camera = read_run(tmp_path / "t.mcap")["/velocity/camera"]
+    np.testing.assert_allclose(camera["xyz"], [[0.6, 0.8, 2.0]])
+    np.testing.assert_allclose(camera["values"], [[1.0, 2.0]])
