@@ -6,6 +6,7 @@ to the next. Everything is validated and built before the first file is written.
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -21,6 +22,8 @@ if TYPE_CHECKING:
     from cerebellum_lab.closed_loop.build import RunSetup
     from cerebellum_lab.closed_loop.loop import LoopResult
     from cerebellum_lab.control.base import Controller
+
+log = logging.getLogger(__name__)
 
 
 def run_phase(plain: dict[str, Any], out: Path, controller: Controller | None = None, setup: RunSetup | None = None,
@@ -67,6 +70,20 @@ def logged_path(result: LoopResult) -> dict[str, dict[str, Any]]:
     return {"/ee/true": {"t": result.t, "xy": result.x_true}}
 
 
+def _live_view(live: dict[str, Any]) -> Any:
+    """The process's Foxglove WebSocket server when ``live.enabled`` (recording.live), else None."""
+    if not live.get("enabled"):
+        return None
+    from cerebellum_lab.recording.live import shared_live_view
+
+    view = shared_live_view(str(live["host"]), int(live["port"]))
+    if not getattr(view, "announced", False):
+        view.announced = True
+        log.info(f"live: Foxglove WebSocket at {view.url} (Foxglove: Open connection → Foxglove WebSocket; "
+                 "layout foxglove/cerebellum_lab.json)")
+    return view
+
+
 def _open_recorder(plain: dict[str, Any], out: Path, robot: Any) -> Any:
     """The run's log.mcap recorder: poses in the robot's world frame (its plane mapped there), spikes
     as ``recording.spikes`` says, and the robot's URDF (attachment + /robot_description) when it has one."""
@@ -79,7 +96,7 @@ def _open_recorder(plain: dict[str, Any], out: Path, robot: Any) -> Any:
             "plane": f"poses in world coordinates; plane x = x_world, y = z_world, at y_world = {plane_y:.6g} m"}
     spikes = str((plain.get("recording") or {}).get("spikes", "json"))
     recorder = McapRecorder(out / rd.LOG, flush_every_s=1.0, metadata=meta, plane=Plane.of(*robot.plane_frame()),
-                            spikes=spikes)
+                            spikes=spikes, live=_live_view(plain.get("live") or {}))
     try:
         urdf = robot.urdf_text()
         if urdf is not None:

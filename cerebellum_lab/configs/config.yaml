@@ -24,6 +24,13 @@ recording:                  # what log.mcap holds (docs: cerebellum_lab/recordin
   # JSON tool; compact: the same messages as protobuf, which Foxglove and read_run decode too, several
   # times smaller; off: none (no DCN rasters in the paper report).
   spikes: json              # json | compact | off
+live:                       # watch the run while it goes (cerebellum_lab/recording/live.py)
+  # true: the log's topics also go to a Foxglove WebSocket server (foxglove-sdk, subprotocol foxglove.sdk.v1)
+  # as they are written: Foxglove → Open connection → Foxglove WebSocket → ws://host:port, with the layout
+  # foxglove/cerebellum_lab.json. log.mcap is written the same with and without it.
+  enabled: false
+  host: 127.0.0.1           # the address the server binds: this machine only, by default
+  port: 8765                # Foxglove's default; 0: any free port (printed when the run starts)
 engine:                     # the spiking engine: the same spikes and weights on any thread count (bit for bit)
   # auto: `cores` threads for a network of at least auto_min_neurons neurons, 1 below (measured on 2 idle
   # cores, benchmarks/scale.py: 2 threads take 1.34x the time of 1 on the paper's 1200-neuron cerebellum,

@@ -165,6 +165,26 @@ def check_recording(plain: Mapping[str, Any]) -> None:
         raise ConfigError("recording.spikes", recording["spikes"], f"choose one of {', '.join(SPIKE_MODES)}")
 
 
+def check_live(plain: Mapping[str, Any]) -> None:
+    """``live.*``: a switch, and (when on) a host and port the server can bind, checked before any file is
+    written (recording.live.check_bindable). A server this process already runs (a paper experiment's
+    later phases) holds its port: that is not a port in use."""
+    live = plain.get("live", {"enabled": False})
+    if not isinstance(live, Mapping) or set(live) != {"enabled", "host", "port"}:
+        raise ConfigError("live", live, "must be {enabled: true|false, host: <address>, port: <0–65535>} "
+                          "(configs/config.yaml)")
+    if not isinstance(live["enabled"], bool):
+        raise ConfigError("live.enabled", live["enabled"], "must be true or false")
+    if not live["enabled"]:
+        return
+    from cerebellum_lab.recording import live as live_view
+
+    running = live_view.running_view()
+    if running is not None and (running.host, running.requested_port) == (live["host"], live["port"]):
+        return
+    live_view.check_bindable(live["host"], live["port"])
+
+
 #: The sections every closed-loop job needs (``~controller`` deletes one).
 SECTIONS = ("robot", "task", "controller")
 
@@ -287,6 +307,7 @@ def check_job(plain: Mapping[str, Any]) -> None:
     validate_seed(plain.get("seed"))
     check_switches(plain)
     check_recording(plain)
+    check_live(plain)
     thread_policy(plain.get("engine"))
     check_sections(plain)
     check_lesion(plain)

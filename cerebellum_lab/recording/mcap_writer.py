@@ -129,6 +129,9 @@ class McapRecorder:
         Where 2-D points lie in that frame; None: (x, y) ↦ (x, y, 0).
     spikes:
         ``"json"`` (default), ``"compact"`` (protobuf) or ``"off"``: see :mod:`cerebellum_lab.recording.spikes`.
+    live:
+        A :class:`~cerebellum_lab.recording.live.LiveView`, or None: every channel and message is also sent to
+        it, as written (the file is the same with and without it).
     """
 
     def __init__(
@@ -139,6 +142,7 @@ class McapRecorder:
         frame_id: str = "world",
         plane: Plane | None = None,
         spikes: str = "json",
+        live: Any = None,
     ) -> None:
         if spikes not in sp.SPIKE_MODES:
             raise ValueError(f"spikes must be one of {', '.join(sp.SPIKE_MODES)}, got {spikes!r}")
@@ -167,6 +171,8 @@ class McapRecorder:
         self._bitmap_shape: dict[str, tuple[int, int]] = {}  # compact spikes: (neurons, steps) per topic
         self._chunk_start_ns: int | None = None  # log time of the open chunk's first message
         self._closed = False
+        self._live = live  # a recording.live.LiveView: every channel and message mirrored there as written
+        self._live_channels: dict[int, Any] = {}
 
     # --- context manager ------------------------------------------------------------------------
     def __enter__(self) -> McapRecorder:
@@ -194,6 +200,9 @@ class McapRecorder:
             self._file.flush()
         finally:
             self._file.close()
+            for live in self._live_channels.values():  # the viewer sees the topics go with the run
+                live.close()
+            self._live_channels.clear()
 
     # --- plumbing ---------------------------------------------------------------------------------
     def _channel(self, topic: str, schema: dict[str, Any], metadata: dict[str, str] | None = None) -> int:
@@ -221,6 +230,9 @@ class McapRecorder:
         )
         self._channels[topic] = (channel_id, name)
         self._sequence[channel_id] = 0
+        if self._live is not None:
+            self._live_channels[channel_id] = self._live.channel(topic, name, schema_encoding, schema_data,
+                                                                 message_encoding, metadata)
         return channel_id
 
     def _write(self, channel_id: int, ns: int, msg: dict[str, Any]) -> None:
@@ -238,6 +250,9 @@ class McapRecorder:
         seq = self._sequence[channel_id]
         self._sequence[channel_id] = seq + 1
         self._writer.add_message(channel_id=channel_id, log_time=ns, publish_time=ns, data=data, sequence=seq)
+        live = self._live_channels.get(channel_id)
+        if live is not None:
+            live.log(data, ns)
         if self.flush_every_s <= 0:
             self.flush()
 

@@ -60,6 +60,10 @@
 - {id: robot_runs_folder_escapes, prog: cerebellum-lab, args: [robot.runs_folder=../elsewhere/], key: robot.runs_folder}
 - {id: cb_online_rate_without_tonic_olive, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.coding.online_rate=0.5], key: "controller.cb.coding.online_rate=0.5: needs coding.io_tonic=true"}
 - {id: cb_online_rate_zero, prog: cerebellum-lab, args: [controller=dm_cb, controller/cb=lms, controller.cb.coding.online_rate=0], key: controller.cb.coding.online_rate}
+- {id: live_enabled_word, prog: cerebellum-lab, args: [live.enabled=yes], key: "live.enabled=yes: must be true or false"}
+- {id: live_port_out_of_range, prog: cerebellum-lab, args: [live.enabled=true, live.port=70000], key: live.port=70000}
+- {id: live_host_unknown, prog: cerebellum-lab, args: [live.enabled=true, live.host=no.such.host.invalid], key: live.host=no.such.host.invalid}
+- {id: live_host_not_this_machine, prog: cerebellum-lab, args: [live.enabled=true, live.host=10.255.255.1], key: "live.host=10.255.255.1: cannot be bound"}
 - {id: camera_width_zero, prog: cerebellum-lab, args: [robot.camera.width=0], key: robot.camera.width}
 - {id: camera_focal_negative, prog: cerebellum-lab, args: [robot.camera.focal_px=-5], key: robot.camera.focal_px}
 - {id: camera_noise_negative, prog: cerebellum-lab, args: [robot.camera.noise_px=-1], key: robot.camera.noise_px}
