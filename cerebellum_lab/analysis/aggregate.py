@@ -60,7 +60,9 @@ def flatten(summary: Mapping[str, Any], prefix: str = "") -> dict[str, float]:
     out: dict[str, float] = {}
     for key, value in summary.items():
         name = f"{prefix}{key}"
-        if isinstance(value, (bool, int, float)):
+        if isinstance(value, bool):  # a flag (interrupted, cerebellum), not a number to average
+            continue
+        if isinstance(value, (int, float)):
             out[name] = float(value)
         elif isinstance(value, Mapping):
             out.update(flatten(value, name + "."))
@@ -127,8 +129,10 @@ def job_overrides(job: Path) -> dict[str, str]:
     from cerebellum_lab.storage.file_checks import yaml_error_line
 
     path = job / ".hydra" / "overrides.yaml"
-    if not path.is_file():
+    if not path.exists() and not path.is_symlink():
         return {}
+    if not path.is_file():  # a FIFO, a folder, a dangling link: not what Hydra writes
+        raise FileFormatError(path, "not a regular file (Hydra writes a job's overrides as one)")
     if path.stat().st_size > MAX_OVERRIDES_BYTES:
         raise FileFormatError(path, f"{path.stat().st_size} bytes: not a job's overrides "
                                     f"(at most {MAX_OVERRIDES_BYTES})")

@@ -12,6 +12,7 @@ of a sweep as the Hydra callback ``AggregateCallback`` (``configs/experiment/stu
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -22,6 +23,7 @@ from cerebellum_lab.analysis.aggregate import (
     _fmt,
     aggregate_sweep,
     job_overrides,
+    metrics_of,
     missing_lines,
     study_table,
 )
@@ -60,6 +62,8 @@ def _check_sweep(folder: Path) -> None:
         raise FileFormatError(folder, "holds no job with a summary.json (not a sweep folder, or no job finished)")
     kinds: dict[str, Path] = {}
     for path in summaries:  # every summary must be a summary before any statistic is made
+        if not path.is_file():  # a FIFO would block the read for ever, a folder cannot be read
+            raise FileFormatError(path, "not a regular file (a job writes its summary.json as one)")
         if path.stat().st_size > MAX_JOB_FILE_BYTES:
             raise FileFormatError(path, f"{path.stat().st_size} bytes: larger than a job's summary can be "
                                         f"({MAX_JOB_FILE_BYTES} bytes at most)")
@@ -73,6 +77,9 @@ def _check_sweep(folder: Path) -> None:
         (a, first), (b, second) = list(kinds.items())[:2]
         raise FileFormatError(folder, f"mixes kinds of jobs ({first.parent.name} is a {a}, {second.parent.name} "
                                       f"a {b}); aggregate one sweep at a time")
+    if not any(metrics_of(read_json(path, "summary")) for path in summaries):
+        raise FileFormatError(folder, "no job's summary.json holds a metric (the jobs of a sweep aggregate can "
+                                      "average are servo runs, DM babbling and paper experiments)")
 
 
 def _check_metrics(path: Path, summary: Mapping[str, Any]) -> None:
@@ -87,6 +94,10 @@ def _check_metrics(path: Path, summary: Mapping[str, Any]) -> None:
         elif isinstance(value, list):
             for item in value:
                 check(item, name)
+        elif isinstance(value, bool) and name.split(".")[-1] in METRIC_NAMES:
+            raise FileFormatError(path, f"{name} is {value}; a metric is a number or null, not true or false")
+        elif isinstance(value, (int, float)) and not isinstance(value, bool) and not _finite(value):
+            raise FileFormatError(path, f"{name} is {str(value)[:60]}; a metric is a finite number or null")
         elif value is not None and not isinstance(value, (bool, int, float)):
             raise FileFormatError(path, f"{name} is {str(value)[:60]!r}; a metric is a number or null")
     if summary.get("job") == "paper":
@@ -97,6 +108,19 @@ def _check_metrics(path: Path, summary: Mapping[str, Any]) -> None:
         for name in HEADLINES:
             if name in summary:
                 check(summary[name], name)
+
+
+#: The metrics a job's summary reports (the headline and the paper's), which are numbers, never true/false.
+METRIC_NAMES = ("mean_max_deviation_mm", "std_max_deviation_mm", "mean_reach_time_s", "success_rate", "max_error_mm",
+                "max_error_raw_mm", "mean_error_mm", "completion_time_s", "skipped_points")
+
+
+def _finite(value: int | float) -> bool:
+    """Whether a JSON number is one a statistic can take (10⁴⁰⁰ and NaN are not)."""
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
 
 
 def _kind(summary: Mapping[str, Any]) -> str:

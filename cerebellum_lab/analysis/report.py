@@ -420,6 +420,13 @@ def _figure_folder(out: Path, summary: dict[str, Any], run: Path, taken: set[str
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``cerebellum-lab-report``; returns the exit code (0, or 2 for a bad folder)."""
+    from cerebellum_lab.guards.one_line import bad_input_exits
+
+    with bad_input_exits("cerebellum-lab-report"):  # a path the file system cannot hold: one line too
+        return _main(argv)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     from cerebellum_lab.guards.arguments import OneLineArgumentParser
 
     parser = OneLineArgumentParser(prog="cerebellum-lab-report", description=__doc__.split("\n")[0])

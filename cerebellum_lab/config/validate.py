@@ -110,6 +110,9 @@ def validate_robot(r: Mapping[str, Any]) -> None:
     """Checks of ``robot.*`` that need no model: the common part, then the kinematic model's own."""
     check_positive(r, "robot", "control_period", "speed_limit")
     check_non_negative(r, "robot", "lag_time_constant", "workspace_margin_deg")
+    if not 0.001 <= float(r["control_period"]) <= 10.0:  # a period holds whole 1-ms network steps
+        raise ConfigError("robot.control_period", r["control_period"], "must be in [0.001, 10] s: a control "
+                          "period is at least one 1-ms network step (the paper's is 0.08)")
     folder = r.get("runs_folder", "")
     if not isinstance(folder, str) or not _RUNS_FOLDER.fullmatch(folder) or folder.startswith("."):
         raise ConfigError("robot.runs_folder", folder, "must be '' or one plain folder name ending in / (planar3/)")

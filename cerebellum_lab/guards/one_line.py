@@ -9,6 +9,7 @@ and what is allowed. Anything else is a bug and keeps its full traceback.
 
 from __future__ import annotations
 
+import errno
 import os
 import sys
 from collections.abc import Callable, Iterator
@@ -20,7 +21,7 @@ import yaml
 from hydra.errors import HydraException
 from omegaconf.errors import OmegaConfBaseException
 
-from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE, BadInputError
+from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE, BadInputError, format_value
 from cerebellum_lab.guards.interrupt import RunInterruptedError
 from cerebellum_lab.guards.run_folder import remove_unfinished
 from cerebellum_lab.storage.file_checks import yaml_error_line
@@ -29,6 +30,9 @@ T = TypeVar("T")
 
 BAD_INPUT_TYPES: tuple[type[BaseException], ...] = (BadInputError, OmegaConfBaseException, HydraException,
                                                      yaml.YAMLError)
+
+#: What a path with a file or folder name the file system cannot hold is told.
+NAME_TOO_LONG = "a file or folder name in this path is longer than the file system allows (255 bytes per name)"
 
 #: Lines of OmegaConf's messages that are context, not the error (and its unformatted templates).
 _NOISE = ("full_key:", "object_type=", "reference_type=", "$VALUE", "$KEY", "$FULL_KEY", "$OBJECT_TYPE")
@@ -89,6 +93,14 @@ def bad_input_exits(prog: str = "error", run_folder: Path | None = None) -> Iter
     except RunInterruptedError as stop:
         print(f"{prog}: interrupted by {stop.signal_name}; {stop.kept}", file=sys.stderr, flush=True)
         raise SystemExit(stop.exit_code) from None
+    except OSError as error:
+        if error.errno != errno.ENAMETOOLONG:  # any other OS error is not the input's: its traceback stays
+            raise
+        # Python 3.11's Path.exists() and is_dir() raise this instead of answering False, wherever a path
+        # given by the user is first looked at: one line for all of them
+        print(f"{prog}: error: {format_value(error.filename)}: {NAME_TOO_LONG}", file=sys.stderr, flush=True)
+        remove_unfinished(run_folder)
+        raise SystemExit(BAD_INPUT_EXIT_CODE) from None
 
 
 def run_with_clear_errors(entry: Callable[[], T], prog: str = "error") -> T:

@@ -17,6 +17,7 @@ through unchecked: they run nothing.
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -40,6 +41,8 @@ from cerebellum_lab.tuning.space import SWEEPER_TARGET
 #: Hydra flags that only print something; the command runs no job.
 _INFORMATIONAL = {"-h", "--help", "--hydra-help", "--version", "-c", "--cfg", "-i", "--info", "-sc",
                   "--shell-completion", "--experimental-rerun", "-p", "--package", "--resolve"}
+#: What ``--info`` takes (Hydra 1.3's argparse choices).
+_INFO_CHOICES = ("all", "config", "defaults", "defaults-tree", "plugins", "searchpath")
 #: Other Hydra flags (no value).
 _OTHER_FLAGS = {"-r", "--run"}
 #: Hydra flags followed by a value.
@@ -57,6 +60,7 @@ class HydraArgv:
     flags: list[str] = field(default_factory=list)
     overrides: list[str] = field(default_factory=list)
     multirun: bool = False
+    run: bool = False
     informational: bool = False
     config_name: str | None = None
     config_dir: str | None = None
@@ -78,6 +82,16 @@ def split_argv(argv: Sequence[str]) -> HydraArgv:
         parsed.flags.append(item)
         if name in ("-m", "--multirun"):
             parsed.multirun = True
+        elif name in ("-r", "--run"):
+            parsed.run = True
+        elif name in ("-i", "--info"):  # its optional value follows (Hydra's argparse choices)
+            parsed.informational = True
+            if not inline and i < len(items) and not items[i].startswith("-") and "=" not in items[i]:
+                value = items[i]
+                parsed.flags.append(value)
+                i += 1
+            if value and value not in _INFO_CHOICES:
+                raise ConfigError(name, value, f"choose one of {', '.join(_INFO_CHOICES)} (or none: all)")
         elif name in _INFORMATIONAL:
             parsed.informational = True
             if name in ("-c", "--cfg"):
@@ -180,6 +194,8 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser
                  ) -> tuple[DictConfig, list[list[str]], list[str] | None]:
     """The base config (with the hydra node), every job's override list, as the basic sweeper makes them,
     and, for the Optuna sweeper, what each job stands for (its point of the search space; else None)."""
+    check_repeated_keys(list(argv.overrides))
+    check_renamed_controller(list(argv.overrides))
     for item in argv.overrides:  # one at a time, so that a syntax error names its override
         try:
             parser.parse_overrides([item])
@@ -205,15 +221,70 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser
     if not target.endswith("BasicSweeper"):
         return base, [fixed], None  # another sweeper chooses its own jobs: check the fixed part
     parsed_all = parser.parse_overrides(arguments)
-    count = 1
+    count, sizes = 1, {}
     for override in parsed_all:
-        if override.is_sweep_override() and override.is_discrete_sweep():
-            count *= max(1, len(list(override.sweep_string_iterator())))
+        if override.is_sweep_override():
+            sizes[override.input_line] = size = _sweep_size(override)
+            count *= size
     if count > MAX_JOBS:
-        raise ConfigError("-m", f"{count} jobs", f"a sweep is checked job by job before it starts; more than "
-                          f"{MAX_JOBS} jobs: split it into several sweeps")
+        largest = max(sizes, key=lambda line: sizes[line])
+        key, _, value = largest.partition("=")
+        raise ConfigError(key, value, f"{sizes[largest]} values, {count} jobs in all: a sweep is checked job by job "
+                          f"before it starts, at most {MAX_JOBS} jobs; split it into several sweeps")
     batches = BasicSweeper.split_arguments(parsed_all, None)
     return base, [list(job) for batch in batches for job in batch], None
+
+
+def _sweep_size(override: Any) -> int:
+    """How many values a basic sweep's override takes, counted without listing a range (range(0, 10⁸) would
+    take gigabytes); refuses one that takes none (a glob that matches nothing: the sweep would run no job, and
+    leave its folder) and the sweeps the basic sweeper cannot take."""
+    from hydra.core.override_parser.types import RangeSweep
+
+    key, _, text = override.input_line.partition("=")
+    if not override.is_discrete_sweep():  # interval(a, b): a search space, not a list of jobs
+        raise ConfigError(key, text, "interval(a, b) is a search space: it needs hydra/sweeper=optuna (the basic "
+                          "sweeper takes a list, range(…) or glob(…))")
+    value = override.value()
+    if isinstance(value, RangeSweep):
+        start, stop = value.start, value.stop
+        step = 1 if value.step is None else value.step
+        numbers = (start, stop, step)
+        if all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in numbers):
+            if step == 0 or not all(math.isfinite(x) for x in numbers):
+                raise ConfigError(key, text, "range(a, b[, step]) needs finite numbers and a step other than 0")
+            size = max(0, math.ceil((stop - start) / step))
+            if size > MAX_JOBS:
+                return size
+    size = len(list(override.sweep_string_iterator()))
+    if size == 0:
+        raise ConfigError(key, text, "the sweep takes no value (a glob that matches nothing, or an empty range): "
+                          "it would run no job")
+    return size
+
+
+def check_repeated_keys(overrides: list[str]) -> None:
+    """A key given twice on one command line with two values: Hydra keeps the last one silently, so
+    ``-m seed=0,1 seed=2,3`` ran only seeds 2 and 3."""
+    seen: dict[str, str] = {}
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        if not sep or key.startswith("~"):
+            continue
+        bare = key.lstrip("+")
+        if bare in seen and seen[bare] != value:
+            raise ConfigError(bare, value, f"is given twice ({bare}={seen[bare]} and {bare}={value}); give it once")
+        seen[bare] = value
+
+
+def check_renamed_controller(overrides: list[str]) -> None:
+    """``controller.name=dm`` renames the controller config chosen (jacobian by default) without its keys: the
+    controller is chosen by its config, ``controller=dm``."""
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        if sep and key.lstrip("+~") == "controller.name":
+            raise ConfigError("controller.name", value, f"names the chosen controller config's type; choose the "
+                              f"controller with controller={value} (configs/controller/), not by renaming another")
 
 
 def _optuna_jobs(base: DictConfig, arguments: list[str], parser: OverridesParser) -> list[tuple[list[str], str]]:
@@ -392,9 +463,19 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
                           "Hydra takes one of --multirun, --cfg, --info, --help, --shell-completion at a time")
     if args.informational:
         return list(argv)
+    if args.run and args.multirun:
+        raise ConfigError("--run", "with --multirun", "Hydra takes one of --run and --multirun at a time")
+    # a relative --config-path is Hydra's to resolve (against the app's module), an absolute one is checked here
+    if args.config_path is not None and Path(args.config_path).is_absolute() and not Path(args.config_path).is_dir():
+        raise ConfigError("--config-path", args.config_path, "must be an existing folder holding the primary config")
     name = args.config_name or config_name
     overrides = list(args.overrides)
     primary = Path(args.config_path) if args.config_path is not None else Path(config_dir)
+    known_roots = args.config_path is None or Path(args.config_path).is_absolute()
+    if known_roots and args.config_name is not None and not any((root / f"{name}.yaml").is_file() for root in
+                                                [primary, *([Path(args.config_dir)] if args.config_dir else [])]):
+        raise ConfigError("--config-name", name, f"no {name}.yaml in the config folders ({primary}"
+                          + (f", {args.config_dir}" if args.config_dir else "") + ")")
     GlobalHydra.instance().clear()
     try:
         return _checked_argv(args, overrides, primary, name, check, job_name, open_mappings)

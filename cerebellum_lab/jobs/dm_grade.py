@@ -68,6 +68,7 @@ def main(argv: list[str] | None = None) -> None:
 
     prog = "cerebellum-lab-grade-dm"
     parser = OneLineArgumentParser(prog=prog, description=main.__doc__.splitlines()[0])
+    CURVE_OPTIONS = ("--forms", "--babbling", "--seeds", "--at", "--set", "--jobs")
     parser.add_argument("checkpoint", type=Path, nargs="?", default=None, help="a DM checkpoint (.npz)")
     parser.add_argument("--grid", type=positive_int, default=GRID, help=f"grid points per joint, ≥ 2 (default {GRID})")
     parser.add_argument("--directions", type=positive_int, default=DIRECTIONS,
@@ -102,6 +103,15 @@ def main(argv: list[str] | None = None) -> None:
                      "(about 1 ms each): make them smaller")
     if (args.checkpoint is None) == (args.curve is None):
         parser.error("the following arguments are required: checkpoint (a DM checkpoint), or --curve OUT (not both)")
+    if args.curve is None:  # the curve's own options mean nothing to a checkpoint's grade: a typo, not a choice
+        given = [option for option in CURVE_OPTIONS if getattr(args, option.lstrip("-")) != parser.get_default(
+            option.lstrip("-"))]
+        if given:
+            parser.error(f"argument {given[0]}: only --curve OUT takes it (a checkpoint is graded as it is)")
+    from cerebellum_lab.jobs.paper_suite import usable_cores
+
+    if args.jobs > 4 * usable_cores():
+        parser.error(f"argument --jobs: {args.jobs} is not allowed; at most {4 * usable_cores()} (4 per usable core)")
     if args.curve is not None:
         from cerebellum_lab.console import log_to_console
 

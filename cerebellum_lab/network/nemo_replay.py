@@ -13,6 +13,7 @@ run.
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -186,8 +187,26 @@ def _write_atomic(path: Path, result: Mapping[str, np.ndarray]) -> None:
     write_npz_atomic(path, result)
 
 
+def _can_create_in(folder: Path) -> bool:
+    """Whether a file can be made in ``folder`` now (a probe, made and removed: root passes os.access)."""
+    import tempfile
+
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".replay_probe_"):
+            return True
+    except OSError:
+        return False
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Console entry point; returns the exit code (0 ok, 2 bad input)."""
+    from cerebellum_lab.guards.one_line import bad_input_exits
+
+    with bad_input_exits("cerebellum-lab-replay"):  # a path the file system cannot hold: one line too
+        return _main(argv)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     from cerebellum_lab.guards.arguments import OneLineArgumentParser, positive_int
     from cerebellum_lab.guards.resources import machine_memory_bytes
     from cerebellum_lab.network.engine import available_threads
@@ -214,6 +233,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail(f"case file {str(args.case)!r} does not exist")
     if not str(args.out).strip() or args.out.is_dir() or str(args.out).endswith(("/", ".")):
         return fail(f"--out={str(args.out)!r}: must be the path of the result file (.npz), not a folder")
+    if args.out.suffix != ".npz":
+        return fail(f"--out={str(args.out)!r}: must end in .npz (the result is a numpy archive)")
     if not args.out.parent.is_dir():
         return fail(f"--out={str(args.out)!r}: its folder {str(args.out.parent)!r} does not exist")
     if (args.out.exists() or args.out.is_symlink()) and not (args.out.is_file() and not args.out.is_symlink()):
@@ -221,6 +242,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                     "give a new file")
     if args.out.exists() and args.out.resolve() == args.case.resolve():
         return fail(f"--out={str(args.out)!r}: is the case itself; the result must not overwrite its input")
+    if not os.access(args.out.parent, os.W_OK) or not _can_create_in(args.out.parent):
+        return fail(f"--out={str(args.out)!r}: its folder {str(args.out.parent)!r} cannot be written")
     try:  # an archive that would unpack beyond half this machine's memory is refused before it is read
         loaded = read_npz(args.case, {}, max_bytes=0.5 * machine_memory_bytes(), only=INPUT_KEYS)
     except FileFormatError as exc:

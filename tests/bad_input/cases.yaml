@@ -64,6 +64,24 @@
 - {id: live_port_out_of_range, prog: cerebellum-lab, args: [live.enabled=true, live.port=70000], key: live.port=70000}
 - {id: live_host_unknown, prog: cerebellum-lab, args: [live.enabled=true, live.host=no.such.host.invalid], key: live.host=no.such.host.invalid}
 - {id: live_host_not_this_machine, prog: cerebellum-lab, args: [live.enabled=true, live.host=10.255.255.1], key: "live.host=10.255.255.1: cannot be bound"}
+- {id: sweep_glob_matches_nothing, prog: cerebellum-lab, args: ["-m", "task=glob(zzz*)"], key: "task=glob(zzz*): the sweep takes no value"}
+- {id: sweep_range_huge, prog: cerebellum-lab, args: ["-m", "seed=range(0,100000000)"], key: "seed=range(0,100000000): 100000000 values"}
+- {id: sweep_range_step_zero, prog: cerebellum-lab, args: ["-m", "seed=range(0,5,0)"], key: "seed=range(0,5,0)"}
+- {id: sweep_interval_basic_sweeper, prog: cerebellum-lab, args: ["-m", "task.speed=interval(0.01,0.02)"], key: "task.speed=interval(0.01,0.02): interval(a, b) is a search space"}
+- {id: key_given_twice, prog: cerebellum-lab, args: ["-m", "seed=0,1", "seed=2,3"], key: "is given twice"}
+- {id: long_name_checkpoint, prog: cerebellum-lab, args: [controller=dm, "controller.checkpoint=xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx.npz"], key: "longer than the file system allows"}
+- {id: long_name_paper_out, prog: cerebellum-lab-paper, args: ["--out", "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"], key: "longer than the file system allows"}
+- {id: long_name_replay_case, prog: cerebellum-lab-replay, args: ["xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx.npz", "--out", "r.npz"], key: "longer than the file system allows"}
+- {id: long_name_report_run, prog: cerebellum-lab-report, args: ["xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"], key: "longer than the file system allows"}
+- {id: long_name_export_run, prog: cerebellum-lab-export, args: ["xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"], key: "longer than the file system allows"}
+- {id: long_name_grade_curve, prog: cerebellum-lab-grade-dm, args: ["--curve", "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"], key: "longer than the file system allows"}
+- {id: replay_out_not_npz, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}", "--out", "result.txt"], key: "--out='result.txt': must end in .npz"}
+- {id: control_period_tiny, prog: cerebellum-lab, args: [robot.control_period=1e-300], key: "robot.control_period=1e-300"}
+- {id: controller_renamed, prog: cerebellum-lab, args: [controller.name=dm], key: "controller.name=dm: names the chosen controller config's type"}
+- {id: hydra_run_with_multirun, prog: cerebellum-lab, args: ["-m", "--run", "seed=0"], key: "--run"}
+- {id: hydra_info_unknown, prog: cerebellum-lab, args: ["--info", "bogus"], key: "--info=bogus"}
+- {id: hydra_config_name_unknown, prog: cerebellum-lab, args: ["--config-name", "nope"], key: "--config-name=nope"}
+- {id: hydra_config_path_missing, prog: cerebellum-lab, args: ["--config-path", "/nope"], key: "--config-path=/nope"}
 - {id: camera_width_zero, prog: cerebellum-lab, args: [robot.camera.width=0], key: robot.camera.width}
 - {id: camera_focal_negative, prog: cerebellum-lab, args: [robot.camera.focal_px=-5], key: robot.camera.focal_px}
 - {id: camera_noise_negative, prog: cerebellum-lab, args: [robot.camera.noise_px=-1], key: robot.camera.noise_px}
@@ -247,6 +265,9 @@
 - {id: grade_curve_set_seed, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--seeds", "0", "1", "--set", "seed=7"], key: "seed is set by --seeds"}
 - {id: grade_curve_set_iterations, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--at", "0", "10", "--set", "controller.babbling.iterations=5"], key: "set by --at"}
 - {id: grade_curve_set_hydra, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--set", "hydra.run.dir=elsewhere"], key: "hydra.* does not apply"}
+- {id: grade_curve_set_unchecked_value, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--set", "task.speed=inf"], key: "task.speed=inf"}
+- {id: grade_curve_jobs_huge, prog: cerebellum-lab-grade-dm, args: ["--curve", "curves", "--jobs", "100000"], key: "--jobs"}
+- {id: grade_checkpoint_with_curve_option, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--forms", "dm"], key: "argument --forms: only --curve OUT takes it"}
 - {id: grade_grid_one, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--grid", "1"], key: "--grid"}
 - {id: grade_grid_text, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--grid", "many"], key: "--grid"}
 - {id: grade_directions_zero, prog: cerebellum-lab-grade-dm, make: {c: dm_checkpoint}, args: ["{c}", "--directions", "0"], key: "--directions"}
@@ -337,6 +358,12 @@
 - {id: aggregate_overrides_deep, prog: cerebellum-lab-aggregate, make: {d: sweep_overrides_deep}, args: ["{d}"], key: overrides.yaml}
 - {id: aggregate_overrides_alias_bomb, prog: cerebellum-lab-aggregate, make: {d: sweep_overrides_alias_bomb}, args: ["{d}"], key: overrides.yaml}
 - {id: aggregate_metric_as_text, prog: cerebellum-lab-aggregate, make: {d: sweep_metric_strings}, args: ["{d}"], key: trained_cb.mean_max_deviation_mm}
+- {id: aggregate_metric_overflow, prog: cerebellum-lab-aggregate, make: {d: sweep_metric_overflow}, args: ["{d}"], key: "trained_cb.mean_max_deviation_mm is 1000"}
+- {id: aggregate_metric_bool, prog: cerebellum-lab-aggregate, make: {d: sweep_metric_bool}, args: ["{d}"], key: "trained_cb.mean_max_deviation_mm is True"}
+- {id: aggregate_metric_nan, prog: cerebellum-lab-aggregate, make: {d: sweep_metric_nan}, args: ["{d}"], key: "trained_cb.mean_max_deviation_mm is nan"}
+- {id: aggregate_metric_infinite, prog: cerebellum-lab-aggregate, make: {d: sweep_metric_infinite}, args: ["{d}"], key: "trained_cb.mean_max_deviation_mm is inf"}
+- {id: aggregate_summary_fifo, prog: cerebellum-lab-aggregate, make: {d: sweep_summary_fifo}, args: ["{d}"], key: "not a regular file"}
+- {id: aggregate_no_metric, prog: cerebellum-lab-aggregate, make: {d: sweep_without_metrics}, args: ["{d}"], key: "holds a metric"}
 - {id: aggregate_mixed_kinds, prog: cerebellum-lab-aggregate, make: {d: sweep_mixed_kinds}, args: ["{d}"], key: mixes kinds}
 - {id: aggregate_x_not_swept, prog: cerebellum-lab-aggregate, make: {d: sweep_two_delays}, args: ["{d}", "--x", "task.speed"], key: "--x"}
 

@@ -302,6 +302,36 @@ def sweep_two_delays(folder: Path) -> Path:
     return _sweep(folder, [(f"- robot.camera.delay_periods={d}\n- seed=0\n", servo) for d in (2, 4)])
 
 
+def _with_metric(value_text: str) -> Callable[[Path], Path]:
+    """A two-job sweep whose second summary holds ``trained_cb.mean_max_deviation_mm`` as ``value_text`` (JSON)."""
+    def make(folder: Path) -> Path:
+        sweep = _sweep(folder, [("- seed=0\n", _PAPER_JOB), ("- seed=1\n", _PAPER_JOB)])
+        text = json.dumps({**_PAPER_JOB, "trained_cb": {"mean_max_deviation_mm": 12345.0}})
+        _write(sweep / "1_radial_dm_cb_seed1" / "summary.json", text.replace("12345.0", value_text))
+        return sweep
+    return make
+
+
+sweep_metric_overflow = _with_metric("1" + "0" * 400)
+sweep_metric_bool = _with_metric("true")
+sweep_metric_nan = _with_metric("NaN")
+sweep_metric_infinite = _with_metric("Infinity")
+
+
+def sweep_summary_fifo(folder: Path) -> Path:
+    """A job whose summary.json is a named pipe: reading it would block for ever."""
+    import os
+
+    sweep = _sweep(folder, [("- seed=0\n", _PAPER_JOB), ("- seed=1\n", _PAPER_JOB)])
+    (sweep / "1_radial_dm_cb_seed1" / "summary.json").unlink()
+    os.mkfifo(sweep / "1_radial_dm_cb_seed1" / "summary.json")
+    return sweep
+
+
+def sweep_without_metrics(folder: Path) -> Path:
+    return _sweep(folder, [("- seed=0\n", {"job": "juggle"}), ("- seed=1\n", {"job": "juggle"})])
+
+
 def nemo_case_bad_bounds(folder: Path) -> Path:
     with np.load(NEMO_CASES / "dm_symmetric.npz", allow_pickle=False) as data:
         arrays = {k: data[k] for k in data.files}

@@ -1,6 +1,5 @@
-# A cerebellum that reaches what its granule cells hold (issue 23): the same populations, neuron types and
-# input wiring as the paper's, with changes to how it is taught and read and to its output stage's wiring,
-# each measured offline with
+# A cerebellum that reaches what its granule cells hold (issue 23): the same populations, wiring and neuron
+# types as the paper's, with three changes to how it is taught and read, each measured offline with
 # `python benchmarks/cerebellum_probe.py --iterations 8000 --stages controller/cb=lms` (README, "A cerebellum
 # that learns what its granule cells hold"):
 #   controller/cb=lms
@@ -27,22 +26,13 @@ coding:
   # the prediction's slope at the top fifth of |ẋ| fell to 0.72; at 4 the slope is 0.9 and the PCs stay in
   # their graded range (measured; 6 amplifies the count noise: R² x 0.72).
   x_dot_max: 4.0
-# The output stage: in the paper's wiring every DCN of an assembly gets all the MF, all its IO and all
-# its (crossed) PCs, so its 4 DCN see the same input and differ only by their current noise (sd 2): n_DCN = 4
-# averages little of the PCs' timing. Here each DCN takes each PC and IO of its assembly with probability 0.5
-# (PyNN's FixedProbabilityConnector between two assemblies), at twice the weight so that its mean
-# input is the paper's, and an assembly has 16 DCN: the decode's noise sd halves (0.085 → 0.047 of the
-# speed) and the prediction's R² rises by 0.02–0.03 (measured; 32 DCN gained no more).
-network:
-  populations:
-    DCN: {assembly_size: 16}
-  projections:
-    PC_DCN:
-      connector: {p: 0.5}
-      weight: -10.0
-    IO_DCN:
-      connector: {p: 0.5}
-      weight: 3.4
+# The output stage keeps the paper's wiring. Giving each DCN its own half of its assembly's PCs and IO
+#   network.populations.DCN.assembly_size=16 network.projections.PC_DCN.connector.p=0.5
+#   network.projections.PC_DCN.weight=-10 network.projections.IO_DCN.connector.p=0.5
+#   network.projections.IO_DCN.weight=3.4
+# halves the decode's noise and raises the offline R² by 0.02–0.03 on every seed (0.85 / 0.90 on seed 0), but
+# in the loop it is worse at D = 4 (radial 20 mm/s, seeds 20–24: trained / untrained 0.80 against 0.65) and
+# the same at D = 8 (0.56 against 0.57): measured, README "A cerebellum that learns what its granule cells hold".
 babbling:
   # The forward model is taught where the command varies before any task (control/cerebellum_babbling.py).
   iterations: 4000
