@@ -41,11 +41,17 @@ class Outcome:
 
 
 def _tree(folder: Path) -> dict[str, str]:
-    """Every path under ``folder`` → the SHA-256 of its bytes ('dir' for a folder)."""
+    """Every path under ``folder`` → the SHA-256 of its bytes ('dir' for a folder; a FIFO or another special
+    file by its kind and change time, since reading it would block)."""
     listing = {}
     for path in sorted(folder.rglob("*")):
         name = str(path.relative_to(folder))
-        listing[name] = "dir" if path.is_dir() else hashlib.sha256(path.read_bytes()).hexdigest()
+        if path.is_dir():
+            listing[name] = "dir"
+        elif path.is_file():
+            listing[name] = hashlib.sha256(path.read_bytes()).hexdigest()
+        else:
+            listing[name] = f"special {path.lstat().st_mode:o} {path.lstat().st_ctime_ns}"
     return listing
 
 
