@@ -1,7 +1,7 @@
 """The live view's cost (not a test): a run with ``live.enabled=true`` and no viewer connected, against the same
 run without it, in one process; one JSON line per controller.
 
-Each controller runs the radial task shortened to ``task.repetitions=1 task.n_targets=2`` with its log written
+Each controller runs the radial task shortened to ``task.repetitions=2 task.n_targets=4`` with its log written
 (``log_mcap=true``: the live view mirrors what the recorder writes, so without a log there is nothing to
 cost), ``figures=false progress=false``, through ``run_experiment`` as the app runs it. One untimed run of
 each form warms up (compilation, the URDF, the DM cache, the live server's start); then ``--repeats`` timed
@@ -33,7 +33,7 @@ from cerebellum_lab.jobs.runner import run_experiment  # noqa: E402
 
 
 def overrides(controller: str, live: bool) -> list[str]:
-    return [f"controller={controller}", "task=radial", "task.repetitions=1", "task.n_targets=2", "figures=false",
+    return [f"controller={controller}", "task=radial", "task.repetitions=2", "task.n_targets=4", "figures=false",
             "progress=false", "log_mcap=true", f"live.enabled={str(live).lower()}", "live.port=0"]
 
 

@@ -115,7 +115,8 @@ class LiveChannel:
         if self.latch is not None:
             with self.latch.lock:
                 self.latch.kept[self.channel.id()] = (self.channel, data, ns)
-        self.channel.log(data, log_time=ns)
+        if self.channel.has_sinks():  # no viewer subscribed: nothing to send
+            self.channel.log(data, log_time=ns)
 
     def close(self) -> None:
         if self.latch is not None:
