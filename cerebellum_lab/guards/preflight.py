@@ -489,6 +489,11 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
                     bad.read_bytes().decode("utf-8")
                 except UnicodeDecodeError as decoding:
                     raise BadInputError(f"{bad}: not UTF-8 text ({decoding.reason} at byte {decoding.start})") from None
+        interpolated = [o for o in overrides if "${" in o.partition("=")[2]]
+        if interpolated and ("Interpolation" in type(error).__name__ or "interpolation" in str(error).lower()):
+            key, _, value = interpolated[0].partition("=")
+            raise ConfigError(key.lstrip("+~"), value, f"its interpolation cannot be resolved ({type(error).__name__}: "
+                              f"{str(error).splitlines()[0]})") from None
         raise BadInputError(f"the config cannot be composed: {type(error).__name__}: {error}") from None
     finally:
         GlobalHydra.instance().clear()

@@ -82,6 +82,8 @@
 - {id: hydra_info_unknown, prog: cerebellum-lab, args: ["--info", "bogus"], key: "--info=bogus"}
 - {id: hydra_config_name_unknown, prog: cerebellum-lab, args: ["--config-name", "nope"], key: "--config-name=nope"}
 - {id: hydra_config_path_missing, prog: cerebellum-lab, args: ["--config-path", "/nope"], key: "--config-path=/nope"}
+- {id: interpolation_key_missing, prog: cerebellum-lab, args: ["task.speed=${nothere}"], key: "task.speed=${nothere}: its interpolation cannot be resolved"}
+- {id: interpolation_recursive, prog: cerebellum-lab, args: ["task.speed=${task.speed}"], key: "task.speed=${task.speed}: its interpolation cannot be resolved"}
 - {id: camera_width_zero, prog: cerebellum-lab, args: [robot.camera.width=0], key: robot.camera.width}
 - {id: camera_focal_negative, prog: cerebellum-lab, args: [robot.camera.focal_px=-5], key: robot.camera.focal_px}
 - {id: camera_noise_negative, prog: cerebellum-lab, args: [robot.camera.noise_px=-1], key: robot.camera.noise_px}
