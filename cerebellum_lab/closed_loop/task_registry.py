@@ -138,6 +138,10 @@ def get_task(name: str) -> Task:
     return _REGISTRY[name]
 
 
+#: The largest goal tolerance a task takes (m): larger ends every reach before it starts.
+MAX_TOLERANCE_M = 0.1
+
+
 def validate_task_values(t: Mapping[str, Any]) -> None:
     """Checks of ``task.*`` that need no robot: the name, what every task has, then the task's own."""
     task = get_task(t["name"])
@@ -146,4 +150,7 @@ def validate_task_values(t: Mapping[str, Any]) -> None:
         raise ConfigError("task.name", t["name"], f"lacks the {t['name']} task's keys {missing}; choose a task "
                           f"with task={t['name']}, not by renaming another")
     check_positive(t, "task", "speed", "tolerance", "timeout_s")
+    if float(t["tolerance"]) > MAX_TOLERANCE_M:  # a reach that ends where it starts measures nothing
+        raise ConfigError("task.tolerance", t["tolerance"], f"must be at most {MAX_TOLERANCE_M} m (the UR3's "
+                          "reach is 0.5 m; the tasks use 1–2 mm)")
     task.validate(t)

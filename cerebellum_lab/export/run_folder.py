@@ -171,6 +171,13 @@ def _read_config(path: Path) -> tuple[dict[str, Any], str]:
         raise FileFormatError(path, f"not readable ({type(error).__name__})") from None
     if not isinstance(config, dict) or not isinstance(config.get("controller"), dict):
         raise FileFormatError(path, "not a run's resolved config (a mapping with a controller section)")
+    from cerebellum_lab.control.base import available_controllers, load_plugins
+
+    load_plugins()
+    name = config["controller"].get("name")
+    if name not in available_controllers():
+        raise FileFormatError(path, f"controller.name is {format_value(name)}; a run's controller is one of "
+                                    f"{', '.join(available_controllers())}")
     seed = config.get("seed")
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < MAX_SEED:
         raise FileFormatError(path, f"seed is {format_value(seed)}; a run's config has an integer seed in [0, 2⁶³)")

@@ -47,7 +47,7 @@ def main(argv: list[str] | None = None) -> None:
     from cerebellum_lab.config.validate import check_numbers_finite, validate_seed
     from cerebellum_lab.control.dm_controller import check_network_layout, dm_coding
     from cerebellum_lab.control.dm_training import CheckpointError, read_checkpoint
-    from cerebellum_lab.errors import ConfigError
+    from cerebellum_lab.errors import ConfigError, format_value
     from cerebellum_lab.guards.arguments import (
         OneLineArgumentParser,
         non_negative_float,
@@ -137,7 +137,11 @@ def main(argv: list[str] | None = None) -> None:
             check_numbers_finite(meta)
         except ConfigError as error:
             raise CheckpointError(f"{args.checkpoint}: meta.{error}") from None
-        seed = validate_seed(meta["seed"])
+        try:
+            seed = validate_seed(meta["seed"])
+        except ConfigError as error:
+            raise CheckpointError(f"{args.checkpoint}: meta.seed={format_value(meta['seed'])}: "
+                                  f"{error.allowed}") from None
         if not isinstance(meta["controller"], dict) or "network" not in meta["controller"]:
             raise CheckpointError(f"{args.checkpoint}: its meta has no controller.network")
         spec = network_spec_from_config(meta["controller"]["network"], "meta.controller.network")

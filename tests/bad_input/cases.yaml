@@ -84,6 +84,7 @@
 - {id: hydra_config_path_missing, prog: cerebellum-lab, args: ["--config-path", "/nope"], key: "--config-path=/nope"}
 - {id: interpolation_key_missing, prog: cerebellum-lab, args: ["task.speed=${nothere}"], key: "task.speed=${nothere}: its interpolation cannot be resolved"}
 - {id: interpolation_recursive, prog: cerebellum-lab, args: ["task.speed=${task.speed}"], key: "task.speed=${task.speed}: its interpolation cannot be resolved"}
+- {id: task_tolerance_huge, prog: cerebellum-lab, args: [task.tolerance=1e300], key: task.tolerance}
 - {id: camera_width_zero, prog: cerebellum-lab, args: [robot.camera.width=0], key: robot.camera.width}
 - {id: camera_focal_negative, prog: cerebellum-lab, args: [robot.camera.focal_px=-5], key: robot.camera.focal_px}
 - {id: camera_noise_negative, prog: cerebellum-lab, args: [robot.camera.noise_px=-1], key: robot.camera.noise_px}
@@ -381,6 +382,7 @@
 - {id: export_compact_raster_lying_about_its_size, prog: cerebellum-lab-export, make: {run: run_lying_compact_raster}, args: ["{run}"], key: "declares 100000 neurons × 100000 steps"}
 - {id: export_config_of_a_huge_network, prog: cerebellum-lab-export, make: {run: run_of_a_huge_network}, args: ["{run}"], key: "controller.network.populations.input.assembly_size=1000000000"}
 - {id: export_negative_seed, prog: cerebellum-lab-export, make: {run: run_with_negative_seed}, args: ["{run}"], key: "seed is -5"}
+- {id: export_unknown_controller, prog: cerebellum-lab-export, make: {run: run_of_an_unknown_controller}, args: ["{run}"], key: "controller.name is magic"}
 - {id: export_not_a_run_config, prog: cerebellum-lab-export, make: {run: earlier_run}, args: ["{run}"], key: config.yaml}
 - {id: export_no_provenance, prog: cerebellum-lab-export, make: {run: run_without_provenance}, args: ["{run}"], key: provenance.started}
 - {id: export_garbage_summary, prog: cerebellum-lab-export, make: {run: run_garbage_summary}, args: ["{run}"], key: summary.json}

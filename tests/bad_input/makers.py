@@ -473,6 +473,10 @@ def run_with_negative_seed(folder: Path) -> Path:
     return _logged_run(folder, lambda config: config.update(seed=-5))
 
 
+def run_of_an_unknown_controller(folder: Path) -> Path:
+    return _logged_run(folder, lambda config: config["controller"].update(name="magic"))
+
+
 def nwb_named_folder(folder: Path) -> Path:
     (folder / "out.nwb").mkdir()
     return folder / "out.nwb"
