@@ -104,8 +104,10 @@ def _app(cfg: DictConfig) -> Any:
     try:
         with bad_input_exits(PROG, run_folder=run_dir), stop_at_safe_points():
             summary = run_experiment(cfg, run_dir)
-    finally:
+    except SystemExit:  # the one line of a refusal or an interrupt is printed: leave as an orphan would
         exit_if_the_sweep_is_gone()
+        raise
+    exit_if_the_sweep_is_gone()  # after the job's files; an unexpected error keeps its traceback
     if summary.get("job") == "paper":
         from cerebellum_lab.jobs.paper import describe_paper, learning_gain
 

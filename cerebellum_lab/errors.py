@@ -68,12 +68,12 @@ def format_value(value: Any) -> str:
     """A config value as the user typed it (lists in brackets, floats without trailing zeros), shortened to
     its first and last items (and its length) when it is long."""
     if isinstance(value, (list, tuple)) or (hasattr(value, "tolist") and hasattr(value, "ndim") and value.ndim):
-        items = list(value)
-        if len(items) > ECHO_ITEMS:
-            head = ", ".join(format_value(x) for x in items[: ECHO_ITEMS - 2])
-            tail = ", ".join(format_value(x) for x in items[-2:])
-            return _clip(f"[{head}, …, {tail}] ({len(items)} items)")
-        return _clip("[" + ", ".join(format_value(x) for x in items) + "]")
+        size = len(value)
+        if size > ECHO_ITEMS:  # sliced, not copied: a value of 10⁸ items is not listed to print 8
+            head = ", ".join(format_value(x) for x in value[: ECHO_ITEMS - 2])
+            tail = ", ".join(format_value(x) for x in value[-2:])
+            return _clip(f"[{head}, …, {tail}] ({size} items)")
+        return _clip("[" + ", ".join(format_value(x) for x in value) + "]")
     if isinstance(value, float):
         return f"{value:g}"
     return _clip(str(value))

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.analysis.categories import CONTROLS
 from cerebellum_lab.errors import FileFormatError
 
 #: 97.5 % quantiles of Student's t (two-sided 95 %) for 1 … 30 degrees of freedom; beyond, the
@@ -301,10 +302,6 @@ def seed_table(result: Mapping[str, Any]) -> str:
 STUDY_COLUMNS = (("without_cb", "DM alone"), ("untrained_cb", "untrained CB"), ("trained_cb", "trained CB"),
                  ("with_cb", "CB online"), ("baselines.jacobian", "Jacobian"),
                  ("baselines.smith", "Smith (true model)"), ("without_cb_held_out", "DM alone, held-out"))
-
-
-#: Category values put first, as the control of a categorical sweep (``lesion=none``, ``controller/cb=paper``).
-CONTROLS = ("none", "paper", "hand", "false")
 
 
 def study_table(result: Mapping[str, Any], x_key: str | None = None) -> str:

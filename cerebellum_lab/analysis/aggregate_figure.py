@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from cerebellum_lab.analysis.aggregate import CONTROLS
+from cerebellum_lab.analysis.categories import CONTROLS
 
 #: (metric prefix, label, colour) of each condition, in drawing order.
 CONDITIONS = (

@@ -221,8 +221,9 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser
     if not target.endswith("BasicSweeper"):
         return base, [fixed], None  # another sweeper chooses its own jobs: check the fixed part
     parsed_all = parser.parse_overrides(arguments)
+    last = {override.get_key_element(): override for override in parsed_all}  # Hydra keeps a key's last value
     count, sizes = 1, {}
-    for override in parsed_all:
+    for override in last.values():
         if override.is_sweep_override():
             sizes[override.input_line] = size = _sweep_size(override)
             count *= size
@@ -264,17 +265,35 @@ def _sweep_size(override: Any) -> int:
 
 
 def check_repeated_keys(overrides: list[str]) -> None:
-    """A key given twice on one command line with two values: Hydra keeps the last one silently, so
-    ``-m seed=0,1 seed=2,3`` ran only seeds 2 and 3."""
+    """A key swept and given again on one command line: Hydra keeps the last one silently, so
+    ``-m seed=0,1 seed=2,3`` ran only seeds 2 and 3. A fixed value given twice stays Hydra's (the last one
+    wins: scripts append an override to change an earlier one)."""
     seen: dict[str, str] = {}
     for item in overrides:
         key, sep, value = item.partition("=")
         if not sep or key.startswith("~"):
             continue
         bare = key.lstrip("+")
-        if bare in seen and seen[bare] != value:
-            raise ConfigError(bare, value, f"is given twice ({bare}={seen[bare]} and {bare}={value}); give it once")
+        if bare in seen and seen[bare] != value and (_swept(seen[bare]) or _swept(value)):
+            raise ConfigError(bare, value, f"is given twice ({bare}={seen[bare]} and {bare}={value}), and a sweep "
+                              "would be dropped without a word; give it once")
         seen[bare] = value
+
+
+def _swept(value: str) -> bool:
+    """Whether an override's value is a sweep (a list, range, glob, choice or interval), by Hydra's grammar."""
+    try:
+        return OverridesParser.create().parse_overrides([f"k={value}"])[0].is_sweep_override()
+    except HydraException:
+        return False
+
+
+def _interpolation_names(value: str) -> set[str]:
+    """The keys and resolver names inside ``${…}`` of an override's value (``${oc.env:X}`` → oc.env, X)."""
+    names: set[str] = set()
+    for inner in re.findall(r"\$\{([^}]*)\}", value):
+        names.update(part for part in re.split(r"[:,\s]", inner) if part)
+    return names
 
 
 def check_renamed_controller(overrides: list[str]) -> None:
@@ -469,6 +488,7 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
     if args.config_path is not None and Path(args.config_path).is_absolute() and not Path(args.config_path).is_dir():
         raise ConfigError("--config-path", args.config_path, "must be an existing folder holding the primary config")
     name = args.config_name or config_name
+    name = name[: -len(".yaml")] if name.endswith(".yaml") else name  # Hydra takes either form
     overrides = list(args.overrides)
     primary = Path(args.config_path) if args.config_path is not None else Path(config_dir)
     known_roots = args.config_path is None or Path(args.config_path).is_absolute()
@@ -489,7 +509,10 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
                     bad.read_bytes().decode("utf-8")
                 except UnicodeDecodeError as decoding:
                     raise BadInputError(f"{bad}: not UTF-8 text ({decoding.reason} at byte {decoding.start})") from None
-        interpolated = [o for o in overrides if "${" in o.partition("=")[2]]
+        message = str(error)
+        interpolated = [o for o in overrides if "${" in o.partition("=")[2]
+                        and (o.partition("=")[0].lstrip("+~") in message or o.partition("=")[2] in message
+                             or _interpolation_names(o.partition("=")[2]) & set(re.findall(r"[\w.:-]+", message)))]
         if interpolated and ("Interpolation" in type(error).__name__ or "interpolation" in str(error).lower()):
             key, _, value = interpolated[0].partition("=")
             raise ConfigError(key.lstrip("+~"), value, f"its interpolation cannot be resolved ({type(error).__name__}: "

@@ -149,7 +149,7 @@ def check_curve(settings: CurveSettings) -> dict[str, Any]:
     from cerebellum_lab.errors import ConfigError
     from cerebellum_lab.jobs.dm_babbling import babbling_context
     from cerebellum_lab.jobs.dm_grading import MAX_PROBES
-    from cerebellum_lab.jobs.job_checks import check_dm_for_robot, check_job
+    from cerebellum_lab.jobs.job_checks import check_common, check_dm_for_robot
     from cerebellum_lab.paths import CONFIG_DIR
 
     controllers = sorted(p.stem for p in (CONFIG_DIR / "controller").glob("*.yaml"))
@@ -179,7 +179,7 @@ def check_curve(settings: CurveSettings) -> dict[str, Any]:
             raise ConfigError("--forms", form, "is not a DM controller config (the DMs are dm and dm_paper)")
         for schedule in settings.schedules:
             plain = compose_config(run_overrides(settings, form, schedule, settings.seeds[0], chosen))
-            check_job(plain)  # every value a --set gives, as the app checks it (task.speed=inf ran for minutes)
+            check_common(plain)  # what any job's values must be (a --set task.speed=inf ran for minutes)
             ctx = babbling_context(plain)
             dm_coding(plain["controller"], ctx.robot.lower, ctx.robot.upper, ctx.dt)
             babbling_settings(plain["controller"])

@@ -28,7 +28,7 @@ from cerebellum_lab.config.validate import (
     validate_seed,
 )
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.guards.resources import Footprint, limits_from_config
+from cerebellum_lab.guards.resources import Footprint, Limits, limits_from_config
 from cerebellum_lab.guards.run_folder import check_folder_usable
 from cerebellum_lab.network.footprint import footprint
 from cerebellum_lab.network.spec import network_spec_from_config
@@ -177,6 +177,8 @@ def check_live(plain: Mapping[str, Any]) -> None:
         raise ConfigError("live.enabled", live["enabled"], "must be true or false")
     if not live["enabled"]:
         return
+    if not plain.get("log_mcap", True):
+        raise ConfigError("live.enabled", True, "streams what log.mcap records: it needs log_mcap=true")
     from cerebellum_lab.recording import live as live_view
 
     running = live_view.running_view()
@@ -300,8 +302,9 @@ def check_lesion(plain: Mapping[str, Any]) -> None:
                           f"{plain['controller']['name']} has none: use controller=dm_cb or a paper experiment")
 
 
-def check_job(plain: Mapping[str, Any]) -> None:
-    """Refuse (BadInputError naming the key) anything in ``plain`` that the job would fail on."""
+def check_common(plain: Mapping[str, Any]) -> Limits:
+    """What every job's config must hold whatever the job (finite numbers, the seed, the switches, the
+    recording, the live view, the engine, the sections, the lesion, the limits); returns the limits."""
     check_numbers_finite(plain)
     check_renamed_keys(plain)
     validate_seed(plain.get("seed"))
@@ -311,7 +314,12 @@ def check_job(plain: Mapping[str, Any]) -> None:
     thread_policy(plain.get("engine"))
     check_sections(plain)
     check_lesion(plain)
-    limits = limits_from_config(plain.get("limits"))
+    return limits_from_config(plain.get("limits"))
+
+
+def check_job(plain: Mapping[str, Any]) -> None:
+    """Refuse (BadInputError naming the key) anything in ``plain`` that the job would fail on."""
+    limits = check_common(plain)
     job = plain.get("job", "servo")
     if job not in JOBS:
         raise ConfigError("job", job, f"choose one of {', '.join(JOBS)}")

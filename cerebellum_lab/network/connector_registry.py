@@ -151,8 +151,8 @@ def parse_connector(data: Any, key: str, error: ErrorFactory) -> Connector:
     kept = {}
     for parameter, value in data.items():
         takers = [other for other in others if parameter in _parameters(other)]
-        if value is None and parameter in own and takers and _has_default(own[parameter]):
-            continue  # the schema's null for a parameter another connector shares: this one's default
+        if value is None and parameter in own and _has_default(own[parameter]):
+            continue  # the schema's null (its node holds every connector's parameters): this one's default
         if parameter in own or not takers:
             kept[parameter] = value  # from_mapping types it, or refuses an unknown key
             continue

@@ -250,13 +250,15 @@ class AssemblyToAssembly(Connector):
     assembly_map: dict[str, str] | None = field(default=None, metadata={EXCLUSIVE: True})
     #: The probability of each pair of a paired assembly (PyNN's FixedProbabilityConnector between two
     #: assemblies). 1, the paper's, wires all pairs; below 1 the post neurons of an assembly see different
-    #: subsets of their pre assembly and stop being copies of one another.
-    p: float = 1.0
+    #: subsets of their pre assembly. Not named ``p``: Hydra's connector node holds every connector's
+    #: parameters, and a ``Prob``'s ``p`` left over from a merge must not thin a GroupO2O.
+    pair_probability: float = 1.0
 
     def check(self, ends: Ends) -> None:
         pre, post = ends.pre, ends.post
-        if not 0.0 < self.p <= 1.0:
-            raise ConnectorError("p", f"{self.p} is not allowed; a probability must be in (0, 1]")
+        if not 0.0 < self.pair_probability <= 1.0:
+            raise ConnectorError("pair_probability", f"{self.pair_probability} is not allowed; a probability must "
+                                 "be in (0, 1]")
         if pre.n_assemblies != post.n_assemblies:
             raise ConnectorError("type", f"GroupO2O needs as many assemblies in {ends.pre_name} ({pre.n_assemblies}) "
                                          f"as in {ends.post_name} ({post.n_assemblies})")
@@ -269,7 +271,7 @@ class AssemblyToAssembly(Connector):
                                                                   f"{ends.post_name}; it has {post.assembly_names}")
 
     def build(self, ends: Ends, rng: np.random.Generator) -> Pairs:
-        pairs = group_one_to_one(ends.pre, ends.post, self.assembly_map, self.p, rng)
+        pairs = group_one_to_one(ends.pre, ends.post, self.assembly_map, self.pair_probability, rng)
         return drop_self(pairs, self.exclude_self(ends))
 
     def count(self, ends: Ends) -> int:
@@ -278,7 +280,9 @@ class AssemblyToAssembly(Connector):
         exclude = self.exclude_self(ends)
         pairs = sum(pre.assembly_size * post.assembly_size - (pre.assembly_size if exclude and k == m else 0)
                     for k, m in assembly_pairing(pre, post, self.assembly_map))
-        return pairs if self.p >= 1.0 else int(round(self.p * pairs))
+        return pairs if self.pair_probability >= 1.0 else int(round(self.pair_probability * pairs))
 
     def build_bytes(self, ends: Ends) -> int:
-        return 0 if self.p >= 1.0 else BYTES_PER_PROB_PAIR * ends.pre.assembly_size * ends.post.assembly_size
+        if self.pair_probability >= 1.0:
+            return 0
+        return BYTES_PER_PROB_PAIR * ends.pre.assembly_size * ends.post.assembly_size

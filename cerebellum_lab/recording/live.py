@@ -40,6 +40,8 @@ def check_bindable(host: Any, port: Any) -> None:
     family, kind, proto, _, address = infos[0]
     probe = socket.socket(family, kind, proto)
     try:
+        # as the SDK's server binds (a port whose last connections wait in TIME_WAIT after a run is free)
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         probe.bind(address)
     except OSError as error:
         if error.errno == errno.EADDRINUSE:
@@ -138,6 +140,9 @@ def shared_live_view(host: str, port: int) -> LiveView:
     global _SHARED
     if _SHARED is None:
         _SHARED = LiveView(host, port)
+    elif (_SHARED.host, _SHARED.requested_port) != (host, port):
+        raise ConfigError("live.port", port, f"this process already serves its live view at {_SHARED.url}; one "
+                          "server per process (a sweep of live.host or live.port runs them one per job)")
     return _SHARED
 
 

@@ -349,11 +349,11 @@ def _group(items: Iterable[_Item]) -> dict[str, dict[str, np.ndarray]]:
         elif channel.message_encoding == sp.PROTOBUF and schema is not None and schema.name == sp.BITMAP_SCHEMA_NAME:
             try:  # the channel's own descriptor, through mcap-protobuf-support
                 decode = protobuf.decoder_for(channel.message_encoding, schema)
-                messages = [decode(m.data) for _, _, m in group]
-            except (McapError, DecodeError, TypeError) as error:
+                rasters = [sp.spikes_of(decode(m.data)) for _, _, m in group]
+            except (McapError, DecodeError, TypeError, AttributeError) as error:  # AttributeError: a field missing
                 raise ValueError(f"{topic}: its compact spike rasters cannot be decoded as {schema.name} "
                                  f"({type(error).__name__}: {error})") from None
-            fields.update(_decode_spikes([sp.spikes_of(message) for message in messages]))
+            fields.update(_decode_spikes(rasters))
         else:  # an encoding this reader does not decode: the raw bytes
             data = np.empty(len(group), dtype=object)
             data[:] = [bytes(m.data) for _, _, m in group]

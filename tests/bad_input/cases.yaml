@@ -68,7 +68,7 @@
 - {id: sweep_range_huge, prog: cerebellum-lab, args: ["-m", "seed=range(0,100000000)"], key: "seed=range(0,100000000): 100000000 values"}
 - {id: sweep_range_step_zero, prog: cerebellum-lab, args: ["-m", "seed=range(0,5,0)"], key: "seed=range(0,5,0)"}
 - {id: sweep_interval_basic_sweeper, prog: cerebellum-lab, args: ["-m", "task.speed=interval(0.01,0.02)"], key: "task.speed=interval(0.01,0.02): interval(a, b) is a search space"}
-- {id: key_given_twice, prog: cerebellum-lab, args: ["-m", "seed=0,1", "seed=2,3"], key: "is given twice"}
+- {id: key_given_twice, prog: cerebellum-lab, args: ["-m", "seed=0,1", "seed=2,3"], key: "is given twice (seed=0,1 and seed=2,3), and a sweep would be dropped"}
 - {id: long_name_checkpoint, prog: cerebellum-lab, args: [controller=dm, "controller.checkpoint=xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx.npz"], key: "longer than the file system allows"}
 - {id: long_name_paper_out, prog: cerebellum-lab-paper, args: ["--out", "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"], key: "longer than the file system allows"}
 - {id: long_name_replay_case, prog: cerebellum-lab-replay, args: ["xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx.npz", "--out", "r.npz"], key: "longer than the file system allows"}
@@ -200,7 +200,7 @@
 - {id: timeout_huge, prog: cerebellum-lab, args: [task.timeout_s=1e12], key: task.n_targets}
 - {id: cb_gc_huge, prog: cerebellum-lab, args: [controller=dm_cb, controller.cb.network.populations.GC.assembly_size=1000000000], key: controller.cb.network.populations.GC.assembly_size}
 - {id: network_gc_huge, prog: cerebellum-lab-network, args: [network.populations.GC.assembly_size=1000000000], key: network.populations.GC.assembly_size}
-- {id: network_group_probability_above_one, prog: cerebellum-lab-network, args: [network.projections.PC_DCN.connector.p=1.5], key: network.projections.PC_DCN.connector.p}
+- {id: network_group_probability_above_one, prog: cerebellum-lab-network, args: [network.projections.PC_DCN.connector.pair_probability=1.5], key: network.projections.PC_DCN.connector.pair_probability}
 - {id: network_prob_huge, prog: cerebellum-lab-network, args: [network.populations.GC.assembly_size=20000000, "network.projections.MF_GC.connector={type: Prob, p: 0.001}"], key: network.populations.GC.assembly_size}
 - {id: network_iterations_forever, prog: cerebellum-lab-network, args: [iterations=1000000000], key: iterations}
 - {id: memory_limit_tiny, prog: cerebellum-lab, args: [limits.memory_gb=0.000001], key: limits.memory_gb}

@@ -131,7 +131,7 @@ def test_hydra_types_the_new_parameter_and_forgets_it_when_unregistered(ring) ->
         connector = next(f for f in dataclasses.fields(projection) if f.name == "connector")
         return {f.name for f in dataclasses.fields(connector.default_factory)}
 
-    assert {"type", "n", "p", "allow_self", "assembly_map", "width"} == connector_fields()
+    assert {"type", "n", "p", "allow_self", "assembly_map", "pair_probability", "width"} == connector_fields()
     unregister_connector("ring")
     assert "width" not in connector_fields() and "ring" not in connector_names()
     register_connector("ring", "Ring")(Ring)  # for the fixture's teardown

@@ -75,12 +75,12 @@ def test_group_o2o_connects_assembly_k_to_assembly_k_by_name() -> None:
         assert set(post[np.isin(pre, pre_index)]) == {post_index}
 
 
-def test_group_o2o_with_p_keeps_each_pair_of_its_assemblies_with_probability_p() -> None:
+def test_group_o2o_keeps_each_pair_of_its_assemblies_with_its_pair_probability() -> None:
     pc = _population(40, ["x_pos", "x_neg"])
     dcn = _population(50, ["x_pos", "x_neg"])
     ends = Ends("PC", "DCN", pc, dcn)
     every = _connector(type="GroupO2O")
-    thinned = _connector(type="GroupO2O", p=0.3)
+    thinned = _connector(type="GroupO2O", pair_probability=0.3)
     all_pre, all_post = every.build(ends, _rng())
     pre, post = thinned.build(ends, _rng(5))
     kept = set(zip(pre.tolist(), post.tolist(), strict=True))
@@ -97,7 +97,10 @@ def test_group_o2o_with_p_keeps_each_pair_of_its_assemblies_with_probability_p()
     every.build(ends, rng)
     assert rng.random() == _rng(7).random()
     with pytest.raises(ConnectorError, match="probability"):
-        _connector(type="GroupO2O", p=1.5).check(ends)
+        _connector(type="GroupO2O", pair_probability=1.5).check(ends)
+    # a Prob's p left over from a Hydra merge ({type: Prob, p: 0.8} then {type: GroupO2O}) wires every pair
+    merged = _connector(type="GroupO2O", p=0.8, n=None, pair_probability=None)
+    assert merged.pair_probability == 1.0 and merged.count(ends) == n_pairs
 
 
 def test_self_connections_dropped_within_one_population() -> None:

@@ -36,8 +36,8 @@ def test_cerebellum_yaml_holds_the_papers_table() -> None:
         "MF_DCN": ("MF", "DCN", "A2A", None, None, 1.0),
         "GC_PC": ("GC", "PC", "Prob", None, 0.8, 0.2),
         "IO_PC": ("IO", "PC", "O2O", None, None, 500.0),
-        "IO_DCN": ("IO", "DCN", "GroupO2O", None, 1.0, 1.7),
-        "PC_DCN": ("PC", "DCN", "GroupO2O", None, 1.0, -5.0),
+        "IO_DCN": ("IO", "DCN", "GroupO2O", None, None, 1.7),
+        "PC_DCN": ("PC", "DCN", "GroupO2O", None, None, -5.0),
     }
     for name, (pre, post, kind, n, p, weight) in rows.items():
         projection = spec.projections[name]
@@ -152,7 +152,7 @@ ABSENT_DEFAULTS = {
     **{("PlasticitySpec", p): None for p in ("S_a", "S_b", "tau_a", "tau_b", "S", "tau_1", "tau_2")},  # other rule's
     ("Connector", "allow_self"): None,  # only where pre is post, and there it must be given
     ("AssemblyToAssembly", "assembly_map"): None,  # pairs assemblies by name, else by position
-    ("AssemblyToAssembly", "p"): 1.0,  # every pair of the paired assemblies: no thinning
+    ("AssemblyToAssembly", "pair_probability"): 1.0,  # every pair of the paired assemblies: no thinning
     ("NeuronModel", "model"): None,  # Izhikevich's, as every config written before the neuron-model registry
 }
 

@@ -27,8 +27,8 @@ coding:
   # their graded range (measured; 6 amplifies the count noise: R² x 0.72).
   x_dot_max: 4.0
 # The output stage keeps the paper's wiring. Giving each DCN its own half of its assembly's PCs and IO
-#   network.populations.DCN.assembly_size=16 network.projections.PC_DCN.connector.p=0.5
-#   network.projections.PC_DCN.weight=-10 network.projections.IO_DCN.connector.p=0.5
+#   network.populations.DCN.assembly_size=16 network.projections.PC_DCN.connector.pair_probability=0.5
+#   network.projections.PC_DCN.weight=-10 network.projections.IO_DCN.connector.pair_probability=0.5
 #   network.projections.IO_DCN.weight=3.4
 # halves the decode's noise and raises the offline R² by 0.02–0.03 on every seed (0.85 / 0.90 on seed 0), but
 # in the loop it is worse at D = 4 (radial 20 mm/s, seeds 20–24: trained / untrained 0.80 against 0.65) and
