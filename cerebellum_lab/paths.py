@@ -24,6 +24,9 @@ CONFIG_PACKAGE = "cerebellum_lab.configs"
 CONFIG_SEARCH_PATH = f"pkg://{CONFIG_PACKAGE}"
 #: The same folder on disk (a wheel installs it unzipped), for listing group entries and for the compose API.
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
+#: Files for the user to open, shipped in the wheel too: ``foxglove/cerebellum_lab.json`` (the Foxglove layout)
+#: and ``notebooks/paper_figures.ipynb`` (a checkout's top-level foxglove/ and notebooks/ link here).
+SHARE_DIR = Path(__file__).resolve().parent / "share"
 #: The source checkout's root; only meaningful when running from a clone (tests, benchmarks).
 REPO_ROOT = Path(__file__).resolve().parents[1]
 

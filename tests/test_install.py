@@ -34,7 +34,7 @@ def wheel_venv(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("install")
     src = root / "src"
     src.mkdir()
-    for name in ("pyproject.toml", "README.md"):
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
         shutil.copy(REPO_ROOT / name, src / name)
     for package in ("cerebellum_lab", "hydra_plugins"):
         shutil.copytree(REPO_ROOT / package, src / package, ignore=shutil.ignore_patterns("__pycache__"))
@@ -70,6 +70,24 @@ def test_the_wheel_runs_a_closed_loop_run_from_an_empty_folder(wheel_venv: Path,
     summary = json.loads((run / "summary.json").read_text())
     assert summary["success_rate"] == 1.0 and len(summary["reaches"]) == 2 * 8  # 2 targets x 8 repetitions
     assert summary["provenance"]["version"] == "0.1.0"
+
+
+def test_the_wheel_holds_the_license_the_layout_and_the_notebook(wheel_venv: Path) -> None:
+    """pyproject.toml says MIT, and the README sends users to the Foxglove layout and the notebook: all three
+    are in the wheel, and an installed package says where the two files are (cerebellum_lab.paths.SHARE_DIR)."""
+    import zipfile
+
+    [wheel] = (wheel_venv.parent / "dist").glob("cerebellum_lab-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names), names
+    assert "cerebellum_lab/share/foxglove/cerebellum_lab.json" in names
+    assert "cerebellum_lab/share/notebooks/paper_figures.ipynb" in names
+    code = ("import json, cerebellum_lab.paths as p; layout = p.SHARE_DIR / 'foxglove' / 'cerebellum_lab.json'; "
+            "notebook = p.SHARE_DIR / 'notebooks' / 'paper_figures.ipynb'; "
+            "print(json.loads(layout.read_text())['layout'] is not None, json.loads(notebook.read_text())['nbformat'])")
+    shown = subprocess.run([str(wheel_venv / "bin" / "python"), "-c", code], capture_output=True, text=True,
+                           env=_env(), cwd=wheel_venv.parent, check=True).stdout.split()
+    assert shown == ["True", "4"]
 
 
 def test_a_users_config_dir_overrides_the_shipped_files(wheel_venv: Path, tmp_path: Path) -> None:

@@ -18,11 +18,12 @@ camera and target poses), an x–z plot of the paths in the arm's plane (Foxglov
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from typing import Any
 
-#: Where the layout is kept (the repository root's foxglove/ folder).
-LAYOUT_FILE = Path(__file__).resolve().parents[2] / "foxglove" / "cerebellum_lab.json"
+from cerebellum_lab.paths import SHARE_DIR
+
+#: Where the layout is kept: package data (the wheel ships it); a checkout's foxglove/ links there.
+LAYOUT_FILE = SHARE_DIR / "foxglove" / "cerebellum_lab.json"
 
 _INTERNALS = "/controller/internals"
 
