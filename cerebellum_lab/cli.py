@@ -26,7 +26,6 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, open_dict
 
-from cerebellum_lab.closed_loop.summary import describe
 from cerebellum_lab.closed_loop.task_registry import load_task_plugins
 from cerebellum_lab.config.help import group_options, register_helps
 from cerebellum_lab.config.renamed_keys import renamed_overrides
@@ -48,7 +47,7 @@ from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH
 from cerebellum_lab.plugins import PluginConflictError
 from cerebellum_lab.storage.provenance import print_version_if_asked, record_command
-from cerebellum_lab.sweep_console import in_a_worker
+from cerebellum_lab.sweep_console import in_a_worker, result_lines
 
 CHECKED_GROUPS = ("task", "controller", "robot", "experiment", "lesion", "paper_dm")
 PROG = "cerebellum-lab"
@@ -108,20 +107,16 @@ def _app(cfg: DictConfig) -> Any:
         exit_if_the_sweep_is_gone()
         raise
     exit_if_the_sweep_is_gone()  # after the job's files; an unexpected error keeps its traceback
+    report(*result_lines(summary, run_dir))
     if summary.get("job") == "paper":
-        from cerebellum_lab.jobs.paper import describe_paper, learning_gain
+        from cerebellum_lab.jobs.paper import learning_gain
 
-        report(describe_paper(summary), f"Run folder: {run_dir}")
         # learning_gain: 1 − trained_cb/untrained_cb of the headline metric, the Optuna sweeper's objective
         conditions = ("without_cb", "with_cb", "untrained_cb", "trained_cb", "without_cb_held_out", "reduction",
                       "learning_effect")
         return {**{k: summary[k] for k in conditions}, "learning_gain": learning_gain(summary)}
     if summary.get("job") == "dm_babbling":
-        from cerebellum_lab.jobs.dm_babbling import describe_babbling
-
-        report(describe_babbling(summary), f"Run folder: {run_dir}")
         return summary["final_grade"]
-    report(describe(summary))
     keys = ("mean_max_deviation_mm", "mean_reach_time_s", "success_rate", "max_error_mm", "completion_time_s",
             "skipped_points")
     return {k: summary[k] for k in keys if k in summary}

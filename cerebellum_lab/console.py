@@ -17,6 +17,7 @@ import logging
 import logging.handlers
 import multiprocessing
 import sys
+from collections import deque
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -57,10 +58,10 @@ class _EarlyLines(logging.Handler):
 
     def __init__(self) -> None:
         super().__init__()
-        self.records: list[logging.LogRecord] = []
+        self.records: deque[logging.LogRecord] = deque(maxlen=self.CAPACITY)
 
     def emit(self, record: logging.LogRecord) -> None:
-        self.records = [*self.records[-(self.CAPACITY - 1):], record]
+        self.records.append(record)
 
 
 def log_to_console(log_file: Path | None = None) -> None:

@@ -24,7 +24,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from cerebellum_lab.guards.interrupt import SWEEP_PID_VARIABLE
+from cerebellum_lab.guards.interrupt import sweep_pid
 
 #: Launchers whose jobs' output reaches the console as it is printed.
 PRINTING_LAUNCHERS = ("BasicLauncher", "JoblibLauncher", "RayLauncher")
@@ -39,33 +39,39 @@ except ImportError:  # pragma: no cover
 
 def in_a_worker() -> bool:
     """Whether this job runs in a process other than the command's (a joblib, Ray or submitit worker)."""
-    sweep = os.environ.get(SWEEP_PID_VARIABLE, "")
-    return sweep.isdigit() and int(sweep) != os.getpid()
+    sweep = sweep_pid()
+    return sweep is not None and sweep != os.getpid()
 
 
 def launcher_name(config: Any) -> str:
     return str(config.hydra.launcher.get("_target_", "")).rsplit(".", 1)[-1]
 
 
+def result_lines(summary: dict[str, Any], run_dir: Path) -> list[str]:
+    """What a finished job prints: its summary's text and its folder (the app's lines; a sweep on submitit
+    prints them again from the job's ``summary.json``)."""
+    job = summary.get("job", "servo")
+    if job == "paper":
+        from cerebellum_lab.jobs.paper import describe_paper
+
+        return [describe_paper(summary), f"Run folder: {run_dir}"]
+    if job == "dm_babbling":
+        from cerebellum_lab.jobs.dm_babbling import describe_babbling
+
+        return [describe_babbling(summary), f"Run folder: {run_dir}"]
+    from cerebellum_lab.closed_loop.summary import describe
+
+    return [describe({**summary, "run_dir": str(run_dir)})]
+
+
 def result_line(job_folder: Path) -> str:
-    """A job's result line, as the job printed it, from its ``summary.json``; or why there is none."""
+    """A job's result lines, as the job printed them, joined, from its ``summary.json``; or why there are none."""
     try:
         summary = json.loads((job_folder / "summary.json").read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return f"{job_folder.name}: no summary.json (the job failed or was stopped; see its folder)"
-    job = summary.get("job", "servo")
     try:
-        if job == "paper":
-            from cerebellum_lab.jobs.paper import describe_paper
-
-            return f"{describe_paper(summary)} Run folder: {job_folder}"
-        if job == "dm_babbling":
-            from cerebellum_lab.jobs.dm_babbling import describe_babbling
-
-            return f"{describe_babbling(summary)} Run folder: {job_folder}"
-        from cerebellum_lab.closed_loop.summary import describe
-
-        return describe({**summary, "run_dir": str(job_folder)})
+        return " ".join(result_lines(summary, job_folder))
     except (KeyError, TypeError, ValueError):  # an interrupted job's summary lacks the metrics
         state = f"interrupted by {summary['interrupted']}" if summary.get("interrupted") else "incomplete"
         return f"{job_folder.name}: {state} (see {job_folder / 'summary.json'})"
@@ -103,4 +109,4 @@ class SweepConsole(_HydraCallback):  # type: ignore[misc,valid-type]
             print(result_line(folder), flush=True)
 
 
-__all__ = ["SweepConsole", "in_a_worker", "job_folders", "result_line"]
+__all__ = ["SweepConsole", "in_a_worker", "job_folders", "result_line", "result_lines"]

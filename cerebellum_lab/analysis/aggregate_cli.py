@@ -61,6 +61,7 @@ def _check_sweep(folder: Path) -> None:
     if not summaries:
         raise FileFormatError(folder, "holds no job with a summary.json (not a sweep folder, or no job finished)")
     kinds: dict[str, Path] = {}
+    any_metric = False
     for path in summaries:  # every summary must be a summary before any statistic is made
         if not path.is_file():  # a FIFO would block the read for ever, a folder cannot be read
             raise FileFormatError(path, "not a regular file (a job writes its summary.json as one)")
@@ -71,13 +72,14 @@ def _check_sweep(folder: Path) -> None:
         if not isinstance(summary, dict):
             raise FileFormatError(path, "not a JSON object")
         _check_metrics(path, summary)
+        any_metric = any_metric or bool(metrics_of(summary))
         kinds.setdefault(_kind(summary), path)
         job_overrides(path.parent)
     if len(kinds) > 1:
         (a, first), (b, second) = list(kinds.items())[:2]
         raise FileFormatError(folder, f"mixes kinds of jobs ({first.parent.name} is a {a}, {second.parent.name} "
                                       f"a {b}); aggregate one sweep at a time")
-    if not any(metrics_of(read_json(path, "summary")) for path in summaries):
+    if not any_metric:
         raise FileFormatError(folder, "no job's summary.json holds a metric (the jobs of a sweep aggregate can "
                                       "average are servo runs, DM babbling and paper experiments)")
 

@@ -110,6 +110,12 @@ ORPHAN_POLL_S = 0.5
 _WATCHER: threading.Thread | None = None
 
 
+def sweep_pid() -> int | None:
+    """The pid of the command whose jobs this process runs (:func:`mark_sweep_process`), if it was told one."""
+    sweep = os.environ.get(SWEEP_PID_VARIABLE, "")
+    return int(sweep) if sweep.isdigit() else None
+
+
 def mark_sweep_process() -> None:
     """In the command's own process: name it as the sweep that the jobs' workers watch."""
     os.environ[SWEEP_PID_VARIABLE] = str(os.getpid())
@@ -121,14 +127,14 @@ def stop_when_the_sweep_is_gone(poll_s: float = ORPHAN_POLL_S) -> threading.Thre
     had been sent SIGTERM, keeping what it has done, instead of running to its end unwatched. A job that runs
     in the command's own process (a plain run, the basic launcher) or on another host watches nothing."""
     global _WATCHER
-    sweep = os.environ.get(SWEEP_PID_VARIABLE, "")
-    if not sweep.isdigit() or int(sweep) == os.getpid() or int(sweep) != os.getppid():
+    sweep = sweep_pid()
+    if sweep is None or sweep == os.getpid() or sweep != os.getppid():
         return None
     if _WATCHER is not None and _WATCHER.is_alive():  # a worker runs many jobs: one watcher for them all
         return _WATCHER
 
     def watch() -> None:
-        while os.getppid() == int(sweep):
+        while os.getppid() == sweep:
             time.sleep(poll_s)
         if STOP.signum is None:
             STOP.signum = signal.SIGTERM
@@ -143,8 +149,7 @@ def exit_if_the_sweep_is_gone() -> None:
     loky's idle timeout; the job's files are already written."""
     if _WATCHER is None:
         return
-    sweep = os.environ.get(SWEEP_PID_VARIABLE, "")
-    if sweep.isdigit() and os.getppid() != int(sweep):
+    if os.getppid() != sweep_pid():
         for stream in (sys.stdout, sys.stderr):
             stream.flush()
         os._exit(128 + signal.SIGTERM)

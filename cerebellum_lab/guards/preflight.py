@@ -17,7 +17,6 @@ through unchecked: they run nothing.
 from __future__ import annotations
 
 import dataclasses
-import math
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -36,7 +35,7 @@ from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBase
 from cerebellum_lab.errors import BadInputError, ConfigError
 from cerebellum_lab.guards.run_folder import check_folder_usable, claim_run_folder
 from cerebellum_lab.paths import use_user_config_dir
-from cerebellum_lab.tuning.space import SWEEPER_TARGET
+from cerebellum_lab.tuning.space import SWEEPER_TARGET, range_length
 
 #: Hydra flags that only print something; the command runs no job.
 _INFORMATIONAL = {"-h", "--help", "--hydra-help", "--version", "-c", "--cfg", "-i", "--info", "-sc",
@@ -194,7 +193,6 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser
                  ) -> tuple[DictConfig, list[list[str]], list[str] | None]:
     """The base config (with the hydra node), every job's override list, as the basic sweeper makes them,
     and, for the Optuna sweeper, what each job stands for (its point of the search space; else None)."""
-    check_repeated_keys(list(argv.overrides))
     check_renamed_controller(list(argv.overrides))
     for item in argv.overrides:  # one at a time, so that a syntax error names its override
         try:
@@ -204,6 +202,7 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser
             why = str(error).splitlines()[0].split("; See https")[0]
             raise ConfigError(key.lstrip("+~") or item, value, f"is not valid override syntax ({why})") from None
     parsed = parser.parse_overrides(argv.overrides)
+    check_repeated_keys(parsed)
     fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
     base = _compose_naming(config_name, fixed)
     if not argv.multirun:
@@ -248,15 +247,11 @@ def _sweep_size(override: Any) -> int:
                           "sweeper takes a list, range(…) or glob(…))")
     value = override.value()
     if isinstance(value, RangeSweep):
-        start, stop = value.start, value.stop
-        step = 1 if value.step is None else value.step
-        numbers = (start, stop, step)
-        if all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in numbers):
-            if step == 0 or not all(math.isfinite(x) for x in numbers):
-                raise ConfigError(key, text, "range(a, b[, step]) needs finite numbers and a step other than 0")
-            size = max(0, math.ceil((stop - start) / step))
-            if size > MAX_JOBS:
-                return size
+        if value.step == 0:
+            raise ConfigError(key, text, "range(a, b[, step]) needs a step other than 0")
+        size = range_length(value)
+        if size is not None and size > MAX_JOBS:
+            return size
     size = len(list(override.sweep_string_iterator()))
     if size == 0:
         raise ConfigError(key, text, "the sweep takes no value (a glob that matches nothing, or an empty range): "
@@ -264,36 +259,22 @@ def _sweep_size(override: Any) -> int:
     return size
 
 
-def check_repeated_keys(overrides: list[str]) -> None:
+def check_repeated_keys(parsed: Sequence[Any]) -> None:
     """A key swept and given again on one command line: Hydra keeps the last one silently, so
     ``-m seed=0,1 seed=2,3`` ran only seeds 2 and 3. A fixed value given twice stays Hydra's (the last one
     wins: scripts append an override to change an earlier one)."""
-    seen: dict[str, str] = {}
-    for item in overrides:
-        key, sep, value = item.partition("=")
-        if not sep or key.startswith("~"):
+    seen: dict[str, Any] = {}
+    for override in parsed:
+        if override.is_delete():
             continue
-        bare = key.lstrip("+")
-        if bare in seen and seen[bare] != value and (_swept(seen[bare]) or _swept(value)):
-            raise ConfigError(bare, value, f"is given twice ({bare}={seen[bare]} and {bare}={value}), and a sweep "
-                              "would be dropped without a word; give it once")
-        seen[bare] = value
-
-
-def _swept(value: str) -> bool:
-    """Whether an override's value is a sweep (a list, range, glob, choice or interval), by Hydra's grammar."""
-    try:
-        return OverridesParser.create().parse_overrides([f"k={value}"])[0].is_sweep_override()
-    except HydraException:
-        return False
-
-
-def _interpolation_names(value: str) -> set[str]:
-    """The keys and resolver names inside ``${…}`` of an override's value (``${oc.env:X}`` → oc.env, X)."""
-    names: set[str] = set()
-    for inner in re.findall(r"\$\{([^}]*)\}", value):
-        names.update(part for part in re.split(r"[:,\s]", inner) if part)
-    return names
+        key = override.get_key_element().lstrip("+")
+        earlier = seen.get(key)
+        if (earlier is not None and earlier.input_line != override.input_line
+                and (earlier.is_sweep_override() or override.is_sweep_override())):
+            value = override.input_line.partition("=")[2]
+            raise ConfigError(key, value, f"is given twice ({earlier.input_line} and {override.input_line}), and a "
+                              "sweep would be dropped without a word; give it once")
+        seen[key] = override
 
 
 def check_renamed_controller(overrides: list[str]) -> None:
@@ -509,12 +490,10 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
                     bad.read_bytes().decode("utf-8")
                 except UnicodeDecodeError as decoding:
                     raise BadInputError(f"{bad}: not UTF-8 text ({decoding.reason} at byte {decoding.start})") from None
-        message = str(error)
-        interpolated = [o for o in overrides if "${" in o.partition("=")[2]
-                        and (o.partition("=")[0].lstrip("+~") in message or o.partition("=")[2] in message
-                             or _interpolation_names(o.partition("=")[2]) & set(re.findall(r"[\w.:-]+", message)))]
-        if interpolated and ("Interpolation" in type(error).__name__ or "interpolation" in str(error).lower()):
-            key, _, value = interpolated[0].partition("=")
+        # an interpolation that cannot be resolved: OmegaConf names the key (full_key); name its override
+        failed = [o for o in overrides if o.partition("=")[0].lstrip("+~") == getattr(error, "full_key", None)]
+        if failed and "${" in failed[-1]:
+            key, _, value = failed[-1].partition("=")
             raise ConfigError(key.lstrip("+~"), value, f"its interpolation cannot be resolved ({type(error).__name__}: "
                               f"{str(error).splitlines()[0]})") from None
         raise BadInputError(f"the config cannot be composed: {type(error).__name__}: {error}") from None

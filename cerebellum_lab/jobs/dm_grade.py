@@ -27,6 +27,9 @@ from cerebellum_lab.jobs.dm_grading import (  # noqa: F401  (the grading's names
     plot_grade,
 )
 
+#: The options only ``--curve`` takes (a checkpoint is graded as it is): refused without it.
+CURVE_OPTIONS = ("forms", "babbling", "seeds", "at", "set", "jobs")
+
 
 def main(argv: list[str] | None = None) -> None:
     """``cerebellum-lab-grade-dm CHECKPOINT [--grid N] [--directions D] [--margin-deg M] [--out DIR]``, or
@@ -68,7 +71,6 @@ def main(argv: list[str] | None = None) -> None:
 
     prog = "cerebellum-lab-grade-dm"
     parser = OneLineArgumentParser(prog=prog, description=main.__doc__.splitlines()[0])
-    CURVE_OPTIONS = ("--forms", "--babbling", "--seeds", "--at", "--set", "--jobs")
     parser.add_argument("checkpoint", type=Path, nargs="?", default=None, help="a DM checkpoint (.npz)")
     parser.add_argument("--grid", type=positive_int, default=GRID, help=f"grid points per joint, ≥ 2 (default {GRID})")
     parser.add_argument("--directions", type=positive_int, default=DIRECTIONS,
@@ -104,8 +106,7 @@ def main(argv: list[str] | None = None) -> None:
     if (args.checkpoint is None) == (args.curve is None):
         parser.error("the following arguments are required: checkpoint (a DM checkpoint), or --curve OUT (not both)")
     if args.curve is None:  # the curve's own options mean nothing to a checkpoint's grade: a typo, not a choice
-        given = [option for option in CURVE_OPTIONS if getattr(args, option.lstrip("-")) != parser.get_default(
-            option.lstrip("-"))]
+        given = [f"--{name}" for name in CURVE_OPTIONS if getattr(args, name) != parser.get_default(name)]
         if given:
             parser.error(f"argument {given[0]}: only --curve OUT takes it (a checkpoint is graded as it is)")
     from cerebellum_lab.jobs.paper_suite import usable_cores

@@ -120,9 +120,11 @@ def group_one_to_one(
         pre_index = pre_assembly * pre.assembly_size + np.arange(pre.assembly_size)
         post_index = post_assembly * post.assembly_size + np.arange(post.assembly_size)
         grid_post, grid_pre = np.meshgrid(post_index, pre_index, indexing="ij")
-        keep = np.ones(grid_pre.shape, bool) if p >= 1.0 else rng.random(grid_pre.shape) < p
-        pre_rows.append(grid_pre[keep].ravel())
-        post_rows.append(grid_post[keep].ravel())
+        if p < 1.0:
+            keep = rng.random(grid_pre.shape) < p
+            grid_pre, grid_post = grid_pre[keep], grid_post[keep]
+        pre_rows.append(grid_pre.ravel())
+        post_rows.append(grid_post.ravel())
     if not pre_rows:
         return sorted_pairs(np.zeros(0, np.int64), np.zeros(0, np.int64))
     return sorted_pairs(np.concatenate(pre_rows), np.concatenate(post_rows))

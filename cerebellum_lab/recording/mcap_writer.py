@@ -250,9 +250,10 @@ class McapRecorder:
         seq = self._sequence[channel_id]
         self._sequence[channel_id] = seq + 1
         self._writer.add_message(channel_id=channel_id, log_time=ns, publish_time=ns, data=data, sequence=seq)
-        live = self._live_channels.get(channel_id)
-        if live is not None:
-            live.log(data, ns)
+        if self._live_channels:  # only with a live view: a plain run's hot path stays as it was
+            live = self._live_channels.get(channel_id)
+            if live is not None:
+                live.log(data, ns)
         if self.flush_every_s <= 0:
             self.flush()
 

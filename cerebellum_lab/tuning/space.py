@@ -417,25 +417,37 @@ def search_space(arguments: Sequence[str], settings: Settings, parser: Any) -> S
     return space
 
 
-def _long_range(value: Any) -> Any:
-    """Optuna's distribution of a range of more than :data:`MAX_EXPANDED_RANGE` values, from its ends and step
-    alone (listing range(1, 1000000000) would take gigabytes); None for a shorter range or one that is not a
-    plain, finite, increasing range (Hydra's iterator then expands it, or says what is wrong)."""
-    from optuna.distributions import FloatDistribution, IntDistribution
-
+def range_length(value: Any) -> int | None:
+    """How many values Hydra's ``range(start, stop[, step])`` takes, counted without listing them (listing
+    range(1, 1000000000) would take gigabytes); None where it is not a plain, finite numeric range with a step
+    other than 0 (Hydra's own iterator then says what it takes, or what is wrong). The stop is excluded; for
+    floats Hydra's accumulated steps can take one value more, just below the stop."""
     start, stop = value.start, value.stop
     step = 1 if value.step is None else value.step
     numbers = (start, stop, step)
-    if any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in numbers):
+    if any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in numbers) or not step:
         return None
-    if step <= 0 or stop <= start or (stop - start) / step <= MAX_EXPANDED_RANGE:
+    count = max(0, math.ceil((stop - start) / step))
+    last = start + step * (count - 1)
+    if count and (last >= stop if step > 0 else last <= stop):
+        count -= 1  # a float quotient that rounded up past the excluded end
+    return count
+
+
+def _long_range(value: Any) -> Any:
+    """Optuna's distribution of a range of more than :data:`MAX_EXPANDED_RANGE` values, from its ends and step
+    alone; None for a shorter range or one that is not a plain, finite, increasing range (Hydra's iterator then
+    expands it, or says what is wrong)."""
+    from optuna.distributions import FloatDistribution, IntDistribution
+
+    count = range_length(value)
+    step = 1 if value.step is None else value.step
+    if count is None or step <= 0 or count <= MAX_EXPANDED_RANGE:
         return None
-    count = math.ceil((stop - start) / step)
-    if start + step * (count - 1) >= stop:  # a float quotient that rounded up past the excluded end
-        count -= 1
-    if all(isinstance(x, int) for x in numbers):
-        return IntDistribution(start, start + step * (count - 1), step=step)
-    return FloatDistribution(float(start), float(start + step * (count - 1)), step=float(step))
+    last = value.start + step * (count - 1)
+    if all(isinstance(x, int) for x in (value.start, value.stop, step)):
+        return IntDistribution(value.start, last, step=step)
+    return FloatDistribution(float(value.start), float(last), step=float(step))
 
 
 def _log_range(distribution: Any, key: str, text: str) -> Any:
