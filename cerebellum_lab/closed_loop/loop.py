@@ -24,7 +24,7 @@ from tqdm import tqdm
 
 from cerebellum_lab.closed_loop.build import RunSetup
 from cerebellum_lab.closed_loop.tasks import ReachRecord, Supervisor
-from cerebellum_lab.control import Observation
+from cerebellum_lab.control.base import RECORD_OUTPUTS, Observation, PopulationChoice
 from cerebellum_lab.robot import DelayLine
 
 
@@ -91,8 +91,10 @@ class _Sensors:
 
 
 def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = False,
-             max_iterations: int | None = None, should_stop: Callable[[], bool] | None = None) -> LoopResult:
-    """Run the task's plan to the end (or ``max_iterations``); log through ``recorder`` when given.
+             max_iterations: int | None = None, should_stop: Callable[[], bool] | None = None,
+             spike_populations: PopulationChoice = RECORD_OUTPUTS) -> LoopResult:
+    """Run the task's plan to the end (or ``max_iterations``); log through ``recorder`` when given, with the
+    spikes of ``spike_populations`` (``recording.populations``).
 
     ``should_stop`` is polled once per control period (a signal handler's flag); when it says yes the
     loop ends there as if it had run out of iterations, and ``extra["interrupted"]`` is True.
@@ -194,7 +196,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                 recorder.plane_vector("/velocity/camera", t, xdot_s)
                 if cmd.internals:
                     recorder.values("/controller/internals", t, cmd.internals)
-                for topic, raster in ctrl.spike_rasters().items():
+                for topic, raster in ctrl.spike_rasters(spike_populations).items():
                     recorder.spikes(topic, t, *raster)  # steps, neurons (and the window's first step)
                 for te, text in sup.events[n_events:]:
                     recorder.event(te, text)

@@ -15,6 +15,7 @@ from omegaconf import OmegaConf
 from cerebellum_lab.closed_loop.build import build_run
 from cerebellum_lab.closed_loop.loop import run_loop
 from cerebellum_lab.closed_loop.summary import build_summary
+from cerebellum_lab.control.base import RECORD_OUTPUTS, PopulationChoice
 from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
 from cerebellum_lab.storage import run_dir as rd
 
@@ -41,7 +42,8 @@ def run_phase(plain: dict[str, Any], out: Path, controller: Controller | None = 
     try:
         if plain.get("log_mcap", True):
             recorder = _open_recorder(plain, out, setup.robot)
-        result = run_loop(setup, recorder, progress=bool(plain.get("progress", False)), should_stop=STOP)
+        result = run_loop(setup, recorder, progress=bool(plain.get("progress", False)), should_stop=STOP,
+                          spike_populations=recorded_choice(plain))
     finally:
         if recorder is not None:
             recorder.close()
@@ -68,6 +70,12 @@ def logged_path(result: LoopResult) -> dict[str, dict[str, Any]]:
     loop logs the samples it keeps): a run's figure drawn without reading its log back, or without one
     (``log_mcap=false``). The PNG is the same, byte for byte, as the one drawn from the log."""
     return {"/ee/true": {"t": result.t, "xy": result.x_true}}
+
+
+def recorded_choice(plain: dict[str, Any]) -> PopulationChoice:
+    """``recording.populations`` as the controllers take it: ``outputs``, ``all`` or a tuple of names."""
+    choice = (plain.get("recording") or {}).get("populations", RECORD_OUTPUTS)
+    return choice if isinstance(choice, str) else tuple(str(name) for name in choice)
 
 
 def _live_view(live: dict[str, Any]) -> Any:

@@ -24,6 +24,11 @@ recording:                  # what log.mcap holds (docs: cerebellum_lab/recordin
   # JSON tool; compact: the same messages as protobuf, which Foxglove and read_run decode too, several
   # times smaller; off: none (no DCN rasters in the paper report).
   spikes: json              # json | compact | off
+  # Whose spikes, every period (the window that made the period's command and prediction): outputs = each
+  # network's output layer (the DM's `output`, the cerebellum's `DCN`), what the controller acts on; all =
+  # every population (GC's make that the largest part of the log); or a list, e.g. [DCN, PC, IO]. The NWB
+  # export (cerebellum-lab-export --populations) writes the units of what was recorded.
+  populations: outputs
 live:                       # watch the run while it goes (cerebellum_lab/recording/live.py)
   # true: the log's topics also go to a Foxglove WebSocket server (foxglove-sdk, subprotocol foxglove.sdk.v1)
   # as they are written: Foxglove → Open connection → Foxglove WebSocket → ws://host:port, with the layout
@@ -31,6 +36,24 @@ live:                       # watch the run while it goes (cerebellum_lab/record
   enabled: false
   host: 127.0.0.1           # the address the server binds: this machine only, by default
   port: 8765                # Foxglove's default; 0: any free port (printed when the run starts)
+export:                     # what cerebellum-lab-export writes into the NWB file's metadata (DANDI's fields)
+  # Who and where: none by default, since a script cannot know; set them for a file you share, e.g.
+  # export.experimenter=["Doe, Jane"] export.institution="…" (DANDI suggests both; it requires neither).
+  experimenter: []          # "Last, First" names (NWB's form)
+  institution: null
+  lab: null
+  # Empty by default: Neo 0.14's NWBIO cannot read a file that has keywords (it passes pynwb's string
+  # dataset on as an annotation and refuses it), and Neo is how PyNN users read spikes. Set them for DANDI.
+  keywords: []
+  # DANDI requires a subject with an id, a species, a sex and an age. Nothing here was recorded from an
+  # animal, so these describe the simulated model honestly:
+  subject:
+    subject_id: null        # null: cerebellum-lab-<controller>-seed<seed>: one model, its phases its sessions
+    # NCBI Taxonomy 32630, "synthetic construct" (the taxon for artificial entities): no animal species applies
+    species: http://purl.obolibrary.org/obo/NCBITaxon_32630
+    sex: O                  # NWB's "other": a model has no sex (U, "unknown", would say there is one to know)
+    age: P0D                # ISO 8601: the networks are built when the run starts (a babbled DM is loaded)
+    description: "A simulated model, not an animal: the spiking networks of cerebellum_lab (Izhikevich neurons, 1-ms steps) driving a simulated arm."
 engine:                     # the spiking engine: the same spikes and weights on any thread count (bit for bit)
   # auto: `cores` threads for a network of at least auto_min_neurons neurons, 1 below (measured on 2 idle
   # cores, benchmarks/scale.py: 2 threads take 1.34x the time of 1 on the paper's 1200-neuron cerebellum,

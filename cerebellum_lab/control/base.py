@@ -54,6 +54,59 @@ class SpikeRaster(NamedTuple):
     first_step: int = 0
 
 
+#: ``recording.populations``: which spiking populations the log records, every period. ``outputs`` (the
+#: default): each network's output layer (the DM's ``output``, the cerebellum's ``DCN``), what the controller
+#: acts on; ``all``: every population (the GC layer makes this the largest part of the log); or a list of
+#: population names.
+RECORD_OUTPUTS, RECORD_ALL = "outputs", "all"
+PopulationChoice = str | tuple[str, ...]
+#: The output layers: the DM's (``DifferentialMap.OUTPUT``) and the cerebellum's nuclei.
+OUTPUT_LAYERS = ("output", "DCN")
+
+
+@dataclass(frozen=True)
+class WindowSpikes:
+    """The spikes of a network's last window: absolute ``steps`` and ``neurons`` (network-wide indices), and
+    the window's first step. A network wrapper keeps the window its controller acts on (the DM's command,
+    the cerebellum's final prediction), so the log records the spikes that made the period's decision."""
+
+    steps: np.ndarray
+    neurons: np.ndarray
+    first_step: int
+
+    @classmethod
+    def empty(cls) -> WindowSpikes:
+        return cls(np.zeros(0, np.int32), np.zeros(0, np.int32), 0)
+
+
+def spike_topic(network: str, population: str) -> str:
+    """The log topic of a population's spikes: ``/<network>/<population, lower case>_spikes``."""
+    return f"/{network}/{population.lower()}_spikes"
+
+
+def recorded_populations(choice: PopulationChoice, available: tuple[str, ...]) -> list[str]:
+    """The populations of one network that ``choice`` (``recording.populations``) records, in network order."""
+    if choice == RECORD_OUTPUTS:
+        wanted = set(OUTPUT_LAYERS)
+    elif choice == RECORD_ALL:
+        wanted = set(available)
+    else:
+        wanted = set(choice)
+    return [name for name in available if name in wanted]
+
+
+def window_rasters(network: Any, window: WindowSpikes, populations: list[str]) -> dict[str, SpikeRaster]:
+    """{topic: SpikeRaster} of ``populations`` of a compiled ``network`` in its last ``window``: steps from the
+    window's first step, neurons numbered within their population."""
+    out: dict[str, SpikeRaster] = {}
+    for name in populations:
+        where = network.populations[name]
+        mine = (window.neurons >= where.start) & (window.neurons < where.stop)
+        out[spike_topic(network.name, name)] = SpikeRaster(window.steps[mine] - window.first_step,
+                                                           window.neurons[mine] - where.start, int(window.first_step))
+    return out
+
+
 @dataclass(frozen=True)
 class Observation:
     """What the controller receives at the start of control period ``k`` (SI units, plane coordinates).
@@ -143,8 +196,13 @@ class Controller(ABC):
     def set_learning(self, on: bool) -> None:
         self.learning = bool(on)
 
-    def spike_rasters(self) -> dict[str, SpikeRaster]:
-        """Spikes of the period just run, {topic: SpikeRaster}, for the loop to log (spiking only)."""
+    def spike_rasters(self, populations: PopulationChoice = RECORD_OUTPUTS) -> dict[str, SpikeRaster]:
+        """Spikes of the period just run, {topic: SpikeRaster}, of the ``populations`` chosen
+        (``recording.populations``), for the loop to log (spiking controllers only)."""
+        return {}
+
+    def spiking_populations(self) -> dict[str, tuple[str, ...]]:
+        """{network name: its populations} of the spiking networks this controller runs (none: classical)."""
         return {}
 
     def inputs(self) -> dict[str, Path]:

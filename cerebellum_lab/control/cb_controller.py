@@ -41,11 +41,14 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.control.base import (
+    RECORD_OUTPUTS,
     Command,
     Controller,
     ControllerContext,
     Observation,
+    PopulationChoice,
     SpikeRaster,
+    WindowSpikes,
     register_controller,
 )
 from cerebellum_lab.control.cerebellum import (
@@ -157,13 +160,15 @@ class CerebellarSmithController(Controller):
     def engine_threads(self) -> dict[str, int]:
         return {"dm": self.dm.simulation.threads, "cb": self.cb.simulation.threads}
 
-    def spike_rasters(self) -> dict[str, SpikeRaster]:
-        """The DCN spikes of this period's prediction: steps from the window's first step, neurons
-        numbered from the first DCN neuron, and the window's first (absolute) network step."""
-        steps, neurons = self.cb.last_dcn_spikes
-        first = self.cb.network.populations["DCN"].start
-        start = int(self.cb.last_window_start)
-        return {"/cerebellum/dcn_spikes": SpikeRaster(steps - start, neurons - first, start)}
+    def spiking_populations(self) -> dict[str, tuple[str, ...]]:
+        return {self.dm.network.name: tuple(self.dm.network.populations),
+                self.cb.network.name: tuple(self.cb.network.populations)}
+
+    def spike_rasters(self, populations: PopulationChoice = RECORD_OUTPUTS) -> dict[str, SpikeRaster]:
+        """The spikes of the windows that made this period's command and prediction: the DM's (its output
+        layer by default) and the cerebellum's final prediction (its DCN by default), steps from each
+        window's first step, neurons numbered within their population."""
+        return {**self.dm.rasters(populations), **self.cb.rasters(populations)}
 
     def reset(self, obs: Observation) -> None:
         self.history.clear()
@@ -182,7 +187,10 @@ class CerebellarSmithController(Controller):
         return x_dot_in * (limit / norm) if norm > limit > 0 else x_dot_in
 
     def _command(self, x_dot_in: np.ndarray, theta: np.ndarray) -> np.ndarray:
-        return self.dm.infer(x_dot_in, theta)[0] if np.any(x_dot_in) else np.zeros(len(theta))  # θ̇: one per joint
+        if not np.any(x_dot_in):
+            self.dm.last_window = WindowSpikes.empty()  # nothing ran: no DM spikes to log for this command
+            return np.zeros(len(theta))
+        return self.dm.infer(x_dot_in, theta)[0]  # θ̇: one per joint
 
     def _predict(self, obs: Observation, theta_dot: np.ndarray) -> np.ndarray:
         """ẋ_cereb (m/s) for the command θ̇ at the observed state."""

@@ -34,6 +34,14 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.control.base import (
+    RECORD_OUTPUTS,
+    PopulationChoice,
+    SpikeRaster,
+    WindowSpikes,
+    recorded_populations,
+    window_rasters,
+)
 from cerebellum_lab.network.coding import (
     EncoderBank,
     GaussianEncoder,
@@ -197,11 +205,10 @@ class CerebellarForwardModel:
         self._fstim_rows = np.zeros((self._settle + steps, network.n_neurons), np.bool_)
         self._fstim = self._fstim_rows[self._settle:]
         self._reward = np.zeros(network.n_neurons, np.float32)
-        self.last_dcn_spikes: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int32), np.zeros(0, np.int32))
+        #: every spike of the last prediction window (what the log records, recording.populations)
+        self.last_window = WindowSpikes.empty()
         #: the spike count per neuron of the last prediction window: the eligibility trace its teaching pairs
         self.last_trace = np.zeros(network.n_neurons, np.int64)
-        #: the network's absolute step at the first step of the last prediction window (its spikes' origin)
-        self.last_window_start = 0
         self._taught = self._taught_rule() if coding.teaching == "climbing_fibre" else None
         self._apply_lesion(seed)
         #: the weights before any learning, and after the babbling phase (set by whoever babbles it)
@@ -267,6 +274,24 @@ class CerebellarForwardModel:
         self._set_mossy_fibres(theta, theta_dot, x_dot_ref)
         self._settle_on_input()
 
+    def rasters(self, populations: PopulationChoice = RECORD_OUTPUTS) -> dict[str, SpikeRaster]:
+        """{topic: SpikeRaster} of the chosen populations (``recording.populations``) in the last prediction
+        window (its DCN by default)."""
+        names = recorded_populations(populations, tuple(self.network.populations))
+        return window_rasters(self.network, self.last_window, names)
+
+    @property
+    def last_window_start(self) -> int:
+        """The network's absolute step at the first step of the last prediction window (its spikes' origin)."""
+        return self.last_window.first_step
+
+    @property
+    def last_dcn_spikes(self) -> tuple[np.ndarray, np.ndarray]:
+        """(absolute steps, network-wide neuron indices) of the DCN's spikes in the last prediction window."""
+        dcn = self.network.populations["DCN"]
+        mine = (self.last_window.neurons >= dcn.start) & (self.last_window.neurons < dcn.stop)
+        return self.last_window.steps[mine], self.last_window.neurons[mine]
+
     def _settle_on_input(self) -> None:
         """The settling steps alone, in a call of their own (IO silent, no learning)."""
         if self._settle:
@@ -278,16 +303,15 @@ class CerebellarForwardModel:
         The settling (:meth:`drive`) and the window run in one engine call, the same steps as two calls
         (bit for bit); only the window's spikes are decoded."""
         self._set_mossy_fibres(theta, theta_dot, x_dot_ref)
-        self.last_window_start = self.simulation.step + self._settle
+        start = self.simulation.step + self._settle
         spikes = self.simulation.run(self._settle + self.coding.steps_per_iteration, self._istim, None, learn=False)
-        in_window = spikes.steps >= self.last_window_start
+        in_window = spikes.steps >= start
         steps, neurons = spikes.steps[in_window], spikes.neurons[in_window]
+        self.last_window = WindowSpikes(steps, neurons, int(start))
         counts = np.bincount(neurons, minlength=self.network.n_neurons)
         self.last_trace = counts
         rates = firing_rates_hz(counts, self.coding.steps_per_iteration)
         dcn = self.network.populations["DCN"]
-        in_dcn = (neurons >= dcn.start) & (neurons < dcn.stop)
-        self.last_dcn_spikes = (steps[in_dcn], neurons[in_dcn])
         x_dot = np.array([
             dcn_decode(rates[self._dcn[2 * j]], rates[self._dcn[2 * j + 1]], self.coding.dcn_rate_max_hz,
                        self.coding.x_dot_max)

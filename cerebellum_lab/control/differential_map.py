@@ -35,6 +35,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cerebellum_lab.control.base import (
+    RECORD_OUTPUTS,
+    PopulationChoice,
+    SpikeRaster,
+    WindowSpikes,
+    recorded_populations,
+    window_rasters,
+)
 from cerebellum_lab.network.coding import EncoderBank, GaussianEncoder
 from cerebellum_lab.network.compiler import CompiledNetwork
 from cerebellum_lab.network.engine import Simulation
@@ -178,6 +186,8 @@ class DifferentialMap:
                             coding.output_amplitude, coding.width) for _ in range(n_dims)
         ]
         self.simulation = Simulation.from_network(network, threads=threads)
+        #: every spike of the last inference window (what the log records, recording.populations)
+        self.last_window = WindowSpikes.empty()
         self.noise_rng = named_rng(seed, "dm/background_noise")
         self._istim = np.empty((coding.steps_per_iteration, network.n_neurons), np.float32)
         self._noise = np.empty(self._istim.shape, np.float64)  # the background noise's draws (paper's code)
@@ -284,6 +294,12 @@ class DifferentialMap:
         self.simulation.apply_stdp(float(reward))
         return spikes.counts
 
+    def rasters(self, populations: PopulationChoice = RECORD_OUTPUTS) -> dict[str, SpikeRaster]:
+        """{topic: SpikeRaster} of the chosen populations (``recording.populations``) in the last inference
+        window (its output layer by default)."""
+        names = recorded_populations(populations, tuple(self.network.populations))
+        return window_rasters(self.network, self.last_window, names)
+
     def infer(self, x_dot: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """θ̇ for (ẋ, θ): drive the input only, decode the output; returns (θ̇, output counts).
 
@@ -297,7 +313,9 @@ class DifferentialMap:
             scale = speed / self.coding.reference_speed
             x_dot = x_dot / scale
         self._fill_input(x_dot, theta)
+        start = self.simulation.step
         spikes = self.simulation.run(self.coding.steps_per_iteration, self._istim, learn=False)
+        self.last_window = WindowSpikes(spikes.steps, spikes.neurons, int(start))
         counts = spikes.counts
         theta_dot = np.array(
             [encoder.decode(counts[s], default=0.0) for encoder, s in zip(self.theta_dot_encoders, self._output_slices,

@@ -21,7 +21,17 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.control.babbling import BABBLING_VERSION, REVISITS, STRATEGIES
-from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
+from cerebellum_lab.control.base import (
+    RECORD_OUTPUTS,
+    Command,
+    Controller,
+    ControllerContext,
+    Observation,
+    PopulationChoice,
+    SpikeRaster,
+    WindowSpikes,
+    register_controller,
+)
 from cerebellum_lab.control.differential_map import ConjunctiveCode, DifferentialMap, DMCoding
 from cerebellum_lab.control.dm_training import (
     CHECKPOINT_FORMAT,
@@ -381,12 +391,20 @@ class DMController(Controller):
     def command(self, x_dot: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, int]:
         """The DM's θ̇ for (ẋ, θ) and the number of output spikes it was decoded from."""
         if not np.any(x_dot):
+            self.dm.last_window = WindowSpikes.empty()  # nothing ran this period: no spikes to log
             return np.zeros(len(theta)), 0
         theta_dot, counts = self.dm.infer(x_dot, theta)
         return theta_dot, int(counts.sum())
 
     def inputs(self) -> dict[str, Path]:
         return self.prepared.inputs()
+
+    def spiking_populations(self) -> dict[str, tuple[str, ...]]:
+        return {self.dm.network.name: tuple(self.dm.network.populations)}
+
+    def spike_rasters(self, populations: PopulationChoice = RECORD_OUTPUTS) -> dict[str, SpikeRaster]:
+        """The DM's spikes in the window that gave this period's command (its output layer by default)."""
+        return self.dm.rasters(populations)
 
     def engine_threads(self) -> dict[str, int]:
         return {"dm": self.dm.simulation.threads}

@@ -1,10 +1,13 @@
-"""``cerebellum-lab-export RUN_DIR [--format nwb] [--out FILE]``: a run's spikes and weights as an NWB file.
+"""``cerebellum-lab-export RUN_DIR [--format nwb] [--out FILE] [--populations P] [--set export.KEY=VALUE]``:
+a run's spikes, weights and behaviour as an NWB file.
 
 Reads one run folder (``config.yaml``, ``summary.json``, ``log.mcap``; a phase folder of a paper
 experiment is one), finds the saved weights of its networks (:mod:`cerebellum_lab.export.weights`) and
 writes ``RUN_DIR/export.nwb`` (or ``--out``), then prints one line: what it wrote and which weights it
-could not export. Running it again replaces the file: it is derived data. Everything is checked before
-anything is written; bad input is one line on stderr and exit code 2, and leaves no file behind.
+could not export. ``--populations`` chooses the units (:mod:`~.selection`), ``--set`` a metadata key for
+this file (:mod:`cerebellum_lab.config.export_metadata`: the experimenter, the subject). Running it again
+replaces the file: it is derived data. Everything is checked before anything is written; bad input is one
+line on stderr and exit code 2, and leaves no file behind.
 
     cerebellum-lab-export runs/radial/dm_cb/2026-12-17_21-47-58-368251
 """
@@ -54,7 +57,8 @@ def _check_out(out: Path) -> None:
 def describe_export(report: ExportReport) -> str:
     """The command's one line: the file, its units and spikes, the projections, and what was left out."""
     recorded = f" ({', '.join(report.recorded)})" if report.recorded else ""
-    parts = [f"{report.units} units{recorded}", f"{report.spikes} spikes", f"{report.projections} projections"]
+    parts = [f"{report.units} units{recorded}", f"{report.spikes} spikes", f"{report.projections} projections",
+             f"{len(report.behavior)} behaviour series", f"{report.trials} trial{'' if report.trials == 1 else 's'}"]
     sources = [f"{w.network} weights from {w.source}" for w in report.weights if w.missing is None]
     missing = [f"{w.network} weights not exported: {w.missing}" for w in report.weights if w.missing is not None]
     return f"wrote {report.path}: " + ", ".join(parts) + "".join(f"; {s}" for s in sources + missing)
@@ -67,18 +71,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--format", default="nwb", choices=FORMATS, help="the file format (default: nwb)")
     parser.add_argument("--out", type=Path, default=None, metavar="FILE",
                         help=f"where to write it (default: RUN_DIR/{DEFAULT_NAME})")
+    parser.add_argument("--populations", default="outputs", metavar="P",
+                        help="which recorded populations become units: outputs (default: the DM's output layer "
+                             "and the DCN), all, or names with an optional fraction of their neurons, e.g. "
+                             "DCN,GC:0.1")
+    parser.add_argument("--set", action="append", default=[], metavar="export.KEY=VALUE", dest="overrides",
+                        help="a metadata key for this file, e.g. --set 'export.experimenter=[\"Doe, Jane\"]' "
+                             "(repeatable; the run's config.yaml gives the rest)")
     args = parser.parse_args(argv)
     with bad_input_exits(PROG), stop_now_on_signals("nothing was written (the file is written whole or not at all)"):
+        from cerebellum_lab.config.export_metadata import export_settings, with_overrides
         from cerebellum_lab.export.run_folder import check_run_folder, read_run_folder
+        from cerebellum_lab.export.selection import parse_populations, select_populations
 
+        choice = parse_populations(args.populations)
         check_run_folder(args.run_dir)  # the cheap checks first: a bad --out is refused before the log is read
         out = args.out if args.out is not None else args.run_dir / DEFAULT_NAME
         _check_out(out)
         run = read_run_folder(args.run_dir)
+        settings = export_settings(with_overrides(run.config.get("export"), args.overrides))
+        selected = select_populations(run, choice)
         from cerebellum_lab.export.nwb import write_nwb
         from cerebellum_lab.export.weights import find_weights
 
-        report = write_nwb(run, find_weights(run), out)
+        report = write_nwb(run, find_weights(run), out, settings, selected)
     print(describe_export(report))
     return 0
 

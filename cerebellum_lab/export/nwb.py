@@ -16,7 +16,12 @@ NWB                                    from the run
                                        then what the export notes: a cut-off log, a clock, weights left out
 ``source_script``, ``was_generated_by``  this exporter, and the versions of cerebellum-lab and pynwb that
                                        wrote the file (the run's own are in ``notes``)
-``units``                              one row per neuron of each recorded population, silent ones included:
+``subject``, ``experimenter``,          ``export.*`` (:mod:`cerebellum_lab.config.export_metadata`): by
+``institution``, ``lab``, ``keywords``  default a subject that describes the simulated model, and none of
+                                       the others
+``units``                              one row per neuron of each exported population (``--populations``,
+                                       :mod:`~.selection`; the log holds what ``recording.populations``
+                                       recorded), silent ones included:
                                        ``spike_times`` (s of simulated time on the row's ``clock``: the
                                        loop's or the network's, see :mod:`~.run_folder`), ``population``,
                                        ``neuron`` (index within it), ``network``, ``spike_topic`` (the MCAP
@@ -31,11 +36,13 @@ NWB                                    from the run
 ``processing/network/<net>__<proj>``   one table per projection: ``pre``, ``post`` (indices within the pre
                                        and post populations), ``weight`` (NeMo units), ``delay`` (1-ms
                                        steps), ``plastic``
+``processing/behavior``, ``trials``    the arm's motion, the controllers' velocities, one trial per reach
+                                       or contour lap (:mod:`~.behavior`)
 =====================================  ======================================================================
 
-No ``keywords``: Neo 0.14's ``NWBIO`` fails on a file that has them (it passes pynwb's lazy string dataset
-on as an annotation). No ``subject``: nothing was recorded from an animal. The file is written whole: to a
-temporary name in the target folder, then renamed into place.
+The processing module of the model is named ``network``, not one of NWB's (``ecephys``, ``behavior``,
+``misc``, …; nwbinspector suggests those): it holds the structure of a simulated network, which none of them
+names. The file is written whole: to a temporary name in the target folder, then renamed into place.
 """
 
 from __future__ import annotations
@@ -49,7 +56,10 @@ from pathlib import Path
 
 import numpy as np
 
+from cerebellum_lab.config.export_metadata import ExportSettings
+from cerebellum_lab.export.behavior import add_behavior, add_trials
 from cerebellum_lab.export.run_folder import LOOP_CLOCK, STEP_S, RunFolder, describe_run
+from cerebellum_lab.export.selection import Selected
 from cerebellum_lab.export.weights import NetworkWeights
 from cerebellum_lab.storage.atomic_files import write_with_atomic
 
@@ -67,6 +77,8 @@ class ExportReport:
     projections: int
     recorded: list[str]
     weights: list[NetworkWeights]
+    behavior: list[str]
+    trials: int
 
 
 def _version(package: str) -> str:
@@ -94,8 +106,20 @@ def _object_ids_of(run: RunFolder) -> Iterator[None]:
         hdmf.container.uuid4 = original
 
 
-def _nwbfile(run: RunFolder, weights: list[NetworkWeights]):  # -> pynwb.NWBFile
+def _subject(run: RunFolder, settings: ExportSettings):  # -> pynwb.file.Subject
+    from pynwb.file import Subject
+
+    controller = str(run.config["controller"].get("name", "controller"))
+    return Subject(subject_id=settings.subject_id_of(controller, int(run.config["seed"])), species=settings.species,
+                   sex=settings.sex, age=settings.age, description=settings.subject_description)
+
+
+def _nwbfile(run: RunFolder, weights: list[NetworkWeights], settings: ExportSettings):  # -> pynwb.NWBFile
     from pynwb import NWBFile
+
+    who = {"experimenter": list(settings.experimenter)} if settings.experimenter else {}
+    where = {key: value for key, value in (("institution", settings.institution), ("lab", settings.lab),
+                                            ("keywords", list(settings.keywords))) if value}
 
     head = f"{run.summary.get('task', '?')} task with {run.summary.get('controller', '?')}, seed {run.config['seed']}"
     robot = (run.config.get("robot") or {}).get("name", "robot")
@@ -116,6 +140,9 @@ def _nwbfile(run: RunFolder, weights: list[NetworkWeights]):  # -> pynwb.NWBFile
         source_script="cerebellum_lab.export (cerebellum-lab-export RUN_DIR --format nwb)",
         source_script_file_name="cerebellum_lab/export/nwb.py",
         was_generated_by=[["cerebellum-lab", _version("cerebellum-lab")], ["pynwb", _version("pynwb")]],
+        subject=_subject(run, settings),
+        **who,
+        **where,
     )
 
 
@@ -126,8 +153,9 @@ def _compressed(data: np.ndarray):
     return H5DataIO(data, compression="gzip", compression_opts=4, shuffle=True) if data.size > 4096 else data
 
 
-def _add_units(nwb, run: RunFolder) -> tuple[int, int]:
-    """The units table, built from whole arrays (pynwb's add_unit per row converts every spike one by one)."""
+def _add_units(nwb, run: RunFolder, selected: list[Selected]) -> tuple[int, int]:
+    """The units table of the ``selected`` populations' neurons, built from whole arrays (pynwb's add_unit
+    per row converts every spike one by one)."""
     from hdmf.common import ElementIdentifiers, VectorData, VectorIndex
     from pynwb.misc import Units
 
@@ -135,10 +163,11 @@ def _add_units(nwb, run: RunFolder) -> tuple[int, int]:
     times: list[np.ndarray] = []
     periods: list[np.ndarray] = []
     network: list[np.ndarray] = []
-    for train in run.spikes:
+    for chosen in selected:
+        train = chosen.train
         population = train.population
         end = run.duration_s if train.clock == LOOP_CLOCK else float(train.times.max(initial=0.0)) + STEP_S
-        for neuron in range(population.size):
+        for neuron in chosen.neurons.tolist():
             spike_times, period_times, network_times = train.of_neuron(neuron)
             times.append(spike_times)
             periods.append(period_times)
@@ -178,8 +207,9 @@ def _add_units(nwb, run: RunFolder) -> tuple[int, int]:
         name="units", id=ElementIdentifiers(name="id", data=np.arange(len(rows), dtype=np.int64)), columns=columns,
         colnames=["spike_times", "obs_intervals", *text, "period_time", "network_time"], resolution=STEP_S,
         description=(
-            f"Simulated spikes (engine step {STEP_S * 1e3:g} ms): one row per neuron of each recorded population, "
-            "silent neurons included. spike_times are seconds on the row's clock: 'loop' = the control loop's "
+            f"Simulated spikes (engine step {STEP_S * 1e3:g} ms): one row per neuron of each exported population "
+            "(cerebellum-lab-export --populations; a subsample keeps its neurons' indices), silent neurons "
+            "included. spike_times are seconds on the row's clock: 'loop' = the control loop's "
             "simulated time (t of the period + step); 'network' = the network's own simulated time (its absolute "
             "step; logs from before first_step existed), which runs ahead of the loop because each control period "
             "runs several network windows and only one is logged. Per spike, period_time gives its control "
@@ -255,19 +285,29 @@ def _add_network(nwb, run: RunFolder, weights: list[NetworkWeights]) -> int:
     return len(projections)
 
 
-def write_nwb(run: RunFolder, weights: list[NetworkWeights], out: Path) -> ExportReport:
-    """Write ``run`` (and the ``weights`` found for it) as an NWB file at ``out``, whole or not at all."""
+def write_nwb(run: RunFolder, weights: list[NetworkWeights], out: Path, settings: ExportSettings,
+              selected: list[Selected]) -> ExportReport:
+    """Write ``run`` (the ``selected`` populations' units, the ``weights`` found for it, its behaviour and
+    trials, the metadata of ``settings``) as an NWB file at ``out``, whole or not at all."""
     from pynwb import NWBHDF5IO
 
     with _object_ids_of(run):
-        nwb = _nwbfile(run, weights)
-        units, spikes = _add_units(nwb, run)
+        nwb = _nwbfile(run, weights, settings)
+        units, spikes = _add_units(nwb, run, selected)
         projections = _add_network(nwb, run, weights)
+        behavior = add_behavior(nwb, run.log, run.plane, run.joint_names)
+        trials = add_trials(nwb, run.summary, run.plane)
 
     def write(temporary: Path) -> None:
         with NWBHDF5IO(str(temporary), "w") as io:
             io.write(nwb)
 
     write_with_atomic(out, write, suffix=".tmp.nwb")
-    recorded = [f"{t.population.name} on the {t.clock} clock" for t in run.spikes]
-    return ExportReport(Path(out), units, spikes, projections, recorded, weights)
+    recorded = [_described(chosen) for chosen in selected]
+    return ExportReport(Path(out), units, spikes, projections, recorded, weights, behavior, trials)
+
+
+def _described(chosen: Selected) -> str:
+    population = chosen.train.population
+    share = "" if chosen.neurons.size == population.size else f" {chosen.neurons.size} of {population.size}"
+    return f"{population.name}{share} on the {chosen.train.clock} clock"

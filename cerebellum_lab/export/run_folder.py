@@ -26,9 +26,10 @@ from __future__ import annotations
 import hashlib
 import re
 import uuid
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -39,7 +40,7 @@ from cerebellum_lab.config.validate import MAX_SEED
 from cerebellum_lab.errors import BadInputError, ConfigError, FileFormatError, format_value
 from cerebellum_lab.network.footprint import footprint
 from cerebellum_lab.network.spec import NetworkSpec, PopulationSpec, laid_out_config, network_spec_from_config
-from cerebellum_lab.recording import is_complete, read_run
+from cerebellum_lab.recording import Plane, is_complete, read_run
 from cerebellum_lab.storage import run_dir as rd
 from cerebellum_lab.storage.file_checks import read_json, yaml_error_line
 
@@ -126,6 +127,9 @@ class RunFolder:
     log_complete: bool
     duration_s: float
     identifier: str  # uuid5 of the run's three files: the same run, the same identifier
+    plane: Plane  # where the run's task plane lies in the world (its robot's)
+    joint_names: list[str]
+    log: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)  # the log's other topics, by topic
     notes: list[str] = field(default_factory=list)  # what the file's reader should know (clock, a cut-off log)
 
     @property
@@ -197,12 +201,23 @@ def _started(path: Path, summary: dict[str, Any]) -> datetime:
     return started
 
 
-def networks_of(config: Mapping[str, Any], path: Path) -> list[NetworkConfig]:
-    """The spiking networks of the run's controller: its own ``network`` (controller=dm) and those of its
-    sub-controllers (controller=dm_cb: ``dm`` and ``cb``); none for the classical controllers. Each is laid out
-    for the run's robot (``network.dimensions``), and its section holds the network as laid out."""
+def _robot(config: Mapping[str, Any], path: Path) -> Any:
+    """The run's robot, built from its config (its joints lay the networks out; its plane maps the log)."""
     from cerebellum_lab.robot.models import build_robot
 
+    try:
+        return build_robot(config["robot"])
+    except KeyError as error:
+        raise FileFormatError(path / rd.CONFIG, f"has no {error} (not a run's resolved config)") from None
+    except (ConfigError, TypeError, ValueError) as error:
+        raise FileFormatError(path / rd.CONFIG, str(error)) from None
+
+
+def networks_of(config: Mapping[str, Any], path: Path, robot: Callable[[], Any]) -> list[NetworkConfig]:
+    """The spiking networks of the run's controller: its own ``network`` (controller=dm) and those of its
+    sub-controllers (controller=dm_cb: ``dm`` and ``cb``); none for the classical controllers. Each is laid out
+    for the joints of the run's ``robot()`` (built only when there is a network: ``network.dimensions``), and
+    its section holds the network as laid out."""
     controller = config["controller"]
     sections: list[tuple[str, Mapping[str, Any]]] = [("controller", controller)]
     sections += [(f"controller.{k}", v) for k, v in controller.items() if isinstance(v, dict)]
@@ -211,8 +226,8 @@ def networks_of(config: Mapping[str, Any], path: Path) -> list[NetworkConfig]:
         network = section.get("network")
         if not isinstance(network, dict) or not isinstance(network.get("populations"), dict):
             continue
+        joints = robot().n_joints
         try:
-            joints = build_robot(config["robot"]).n_joints
             spec = network_spec_from_config(network, key=f"{key}.network", dimensions={"joints": joints})
         except KeyError as error:
             raise FileFormatError(path / rd.CONFIG, f"has no {error} (not a run's resolved config)") from None
@@ -295,7 +310,8 @@ def read_run_folder(path: Path) -> RunFolder:
     if isinstance(period, bool) or not isinstance(period, (int, float)) or not 0 < period < 1e3:
         raise FileFormatError(path / rd.CONFIG, f"robot.control_period is {period!r}; a run's config gives it in s")
     steps_per_period = int(round(float(period) / STEP_S))
-    networks = networks_of(config, path)
+    robot = cache(lambda: _robot(config, path))
+    networks = networks_of(config, path, robot)
     populations = [Population(n.name, name, spec, spec.size) for n in networks for name, spec in n.populations.items()]
     spikes: list[SpikeTrains] = []
     notes: list[str] = []
@@ -337,8 +353,10 @@ def read_run_folder(path: Path) -> RunFolder:
     duration = max(ends) + float(period)
     identifier = str(uuid.uuid5(IDENTIFIER_NAMESPACE,
                                 _file_digest([path / rd.CONFIG, path / rd.SUMMARY, log_path])))
+    others = {topic: dict(fields) for topic, fields in log.items() if topic not in _spike_topics(log)}
     return RunFolder(path, config, config_text, summary, summary_text, started, networks, populations, spikes,
-                     complete, duration, identifier, notes)
+                     complete, duration, identifier, Plane.of(*robot().plane_frame()), list(robot().joint_names),
+                     others, notes)
 
 
 def describe_run(run: RunFolder) -> str:

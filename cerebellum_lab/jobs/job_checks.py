@@ -10,7 +10,7 @@ workspace inside the camera image). Nothing here writes a file.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +18,7 @@ import numpy as np
 
 from cerebellum_lab.closed_loop.build import build_camera, build_plan
 from cerebellum_lab.closed_loop.task_registry import get_task, validate_task_values
+from cerebellum_lab.config.export_metadata import check_export_settings
 from cerebellum_lab.config.renamed_keys import check_renamed_keys, given_as
 from cerebellum_lab.config.validate import (
     check_camera_view,
@@ -154,15 +155,45 @@ def check_switches(plain: Mapping[str, Any]) -> None:
             raise ConfigError(key, plain[key], "must be true or false")
 
 
+def _network_populations(controller: Any) -> dict[str, list[str]]:
+    """{network name: population names} of the spiking networks a controller config declares (its own
+    ``network`` and its sub-controllers', as dm_cb's ``dm`` and ``cb``)."""
+    found: dict[str, list[str]] = {}
+    if not isinstance(controller, Mapping):
+        return found
+    for section in [controller, *(v for v in controller.values() if isinstance(v, Mapping))]:
+        network = section.get("network")
+        if isinstance(network, Mapping) and isinstance(network.get("populations"), Mapping):
+            found[str(network.get("name", "network"))] = [str(name) for name in network["populations"]]
+    return found
+
+
 def check_recording(plain: Mapping[str, Any]) -> None:
-    """``recording.spikes`` one of the recorder's spike modes (a typo would silently log JSON)."""
+    """``recording.spikes`` one of the recorder's spike modes (a typo would silently log JSON), and
+    ``recording.populations`` ``outputs``, ``all`` or a list of populations of the controller's networks."""
+    from cerebellum_lab.control.base import RECORD_ALL, RECORD_OUTPUTS
     from cerebellum_lab.recording import SPIKE_MODES
 
     recording = plain.get("recording", {"spikes": "json"})
-    if not isinstance(recording, Mapping) or set(recording) != {"spikes"}:
-        raise ConfigError("recording", recording, "must be {spikes: json|compact|off} (configs/config.yaml)")
+    allowed = "{spikes: json|compact|off, populations: outputs|all|[NAME, ...]} (configs/config.yaml)"
+    if not isinstance(recording, Mapping) or "spikes" not in recording or not set(recording) <= {"spikes",
+                                                                                                   "populations"}:
+        raise ConfigError("recording", recording, f"must be {allowed}")
     if recording["spikes"] not in SPIKE_MODES:
         raise ConfigError("recording.spikes", recording["spikes"], f"choose one of {', '.join(SPIKE_MODES)}")
+    choice = recording.get("populations", RECORD_OUTPUTS)
+    if choice in (RECORD_OUTPUTS, RECORD_ALL):
+        return
+    networks = _network_populations(plain.get("controller"))
+    names = sorted({name for populations in networks.values() for name in populations})
+    what = (f"{RECORD_OUTPUTS}, {RECORD_ALL}, or a list of the controller's populations ({', '.join(names)})"
+            if names else f"{RECORD_OUTPUTS} or {RECORD_ALL} (this controller runs no spiking network)")
+    if isinstance(choice, str) or not isinstance(choice, Sequence) or not choice:
+        raise ConfigError("recording.populations", choice, f"choose {what}")
+    for name in choice:
+        if not isinstance(name, str) or name not in names:
+            raise ConfigError("recording.populations", name, f"not a population of the controller's networks; "
+                              f"choose {what}")
 
 
 def check_live(plain: Mapping[str, Any]) -> None:
@@ -304,13 +335,15 @@ def check_lesion(plain: Mapping[str, Any]) -> None:
 
 def check_common(plain: Mapping[str, Any]) -> Limits:
     """What every job's config must hold whatever the job (finite numbers, the seed, the switches, the
-    recording, the live view, the engine, the sections, the lesion, the limits); returns the limits."""
+    recording, the live view, the export's metadata, the engine, the sections, the lesion, the limits);
+    returns the limits."""
     check_numbers_finite(plain)
     check_renamed_keys(plain)
     validate_seed(plain.get("seed"))
     check_switches(plain)
     check_recording(plain)
     check_live(plain)
+    check_export_settings(plain)
     thread_policy(plain.get("engine"))
     check_sections(plain)
     check_lesion(plain)

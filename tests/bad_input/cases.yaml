@@ -130,6 +130,17 @@
 - {id: figures_not_bool, prog: cerebellum-lab, args: [figures=maybe], key: figures}
 - {id: recording_spikes_unknown, prog: cerebellum-lab, args: [recording.spikes=binary], key: recording.spikes}
 - {id: paper_recording_spikes_unknown, prog: cerebellum-lab-paper, args: [recording.spikes=JSON], key: recording.spikes}
+- {id: recording_populations_unknown, prog: cerebellum-lab, args: [controller=dm_cb, "recording.populations=[DCN,Purkinje]"], key: recording.populations=Purkinje}
+- {id: recording_populations_word, prog: cerebellum-lab, args: [controller=dm_cb, recording.populations=every], key: recording.populations=every}
+- {id: recording_populations_classical, prog: cerebellum-lab, args: ["recording.populations=[DCN]"], key: recording.populations}
+- {id: recording_populations_empty, prog: cerebellum-lab, args: [controller=dm_cb, "recording.populations=[]"], key: recording.populations}
+- {id: recording_unknown_key, prog: cerebellum-lab, args: [+recording.rate=10], key: recording}
+- {id: export_subject_sex, prog: cerebellum-lab, args: [export.subject.sex=male], key: export.subject.sex}
+- {id: export_subject_species, prog: cerebellum-lab-paper, args: [export.subject.species=mouse], key: export.subject.species}
+- {id: export_subject_id_slash, prog: cerebellum-lab, args: [export.subject.subject_id=a/b], key: export.subject.subject_id}
+- {id: export_experimenter_text, prog: cerebellum-lab, args: [export.experimenter=Jane], key: export.experimenter}
+- {id: export_unknown_key, prog: cerebellum-lab, args: [+export.doi=x], key: export.doi}
+- {id: export_subject_age, prog: cerebellum-lab, args: [export.subject.age=P], key: export.subject.age}
 - {id: paper_without_logs, prog: cerebellum-lab-paper, args: ["--only", "contour", log_mcap=false], key: log_mcap}
 - {id: paper_only_twice, prog: cerebellum-lab-paper, args: ["--only", "contour", "--only", "contour"], key: "--only"}
 - {id: paper_jobs_unbounded, prog: cerebellum-lab-paper, args: ["--jobs", "100000"], key: "--jobs"}
@@ -395,6 +406,17 @@
 - {id: export_out_folder_missing, prog: cerebellum-lab-export, make: {run: earlier_run}, args: ["{run}", "--out", "nowhere/x.nwb"], key: "--out"}
 - {id: export_out_unwritable, prog: cerebellum-lab-export, make: {run: earlier_run}, args: ["{run}", "--out", "/sys/x.nwb"], key: "--out"}
 - {id: export_no_arguments, prog: cerebellum-lab-export, args: [], key: RUN_DIR}
+- {id: export_population_not_recorded, prog: cerebellum-lab-export, make: {run: logged_dm_run}, args: ["{run}", "--populations", "GC"], key: "--populations=GC"}
+- {id: export_population_fraction_zero, prog: cerebellum-lab-export, make: {run: logged_dm_run}, args: ["{run}", "--populations", "output:0"], key: "--populations"}
+- {id: export_population_fraction_text, prog: cerebellum-lab-export, make: {run: logged_dm_run}, args: ["{run}", "--populations", "output:half"], key: "--populations"}
+- {id: export_populations_empty_name, prog: cerebellum-lab-export, make: {run: logged_dm_run}, args: ["{run}", "--populations", "output,,DCN"], key: "--populations"}
+- {id: export_populations_twice, prog: cerebellum-lab-export, make: {run: logged_dm_run}, args: ["{run}", "--populations", "output,output"], key: "--populations"}
+- {id: export_set_not_export, prog: cerebellum-lab-export, make: {run: logged_dm_run}, args: ["{run}", "--set", "seed=3"], key: "--set"}
+- {id: export_set_without_value, prog: cerebellum-lab-export, make: {run: logged_dm_run}, args: ["{run}", "--set", "export.lab"], key: "--set"}
+- {id: export_set_bad_yaml, prog: cerebellum-lab-export, make: {run: logged_dm_run}, args: ["{run}", "--set", "export.keywords=[a"], key: export.keywords}
+- {id: export_set_sex, prog: cerebellum-lab-export, make: {run: logged_dm_run}, args: ["{run}", "--set", "export.subject.sex=female"], key: export.subject.sex}
+- {id: export_set_deep_key, prog: cerebellum-lab-export, make: {run: logged_dm_run}, args: ["{run}", "--set", "export.lab.name=x"], key: "--set"}
+- {id: export_config_species, prog: cerebellum-lab-export, make: {run: run_with_bad_export_species}, args: ["{run}"], key: export.subject.species}
 
 # --- found by a second independent review (202 cases, not kept here) -------------------------------
 - {id: replay_out_device, prog: cerebellum-lab-replay, make: {c: nemo_case}, args: ["{c}", "--out", "/dev/full"], key: "--out"}

@@ -477,6 +477,16 @@ def run_of_an_unknown_controller(folder: Path) -> Path:
     return _logged_run(folder, lambda config: config["controller"].update(name="magic"))
 
 
+def logged_dm_run(folder: Path) -> Path:
+    """A run of controller=dm as it was resolved, with a one-message log (no spikes recorded)."""
+    return _logged_run(folder, lambda config: None)
+
+
+def run_with_bad_export_species(folder: Path) -> Path:
+    """A run folder whose config.yaml gives the NWB subject a species DANDI refuses."""
+    return _logged_run(folder, lambda config: config["export"]["subject"].update(species="mouse"))
+
+
 def nwb_named_folder(folder: Path) -> Path:
     (folder / "out.nwb").mkdir()
     return folder / "out.nwb"

@@ -31,6 +31,10 @@ load_plugins()
 STEP_S = 1e-3
 UR3_JOINTS = {"joints": 2}  # the run's robot (the paper's planar UR3): the controllers lay their networks out for it
 DCN_TOPIC = "/cerebellum/dcn_spikes"
+DM_OUTPUT_TOPIC = "/differential_map/output_spikes"
+#: The units of the default export (--populations outputs): the DM's output layer (2 joints × 50), then the
+#: cerebellum's 16 DCN, in the networks' order.
+OUTPUTS = {DM_OUTPUT_TOPIC: ("output", "differential_map", 100), DCN_TOPIC: ("DCN", "cerebellum", 16)}
 #: One reach of at most 4 s with a briefly babbled DM: the export, not the control, is under test.
 SMALL_RUN = ["controller=dm_cb", "task=radial", "task.n_targets=1", "task.repetitions=1", "task.timeout_s=4",
              "controller.dm.babbling.iterations=300", "controller.dm.babbling.checkpoint_every=100"]
@@ -87,23 +91,25 @@ def exported(small_run) -> dict:
     return {"line": line, "rows": rows, "tables": tables, "meta": meta, "path": small_run / "export.nwb"}
 
 
-def test_every_logged_spike_is_in_the_units_table_at_its_time(small_run, exported) -> None:
-    log = read_run(small_run / "log.mcap")[DCN_TOPIC]
+@pytest.mark.parametrize("topic", list(OUTPUTS))
+def test_every_logged_spike_is_in_the_units_table_at_its_time(small_run, exported, topic) -> None:
+    log = read_run(small_run / "log.mcap")[topic]
     clock, times, period_t, network_t = expected_spikes(log, 80)
     assert clock == "loop"  # this tree logs steps within each window, and the window's first_step
     neurons = np.asarray(log["neurons"])
-    rows = exported["rows"]
-    assert len(rows) == 16  # every DCN neuron, silent or not
+    population, network, size = OUTPUTS[topic]
+    rows = [r for r in exported["rows"] if r["spike_topic"] == topic]
+    assert len(rows) == size  # every neuron, silent or not
     assert sum(r["spike_times"].size for r in rows) == neurons.size > 0
     for i, row in enumerate(rows):
-        assert (row["population"], row["neuron"], row["network"], row["clock"], row["spike_topic"]) == \
-            ("DCN", i, "cerebellum", clock, DCN_TOPIC)
+        assert (row["population"], row["neuron"], row["network"], row["clock"]) == (population, i, network, clock)
         mine = neurons == i
         order = np.argsort(times[mine], kind="stable")
         assert np.array_equal(row["spike_times"], times[mine][order])  # exact: float64 in, float64 out
         assert np.array_equal(row["period_time"], period_t[mine][order])
         assert np.array_equal(row["network_time"], network_t[mine][order])
-        assert row["obs_intervals"].shape == (1, 2) and row["obs_intervals"][0, 1] >= row["spike_times"].max()
+        assert row["obs_intervals"].shape == (1, 2) and row["obs_intervals"][0, 1] >= row["spike_times"].max(
+            initial=0.0)
 
 
 def _weights(path: Path) -> np.ndarray:
@@ -184,8 +190,10 @@ def test_the_file_is_valid_nwb_and_carries_the_runs_config_and_provenance(small_
     assert populations.loc["DCN", "size"] == 16 and bool(populations.loc["DCN", "recorded"])
     assert populations.loc["GC", "size"] > 0 and not bool(populations.loc["GC", "recorded"])
     line = exported["line"].strip()
-    assert "\n" not in line and line.startswith(f"wrote {exported['path']}: 16 units")
-    assert f"{sum(r['spike_times'].size for r in exported['rows'])} spikes, 9 projections" in line
+    assert "\n" not in line and line.startswith(f"wrote {exported['path']}: 116 units (output on the loop clock, "
+                                                 "DCN on the loop clock)")
+    assert (f"{sum(r['spike_times'].size for r in exported['rows'])} spikes, 9 projections, 9 behaviour series, "
+            "1 trial") in line
     assert "not exported" not in line
 
 
@@ -302,6 +310,7 @@ def test_neo_reads_the_spike_trains(small_run, exported) -> None:
     import neo  # the test extra installs it: Neo is how PyNN users read data
     blocks = neo.NWBIO(str(exported["path"]), mode="r").read_all_blocks()
     trains = [st for block in blocks for segment in block.segments for st in segment.spiketrains]
-    assert [st.name for st in trains] == [f"cerebellum.DCN[{i}]" for i in range(16)]
+    assert [st.name for st in trains] == ([f"differential_map.output[{i}]" for i in range(100)]
+                                          + [f"cerebellum.DCN[{i}]" for i in range(16)])
     for st, row in zip(trains, exported["rows"], strict=True):
         assert np.array_equal(st.rescale("s").magnitude, row["spike_times"])
