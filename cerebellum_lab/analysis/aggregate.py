@@ -301,7 +301,8 @@ def seed_table(result: Mapping[str, Any]) -> str:
 #: The conditions of a study table, in its column order: (metric prefix, column head).
 STUDY_COLUMNS = (("without_cb", "DM alone"), ("untrained_cb", "untrained CB"), ("trained_cb", "trained CB"),
                  ("with_cb", "CB online"), ("baselines.jacobian", "Jacobian"),
-                 ("baselines.smith", "Smith (true model)"), ("without_cb_held_out", "DM alone, held-out"))
+                 ("baselines.smith", "Smith (true model)"), ("baselines.exact_cb", "exact forward model"),
+                 ("without_cb_held_out", "DM alone, held-out"))
 
 
 def study_table(result: Mapping[str, Any], x_key: str | None = None) -> str:

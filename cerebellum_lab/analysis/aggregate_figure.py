@@ -26,6 +26,7 @@ CONDITIONS = (
     ("babbled_cb", "babbled CB, before the task (held-out)", "tab:cyan"),
     ("baselines.jacobian", "ideal Jacobian, no predictor", "0.4"),
     ("baselines.smith", "Smith predictor, true model", "k"),
+    ("baselines.exact_cb", "the DM with an exact forward model", "0.6"),
 )
 #: The saved figure's resolution (a sweep's figure has many panels: a smaller file than the runs' 150).
 DPI = 120

@@ -201,10 +201,6 @@ class Controller(ABC):
         (``recording.populations``), for the loop to log (spiking controllers only)."""
         return {}
 
-    def spiking_populations(self) -> dict[str, tuple[str, ...]]:
-        """{network name: its populations} of the spiking networks this controller runs (none: classical)."""
-        return {}
-
     def inputs(self) -> dict[str, Path]:
         """Files the controller was built from (a trained map), by the name they get in the run folder.
 

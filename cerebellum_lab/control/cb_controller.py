@@ -151,24 +151,27 @@ class CerebellarSmithController(Controller):
         """The DM's checkpoint (the cerebellum itself starts untrained from its seed)."""
         return {} if self.prepared is None else self.prepared.inputs()
 
+    @property
+    def spiking_cb(self) -> bool:
+        """Whether the forward model is the spiking cerebellum (not the exact model of a baseline)."""
+        return isinstance(self.cb, CerebellarForwardModel)
+
     def outputs(self) -> dict[str, dict[str, np.ndarray]]:
         """The cerebellum's weights as the run leaves them, in the compiled synapses' order (the network is
         compiled again from the run's config and seed for their connectivity)."""
+        if not self.spiking_cb:
+            return {}
         return {CB_WEIGHTS_IN_RUN: {"format": np.array(CB_WEIGHTS_FORMAT),
                                     "weights": self.cb.simulation.weights.astype(np.float32)}}
 
     def engine_threads(self) -> dict[str, int]:
-        return {"dm": self.dm.simulation.threads, "cb": self.cb.simulation.threads}
-
-    def spiking_populations(self) -> dict[str, tuple[str, ...]]:
-        return {self.dm.network.name: tuple(self.dm.network.populations),
-                self.cb.network.name: tuple(self.cb.network.populations)}
+        return {"dm": self.dm.simulation.threads, **({"cb": self.cb.simulation.threads} if self.spiking_cb else {})}
 
     def spike_rasters(self, populations: PopulationChoice = RECORD_OUTPUTS) -> dict[str, SpikeRaster]:
         """The spikes of the windows that made this period's command and prediction: the DM's (its output
         layer by default) and the cerebellum's final prediction (its DCN by default), steps from each
         window's first step, neurons numbered within their population."""
-        return {**self.dm.rasters(populations), **self.cb.rasters(populations)}
+        return {**self.dm.rasters(populations), **(self.cb.rasters(populations) if self.spiking_cb else {})}
 
     def reset(self, obs: Observation) -> None:
         self.history.clear()
@@ -365,6 +368,26 @@ def smith_settings(s: Mapping[str, Any]) -> SmithSettings:
     if not 0 < settings.gain <= 2:
         raise ConfigError("controller.smith.gain", settings.gain, "must be in (0, 2]")
     return settings
+
+
+class ExactForwardModel:
+    """ẋ = J(θ)·θ̇ of the true arm, in the cerebellum's place (the paper experiments' ``exact_cb`` baseline).
+
+    With it the Smith loop predicts every command's motion, so it measures what a perfect cerebellum could
+    give this loop and this DM: the ceiling of learning. It is exact for an ideal servo
+    (``robot.lag_time_constant=0``); with the drives' lag the arm moves less than dt·J(θ)·θ̇ in the period
+    after a change of command, which it does not know (the cerebellum, taught by the camera, could). It
+    reads the robot's model, as only a baseline may, and learns nothing. Inputs and output are in units of
+    the task speed, as the cerebellum's (:meth:`CerebellarSmithController._predict`)."""
+
+    def __init__(self, robot: Any):
+        self.robot = robot
+
+    def predict(self, theta: np.ndarray, theta_dot: np.ndarray, x_dot_ref: np.ndarray) -> tuple[np.ndarray, None]:
+        return self.robot.jacobian(theta) @ np.asarray(theta_dot, float), None
+
+    def teach(self, *args: Any, **kwargs: Any) -> None:
+        """Nothing to learn."""
 
 
 def build_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext) -> CerebellarForwardModel:

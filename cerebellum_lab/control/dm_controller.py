@@ -399,9 +399,6 @@ class DMController(Controller):
     def inputs(self) -> dict[str, Path]:
         return self.prepared.inputs()
 
-    def spiking_populations(self) -> dict[str, tuple[str, ...]]:
-        return {self.dm.network.name: tuple(self.dm.network.populations)}
-
     def spike_rasters(self, populations: PopulationChoice = RECORD_OUTPUTS) -> dict[str, SpikeRaster]:
         """The DM's spikes in the window that gave this period's command (its output layer by default)."""
         return self.dm.rasters(populations)

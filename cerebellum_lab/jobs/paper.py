@@ -49,6 +49,7 @@ import numpy as np
 from cerebellum_lab.closed_loop.build import build_run
 from cerebellum_lab.closed_loop.phase import run_phase
 from cerebellum_lab.closed_loop.summary import lesion_label
+from cerebellum_lab.control.cb_controller import ExactForwardModel
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.guards.interrupt import RunInterruptedError
 from cerebellum_lab.jobs.forward_probe import (
@@ -232,13 +233,19 @@ def held_out_config(plain: dict[str, Any], paper: dict[str, Any]) -> dict[str, A
     return _held_out(plain, paper, learning=False)
 
 
-#: Classical controllers a paper experiment can add on the held-out targets (``paper.baselines``): the
-#: ideal inverse Jacobian without a predictor, and the Smith predictor on the true model (the upper bound).
-BASELINES = ("jacobian", "smith")
+#: Baselines a paper experiment can add on the held-out targets (``paper.baselines``): the ideal inverse
+#: Jacobian without a predictor, the Smith predictor on the true model with the ideal Jacobian (the upper
+#: bound of control), and ``exact_cb``: the experiment's DM and Smith loop with an exact forward model in the
+#: cerebellum's place (control.cb_controller.ExactForwardModel), what a perfect cerebellum would give (the
+#: ceiling of learning).
+BASELINES = ("jacobian", "smith", "exact_cb")
 
 
 def _baseline(plain: dict[str, Any], paper: dict[str, Any], name: str) -> dict[str, Any]:
     config = _held_out(plain, paper, learning=False)
+    if name == "exact_cb":  # the dm_cb controller as held out; its cerebellum is replaced when it is built
+        config["controller"]["cb"]["babbling"]["iterations"] = 0
+        return config
     config["controller"] = {"name": name}
     if name == "smith":
         config["controller"]["delay_periods"] = int(plain["robot"]["camera"]["delay_periods"])
@@ -451,10 +458,11 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     parallel_fibres = {"untrained": controller.cb.pf_report()}
 
     def phase(name: str, config: dict[str, Any], carry: bool = True, figures: bool | None = None,
-              cb_weights: np.ndarray | None = None) -> dict[str, Any]:
+              cb_weights: np.ndarray | None = None, exact_model: bool = False) -> dict[str, Any]:
         """One phase into ``out/name``: with the experiment's controller (``carry``, what it learnt kept), or
         with a controller built afresh from ``config`` and the seed (the cerebellum's weights replaced by
-        ``cb_weights``, a :meth:`~CerebellarForwardModel.weight_state`, when given)."""
+        ``cb_weights``, a :meth:`~CerebellarForwardModel.weight_state`, when given; the cerebellum itself
+        replaced by the arm's exact forward model with ``exact_model``)."""
         log.info(f"paper/{experiment}: {name}")
         t0 = time.perf_counter()
         try:
@@ -466,6 +474,8 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
                 fresh = build_run(config)
                 if cb_weights is not None:
                     fresh.controller.cb.load_weight_state(cb_weights)
+                if exact_model:
+                    fresh.controller.cb = ExactForwardModel(fresh.robot)
                 summary, _, phase_setup = run_phase(config, out / name, setup=fresh, figures=figures)
                 phase_setup.controller.close()
         except RunInterruptedError as stop:  # the phases done so far, and this one's partial run, are kept
@@ -543,7 +553,8 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
                if plain["controller"]["cb"]["babbling"]["iterations"] else None)
     trained = phase("trained_cb", held_out, carry=False, cb_weights=cb.weight_state())
     without_held_out = phase("without_cb_held_out", _dm_only(held_out), carry=False)
-    baselines = {name: _metrics(phase(f"baselines/{name}", _baseline(plain, paper, name), carry=False))
+    baselines = {name: _metrics(phase(f"baselines/{name}", _baseline(plain, paper, name), carry=False,
+                                      exact_model=name == "exact_cb"))
                  for name in paper.get("baselines") or []}
     learning_effect = _learning_effect(_metrics(untrained), _metrics(trained), plain["task"]["name"],
                                        untrained.get("reaches"), trained.get("reaches"))

@@ -69,3 +69,19 @@ def test_a_babbled_run_probes_the_untrained_the_babbled_and_the_trained_forward_
     assert summary["babbled_cb"] is not None
     without = _run(make_cfg, tmp_path / "plain", dm_cache)
     assert "babbled" not in without["forward_model"] and without["babbled_cb"] is None
+
+
+def test_an_exact_forward_model_takes_the_delay_out_of_the_loop(make_cfg, tmp_path, dm_cache) -> None:
+    """The exact_cb baseline (the arm's J(θ)·θ̇ in the cerebellum's place): a Smith predictor with an exact
+    model sees the arm where it is, so its reaches at D = 4 are those at D = 0 up to the second-order
+    difference between dt·J(θ)·θ̇ and the arm's motion over a period (Smith 1957); the untrained cerebellum,
+    which predicts no motion, is left with the delay."""
+    quiet = ("robot.camera.noise_px=0", "robot.camera.quantization_px=0", "robot.lag_time_constant=0",
+             "paper.baselines=[exact_cb]")  # an ideal servo: J(θ)·θ̇ is then the arm's exact motion
+    runs = {delay: _run(make_cfg, tmp_path / f"d{delay}", dm_cache, *quiet, f"robot.camera.delay_periods={delay}")
+            for delay in (0, 4)}
+    exact = {delay: s["baselines"]["exact_cb"]["mean_max_deviation_mm"] for delay, s in runs.items()}
+    assert exact[4] == pytest.approx(exact[0], rel=0.03), exact
+    untrained = runs[4]["untrained_cb"]["mean_max_deviation_mm"]
+    assert untrained > 1.5 * exact[4], (untrained, exact)
+    assert not (tmp_path / "d4" / "baselines" / "exact_cb" / "cerebellum_weights.npz").exists()  # no network ran
