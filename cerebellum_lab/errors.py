@@ -64,16 +64,22 @@ ECHO_ITEMS = 8
 ECHO_CHARS = 200
 
 
-def format_value(value: Any) -> str:
+#: How deep a nested list is echoed (a YAML alias can make a list that holds itself).
+ECHO_DEPTH = 6
+
+
+def format_value(value: Any, _depth: int = 0) -> str:
     """A config value as the user typed it (lists in brackets, floats without trailing zeros), shortened to
-    its first and last items (and its length) when it is long."""
+    its first and last items (and its length) when it is long, and to ``[…]`` below :data:`ECHO_DEPTH`."""
     if isinstance(value, (list, tuple)) or (hasattr(value, "tolist") and hasattr(value, "ndim") and value.ndim):
+        if _depth >= ECHO_DEPTH:
+            return "[…]"
         size = len(value)
         if size > ECHO_ITEMS:  # sliced, not copied: a value of 10⁸ items is not listed to print 8
-            head = ", ".join(format_value(x) for x in value[: ECHO_ITEMS - 2])
-            tail = ", ".join(format_value(x) for x in value[-2:])
+            head = ", ".join(format_value(x, _depth + 1) for x in value[: ECHO_ITEMS - 2])
+            tail = ", ".join(format_value(x, _depth + 1) for x in value[-2:])
             return _clip(f"[{head}, …, {tail}] ({size} items)")
-        return _clip("[" + ", ".join(format_value(x) for x in value) + "]")
+        return _clip("[" + ", ".join(format_value(x, _depth + 1) for x in value) + "]")
     if isinstance(value, float):
         return f"{value:g}"
     return _clip(str(value))

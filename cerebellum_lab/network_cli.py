@@ -31,7 +31,7 @@ from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_error
 from cerebellum_lab.guards.preflight import preflight, run_in_claimed_folder
 from cerebellum_lab.guards.resources import Footprint, limits_from_config
 from cerebellum_lab.jobs.job_checks import add_networks
-from cerebellum_lab.mappings import plain as plain_config
+from cerebellum_lab.mappings import plain
 from cerebellum_lab.network.coding import GaussianEncoder, firing_rates_hz, regular_spike_mask
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.engine import Simulation
@@ -107,7 +107,7 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
     started = time.perf_counter()
     network = compile_network(spec, int(config.seed))
     compile_s = time.perf_counter() - started
-    threads = thread_policy(plain_config(config).get("engine")).for_network(network.n_neurons)
+    threads = thread_policy(plain(config).get("engine")).for_network(network.n_neurons)
     simulation = Simulation.from_network(network, threads=threads)
     n_steps, n = int(config.steps_per_iteration), network.n_neurons
     rng = named_rng(int(config.seed), "stimulus")

@@ -327,17 +327,23 @@ def study_table(result: Mapping[str, Any], x_key: str | None = None) -> str:
         # rows that share the other keys together, the x key ascending within them
         return tuple(value(k) for k in ([*columns[1:], *columns[:1]] if x_key in columns else columns))
 
+    # trained / exact (the exact_cb baseline: a perfect forward model in the same loop), where a row has it
+    over_exact = any(k.endswith("_over_exact") and k.startswith("learning_effect.")
+                     for g in groups for k in g["metrics"])
     rows = []
     for group in sorted(groups, key=order):
         contour = any(k.endswith(".max_error_mm") for k in group["metrics"])
         metric, ratio = ("max_error_mm", "max_error_ratio") if contour else ("mean_max_deviation_mm",
                                                                               "mean_max_deviation_ratio")
         cells = [_fmt(group["metrics"].get(f"{prefix}.{metric}"), 1) for prefix, _ in STUDY_COLUMNS]
+        cells.append(_fmt(group["metrics"].get("learning_effect." + ratio)))
+        if over_exact:
+            cells.append(_fmt(group["metrics"].get(f"learning_effect.{metric.removesuffix('_mm')}_over_exact")))
         swept = [str(group["overrides"].get(k, "")) for k in columns]
-        rows.append("| " + " | ".join([*swept, str(group["n"]), *cells])
-                    + f" | {_fmt(group['metrics'].get('learning_effect.' + ratio))} |")
-    head = "| " + " | ".join([*columns, "seeds", *(h for _, h in STUDY_COLUMNS), "trained / untrained"]) + " |"
-    table = [head, "|" + "---|" * (len(columns) + len(STUDY_COLUMNS) + 2), *rows]
+        rows.append("| " + " | ".join([*swept, str(group["n"]), *cells]) + " |")
+    ratios = ["trained / untrained", *(["trained / exact"] if over_exact else [])]
+    head = "| " + " | ".join([*columns, "seeds", *(h for _, h in STUDY_COLUMNS), *ratios]) + " |"
+    table = [head, "|" + "---|" * (len(columns) + len(STUDY_COLUMNS) + 1 + len(ratios)), *rows]
     return "\n".join(([f"every row: {', '.join(shared)}", ""] if shared else []) + table)
 
 

@@ -26,11 +26,10 @@ from matplotlib.figure import Figure
 from matplotlib.transforms import Bbox, blended_transform_factory
 from numpy.typing import ArrayLike
 
-from cerebellum_lab.contour import contour_error, dense_curve
 from cerebellum_lab.errors import FileFormatError
 from cerebellum_lab.recording import read_run
-from cerebellum_lab.signal_filters import first_order_filter
 from cerebellum_lab.storage.run_dir import CONFIG
+from cerebellum_lab.task_measures import contour_error, dense_curve, first_order_filter
 
 #: The paper's colours: red without, green with the cerebellum.
 COLOR_WITHOUT_CB = "tab:red"
@@ -266,7 +265,7 @@ def contour_reference(summary: Mapping[str, Any], run_dir: str | Path) -> tuple[
 def contour_error_mm(path: ArrayLike, summary: Mapping[str, Any], run_dir: str | Path) -> np.ndarray:
     """The contour error [mm] of ``path`` [K, 2] (m), measured as the run's summary measured it.
 
-    The one measure (:func:`cerebellum_lab.contour.contour_error`: the distance to the continuous curve,
+    The one measure (:func:`cerebellum_lab.task_measures.contour_error`: the distance to the continuous curve,
     not to the chords between the target points), so that an error panel and the summary's
     ``max_error_mm`` never disagree."""
     center, radius = contour_reference(summary, run_dir)
@@ -287,7 +286,7 @@ def plot_contour(
     """The ∞ contour (dashed, closed, its target points as dots) against the path [K, 2] in m.
 
     ``curve`` [M, 2] (m): the continuous contour the error is measured to
-    (:func:`cerebellum_lab.contour.dense_curve`), drawn as the dashed line; without it the line joins
+    (:func:`cerebellum_lab.task_measures.dense_curve`), drawn as the dashed line; without it the line joins
     the points. (The save location is ``save_to`` in every function here, because ``path`` is this argument.)"""
     c = _mm(contour_points).reshape(-1, 2)
     fig, ax = _axes(ax)

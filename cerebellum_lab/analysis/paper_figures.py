@@ -36,11 +36,11 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from cerebellum_lab.analysis import figures as fg
-from cerebellum_lab.contour import dense_curve
 from cerebellum_lab.errors import BadInputError, FileFormatError
 from cerebellum_lab.recording import read_run
 from cerebellum_lab.storage.file_checks import inside, read_npz
 from cerebellum_lab.storage.run_dir import LOG, SUMMARY, read_summary
+from cerebellum_lab.task_measures import dense_curve
 
 #: DCN assemblies (neuron ranges within the 16 DCN neurons), in the order the experiment writes them.
 DCN_ASSEMBLIES: dict[str, tuple[int, int]] = {"x+": (0, 4), "x−": (4, 8), "y+": (8, 12), "y−": (12, 16)}

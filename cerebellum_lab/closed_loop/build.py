@@ -1,6 +1,6 @@
 """From a validated config to the objects of one run: robot, plant, sensors, task plan, controller.
 
-Every random draw comes from ``stable_rng(seed, <object name>)``, so two runs with the same config and
+Every random draw comes from ``named_rng(seed, <object name>)``, so two runs with the same config and
 seed are identical bit for bit, and adding a new random object does not shift the others' draws.
 """
 
@@ -12,10 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.closed_loop import tasks
+from cerebellum_lab.closed_loop.plan import TaskPlan
 from cerebellum_lab.closed_loop.task_registry import get_task, validate_task_values
 from cerebellum_lab.config.validate import check_camera_view, thread_policy, validate_controller, validate_robot
-from cerebellum_lab.control import Controller, ControllerContext, TargetGenerator, build_controller, stable_rng
+from cerebellum_lab.control import Controller, ControllerContext, TargetGenerator, build_controller, named_rng
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot import PinholeCamera, VelocityJointPlant
 from cerebellum_lab.robot.models import build_robot
@@ -34,7 +34,7 @@ class RunSetup:
         camera_delay: D, the camera's latency in control periods.
         encoder_delay: the encoders' latency in control periods.
         target_generator: TG, the reference velocity toward the current goal at the task's speed.
-        plan: the task's goals in order (``closed_loop.tasks``).
+        plan: the task's goals in order (``closed_loop.plan``).
         controller: what turns an observation into joint velocities.
         margin: the workspace margin (rad) inside the joint limits that targets keep.
     """
@@ -46,7 +46,7 @@ class RunSetup:
     camera_delay: int
     encoder_delay: int
     target_generator: TargetGenerator
-    plan: tasks.TaskPlan
+    plan: TaskPlan
     controller: Controller
     margin: float
 
@@ -55,10 +55,10 @@ def build_camera(r: Mapping[str, Any], robot: PlanarArm, seed: int) -> PinholeCa
     """The camera of ``robot.camera.*``, with its noise drawn from the run's seed."""
     cam = r["camera"]
     return PinholeCamera(cam["width"], cam["height"], cam["focal_px"], cam["distance"], list(cam["view_center"]),
-                         robot.plane_y, cam["noise_px"], cam["quantization_px"], stable_rng(seed, "robot.camera"))
+                         robot.plane_y, cam["noise_px"], cam["quantization_px"], named_rng(seed, "robot.camera"))
 
 
-def build_plan(t: Mapping[str, Any], robot: PlanarArm, seed: int, margin: float) -> tasks.TaskPlan:
+def build_plan(t: Mapping[str, Any], robot: PlanarArm, seed: int, margin: float) -> TaskPlan:
     """The task's goals (its registered class plans them); ConfigError when a target or its path leaves
     the workspace."""
     return get_task(t["name"]).plan(t, robot, seed, margin)

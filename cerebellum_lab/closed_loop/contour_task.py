@@ -1,10 +1,10 @@
 """The contour task (paper Fig. 7): the ∞ contour as ``n_points`` sequential targets.
 
-x = c_x + 0.5·R·sin 2γ, y = c_y + R·cos γ (``cerebellum_lab.contour``); the arm starts at γ = 0 and the
+x = c_x + 0.5·R·sin 2γ, y = c_y + R·cos γ (``cerebellum_lab.task_measures``); the arm starts at γ = 0 and the
 targets are γ_k = 2πk/n_points, k = 1..n_points, so the last one is the start: the contour is closed,
 "starting from one point and ending back at the same point".  A point not reached within ``timeout_s``
 is skipped.  The error is the distance of the true path from the continuous curve
-(:func:`cerebellum_lab.contour.contour_error`, which the figures use too), its maximum after the paper's
+(:func:`cerebellum_lab.task_measures.contour_error`, which the figures use too), its maximum after the paper's
 first-order filter of ``filter_time_constant``.
 """
 
@@ -15,17 +15,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from cerebellum_lab.closed_loop.plan import Goal, TaskPlan
 from cerebellum_lab.closed_loop.task_registry import Task
-from cerebellum_lab.closed_loop.tasks import Goal, TaskPlan
 from cerebellum_lab.config.schema import ContourTaskConfig
 from cerebellum_lab.config.validate import check_in_workspace, check_non_negative, check_pair, check_positive
-from cerebellum_lab.contour import contour_curve, contour_error, contour_points
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot.planar_arm import PlanarArm
-from cerebellum_lab.signal_filters import first_order_filter
+from cerebellum_lab.task_measures import contour_curve, contour_error, contour_points, first_order_filter
 
 if TYPE_CHECKING:
-    from cerebellum_lab.closed_loop.loop import LoopResult
+    from cerebellum_lab.closed_loop.results import LoopResult
 
 _MM = 1000.0
 

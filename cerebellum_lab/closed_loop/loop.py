@@ -13,48 +13,20 @@ Everything is logged at t, the simulated time, so the MCAP timeline is the exper
 
 from __future__ import annotations
 
+import inspect
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
 from cerebellum_lab.closed_loop.build import RunSetup
-from cerebellum_lab.closed_loop.tasks import ReachRecord, Supervisor
+from cerebellum_lab.closed_loop.results import LoopResult
+from cerebellum_lab.closed_loop.supervisor import Supervisor
 from cerebellum_lab.control.base import RECORD_OUTPUTS, Observation, PopulationChoice
 from cerebellum_lab.robot import DelayLine
-
-
-@dataclass
-class LoopResult:
-    """What a run of the closed loop leaves: the sampled trajectories and one record per goal.
-
-    Attributes:
-        dt: the control period (s).
-        t: sample times (s), one per control period, shape (T,).
-        theta: joint angles (rad), shape (T, n_joints).
-        x_true: the marker's true position on the plane (m), shape (T, 2).
-        x_camera: what the camera reported at each period, delayed by D (m), shape (T, 2).
-        target: the goal being pursued at each period (m), shape (T, 2).
-        records: one :class:`ReachRecord` per goal (reached or timed out, when, its path's samples).
-        events: ``(t, text)`` for goal changes, repositioning and the like (the MCAP log's annotations).
-        wall_s: wall-clock time of the loop (s).
-        extra: controller-specific arrays (e.g. the cerebellum's predictions), by name.
-    """
-
-    dt: float
-    t: np.ndarray
-    theta: np.ndarray
-    x_true: np.ndarray
-    x_camera: np.ndarray
-    target: np.ndarray
-    records: list[ReachRecord]
-    events: list[tuple[float, str]]
-    wall_s: float
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 class _Sensors:
@@ -90,6 +62,16 @@ class _Sensors:
         return x_s, enc
 
 
+def _raster_source(ctrl: Any) -> Callable[[PopulationChoice], dict[str, Any]]:
+    """``ctrl.spike_rasters`` taking the populations to log; a plugin controller written before
+    ``recording.populations`` existed (``spike_rasters(self)``) gives what it gives, whatever the choice."""
+    try:
+        takes_choice = bool(inspect.signature(ctrl.spike_rasters).parameters)
+    except (TypeError, ValueError):  # no signature to read (a builtin): call it as the interface says
+        takes_choice = True
+    return ctrl.spike_rasters if takes_choice else (lambda _choice: ctrl.spike_rasters())
+
+
 def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = False,
              max_iterations: int | None = None, should_stop: Callable[[], bool] | None = None,
              spike_populations: PopulationChoice = RECORD_OUTPUTS) -> LoopResult:
@@ -105,6 +87,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
     n_joints = robot.n_joints
     sup = Supervisor(plan)
     sensors = _Sensors(setup)
+    rasters_of = _raster_source(ctrl)
     if max_iterations is None:
         max_iterations = int(sum(np.ceil(g.timeout_s / dt) + 1 for g in plan.goals)) + 1
     n_events = 0
@@ -196,7 +179,7 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
                 recorder.plane_vector("/velocity/camera", t, xdot_s)
                 if cmd.internals:
                     recorder.values("/controller/internals", t, cmd.internals)
-                for topic, raster in ctrl.spike_rasters(spike_populations).items():
+                for topic, raster in rasters_of(spike_populations).items():
                     recorder.spikes(topic, t, *raster)  # steps, neurons (and the window's first step)
                 for te, text in sup.events[n_events:]:
                     recorder.event(te, text)

@@ -4,7 +4,7 @@ Reaching: per reach, the maximum distance of the path from the straight *segment
 path that overshoots past the target is off the desired path too, so the segment, not the infinite
 line, is the reference) and the reach time (start until the supervisor saw the target reached); every
 reaching task (random, radial, or a new one) reports them with :func:`reaching_metrics`.
-Contour: the distance to the closest point of the continuous ∞ curve (``cerebellum_lab.contour``, the
+Contour: the distance to the closest point of the continuous ∞ curve (``cerebellum_lab.task_measures``, the
 one home of that measure), its maximum after the paper's first-order filter, the completion time and
 the skipped points (``closed_loop.contour_task``).
 """
@@ -15,11 +15,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from cerebellum_lab.closed_loop.tasks import ReachRecord
-from cerebellum_lab.contour import distance_to_polyline
+from cerebellum_lab.closed_loop.plan import ReachRecord
+from cerebellum_lab.task_measures import distance_to_polyline
 
 if TYPE_CHECKING:
-    from cerebellum_lab.closed_loop.loop import LoopResult
+    from cerebellum_lab.closed_loop.results import LoopResult
 
 _MM = 1000.0
 

@@ -21,7 +21,7 @@ from cerebellum_lab.storage import run_dir as rd
 
 if TYPE_CHECKING:
     from cerebellum_lab.closed_loop.build import RunSetup
-    from cerebellum_lab.closed_loop.loop import LoopResult
+    from cerebellum_lab.closed_loop.results import LoopResult
     from cerebellum_lab.control.base import Controller
 
 log = logging.getLogger(__name__)

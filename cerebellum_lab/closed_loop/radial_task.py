@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.closed_loop.plan import Goal, TaskPlan
 from cerebellum_lab.closed_loop.task_registry import ReachingTask
-from cerebellum_lab.closed_loop.tasks import Goal, TaskPlan
 from cerebellum_lab.config.schema import RadialTaskConfig
 from cerebellum_lab.config.validate import check_in_workspace, check_pair, check_positive
 from cerebellum_lab.errors import ConfigError

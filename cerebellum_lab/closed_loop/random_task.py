@@ -14,11 +14,11 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.closed_loop.plan import Goal, TaskPlan
 from cerebellum_lab.closed_loop.task_registry import ReachingTask
-from cerebellum_lab.closed_loop.tasks import Goal, TaskPlan
 from cerebellum_lab.config.schema import RandomTaskConfig
 from cerebellum_lab.config.validate import check_in_workspace, check_non_negative, check_pair, check_positive
-from cerebellum_lab.control import stable_rng
+from cerebellum_lab.control import named_rng
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot.planar_arm import PlanarArm
 
@@ -81,6 +81,6 @@ class RandomTask(ReachingTask):
                                list(region["center"]), "the random targets' region centre")
         # target set 0 keeps the stream every earlier run used; set k > 0 is a fresh, held-out draw
         stream = "task.random.targets" if int(t["target_set"]) == 0 else f"task.random.targets/{int(t['target_set'])}"
-        return random_plan(robot, stable_rng(seed, stream), start, t["n_targets"],
+        return random_plan(robot, named_rng(seed, stream), start, t["n_targets"],
                            t["min_distance"], t["max_distance"], margin, t["tolerance"], t["timeout_s"],
                            region_center=region.get("center"), region_radius=region.get("radius"))

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from cerebellum_lab.closed_loop.loop import LoopResult
+from cerebellum_lab.closed_loop.plan import TaskPlan
+from cerebellum_lab.closed_loop.results import LoopResult
 from cerebellum_lab.closed_loop.task_registry import get_task
-from cerebellum_lab.closed_loop.tasks import TaskPlan
 
 
 def lesion_label(lesion: Any) -> str:

@@ -30,14 +30,14 @@ from functools import cache
 from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
 from cerebellum_lab.closed_loop.metrics import reaching_metrics
-from cerebellum_lab.closed_loop.tasks import TaskPlan
+from cerebellum_lab.closed_loop.plan import TaskPlan
 from cerebellum_lab.config.schema import store_schema
 from cerebellum_lab.config.validate import check_positive
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.plugins import PluginConflictError, Provider, loading, provider_of
 
 if TYPE_CHECKING:
-    from cerebellum_lab.closed_loop.loop import LoopResult
+    from cerebellum_lab.closed_loop.results import LoopResult
     from cerebellum_lab.robot.planar_arm import PlanarArm
 
 #: The entry point group of tasks from installed packages.
@@ -65,7 +65,7 @@ class Task(ABC):
     @abstractmethod
     def plan(self, t: Mapping[str, Any], robot: PlanarArm, seed: int, margin: float) -> TaskPlan:
         """The goals; ConfigError when a target or its path leaves the workspace (``margin`` in rad).
-        Random draws come from ``control.stable_rng(seed, <name>)``."""
+        Random draws come from ``control.named_rng(seed, <name>)``."""
 
     @abstractmethod
     def metrics(self, t: Mapping[str, Any], result: LoopResult, plan: TaskPlan) -> dict[str, Any]:

@@ -26,7 +26,8 @@ recording:                  # what log.mcap holds (docs: cerebellum_lab/recordin
   spikes: json              # json | compact | off
   # Whose spikes, every period (the window that made the period's command and prediction): outputs = each
   # network's output layer (the DM's `output`, the cerebellum's `DCN`), what the controller acts on; all =
-  # every population (GC's make that the largest part of the log); or a list, e.g. [DCN, PC, IO]. The NWB
+  # every population (GC's make that the largest part of the log); or a list, e.g. [DCN, PC, GC]. The IO
+  # is silent in a prediction window (it fires in the teaching windows, which are not logged). The NWB
   # export (cerebellum-lab-export --populations) writes the units of what was recorded.
   populations: outputs
 live:                       # watch the run while it goes (cerebellum_lab/recording/live.py)
@@ -48,7 +49,7 @@ export:                     # what cerebellum-lab-export writes into the NWB fil
   # DANDI requires a subject with an id, a species, a sex and an age. Nothing here was recorded from an
   # animal, so these describe the simulated model honestly:
   subject:
-    subject_id: null        # null: cerebellum-lab-<controller>-seed<seed>: one model, its phases its sessions
+    subject_id: null        # null: cerebellum-lab-<DM network>-seed<seed>: one model, a paper experiment's phases its sessions
     # NCBI Taxonomy 32630, "synthetic construct" (the taxon for artificial entities): no animal species applies
     species: http://purl.obolibrary.org/obo/NCBITaxon_32630
     sex: O                  # NWB's "other": a model has no sex (U, "unknown", would say there is one to know)

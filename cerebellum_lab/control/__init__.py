@@ -14,8 +14,8 @@ from cerebellum_lab.control.base import (
     available_controllers,
     build_controller,
     load_plugins,
+    named_rng,
     register_controller,
-    stable_rng,
 )
 from cerebellum_lab.control.target_generator import TargetGenerator
 
@@ -30,5 +30,5 @@ __all__ = [
     "build_controller",
     "load_plugins",
     "register_controller",
-    "stable_rng",
+    "named_rng",
 ]

@@ -37,7 +37,7 @@ import numpy as np
 from cerebellum_lab.control.target_generator import TargetGenerator
 from cerebellum_lab.network.thread_policy import ThreadPolicy
 from cerebellum_lab.plugins import PluginConflictError, Provider, loading, provider_of
-from cerebellum_lab.rng import named_rng as stable_rng
+from cerebellum_lab.rng import named_rng
 
 if TYPE_CHECKING:
     from cerebellum_lab.robot.planar_arm import PlanarArm
@@ -75,8 +75,9 @@ class WindowSpikes:
     first_step: int
 
     @classmethod
-    def empty(cls) -> WindowSpikes:
-        return cls(np.zeros(0, np.int32), np.zeros(0, np.int32), 0)
+    def empty(cls, first_step: int = 0) -> WindowSpikes:
+        """No window ran: no spikes, at the network's present step (so the log's first_step never goes back)."""
+        return cls(np.zeros(0, np.int32), np.zeros(0, np.int32), int(first_step))
 
 
 def spike_topic(network: str, population: str) -> str:
@@ -173,7 +174,7 @@ class ControllerContext:
     threads: ThreadPolicy = ThreadPolicy()  # ``engine.*``: the thread count of each network's engine
 
     def rng(self, name: str) -> np.random.Generator:
-        return stable_rng(self.seed, name)
+        return named_rng(self.seed, name)
 
 
 class Controller(ABC):

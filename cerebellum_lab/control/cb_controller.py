@@ -191,7 +191,8 @@ class CerebellarSmithController(Controller):
 
     def _command(self, x_dot_in: np.ndarray, theta: np.ndarray) -> np.ndarray:
         if not np.any(x_dot_in):
-            self.dm.last_window = WindowSpikes.empty()  # nothing ran: no DM spikes to log for this command
+            # nothing ran: no DM spikes to log for this command
+            self.dm.last_window = WindowSpikes.empty(self.dm.simulation.step)
             return np.zeros(len(theta))
         return self.dm.infer(x_dot_in, theta)[0]  # θ̇: one per joint
 

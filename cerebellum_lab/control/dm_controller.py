@@ -244,7 +244,7 @@ def _check_revisit(settings: BabblingSettings) -> None:
 
 def build_babbling_arm(ctx: ControllerContext) -> BabblingArm:
     """A plant and camera like the run's, for babbling (same robot config, own generators)."""
-    from cerebellum_lab.control.base import stable_rng
+    from cerebellum_lab.control.base import named_rng
     from cerebellum_lab.robot import PinholeCamera, VelocityJointPlant
 
     robot, r = ctx.robot, ctx.robot_config
@@ -253,7 +253,7 @@ def build_babbling_arm(ctx: ControllerContext) -> BabblingArm:
     cam = r["camera"]
     camera = PinholeCamera(cam["width"], cam["height"], cam["focal_px"], cam["distance"], list(cam["view_center"]),
                            robot.plane_y, cam["noise_px"], cam["quantization_px"],
-                           stable_rng(ctx.seed, "dm/babbling/camera"))
+                           named_rng(ctx.seed, "dm/babbling/camera"))
     plant = VelocityJointPlant(robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"],
                                0.5 * (robot.lower + robot.upper))
     return BabblingArm(plant, robot.fk, camera, ctx.dt)
@@ -391,7 +391,8 @@ class DMController(Controller):
     def command(self, x_dot: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, int]:
         """The DM's θ̇ for (ẋ, θ) and the number of output spikes it was decoded from."""
         if not np.any(x_dot):
-            self.dm.last_window = WindowSpikes.empty()  # nothing ran this period: no spikes to log
+            # nothing ran this period: no spikes to log
+            self.dm.last_window = WindowSpikes.empty(self.dm.simulation.step)
             return np.zeros(len(theta)), 0
         theta_dot, counts = self.dm.infer(x_dot, theta)
         return theta_dot, int(counts.sum())

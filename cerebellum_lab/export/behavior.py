@@ -87,44 +87,58 @@ def _velocities(log: Mapping[str, Mapping[str, np.ndarray]]) -> list[tuple[str, 
 
 def add_behavior(nwb: Any, log: Mapping[str, Mapping[str, np.ndarray]], plane: Plane,
                  joint_names: list[str]) -> list[str]:
-    """The ``behavior`` processing module from the log's topics; returns the names of the series written."""
+    """The ``behavior`` processing module from the log's topics; returns the names of the series written.
+
+    A series of fewer samples than columns (a run of one or two periods) would read as transposed
+    (nwbinspector's check_data_orientation): it is left out, and the module's description names it."""
     from pynwb.base import TimeSeries
     from pynwb.behavior import Position, SpatialSeries
 
-    module = nwb.create_processing_module("behavior", "The arm's motion and the velocities the controllers used, "
-                                          "on the loop's clock (simulated seconds from the run's start).")
-    written: list[str] = []
-    position = Position(name="position")
+    positions: list[Any] = []
+    series: list[Any] = []
+    too_short: list[str] = []
+
+    def timed(t: np.ndarray, data: np.ndarray, name: str) -> dict[str, Any] | None:
+        if not len(t) or (data.ndim == 2 and data.shape[0] < data.shape[1]):
+            if len(t):
+                too_short.append(name)
+            return None
+        return {"name": name, "data": data, **timing(t)}
+
     for name, topic, description in POSITIONS:
         fields = log.get(topic)
-        if fields is None or not len(fields["t"]):
-            continue
-        position.add_spatial_series(SpatialSeries(
-            name=name, data=np.asarray(fields["xyz"], np.float64), reference_frame="world: the robot's base frame "
-            "(x forward, z up); the task plane is the x–z plane at the robot's plane_y", unit="meters",
-            description=description, **timing(fields["t"])))
-        written.append(name)
-    if position.spatial_series:
-        module.add(position)
+        made = None if fields is None else timed(fields["t"], np.asarray(fields["xyz"], np.float64), name)
+        if made is not None:
+            positions.append(SpatialSeries(**made, reference_frame="world: the robot's base frame (x forward, z up); "
+                                           "the task plane is the x–z plane at the robot's plane_y", unit="meters",
+                                           description=description))
     for name, topic, field, description in _velocities(log):
         values = np.asarray(log[topic][field], np.float64)
-        data = values if field == "xyz" else _vectors_in_world(values, plane)
-        module.add(TimeSeries(name=name, data=data, unit="m/s", description=f"{description}; world frame (x, y, "
-                              "z)", **timing(log[topic]["t"])))
-        written.append(name)
-    command = log.get("/velocity/command")
-    if command is not None and len(command["t"]):
-        module.add(TimeSeries(name="joint_velocity_command", data=np.asarray(command["values"], np.float64),
-                              unit="rad/s", description="θ̇_cmd: the joint velocities commanded, one column per "
-                              f"joint ({', '.join(joint_names)})", **timing(command["t"])))
-        written.append("joint_velocity_command")
-    joints = log.get("/joint_states")
-    if joints is not None and len(joints["t"]):
-        module.add(TimeSeries(name="joint_angles", data=np.asarray(joints["position"], np.float64), unit="radians",
-                              description=f"θ: the arm's joint angles ({', '.join(joint_names)})",
-                              **timing(joints["t"])))
-        written.append("joint_angles")
-    return written
+        made = timed(log[topic]["t"], values if field == "xyz" else _vectors_in_world(values, plane), name)
+        if made is not None:
+            series.append(TimeSeries(**made, unit="m/s", description=f"{description}; world frame (x, y, z)"))
+    joints = ", ".join(joint_names)
+    for name, topic, field, unit, description in (
+            ("joint_velocity_command", "/velocity/command", "values", "rad/s",
+             f"θ̇_cmd: the joint velocities commanded, one column per joint ({joints})"),
+            ("joint_angles", "/joint_states", "position", "radians", f"θ: the arm's joint angles ({joints})")):
+        fields = log.get(topic)
+        made = None if fields is None else timed(fields["t"], np.asarray(fields[field], np.float64), name)
+        if made is not None:
+            series.append(TimeSeries(**made, unit=unit, description=description))
+    description = ("The arm's motion and the velocities the controllers used, on the loop's clock (simulated "
+                   "seconds from the run's start).")
+    if too_short:
+        description += (f" Left out, with fewer samples than columns (a run too short to read as a time series): "
+                        f"{', '.join(too_short)}.")
+    if not positions and not series:
+        return []
+    module = nwb.create_processing_module("behavior", description)
+    if positions:
+        module.add(Position(name="position", spatial_series=positions))
+    for one in series:
+        module.add(one)
+    return [p.name for p in positions] + [one.name for one in series]
 
 
 def trial_rows(summary: Mapping[str, Any], plane: Plane) -> list[dict[str, Any]]:

@@ -20,13 +20,15 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.errors import ConfigError, FileFormatError
 from cerebellum_lab.guards.arguments import OneLineArgumentParser
 from cerebellum_lab.guards.interrupt import stop_now_on_signals
 from cerebellum_lab.guards.one_line import bad_input_exits
 
 if TYPE_CHECKING:  # the writer imports pynwb: only when there is something to write
+    from cerebellum_lab.config.export_metadata import ExportSettings
     from cerebellum_lab.export.nwb import ExportReport
+    from cerebellum_lab.export.run_folder import RunFolder
 
 PROG = "cerebellum-lab-export"
 #: The formats written, by --format name (Neo users read the NWB file with neo.io.NWBIO).
@@ -52,6 +54,20 @@ def _check_out(out: Path) -> None:
         problem = error.strerror
     if problem is not None:  # raised outside the handler, so that the one line is ours alone
         raise ConfigError("--out", str(out), f"its folder {out.parent} cannot be written in ({problem})")
+
+
+def _settings(run: RunFolder, overrides: list[str]) -> ExportSettings:
+    """The run's own ``export.*`` (a fault in them named in its config.yaml), then with ``--set`` put in."""
+    from cerebellum_lab.config.export_metadata import export_settings, with_overrides
+
+    problem = None
+    try:
+        export_settings(run.config.get("export"))
+    except ConfigError as error:
+        problem = str(error)
+    if problem is not None:  # raised outside the handler, so that the one line is ours alone
+        raise FileFormatError(run.path / "config.yaml", problem)
+    return export_settings(with_overrides(run.config.get("export"), overrides))
 
 
 def describe_export(report: ExportReport) -> str:
@@ -85,11 +101,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         from cerebellum_lab.export.selection import parse_populations, select_populations
 
         choice = parse_populations(args.populations)
+        export_settings(with_overrides({}, args.overrides))  # --set's form and values, before the log is read
         check_run_folder(args.run_dir)  # the cheap checks first: a bad --out is refused before the log is read
         out = args.out if args.out is not None else args.run_dir / DEFAULT_NAME
         _check_out(out)
         run = read_run_folder(args.run_dir)
-        settings = export_settings(with_overrides(run.config.get("export"), args.overrides))
+        settings = _settings(run, args.overrides)
         selected = select_populations(run, choice)
         from cerebellum_lab.export.nwb import write_nwb
         from cerebellum_lab.export.weights import find_weights

@@ -109,8 +109,8 @@ def _object_ids_of(run: RunFolder) -> Iterator[None]:
 def _subject(run: RunFolder, settings: ExportSettings):  # -> pynwb.file.Subject
     from pynwb.file import Subject
 
-    controller = str(run.config["controller"].get("name", "controller"))
-    return Subject(subject_id=settings.subject_id_of(controller, int(run.config["seed"])), species=settings.species,
+    dm = next((n.name for n in run.networks if n.is_dm), run.networks[0].name if run.networks else "model")
+    return Subject(subject_id=settings.subject_id_of(dm, int(run.config["seed"])), species=settings.species,
                    sex=settings.sex, age=settings.age, description=settings.subject_description)
 
 
@@ -175,9 +175,9 @@ def _add_units(nwb, run: RunFolder, selected: list[Selected]) -> tuple[int, int]
             rows.append({"population": population.name, "neuron": neuron, "network": population.network,
                          "spike_topic": population.topic or "", "clock": train.clock, "end": end,
                          "_name": f"{population.network}.{population.name}[{neuron}]"})
-    if not rows:
-        return 0, 0
     ends = np.cumsum([t.size for t in times], dtype=np.int64)
+    if not rows or not ends[-1]:  # a table of units without one spike is one nwbinspector cannot check
+        return 0, 0
     spike_times = VectorData(name="spike_times", description="spike times (s) on the row's clock",
                              data=_compressed(np.concatenate(times).astype(np.float64)))
     period_time = VectorData(name="period_time", description="per spike, the loop time (s) of the control period "
@@ -304,6 +304,10 @@ def write_nwb(run: RunFolder, weights: list[NetworkWeights], out: Path, settings
 
     write_with_atomic(out, write, suffix=".tmp.nwb")
     recorded = [_described(chosen) for chosen in selected]
+    if selected and not units:
+        recorded = [f"none written: the log holds no spike of {', '.join(c.train.population.name for c in selected)}"]
+    elif not selected:
+        recorded = ["none: the log records none of the populations chosen (recording.populations chose them)"]
     return ExportReport(Path(out), units, spikes, projections, recorded, weights, behavior, trials)
 
 

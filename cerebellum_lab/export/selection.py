@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cerebellum_lab.control.base import OUTPUT_LAYERS, RECORD_ALL, RECORD_OUTPUTS
-from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.errors import ConfigError, format_value
 from cerebellum_lab.export.run_folder import RunFolder, SpikeTrains
 from cerebellum_lab.rng import named_rng
 
@@ -80,7 +80,8 @@ def select_populations(run: RunFolder, choice: str | dict[str, float]) -> list[S
         if name not in recorded:
             have = ", ".join(recorded) or "no spikes (recording.spikes=off?)"
             raise ConfigError(KEY, name, f"its spikes are not in this run's log, which holds {have}; a run records "
-                              f"a population with recording.populations=[{name}, …] or recording.populations=all")
+                              f"a population with recording.populations=[{format_value(name)}, …] or "
+                              "recording.populations=all")
     return [Selected(recorded[name], _subsample(run, recorded[name], fraction)) for name, fraction in choice.items()]
 
 

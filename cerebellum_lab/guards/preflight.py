@@ -40,6 +40,8 @@ from cerebellum_lab.tuning.space import SWEEPER_TARGET, range_length
 #: Hydra flags that only print something; the command runs no job.
 _INFORMATIONAL = {"-h", "--help", "--hydra-help", "--version", "-c", "--cfg", "-i", "--info", "-sc",
                   "--shell-completion", "--experimental-rerun", "-p", "--package", "--resolve"}
+#: Flags that only change what ``--cfg`` prints.
+_CFG_MODIFIERS = {"-p", "--package", "--resolve"}
 #: What ``--info`` takes (Hydra 1.3's argparse choices).
 _INFO_CHOICES = ("all", "config", "defaults", "defaults-tree", "plugins", "searchpath")
 #: Other Hydra flags (no value).
@@ -64,6 +66,8 @@ class HydraArgv:
     config_name: str | None = None
     config_dir: str | None = None
     config_path: str | None = None
+    cfg: str | None = None  # --cfg job|hydra|all
+    package: str | None = None  # --package (with --cfg: the part of the config to print)
 
 
 def split_argv(argv: Sequence[str]) -> HydraArgv:
@@ -93,13 +97,17 @@ def split_argv(argv: Sequence[str]) -> HydraArgv:
                 raise ConfigError(name, value, f"choose one of {', '.join(_INFO_CHOICES)} (or none: all)")
         elif name in _INFORMATIONAL:
             parsed.informational = True
-            if name in ("-c", "--cfg"):
+            if name in ("-c", "--cfg", "-p", "--package"):
                 if not inline:  # its value follows
                     value = items[i] if i < len(items) else ""
                     parsed.flags.append(value)
                     i += 1
-                if value not in ("job", "hydra", "all"):
+                if name in ("-p", "--package"):
+                    parsed.package = value
+                elif value not in ("job", "hydra", "all"):
                     raise ConfigError(name, value, "choose job, hydra or all")
+                else:
+                    parsed.cfg = value
         elif name in _WITH_VALUE:
             if not inline:
                 value = items[i] if i < len(items) else ""
@@ -461,7 +469,13 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
     if args.informational and args.multirun:
         raise ConfigError("--multirun", "with " + " ".join(f for f in args.flags if f not in ("-m", "--multirun")),
                           "Hydra takes one of --multirun, --cfg, --info, --help, --shell-completion at a time")
+    modifiers = [f for f in args.flags if f.partition("=")[0] in _CFG_MODIFIERS]
+    if modifiers and args.cfg is None:  # Hydra ignores them alone and runs the job: refuse, so nothing runs unchecked
+        raise ConfigError(modifiers[0].partition("=")[0], args.package or "", "applies only with --cfg job|hydra|all "
+                          "(it chooses what the printed config shows); without --cfg nothing is printed")
     if args.informational:
+        if args.package not in (None, "_global_") and args.cfg is not None:
+            _check_package(args, Path(args.config_path or config_dir), args.config_name or config_name)
         return list(argv)
     if args.run and args.multirun:
         raise ConfigError("--run", "with --multirun", "Hydra takes one of --run and --multirun at a time")
@@ -499,6 +513,33 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
         raise BadInputError(f"the config cannot be composed: {type(error).__name__}: {error}") from None
     finally:
         GlobalHydra.instance().clear()
+
+
+def _check_package(args: HydraArgv, config_dir: Path, name: str) -> None:
+    """``--cfg … --package P``: P must select a node of what ``--cfg`` prints (Hydra says "not found" and
+    exits 1 otherwise). A config that cannot be composed is left to Hydra to report."""
+    package = str(args.package)
+    name = name[: -len(".yaml")] if name.endswith(".yaml") else name
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(str(config_dir.absolute()), version_base="1.3"):
+            config = compose(name, list(args.overrides), return_hydra_config=True)
+    except Exception:  # noqa: BLE001 - Hydra's own report of the composition comes next
+        return
+    finally:
+        GlobalHydra.instance().clear()
+    shown = {"job": [k for k in config if k != "hydra"], "hydra": ["hydra"], "all": list(config)}[str(args.cfg)]
+    view = OmegaConf.masked_copy(config, shown)
+    try:
+        found = package != "" and OmegaConf.select(view, package, throw_on_missing=False) is not None
+    except OmegaConfBaseException:  # a value that resolves only inside the app (${hydra:…}): it is there
+        found = True
+    if not found:
+        null = package != "" and OmegaConf.select(view, package, default="absent") is None
+        raise ConfigError("--package", package, ("is null in the config, so there is nothing to print; "
+                          if null else f"selects nothing that --cfg {args.cfg} shows; ") + "give a key of it "
+                          f"(top level: {', '.join(sorted(str(k) for k in shown))}) or a dotted path below one, "
+                          "e.g. task or controller.cb.coding")
 
 
 def _at_point(error: BaseException, point: str) -> BadInputError:
@@ -559,8 +600,13 @@ def _checked_argv(args: HydraArgv, overrides: list[str], config_dir: Path, name:
         if not isinstance(value, str) or not value.strip():
             raise ConfigError(key, value, "must be a folder path (a new one, or an empty folder)")
         folder = Path(value)
+        subdir = OmegaConf.select(base, "hydra.output_subdir", default=".hydra")
+        if subdir is not None and (not isinstance(subdir, str) or not re.fullmatch(r"[A-Za-z0-9_.-]+", subdir)
+                                   or subdir in (".", "..")):
+            raise ConfigError("hydra.output_subdir", subdir, "must be a plain folder name (letters, digits, _ . -) "
+                              "or null")
     explicit = any(o.partition("=")[0].lstrip("+") == key for o in overrides)
-    claimed = claim_run_folder(_safe_path(key, folder.absolute()), key, explicit=explicit)
+    claimed = claim_run_folder(_safe_path(key, folder.absolute()), key, explicit=explicit, subdir=subdir)
     kept = [o for o in overrides if o.partition("=")[0].lstrip("+") != key]
     return [*args.flags, *kept, f"{key}='{_safe_path(key, claimed)}'"]  # quoted: spaces, non-ASCII
 

@@ -99,22 +99,26 @@ def _probe_writable(folder: Path) -> None:
     probe.unlink()
 
 
-def _mark_claimed(folder: Path, key: str) -> None:
+def _mark_claimed(folder: Path, key: str, subdir: str | None) -> None:
     """Claim an explicit folder atomically: two runs started into the same empty folder at once both find it
-    empty, but only one can make its ``.hydra`` (``os.mkdir``); the other is refused before Hydra writes its
-    config there. Hydra then writes into the ``.hydra`` that the claim made."""
-    if key != "hydra.run.dir":
+    empty, but only one can make its Hydra output folder (``hydra.output_subdir``, ``.hydra`` by default;
+    ``os.mkdir``); the other is refused before Hydra writes its config there. Hydra then writes into the
+    folder that the claim made. With ``hydra.output_subdir=null`` Hydra writes none, and the claim makes
+    none either (a folder nothing would fill)."""
+    if key != "hydra.run.dir" or not subdir:
         return
     try:
-        os.mkdir(folder / ".hydra")
+        os.mkdir(folder / subdir)
     except FileExistsError:
         raise ConfigError(key, str(folder), "was taken by another run just now; give a new folder") from None
 
 
-def claim_run_folder(path: str | Path, key: str = "hydra.run.dir", explicit: bool = False) -> Path:
+def claim_run_folder(path: str | Path, key: str = "hydra.run.dir", explicit: bool = False,
+                     subdir: str | None = ".hydra") -> Path:
     """Create a fresh, writable run folder at ``path`` (or the next free ``path-<n>``) and return it.
 
-    ``explicit``: the user named the folder, so it is used as given or refused, never renamed.
+    ``explicit``: the user named the folder, so it is used as given or refused, never renamed; it is claimed
+    by making Hydra's ``subdir`` in it (``hydra.output_subdir``).
     Raises ConfigError (naming ``key``) when the folder cannot be made or written.
     """
     path = Path(path).expanduser().absolute()
@@ -128,7 +132,7 @@ def claim_run_folder(path: str | Path, key: str = "hydra.run.dir", explicit: boo
                 raise ConfigError(key, str(path), "already holds files (an earlier run?); a run folder is never "
                                   "reused: give a new folder")
             _probe_writable(path)
-            _mark_claimed(path, key)
+            _mark_claimed(path, key, subdir)
             return path
         path.parent.mkdir(parents=True, exist_ok=True)
         candidate, n = path, 0
@@ -147,7 +151,7 @@ def claim_run_folder(path: str | Path, key: str = "hydra.run.dir", explicit: boo
             candidate.rmdir()
             raise
         if explicit:
-            _mark_claimed(candidate, key)
+            _mark_claimed(candidate, key, subdir)
     except OSError as error:
         for made in missing:  # the parents this claim created, deepest first
             try:

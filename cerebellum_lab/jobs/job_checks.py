@@ -190,10 +190,12 @@ def check_recording(plain: Mapping[str, Any]) -> None:
             if names else f"{RECORD_OUTPUTS} or {RECORD_ALL} (this controller runs no spiking network)")
     if isinstance(choice, str) or not isinstance(choice, Sequence) or not choice:
         raise ConfigError("recording.populations", choice, f"choose {what}")
-    for name in choice:
+    for i, name in enumerate(choice):
         if not isinstance(name, str) or name not in names:
             raise ConfigError("recording.populations", name, f"not a population of the controller's networks; "
                               f"choose {what}")
+        if name in choice[:i]:
+            raise ConfigError("recording.populations", name, "is named twice; name each population once")
 
 
 def check_live(plain: Mapping[str, Any]) -> None:

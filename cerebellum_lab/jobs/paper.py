@@ -252,6 +252,14 @@ def _baseline(plain: dict[str, Any], paper: dict[str, Any], name: str) -> dict[s
     return config
 
 
+def _over_exact(trained: dict[str, Any], exact: dict[str, Any], task: str) -> dict[str, float | None]:
+    """trained_cb / the exact_cb baseline of the task's headline metric: 1 is a perfect forward model's."""
+    key = "max_error_mm" if task == "contour" else "mean_max_deviation_mm"
+    a, b = exact.get(key), trained.get(key)
+    ratio = float(b) / float(a) if a not in (None, 0) and b is not None else None
+    return {("max_error" if task == "contour" else "mean_max_deviation") + "_over_exact": ratio}
+
+
 def _learning_effect(untrained: dict[str, Any], trained: dict[str, Any], task: str,
                      untrained_reaches: list[dict[str, Any]] | None = None,
                      trained_reaches: list[dict[str, Any]] | None = None) -> dict[str, Any]:
@@ -558,6 +566,8 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
                  for name in paper.get("baselines") or []}
     learning_effect = _learning_effect(_metrics(untrained), _metrics(trained), plain["task"]["name"],
                                        untrained.get("reaches"), trained.get("reaches"))
+    if "exact_cb" in baselines:  # how far the trained cerebellum is from a perfect one, in the same loop
+        learning_effect.update(_over_exact(_metrics(trained), baselines["exact_cb"], plain["task"]["name"]))
     first_training = training_folders[0] if training_folders else out / "with_cb"
     rasters = _dcn_rasters(out, first_training, out / "with_cb") if plain.get("log_mcap", True) else None
     summary = {

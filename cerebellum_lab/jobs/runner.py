@@ -9,9 +9,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from cerebellum_lab import mappings
 from cerebellum_lab.closed_loop.phase import run_phase
 from cerebellum_lab.jobs.job_checks import check_job
-from cerebellum_lab.mappings import plain as plain_config
 
 
 def run_experiment(cfg: Any, run_dir: str | Path) -> dict[str, Any]:
@@ -21,7 +21,7 @@ def run_experiment(cfg: Any, run_dir: str | Path) -> dict[str, Any]:
     differential map and grades it; ``paper`` runs one of the paper's experiments with and without the
     cerebellum. Raises ``ConfigError`` (before writing anything) when a value is out of range.
     """
-    plain = plain_config(cfg)
+    plain = mappings.plain(cfg)
     check_job(plain)
     job = plain.get("job", "servo")
     if job == "dm_babbling":

@@ -85,6 +85,22 @@ def test_the_study_table_gives_each_swept_key_a_column_and_the_shared_ones_a_lin
     assert all(" | 2 | " in line for line in lines[4:])  # the seeds are counted, not a column
 
 
+def test_the_study_table_puts_the_trained_cerebellum_beside_a_perfect_one_where_the_sweep_ran_it() -> None:
+    def with_exact(trained: float, exact: float) -> dict:
+        summary = _summary(10.0, trained)
+        summary["baselines"] = {"exact_cb": {"max_error_mm": exact}}
+        summary["learning_effect"] = {"max_error_ratio": trained / 10.0, "max_error_over_exact": trained / exact}
+        return summary
+
+    records = [({"robot.camera.delay_periods": "4", "seed": str(s)}, with_exact(6.0, 4.0 + s)) for s in range(2)]
+    head, _, row = study_table(aggregate(records)).splitlines()[-3:]
+    cells = dict(zip(head.strip("| ").split(" | "), row.strip("| ").split(" | "), strict=True))
+    assert cells["exact forward model"].startswith("4.5 [")  # the baseline's own column
+    assert cells["trained / exact"].startswith(f"{(6 / 4 + 6 / 5) / 2:.2f}")  # the mean of the seeds' ratios
+    assert cells["trained / untrained"].startswith("0.60")
+    assert "trained / exact" not in study_table(aggregate([({"seed": "0"}, _summary(9.0, 6.0))]))
+
+
 def test_a_sweep_folder_is_aggregated_and_re_aggregated(tmp_path) -> None:
     for job, seed in enumerate((0, 1)):
         folder = tmp_path / f"{job}_radial"

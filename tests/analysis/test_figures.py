@@ -10,10 +10,9 @@ import pytest
 from matplotlib.figure import Figure
 
 from cerebellum_lab.analysis import figures as fg
-from cerebellum_lab.contour import contour_error, distance_to_polyline
 from cerebellum_lab.errors import FileFormatError
 from cerebellum_lab.recording import McapRecorder
-from cerebellum_lab.signal_filters import first_order_filter
+from cerebellum_lab.task_measures import contour_error, distance_to_polyline, first_order_filter
 
 MIN_PNG_BYTES = 8_000  # a blank 5x5 in, 150 dpi PNG is ~3 KB; drawn content makes it larger
 

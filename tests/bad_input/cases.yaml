@@ -466,6 +466,12 @@
 - {id: paper_run_dir_override, prog: cerebellum-lab-paper, args: [hydra.run.dir=x], key: hydra.run.dir}
 - {id: unknown_flag, prog: cerebellum-lab, args: ["--fast"], key: "--fast"}
 - {id: cfg_bad_value, prog: cerebellum-lab, args: ["--cfg", "bogus"], key: "--cfg"}
+- {id: output_subdir_climbs_out, prog: cerebellum-lab, args: ["hydra.output_subdir=../elsewhere"], key: hydra.output_subdir}
+- {id: cfg_package_nowhere, prog: cerebellum-lab, args: ["--cfg", "job", "--package", "nowhere"], key: "--package=nowhere"}
+- {id: cfg_package_null, prog: cerebellum-lab, args: ["--cfg", "job", "--package", "paper"], key: "is null"}
+- {id: cfg_package_hydra_in_job, prog: cerebellum-lab-network, args: ["--cfg", "job", "--package", "hydra.run"], key: "--package=hydra.run"}
+- {id: package_without_cfg_runs_nothing, prog: cerebellum-lab, args: ["--package", "task"], key: "applies only with --cfg"}
+- {id: resolve_without_cfg_runs_nothing, prog: cerebellum-lab, args: ["--resolve", "seed=-1"], key: "--resolve"}
 - {id: network_unknown_flag, prog: cerebellum-lab-network, args: ["--jobs", "2"], key: "--jobs"}
 - {id: run_dir_name_too_long, prog: cerebellum-lab, args: ["hydra.run.dir=runs/xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"], key: hydra.run.dir}
 - {id: multirun_with_cfg, prog: cerebellum-lab, args: ["-m", "--cfg", "job"], key: "--multirun"}

@@ -11,8 +11,8 @@ from cerebellum_lab.control import (
     TargetGenerator,
     available_controllers,
     build_controller,
+    named_rng,
     register_controller,
-    stable_rng,
 )
 from cerebellum_lab.control.classical import CoarseInverse
 from cerebellum_lab.robot import PlanarUR3
@@ -43,10 +43,10 @@ def test_target_generator_is_unit_direction_times_speed():
     assert np.all(tg.reference(np.ones(2), np.ones(2)) == 0)
 
 
-def test_stable_rng_depends_on_seed_and_name_only():
-    assert stable_rng(1, "a").random() == stable_rng(1, "a").random()
-    assert stable_rng(1, "a").random() != stable_rng(1, "b").random()
-    assert stable_rng(1, "a").random() != stable_rng(2, "a").random()
+def test_named_rng_depends_on_seed_and_name_only():
+    assert named_rng(1, "a").random() == named_rng(1, "a").random()
+    assert named_rng(1, "a").random() != named_rng(1, "b").random()
+    assert named_rng(1, "a").random() != named_rng(2, "a").random()
 
 
 def test_registry_builds_and_extends(robot):
@@ -141,9 +141,9 @@ def test_smith_prediction_is_the_model_displacement_over_the_last_d_commands(rob
 
 
 def test_coarse_map_is_bounded_smooth_and_seeded(robot):
-    a = CoarseInverse(robot, stable_rng(0, "m"), np.radians(25), 0.3, 4, 2)
-    b = CoarseInverse(robot, stable_rng(0, "m"), np.radians(25), 0.3, 4, 2)
-    c = CoarseInverse(robot, stable_rng(1, "m"), np.radians(25), 0.3, 4, 2)
+    a = CoarseInverse(robot, named_rng(0, "m"), np.radians(25), 0.3, 4, 2)
+    b = CoarseInverse(robot, named_rng(0, "m"), np.radians(25), 0.3, 4, 2)
+    c = CoarseInverse(robot, named_rng(1, "m"), np.radians(25), 0.3, 4, 2)
     rng = np.random.default_rng(0)
     qs = rng.uniform(robot.lower, robot.upper, size=(200, 2))
     da = np.array([a.distortion(q) for q in qs])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cerebellum_lab.control.base import stable_rng
+from cerebellum_lab.control.base import named_rng
 from cerebellum_lab.control.differential_map import DifferentialMap, DMCoding
 from cerebellum_lab.control.dm_training import (
     BabblingArm,
@@ -43,7 +43,7 @@ def small_dm(seed: int = 0, size: int = 20) -> DifferentialMap:
 
 def arm(robot: PlanarUR3, seed: int = 0) -> BabblingArm:
     camera = PinholeCamera(1280, 1024, 1300.0, 0.9, [0.266, 0.293], robot.plane_y, 0.2, 0.1,
-                           stable_rng(seed, "camera"))
+                           named_rng(seed, "camera"))
     plant = VelocityJointPlant(LOWER, UPPER, 1.0, 0.04, 0.5 * (LOWER + UPPER))
     return BabblingArm(plant, robot.fk, camera, DT)
 

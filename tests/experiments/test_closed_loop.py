@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 
 from cerebellum_lab.closed_loop import metrics
-from cerebellum_lab.contour import contour_points
 from cerebellum_lab.jobs.runner import run_experiment
-from cerebellum_lab.signal_filters import first_order_filter
+from cerebellum_lab.task_measures import contour_points, first_order_filter
 
 SHORT_RADIAL = ("task=radial", "task.repetitions=1")
 

@@ -84,4 +84,6 @@ def test_an_exact_forward_model_takes_the_delay_out_of_the_loop(make_cfg, tmp_pa
     assert exact[4] == pytest.approx(exact[0], rel=0.03), exact
     untrained = runs[4]["untrained_cb"]["mean_max_deviation_mm"]
     assert untrained > 1.5 * exact[4], (untrained, exact)
+    trained = runs[4]["trained_cb"]["mean_max_deviation_mm"]  # trained / exact: 1 is a perfect cerebellum's
+    assert runs[4]["learning_effect"]["mean_max_deviation_over_exact"] == pytest.approx(trained / exact[4])
     assert not (tmp_path / "d4" / "baselines" / "exact_cb" / "cerebellum_weights.npz").exists()  # no network ran

@@ -52,7 +52,7 @@ def e_pred_max(make_cfg, delay: int, shift: int = 0, predict: str = "issued") ->
     smith = {**make_cfg("controller=dm_cb")["controller"]["smith"], "position_prediction": False, "predict": predict}
     controller = CerebellarSmithController(ExactInverse(setup.robot), PerfectForwardModel(setup.robot),
                                            smith_settings(smith), ctx)
-    controller.spike_rasters = lambda: {}
+    controller.spike_rasters = lambda *_: {}
     setup.controller = controller
     run_loop(setup)
     e = np.array(controller.e_pred_log_t)
@@ -94,7 +94,7 @@ def _taught(make_cfg, online_rate: float) -> np.ndarray:
     smith = make_cfg("controller=dm_cb")["controller"]["smith"]
     model = RecordingBiasedModel(setup.robot, online_rate)
     controller = CerebellarSmithController(ExactInverse(setup.robot), model, smith_settings(smith), ctx)
-    controller.spike_rasters = lambda: {}
+    controller.spike_rasters = lambda *_: {}
     setup.controller = controller
     run_loop(setup)
     return np.array(model.taught)

@@ -16,8 +16,8 @@ from omegaconf import MISSING
 
 from cerebellum_lab.closed_loop import task_registry
 from cerebellum_lab.closed_loop.metrics import distance_to_segment
+from cerebellum_lab.closed_loop.plan import Goal, TaskPlan
 from cerebellum_lab.closed_loop.task_registry import ReachingTask, available_tasks, get_task, register_task
-from cerebellum_lab.closed_loop.tasks import Goal, TaskPlan
 from cerebellum_lab.config.schema import TaskConfig
 from cerebellum_lab.config.validate import check_in_workspace, check_pair, check_positive
 from cerebellum_lab.errors import BadInputError, ConfigError

@@ -64,14 +64,23 @@ def _phases(folder: Path) -> list[Path]:
 def test_nwbinspector_finds_nothing_dandi_refuses_in_any_phase(paper_runs, experiment) -> None:
     phases = _phases(paper_runs[experiment])
     assert {"without_cb", "untrained_cb", "trained_cb", "without_cb_held_out"} <= {p.name for p in phases}
-    config = load_config("dandi")
+    subjects = set()
     for phase in phases:
         line = export(str(phase))
         assert " 0 units" not in line, line  # a DM-alone phase exports the DM's output layer
         assert " 0 trials" not in line and " 0 behaviour series" not in line, line
-        messages = [m for m in inspect_nwbfile(nwbfile_path=phase / "export.nwb", config=config) if m is not None]
-        refused = [f"{m.check_function_name}: {m.message}" for m in messages if m.importance in REFUSED]
-        assert refused == [], (phase, refused)
+        assert _refused(phase / "export.nwb") == [], phase
+        with pynwb.NWBHDF5IO(str(phase / "export.nwb"), "r") as nwb_io:
+            subjects.add(nwb_io.read().subject.subject_id)
+    assert len(subjects) == 1, subjects  # one model: its phases, with and without the cerebellum, its sessions
+
+
+def _refused(path: Path) -> list[str]:
+    """What nwbinspector, configured as ``dandi validate`` runs it, reports that DANDI refuses or counts
+    against best practice (an error inside one of its checks too)."""
+    messages = [m for m in inspect_nwbfile(nwbfile_path=path, config=load_config("dandi")) if m is not None]
+    return [f"{m.check_function_name}: {m.message}" for m in messages
+            if m.importance in REFUSED or m.importance == Importance.ERROR]
 
 
 def _series(nwb, name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -107,6 +116,9 @@ def test_the_behaviour_and_the_trials_read_back_as_the_run_logged_them(paper_run
             assert np.array_equal(t, internals["t"]) and np.array_equal(data[:, [0, 2]], internals[field])
         t, data = _series(nwb, "joint_velocity_command")
         assert np.array_equal(data, log["/velocity/command"]["values"])
+        t, data = _series(nwb, "joint_angles")
+        np.testing.assert_allclose(t, log["/joint_states"]["t"], rtol=0, atol=1e-9)
+        assert np.array_equal(data, log["/joint_states"]["position"])
         trials = nwb.trials.to_dataframe()
         reaches = summary["reaches"]
         assert len(trials) == len(reaches) == 2
@@ -117,7 +129,7 @@ def test_the_behaviour_and_the_trials_read_back_as_the_run_logged_them(paper_run
             assert row["max_deviation"] == pytest.approx(reach["max_deviation_mm"] / 1e3, rel=1e-12)
             assert np.allclose(np.asarray(row["target"])[[0, 2]], reach["target"], rtol=0, atol=1e-12)
         subject = nwb.subject
-        assert (subject.subject_id, subject.sex, subject.age) == ("cerebellum-lab-dm_cb-seed0", "O", "P0D")
+        assert (subject.subject_id, subject.sex, subject.age) == ("cerebellum-lab-differential_map-seed0", "O", "P0D")
         assert subject.species.endswith("NCBITaxon_32630")
 
 
@@ -143,9 +155,12 @@ def test_the_dm_alone_exports_the_spikes_each_command_was_decoded_from(paper_run
     assert raster["count"].tolist() == internals["dm_output_spikes"].astype(int).tolist()
     export(str(phase))
     with pynwb.NWBHDF5IO(str(phase / "export.nwb"), "r") as nwb_io:
-        units = nwb_io.read().units
+        nwb = nwb_io.read()
+        units = nwb.units
         assert set(units["population"][:]) == {"output"} and len(units) == 100
         assert sum(len(units.get_unit_spike_times(i)) for i in range(len(units))) == int(raster["count"].sum())
+        # without a Smith predictor the DM is asked for ẋ_ref itself
+        assert np.array_equal(_series(nwb, "dm_input_velocity")[1], _series(nwb, "reference_velocity")[1])
 
 
 @pytest.fixture(scope="module")
@@ -181,6 +196,24 @@ def test_populations_choose_the_units_and_a_fraction_keeps_a_seeded_subsample(re
     assert everything.split(": ", 1)[1].startswith("1048 units (GC on the loop clock, PC on the loop clock, DCN")
 
 
+def test_a_silent_population_and_a_run_of_two_periods_still_pass_dandis_checks(recorded_run, dm_cache,
+                                                                            tmp_path) -> None:
+    """Two files nwbinspector cannot read as a session: a units table without one spike (its own checks fail
+    on it) and series of two samples and three columns (read as transposed). Neither is written."""
+    line = export(str(recorded_run), "--populations", "PC:0.01", "--out", str(tmp_path / "pc.nwb"))
+    if " 0 spikes" in line:  # the sampled PC stayed silent in every logged window
+        assert "0 units (none written: the log holds no spike of PC)" in line
+    assert _refused(tmp_path / "pc.nwb") == []
+    short = tmp_path / "short"
+    run_experiment(make("controller=dm_cb", "task=radial", "task.n_targets=1", "task.repetitions=1",
+                        "task.timeout_s=0.08", *SMALL[3:], f"controller.dm.cache_dir={dm_cache}"), short)
+    line = export(str(short))
+    assert _refused(short / "export.nwb") == [], line
+    with pynwb.NWBHDF5IO(str(short / "export.nwb"), "r") as nwb_io:
+        nwb = nwb_io.read()
+        assert "Left out, with fewer samples than columns" in nwb.processing["behavior"].description
+
+
 @pytest.mark.parametrize(("args", "key", "words"), [
     (["--populations", "IO"], "--populations", "not in this run's log"),
     (["--populations", "GC:0"], "--populations", "(0, 1]"),
@@ -190,6 +223,10 @@ def test_populations_choose_the_units_and_a_fraction_keeps_a_seeded_subsample(re
     (["--set", "export.subject.subject_id=a/b"], "export.subject.subject_id", "'/'"),
     (["--set", "export.colour=red"], "export.colour", "not an export key"),
     (["--set", "export.subject.age=two weeks"], "export.subject.age", "ISO 8601"),
+    (["--set", "export.subject.age=P1Y/P12M"], "export.subject.age", "below its upper end"),
+    (["--set", "export.subject.species=Caenorhabditis elegans"], "export.subject.sex", "XO"),
+    (["--set", 'export.lab="a\\u0000b"'], "export.lab", "control character"),
+    (["--set", "export.experimenter=&a [*a]"], "export.experimenter", "text"),
 ])
 def test_a_bad_choice_is_one_line_and_writes_nothing(recorded_run, tmp_path, capsys, args, key, words) -> None:
     out = tmp_path / "never.nwb"
@@ -197,8 +234,26 @@ def test_a_bad_choice_is_one_line_and_writes_nothing(recorded_run, tmp_path, cap
         main([str(recorded_run), "--out", str(out), *args])
     assert stop.value.code == 2
     err = capsys.readouterr().err.strip()
-    assert "\n" not in err and key in err and words in err, err
+    assert "\n" not in err and key in err and words in err and len(err) < 1000, err
     assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_a_fault_in_the_runs_own_export_keys_names_its_config(recorded_run, tmp_path, capsys) -> None:
+    import shutil
+
+    import yaml
+
+    run = tmp_path / "run"
+    shutil.copytree(recorded_run, run, ignore=shutil.ignore_patterns("*.nwb"))
+    config = yaml.safe_load((run / "config.yaml").read_text())
+    config["export"] = 5
+    (run / "config.yaml").write_text(yaml.safe_dump(config))
+    before = sorted(p.name for p in run.iterdir())
+    with pytest.raises(SystemExit) as stop:
+        main([str(run)])
+    err = capsys.readouterr().err.strip()
+    assert stop.value.code == 2 and "config.yaml" in err and "export=5" in err and "mapping" in err, err
+    assert sorted(p.name for p in run.iterdir()) == before
 
 
 def test_the_set_metadata_goes_into_the_file(recorded_run, tmp_path) -> None:

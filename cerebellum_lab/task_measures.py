@@ -1,14 +1,15 @@
-"""The ∞ contour of the contour task (paper Fig. 7), and the one measure of how far a path is from it.
+"""What the tasks measure, in one place for the summaries and the figures: the ∞ contour of the contour task
+(paper Fig. 7) and the one measure of how far a path is from it, and the paper's first-order filter.
 
 x = c_x ± 0.5·R·sin 2γ, y = c_y + R·cos γ.  The contour error is the distance of each true position from
 the *continuous* curve, sampled densely (:data:`DENSE_SAMPLES` segments, within 0.05 µm of it): the
 default task's 80 target points are 5.3 mm apart on average (7.8 mm at most), and the chords between them
 pass up to 0.11 mm from the curve, a tenth of a good run's error.
 
-The measure lives here, in a module that imports nothing of the project, because both sides need it:
+The measures live here, in a module that imports nothing of the project, because both sides need them:
 the run's summary (``closed_loop.contour_task``: ``max_error_mm`` and the rest) and the figures that
 draw the error over time (``analysis.figures``, ``analysis.paper_figures``), which may not import the
-closed loop.  One function, so that a figure never shows an error the summary did not measure.
+closed loop.  One function each, so that a figure never shows an error the summary did not measure.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 #: Segments of the polyline that stands for the continuous curve (the summary's measure since the start).
 DENSE_SAMPLES = 4000
@@ -63,3 +65,26 @@ def contour_error(points: np.ndarray, center: Sequence[float], radius: float,
 
     No ``mirror``: the mirror image is the same set of points (γ ↦ −γ), so the distance is the same."""
     return distance_to_polyline(points, dense_curve(center, radius, samples))
+
+
+def first_order_filter(x: ArrayLike, tau: float, dt: float | None = None, t: ArrayLike | None = None) -> np.ndarray:
+    """y' = (x − y)/τ, sampled exactly for a piecewise-constant input: y_k = y_{k−1} + α_k (x_k − y_{k−1}).
+
+    α_k = 1 − exp(−Δt_k/τ) with Δt_k = ``dt`` (even sampling, the metric) or ``t[k] − t[k−1]`` (uneven
+    sampling, a log's time stamps); y_0 = x_0. τ ≤ 0 returns x. The paper shows the contour error
+    "after filtering by a first order filter".
+    """
+    x = np.asarray(x, float)
+    if tau <= 0 or len(x) == 0:
+        return x.copy()
+    if (dt is None) == (t is None):
+        raise TypeError("give the sampling as dt (even) or t (the time stamps), not both")
+    if dt is not None:
+        alpha = np.full(max(len(x) - 1, 0), 1.0 - np.exp(-dt / tau))
+    else:
+        alpha = 1.0 - np.exp(-np.diff(np.asarray(t, float)) / tau)
+    y = np.empty_like(x)
+    y[0] = x[0]
+    for k in range(1, len(x)):
+        y[k] = y[k - 1] + alpha[k - 1] * (x[k] - y[k - 1])
+    return y

@@ -1,0 +1,41 @@
+"""What a run of the closed loop leaves (:class:`LoopResult`): a data module, so that the tasks, the metrics and
+the summary read it without importing the loop that makes it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from cerebellum_lab.closed_loop.plan import ReachRecord
+
+
+@dataclass
+class LoopResult:
+    """What a run of the closed loop leaves: the sampled trajectories and one record per goal.
+
+    Attributes:
+        dt: the control period (s).
+        t: sample times (s), one per control period, shape (T,).
+        theta: joint angles (rad), shape (T, n_joints).
+        x_true: the marker's true position on the plane (m), shape (T, 2).
+        x_camera: what the camera reported at each period, delayed by D (m), shape (T, 2).
+        target: the goal being pursued at each period (m), shape (T, 2).
+        records: one :class:`ReachRecord` per goal (reached or timed out, when, its path's samples).
+        events: ``(t, text)`` for goal changes, repositioning and the like (the MCAP log's annotations).
+        wall_s: wall-clock time of the loop (s).
+        extra: controller-specific arrays (e.g. the cerebellum's predictions), by name.
+    """
+
+    dt: float
+    t: np.ndarray
+    theta: np.ndarray
+    x_true: np.ndarray
+    x_camera: np.ndarray
+    target: np.ndarray
+    records: list[ReachRecord]
+    events: list[tuple[float, str]]
+    wall_s: float
+    extra: dict[str, Any] = field(default_factory=dict)
