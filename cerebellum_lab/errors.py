@@ -85,6 +85,13 @@ def format_value(value: Any, _depth: int = 0) -> str:
     return _clip(str(value))
 
 
+def escaped(text: str) -> str:
+    """``text`` with its control characters and lone surrogates written as escapes (``\\x1b``), so that an
+    error line echoes a value without moving the terminal's cursor or colouring it."""
+    return "".join(c if c.isprintable() or c == " " else c.encode("unicode_escape", "backslashreplace").decode("ascii")
+                   for c in text)
+
+
 def _clip(text: str) -> str:
     if len(text) <= ECHO_CHARS:
         return text

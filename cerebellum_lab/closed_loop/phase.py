@@ -1,4 +1,4 @@
-"""One closed-loop run into a folder: config.yaml, log.mcap, summary.json and the task's figure.
+"""One closed-loop run into a folder: config.yaml, log.mcap and summary.json (its job draws the figure).
 
 The servo job is one phase; a paper experiment is several, carrying its learning controller from one
 to the next. Everything is validated and built before the first file is written.
@@ -27,9 +27,10 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 
-def run_phase(plain: dict[str, Any], out: Path, controller: Controller | None = None, setup: RunSetup | None = None,
-              figures: bool | None = None) -> tuple[dict[str, Any], LoopResult, RunSetup]:
-    """One closed-loop run of ``plain``'s task into ``out`` (config.yaml, log.mcap, summary.json, figure).
+def run_phase(plain: dict[str, Any], out: Path, controller: Controller | None = None,
+              setup: RunSetup | None = None) -> tuple[dict[str, Any], LoopResult, RunSetup]:
+    """One closed-loop run of ``plain``'s task into ``out`` (config.yaml, log.mcap, summary.json; the job
+    draws its figure, :func:`cerebellum_lab.jobs.run_figure.draw_run_figure`).
 
     ``controller`` carries a controller over from an earlier phase (keeping what it learnt); ``setup``
     a run already built (validated) by the caller. Returns (summary, loop result, setup).
@@ -57,19 +58,7 @@ def run_phase(plain: dict[str, Any], out: Path, controller: Controller | None = 
         raise RunInterruptedError(STOP.signum or 2, f"the run so far ({result.extra['iterations']} control periods: "
                                   f"{rd.SUMMARY}, {rd.LOG}) is in {out}")
     rd.write_summary(out, summary)
-    if plain.get("figures", False) if figures is None else figures:
-        from cerebellum_lab.analysis.figures import plot_run
-
-        plot_run(out, logged_path(result))  # the path in memory: the log need not be read back (3 s in radial)
     return summary, result, setup
-
-
-def logged_path(result: LoopResult) -> dict[str, dict[str, Any]]:
-    """The fields of the marker's true path that the run figures read (``/ee/true``: ``t`` s, ``xy`` plane m),
-    as :func:`~cerebellum_lab.recording.read_run` gives them from ``log.mcap`` up to its nanosecond times (the
-    loop logs the samples it keeps): a run's figure drawn without reading its log back, or without one
-    (``log_mcap=false``). The PNG is the same, byte for byte, as the one drawn from the log."""
-    return {"/ee/true": {"t": result.t, "xy": result.x_true}}
 
 
 def recorded_choice(plain: dict[str, Any]) -> PopulationChoice:

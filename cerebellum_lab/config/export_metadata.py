@@ -25,7 +25,7 @@ from typing import Any
 
 import yaml
 
-from cerebellum_lab.errors import ConfigError
+from cerebellum_lab.errors import ConfigError, escaped
 from cerebellum_lab.paths import CONFIG_DIR
 
 #: DANDI's forms (nwbinspector 0.7.2, checks/_nwbfile_metadata.py): a Latin binomial or an NCBI Taxonomy IRI.
@@ -84,9 +84,8 @@ def _text(key: str, value: Any, nullable: bool) -> str | None:
     # HDF5 stores UTF-8: no NUL and no lone surrogate; a name holds no other control character either
     bad = next((c for c in value if unicodedata.category(c) in ("Cc", "Cs") and c not in "\t\n"), None)
     if bad is not None:
-        raise ConfigError(key, value.encode("unicode_escape", "backslashreplace").decode("ascii"),
-                          f"holds the control character {bad.encode('unicode_escape', 'backslashreplace').decode()} "
-                          "(a text in the NWB file cannot)")
+        raise ConfigError(key, escaped(value), f"holds the control character {escaped(bad)} (a text in the NWB "
+                          "file cannot)")
     return value
 
 
@@ -174,11 +173,11 @@ def with_overrides(section: Any, overrides: list[str]) -> dict[str, Any] | Any:
         key, sep, text = item.partition("=")
         parts = key.split(".")
         if not sep or parts[0] != "export" or len(parts) not in (2, 3) or not all(parts):
-            raise ConfigError("--set", item, "must be export.KEY=VALUE or export.subject.KEY=VALUE")
+            raise ConfigError("--set", escaped(item), "must be export.KEY=VALUE or export.subject.KEY=VALUE")
         try:
             value = yaml.safe_load(text)
-        except yaml.YAMLError:
-            raise ConfigError(key, text, "is not a YAML value") from None
+        except (yaml.YAMLError, RecursionError):
+            raise ConfigError(key, escaped(text), "is not a YAML value") from None
         if len(parts) == 2:
             out[parts[1]] = value
         else:

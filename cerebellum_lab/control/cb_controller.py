@@ -173,6 +173,12 @@ class CerebellarSmithController(Controller):
         window's first step, neurons numbered within their population."""
         return {**self.dm.rasters(populations), **(self.cb.rasters(populations) if self.spiking_cb else {})}
 
+    def clear_logs(self) -> None:
+        """Start the logs of e_pred and of the predictions afresh (a job does at the start of each phase that
+        carries this controller on, so that each phase's logs hold its own periods)."""
+        self.e_pred_log_t = []
+        self.prediction_log_t = []
+
     def reset(self, obs: Observation) -> None:
         self.history.clear()
         self.x_dot_in = obs.xdot_ref.copy()

@@ -304,10 +304,12 @@ def write_nwb(run: RunFolder, weights: list[NetworkWeights], out: Path, settings
 
     write_with_atomic(out, write, suffix=".tmp.nwb")
     recorded = [_described(chosen) for chosen in selected]
-    if selected and not units:
-        recorded = [f"none written: the log holds no spike of {', '.join(c.train.population.name for c in selected)}"]
+    if selected and not units:  # every neuron chosen was silent in every logged window
+        chosen = ", ".join(f"{c.neurons.size} of {c.train.population.name}" for c in selected)
+        recorded = [f"none written: the neurons chosen ({chosen}) fired no spike in the log's windows, and a units "
+                    "table without a spike is one nwbinspector cannot check"]
     elif not selected:
-        recorded = ["none: the log records none of the populations chosen (recording.populations chose them)"]
+        recorded = ["none: the log holds no spikes (recording.spikes=off)"]
     return ExportReport(Path(out), units, spikes, projections, recorded, weights, behavior, trials)
 
 

@@ -171,6 +171,8 @@ def _read_config(path: Path) -> tuple[dict[str, Any], str]:
         config = yaml.safe_load(text)
     except yaml.YAMLError as error:
         raise BadInputError(yaml_error_line(error, path)) from None
+    except RecursionError:  # nesting a thousand deep: the parser's recursion, not the file's content
+        raise FileFormatError(path, "is nested too deeply to be a run's config") from None
     except (OSError, UnicodeDecodeError) as error:
         raise FileFormatError(path, f"not readable ({type(error).__name__})") from None
     if not isinstance(config, dict) or not isinstance(config.get("controller"), dict):

@@ -12,12 +12,13 @@ A population asked for that the log lacks is one line saying how to record it.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 import numpy as np
 
 from cerebellum_lab.control.base import OUTPUT_LAYERS, RECORD_ALL, RECORD_OUTPUTS
-from cerebellum_lab.errors import ConfigError, format_value
+from cerebellum_lab.errors import ConfigError, escaped, format_value
 from cerebellum_lab.export.run_folder import RunFolder, SpikeTrains
 from cerebellum_lab.rng import named_rng
 
@@ -32,6 +33,10 @@ class Selected:
     neurons: np.ndarray  # int64, ascending
 
 
+#: A fraction as it is typed: ASCII digits, a point, an exponent (Python's float() takes other scripts' digits).
+_FRACTION = re.compile(r"([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?")
+
+
 def parse_populations(text: str) -> str | dict[str, float]:
     """``outputs``, ``all``, or {population name: fraction of its neurons} (ConfigError naming --populations)."""
     if text in (RECORD_OUTPUTS, RECORD_ALL):
@@ -40,18 +45,19 @@ def parse_populations(text: str) -> str | dict[str, float]:
     for item in text.split(","):
         name, sep, share = item.strip().partition(":")
         if not name:
-            raise ConfigError(KEY, text, f"choose {RECORD_OUTPUTS}, {RECORD_ALL}, or population names with an "
-                              "optional fraction of their neurons, e.g. DCN,GC:0.1")
+            raise ConfigError(KEY, escaped(text), f"choose {RECORD_OUTPUTS}, {RECORD_ALL}, or population names with "
+                              "an optional fraction of their neurons, e.g. DCN,GC:0.1")
+        if name in (RECORD_OUTPUTS, RECORD_ALL):
+            raise ConfigError(KEY, escaped(text), f"{name} stands alone; to add populations to it, name them all "
+                              "(e.g. DCN,output,GC:0.1)")
         fraction = 1.0
         if sep:
-            try:
-                fraction = float(share)
-            except ValueError:
-                fraction = float("nan")
+            fraction = float(share) if _FRACTION.fullmatch(share) else float("nan")
             if not 0.0 < fraction <= 1.0:
-                raise ConfigError(KEY, item, "a population's fraction must be a number in (0, 1], e.g. GC:0.1")
+                raise ConfigError(KEY, escaped(item), "a population's fraction must be a number in (0, 1], e.g. "
+                                  "GC:0.1")
         if name in wanted:
-            raise ConfigError(KEY, text, f"names {name} twice")
+            raise ConfigError(KEY, escaped(text), f"names {escaped(name)} twice")
         wanted[name] = fraction
     return wanted
 
@@ -72,16 +78,21 @@ def select_populations(run: RunFolder, choice: str | dict[str, float]) -> list[S
     trains = sorted(run.spikes, key=lambda t: place.get((t.population.network, t.population.name), len(place)))
     recorded = {train.population.name: train for train in trains}
     if choice == RECORD_OUTPUTS:
-        return [Selected(t, _subsample(run, t, 1.0)) for t in trains if t.population.name in OUTPUT_LAYERS]
+        outputs = [Selected(t, _subsample(run, t, 1.0)) for t in trains if t.population.name in OUTPUT_LAYERS]
+        if not outputs and trains:  # the run recorded other populations: say which, do not write none silently
+            raise ConfigError(KEY, RECORD_OUTPUTS, f"this run's log holds no output layer ({', '.join(OUTPUT_LAYERS)}"
+                              f"), only {', '.join(recorded)}; choose those (--populations {','.join(recorded)}) "
+                              "or all")
+        return outputs
     if choice == RECORD_ALL:
         return [Selected(t, _subsample(run, t, 1.0)) for t in trains]
     assert isinstance(choice, dict)
     for name in choice:
         if name not in recorded:
             have = ", ".join(recorded) or "no spikes (recording.spikes=off?)"
-            raise ConfigError(KEY, name, f"its spikes are not in this run's log, which holds {have}; a run records "
-                              f"a population with recording.populations=[{format_value(name)}, …] or "
-                              "recording.populations=all")
+            raise ConfigError(KEY, escaped(name), f"its spikes are not in this run's log, which holds {have}; a run "
+                              f"records a population with recording.populations=[{escaped(format_value(name))}, …] "
+                              "or recording.populations=all")
     return [Selected(recorded[name], _subsample(run, recorded[name], fraction)) for name, fraction in choice.items()]
 
 

@@ -17,6 +17,7 @@ through unchecked: they run nothing.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -24,7 +25,6 @@ from pathlib import Path
 from typing import Any
 
 from hydra import compose, initialize_config_dir
-from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -40,6 +40,12 @@ from cerebellum_lab.tuning.space import SWEEPER_TARGET, range_length
 #: Hydra flags that only print something; the command runs no job.
 _INFORMATIONAL = {"-h", "--help", "--hydra-help", "--version", "-c", "--cfg", "-i", "--info", "-sc",
                   "--shell-completion", "--experimental-rerun", "-p", "--package", "--resolve"}
+#: Hydra's modes, of which it takes one at a time (and the name each is reported by).
+_MODES = {"-m": "--multirun", "--multirun": "--multirun", "-r": "--run", "--run": "--run", "-c": "--cfg",
+          "--cfg": "--cfg", "-i": "--info", "--info": "--info", "-sc": "--shell-completion",
+          "--shell-completion": "--shell-completion"}
+#: A --package: a dotted path of config keys.
+_PACKAGE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*(\.[A-Za-z0-9_][A-Za-z0-9_-]*)*")
 #: Flags that only change what ``--cfg`` prints.
 _CFG_MODIFIERS = {"-p", "--package", "--resolve"}
 #: What ``--info`` takes (Hydra 1.3's argparse choices).
@@ -68,6 +74,8 @@ class HydraArgv:
     config_path: str | None = None
     cfg: str | None = None  # --cfg job|hydra|all
     package: str | None = None  # --package (with --cfg: the part of the config to print)
+    modes: list[str] = field(default_factory=list)  # Hydra's modes given (it takes one): --run, --cfg, --info, …
+    info_value_at: int | None = None  # where --info's value "all" goes in the argv, when an override follows it
 
 
 def split_argv(argv: Sequence[str]) -> HydraArgv:
@@ -83,16 +91,32 @@ def split_argv(argv: Sequence[str]) -> HydraArgv:
             continue
         name, inline, value = item.partition("=") if item.startswith("--") else (item, "", "")
         parsed.flags.append(item)
+        if name in _MODES:
+            parsed.modes.append(_MODES[name])
+        if name == "--experimental-rerun":  # Hydra's rerun unpickles .hydra/config.pickle: no pickle is read here
+            raise ConfigError(name, inline and value or (items[i] if i < len(items) else ""), "is not supported: it "
+                              "loads a pickled config, and this project reads no pickle; run again with the overrides "
+                              "in the run folder's .hydra/overrides.yaml")
         if name in ("-m", "--multirun"):
             parsed.multirun = True
         elif name in ("-r", "--run"):
             parsed.run = True
+        elif name in ("-sc", "--shell-completion"):  # its value follows: install=SHELL, uninstall=SHELL, query=…
+            parsed.informational = True
+            if not inline:
+                value = items[i] if i < len(items) else ""
+                parsed.flags.append(value)
+                i += 1
+            if not re.fullmatch(r"(install|uninstall)=(bash|zsh|fish)|query=.*", value, flags=re.DOTALL):
+                raise ConfigError(name, value, "takes install=SHELL or uninstall=SHELL (bash, zsh or fish)")
         elif name in ("-i", "--info"):  # its optional value follows (Hydra's argparse choices)
             parsed.informational = True
             if not inline and i < len(items) and not items[i].startswith("-") and "=" not in items[i]:
                 value = items[i]
                 parsed.flags.append(value)
                 i += 1
+            elif not inline and i < len(items) and "=" in items[i]:  # an override: Hydra's argparse would take it
+                parsed.info_value_at = i
             if value and value not in _INFO_CHOICES:
                 raise ConfigError(name, value, f"choose one of {', '.join(_INFO_CHOICES)} (or none: all)")
         elif name in _INFORMATIONAL:
@@ -239,8 +263,20 @@ def _job_configs(config_name: str, argv: HydraArgv, parser: OverridesParser
         key, _, value = largest.partition("=")
         raise ConfigError(key, value, f"{sizes[largest]} values, {count} jobs in all: a sweep is checked job by job "
                           f"before it starts, at most {MAX_JOBS} jobs; split it into several sweeps")
-    batches = BasicSweeper.split_arguments(parsed_all, None)
-    return base, [list(job) for batch in batches for job in batch], None
+    return base, _basic_sweep_jobs(parsed_all), None
+
+
+def _basic_sweep_jobs(overrides: list[Any]) -> list[list[str]]:
+    """The jobs Hydra's basic sweeper makes of ``overrides`` (its ``split_arguments``, through the public
+    override API only): one list per key in first-seen order, a key's last value kept, their product."""
+    values: dict[str, list[str]] = {}
+    for override in overrides:
+        key = override.get_key_element()
+        if override.is_sweep_override():  # discrete: _sweep_size refused the others before this
+            values[key] = [f"{key}={value}" for value in override.sweep_string_iterator()]
+        else:
+            values[key] = [f"{key}={override.get_value_element_as_str()}"]
+    return [list(job) for job in itertools.product(*values.values())]
 
 
 def _sweep_size(override: Any) -> int:
@@ -469,13 +505,22 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
     if args.informational and args.multirun:
         raise ConfigError("--multirun", "with " + " ".join(f for f in args.flags if f not in ("-m", "--multirun")),
                           "Hydra takes one of --multirun, --cfg, --info, --help, --shell-completion at a time")
+    modes = list(dict.fromkeys(args.modes))
+    if len(modes) > 1:
+        raise ConfigError(modes[0], "with " + " ".join(modes[1:]), "Hydra takes one of --run, --multirun, --cfg, "
+                          "--info, --shell-completion at a time")
+    if args.package is not None and args.package != "_global_" and not _PACKAGE.fullmatch(args.package):
+        raise ConfigError("--package", args.package, "must be a dotted path of config keys, e.g. task or "
+                          "controller.name (or _global_)")
     modifiers = [f for f in args.flags if f.partition("=")[0] in _CFG_MODIFIERS]
     if modifiers and args.cfg is None:  # Hydra ignores them alone and runs the job: refuse, so nothing runs unchecked
         raise ConfigError(modifiers[0].partition("=")[0], args.package or "", "applies only with --cfg job|hydra|all "
                           "(it chooses what the printed config shows); without --cfg nothing is printed")
     if args.informational:
-        if args.package not in (None, "_global_") and args.cfg is not None:
+        if args.cfg is not None and (args.package not in (None, "_global_") or "--resolve" in args.flags):
             _check_package(args, Path(args.config_path or config_dir), args.config_name or config_name)
+        if args.info_value_at is not None:  # --info then an override: give --info its value, as Hydra would not
+            return [*argv[: args.info_value_at], "all", *argv[args.info_value_at:]]
         return list(argv)
     if args.run and args.multirun:
         raise ConfigError("--run", "with --multirun", "Hydra takes one of --run and --multirun at a time")
@@ -517,8 +562,9 @@ def preflight(argv: Sequence[str], config_dir: Path, config_name: str, check: Ca
 
 def _check_package(args: HydraArgv, config_dir: Path, name: str) -> None:
     """``--cfg … --package P``: P must select a node of what ``--cfg`` prints (Hydra says "not found" and
-    exits 1 otherwise). A config that cannot be composed is left to Hydra to report."""
-    package = str(args.package)
+    exits 1 otherwise); with ``--resolve``, every value must resolve (Hydra would print half the config, then
+    fail). A config that cannot be composed is left to Hydra to report."""
+    package = args.package
     name = name[: -len(".yaml")] if name.endswith(".yaml") else name
     GlobalHydra.instance().clear()
     try:
@@ -530,6 +576,10 @@ def _check_package(args: HydraArgv, config_dir: Path, name: str) -> None:
         GlobalHydra.instance().clear()
     shown = {"job": [k for k in config if k != "hydra"], "hydra": ["hydra"], "all": list(config)}[str(args.cfg)]
     view = OmegaConf.masked_copy(config, shown)
+    if "--resolve" in args.flags and args.cfg == "job":  # a value that cannot be resolved: its override, named
+        _check_resolves(view, args.overrides)
+    if package is None or package == "_global_":
+        return
     try:
         found = package != "" and OmegaConf.select(view, package, throw_on_missing=False) is not None
     except OmegaConfBaseException:  # a value that resolves only inside the app (${hydra:…}): it is there
@@ -538,8 +588,23 @@ def _check_package(args: HydraArgv, config_dir: Path, name: str) -> None:
         null = package != "" and OmegaConf.select(view, package, default="absent") is None
         raise ConfigError("--package", package, ("is null in the config, so there is nothing to print; "
                           if null else f"selects nothing that --cfg {args.cfg} shows; ") + "give a key of it "
-                          f"(top level: {', '.join(sorted(str(k) for k in shown))}) or a dotted path below one, "
-                          "e.g. task or controller.cb.coding")
+                          f"(top level: {', '.join(sorted(str(k) for k in shown))}) or a dotted path below one")
+
+
+def _check_resolves(view: DictConfig, overrides: Sequence[str]) -> None:
+    """``--cfg job --resolve``: every interpolation resolves, or one line naming the override that made it."""
+    problem = None
+    try:
+        OmegaConf.to_container(view, resolve=True)
+    except OmegaConfBaseException as error:
+        failed = [o for o in overrides if o.partition("=")[0].lstrip("+~") == getattr(error, "full_key", None)]
+        problem = (failed[-1], str(error).splitlines()[0]) if failed else (None, str(error).splitlines()[0])
+    if problem is not None:
+        override, text = problem
+        if override is None:
+            raise BadInputError(f"the config cannot be resolved: {text}")
+        key, _, value = override.partition("=")
+        raise ConfigError(key.lstrip("+~"), value, f"its interpolation cannot be resolved ({text})")
 
 
 def _at_point(error: BaseException, point: str) -> BadInputError:
@@ -601,10 +666,12 @@ def _checked_argv(args: HydraArgv, overrides: list[str], config_dir: Path, name:
             raise ConfigError(key, value, "must be a folder path (a new one, or an empty folder)")
         folder = Path(value)
         subdir = OmegaConf.select(base, "hydra.output_subdir", default=".hydra")
-        if subdir is not None and (not isinstance(subdir, str) or not re.fullmatch(r"[A-Za-z0-9_.-]+", subdir)
-                                   or subdir in (".", "..")):
-            raise ConfigError("hydra.output_subdir", subdir, "must be a plain folder name (letters, digits, _ . -) "
-                              "or null")
+        # hidden, as Hydra's .hydra: every file and folder a job writes (summary.json, with_cb, …) is not
+        if subdir is not None and (not isinstance(subdir, str) or len(subdir) > 100
+                                   or not re.fullmatch(r"\.[A-Za-z0-9_-][A-Za-z0-9_.-]*", subdir)):
+            raise ConfigError("hydra.output_subdir", subdir, "must be a hidden folder name (a dot, then letters, "
+                              "digits, _ . -; at most 100 characters), as Hydra's .hydra, or null: the job's own "
+                              "files and folders are not hidden, so it can never be one of them")
     explicit = any(o.partition("=")[0].lstrip("+") == key for o in overrides)
     claimed = claim_run_folder(_safe_path(key, folder.absolute()), key, explicit=explicit, subdir=subdir)
     kept = [o for o in overrides if o.partition("=")[0].lstrip("+") != key]

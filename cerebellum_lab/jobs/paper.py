@@ -59,6 +59,7 @@ from cerebellum_lab.jobs.forward_probe import (
     probe_reference_only,
     probe_region,
 )
+from cerebellum_lab.jobs.run_figure import draw_run_figure
 from cerebellum_lab.storage import run_dir as rd
 
 log = logging.getLogger(__name__)
@@ -449,7 +450,7 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     rd.write_text_atomic(out / rd.CONFIG, OmegaConf.to_yaml(OmegaConf.create(plain)))
     phases: dict[str, Any] = {}
     cycles: list[dict[str, Any]] = []
-    controller.e_pred_log_t = []
+    controller.clear_logs()
     true_errors: dict[str, np.ndarray] = {}
     # the forward-model probe: held-out questions, asked of the cerebellum before and after training
     centre, radius = probe_region(plain["task"])
@@ -475,21 +476,21 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
         t0 = time.perf_counter()
         try:
             if carry:
-                controller.e_pred_log_t = []
-                controller.prediction_log_t = []
-                summary, result, _ = run_phase(config, out / name, controller=controller, figures=figures)
+                controller.clear_logs()
+                summary, result, _ = run_phase(config, out / name, controller=controller)
             else:
                 fresh = build_run(config)
                 if cb_weights is not None:
                     fresh.controller.cb.load_weight_state(cb_weights)
                 if exact_model:
                     fresh.controller.cb = ExactForwardModel(fresh.robot)
-                summary, _, phase_setup = run_phase(config, out / name, setup=fresh, figures=figures)
+                summary, result, phase_setup = run_phase(config, out / name, setup=fresh)
                 phase_setup.controller.close()
         except RunInterruptedError as stop:  # the phases done so far, and this one's partial run, are kept
             rd.write_summary(out, {"job": "paper", "experiment": experiment, "interrupted": stop.signal_name,
                                    "interrupted_phase": name, "phases": phases, "seed": plain["seed"]})
             raise RunInterruptedError(stop.signum, f"the finished phases and the partial {name} are in {out}") from None
+        draw_run_figure(config, out / name, result, figures)
         phases[name] = {"folder": name, "wall_s": time.perf_counter() - t0, "iterations": summary["iterations"]}
         if carry:
             true_errors[name] = _true_prediction_error(controller, result)

@@ -467,6 +467,17 @@
 - {id: unknown_flag, prog: cerebellum-lab, args: ["--fast"], key: "--fast"}
 - {id: cfg_bad_value, prog: cerebellum-lab, args: ["--cfg", "bogus"], key: "--cfg"}
 - {id: output_subdir_climbs_out, prog: cerebellum-lab, args: ["hydra.output_subdir=../elsewhere"], key: hydra.output_subdir}
+- {id: output_subdir_is_the_summary, prog: cerebellum-lab, args: ["hydra.output_subdir=summary.json", "hydra.run.dir=mine"], key: hydra.output_subdir}
+- {id: output_subdir_is_a_phase, prog: cerebellum-lab-paper, args: ["hydra.output_subdir=with_cb"], key: hydra.output_subdir}
+- {id: network_output_subdir_is_the_spikes, prog: cerebellum-lab-network, args: ["hydra.output_subdir=spikes.npz", "hydra.run.dir=mine"], key: hydra.output_subdir}
+- {id: output_subdir_too_long, prog: cerebellum-lab, args: ["hydra.output_subdir=.zzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzzz", "hydra.run.dir=mine"], key: hydra.output_subdir}
+- {id: cfg_with_info, prog: cerebellum-lab, args: ["--cfg", "job", "--info"], key: "--cfg"}
+- {id: network_cfg_with_run, prog: cerebellum-lab-network, args: ["--cfg", "job", "--run"], key: "--cfg"}
+- {id: shell_completion_without_shell, prog: cerebellum-lab, args: ["--shell-completion"], key: "--shell-completion"}
+- {id: shell_completion_bad_shell, prog: cerebellum-lab, args: ["-sc", "install=nope"], key: "-sc=install=nope"}
+- {id: experimental_rerun_pickle, prog: cerebellum-lab, make: {f: text_file}, args: ["--experimental-rerun", "{f}"], key: "--experimental-rerun"}
+- {id: package_dots, prog: cerebellum-lab, args: ["--cfg", "job", "--package=.."], key: "--package=.."}
+- {id: cfg_resolve_bad_interpolation, prog: cerebellum-lab, args: ["--cfg", "job", "--package", "task", "--resolve", "task.speed=${oops}"], key: "task.speed"}
 - {id: cfg_package_nowhere, prog: cerebellum-lab, args: ["--cfg", "job", "--package", "nowhere"], key: "--package=nowhere"}
 - {id: cfg_package_null, prog: cerebellum-lab, args: ["--cfg", "job", "--package", "paper"], key: "is null"}
 - {id: cfg_package_hydra_in_job, prog: cerebellum-lab-network, args: ["--cfg", "job", "--package", "hydra.run"], key: "--package=hydra.run"}

@@ -195,7 +195,7 @@ def test_an_error_line_echoes_a_long_value_shortened_to_its_ends_and_its_length(
 def test_an_explicit_folder_is_claimed_by_the_output_folder_hydra_will_fill(tmp_path) -> None:
     """The claim makes Hydra's own output folder (hydra.output_subdir), so a run that names another, or none,
     is not left with an empty .hydra beside its files."""
-    assert (claim_run_folder(tmp_path / "a", explicit=True, subdir="meta") / "meta").is_dir()
+    assert (claim_run_folder(tmp_path / "a", explicit=True, subdir=".meta") / ".meta").is_dir()
     assert not (tmp_path / "a" / ".hydra").exists()
     assert list(claim_run_folder(tmp_path / "b", explicit=True, subdir=None).iterdir()) == []
     assert (claim_run_folder(tmp_path / "c", explicit=True) / ".hydra").is_dir()  # Hydra's default

@@ -7,7 +7,8 @@ run passes to the figure is the path its log would hold (checked against a logge
 import numpy as np
 
 from cerebellum_lab.analysis.figures import plot_run
-from cerebellum_lab.closed_loop.phase import logged_path, run_phase
+from cerebellum_lab.closed_loop.phase import run_phase
+from cerebellum_lab.jobs.run_figure import logged_path
 from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.recording import read_run
 

@@ -202,7 +202,7 @@ def test_a_silent_population_and_a_run_of_two_periods_still_pass_dandis_checks(r
     on it) and series of two samples and three columns (read as transposed). Neither is written."""
     line = export(str(recorded_run), "--populations", "PC:0.01", "--out", str(tmp_path / "pc.nwb"))
     if " 0 spikes" in line:  # the sampled PC stayed silent in every logged window
-        assert "0 units (none written: the log holds no spike of PC)" in line
+        assert "0 units (none written: the neurons chosen (1 of PC) fired no spike" in line
     assert _refused(tmp_path / "pc.nwb") == []
     short = tmp_path / "short"
     run_experiment(make("controller=dm_cb", "task=radial", "task.n_targets=1", "task.repetitions=1",
@@ -218,6 +218,8 @@ def test_a_silent_population_and_a_run_of_two_periods_still_pass_dandis_checks(r
     (["--populations", "IO"], "--populations", "not in this run's log"),
     (["--populations", "GC:0"], "--populations", "(0, 1]"),
     (["--populations", "GC:1.5,DCN"], "--populations", "(0, 1]"),
+    (["--populations", "GC:٠.٥"], "--populations", "(0, 1]"),  # digits of another script are not a number here
+    (["--populations", "all,DCN"], "--populations", "stands alone"),
     (["--set", "export.subject.sex=X"], "export.subject.sex", "M, F, O, U"),
     (["--set", "export.subject.species=mouse"], "export.subject.species", "NCBI Taxonomy"),
     (["--set", "export.subject.subject_id=a/b"], "export.subject.subject_id", "'/'"),
@@ -254,6 +256,21 @@ def test_a_fault_in_the_runs_own_export_keys_names_its_config(recorded_run, tmp_
     err = capsys.readouterr().err.strip()
     assert stop.value.code == 2 and "config.yaml" in err and "export=5" in err and "mapping" in err, err
     assert sorted(p.name for p in run.iterdir()) == before
+
+
+def test_the_default_outputs_of_a_log_without_them_is_refused_naming_what_it_holds(dm_cache, tmp_path,
+                                                                                  capsys) -> None:
+    run = tmp_path / "pc_only"
+    run_experiment(make("controller=dm_cb", "task=radial", "task.n_targets=1", "task.repetitions=1",
+                        "task.timeout_s=1", *SMALL[3:], f"controller.dm.cache_dir={dm_cache}",
+                        "recording.populations=[PC]"), run)
+    with pytest.raises(SystemExit) as stop:
+        main([str(run)])
+    err = capsys.readouterr().err.strip()
+    assert stop.value.code == 2 and "--populations=outputs" in err and "only PC" in err, err
+    assert not (run / "export.nwb").exists()
+    line = export(str(run), "--populations", "PC")  # asked for, what it holds is exported
+    assert "32 units (PC on the loop clock)" in line or "0 units (none written: the neurons chosen (32 of PC)" in line
 
 
 def test_the_set_metadata_goes_into_the_file(recorded_run, tmp_path) -> None:
