@@ -290,6 +290,8 @@ def test_an_interrupted_export_says_so_in_one_line_and_leaves_no_file(small_run,
 
     out = tmp_path / "cut.nwb"
     write = pynwb.NWBHDF5IO.write
+    before = signal.getsignal(signal.SIGINT)  # Python's default, or SIG_IGN where a shell started the tests in
+    # the background
 
     def interrupted(self, *args, **kwargs):
         os.kill(os.getpid(), signal.SIGINT)  # the handler runs here, before the write goes on
@@ -302,7 +304,7 @@ def test_an_interrupted_export_says_so_in_one_line_and_leaves_no_file(small_run,
     err = capsys.readouterr().err.strip()
     assert err.startswith("cerebellum-lab-export: interrupted by SIGINT; nothing was written") and "\n" not in err
     assert not list(tmp_path.iterdir())
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the handler is put back
+    assert signal.getsignal(signal.SIGINT) is before  # the handler is put back
 
 
 def test_neo_reads_the_spike_trains(small_run, exported) -> None:
