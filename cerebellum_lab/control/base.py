@@ -85,23 +85,14 @@ def spike_topic(network: str, population: str) -> str:
     return f"/{network}/{population.lower()}_spikes"
 
 
-def recorded_populations(choice: PopulationChoice, available: tuple[str, ...]) -> list[str]:
-    """The populations of one network that ``choice`` (``recording.populations``) records, in network order."""
-    if choice == RECORD_OUTPUTS:
-        wanted = set(OUTPUT_LAYERS)
-    elif choice == RECORD_ALL:
-        wanted = set(available)
-    else:
-        wanted = set(choice)
-    return [name for name in available if name in wanted]
-
-
-def window_rasters(network: Any, window: WindowSpikes, populations: list[str]) -> dict[str, SpikeRaster]:
-    """{topic: SpikeRaster} of ``populations`` of a compiled ``network`` in its last ``window``: steps from the
-    window's first step, neurons numbered within their population."""
+def window_rasters(network: Any, window: WindowSpikes, choice: PopulationChoice) -> dict[str, SpikeRaster]:
+    """{topic: SpikeRaster} of the populations of a compiled ``network`` that ``choice`` (``recording.populations``)
+    names, in its last ``window``: steps from the window's first step, neurons numbered within their population."""
+    wanted = set(OUTPUT_LAYERS) if choice == RECORD_OUTPUTS else None if choice == RECORD_ALL else set(choice)
     out: dict[str, SpikeRaster] = {}
-    for name in populations:
-        where = network.populations[name]
+    for name, where in network.populations.items():
+        if wanted is not None and name not in wanted:
+            continue
         mine = (window.neurons >= where.start) & (window.neurons < where.stop)
         out[spike_topic(network.name, name)] = SpikeRaster(window.steps[mine] - window.first_step,
                                                            window.neurons[mine] - where.start, int(window.first_step))

@@ -39,7 +39,6 @@ from cerebellum_lab.control.base import (
     PopulationChoice,
     SpikeRaster,
     WindowSpikes,
-    recorded_populations,
     window_rasters,
 )
 from cerebellum_lab.network.coding import (
@@ -277,8 +276,7 @@ class CerebellarForwardModel:
     def rasters(self, populations: PopulationChoice = RECORD_OUTPUTS) -> dict[str, SpikeRaster]:
         """{topic: SpikeRaster} of the chosen populations (``recording.populations``) in the last prediction
         window (its DCN by default)."""
-        names = recorded_populations(populations, tuple(self.network.populations))
-        return window_rasters(self.network, self.last_window, names)
+        return window_rasters(self.network, self.last_window, populations)
 
     @property
     def last_window_start(self) -> int:

@@ -40,7 +40,6 @@ from cerebellum_lab.control.base import (
     PopulationChoice,
     SpikeRaster,
     WindowSpikes,
-    recorded_populations,
     window_rasters,
 )
 from cerebellum_lab.network.coding import EncoderBank, GaussianEncoder
@@ -297,8 +296,7 @@ class DifferentialMap:
     def rasters(self, populations: PopulationChoice = RECORD_OUTPUTS) -> dict[str, SpikeRaster]:
         """{topic: SpikeRaster} of the chosen populations (``recording.populations``) in the last inference
         window (its output layer by default)."""
-        names = recorded_populations(populations, tuple(self.network.populations))
-        return window_rasters(self.network, self.last_window, names)
+        return window_rasters(self.network, self.last_window, populations)
 
     def infer(self, x_dot: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """θ̇ for (ẋ, θ): drive the input only, decode the output; returns (θ̇, output counts).
