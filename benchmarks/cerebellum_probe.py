@@ -179,10 +179,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ideal", action="store_true", help="also the rule on the GC counts, without spiking PC/DCN")
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args(argv)
-    from cerebellum_lab.closed_loop.build import build_run
+    from cerebellum_lab.jobs.preparation import prepared_run
 
     cfg = compose([f"seed={args.seed}", *args.overrides])
-    setup = build_run(cfg)
+    setup = prepared_run(cfg)
     controller, speed = setup.controller, float(cfg["task"]["speed"])
     centre, radius = probe_region(cfg["task"])
     draw = lambda n, seed: draw_probe(setup.robot, controller.dm, centre, radius, speed,  # noqa: E731

@@ -64,12 +64,30 @@ def build_plan(t: Mapping[str, Any], robot: PlanarArm, seed: int, margin: float)
     return get_task(t["name"]).plan(t, robot, seed, margin)
 
 
-def build_run(cfg: Mapping[str, Any], controller: Controller | None = None) -> RunSetup:
-    """Validate ``cfg`` (robot, task, controller, seed) and build the run; ConfigError on bad values.
+@dataclass
+class LoopParts:
+    """Everything of one run but its controller, built and checked: what the controller's preparation and its
+    factory are given (``context``), and the rest of :class:`RunSetup`."""
 
-    ``controller`` reuses an existing controller (with what it has learnt) instead of building one
-    from ``cfg["controller"]``: experiments carry a learning controller from phase to phase.
-    """
+    dt: float
+    robot: PlanarArm
+    plant: VelocityJointPlant
+    camera: PinholeCamera
+    target_generator: TargetGenerator
+    plan: TaskPlan
+    margin: float
+    context: ControllerContext
+
+    def with_controller(self, controller: Controller) -> RunSetup:
+        """The run, with ``controller`` (built from :attr:`context`, or carried over from an earlier phase)."""
+        ctx = self.context
+        return RunSetup(self.dt, self.robot, self.plant, self.camera, ctx.camera_delay, ctx.encoder_delay,
+                        self.target_generator, self.plan, controller, self.margin)
+
+
+def build_parts(cfg: Mapping[str, Any]) -> LoopParts:
+    """Validate ``cfg`` (robot, task, controller, seed; plain) and build the run's parts but its controller;
+    ConfigError on bad values."""
     r, t, c = cfg["robot"], cfg["task"], cfg["controller"]
     validate_robot(r)
     validate_task_values(t)
@@ -93,13 +111,26 @@ def build_run(cfg: Mapping[str, Any], controller: Controller | None = None) -> R
     except ValueError as error:
         raise ConfigError("task", str(error)) from None
     plant = VelocityJointPlant(robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"], theta0)
+    return LoopParts(dt, robot, plant, camera, tg, plan, margin, ctx)
+
+
+def build_run(cfg: Mapping[str, Any], controller: Controller | None = None, prepared: Any = None) -> RunSetup:
+    """Validate ``cfg`` (robot, task, controller, seed) and build the run; ConfigError on bad values.
+
+    The controller is built from ``prepared``, what a job step's
+    :func:`~cerebellum_lab.control.base.prepare_controller` made for it (a spiking controller needs one:
+    :func:`cerebellum_lab.jobs.preparation.prepared_run` does both steps). ``controller`` instead reuses an
+    existing controller (with what it has learnt): experiments carry a learning controller from phase to phase.
+    """
+    parts = build_parts(cfg)
     if controller is None:
-        controller = build_controller(c, ctx)
-    else:  # a carried controller was built for a period, delay and speed: the new run must have them
-        carried = (("dt", dt, "robot.control_period"), ("delay", ctx.camera_delay, "robot.camera.delay_periods"),
-                   ("speed", tg.speed, "task.speed"))
-        for attr, value, key in carried:
-            if hasattr(controller, attr) and getattr(controller, attr) != value:
-                raise ConfigError(key, value, f"a controller carried over from an earlier phase was built for "
-                                              f"{getattr(controller, attr)}; it cannot change between phases")
-    return RunSetup(dt, robot, plant, camera, ctx.camera_delay, ctx.encoder_delay, tg, plan, controller, margin)
+        return parts.with_controller(build_controller(cfg["controller"], parts.context, prepared))
+    # a carried controller was built for a period, delay and speed: the new run must have them
+    carried = (("dt", parts.dt, "robot.control_period"), ("delay", parts.context.camera_delay,
+                                                           "robot.camera.delay_periods"),
+               ("speed", parts.target_generator.speed, "task.speed"))
+    for attr, value, key in carried:
+        if hasattr(controller, attr) and getattr(controller, attr) != value:
+            raise ConfigError(key, value, f"a controller carried over from an earlier phase was built for "
+                                          f"{getattr(controller, attr)}; it cannot change between phases")
+    return parts.with_controller(controller)

@@ -2,7 +2,7 @@
 
 How the closed loop uses a controller (``cerebellum_lab.closed_loop.loop``)::
 
-    ctrl = build_controller(cfg.controller, ctx)       # registry lookup by cfg.controller.name
+    ctrl = build_controller(cfg.controller, ctx, prepared)  # registry lookup by cfg.controller.name
     ctrl.reset(obs0)                                    # start of the run and after every repositioning
     every control period k (t = k * dt):
         obs = Observation(...)                          # delayed sensors + target generator output
@@ -16,8 +16,17 @@ target, and the target generator's reference velocity.  The ``ControllerContext`
 -time facts (period, nominal delays, the target generator, a seeded generator factory, and the robot
 model, which only model-based baselines such as the classical Smith predictor may use).
 
-Later modules add their controllers with ``register_controller("dm", factory)``; a factory takes the
-controller's config node (a DictConfig or mapping, with at least ``name``) and the context.
+Later modules add their controllers with ``register_controller("dm", factory, prepare=preparer)``; a
+factory takes the controller's plain config node (with at least ``name``) and the context, and only builds.
+What takes time before a controller can be built (babbling a DM, loading and verifying its checkpoint,
+the cerebellum's babbling phase) is the ``preparer``'s, which a job step calls first, as PyNEST separates
+building, preparing and running::
+
+    prepared = prepare_controller(cfg.controller, ctx)   # trains or loads: minutes, or a file read
+    ctrl = build_controller(cfg.controller, ctx, prepared)  # builds from what was prepared: no training
+
+A factory finds the preparation in ``ctx.prepared``; one preparation can build any number of controllers,
+each the same bit for bit (a paper experiment builds one per phase).
 Controllers are never built from a user-supplied Hydra ``_target_``, so a YAML file cannot import and
 run arbitrary code.
 """
@@ -26,7 +35,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from pathlib import Path
 from types import ModuleType
@@ -149,7 +158,7 @@ class ControllerContext:
     joint drives, for baselines that model the plant. ``robot_config`` is the run's ``robot.*`` node:
     a learning controller that babbles builds its own plant and camera from it (interacting with the
     arm, not reading a model). ``threads`` (``engine.*``) says how many threads each spiking network
-    runs on.
+    runs on. ``prepared`` is what the job step's :func:`prepare_controller` made for the factory.
     """
 
     dt: float
@@ -163,6 +172,9 @@ class ControllerContext:
     robot_config: Mapping[str, Any] | None = None
     lesion: Mapping[str, Any] | None = None  # the run's ``lesion.*`` (kind, fraction); for the cerebellum
     threads: ThreadPolicy = ThreadPolicy()  # ``engine.*``: the thread count of each network's engine
+    #: what the controller's preparer made (:func:`prepare_controller`: a trained DM, a babbled cerebellum);
+    #: None for a controller that needs no preparation
+    prepared: Any = None
 
     def rng(self, name: str) -> np.random.Generator:
         return named_rng(self.seed, name)
@@ -216,13 +228,22 @@ class Controller(ABC):
 
 
 ControllerFactory = Callable[[Mapping[str, Any], ControllerContext], Controller]
+#: ``(cfg, ctx, progress) -> preparation``: what must exist before the factory can build (trained weights).
+ControllerPreparer = Callable[[Mapping[str, Any], ControllerContext, bool], Any]
 _REGISTRY: dict[str, ControllerFactory] = {}
+_PREPARERS: dict[str, ControllerPreparer] = {}
 #: Who registered each name (its module, and the entry point that loaded it): named when another claims it.
 _PROVIDERS: dict[str, Provider] = {}
 
 
-def register_controller(name: str, factory: ControllerFactory, *, replace: bool = False) -> None:
-    """Make ``controller.name == name`` build with ``factory(cfg, ctx)``.
+class ControllerNotPreparedError(ValueError):
+    """A controller that needs a preparation was built without one (a caller's mistake, not a config's)."""
+
+
+def register_controller(name: str, factory: ControllerFactory, *, prepare: ControllerPreparer | None = None,
+                        replace: bool = False) -> None:
+    """Make ``controller.name == name`` build with ``factory(cfg, ctx)``, after ``prepare(cfg, ctx, progress)``
+    when the controller needs one (its result is ``ctx.prepared``).
 
     A name another factory holds is refused (PluginConflictError: one line naming both providers), unless
     ``replace``: which of two packages' controllers a config builds must not depend on import order."""
@@ -231,6 +252,10 @@ def register_controller(name: str, factory: ControllerFactory, *, replace: bool 
         raise PluginConflictError("controller", name, first, provider_of(factory))
     _REGISTRY[name] = factory
     _PROVIDERS[name] = provider_of(factory)
+    if prepare is None:
+        _PREPARERS.pop(name, None)
+    else:
+        _PREPARERS[name] = prepare
 
 
 #: Modules whose import registers the shipped spiking controllers (imported when a controller is looked
@@ -269,10 +294,35 @@ def available_controllers() -> list[str]:
     return sorted(_REGISTRY)
 
 
-def build_controller(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
-    """Build the controller named by ``cfg["name"]``; KeyError (naming the choices) when unknown."""
-    name = cfg["name"]
+def _lookup(name: str) -> ControllerFactory:
     load_plugins()
     if name not in _REGISTRY:
         raise KeyError(f"unknown controller {name!r}; registered: {', '.join(available_controllers())}")
-    return _REGISTRY[name](cfg, ctx)
+    return _REGISTRY[name]
+
+
+def needs_preparation(cfg: Mapping[str, Any]) -> bool:
+    """Whether the controller of ``cfg`` has a preparer (a spiking one: trained weights first)."""
+    _lookup(cfg["name"])
+    return cfg["name"] in _PREPARERS
+
+
+def prepare_controller(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = True) -> Any:
+    """What the controller of ``cfg`` needs before it can be built (its preparer's result; None if it has none).
+
+    This is the step that may take minutes (babbling a DM) or read a file (a cached map, its fingerprint
+    checked); a job calls it once, after every check, and hands the result to :func:`build_controller`."""
+    _lookup(cfg["name"])
+    preparer = _PREPARERS.get(cfg["name"])
+    return None if preparer is None else preparer(cfg, ctx, progress)
+
+
+def build_controller(cfg: Mapping[str, Any], ctx: ControllerContext, prepared: Any = None) -> Controller:
+    """Build the controller named by ``cfg["name"]`` from ``prepared`` (:func:`prepare_controller`'s result);
+    KeyError (naming the choices) when unknown, ControllerNotPreparedError when it needs a preparation and
+    none is given."""
+    factory = _lookup(cfg["name"])
+    if prepared is None and cfg["name"] in _PREPARERS:
+        raise ControllerNotPreparedError(f"controller {cfg['name']!r} is built from a preparation: call "
+                                         "prepare_controller(cfg, ctx) first and pass its result")
+    return factory(cfg, replace(ctx, prepared=prepared))

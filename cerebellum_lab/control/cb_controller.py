@@ -58,12 +58,12 @@ from cerebellum_lab.control.cerebellum import (
     TEACHING_MODES,
     CBCoding,
     CerebellarForwardModel,
+    CerebellumSnapshot,
     Lesion,
 )
 from cerebellum_lab.control.cerebellum_babbling import CBBabbling, babble_cerebellum
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.mappings import plain
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.spec import network_spec_from_config
 
@@ -423,39 +423,75 @@ def cb_babbling(c: Mapping[str, Any]) -> CBBabbling:
     return CBBabbling(iterations, float(perturbation))
 
 
-def _babbling_region(dm_cfg: Mapping[str, Any]) -> tuple[np.ndarray, float]:
+#: Where the cerebellum babbles: the DM's reliable region (centre, radius), or None for the whole workspace.
+BabblingRegion = tuple[np.ndarray, float] | None
+
+
+def babbling_region(dm_cfg: Mapping[str, Any]) -> BabblingRegion:
+    """The DM's ``reliable_region`` as the cerebellum babbles over it: its disc, or None (both null) for a DM
+    trusted over the whole workspace (``controller=dm``), which babbles over the joint ranges as its random
+    targets are drawn there; one of the two null is refused, naming the key."""
     region = dm_cfg.get("reliable_region") or {}
+    if region.get("center") is None and region.get("radius") is None:
+        return None
     if region.get("center") is None or region.get("radius") is None:
         raise ConfigError("controller.dm.reliable_region", region, "the cerebellum babbles over it "
-                          "(controller.cb.babbling.iterations > 0): give its center and radius")
+                          "(controller.cb.babbling.iterations > 0): give its center and radius, or both null "
+                          "(the whole workspace)")
     return np.asarray(region["center"], float), float(region["radius"])
 
 
-def babble(cb: CerebellarForwardModel, dm: DifferentialMap, babbling: CBBabbling, region: tuple[np.ndarray, float],
+def babble(cb: CerebellarForwardModel, dm: DifferentialMap, babbling: CBBabbling, region: BabblingRegion,
            ctx: ControllerContext) -> None:
     """The cerebellum's developmental phase (:mod:`~cerebellum_lab.control.cerebellum_babbling`), timed."""
-    log.info(f"CB: babbling {babbling.iterations} iterations over the DM's reliable region")
+    where = "the whole workspace" if region is None else "the DM's reliable region"
+    log.info(f"CB: babbling {babbling.iterations} iterations over {where}")
     started = time.perf_counter()
     margin = float(np.radians(float((ctx.robot_config or {}).get("workspace_margin_deg", 0.0))))
-    babble_cerebellum(cb, dm, ctx.robot, region[0], region[1], float(ctx.target_generator.speed), babbling,
+    centre, radius = (None, None) if region is None else region
+    babble_cerebellum(cb, dm, ctx.robot, centre, radius, float(ctx.target_generator.speed), babbling,
                       ctx.seed, margin)
     log.info(f"CB: babbled in {time.perf_counter() - started:.1f} s")
 
 
-def make_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
-    cfg = plain(cfg)
-    settings = smith_settings(cfg["smith"])
+@dataclass(frozen=True)
+class PreparedSmith:
+    """What ``controller=dm_cb`` is built from: the prepared DM, and the cerebellum as its babbling phase left
+    it (its :meth:`~CerebellarForwardModel.snapshot`; None without a babbling phase: it starts untrained)."""
+
+    dm: Any  # a PreparedDM
+    babbled: CerebellumSnapshot | None
+
+
+def prepare_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = True) -> PreparedSmith:
+    """The preparer of ``controller=dm_cb``: the DM loaded, found in the cache or trained, then the
+    cerebellum's babbling phase with that DM (``controller.cb.babbling``), whose end state the factory restores.
+    The settings are checked first, so that a bad value is one line before minutes of training."""
+    from cerebellum_lab.control.dm_controller import prepared_dm
+
+    smith_settings(cfg["smith"])
     babbling = cb_babbling(cfg["cb"]["babbling"])
-    region = _babbling_region(cfg["dm"]) if babbling.iterations else None
+    region = babbling_region(cfg["dm"]) if babbling.iterations else None
     cb = build_cerebellum(cfg["cb"], ctx)
-    from cerebellum_lab.control.dm_controller import make_dm
+    dm = prepared_dm(cfg["dm"], ctx, progress)
+    if not babbling.iterations or cb.lesion.kind in ("io", "pf_plasticity"):  # a lesioned CB cannot learn
+        return PreparedSmith(dm, None)
+    babble(cb, dm.fresh(ctx.seed, ctx.threads), babbling, region, ctx)
+    return PreparedSmith(dm, cb.snapshot())
 
-    dm_controller = make_dm(cfg["dm"], ctx)  # loads, finds in the cache or trains the DM
-    if region is not None and cb.lesion.kind not in ("io", "pf_plasticity"):  # a lesioned CB cannot learn
-        babble(cb, dm_controller.dm, babbling, region, ctx)
+
+def make_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
+    """``controller=dm_cb`` from its preparation (``ctx.prepared``, a :class:`PreparedSmith`): a fresh DM with the
+    prepared weights, a cerebellum compiled from its spec and seed, put in the babbled state; trains nothing."""
+    prepared: PreparedSmith = ctx.prepared
+    cb = build_cerebellum(cfg["cb"], ctx)
+    if prepared.babbled is not None:
+        cb.restore(prepared.babbled)
     cb.babbled_weights = cb.weight_state()
-    return CerebellarSmithController(dm_controller.dm, cb, settings, ctx, prepared=dm_controller.prepared)
+    return CerebellarSmithController(prepared.dm.fresh(ctx.seed, ctx.threads), cb, smith_settings(cfg["smith"]), ctx,
+                                     prepared=prepared.dm)
 
 
-register_controller("dm_cb", make_dm_cb)
-__all__ = ["CerebellarSmithController", "SmithSettings", "build_cerebellum", "cb_coding", "smith_settings"]
+register_controller("dm_cb", make_dm_cb, prepare=prepare_dm_cb)
+__all__ = ["CerebellarSmithController", "PreparedSmith", "SmithSettings", "build_cerebellum", "cb_coding",
+           "smith_settings"]

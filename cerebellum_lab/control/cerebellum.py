@@ -152,6 +152,17 @@ class Lesion:
 NO_LESION = Lesion("none", 0.0)
 
 
+@dataclass(frozen=True)
+class CerebellumSnapshot:
+    """A cerebellum's whole mutable state (:meth:`CerebellarForwardModel.snapshot`): the engine's arrays, the
+    positions of its IO-phase, DCN-noise and PC-noise generators, and its last prediction window."""
+
+    engine: dict[str, np.ndarray]
+    generators: tuple[dict[str, Any], ...]
+    last_window: WindowSpikes
+    last_trace: np.ndarray
+
+
 class CerebellarForwardModel:
     """A compiled cerebellum network with its encoders; ``predict`` and ``teach`` run one iteration each."""
 
@@ -408,6 +419,26 @@ class CerebellarForwardModel:
         changed, exactly, for :meth:`load_weight_state` of a cerebellum compiled from the same spec and seed."""
         return self.simulation.get_state()["weight_fixed"]
 
+    def snapshot(self) -> CerebellumSnapshot:
+        """Everything of this cerebellum that its runs change: the engine's state (neurons, weights, firing
+        history, step), its generators' positions and its last window. :meth:`restore` on a cerebellum compiled
+        from the same spec and seed makes it go on as this one would, bit for bit: a prepared babbling phase
+        builds any number of controllers from it, and a probe puts the network back as it found it."""
+        return CerebellumSnapshot(self.simulation.get_state(),
+                                  tuple(g.bit_generator.state for g in self._generators()),
+                                  self.last_window, self.last_trace.copy())
+
+    def restore(self, snapshot: CerebellumSnapshot) -> None:
+        """Take the state of another cerebellum of the same spec and seed (:meth:`snapshot`)."""
+        self.simulation.set_state(snapshot.engine)  # copied into the engine's own arrays
+        for generator, position in zip(self._generators(), snapshot.generators, strict=True):
+            generator.bit_generator.state = position
+        self.last_window = snapshot.last_window
+        self.last_trace = snapshot.last_trace.copy()
+
+    def _generators(self) -> tuple[np.random.Generator, ...]:
+        return (self._rng, self._noise, self._pc_noise)
+
     def load_weight_state(self, weight_fixed: np.ndarray) -> None:
         """Take another cerebellum's :meth:`weight_state`, bit for bit; the network's state is left as it is."""
         state = self.simulation.get_state()
@@ -434,15 +465,3 @@ class CerebellarForwardModel:
     def _pf_upper_bound(self) -> float:
         table = self.network.stdp_table("GC_PC")
         return float(table.bounds[1]) if table is not None else 0.0
-
-    # --- leaving the network as it was (for probes that must not change a run) ---------------------
-    def snapshot(self) -> dict[str, object]:
-        """Everything a prediction changes: the network's state and the noise generator's position."""
-        return {"simulation": self.simulation.get_state(), "noise": self._noise.bit_generator.state,
-                "pc_noise": self._pc_noise.bit_generator.state, "io_phase": self._rng.bit_generator.state}
-
-    def restore(self, snapshot: dict[str, object]) -> None:
-        self.simulation.set_state(snapshot["simulation"])  # type: ignore[arg-type]
-        self._noise.bit_generator.state = snapshot["noise"]
-        self._pc_noise.bit_generator.state = snapshot["pc_noise"]
-        self._rng.bit_generator.state = snapshot["io_phase"]

@@ -4,7 +4,8 @@ In the loop the Smith correction makes the motion follow the reference, ẋ ≈ 
 only there learns that shortcut and never what depends on the command (the DM's errors; README, "What the
 cerebellum adds"). As the DM is first trained by babbling, the cerebellum is first taught where the command
 varies: ``controller.cb.babbling.iterations`` teaching iterations, each a state θ drawn uniformly over the
-DM's reliable region (the disc where its reaches are trusted), a reference ẋ_ref of the task speed in a
+DM's reliable region (the disc where its reaches are trusted; the whole joint range for a DM trusted
+everywhere, whose region is null), a reference ẋ_ref of the task speed in a
 uniformly drawn direction, the DM's command for it perturbed by a relative ``perturbation`` (so that the
 command is not a function of ẋ_ref alone), and the arm's motion for that command, J(θ)·θ̇ (what a camera
 without delay or noise would see; the loop's online learning later sees the delayed, noisy one). The DM is
@@ -70,11 +71,20 @@ def _ideal_command(J: np.ndarray, x_dot: np.ndarray) -> np.ndarray:
     return np.linalg.lstsq(J, x_dot, rcond=None)[0]
 
 
-def draw_motor_commands(robot: Any, command: Callable[[np.ndarray, np.ndarray], np.ndarray], centre: np.ndarray,
-                        radius: float, speed: float, n_states: int, n_directions: int, perturbation: float,
-                        rng: np.random.Generator, margin: float = 0.0) -> MotorCommands:
-    """``n_states`` states uniform in the disc (through the inverse kinematics), ``n_directions`` references of
-    ``speed`` at each in uniform directions, ``command(ẋ_ref, θ)`` perturbed, and J(θ)·θ̇."""
+def _state_in_joint_range(robot: Any, rng: np.random.Generator, margin: float) -> np.ndarray:
+    """θ uniform over the joint ranges shrunk by ``margin`` (rad): the whole joint-limited workspace."""
+    lower, upper = robot.lower + margin, robot.upper - margin
+    return lower + rng.random(lower.shape) * (upper - lower)
+
+
+def draw_motor_commands(robot: Any, command: Callable[[np.ndarray, np.ndarray], np.ndarray],
+                        centre: np.ndarray | None, radius: float | None, speed: float, n_states: int,
+                        n_directions: int, perturbation: float, rng: np.random.Generator,
+                        margin: float = 0.0) -> MotorCommands:
+    """``n_states`` states uniform in the disc (through the inverse kinematics), or uniform over the joint ranges
+    when ``centre`` is None (the whole workspace: a DM trusted everywhere has no reliable region),
+    ``n_directions`` references of ``speed`` at each in uniform directions, ``command(ẋ_ref, θ)`` perturbed, and
+    J(θ)·θ̇."""
     thetas, commands, references, truths = [], [], [], []
     tries = 0
     while len(thetas) < n_states * n_directions:
@@ -82,11 +92,14 @@ def draw_motor_commands(robot: Any, command: Callable[[np.ndarray, np.ndarray], 
         if tries > 1000 * n_states:
             raise ValueError(f"the disc (centre {list(centre)}, radius {radius} m) hardly meets the workspace: "
                              "no states to draw")
-        r, phi = radius * np.sqrt(rng.random()), 2.0 * np.pi * rng.random()
-        point = np.asarray(centre, float) + r * np.array([np.cos(phi), np.sin(phi)])
-        if not robot.in_workspace(point, margin):
-            continue
-        theta = robot.ik(point)
+        if centre is None:
+            theta = _state_in_joint_range(robot, rng, margin)
+        else:
+            r, phi = radius * np.sqrt(rng.random()), 2.0 * np.pi * rng.random()
+            point = np.asarray(centre, float) + r * np.array([np.cos(phi), np.sin(phi)])
+            if not robot.in_workspace(point, margin):
+                continue
+            theta = robot.ik(point)
         J = robot.jacobian(theta)
         for angle in 2.0 * np.pi * rng.random(n_directions):
             x_dot_ref = speed * np.array([np.cos(angle), np.sin(angle)])
@@ -100,7 +113,7 @@ def draw_motor_commands(robot: Any, command: Callable[[np.ndarray, np.ndarray], 
     return MotorCommands(np.array(thetas), np.array(commands), np.array(references), np.array(truths))
 
 
-def babble_cerebellum(cb: Any, dm: Any, robot: Any, centre: np.ndarray, radius: float, speed: float,
+def babble_cerebellum(cb: Any, dm: Any, robot: Any, centre: np.ndarray | None, radius: float | None, speed: float,
                       settings: CBBabbling, seed: int, margin: float = 0.0) -> MotorCommands:
     """Teach ``cb`` ``settings.iterations`` babbled commands (predict, then teach with the error against the
     arm's motion), in units of ``speed``; the DM's network and noise stream are left as they were. Returns the

@@ -43,7 +43,6 @@ from cerebellum_lab.control.dm_training import (
     load_checkpoint,
 )
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.mappings import plain
 from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
 from cerebellum_lab.network.spec import NetworkSpec, laid_out_config, network_spec_from_config
 from cerebellum_lab.network.thread_policy import ThreadPolicy
@@ -314,8 +313,9 @@ def _fingerprinted(cfg: Mapping[str, Any], node: str) -> dict[str, Any]:
 
 def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNetwork, DMCoding, BabblingSettings,
                                                                        dict[str, Any]]:
-    """The DM's network, coding and babbling settings, and the metadata its checkpoints carry."""
-    cfg = plain(cfg)
+    """The DM's network, coding and babbling settings, and the metadata its checkpoints carry (``cfg`` plain,
+    left as it is)."""
+    cfg = dict(cfg)
     spec = network_spec_from_config(cfg["network"], key="controller.network",
                                     dimensions={"joints": ctx.robot.n_joints})
     cfg["network"] = laid_out_config(cfg["network"], spec)  # the fingerprint and the meta: names, no counts
@@ -340,13 +340,12 @@ def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNe
 
 def cache_path(cfg: Mapping[str, Any], meta: Mapping[str, Any]) -> Path:
     """Where the trained map of this configuration is cached."""
-    return Path(plain(cfg)["cache_dir"]) / f"dm_{meta['fingerprint']}.npz"
+    return Path(cfg["cache_dir"]) / f"dm_{meta['fingerprint']}.npz"
 
 
 def prepare_dm(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = True,
                run_dir: Path | None = None) -> PreparedDM:
-    """Load the DM of ``controller.checkpoint``, or the cached one, or train and cache it."""
-    cfg = plain(cfg)
+    """Load the DM of ``controller.checkpoint``, or the cached one, or train and cache it (``cfg`` plain)."""
     network, coding, settings, meta = dm_setup(cfg, ctx)
     checkpoint = cfg.get("checkpoint")
     if checkpoint:
@@ -412,15 +411,22 @@ class DMController(Controller):
         return Command(theta_dot, {"dm_theta_dot": theta_dot.tolist(), "dm_output_spikes": float(spikes)})
 
 
-def make_dm(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
+def prepared_dm(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = True) -> PreparedDM:
+    """The preparer of ``controller=dm`` (and of the DM of ``dm_cb``): :func:`prepare_dm`, its checkpoint's
+    problems as one line naming the key."""
     try:
-        prepared = prepare_dm(cfg, ctx, progress=bool(plain(cfg).get("progress", True)))
+        return prepare_dm(cfg, ctx, progress=progress and bool(cfg.get("progress", True)))
     except CheckpointError as error:
         text = str(error)
         key, _, problem = text.partition(": ")
         raise ConfigError(key if key.startswith("controller") else "controller.checkpoint",
                           problem if key.startswith("controller") else text) from None
+
+
+def make_dm(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
+    """``controller=dm`` from its prepared map (``ctx.prepared``, a :class:`PreparedDM`): builds, trains nothing."""
+    prepared: PreparedDM = ctx.prepared
     return DMController(prepared.fresh(ctx.seed, ctx.threads), prepared)
 
 
-register_controller("dm", make_dm)
+register_controller("dm", make_dm, prepare=prepared_dm)

@@ -61,6 +61,10 @@ def error_text(error: BaseException) -> str:
     else:
         lines: list[str] = []
         for item in chain:
+            if type(item).__name__ == "_RemoteTraceback":
+                # concurrent.futures chains a worker's traceback, as text, to the error it sends back: the
+                # error is the line; the traceback is where it was raised, not what was wrong
+                continue
             for line in str(item).splitlines():
                 line = line.strip()
                 if line and not any(n in line for n in _NOISE) and line not in lines:

@@ -46,7 +46,6 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.closed_loop.build import build_run
 from cerebellum_lab.closed_loop.phase import run_phase
 from cerebellum_lab.closed_loop.summary import lesion_label
 from cerebellum_lab.control.cb_controller import ExactForwardModel
@@ -59,6 +58,7 @@ from cerebellum_lab.jobs.forward_probe import (
     probe_reference_only,
     probe_region,
 )
+from cerebellum_lab.jobs.preparation import prepared_run
 from cerebellum_lab.jobs.run_figure import draw_run_figure
 from cerebellum_lab.storage import run_dir as rd
 
@@ -437,7 +437,7 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     paper = validate_paper_config(plain)
     experiment = paper["experiment"]
     started = time.perf_counter()
-    setup = build_run(plain)  # validates everything and trains or loads the DM before any file is written
+    setup = prepared_run(plain)  # validates everything and trains or loads the DM before any file is written
     from cerebellum_lab.closed_loop.build import build_plan
 
     # the held-out targets must lie in the workspace too: found now, not after hours of training
@@ -479,7 +479,7 @@ def run_paper_experiment(plain: dict[str, Any], out: Path) -> dict[str, Any]:
                 controller.clear_logs()
                 summary, result, _ = run_phase(config, out / name, controller=controller)
             else:
-                fresh = build_run(config)
+                fresh = prepared_run(config)
                 if cb_weights is not None:
                     fresh.controller.cb.load_weight_state(cb_weights)
                 if exact_model:

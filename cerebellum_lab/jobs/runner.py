@@ -12,6 +12,7 @@ from typing import Any
 from cerebellum_lab import mappings
 from cerebellum_lab.closed_loop.phase import run_phase
 from cerebellum_lab.jobs.job_checks import check_job
+from cerebellum_lab.jobs.preparation import prepared_run
 from cerebellum_lab.jobs.run_figure import draw_run_figure
 
 
@@ -37,7 +38,7 @@ def run_experiment(cfg: Any, run_dir: str | Path) -> dict[str, Any]:
         from cerebellum_lab.errors import ConfigError
 
         raise ConfigError("job", job, "choose one of servo, dm_babbling, paper")
-    summary, result, setup = run_phase(plain, Path(run_dir))
+    summary, result, setup = run_phase(plain, Path(run_dir), setup=prepared_run(plain))
     setup.controller.close()
     draw_run_figure(plain, Path(run_dir), result)
     return summary

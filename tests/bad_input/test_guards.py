@@ -199,3 +199,21 @@ def test_an_explicit_folder_is_claimed_by_the_output_folder_hydra_will_fill(tmp_
     assert not (tmp_path / "a" / ".hydra").exists()
     assert list(claim_run_folder(tmp_path / "b", explicit=True, subdir=None).iterdir()) == []
     assert (claim_run_folder(tmp_path / "c", explicit=True) / ".hydra").is_dir()  # Hydra's default
+
+
+def _refuse_in_a_worker() -> None:
+    raise ConfigError("controller.dm.reliable_region", {"center": None}, "give its center and radius")
+
+
+def test_a_refusal_raised_in_a_worker_process_is_one_line_without_the_workers_traceback():
+    """concurrent.futures chains the worker's traceback (text) to the error it sends back; the one line is the
+    error's alone (cerebellum-lab-paper runs its experiments in a process pool)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(1) as pool:
+        with pytest.raises(ConfigError) as caught:
+            pool.submit(_refuse_in_a_worker).result()
+    assert type(caught.value.__cause__).__name__ == "_RemoteTraceback"  # the chain this guards against
+    line = one_line(caught.value, "cerebellum-lab-paper")
+    assert line == ("cerebellum-lab-paper: error: controller.dm.reliable_region={'center': None}: give its center "
+                    "and radius")

@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cerebellum_lab.closed_loop.build import build_run
 from cerebellum_lab.control import Observation
+from cerebellum_lab.jobs.preparation import prepared_run
 from tests.experiments.conftest import make
 
 SMALL_DM = ("controller.dm.babbling.iterations=300", "controller.dm.babbling.checkpoint_every=100")
@@ -22,7 +22,7 @@ def cache(tmp_path_factory):
 def _setup(cache, controller: str = "dm_cb"):
     """A run of ``controller`` built (not run), its DM babbled briefly; for dm the keys sit one level up."""
     dm = "controller.dm" if controller == "dm_cb" else "controller"
-    return build_run(make(f"controller={controller}", "task=radial", "robot.camera.delay_periods=2",
+    return prepared_run(make(f"controller={controller}", "task=radial", "robot.camera.delay_periods=2",
                           f"{dm}.cache_dir={cache}", *(o.replace("controller.dm", dm) for o in SMALL_DM)))
 
 

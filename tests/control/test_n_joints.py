@@ -170,13 +170,13 @@ def test_a_checkpoint_of_another_arm_is_refused_naming_the_joints(tmp_path):
 
 def test_the_smith_loop_asks_every_joint_to_stop_when_no_motion_is_wanted(tmp_path):
     """At the target (ẋ_ref = 0) the dm_cb controller commands θ̇ = 0 for each of the arm's 3 joints."""
-    from cerebellum_lab.control.base import Observation
-    from cerebellum_lab.control.cb_controller import make_dm_cb
+    from cerebellum_lab.control.base import Observation, build_controller, prepare_controller
 
     plain = make(*PLANAR3, "controller=dm_cb", f"controller.dm.cache_dir={tmp_path}",
                  "controller.dm.babbling.iterations=0", "log_mcap=false")
     ctx = babbling_context(plain)
-    controller = make_dm_cb(plain["controller"], ctx)
+    prepared = prepare_controller(plain["controller"], ctx, progress=False)
+    controller = build_controller(plain["controller"], ctx, prepared)
     theta = 0.5 * (ctx.robot.lower + ctx.robot.upper)
     x = ctx.robot.fk(theta)
     obs = Observation(0.0, 0, x, np.zeros(2), theta, np.zeros(3), x.copy(), np.zeros(2), True)

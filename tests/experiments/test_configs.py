@@ -5,8 +5,8 @@ from hydra.errors import ConfigCompositionException
 from omegaconf.errors import ConfigKeyError
 
 from cerebellum_lab.cli import check_group_overrides, group_options
-from cerebellum_lab.closed_loop.build import build_run
 from cerebellum_lab.config.validate import ConfigError
+from cerebellum_lab.jobs.preparation import prepared_run
 
 
 @pytest.mark.parametrize("task", group_options("task"))
@@ -15,7 +15,7 @@ def test_every_task_and_controller_composes_and_builds(make_cfg, task, controlle
     cfg = make_cfg(f"task={task}", f"controller={controller}")
     # dm_paper is the paper's map for the same controller (the DM alone): its name is dm
     assert cfg["task"]["name"] == task and cfg["controller"]["name"] == {"dm_paper": "dm"}.get(controller, controller)
-    setup = build_run(cfg)
+    setup = prepared_run(cfg)
     assert setup.plan.goals
 
 
@@ -49,7 +49,7 @@ def test_misspelled_key_is_rejected_by_the_schema(make_cfg):
 )
 def test_bad_values_fail_with_the_key(make_cfg, overrides, key):
     with pytest.raises(ConfigError) as e:
-        build_run(make_cfg(*overrides))
+        prepared_run(make_cfg(*overrides))
     assert e.value.key == key
     assert "\n" not in str(e.value)
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cerebellum_lab.closed_loop.build import build_run
 from cerebellum_lab.jobs.forward_probe import (
     ProbeSettings,
     draw_probe,
@@ -15,6 +14,7 @@ from cerebellum_lab.jobs.forward_probe import (
     probe_reference_only,
     probe_region,
 )
+from cerebellum_lab.jobs.preparation import prepared_run
 
 SETTINGS = ProbeSettings(n_states=30, n_directions=8, perturbation=0.3)
 
@@ -40,7 +40,7 @@ def setup(make_cfg, tmp_path_factory):
     cache = tmp_path_factory.mktemp("dm_cache")
     cfg = make_cfg("task=radial", "controller=dm_cb",
                    f"controller.dm.cache_dir={cache}")
-    run = build_run(cfg)
+    run = prepared_run(cfg)
     return cfg, run
 
 
@@ -70,7 +70,7 @@ def test_the_probe_leaves_the_networks_as_they_were(make_cfg, setup) -> None:
     cfg, _ = setup
     outputs = []
     for with_probe in (False, True):
-        run = build_run(cfg)
+        run = prepared_run(cfg)
         if with_probe:
             probe = _probe(cfg, run, 1)
             probe_cerebellum(run.controller.cb, probe)
@@ -97,7 +97,7 @@ def learning_over_seeds(setup):
     cfg, _ = setup
     results = []
     for seed in (0, 1, 2):
-        run = build_run({**cfg, "seed": seed})
+        run = prepared_run({**cfg, "seed": seed})
         test, train = _probe(cfg, run, 100 + seed), _probe(cfg, run, 200 + seed, TRAINING)
         before = probe_cerebellum(run.controller.cb, test)
         _teach(run, train, len(train.theta))
@@ -121,7 +121,7 @@ def test_with_its_climbing_fibres_cut_the_cerebellum_does_not_learn(make_cfg, se
     cut = make_cfg("task=radial", "controller=dm_cb",
                    f"controller.dm.cache_dir={cfg['controller']['dm']['cache_dir']}",
                    "controller.cb.network.projections.IO_PC.weight=0.0")
-    run = build_run(cut)
+    run = prepared_run(cut)
     test, train = _probe(cfg, run, 100), _probe(cfg, run, 200, TRAINING)
     _teach(run, train, len(train.theta))
     after = probe_cerebellum(run.controller.cb, test)

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from cerebellum_lab.closed_loop.build import build_run
 from cerebellum_lab.closed_loop.loop import run_loop
+from cerebellum_lab.jobs.preparation import prepared_run
 
 
 def _path(make_cfg, cache, *overrides: str) -> np.ndarray:
     cfg = make_cfg("task=radial", "controller=dm_cb", "task.n_targets=2", "task.repetitions=2",
                    "robot.camera.delay_periods=0", f"controller.dm.cache_dir={cache}", *overrides)
-    return run_loop(build_run(cfg)).x_true
+    return run_loop(prepared_run(cfg)).x_true
 
 
 def test_at_zero_delay_learning_changes_the_motion_only_with_the_issued_prediction(make_cfg, tmp_path) -> None:

@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cerebellum_lab.closed_loop.build import build_run
 from cerebellum_lab.closed_loop.loop import run_loop
 from cerebellum_lab.control.base import ControllerContext
 from cerebellum_lab.control.cb_controller import CerebellarSmithController, smith_settings
+from cerebellum_lab.jobs.preparation import prepared_run
 
 
 class ExactInverse:
@@ -46,7 +46,7 @@ def e_pred_max(make_cfg, delay: int, shift: int = 0, predict: str = "issued") ->
     cfg = make_cfg("task=contour", "controller=jacobian", f"robot.camera.delay_periods={delay}",
                    "robot.camera.noise_px=0", "robot.camera.quantization_px=0", "robot.lag_time_constant=0",
                    "task.n_points=20")
-    setup = build_run(cfg)
+    setup = prepared_run(cfg)
     ctx = ControllerContext(dt=setup.dt, camera_delay=delay + shift, encoder_delay=0,
                             target_generator=setup.target_generator, seed=0, robot=setup.robot)
     smith = {**make_cfg("controller=dm_cb")["controller"]["smith"], "position_prediction": False, "predict": predict}
@@ -88,7 +88,7 @@ class RecordingBiasedModel(PerfectForwardModel):
 
 def _taught(make_cfg, online_rate: float) -> np.ndarray:
     cfg = make_cfg("task=contour", "controller=jacobian", "robot.camera.delay_periods=2", "task.n_points=10")
-    setup = build_run(cfg)
+    setup = prepared_run(cfg)
     ctx = ControllerContext(dt=setup.dt, camera_delay=2, encoder_delay=0, target_generator=setup.target_generator,
                             seed=0, robot=setup.robot)
     smith = make_cfg("controller=dm_cb")["controller"]["smith"]
