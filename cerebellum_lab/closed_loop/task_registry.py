@@ -26,7 +26,6 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import fields
-from functools import cache
 from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
 from cerebellum_lab.closed_loop.metrics import reaching_metrics
@@ -34,7 +33,7 @@ from cerebellum_lab.closed_loop.plan import TaskPlan
 from cerebellum_lab.config.schema import store_schema
 from cerebellum_lab.config.validate import check_positive
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.plugins import PluginConflictError, Provider, loading, provider_of
+from cerebellum_lab.plugins import Registry, provider_of
 
 if TYPE_CHECKING:
     from cerebellum_lab.closed_loop.results import LoopResult
@@ -88,54 +87,51 @@ class ReachingTask(Task):
                 f"{summary['mean_reach_time_s']:.1f} s, success rate {100 * summary['success_rate']:.0f} %")
 
 
-_REGISTRY: dict[str, Task] = {}
-#: Who registered each name (its module, and the entry point that loaded it): named when another claims it.
-_PROVIDERS: dict[str, Provider] = {}
 T = TypeVar("T", bound=type[Task])
+
+
+def _adopt_task(name: str, loaded: Any) -> None:
+    """An entry point's object that is not a module: a Task class, registered under its own name."""
+    if not (isinstance(loaded, type) and issubclass(loaded, Task)):
+        raise TypeError(f"entry point {ENTRY_POINT_GROUP}:{name} gives {loaded!r}: a task entry is a module that "
+                        "registers its Task on import, or a Task class")
+    register_task(loaded)
+
+
+#: The tasks by ``task.name``, each an instance of its class (:class:`~cerebellum_lab.plugins.Registry`).
+TASKS: Registry[Task] = Registry("task", ENTRY_POINT_GROUP, adopt=_adopt_task)
 
 
 def register_task(cls: T, *, replace: bool = False) -> T:
     """Make ``task.name == cls.name`` use ``cls`` and store its schema (usable as a class decorator)."""
     if not isinstance(getattr(cls, "name", None), str) or not isinstance(getattr(cls, "schema", None), type):
         raise TypeError(f"{cls.__name__} needs a name (task.name) and a schema (a TaskConfig dataclass) to register")
-    name = cls.name
-    if name in _REGISTRY and not replace and type(_REGISTRY[name]) is not cls:
-        # which of two packages' tasks a config runs must not depend on import order: one line naming both
-        first = _PROVIDERS.get(name) or Provider(type(_REGISTRY[name]).__module__)
-        raise PluginConflictError("task", name, first, provider_of(cls))
-    _REGISTRY[name] = cls()
-    _PROVIDERS[name] = provider_of(cls)
-    store_schema("task", name, cls.schema)
+    held = TASKS.held(cls.name)
+    if type(held) is cls and not replace:
+        return cls  # a module imported twice, or its entry point naming the class it registered
+    # which of two packages' tasks a config runs must not depend on import order: one line naming both
+    TASKS.add(cls.name, cls(), replace=replace, provider=provider_of(cls))
+    store_schema("task", cls.name, cls.schema)
     return cls
 
 
-@cache
 def load_task_plugins() -> None:
-    """Register the tasks of installed packages (entry point group ``cerebellum_lab.tasks``), once.
-
-    Two providers of one name raise PluginConflictError; the call is not cached then, so the next call
-    (the CLI's, inside its one-line guard) meets the conflict again."""
-    from importlib.metadata import entry_points
-
-    for entry in entry_points(group=ENTRY_POINT_GROUP):
-        with loading(entry):  # what the entry registers, on import or here, is attributed to its distribution
-            loaded = entry.load()  # a module registers its task on import; a class is registered here
-            if isinstance(loaded, type) and issubclass(loaded, Task) and type(_REGISTRY.get(loaded.name)) is not loaded:
-                register_task(loaded)
+    """Register the tasks of installed packages (entry point group ``cerebellum_lab.tasks``), once; a
+    conflict is raised again at the next call."""
+    TASKS.load()
 
 
 def available_tasks() -> list[str]:
     """The registered names, in registration order (the shipped ones first: random, radial, contour)."""
-    load_task_plugins()
-    return list(_REGISTRY)
+    return TASKS.names()
 
 
 def get_task(name: str) -> Task:
     """The task registered as ``name``; ConfigError on ``task.name`` (naming the choices) when unknown."""
-    load_task_plugins()
-    if name not in _REGISTRY:
+    task = TASKS.get(name)
+    if task is None:
         raise ConfigError("task.name", name, f"unknown task; choose one of {available_tasks()}")
-    return _REGISTRY[name]
+    return task
 
 
 #: The largest goal tolerance a task takes (m): larger ends every reach before it starts.

@@ -295,23 +295,26 @@ def _retyped(cls: type, name: str, types: dict[str, Any]) -> type:
     return _importable(dataclasses.make_dataclass(name, specs, kw_only=True))
 
 
-def network_schema() -> type:
+def network_schema(load: bool = True) -> type:
     """:class:`~cerebellum_lab.network.spec.NetworkSpec` for Hydra, with each connector typed as the union of
-    the registered connectors' parameters (null unless given; ``type`` required) and each population's
+    the registered connectors' parameters (null unless given; ``type`` required), each population's
     neuron as the union of the registered neuron models' parameters (null unless given; no ``model``:
-    Izhikevich's).
+    Izhikevich's), and each plasticity rule as the union of the registered rules' (their own null unless
+    given; the tables' lengths and bounds required).
 
     Hydra types a node against one dataclass, and a connector's parameters depend on its ``type`` (a neuron's
     on its ``model``); the union keeps composition typed (a misspelled key fails), lets
     ``connector={type: Prob, p: 0.1}`` override a connector of another type, and
     :func:`~cerebellum_lab.network.connector_registry.parse_connector` (``neuron_models.parse_neuron_model``)
-    keeps the parameters of the chosen one.
+    keeps the parameters of the chosen one. ``load``: the registries read the installed packages' entry points
+    first (not while this package is still being imported: a plugin module imports it).
     """
     from cerebellum_lab.network.connector_registry import connector_parameters
     from cerebellum_lab.network.neuron_models import neuron_model_parameters
+    from cerebellum_lab.network.plasticity import PlasticityRule, plasticity_parameters
     from cerebellum_lab.network.spec import NetworkSpec, PopulationSpec, ProjectionSpec
 
-    parameters = connector_parameters()
+    parameters = connector_parameters(load)
     connector = _importable(dataclasses.make_dataclass(
         "ConnectorSpec",  # the names Hydra's messages give ("Key 'm' not in 'ConnectorSpec'")
         [("type", str, field(default=MISSING))]
@@ -320,12 +323,23 @@ def network_schema() -> type:
     ))
     neuron = _importable(dataclasses.make_dataclass(
         "NeuronSpec",  # "Key 'tau' not in 'NeuronSpec'"
-        [(name, _nullable(tp), field(default=None)) for name, tp in neuron_model_parameters().items()],
+        [(name, _nullable(tp), field(default=None)) for name, tp in neuron_model_parameters(load).items()],
+    ))
+    base = {f.name for f in dataclasses.fields(PlasticityRule)}
+    plasticity = _importable(dataclasses.make_dataclass(
+        "PlasticitySpec",  # "Key 'tau' not in 'PlasticitySpec'"
+        [("rule", str, field(default=MISSING))]  # then each rule's own (null unless given), then the tables'
+        + [(name, _nullable(tp), field(default=None)) for name, tp in plasticity_parameters(load).items()
+           if name not in base]
+        + [(name, tp, field(default=MISSING)) for name, tp in plasticity_parameters(load).items()
+           if name in base and name != "rule"],
+        kw_only=True,
     ))
     projection = _retyped(ProjectionSpec, "ProjectionSpec", {"connector": connector})
     population = _retyped(PopulationSpec, "PopulationSpec", {"neuron": neuron})
     return _retyped(NetworkSpec, "NetworkSpec", {"projections": dict[str, projection],
-                                                 "populations": dict[str, population]})
+                                                 "populations": dict[str, population],
+                                                 "plasticity": dict[str, plasticity]})
 
 
 def register_schemas() -> None:
@@ -339,4 +353,6 @@ def register_schemas() -> None:
     register_helps()
 
 
-network_schema()  # at import: a worker unpickling the ConfigStore finds the generated classes here
+# at import: a worker unpickling the ConfigStore finds the generated classes here (the installed packages' parameters
+# join them when register_schemas runs, after the imports)
+network_schema(load=False)

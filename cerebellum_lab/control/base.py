@@ -36,16 +36,14 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
-from functools import cache
 from pathlib import Path
-from types import ModuleType
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from cerebellum_lab.control.target_generator import TargetGenerator
 from cerebellum_lab.network.thread_policy import ThreadPolicy
-from cerebellum_lab.plugins import PluginConflictError, Provider, loading, provider_of
+from cerebellum_lab.plugins import Registry, provider_of
 from cerebellum_lab.rng import named_rng
 
 if TYPE_CHECKING:
@@ -230,32 +228,26 @@ class Controller(ABC):
 ControllerFactory = Callable[[Mapping[str, Any], ControllerContext], Controller]
 #: ``(cfg, ctx, progress) -> preparation``: what must exist before the factory can build (trained weights).
 ControllerPreparer = Callable[[Mapping[str, Any], ControllerContext, bool], Any]
-_REGISTRY: dict[str, ControllerFactory] = {}
-_PREPARERS: dict[str, ControllerPreparer] = {}
-#: Who registered each name (its module, and the entry point that loaded it): named when another claims it.
-_PROVIDERS: dict[str, Provider] = {}
+
+
+@dataclass(frozen=True)
+class ControllerKind:
+    """A registered controller: its factory, and its preparer if it needs one."""
+
+    factory: ControllerFactory
+    prepare: ControllerPreparer | None = None
 
 
 class ControllerNotPreparedError(ValueError):
     """A controller that needs a preparation was built without one (a caller's mistake, not a config's)."""
 
 
-def register_controller(name: str, factory: ControllerFactory, *, prepare: ControllerPreparer | None = None,
-                        replace: bool = False) -> None:
-    """Make ``controller.name == name`` build with ``factory(cfg, ctx)``, after ``prepare(cfg, ctx, progress)``
-    when the controller needs one (its result is ``ctx.prepared``).
-
-    A name another factory holds is refused (PluginConflictError: one line naming both providers), unless
-    ``replace``: which of two packages' controllers a config builds must not depend on import order."""
-    if name in _REGISTRY and not replace and _REGISTRY[name] is not factory:
-        first = _PROVIDERS.get(name) or Provider(str(getattr(_REGISTRY[name], "__module__", "?")))
-        raise PluginConflictError("controller", name, first, provider_of(factory))
-    _REGISTRY[name] = factory
-    _PROVIDERS[name] = provider_of(factory)
-    if prepare is None:
-        _PREPARERS.pop(name, None)
-    else:
-        _PREPARERS[name] = prepare
+def _adopt_factory(name: str, loaded: Any) -> None:
+    """An entry point's object that is not a module: a factory ``(cfg, ctx) -> Controller`` named by the entry."""
+    if not callable(loaded):
+        raise TypeError(f"entry point {ENTRY_POINT_GROUP}:{name} gives {loaded!r}: a controller entry is a module "
+                        "that calls register_controller, or a factory (cfg, ctx) -> Controller")
+    register_controller(name, loaded)  # the same factory again (a module's own registration) is no change
 
 
 #: Modules whose import registers the shipped spiking controllers (imported when a controller is looked
@@ -269,42 +261,40 @@ PLUGIN_MODULES: tuple[str, ...] = (
 #: entry's name. Only installed packages can add one, never a config value, so no YAML file can make the
 #: program import code.
 ENTRY_POINT_GROUP = "cerebellum_lab.controllers"
+#: The controllers by ``controller.name`` (:class:`~cerebellum_lab.plugins.Registry`).
+CONTROLLERS: Registry[ControllerKind] = Registry("controller", ENTRY_POINT_GROUP, PLUGIN_MODULES, _adopt_factory)
 
 
-@cache
+def register_controller(name: str, factory: ControllerFactory, *, prepare: ControllerPreparer | None = None,
+                        replace: bool = False) -> None:
+    """Make ``controller.name == name`` build with ``factory(cfg, ctx)``, after ``prepare(cfg, ctx, progress)``
+    when the controller needs one (its result is ``ctx.prepared``).
+
+    A name another factory holds is refused (PluginConflictError: one line naming both providers), unless
+    ``replace``: which of two packages' controllers a config builds must not depend on import order."""
+    CONTROLLERS.add(name, ControllerKind(factory, prepare), replace=replace, provider=provider_of(factory))
+
+
 def load_plugins() -> None:
-    """Register the shipped spiking controllers and those of installed packages (once per process).
-
-    Two providers of one name raise PluginConflictError; the call is not cached then, so the next call
-    (the CLI's, inside its one-line guard) meets the conflict again."""
-    import importlib
-    from importlib.metadata import entry_points
-
-    for module in PLUGIN_MODULES:
-        importlib.import_module(module)
-    for entry in entry_points(group=ENTRY_POINT_GROUP):
-        with loading(entry):  # what the entry registers, on import or here, is attributed to its distribution
-            loaded = entry.load()
-            if callable(loaded) and not isinstance(loaded, ModuleType) and _REGISTRY.get(entry.name) is not loaded:
-                register_controller(entry.name, loaded)
+    """Register the shipped spiking controllers and those of installed packages (once per process; a conflict
+    is raised again at the next call)."""
+    CONTROLLERS.load()
 
 
 def available_controllers() -> list[str]:
-    load_plugins()  # also in processes that never ran the CLI's import (sweep workers)
-    return sorted(_REGISTRY)
+    return sorted(CONTROLLERS.names())  # also in processes that never ran the CLI's import (sweep workers)
 
 
-def _lookup(name: str) -> ControllerFactory:
-    load_plugins()
-    if name not in _REGISTRY:
+def _lookup(name: str) -> ControllerKind:
+    kind = CONTROLLERS.get(name)
+    if kind is None:
         raise KeyError(f"unknown controller {name!r}; registered: {', '.join(available_controllers())}")
-    return _REGISTRY[name]
+    return kind
 
 
 def needs_preparation(cfg: Mapping[str, Any]) -> bool:
     """Whether the controller of ``cfg`` has a preparer (a spiking one: trained weights first)."""
-    _lookup(cfg["name"])
-    return cfg["name"] in _PREPARERS
+    return _lookup(cfg["name"]).prepare is not None
 
 
 def prepare_controller(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = True) -> Any:
@@ -312,8 +302,7 @@ def prepare_controller(cfg: Mapping[str, Any], ctx: ControllerContext, progress:
 
     This is the step that may take minutes (babbling a DM) or read a file (a cached map, its fingerprint
     checked); a job calls it once, after every check, and hands the result to :func:`build_controller`."""
-    _lookup(cfg["name"])
-    preparer = _PREPARERS.get(cfg["name"])
+    preparer = _lookup(cfg["name"]).prepare
     return None if preparer is None else preparer(cfg, ctx, progress)
 
 
@@ -321,8 +310,8 @@ def build_controller(cfg: Mapping[str, Any], ctx: ControllerContext, prepared: A
     """Build the controller named by ``cfg["name"]`` from ``prepared`` (:func:`prepare_controller`'s result);
     KeyError (naming the choices) when unknown, ControllerNotPreparedError when it needs a preparation and
     none is given."""
-    factory = _lookup(cfg["name"])
-    if prepared is None and cfg["name"] in _PREPARERS:
+    kind = _lookup(cfg["name"])
+    if prepared is None and kind.prepare is not None:
         raise ControllerNotPreparedError(f"controller {cfg['name']!r} is built from a preparation: call "
                                          "prepare_controller(cfg, ctx) first and pass its result")
-    return factory(cfg, replace(ctx, prepared=prepared))
+    return kind.factory(cfg, replace(ctx, prepared=prepared))

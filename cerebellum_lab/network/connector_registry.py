@@ -99,7 +99,10 @@ class Connector:
 C = TypeVar("C", bound=type[Connector])
 #: The connectors by name, and who provided each (its module, and the entry point whose import registered
 #: it): named when another class claims the name (a plugin's module, imported through an entry point).
-CONNECTORS: ClassRegistry[Connector] = ClassRegistry("connector", Connector)
+#: The entry point group of connectors from installed packages (a Connector class, or a module registering one).
+ENTRY_POINT_GROUP = "cerebellum_lab.connectors"
+CONNECTORS: ClassRegistry[Connector] = ClassRegistry("connector", Connector, ENTRY_POINT_GROUP,
+                                                     shipped=("cerebellum_lab.network.connectors",))
 _parameters = ClassRegistry.fields
 
 
@@ -116,17 +119,17 @@ def unregister_connector(name: str) -> None:
 
 def connector_names() -> list[str]:
     """Every name a config may write, aliases included, sorted."""
-    return CONNECTORS.names()
+    return sorted(CONNECTORS.names())
 
 
 def connector_class(name: str) -> type[Connector] | None:
     return CONNECTORS.get(name)
 
 
-def connector_parameters() -> dict[str, Any]:
+def connector_parameters(load: bool = True) -> dict[str, Any]:
     """Every registered connector's parameters, name → type (``Any`` where two disagree), ``type`` first:
     Hydra's schema for a connector (``config/schema.py``); :func:`parse_connector` keeps the chosen one's."""
-    return CONNECTORS.parameter_union()
+    return CONNECTORS.parameter_union(load)
 
 
 def parse_connector(data: Any, key: str, error: ErrorFactory) -> Connector:

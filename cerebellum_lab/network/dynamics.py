@@ -44,7 +44,7 @@ import numba
 import numpy as np
 from numba.extending import is_jitted
 
-from cerebellum_lab.plugins import PluginConflictError, Provider, provider_of
+from cerebellum_lab.plugins import PluginConflictError, Provider, Registry, provider_of
 
 __all__ = ["FRACTIONAL_BITS", "IZHIKEVICH", "LIF", "PARAMETER_ROWS", "Dynamics", "dispatch_for", "dynamics_id",
            "dynamics_key", "dynamics_name", "dynamics_names", "input_current", "register_dynamics",
@@ -90,8 +90,17 @@ class Dynamics:
 
 #: every dynamics ever registered in this process, by id (an unregistered one stays, so ids are never reused)
 _BY_ID: list[Dynamics] = []
-#: the registered ones, by name
-_BY_NAME: dict[str, Dynamics] = {}
+
+
+def _adopt_module_only(name: str, loaded: Any) -> None:
+    raise TypeError(f"entry point {ENTRY_POINT_GROUP}:{name} gives {loaded!r}: a dynamics entry is a module that "
+                    "calls register_dynamics on import (its update is a numba function with its parameter rows)")
+
+
+#: The entry point group of dynamics from installed packages: modules that call :func:`register_dynamics`.
+ENTRY_POINT_GROUP = "cerebellum_lab.neuron_dynamics"
+#: The registered dynamics, by name (:class:`~cerebellum_lab.plugins.Registry`).
+DYNAMICS: Registry[Dynamics] = Registry("neuron dynamics rule", ENTRY_POINT_GROUP, adopt=_adopt_module_only)
 
 
 def register_dynamics(name: str, update: Callable[..., int], parameter_rows: int) -> int:
@@ -101,7 +110,7 @@ def register_dynamics(name: str, update: Callable[..., int], parameter_rows: int
     Registering the same update under its name again returns its id (a module imported twice); a name another
     update holds is refused in one line (:class:`~cerebellum_lab.plugins.PluginConflictError`, as the neuron
     models): which rule a population runs must not depend on import order."""
-    held = _BY_NAME.get(name)
+    held = DYNAMICS.held(name)
     if held is not None:
         if held.update is update and held.parameter_rows == parameter_rows:
             return held.kind
@@ -109,7 +118,7 @@ def register_dynamics(name: str, update: Callable[..., int], parameter_rows: int
     _check_update(name, update, parameter_rows)
     entry = Dynamics(name, len(_BY_ID), update, int(parameter_rows), provider_of(update))
     _BY_ID.append(entry)
-    _BY_NAME[name] = entry
+    DYNAMICS.add(name, entry, provider=entry.provider)
     return entry.kind
 
 
@@ -131,17 +140,17 @@ def _check_update(name: str, update: Any, parameter_rows: int) -> None:
 
 def unregister_dynamics(name: str) -> None:
     """Remove ``name`` (a test's own dynamics, once the test is done); its id is not given out again."""
-    entry = _BY_NAME.get(name)
+    entry = DYNAMICS.held(name)
     if entry is None:
         raise ValueError(f"no neuron dynamics {name!r} is registered; registered: {dynamics_names()}")
     if entry.kind in _BUILT_IN:
         raise ValueError(f"neuron dynamics {name!r} is built in (id {entry.kind}) and stays registered")
-    del _BY_NAME[name]
+    DYNAMICS.unregister(name)
 
 
 def registered_dynamics(name: str) -> Dynamics:
     """The registered dynamics ``name``, or a one-line ValueError naming the registered ones."""
-    entry = _BY_NAME.get(name)
+    entry = DYNAMICS.held(name) or DYNAMICS.get(name)  # an installed package's is read at the first miss
     if entry is None:
         raise ValueError(f"unknown neuron dynamics {name!r}; registered: {dynamics_names()}")
     return entry
@@ -161,12 +170,12 @@ def dynamics_name(kind: int) -> str:
 
 def dynamics_names() -> list[str]:
     """The registered dynamics' names, in the order of their ids."""
-    return list(_BY_NAME)
+    return DYNAMICS.names()
 
 
 def registered_ids() -> dict[int, str]:
     """id → name of every registered dynamics."""
-    return {entry.kind: entry.name for entry in _BY_NAME.values()}
+    return {entry.kind: entry.name for entry in DYNAMICS.values()}
 
 
 # --------------------------------------------------------------------------------------------------

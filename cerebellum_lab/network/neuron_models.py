@@ -90,7 +90,10 @@ class NeuronModel:
 
 M = TypeVar("M", bound=type[NeuronModel])
 #: The neuron models by name, and who provided each.
-NEURON_MODELS: ClassRegistry[NeuronModel] = ClassRegistry("neuron model", NeuronModel)
+#: The entry point group of neuron models from installed packages (a NeuronModel class, or a module registering
+#: one, with its dynamics if it is new).
+ENTRY_POINT_GROUP = "cerebellum_lab.neuron_models"
+NEURON_MODELS: ClassRegistry[NeuronModel] = ClassRegistry("neuron model", NeuronModel, ENTRY_POINT_GROUP)
 _parameters = ClassRegistry.fields
 
 
@@ -115,17 +118,17 @@ def unregister_neuron_model(name: str) -> None:
 
 def neuron_model_names() -> list[str]:
     """Every name a config may write, aliases included, sorted."""
-    return NEURON_MODELS.names()
+    return sorted(NEURON_MODELS.names())
 
 
 def neuron_model_class(name: str) -> type[NeuronModel] | None:
     return NEURON_MODELS.get(name)
 
 
-def neuron_model_parameters() -> dict[str, Any]:
+def neuron_model_parameters(load: bool = True) -> dict[str, Any]:
     """Every registered model's parameters, name → type (``Any`` where two disagree), ``model`` first:
     Hydra's schema for ``neuron`` (``config/schema.py``); :func:`parse_neuron_model` keeps the chosen model's."""
-    return NEURON_MODELS.parameter_union()
+    return NEURON_MODELS.parameter_union(load)
 
 
 def parse_neuron_model(data: Any, key: str, error: ErrorFactory) -> NeuronModel:

@@ -2,7 +2,8 @@
 
 The vocabulary is PyNN's: a network is made of :class:`PopulationSpec` (neurons of one registered model,
 split into named assemblies), :class:`ProjectionSpec` (pre → post through a *connector*, with a weight, a delay
-and optionally a plasticity rule) and :class:`PlasticitySpec` (an STDP rule sampled into NeMo's tables).
+and optionally a plasticity rule) and the network's ``plasticity`` table of registered rules
+(:mod:`cerebellum_lab.network.plasticity`: one type per rule, an STDP rule sampled into NeMo's tables).
 A connector is one of the registered connection rules (:mod:`cerebellum_lab.network.connector_registry`;
 the built-in ones, with the paper's and PyNN's names, are in :mod:`cerebellum_lab.network.connectors`).
 Each plastic projection names its own rule in the network's ``plasticity`` table. A population's neuron
@@ -32,7 +33,7 @@ from typing import Any
 
 import cerebellum_lab.network.connectors  # noqa: F401 - registers the built-in connectors
 from cerebellum_lab.errors import BadInputError
-from cerebellum_lab.network.arrays import MAX_ABS_WEIGHT, MAX_DELAY, MAX_STDP_WINDOW
+from cerebellum_lab.network.arrays import MAX_ABS_WEIGHT, MAX_DELAY
 from cerebellum_lab.network.connector_registry import Connector, ConnectorError, Ends, parse_connector
 from cerebellum_lab.network.neuron_models import (
     IzhikevichSpec,  # noqa: F401 - the spec's name for the Izhikevich model, as before the registry
@@ -40,6 +41,7 @@ from cerebellum_lab.network.neuron_models import (
     NeuronModelError,
     parse_neuron_model,
 )
+from cerebellum_lab.network.plasticity import PlasticityError, PlasticityRule, parse_plasticity_table
 from cerebellum_lab.typed_config import PARSER, from_mapping
 
 
@@ -91,49 +93,6 @@ class PopulationSpec:
         return list(self.assemblies) if self.assemblies else ["all"]
 
 
-# --- plasticity --------------------------------------------------------------------------------
-
-PLASTICITY_RULES = ("antisymmetric", "symmetric")
-
-
-@dataclass(kw_only=True)
-class PlasticitySpec:
-    """An STDP rule, sampled by the compiler into NeMo's prefire/postfire tables at 1 ms.
-
-    Δt = t_post − t_arrival (ms). ``antisymmetric`` (the cerebellum's PF rule):
-    Δε = S_b·exp(−Δt/τ_b) for Δt > 0 (pre before post) and −S_a·exp(−|Δt|/τ_a) for Δt ≤ 0.
-    ``symmetric`` (the DM's rule, a Mexican hat): Δε = S·(1 − (Δt/τ_1)²)·exp(−|Δt|/τ_2).
-    The paper prints both exponents with the sign that grows without bound; they are read as decaying.
-    A rule's parameters are null in the other rule.
-
-    ``pre_window``/``post_window`` are NeMo's table lengths (Q and P, P + Q ≤ 64). Weights stay in
-    [``w_min_exc``, ``w_max_exc``] if excitatory and in [``w_max_inh``, ``w_min_inh``] if inhibitory
-    (``w_max_inh`` is the most negative), as NeMo's six-argument ``setStdpFunction``.
-    """
-
-    rule: str
-    # antisymmetric
-    S_a: float | None = None
-    S_b: float | None = None
-    tau_a: float | None = None
-    tau_b: float | None = None
-    # symmetric
-    S: float | None = None
-    tau_1: float | None = None
-    tau_2: float | None = None
-    # tables and bounds
-    pre_window: int
-    post_window: int
-    w_min_exc: float
-    w_max_exc: float
-    w_min_inh: float
-    w_max_inh: float
-
-    @property
-    def parameter_names(self) -> tuple[str, ...]:
-        return ("S_a", "S_b", "tau_a", "tau_b") if self.rule == "antisymmetric" else ("S", "tau_1", "tau_2")
-
-
 # --- projections and networks ------------------------------------------------------------------
 
 WEIGHT_PROFILES = ("constant", "assembly_distance")
@@ -174,7 +133,7 @@ class NetworkSpec:
     name: str
     populations: dict[str, PopulationSpec]
     projections: dict[str, ProjectionSpec] = field(default_factory=dict)
-    plasticity: dict[str, PlasticitySpec] = field(default_factory=dict)
+    plasticity: dict[str, PlasticityRule] = field(default_factory=dict, metadata={PARSER: parse_plasticity_table})
     dimensions: dict[str, int | None] = field(default_factory=dict)
 
     def ends(self, projection: ProjectionSpec) -> Ends:
@@ -311,28 +270,11 @@ def _validate_population(population: PopulationSpec, key: str) -> None:
         _require_finite(population.u0, f"{key}.u0")
 
 
-def _validate_plasticity(rule: PlasticitySpec, key: str) -> None:
-    if rule.rule not in PLASTICITY_RULES:
-        raise SpecError(f"{key}.rule", f"{rule.rule!r} is not allowed; choose one of {list(PLASTICITY_RULES)}")
-    for parameter in rule.parameter_names:
-        value = getattr(rule, parameter)
-        if value is None:
-            raise SpecError(f"{key}.{parameter}", f"the {rule.rule} rule needs {parameter} (a number)")
-        _require_finite(value, f"{key}.{parameter}")
-        if parameter.startswith("tau") and value <= 0:
-            raise SpecError(f"{key}.{parameter}", f"{value} is not allowed; a time constant must be > 0 ms")
-    for window in ("pre_window", "post_window"):
-        if getattr(rule, window) < 0:
-            raise SpecError(f"{key}.{window}", f"{getattr(rule, window)} is not allowed; a window must be ≥ 0 steps")
-    if rule.pre_window + rule.post_window > MAX_STDP_WINDOW:
-        raise SpecError(
-            f"{key}.pre_window",
-            f"pre_window + post_window = {rule.pre_window + rule.post_window}; NeMo allows at most {MAX_STDP_WINDOW}",
-        )
-    if not 0.0 <= rule.w_min_exc <= rule.w_max_exc < MAX_ABS_WEIGHT:
-        raise SpecError(f"{key}.w_max_exc", f"need 0 ≤ w_min_exc ≤ w_max_exc < {MAX_ABS_WEIGHT:g}")
-    if not -MAX_ABS_WEIGHT < rule.w_max_inh <= rule.w_min_inh <= 0.0:
-        raise SpecError(f"{key}.w_max_inh", f"need −{MAX_ABS_WEIGHT:g} < w_max_inh ≤ w_min_inh ≤ 0")
+def _validate_plasticity(rule: PlasticityRule, key: str) -> None:
+    try:
+        rule.check()
+    except PlasticityError as error:
+        raise SpecError(f"{key}.{error.parameter}", error.problem) from None
 
 
 def _validate_projection(spec: NetworkSpec, projection: ProjectionSpec, key: str) -> None:

@@ -210,9 +210,8 @@ def test_a_refusal_raised_in_a_worker_process_is_one_line_without_the_workers_tr
     error's alone (cerebellum-lab-paper runs its experiments in a process pool)."""
     from concurrent.futures import ProcessPoolExecutor
 
-    with ProcessPoolExecutor(1) as pool:
-        with pytest.raises(ConfigError) as caught:
-            pool.submit(_refuse_in_a_worker).result()
+    with ProcessPoolExecutor(1) as pool, pytest.raises(ConfigError) as caught:
+        pool.submit(_refuse_in_a_worker).result()
     assert type(caught.value.__cause__).__name__ == "_RemoteTraceback"  # the chain this guards against
     line = one_line(caught.value, "cerebellum-lab-paper")
     assert line == ("cerebellum-lab-paper: error: controller.dm.reliable_region={'center': None}: give its center "

@@ -16,6 +16,7 @@ from cerebellum_lab.control import (
 )
 from cerebellum_lab.control.classical import CoarseInverse
 from cerebellum_lab.robot import PlanarUR3
+from tests.registries import isolate
 
 POSTURE = {"shoulder_pan_joint": 0.0, "wrist_1_joint": -np.pi / 2, "wrist_2_joint": 0.0, "wrist_3_joint": 0.0}
 
@@ -91,15 +92,11 @@ def test_an_installed_package_adds_its_controller_through_the_entry_point_group(
         groups.append(group)
         return [FakeEntryPoint()] if group == base.ENTRY_POINT_GROUP else []
 
-    monkeypatch.setattr(base, "_REGISTRY", dict(base._REGISTRY))
+    isolate(monkeypatch, base.CONTROLLERS, reload=True)
     monkeypatch.setattr(importlib.metadata, "entry_points", entry_points)
-    base.load_plugins.cache_clear()
-    try:
-        assert "hold_from_a_package" in available_controllers()
-        assert groups == ["cerebellum_lab.controllers"]
-        assert isinstance(build_controller({"name": "hold_from_a_package"}, ctx(robot)), Hold)
-    finally:
-        base.load_plugins.cache_clear()  # the next lookup reads the real entry points
+    assert "hold_from_a_package" in available_controllers()
+    assert groups == ["cerebellum_lab.controllers"]
+    assert isinstance(build_controller({"name": "hold_from_a_package"}, ctx(robot)), Hold)
 
 
 def test_jacobian_command_produces_the_reference_velocity(robot):

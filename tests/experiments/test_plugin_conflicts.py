@@ -19,6 +19,7 @@ from cerebellum_lab.control import base
 from cerebellum_lab.network import connector_registry, neuron_models
 from cerebellum_lab.network.connector_registry import Connector, register_connector
 from cerebellum_lab.plugins import PluginConflictError
+from tests.registries import isolate
 
 
 class FakeDistribution:
@@ -42,21 +43,8 @@ def _installed(monkeypatch: pytest.MonkeyPatch, *entries: FakeEntryPoint) -> Non
     """Make ``entries`` the installed entry points; the registries are copies, restored afterwards."""
     monkeypatch.setattr(importlib.metadata, "entry_points",
                         lambda group: [e for e in entries if e.group == group])
-    for module in (base, task_registry):
-        monkeypatch.setattr(module, "_REGISTRY", dict(module._REGISTRY))
-        monkeypatch.setattr(module, "_PROVIDERS", dict(module._PROVIDERS))
-    for registry in (connector_registry.CONNECTORS, neuron_models.NEURON_MODELS):
-        monkeypatch.setattr(registry, "_classes", dict(registry._classes))
-        monkeypatch.setattr(registry, "_providers", dict(registry._providers))
-    base.load_plugins.cache_clear()
-    task_registry.load_task_plugins.cache_clear()
-
-
-@pytest.fixture(autouse=True)
-def _real_entry_points_afterwards():
-    yield
-    base.load_plugins.cache_clear()  # the next lookup reads the real entry points
-    task_registry.load_task_plugins.cache_clear()
+    isolate(monkeypatch, base.CONTROLLERS, task_registry.TASKS, connector_registry.CONNECTORS,
+            neuron_models.NEURON_MODELS, reload=True)
 
 
 def other_jacobian(cfg, ctx):  # a package's controller that claims the shipped name "jacobian"

@@ -25,6 +25,7 @@ from cerebellum_lab.jobs.job_checks import check_job
 from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.paths import USER_CONFIG_DIR_ENV
 from cerebellum_lab.storage.summary_schema import summary_problems
+from tests.registries import isolate
 
 # --- file 1: the task's module ------------------------------------------------------------------------
 
@@ -88,7 +89,7 @@ timeout_s: 30.0
 def line_task(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[type[LineTask]]:
     """LineTask registered (only for this test: the registry is restored after) and its YAML in a user's
     config folder, put first in the search path as ``--config-dir`` does."""
-    monkeypatch.setattr(task_registry, "_REGISTRY", dict(task_registry._REGISTRY))
+    isolate(monkeypatch, task_registry.TASKS)
     register_task(LineTask)
     folder = tmp_path / "user_configs"
     (folder / "task").mkdir(parents=True)
@@ -141,7 +142,7 @@ def test_an_installed_package_adds_its_task_through_the_entry_point_group(monkey
 
     import importlib.metadata
 
-    monkeypatch.setattr(task_registry, "_REGISTRY", dict(task_registry._REGISTRY))
+    isolate(monkeypatch, task_registry.TASKS, reload=True)
     seen: list[str] = []
 
     def entry_points(group: str) -> list[FakeEntryPoint]:
@@ -149,12 +150,8 @@ def test_an_installed_package_adds_its_task_through_the_entry_point_group(monkey
         return [FakeEntryPoint()]
 
     monkeypatch.setattr(importlib.metadata, "entry_points", entry_points)
-    task_registry.load_task_plugins.cache_clear()
-    try:
-        assert available_tasks()[-1] == "line" and seen == ["cerebellum_lab.tasks"]
-        assert isinstance(get_task("line"), LineTask)
-    finally:
-        task_registry.load_task_plugins.cache_clear()  # the next call reads the real entry points
+    assert available_tasks()[-1] == "line" and seen == ["cerebellum_lab.tasks"]
+    assert isinstance(get_task("line"), LineTask)
 
 
 def test_the_shipped_tasks_are_registered_in_the_order_their_refusal_lists_them() -> None:

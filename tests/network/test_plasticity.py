@@ -6,12 +6,11 @@ import math
 
 import numpy as np
 
-from cerebellum_lab.network.plasticity import sample_stdp_table
-from cerebellum_lab.network.spec import PlasticitySpec
+from cerebellum_lab.network.plasticity import AntisymmetricSTDP, SymmetricSTDP, sample_stdp_table
 
 
 def test_antisymmetric_table_is_the_papers_rule_read_as_decaying() -> None:
-    rule = PlasticitySpec(rule="antisymmetric", S_a=0.3, S_b=0.2, tau_a=15.0, tau_b=10.0,
+    rule = AntisymmetricSTDP(rule="antisymmetric", S_a=0.3, S_b=0.2, tau_a=15.0, tau_b=10.0,
                           pre_window=25, post_window=30, w_min_exc=0.0, w_max_exc=8.0, w_min_inh=0.0, w_max_inh=-8.0)
     table = sample_stdp_table(rule)
     assert table.prefire.shape == (25,) and table.postfire.shape == (30,)
@@ -30,7 +29,7 @@ def test_symmetric_table_matches_the_nemo_reference_case(nemo_case_dir) -> None:
     # The NeMo case was made with f(k) = 0.02·(1 − (k/6)²)·exp(−k/8), prefire[k] = f(k),
     # postfire[k] = f(k + 1): the same Mexican hat as the DM's rule with S = 0.02, τ1 = 6, τ2 = 8.
     case = np.load(nemo_case_dir / "dm_symmetric.npz")
-    rule = PlasticitySpec(rule="symmetric", S=0.02, tau_1=6.0, tau_2=8.0, pre_window=20, post_window=20,
+    rule = SymmetricSTDP(rule="symmetric", S=0.02, tau_1=6.0, tau_2=8.0, pre_window=20, post_window=20,
                           w_min_exc=0.0, w_max_exc=2.0, w_min_inh=0.0, w_max_inh=-2.0)
     table = sample_stdp_table(rule)
     assert np.array_equal(table.prefire, case["stdp_prefire"])

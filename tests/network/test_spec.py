@@ -149,7 +149,6 @@ ABSENT_DEFAULTS = {
     ("NetworkSpec", "projections"): {},
     ("NetworkSpec", "plasticity"): {},  # no plastic projection
     ("NetworkSpec", "dimensions"): {},  # no assembly families (names holding {joints})
-    **{("PlasticitySpec", p): None for p in ("S_a", "S_b", "tau_a", "tau_b", "S", "tau_1", "tau_2")},  # other rule's
     ("Connector", "allow_self"): None,  # only where pre is post, and there it must be given
     ("AssemblyToAssembly", "assembly_map"): None,  # pairs assemblies by name, else by position
     ("AssemblyToAssembly", "pair_probability"): 1.0,  # every pair of the paired assemblies: no thinning
@@ -166,16 +165,16 @@ def test_the_yaml_is_the_only_source_of_the_network_numbers() -> None:
 
     from cerebellum_lab.network.connector_registry import connector_class, connector_names
     from cerebellum_lab.network.neuron_models import neuron_model_class, neuron_model_names
+    from cerebellum_lab.network.plasticity import PLASTICITY_RULES
     from cerebellum_lab.network.spec import (
         IzhikevichSpec,
         NetworkSpec,
-        PlasticitySpec,
         PopulationSpec,
         ProjectionSpec,
     )
     from cerebellum_lab.paths import CONFIG_DIR
 
-    classes = [IzhikevichSpec, PopulationSpec, PlasticitySpec, ProjectionSpec, NetworkSpec,
+    classes = [IzhikevichSpec, PopulationSpec, ProjectionSpec, NetworkSpec, *PLASTICITY_RULES.classes(),
                *dict.fromkeys(connector_class(name) for name in connector_names()),
                *dict.fromkeys(neuron_model_class(name) for name in neuron_model_names())]
     found = {}
@@ -208,7 +207,7 @@ def test_the_yaml_is_the_only_source_of_the_network_numbers() -> None:
             cls = connector_class(projection["connector"]["type"])
             assert required(cls) <= set(projection["connector"]), (path.stem, name)
         for name, rule in raw.get("plasticity", {}).items():
-            assert required(PlasticitySpec) <= set(rule), (path.stem, name)
+            assert required(PLASTICITY_RULES.get(rule["rule"])) <= set(rule), (path.stem, name)
 
 
 def test_a_config_saved_before_the_connector_registry_builds_the_same_network() -> None:
