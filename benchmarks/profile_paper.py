@@ -42,7 +42,7 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from cerebellum_lab.jobs.paper import EXPERIMENTS  # noqa: E402
+from cerebellum_lab.jobs.paper_config import EXPERIMENTS  # noqa: E402
 
 PARTS = ("network kernels", "encode", "controller Python", "plant and camera", "MCAP writing", "MCAP reading",
          "figures", "compilation", "loop and other Python")

@@ -109,7 +109,7 @@ def _app(cfg: DictConfig) -> Any:
     exit_if_the_sweep_is_gone()  # after the job's files; an unexpected error keeps its traceback
     report(*result_lines(summary, run_dir))
     if summary.get("job") == "paper":
-        from cerebellum_lab.jobs.paper import learning_gain
+        from cerebellum_lab.jobs.paper_measures import learning_gain
 
         # learning_gain: 1 − trained_cb/untrained_cb of the headline metric, the Optuna sweeper's objective
         conditions = ("without_cb", "with_cb", "untrained_cb", "trained_cb", "without_cb_held_out", "reduction",

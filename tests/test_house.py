@@ -1,5 +1,6 @@
-"""The house rules: no import cycle (between modules, nor between packages), and the core packages
-(network, robot, control) importable and usable without Hydra or OmegaConf."""
+"""The house rules: no import cycle (between modules, nor between packages, not even through the imports only a
+type checker reads), no function over 80 lines outside the run kernels, and the core packages (network, robot,
+control) importable and usable without Hydra or OmegaConf."""
 
 from __future__ import annotations
 
@@ -20,11 +21,12 @@ def _modules() -> dict[str, Path]:
     return out
 
 
-def _imports(name: str, path: Path, modules: dict[str, Path] | None = None) -> set[str]:
-    """Every module ``path`` imports, inside functions too; not those under ``if TYPE_CHECKING:``."""
+def _imports(name: str, path: Path, modules: dict[str, Path] | None = None, typing_too: bool = False) -> set[str]:
+    """Every module ``path`` imports, inside functions too; those under ``if TYPE_CHECKING:`` with ``typing_too``."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
-    skip = {id(n) for node in ast.walk(tree) if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
-            for b in node.body for n in ast.walk(b)}
+    skip = set() if typing_too else {
+        id(n) for node in ast.walk(tree) if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+        for b in node.body for n in ast.walk(b)}
     base = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found = set()
     for node in ast.walk(tree):
@@ -45,7 +47,7 @@ def _imports(name: str, path: Path, modules: dict[str, Path] | None = None) -> s
     return found
 
 
-def _graph(level: str) -> dict[str, set[str]]:
+def _graph(level: str, typing_too: bool = False) -> dict[str, set[str]]:
     modules = _modules()
 
     def node(module: str) -> str:
@@ -54,7 +56,7 @@ def _graph(level: str) -> dict[str, set[str]]:
 
     graph: dict[str, set[str]] = {}
     for name, path in modules.items():
-        targets = {node(m) for m in _imports(name, path, modules) if m in modules}
+        targets = {node(m) for m in _imports(name, path, modules, typing_too) if m in modules}
         graph.setdefault(node(name), set()).update(t for t in targets if t != node(name))
     return graph
 
@@ -81,6 +83,26 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 def test_no_module_imports_itself_through_others():
     assert _cycles(_graph("module")) == []
+
+
+def test_no_circle_even_through_the_imports_only_a_type_checker_reads():
+    """A circle under ``if TYPE_CHECKING:`` is still two modules that need each other to be understood."""
+    assert _cycles(_graph("module", typing_too=True)) == []
+
+
+#: The run kernels: one loop each, the steps of a network step in order, which a split would hide.
+KERNELS = ("network/kernels.py", "network/threaded_kernels.py")
+
+
+def test_no_function_is_longer_than_80_lines_outside_the_kernels():
+    long = []
+    for path in PACKAGE.rglob("*.py"):
+        if str(path.relative_to(PACKAGE)) in KERNELS:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.end_lineno - node.lineno >= 80:
+                long.append(f"{path.relative_to(PACKAGE)}:{node.name} ({node.end_lineno - node.lineno + 1} lines)")
+    assert long == []
 
 
 def test_no_package_imports_itself_through_others():

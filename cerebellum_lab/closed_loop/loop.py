@@ -72,6 +72,136 @@ def _raster_source(ctrl: Any) -> Callable[[PopulationChoice], dict[str, Any]]:
     return ctrl.spike_rasters if takes_choice else (lambda _choice: ctrl.spike_rasters())
 
 
+class _Path:
+    """The samples a run keeps for its metrics: one per period (time, θ, true marker, camera reading, target)."""
+
+    def __init__(self) -> None:
+        self.t: list[float] = []
+        self.theta: list[np.ndarray] = []
+        self.x_true: list[np.ndarray] = []
+        self.x_camera: list[np.ndarray] = []
+        self.target: list[np.ndarray] = []
+
+    def keep(self, t: float, theta: np.ndarray, x_true: np.ndarray, x_s: np.ndarray, x_d: np.ndarray) -> None:
+        self.t.append(t)
+        self.theta.append(theta.copy())
+        self.x_true.append(x_true)
+        self.x_camera.append(x_s)
+        self.target.append(x_d.copy())
+
+
+class _Log:
+    """What a run writes to its recorder (none: nothing), period by period, and the supervisor's events."""
+
+    def __init__(self, recorder: Any | None, setup: RunSetup, rasters_of: Callable[[PopulationChoice], dict],
+                 spike_populations: PopulationChoice):
+        self.recorder, self.robot = recorder, setup.robot
+        self.names = list(setup.robot.joint_names)
+        self.rasters_of, self.spike_populations = rasters_of, spike_populations
+        self.n_events = 0
+
+    def state(self, t: float, theta: np.ndarray, theta_dot: np.ndarray, x_true: np.ndarray, x_s: np.ndarray,
+              x_d: np.ndarray) -> None:
+        """The arm's state at ``t``: joints, link frames, marker (true, camera) and target."""
+        if self.recorder is None:
+            return
+        self.recorder.joint_state(t, self.names, theta, theta_dot)
+        self.recorder.transforms(t, self.robot.link_frames(theta))
+        self.recorder.point("/ee/true", t, x_true)
+        self.recorder.point("/ee/camera", t, x_s)
+        self.recorder.point("/target", t, x_d)
+
+    def command(self, t: float, obs: Observation, cmd: Any, u: np.ndarray) -> None:
+        """A period's velocities, the controller's internals and its spikes."""
+        if self.recorder is None:
+            return
+        self.recorder.plane_vector("/velocity/reference", t, obs.xdot_ref)  # task-plane velocities: world frame
+        self.recorder.vector("/velocity/command", t, u)  # joint velocities (rad/s), one per joint
+        self.recorder.plane_vector("/velocity/camera", t, obs.xdot_s)
+        if cmd.internals:
+            self.recorder.values("/controller/internals", t, cmd.internals)
+        for topic, raster in self.rasters_of(self.spike_populations).items():
+            self.recorder.spikes(topic, t, *raster)  # steps, neurons (and the window's first step)
+
+    def events(self, events: list[tuple[float, str]]) -> None:
+        """The supervisor's events not logged yet."""
+        if self.recorder is None:
+            return
+        for te, text in events[self.n_events:]:
+            self.recorder.event(te, text)
+        self.n_events = len(events)
+
+
+class _GoalBar:
+    """The progress bar of a run. It counts goals, whose number is known: a count of periods needs an estimate
+    of each goal's length, and its total drifted and overran (547 of 527) as the goals took longer or shorter."""
+
+    def __init__(self, n_goals: int, progress: bool, desc: str, first_goal: int):
+        self.bar = tqdm(total=n_goals, disable=not progress, file=sys.stderr, unit="goal", mininterval=0.5,
+                        desc=desc, leave=False)
+        self.goal = first_goal
+
+    def at_goal(self, index: int) -> None:
+        if index != self.goal:  # goals ended since the last period
+            self.bar.update(index - self.goal)
+            self.goal = index
+
+    def periods(self, k: int) -> None:
+        if k % 25 == 0:
+            self.bar.set_postfix_str(f"{k} periods", refresh=False)
+
+    def all_done(self) -> None:
+        self.bar.update(self.bar.total - self.bar.n)
+
+    def close(self, k: int) -> None:
+        self.bar.set_postfix_str(f"{k} periods", refresh=False)
+        self.bar.refresh()  # its last state is drawn, whatever mininterval skipped
+        self.bar.close()
+
+
+class _Run:
+    """One run's objects and its three moves: reposition the arm, start the next goal, run a control period."""
+
+    def __init__(self, setup: RunSetup, logged: _Log):
+        self.setup, self.logged = setup, logged
+        self.robot, self.plant, self.ctrl = setup.robot, setup.plant, setup.controller
+        self.sup = Supervisor(setup.plan)
+        self.sensors = _Sensors(setup)
+        self.path = _Path()
+        self.n_joints = setup.robot.n_joints
+
+    def reposition(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        self.plant.reset(self.robot.ik_or_raise(xy, "the repositioning target"))
+        return self.sensors.prime(self.robot.fk(self.plant.theta), self.plant.theta, self.plant.theta_dot)
+
+    def moved_for_the_next_goal(self, k: int) -> tuple[int, float, np.ndarray, np.ndarray, np.ndarray]:
+        """The arm put where the supervisor asks, the next goal started at period ``k``."""
+        sup, t = self.sup, k * self.setup.dt
+        x_s, enc = self.reposition(sup.pending_reposition)
+        sup.pending_reposition = None
+        sup.records[-1].t_start, sup.records[-1].k_start = t, k
+        sup.events.append((t, "repositioned"))
+        return k, t, x_s, enc, self.robot.fk(self.plant.theta)
+
+    def control_period(self, t: float, k: int, x_true: np.ndarray, x_s: np.ndarray, enc: np.ndarray,
+                       x_d: np.ndarray, episode_start: bool) -> None:
+        """Steps 4 and 5 of a period: the reference, the controller's command, the log, the plant."""
+        dt, n, plant = self.setup.dt, self.n_joints, self.plant
+        xdot_s = np.zeros(2) if episode_start else (x_s - self.sensors.x_s_prev) / dt
+        self.sensors.x_s_prev = x_s
+        obs = Observation(t, k, x_s, xdot_s, enc[:n], enc[n:], x_d.copy(), self.setup.target_generator.reference(
+            x_d, x_s), episode_start)
+        if episode_start:
+            self.ctrl.reset(obs)
+        cmd = self.ctrl.step(obs)
+        u = np.asarray(cmd.theta_dot, dtype=float)
+        self.logged.state(t, plant.theta, plant.theta_dot, x_true, x_s, x_d)
+        self.logged.command(t, obs, cmd, u)
+        self.logged.events(self.sup.events)
+        self.path.keep(t, plant.theta, x_true, x_s, x_d)
+        plant.step(u, dt)
+
+
 def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = False,
              max_iterations: int | None = None, should_stop: Callable[[], bool] | None = None,
              spike_populations: PopulationChoice = RECORD_OUTPUTS) -> LoopResult:
@@ -81,50 +211,22 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
     ``should_stop`` is polled once per control period (a signal handler's flag); when it says yes the
     loop ends there as if it had run out of iterations, and ``extra["interrupted"]`` is True.
     """
-    dt, robot, plant, ctrl, tg = setup.dt, setup.robot, setup.plant, setup.controller, setup.target_generator
-    plan = setup.plan
-    names = list(robot.joint_names)
-    n_joints = robot.n_joints
-    sup = Supervisor(plan)
-    sensors = _Sensors(setup)
-    rasters_of = _raster_source(ctrl)
+    dt, robot, plant, ctrl, plan = setup.dt, setup.robot, setup.plant, setup.controller, setup.plan
+    logged = _Log(recorder, setup, _raster_source(ctrl), spike_populations)
+    run = _Run(setup, logged)
+    sup, sensors, path = run.sup, run.sensors, run.path
     if max_iterations is None:
         max_iterations = int(sum(np.ceil(g.timeout_s / dt) + 1 for g in plan.goals)) + 1
-    n_events = 0
-
-    def reposition(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        plant.reset(robot.ik_or_raise(xy, "the repositioning target"))
-        return sensors.prime(robot.fk(plant.theta), plant.theta, plant.theta_dot)
-
-    ts, thetas, xs_true, xs_cam, targets = [], [], [], [], []
-
-    def keep(t: float, x_true: np.ndarray, x_s: np.ndarray, x_d: np.ndarray) -> None:
-        """Store one period of the true path, the camera reading and the target for the metrics."""
-        ts.append(t)
-        thetas.append(plant.theta.copy())
-        xs_true.append(x_true)
-        xs_cam.append(x_s)
-        targets.append(x_d.copy())
-
-    def log_state(t: float, theta_dot: np.ndarray, x_true: np.ndarray, x_s: np.ndarray, x_d: np.ndarray) -> None:
-        """The arm's state at ``t`` into the log: joints, link frames, marker (true, camera) and target."""
-        recorder.joint_state(t, names, plant.theta, theta_dot)
-        recorder.transforms(t, robot.link_frames(plant.theta))
-        recorder.point("/ee/true", t, x_true)
-        recorder.point("/ee/camera", t, x_s)
-        recorder.point("/target", t, x_d)
-
+    signals = ctrl.signals()
+    for signal in signals.values():  # this run's signals hold this run's periods (a controller carried on too)
+        signal.clear()
     t0 = time.perf_counter()
     sup.start(0.0, 0, plan.start)
-    reposition(plan.start if sup.pending_reposition is None else sup.pending_reposition)
+    run.reposition(plan.start if sup.pending_reposition is None else sup.pending_reposition)
     sup.pending_reposition = None
     episode_start = True
-    # The bar counts goals, whose number is known: a count of periods needs an estimate of each goal's
-    # length, and its total drifted and overran (547 of 527) as the goals took longer or shorter than it.
-    bar = tqdm(total=len(plan.goals), disable=not progress, file=sys.stderr, unit="goal", mininterval=0.5,
-               desc=f"{plan.name}/{ctrl.name}", leave=False)
+    bar = _GoalBar(len(plan.goals), progress, f"{plan.name}/{ctrl.name}", sup.index)
     k = 0
-    bar_goal = sup.index
     x_d = sup.goal.target
     interrupted = False
     try:
@@ -137,72 +239,34 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
             x_s, enc = sensors.read(x_true, plant.theta, plant.theta_dot)
             new_target = sup.update(t, k, x_s, x_true)
             if new_target is None:  # the last goal ended: this period is measured, so it is logged too
-                keep(t, x_true, x_s, x_d)
-                if recorder is not None:
-                    log_state(t, plant.theta_dot, x_true, x_s, x_d)
+                path.keep(t, plant.theta, x_true, x_s, x_d)
+                logged.state(t, plant.theta, plant.theta_dot, x_true, x_s, x_d)
                 break
             if sup.pending_reposition is not None:
                 # The period that ends a goal is logged with the arm held where the goal left it; the arm is
                 # moved during that period and the new goal starts one period later, so logs and plots
                 # never show the repositioning as a path.
-                if recorder is not None:
-                    log_state(t, np.zeros(n_joints), x_true, x_s, x_d)
-                    for te, text in sup.events[n_events:]:
-                        recorder.event(te, text)
-                    n_events = len(sup.events)
-                keep(t, x_true, x_s, x_d)
-                k += 1
-                t = k * dt
-                x_s, enc = reposition(sup.pending_reposition)
-                sup.pending_reposition = None
-                sup.records[-1].t_start, sup.records[-1].k_start = t, k
-                sup.events.append((t, "repositioned"))
-                x_true = robot.fk(plant.theta)
+                logged.state(t, plant.theta, np.zeros(run.n_joints), x_true, x_s, x_d)
+                logged.events(sup.events)
+                path.keep(t, plant.theta, x_true, x_s, x_d)
+                k, t, x_s, enc, x_true = run.moved_for_the_next_goal(k + 1)
                 episode_start = True
-            if sup.index != bar_goal:  # goals ended since the last period
-                bar.update(sup.index - bar_goal)
-                bar_goal = sup.index
+            bar.at_goal(sup.index)
             x_d = new_target
-            xdot_s = np.zeros(2) if episode_start else (x_s - sensors.x_s_prev) / dt
-            sensors.x_s_prev = x_s
-            xdot_ref = tg.reference(x_d, x_s)
-            obs = Observation(t, k, x_s, xdot_s, enc[:n_joints], enc[n_joints:], x_d.copy(), xdot_ref, episode_start)
-            if episode_start:
-                ctrl.reset(obs)
+            run.control_period(t, k, x_true, x_s, enc, x_d, episode_start)
             episode_start = False
-            cmd = ctrl.step(obs)
-            u = np.asarray(cmd.theta_dot, dtype=float)
-            if recorder is not None:
-                log_state(t, plant.theta_dot, x_true, x_s, x_d)
-                recorder.plane_vector("/velocity/reference", t, xdot_ref)  # task-plane velocities: world frame
-                recorder.vector("/velocity/command", t, u)  # joint velocities (rad/s), one per joint
-                recorder.plane_vector("/velocity/camera", t, xdot_s)
-                if cmd.internals:
-                    recorder.values("/controller/internals", t, cmd.internals)
-                for topic, raster in rasters_of(spike_populations).items():
-                    recorder.spikes(topic, t, *raster)  # steps, neurons (and the window's first step)
-                for te, text in sup.events[n_events:]:
-                    recorder.event(te, text)
-                n_events = len(sup.events)
-            keep(t, x_true, x_s, x_d)
-            plant.step(u, dt)
             k += 1
-            if k % 25 == 0:
-                bar.set_postfix_str(f"{k} periods", refresh=False)
+            bar.periods(k)
         if not interrupted and sup.done:  # every goal ended (an interrupted run's bar stays where it stopped)
-            bar.update(bar.total - bar.n)
+            bar.all_done()
     finally:
-        bar.set_postfix_str(f"{k} periods", refresh=False)
-        bar.refresh()  # its last state is drawn, whatever mininterval skipped
-        bar.close()
-    t_end = k * dt
-    if recorder is not None:
-        for te, text in sup.events[n_events:]:
-            recorder.event(te, text)
+        bar.close(k)
+    logged.events(sup.events)
     if not sup.done:  # ran out of iterations: close the open goal as not reached
         rec = sup.records[-1]
-        rec.t_end, rec.k_end, rec.reached, rec.x_end = t_end, k, False, robot.fk(plant.theta)
-    return LoopResult(dt, np.array(ts), np.array(thetas).reshape(-1, n_joints), np.array(xs_true).reshape(-1, 2),
-                      np.array(xs_cam).reshape(-1, 2), np.array(targets).reshape(-1, 2), sup.records, sup.events,
-                      time.perf_counter() - t0, {"marker_lost": sensors.lost, "iterations": k,
-                                                   "interrupted": interrupted})
+        rec.t_end, rec.k_end, rec.reached, rec.x_end = k * dt, k, False, robot.fk(plant.theta)
+    return LoopResult(dt, np.array(path.t), np.array(path.theta).reshape(-1, run.n_joints),
+                      np.array(path.x_true).reshape(-1, 2), np.array(path.x_camera).reshape(-1, 2),
+                      np.array(path.target).reshape(-1, 2), sup.records, sup.events, time.perf_counter() - t0,
+                      {"marker_lost": sensors.lost, "iterations": k, "interrupted": interrupted},
+                      {name: signal.rows() for name, signal in signals.items()})

@@ -26,7 +26,9 @@ class LoopResult:
         records: one :class:`ReachRecord` per goal (reached or timed out, when, its path's samples).
         events: ``(t, text)`` for goal changes, repositioning and the like (the MCAP log's annotations).
         wall_s: wall-clock time of the loop (s).
-        extra: controller-specific arrays (e.g. the cerebellum's predictions), by name.
+        extra: the loop's own counts (marker lost, iterations, interrupted).
+        signals: the controller's declared signals over this run (``Controller.signals``): float [K, columns],
+            time first, by name (the cerebellum's ``prediction`` and ``e_pred``).
     """
 
     dt: float
@@ -39,3 +41,4 @@ class LoopResult:
     events: list[tuple[float, str]]
     wall_s: float
     extra: dict[str, Any] = field(default_factory=dict)
+    signals: dict[str, np.ndarray] = field(default_factory=dict)

@@ -106,6 +106,31 @@ def window_rasters(network: Any, window: WindowSpikes, choice: PopulationChoice)
     return out
 
 
+class SignalLog:
+    """One named signal a controller exposes (a declared probe, as Nengo's): a row per period it is recorded
+    in, the time then the values (``columns`` names them, ``t`` first).
+
+    The loop clears every signal at the start of a run and hands their rows back in its result
+    (``LoopResult.signals``), so that each run's signals hold its own periods and no job reaches into a
+    controller to reset or read them."""
+
+    def __init__(self, columns: tuple[str, ...]):
+        if not columns or columns[0] != "t":
+            raise ValueError(f"a signal's columns start with t, got {columns}")
+        self.columns = tuple(columns)
+        self._rows: list[tuple[float, ...]] = []
+
+    def record(self, t: float, values: np.ndarray | tuple[float, ...]) -> None:
+        self._rows.append((float(t), *(float(v) for v in values)))
+
+    def clear(self) -> None:
+        self._rows = []
+
+    def rows(self) -> np.ndarray:
+        """float [K, len(columns)]: every row recorded since the last :meth:`clear`."""
+        return np.array(self._rows, dtype=float).reshape(-1, len(self.columns))
+
+
 @dataclass(frozen=True)
 class Observation:
     """What the controller receives at the start of control period ``k`` (SI units, plane coordinates).
@@ -219,6 +244,11 @@ class Controller(ABC):
     def engine_threads(self) -> dict[str, int]:
         """The threads each of the controller's spiking networks runs on, by network (``dm``, ``cb``), for
         ``summary.json``; none for a controller without networks."""
+        return {}
+
+    def signals(self) -> dict[str, SignalLog]:
+        """The named signals the controller exposes (its probes: the cerebellum's prediction, e_pred), which
+        the loop records for each run (:class:`SignalLog`)."""
         return {}
 
     def close(self) -> None:  # noqa: B027 - optional hook

@@ -47,6 +47,7 @@ from cerebellum_lab.control.base import (
     ControllerContext,
     Observation,
     PopulationChoice,
+    SignalLog,
     SpikeRaster,
     WindowSpikes,
     register_controller,
@@ -144,8 +145,8 @@ class CerebellarSmithController(Controller):
         self.e_pred = np.zeros(2)
         self.e_pred_smooth = np.zeros(2)
         self.since_reset = 0
-        self.e_pred_log_t: list[tuple[float, float, float]] = []  # (t, e_x, e_y) of each learning period
-        self.prediction_log_t: list[tuple[float, float, float]] = []  # (t, ẋ_cereb x, y) of every period
+        #: the probes it exposes: e_pred (m/s) of each learning period, ẋ_cereb (m/s) of every period
+        self._signals = {"e_pred": SignalLog(("t", "x", "y")), "prediction": SignalLog(("t", "x", "y"))}
 
     def inputs(self) -> dict[str, Path]:
         """The DM's checkpoint (the cerebellum itself starts untrained from its seed)."""
@@ -173,11 +174,9 @@ class CerebellarSmithController(Controller):
         window's first step, neurons numbered within their population."""
         return {**self.dm.rasters(populations), **(self.cb.rasters(populations) if self.spiking_cb else {})}
 
-    def clear_logs(self) -> None:
-        """Start the logs of e_pred and of the predictions afresh (a job does at the start of each phase that
-        carries this controller on, so that each phase's logs hold its own periods)."""
-        self.e_pred_log_t = []
-        self.prediction_log_t = []
+    def signals(self) -> dict[str, SignalLog]:
+        """``e_pred``: (t, x, y) of each period it learnt from; ``prediction``: (t, ẋ_cereb x, y) of every period."""
+        return self._signals
 
     def reset(self, obs: Observation) -> None:
         self.history.clear()
@@ -225,7 +224,7 @@ class CerebellarSmithController(Controller):
                 else:
                     theta, theta_dot, x_dot_ref = self._state(obs, past.theta_dot * self.speed)
                     self.cb.teach(theta, theta_dot, x_dot_ref, taught)
-                self.e_pred_log_t.append((float(obs.t), float(self.e_pred[0]), float(self.e_pred[1])))
+                self._signals["e_pred"].record(obs.t, self.e_pred)
         # 6. the position the target generator should see
         x_dot_ref = obs.xdot_ref
         if self.settings.position_prediction and self.delay > 0 and self.history:
@@ -263,7 +262,7 @@ class CerebellarSmithController(Controller):
         x_dot_cereb = self.cb.predict(theta, theta_dot_n, x_dot_ref_n)[0] * self.speed
         # the window's counts, for a teaching from the trace (a forward model without spikes keeps none)
         self.history.append(_Period(theta, theta_dot_n, x_dot_ref_n, x_dot_cereb, getattr(self.cb, "last_trace", None)))
-        self.prediction_log_t.append((float(obs.t), float(x_dot_cereb[0]), float(x_dot_cereb[1])))
+        self._signals["prediction"].record(obs.t, x_dot_cereb)
         self.since_reset += 1
         internals.update({
             "x_dot_cereb": x_dot_cereb.tolist(), "e_pred": self.e_pred.tolist(), "x_dot_pred": x_dot_pred.tolist(),

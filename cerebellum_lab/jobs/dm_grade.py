@@ -9,7 +9,9 @@ the way (:mod:`cerebellum_lab.jobs.dm_curve`).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -29,28 +31,10 @@ from cerebellum_lab.jobs.dm_grading import (  # noqa: F401  (the grading's names
 
 #: The options only ``--curve`` takes (a checkpoint is graded as it is): refused without it.
 CURVE_OPTIONS = ("forms", "babbling", "seeds", "at", "set", "jobs")
+PROG = "cerebellum-lab-grade-dm"
 
 
-def main(argv: list[str] | None = None) -> None:
-    """``cerebellum-lab-grade-dm CHECKPOINT [--grid N] [--directions D] [--margin-deg M] [--out DIR]``, or
-    ``cerebellum-lab-grade-dm --curve OUT [--forms …] [--babbling …] [--seeds …] [--at …] [--set KEY=VALUE …]``.
-
-    With a checkpoint: rebuilds the DM it was trained for (its network, coding and robot are stored in
-    it), grades it over the robot's whole joint range (``--margin-deg`` keeps the grid inside it) and
-    writes ``grade.json`` (the summary, the settings and every grid point) and ``dm_grade.png`` (default:
-    next to the checkpoint). Everything is checked before the work: the checkpoint's format, arrays and
-    the size of the network it names (against ``--memory-gb``), and that the output folder can be written.
-
-    With ``--curve OUT``: the learning curves (cerebellum_lab/jobs/dm_curve.py): one map per form
-    (controller config), babbling schedule and seed, graded at each ``--at`` iteration; writes
-    ``OUT/curve.json`` and ``OUT/dm_learning_curve.png`` and prints the last grades, mean [95 % CI].
-    """
-    import json
-
-    from cerebellum_lab.config.validate import check_numbers_finite, validate_seed
-    from cerebellum_lab.control.dm_controller import check_network_layout, dm_coding
-    from cerebellum_lab.control.dm_training import CheckpointError, read_checkpoint
-    from cerebellum_lab.errors import ConfigError, format_value
+def _parser() -> Any:
     from cerebellum_lab.guards.arguments import (
         OneLineArgumentParser,
         non_negative_float,
@@ -58,19 +42,9 @@ def main(argv: list[str] | None = None) -> None:
         positive_float,
         positive_int,
     )
-    from cerebellum_lab.guards.one_line import bad_input_exits
-    from cerebellum_lab.guards.resources import GB, Footprint, Limits, machine_memory_bytes
-    from cerebellum_lab.guards.run_folder import check_folder_usable
     from cerebellum_lab.jobs import dm_curve
-    from cerebellum_lab.network.compiler import compile_network
-    from cerebellum_lab.network.footprint import footprint
-    from cerebellum_lab.network.spec import network_spec_from_config
-    from cerebellum_lab.robot.models import build_robot, robot_model
-    from cerebellum_lab.storage.atomic_files import write_text_atomic
-    from cerebellum_lab.storage.file_checks import json_text
 
-    prog = "cerebellum-lab-grade-dm"
-    parser = OneLineArgumentParser(prog=prog, description=main.__doc__.splitlines()[0])
+    parser = OneLineArgumentParser(prog=PROG, description=main.__doc__.splitlines()[0])
     parser.add_argument("checkpoint", type=Path, nargs="?", default=None, help="a DM checkpoint (.npz)")
     parser.add_argument("--grid", type=positive_int, default=GRID, help=f"grid points per joint, ≥ 2 (default {GRID})")
     parser.add_argument("--directions", type=positive_int, default=DIRECTIONS,
@@ -97,7 +71,11 @@ def main(argv: list[str] | None = None) -> None:
     curve.add_argument("--set", nargs="+", default=[], metavar="KEY=VALUE",
                        help="Hydra overrides for every run (e.g. controller.babbling.theta_dot_max=0.4)")
     curve.add_argument("--jobs", type=positive_int, default=1, help="runs at a time, one process each (default 1)")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def _check_arguments(parser: Any, args: Any) -> None:
+    """What argparse's types cannot say: the grid's size, checkpoint or --curve, the curve's own options."""
     if args.grid < 2:
         parser.error(f"argument --grid: {args.grid} is not allowed; it must be an integer ≥ 2")
     if args.grid * args.grid * args.directions > MAX_PROBES:
@@ -113,81 +91,160 @@ def main(argv: list[str] | None = None) -> None:
 
     if args.jobs > 4 * usable_cores():
         parser.error(f"argument --jobs: {args.jobs} is not allowed; at most {4 * usable_cores()} (4 per usable core)")
-    if args.curve is not None:
-        from cerebellum_lab.console import log_to_console
 
-        log_to_console()  # each run's line on stderr as it finishes
-        out = args.curve.expanduser().absolute()
-        with bad_input_exits(prog):
-            check_folder_usable(str(out), "--curve")
-            settings = dm_curve.CurveSettings(
-                forms=tuple(args.forms), schedules=tuple(args.babbling), seeds=tuple(args.seeds), at=tuple(args.at),
-                overrides=tuple(args.set), grid=args.grid, directions=args.directions, speed=args.speed,
-                margin_deg=args.margin_deg)
-            result = dm_curve.run_curve(settings, out, jobs=args.jobs)
-        print(dm_curve.curve_table(result))
-        print(f"wrote {out / 'curve.json'} and {out / 'dm_learning_curve.png'}")
-        return
+
+def _draw_curves(args: Any) -> None:
+    from cerebellum_lab.console import log_to_console
+    from cerebellum_lab.guards.one_line import bad_input_exits
+    from cerebellum_lab.guards.run_folder import check_folder_usable
+    from cerebellum_lab.jobs import dm_curve
+
+    log_to_console()  # each run's line on stderr as it finishes
+    out = args.curve.expanduser().absolute()
+    with bad_input_exits(PROG):
+        check_folder_usable(str(out), "--curve")
+        settings = dm_curve.CurveSettings(
+            forms=tuple(args.forms), schedules=tuple(args.babbling), seeds=tuple(args.seeds), at=tuple(args.at),
+            overrides=tuple(args.set), grid=args.grid, directions=args.directions, speed=args.speed,
+            margin_deg=args.margin_deg)
+        result = dm_curve.run_curve(settings, out, jobs=args.jobs)
+    print(dm_curve.curve_table(result))
+    print(f"wrote {out / 'curve.json'} and {out / 'dm_learning_curve.png'}")
+
+
+@dataclass
+class _Graded:
+    """A checkpoint's map, rebuilt and checked: what the grade needs."""
+
+    network: Any
+    coding: Any
+    weights: np.ndarray
+    robot: Any
+    robot_cfg: dict[str, Any]
+    spec: Any
+    seed: int
+    out: Path
+
+
+def _checkpoint_meta(path: Path, arrays: dict[str, np.ndarray]) -> tuple[dict[str, Any], int]:
+    """The checkpoint's meta, its numbers finite and its seed valid (CheckpointError naming the file)."""
+    from cerebellum_lab.config.validate import check_numbers_finite, validate_seed
+    from cerebellum_lab.control.dm_training import CheckpointError
+    from cerebellum_lab.errors import ConfigError, format_value
+    from cerebellum_lab.storage.file_checks import json_text
+
+    meta = json_text(path, arrays, "meta")
+    if not isinstance(meta, dict) or not all(k in meta for k in ("robot", "controller", "seed")):
+        raise CheckpointError(f"{path}: its meta lacks robot, controller or seed")
+    try:
+        check_numbers_finite(meta)
+    except ConfigError as error:
+        raise CheckpointError(f"{path}: meta.{error}") from None
+    try:
+        seed = validate_seed(meta["seed"])
+    except ConfigError as error:
+        raise CheckpointError(f"{path}: meta.seed={format_value(meta['seed'])}: {error.allowed}") from None
+    if not isinstance(meta["controller"], dict) or "network" not in meta["controller"]:
+        raise CheckpointError(f"{path}: its meta has no controller.network")
+    return meta, seed
+
+
+def _rebuilt(args: Any) -> _Graded:
+    """The map ``args.checkpoint`` holds, rebuilt: its format, arrays, meta and size checked (against
+    ``--memory-gb``), the output folder usable, the network laid out for its robot and of its weights' size."""
+    from cerebellum_lab.control.dm_controller import check_network_layout, dm_coding
+    from cerebellum_lab.control.dm_training import CheckpointError, read_checkpoint
+    from cerebellum_lab.errors import ConfigError
+    from cerebellum_lab.guards.resources import GB, Footprint, Limits, machine_memory_bytes
+    from cerebellum_lab.guards.run_folder import check_folder_usable
+    from cerebellum_lab.network.compiler import compile_network
+    from cerebellum_lab.network.footprint import footprint
+    from cerebellum_lab.network.spec import network_spec_from_config
+    from cerebellum_lab.robot.models import build_robot
+
     limit = float(args.memory_gb * GB) if args.memory_gb else float(machine_memory_bytes())
-    with bad_input_exits(prog):
-        arrays = read_checkpoint(args.checkpoint, max_bytes=limit)
-        meta = json_text(args.checkpoint, arrays, "meta")
-        if not isinstance(meta, dict) or not all(k in meta for k in ("robot", "controller", "seed")):
-            raise CheckpointError(f"{args.checkpoint}: its meta lacks robot, controller or seed")
-        try:
-            check_numbers_finite(meta)
-        except ConfigError as error:
-            raise CheckpointError(f"{args.checkpoint}: meta.{error}") from None
-        try:
-            seed = validate_seed(meta["seed"])
-        except ConfigError as error:
-            raise CheckpointError(f"{args.checkpoint}: meta.seed={format_value(meta['seed'])}: "
-                                  f"{error.allowed}") from None
-        if not isinstance(meta["controller"], dict) or "network" not in meta["controller"]:
-            raise CheckpointError(f"{args.checkpoint}: its meta has no controller.network")
-        spec = network_spec_from_config(meta["controller"]["network"], "meta.controller.network")
-        size = footprint(spec)
-        fp = Footprint()
-        fp.add_memory("meta.controller.network", f"{size.neurons} neurons", size.peak_bytes,
-                      f"the network the checkpoint names ({size.synapses} synapses)")
-        fp.check(Limits(limit, float("inf"), args.memory_gb is None))
-        weights = arrays["weights"]
-        out = (args.out or args.checkpoint.parent).expanduser().absolute()
-        check_folder_usable(str(out), "--out")  # made only when the grade is written
-        try:  # the robot part of the meta (posture, joint ranges, period) and the coding
-            robot_cfg = meta["robot"]
-            robot = build_robot(robot_cfg)
-            coding = dm_coding(meta["controller"], robot.lower, robot.upper, float(robot_cfg["control_period"]))
-        except (KeyError, TypeError, ValueError) as error:
-            raise CheckpointError(f"{args.checkpoint}: its meta's robot or controller.coding is unusable "
-                                  f"({type(error).__name__}: {error})") from None
-        layout = None
-        try:  # the network it names must be laid out for that robot's joints (a meta of another arm's map)
-            check_network_layout(meta["controller"], spec, "meta.controller", robot.n_joints)
-        except ConfigError as error:
-            layout = str(error)
-        if layout is not None:  # raised outside the handler, so that the one line is ours alone
-            raise CheckpointError(f"{args.checkpoint}: its network is not laid out for its robot's {robot.n_joints} "
-                                  f"joints ({layout})")
-        network = compile_network(spec, seed)
-        if network.n_synapses != weights.size:
-            raise CheckpointError(f"{args.checkpoint}: {weights.size} weights for a network of {network.n_synapses} "
-                                  "synapses (a damaged checkpoint)")
+    arrays = read_checkpoint(args.checkpoint, max_bytes=limit)
+    meta, seed = _checkpoint_meta(args.checkpoint, arrays)
+    spec = network_spec_from_config(meta["controller"]["network"], "meta.controller.network")
+    size = footprint(spec)
+    fp = Footprint()
+    fp.add_memory("meta.controller.network", f"{size.neurons} neurons", size.peak_bytes,
+                  f"the network the checkpoint names ({size.synapses} synapses)")
+    fp.check(Limits(limit, float("inf"), args.memory_gb is None))
+    weights = arrays["weights"]
+    out = (args.out or args.checkpoint.parent).expanduser().absolute()
+    check_folder_usable(str(out), "--out")  # made only when the grade is written
+    try:  # the robot part of the meta (posture, joint ranges, period) and the coding
+        robot_cfg = meta["robot"]
+        robot = build_robot(robot_cfg)
+        coding = dm_coding(meta["controller"], robot.lower, robot.upper, float(robot_cfg["control_period"]))
+    except (KeyError, TypeError, ValueError) as error:
+        raise CheckpointError(f"{args.checkpoint}: its meta's robot or controller.coding is unusable "
+                              f"({type(error).__name__}: {error})") from None
+    layout = None
+    try:  # the network it names must be laid out for that robot's joints (a meta of another arm's map)
+        check_network_layout(meta["controller"], spec, "meta.controller", robot.n_joints)
+    except ConfigError as error:
+        layout = str(error)
+    if layout is not None:  # raised outside the handler, so that the one line is ours alone
+        raise CheckpointError(f"{args.checkpoint}: its network is not laid out for its robot's {robot.n_joints} "
+                              f"joints ({layout})")
+    network = compile_network(spec, seed)
+    if network.n_synapses != weights.size:
+        raise CheckpointError(f"{args.checkpoint}: {weights.size} weights for a network of {network.n_synapses} "
+                              "synapses (a damaged checkpoint)")
+    return _Graded(network, coding, weights, robot, robot_cfg, spec, seed, out)
+
+
+def _grade(args: Any, graded: _Graded) -> None:
+    import json
+
+    from cerebellum_lab.robot.models import robot_model
+    from cerebellum_lab.storage.atomic_files import write_text_atomic
+
+    result = grade_weights(graded.network, graded.coding, graded.weights, graded.robot, graded.seed, args.grid,
+                           args.directions, args.speed, args.margin_deg)
+    summary, out = result.summary(), graded.out
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out / "grade.json", json.dumps({"checkpoint": str(args.checkpoint), **summary,
+                                                      "per_point": result.per_point()}, indent=2) + "\n")
+    plot_grade(result, f"DM {args.checkpoint.name}: network {graded.spec.name} on {robot_model(graded.robot_cfg)}, "
+               f"seed {graded.seed}", out / "dm_grade.png")
+    print(f"direction error: mean {summary['direction_error_mean_deg']:.1f}°, median "
+          f"{summary['direction_error_median_deg']:.1f}°, 90th percentile {summary['direction_error_p90_deg']:.1f}°; "
+          f"magnitude ratio median {summary['magnitude_ratio_median']:.2f}; silent {summary['silent_fraction']:.0%}")
+    print(f"wrote {out / 'grade.json'} and {out / 'dm_grade.png'}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``cerebellum-lab-grade-dm CHECKPOINT [--grid N] [--directions D] [--margin-deg M] [--out DIR]``, or
+    ``cerebellum-lab-grade-dm --curve OUT [--forms …] [--babbling …] [--seeds …] [--at …] [--set KEY=VALUE …]``.
+
+    With a checkpoint: rebuilds the DM it was trained for (its network, coding and robot are stored in
+    it), grades it over the robot's whole joint range (``--margin-deg`` keeps the grid inside it) and
+    writes ``grade.json`` (the summary, the settings and every grid point) and ``dm_grade.png`` (default:
+    next to the checkpoint). Everything is checked before the work: the checkpoint's format, arrays and
+    the size of the network it names (against ``--memory-gb``), and that the output folder can be written.
+
+    With ``--curve OUT``: the learning curves (cerebellum_lab/jobs/dm_curve.py): one map per form
+    (controller config), babbling schedule and seed, graded at each ``--at`` iteration; writes
+    ``OUT/curve.json`` and ``OUT/dm_learning_curve.png`` and prints the last grades, mean [95 % CI].
+    """
+    from cerebellum_lab.guards.one_line import bad_input_exits
+
+    parser = _parser()
+    args = parser.parse_args(argv)
+    _check_arguments(parser, args)
+    if args.curve is not None:
+        _draw_curves(args)
+        return
+    with bad_input_exits(PROG):
+        graded = _rebuilt(args)
+    robot = graded.robot
     if not args.margin_deg < 0.5 * float(np.degrees(np.min(robot.upper - robot.lower))):
         parser.error(f"argument --margin-deg: {args.margin_deg} leaves no joint range to grade")
     if args.grid**robot.n_joints * args.directions > MAX_PROBES:  # the grid has one axis per joint
         parser.error(f"arguments --grid/--directions: {args.grid}^{robot.n_joints} × {args.directions} probes for "
                      f"the checkpoint's {robot.n_joints}-joint arm; at most {MAX_PROBES} (about 1 ms each): make "
                      "them smaller")
-    result = grade_weights(network, coding, weights, robot, seed, args.grid, args.directions, args.speed,
-                           args.margin_deg)
-    summary = result.summary()
-    out.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(out / "grade.json", json.dumps({"checkpoint": str(args.checkpoint), **summary,
-                                                      "per_point": result.per_point()}, indent=2) + "\n")
-    plot_grade(result, f"DM {args.checkpoint.name}: network {spec.name} on {robot_model(robot_cfg)}, seed {seed}",
-               out / "dm_grade.png")
-    print(f"direction error: mean {summary['direction_error_mean_deg']:.1f}°, median "
-          f"{summary['direction_error_median_deg']:.1f}°, 90th percentile {summary['direction_error_p90_deg']:.1f}°; "
-          f"magnitude ratio median {summary['magnitude_ratio_median']:.2f}; silent {summary['silent_fraction']:.0%}")
-    print(f"wrote {out / 'grade.json'} and {out / 'dm_grade.png'}")
+    _grade(args, graded)

@@ -373,7 +373,7 @@ def check_job(plain: Mapping[str, Any]) -> None:
         fp.check(limits)
         return
     if job == "paper":
-        from cerebellum_lab.jobs.paper import held_out_config, validate_paper_config
+        from cerebellum_lab.jobs.paper_config import held_out_config, validate_paper_config
 
         paper = validate_paper_config(plain)
         check_servo_values(plain)

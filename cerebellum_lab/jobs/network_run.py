@@ -89,6 +89,27 @@ def check_network_job(plain: dict[str, Any]) -> None:
     fp.check(limits)
 
 
+def _draw_stimulus(config: DictConfig, network: Any, encoders: dict[str, GaussianEncoder], rng: np.random.Generator,
+                   istim: np.ndarray, fstim: np.ndarray) -> None:
+    """One iteration's stimulus (``stimulus.*``) into ``istim`` and ``fstim``: each Gaussian-coded assembly's
+    current for a uniform value, each forced assembly's regular train with probability ``p_active``, noise."""
+    n_steps = istim.shape[0]
+    istim.fill(np.nan)
+    fstim.fill(False)
+    for name, encoder in encoders.items():
+        for assembly in network.assemblies[name].values():
+            istim[:, assembly.as_slice()] = encoder.currents(rng.random())
+    for name, settings in (config.stimulus.get("forced_rate") or {}).items():
+        for assembly in network.assemblies[name].values():
+            if rng.random() < float(settings.p_active):
+                phase = rng.random(assembly.size) * 1000.0 / max(float(settings.rate_hz), 1e-9)
+                fstim[:, assembly.as_slice()] = regular_spike_mask(float(settings.rate_hz), n_steps, assembly.size,
+                                                                   phase)
+    if float(config.stimulus.noise_std) > 0:
+        given = np.where(np.isnan(istim), network.neurons.bias[None, :], istim)
+        istim[:] = given + rng.normal(0.0, float(config.stimulus.noise_std), istim.shape).astype(np.float32)
+
+
 def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str, Any]:
     """Run the network job described by ``config`` (see configs/network_run.yaml)."""
     spec = network_spec_from_config(config.network)
@@ -113,21 +134,7 @@ def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str,
                   file=sys.stderr):
         if STOP:  # SIGINT / SIGTERM: keep the iterations done so far
             break
-        istim.fill(np.nan)
-        fstim.fill(False)
-        for name, encoder in encoders.items():
-            for assembly in network.assemblies[name].values():
-                istim[:, assembly.as_slice()] = encoder.currents(rng.random())
-        for name, settings in (config.stimulus.get("forced_rate") or {}).items():
-            for assembly in network.assemblies[name].values():
-                if rng.random() < float(settings.p_active):
-                    phase = rng.random(assembly.size) * 1000.0 / max(float(settings.rate_hz), 1e-9)
-                    fstim[:, assembly.as_slice()] = regular_spike_mask(
-                        float(settings.rate_hz), n_steps, assembly.size, phase
-                    )
-        if float(config.stimulus.noise_std) > 0:
-            given = np.where(np.isnan(istim), network.neurons.bias[None, :], istim)
-            istim[:] = given + rng.normal(0.0, float(config.stimulus.noise_std), istim.shape).astype(np.float32)
+        _draw_stimulus(config, network, encoders, rng, istim, fstim)
         spikes = simulation.run(n_steps, istim, fstim, learn=bool(config.learn))
         if config.learn and any(table.enabled for table in network.stdp):
             simulation.apply_stdp(1.0)

@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from cerebellum_lab.console import log_to_console, log_to_queue, logs_from_workers, progress_bar, report
-from cerebellum_lab.jobs.paper import EXPERIMENTS  # the one list of the paper's experiments
+from cerebellum_lab.jobs.paper_config import EXPERIMENTS  # the one list of the paper's experiments
 
 log = logging.getLogger(__name__)
 
@@ -113,10 +113,9 @@ def default_jobs(n_runs: int, per_seed: int, cores: int) -> int:
     return max(1, min(n_runs, max(cores, per_seed)))
 
 
-def main(argv: list[str] | None = None) -> None:
-    from cerebellum_lab.errors import ConfigError
+def _parsed(argv: list[str] | None) -> Any:
+    """The command's arguments, checked (--only's repeats, --jobs and --seeds bounds), --jobs defaulted."""
     from cerebellum_lab.guards.arguments import OneLineArgumentParser, positive_int
-    from cerebellum_lab.guards.one_line import bad_input_exits
 
     parser = OneLineArgumentParser(prog="cerebellum-lab-paper", description=__doc__.splitlines()[0])
     parser.add_argument("overrides", nargs="*", help="Hydra overrides for every experiment (e.g. seed=1)")
@@ -126,55 +125,66 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--only", choices=EXPERIMENTS, action="append", help="run only these experiments")
     parser.add_argument("--seeds", type=positive_int, default=1, help="run every experiment for this many seeds")
     args = parser.parse_args(argv)
-    log_to_console()  # the DM's status lines before the folder exists; the log file joins once it does
-    names = tuple(args.only) if args.only else EXPERIMENTS
-    if len(set(names)) != len(names):  # each experiment has one folder: a repeat would fail on it after its run
-        repeated = next(name for name in names if names.count(name) > 1)
+    args.names = tuple(args.only) if args.only else EXPERIMENTS
+    if len(set(args.names)) != len(args.names):  # each experiment has one folder: a repeat would fail after its run
+        repeated = next(name for name in args.names if args.names.count(name) > 1)
         parser.error(f"argument --only: {repeated!r} is given twice; name each experiment once")
     if args.jobs is not None and args.jobs > 4 * usable_cores():
         parser.error(f"argument --jobs: {args.jobs} is not allowed; at most {4 * usable_cores()} (4 per usable core)")
     if args.jobs is None:
-        args.jobs = default_jobs(len(names) * args.seeds, len(names), usable_cores())
-    started = time.perf_counter()
-    from cerebellum_lab.guards.run_folder import check_output_folder_free, claim_run_folder
-    from cerebellum_lab.jobs.job_checks import check_job
-
+        args.jobs = default_jobs(len(args.names) * args.seeds, len(args.names), usable_cores())
     if args.seeds > MAX_SEEDS:
         parser.error(f"argument --seeds: {args.seeds} is not allowed; at most {MAX_SEEDS} (each seed runs every "
                      "experiment)")
+    return args
 
-    with bad_input_exits("cerebellum-lab-paper"):
-        for item in args.overrides:  # what this command decides itself
-            key = item.partition("=")[0].lstrip("+~")
-            if key in ("experiment", "job") or key.startswith(("hydra.", "hydra/")):
-                raise ConfigError(key, item.partition("=")[2], "is chosen by cerebellum-lab-paper: use --only for "
-                                  "the experiments and --out for the folder")
-        base, rest = _base_seed(args.overrides)
-        chosen = any(item.partition("=")[0].lstrip("+~") in ("engine", "engine.cores") for item in rest)
-        if args.jobs > 1 and len(names) * args.seeds > 1 and not chosen:
-            # parallel experiments share the cores: a threaded network among them would wait on the others
-            # at every step (cerebellum_lab.network.thread_policy); a user's engine.cores (or engine) is kept
-            rest.append("engine.cores=1")
-        seeds = [base + k for k in range(args.seeds)]
-        for name in names:  # fail on a bad override or value before anything runs or is written
-            for seed in seeds:
-                plain = compose_experiment(name, [*rest, f"seed={seed}"])
-                check_job(plain)
-                if not plain.get("log_mcap", True):
-                    raise ConfigError("log_mcap", "false", "the suite's report reads every run's log.mcap: keep "
-                                      "log_mcap=true here (cerebellum-lab experiment=paper/... runs one without)")
-        if args.out is not None:  # checked now, claimed once the DMs are ready
-            check_output_folder_free(args.out)
-        for seed in seeds:  # each seed has its own DM (the DM's babbling is seeded too)
-            _prepare_dm(names[0], [*rest, f"seed={seed}"])
-        default = Path("runs") / "paper" / datetime.now().strftime("%Y-%m-%d_%H-%M-%S-%f")
-        out = claim_run_folder(args.out or default, "--out", explicit=args.out is not None)
-        runs = [(name, seed, [*rest, f"seed={seed}"],
-                 out / name if args.seeds == 1 else out / f"seed_{seed}" / name) for seed in seeds for name in names]
+
+def _planned(args: Any) -> tuple[Path, list[int], list[tuple[str, int, list[str], Path]]]:
+    """Every experiment and seed checked (overrides, values, the output folder) before anything runs or is
+    written, each seed's DM prepared, the folder claimed: (folder, seeds, runs)."""
+    from cerebellum_lab.errors import ConfigError
+    from cerebellum_lab.guards.run_folder import check_output_folder_free, claim_run_folder
+    from cerebellum_lab.jobs.job_checks import check_job
+
+    names = args.names
+    for item in args.overrides:  # what this command decides itself
+        key = item.partition("=")[0].lstrip("+~")
+        if key in ("experiment", "job") or key.startswith(("hydra.", "hydra/")):
+            raise ConfigError(key, item.partition("=")[2], "is chosen by cerebellum-lab-paper: use --only for "
+                              "the experiments and --out for the folder")
+    base, rest = _base_seed(args.overrides)
+    chosen = any(item.partition("=")[0].lstrip("+~") in ("engine", "engine.cores") for item in rest)
+    if args.jobs > 1 and len(names) * args.seeds > 1 and not chosen:
+        # parallel experiments share the cores: a threaded network among them would wait on the others
+        # at every step (cerebellum_lab.network.thread_policy); a user's engine.cores (or engine) is kept
+        rest.append("engine.cores=1")
+    seeds = [base + k for k in range(args.seeds)]
+    for name in names:  # fail on a bad override or value before anything runs or is written
+        for seed in seeds:
+            plain = compose_experiment(name, [*rest, f"seed={seed}"])
+            check_job(plain)
+            if not plain.get("log_mcap", True):
+                raise ConfigError("log_mcap", "false", "the suite's report reads every run's log.mcap: keep "
+                                  "log_mcap=true here (cerebellum-lab experiment=paper/... runs one without)")
+    if args.out is not None:  # checked now, claimed once the DMs are ready
+        check_output_folder_free(args.out)
+    for seed in seeds:  # each seed has its own DM (the DM's babbling is seeded too)
+        _prepare_dm(names[0], [*rest, f"seed={seed}"])
+    default = Path("runs") / "paper" / datetime.now().strftime("%Y-%m-%d_%H-%M-%S-%f")
+    out = claim_run_folder(args.out or default, "--out", explicit=args.out is not None)
+    runs = [(name, seed, [*rest, f"seed={seed}"],
+             out / name if args.seeds == 1 else out / f"seed_{seed}" / name) for seed in seeds for name in names]
+    return out, seeds, runs
+
+
+def _run_all(args: Any, out: Path, runs: list[tuple[str, int, list[str], Path]]
+             ) -> tuple[dict[tuple[str, int], str], dict[tuple[str, int], float]]:
+    """The experiments, ``args.jobs`` at a time, each in its own process: {(name, seed): folder}, and walls."""
+    from cerebellum_lab.guards.one_line import bad_input_exits
+
     folders: dict[tuple[str, int], str] = {}
     walls: dict[tuple[str, int], float] = {}
-    log_file = out / SUITE_LOG
-    log_to_console(log_file)
+    log_to_console(out / SUITE_LOG)
     with bad_input_exits("cerebellum-lab-paper", run_folder=out), logs_from_workers() as worker_logs, \
             ProcessPoolExecutor(max_workers=args.jobs, initializer=log_to_queue, initargs=(worker_logs,)) as pool, \
             progress_bar(total=len(runs), desc="paper experiments", unit="exp") as bar, \
@@ -187,6 +197,19 @@ def main(argv: list[str] | None = None) -> None:
             log.info(f"paper/{name} (seed {futures[future]}): done in {wall:.0f} s → {folder}")
             phases.finished(name)
             bar.update(1)
+    return folders, walls
+
+
+def main(argv: list[str] | None = None) -> None:
+    from cerebellum_lab.guards.one_line import bad_input_exits
+
+    args = _parsed(argv)
+    log_to_console()  # the DM's status lines before the folder exists; the log file joins once it does
+    started = time.perf_counter()
+    names = args.names
+    with bad_input_exits("cerebellum-lab-paper"):
+        out, seeds, runs = _planned(args)
+    folders, walls = _run_all(args, out, runs)
     from cerebellum_lab.analysis.report import main as report_main
 
     report_code = report_main([*(folders[(n, s)] for s in seeds for n in names), "--out", str(out / "report")])

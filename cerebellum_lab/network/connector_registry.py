@@ -21,15 +21,12 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
+from typing import Any, ClassVar, Protocol, TypeVar
 
 import numpy as np
 
 from cerebellum_lab.plugins import ClassRegistry
 from cerebellum_lab.typed_config import ErrorFactory, from_mapping
-
-if TYPE_CHECKING:
-    from cerebellum_lab.network.spec import PopulationSpec
 
 Pairs = tuple[np.ndarray, np.ndarray]
 
@@ -47,14 +44,30 @@ class ConnectorError(ValueError):
         self.problem = problem
 
 
+class PopulationShape(Protocol):
+    """What a connector reads of a population (``network.spec.PopulationSpec`` is one): its size and its
+    assemblies. A protocol, so that the connectors need not import the spec that imports them."""
+
+    assembly_size: int
+
+    @property
+    def size(self) -> int: ...
+
+    @property
+    def n_assemblies(self) -> int: ...
+
+    @property
+    def assembly_names(self) -> list[str]: ...
+
+
 @dataclass(frozen=True)
 class Ends:
     """The two populations a projection joins, by name and spec, as a connector sees them."""
 
     pre_name: str
     post_name: str
-    pre: PopulationSpec
-    post: PopulationSpec
+    pre: PopulationShape
+    post: PopulationShape
 
     @property
     def same_population(self) -> bool:

@@ -13,7 +13,6 @@ Names are the paper's (``Rand``, ``Prob``, ``A2A``, ``O2O``) with the PyNN names
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,13 +22,11 @@ from cerebellum_lab.network.connector_registry import (
     ConnectorError,
     Ends,
     Pairs,
+    PopulationShape,
     drop_self,
     register_connector,
     sorted_pairs,
 )
-
-if TYPE_CHECKING:
-    from cerebellum_lab.network.spec import PopulationSpec
 
 #: A ``Prob`` connector draws one float64 per (pre, post) pair, plus its mask.
 BYTES_PER_PROB_PAIR = 9
@@ -86,7 +83,7 @@ def one_to_one(n: int) -> Pairs:
 
 
 def assembly_pairing(
-    pre: PopulationSpec, post: PopulationSpec, assembly_map: dict[str, str] | None
+    pre: PopulationShape, post: PopulationShape, assembly_map: dict[str, str] | None
 ) -> list[tuple[int, int]]:
     """(pre assembly, post assembly) index pairs of a group-wise one-to-one.
 
@@ -103,8 +100,8 @@ def assembly_pairing(
 
 
 def group_one_to_one(
-    pre: PopulationSpec,
-    post: PopulationSpec,
+    pre: PopulationShape,
+    post: PopulationShape,
     assembly_map: dict[str, str] | None = None,
     p: float = 1.0,
     rng: np.random.Generator | None = None,

@@ -218,7 +218,13 @@ class Simulation:
         self._fired = np.zeros(n, np.bool_)
         self._step = 0
 
-        tables = _stdp_tables(stdp, cs.n_rules)
+        window_bits = self._set_stdp_tables(_stdp_tables(stdp, cs.n_rules))
+        self._set_plastic_synapses(cs, window_bits)
+        self._set_kernel_arguments()
+
+    def _set_stdp_tables(self, tables: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> np.ndarray:
+        """Each rule's tables in fixed point, NeMo's sign groups and window masks, its bounds and its lookup
+        table; returns each rule's window bits (for the pairs' windows)."""
         self._stdp_enabled = any(prefire.size + postfire.size > 0 for prefire, postfire, _ in tables)
         n_rules = len(tables)
         self._n_pre = np.array([prefire.size for prefire, _, _ in tables], np.int64)
@@ -250,6 +256,11 @@ class Simulation:
             lut = self._stdp_lut[r * _LUT_STRIDE * _LUT_STRIDE : (r + 1) * _LUT_STRIDE * _LUT_STRIDE]
             _stdp_lut_kernel(lut, n_post, n_pre, self._pre_fix[r], self._post_fix[r])
 
+        return window_bits
+
+    def _set_plastic_synapses(self, cs: CsrSynapses, window_bits: np.ndarray) -> None:
+        """The plastic synapses' CSR views, and each (source, delay) pair's arrival shift and window."""
+        n_rules = len(window_bits)
         self._plastic_targets = _owned(cs.plastic_targets, np.int32)
         self._target_ptr = _owned(cs.target_ptr, np.int64)
         self._plastic_ptr = _owned(cs.plastic_ptr, np.int64)
@@ -265,6 +276,10 @@ class Simulation:
         self._pair_window = np.where(self._pair_delay < 64, window_bits[pair_rule], np.uint64(0)).astype(np.uint64)
         self._pair_dw = np.zeros(cs.pair_source.shape[0], np.int32)
         self._stdp_acc = np.zeros(cs.n_plastic, np.int32)
+
+    def _set_kernel_arguments(self) -> None:
+        """The kernels' arguments grouped by name, the empty stimuli, and the threaded kernels' scratch."""
+        n = self._n
         # read instead of a stimulus when none is given: "no current" (NaN) and "not forced"
         self._empty_istim = np.full((1, n), np.nan, np.float32)
         self._empty_fstim = np.zeros((1, n), np.bool_)
@@ -393,14 +408,7 @@ class Simulation:
         if n_steps < 0:
             raise ValueError(f"n_steps must be >= 0, got {n_steps}")
         n = self._n
-        if istim is None:
-            istim_k, has_istim = self._empty_istim, False
-        else:
-            istim_k, has_istim = _as_kernel_array(istim, np.float32, (n_steps, n), "istim"), True
-        if fstim is None:
-            fstim_k, has_fstim = self._empty_fstim, False
-        else:
-            fstim_k, has_fstim = _as_kernel_array(fstim, np.bool_, (n_steps, n), "fstim"), True
+        istim_k, has_istim, fstim_k, has_fstim = self._stimuli(n_steps, istim, fstim)
         stdp_on = bool(learn) and self._stdp_enabled and self._stdp_acc.size > 0
         window_from = int(window_from)
         if window_from and not (closed_window and 0 <= window_from < n_steps):
@@ -445,6 +453,19 @@ class Simulation:
             raise NonFiniteStateError(self._non_finite_message(int(bad), start + int(t) - 1))
         counts = np.bincount(neurons, minlength=n).astype(np.int32)
         return SpikeTrain(steps=steps, neurons=neurons, counts=counts, n_steps=int(t))
+
+    def _stimuli(self, n_steps: int, istim: np.ndarray | None, fstim: np.ndarray | None
+                 ) -> tuple[np.ndarray, bool, np.ndarray, bool]:
+        """The kernels' stimulus arrays (checked, C-ordered) and whether each was given."""
+        if istim is None:
+            istim_k, has_istim = self._empty_istim, False
+        else:
+            istim_k, has_istim = _as_kernel_array(istim, np.float32, (n_steps, self._n), "istim"), True
+        if fstim is None:
+            fstim_k, has_fstim = self._empty_fstim, False
+        else:
+            fstim_k, has_fstim = _as_kernel_array(fstim, np.bool_, (n_steps, self._n), "fstim"), True
+        return istim_k, has_istim, fstim_k, has_fstim
 
     @contextmanager
     def probe(self) -> Iterator[None]:

@@ -85,7 +85,7 @@ def test_random_targets_lie_where_the_dm_is_trusted() -> None:
 
     from cerebellum_lab.config.schema import register_schemas
     from cerebellum_lab.jobs.job_checks import check_job
-    from cerebellum_lab.jobs.paper import validate_paper_config
+    from cerebellum_lab.jobs.paper_config import validate_paper_config
     from cerebellum_lab.paths import CONFIG_DIR
 
     register_schemas()

@@ -62,7 +62,7 @@ def test_unknown_group_choice_is_one_line():
 
 @pytest.mark.parametrize("task, held_out", [("radial", {"rotation_deg": 22.5}), ("contour", {"mirror": True})])
 def test_the_delay_study_is_a_valid_paper_experiment_for_each_task(make_cfg, task, held_out):
-    from cerebellum_lab.jobs.paper import validate_paper_config
+    from cerebellum_lab.jobs.paper_config import validate_paper_config
 
     cfg = make_cfg("experiment=study/delay", f"task={task}")
     paper = validate_paper_config(cfg)

@@ -7,7 +7,7 @@ silent at its start or end must give what a read of the whole log gives (compare
 import numpy as np
 import pytest
 
-from cerebellum_lab.jobs.paper import _dcn_rasters
+from cerebellum_lab.jobs.paper_measures import dcn_rasters
 from cerebellum_lab.recording import McapRecorder, read_run
 
 TOPIC = "/cerebellum/dcn_spikes"
@@ -43,7 +43,7 @@ def test_rasters_equal_a_read_of_the_whole_log(tmp_path, silent_start_s, silent_
     last.mkdir()
     _log(first / "log.mcap", 300, silent_start_s, silent_end_s, seed)
     _log(last / "log.mcap", 300, silent_start_s, silent_end_s, seed + 10)
-    assert _dcn_rasters(tmp_path, first, last) == "dcn_rasters.npz"
+    assert dcn_rasters(tmp_path, first, last) == "dcn_rasters.npz"
     with np.load(tmp_path / "dcn_rasters.npz", allow_pickle=False) as got:
         expected = {**_whole_log_reference(first, "start"), **_whole_log_reference(last, "end")}
         assert sorted(got.files) == sorted(expected)
@@ -56,4 +56,4 @@ def test_a_log_without_dcn_spikes_has_no_rasters(tmp_path):
     for name in ("first", "last"):
         (tmp_path / name).mkdir()
         _log(tmp_path / name / "log.mcap", 50, 100.0, 0.0, 0)
-    assert _dcn_rasters(tmp_path, tmp_path / "first", tmp_path / "last") is None
+    assert dcn_rasters(tmp_path, tmp_path / "first", tmp_path / "last") is None

@@ -548,7 +548,7 @@ def test_a_preset_of_the_cb_group_is_selected_with_one_override(tmp_path, monkey
 
 
 def test_learning_gain_is_one_less_the_headline_ratio_of_each_task():
-    from cerebellum_lab.jobs.paper import learning_gain
+    from cerebellum_lab.jobs.paper_measures import learning_gain
 
     reach = {"task": "radial", "learning_effect": {"mean_max_deviation_ratio": 0.61, "mean_reach_time_ratio": 2.0}}
     assert learning_gain(reach) == pytest.approx(0.39)

@@ -54,8 +54,8 @@ def e_pred_max(make_cfg, delay: int, shift: int = 0, predict: str = "issued") ->
                                            smith_settings(smith), ctx)
     controller.spike_rasters = lambda *_: {}
     setup.controller = controller
-    run_loop(setup)
-    e = np.array(controller.e_pred_log_t)
+    e = run_loop(setup).signals["e_pred"]  # the controller's declared signal, over this run
+    assert len(e) > 100
     return float(np.abs(e[:, 1:]).max())
 
 
