@@ -105,10 +105,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", choices=EXPERIMENTS, action="append", help="profile only these experiments")
     parser.add_argument("--top", type=int, default=0, help="also print the N functions with the most own time")
     args = parser.parse_args(argv)
-    from cerebellum_lab.jobs.paper_suite import _prepare_dm
+    from cerebellum_lab.jobs.paper_suite import prepare_seed_dm
 
     names = tuple(args.only) if args.only else EXPERIMENTS
-    _prepare_dm(names[0], list(args.overrides))  # trained or found in the cache before timing, as the suite does
+    prepare_seed_dm(names[0], list(args.overrides))  # trained or found in the cache before timing, as the suite does
     grand = dict.fromkeys(PARTS, 0.0)
     wall_total = 0.0
     merged: pstats.Stats | None = None

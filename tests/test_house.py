@@ -105,6 +105,32 @@ def test_no_function_is_longer_than_80_lines_outside_the_kernels():
     assert long == []
 
 
+def test_only_the_apps_import_the_command_line_and_nothing_imports_hydras_private_modules():
+    """Every command is an app (``cerebellum_lab/apps``); nothing below them imports the apps or ``guards``
+    (one-line refusals, argument parsing, the preflight), and no module imports ``hydra._internal``."""
+    import tomllib
+
+    modules = _modules()
+    # __main__: ``python -m cerebellum_lab``, the main command's second entry point
+    below = {name: path for name, path in modules.items()
+             if not name.startswith(("cerebellum_lab.apps", "cerebellum_lab.guards", "cerebellum_lab.__main__"))}
+    climbing = {name: sorted(m for m in _imports(name, path, modules, typing_too=True)
+                             if m.startswith(("cerebellum_lab.apps", "cerebellum_lab.guards")))
+                for name, path in below.items()}
+    assert {name: found for name, found in climbing.items() if found} == {}
+    private = [name for name, path in modules.items() if "hydra._internal" in path.read_text(encoding="utf-8")]
+    assert private == []
+    scripts = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["project"]["scripts"]
+    assert len(scripts) == 8 and all(target.startswith("cerebellum_lab.apps.") for target in scripts.values())
+
+
+def test_no_top_level_module_holds_a_job_or_a_command():
+    """The package's top level holds only the small shared pieces; jobs are in ``jobs``, commands in ``apps``."""
+    top = sorted(p.stem for p in PACKAGE.glob("*.py"))
+    assert top == ["__init__", "__main__", "console", "errors", "mappings", "paths", "plugins", "rng",
+                   "task_measures", "typed_config"]
+
+
 def test_no_package_imports_itself_through_others():
     graph = _graph("package")
     assert "cerebellum_lab.storage" in graph and "cerebellum_lab.jobs" in graph

@@ -225,8 +225,8 @@ def test_a_package_adds_every_kind_of_plugin_through_entry_points(tmp_path):
     script = textwrap.dedent(f"""
         import json, sys
         from pathlib import Path
-        from cerebellum_lab.cli import main
-        from cerebellum_lab.network_cli import main as network_main
+        from cerebellum_lab.apps.main import main
+        from cerebellum_lab.apps.network import main as network_main
         from cerebellum_lab.control.base import available_controllers
         from cerebellum_lab.closed_loop.task_registry import available_tasks
         from cerebellum_lab.network.connector_registry import CONNECTORS

@@ -16,7 +16,7 @@ from cerebellum_lab.closed_loop.build import build_run
 from cerebellum_lab.closed_loop.loop import run_loop
 from cerebellum_lab.closed_loop.summary import build_summary
 from cerebellum_lab.control.base import RECORD_OUTPUTS, PopulationChoice
-from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
+from cerebellum_lab.runtime.interrupt import STOP, RunInterruptedError
 from cerebellum_lab.storage import run_dir as rd
 
 if TYPE_CHECKING:

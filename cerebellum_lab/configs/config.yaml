@@ -78,8 +78,9 @@ hydra:
     dir: runs/multirun/${now:%Y-%m-%d_%H-%M-%S-%f}
     subdir: ${hydra.job.num}_${task.name}_${controller.name}_seed${seed}
   callbacks:
-    # a sweep on Ray or submitit: one result line per job on the console (cerebellum_lab/sweep_console.py)
+    # a sweep on Ray or submitit: one result line per job on the console (cerebellum_lab/apps/sweep_console.py)
     console:
-      _target_: cerebellum_lab.sweep_console.SweepConsole
+      _target_: cerebellum_lab.apps.sweep_console.SweepConsole
   job:
+    name: cli               # the job's log, <run>/cli.log (the app's file name once gave it; apps/main.py now)
     chdir: false            # relative paths stay relative to where the command was started (the repo root)

@@ -44,4 +44,5 @@ hydra:
     dir: runs/multirun/network/${now:%Y-%m-%d_%H-%M-%S-%f}
     subdir: ${hydra:job.num}
   job:
+    name: network_cli      # the job's log, <run>/network_cli.log (the app's file name once gave it; apps/network.py now)
     chdir: false

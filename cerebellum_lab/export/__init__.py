@@ -17,5 +17,5 @@ where Neo would reach them only by writing that same NWB file with less in it.
 
 Modules: :mod:`~cerebellum_lab.export.run_folder` reads and checks a run folder (spikes, populations,
 config, provenance), :mod:`~cerebellum_lab.export.weights` finds the saved weights of each network,
-:mod:`~cerebellum_lab.export.nwb` writes the file, :mod:`~cerebellum_lab.export.cli` is the command.
+:mod:`~cerebellum_lab.export.nwb` writes the file, :mod:`~cerebellum_lab.apps.export` is the command.
 """

@@ -246,7 +246,7 @@ def _check_export_size(spec: NetworkSpec, key: str, path: Path) -> None:
     """Refuse a config whose network cannot be exported on this machine before anything is allocated: the
     export compiles the network (for its weights) and writes one NWB unit per neuron, so a crafted
     ``config.yaml`` with 10⁹ neurons would otherwise take tens of GB before it failed."""
-    from cerebellum_lab.guards.resources import machine_memory_bytes
+    from cerebellum_lab.runtime.resources import machine_memory_bytes
 
     size = footprint(spec)
     needed = size.peak_bytes + size.neurons * BYTES_PER_UNIT

@@ -22,8 +22,8 @@ from hydra.errors import HydraException
 from omegaconf.errors import OmegaConfBaseException
 
 from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE, BadInputError, format_value
-from cerebellum_lab.guards.interrupt import RunInterruptedError
-from cerebellum_lab.guards.run_folder import remove_unfinished
+from cerebellum_lab.runtime.interrupt import RunInterruptedError
+from cerebellum_lab.runtime.run_folder import remove_unfinished
 from cerebellum_lab.storage.file_checks import yaml_error_line
 
 T = TypeVar("T")

@@ -9,7 +9,7 @@ of ``-m`` sweeps, ``hydra.sweeper.params`` of an experiment file included; for t
 pair of parameters at every pair of their range ends and choices, and its centre) with Hydra's compose
 API, refuses a key that an ``+key=`` override invents, hands each job's plain config to the command's
 own ``check`` (types, ranges, geometry, memory and time), and only then claims a fresh run folder
-(:mod:`cerebellum_lab.guards.run_folder`) that it gives to Hydra as ``hydra.run.dir`` (or
+(:mod:`cerebellum_lab.runtime.run_folder`) that it gives to Hydra as ``hydra.run.dir`` (or
 ``hydra.sweep.dir``). Informational calls (``--help``, ``--cfg``, ``--info``, shell completion) pass
 through unchecked: they run nothing.
 """
@@ -32,9 +32,10 @@ from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
 
+from cerebellum_lab.config.added_keys import check_added_keys
 from cerebellum_lab.errors import BadInputError, ConfigError
-from cerebellum_lab.guards.run_folder import check_folder_usable, claim_run_folder
 from cerebellum_lab.paths import use_user_config_dir
+from cerebellum_lab.runtime.run_folder import check_folder_usable, claim_run_folder
 from cerebellum_lab.tuning.space import SWEEPER_TARGET, range_length
 
 #: Hydra flags that only print something; the command runs no job.
@@ -151,38 +152,6 @@ def split_argv(argv: Sequence[str]) -> HydraArgv:
 
 def _is_group(key: str) -> bool:
     return bool(GlobalHydra.instance().config_loader().get_group_options(key.replace(".", "/")))
-
-
-def check_added_keys(config_name: str, job: list[str], parser: OverridesParser | None = None,
-                     open_mappings: Sequence[str] = ()) -> None:
-    """Refuse ``+key=value`` for a key the config does not have, unless its parent is a table of entries
-    (``network.populations``: a new population is a new entry; ``task``: a new key is a typo) or one of
-    ``open_mappings`` (mappings whose keys the job checks itself, e.g. ``paper.held_out``)."""
-    parser = parser or OverridesParser.create(config_loader=GlobalHydra.instance().config_loader())
-    parsed = parser.parse_overrides(job)
-    adds = [o for o in parsed if (o.is_add() or o.is_force_add()) and not o.key_or_group.startswith("hydra")
-            and not _is_group(o.key_or_group)]
-    if not adds:
-        return
-    base = compose(config_name, [o.input_line for o in parsed if o not in adds and not o.is_delete()])
-    for override in adds:
-        key = override.key_or_group
-        if OmegaConf.select(base, key, default=_ABSENT) is not _ABSENT:
-            continue
-        parent_key, _, leaf = key.rpartition(".")
-        if parent_key in open_mappings:
-            continue
-        parent = OmegaConf.select(base, parent_key) if parent_key else base
-        if isinstance(parent, DictConfig) and len(parent) and all(
-                isinstance(parent._get_node(k), DictConfig) for k in parent):
-            continue  # a table of named entries: adding one is allowed (the entry is checked by its schema)
-        known = sorted(str(k) for k in parent) if isinstance(parent, DictConfig) else []
-        where = parent_key or "the config"
-        allowed = f"unknown key; {where} has: {', '.join(known)}" if known else f"unknown key; {where} has no keys"
-        raise ConfigError(key, override.get_value_element_as_str(), allowed)
-
-
-_ABSENT = object()
 
 
 def _resolved(node: Any) -> Any:
@@ -690,7 +659,7 @@ def claimed_folder(argv: Sequence[str]) -> Path | None:
 def run_in_claimed_folder(entry: Callable[[], Any], argv: Sequence[str]) -> Any:
     """Run the Hydra app; if it fails before any result is written, remove the folder the preflight
     claimed (Hydra's own errors after the claim: a launcher that refuses its settings, …)."""
-    from cerebellum_lab.guards.run_folder import remove_unfinished
+    from cerebellum_lab.runtime.run_folder import remove_unfinished
 
     try:
         return entry()

@@ -27,9 +27,9 @@ from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.control.dm_controller import build_babbling_arm, cache_path, dm_setup
 from cerebellum_lab.control.dm_training import BabblingTrainer, check_checkpoint_file, compile_kernels
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError
 from cerebellum_lab.jobs.dm_grading import grade_weights, plot_grade
 from cerebellum_lab.robot.models import build_robot, robot_model
+from cerebellum_lab.runtime.interrupt import STOP, RunInterruptedError
 from cerebellum_lab.storage import run_dir as rd
 
 log = logging.getLogger(__name__)

@@ -98,10 +98,10 @@ def compose_config(overrides: Sequence[str]) -> dict[str, Any]:
     from omegaconf import OmegaConf
     from omegaconf.errors import OmegaConfBaseException
 
+    from cerebellum_lab.config.added_keys import check_added_keys
     from cerebellum_lab.config.schema import register_schemas
     from cerebellum_lab.control import load_plugins
     from cerebellum_lab.errors import ConfigError
-    from cerebellum_lab.guards.preflight import check_added_keys
     from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS
     from cerebellum_lab.paths import CONFIG_DIR
 
@@ -196,8 +196,8 @@ def check_curve(settings: CurveSettings) -> dict[str, Any]:
 def check_curve_time(settings: CurveSettings, plain: Mapping[str, Any], probes: int) -> None:
     """The whole command's babbling and grading time, held against the config's ``limits.max_hours``
     before any babbling: ``--at 0 1000000000`` is refused at once, not after days."""
-    from cerebellum_lab.guards.resources import Footprint, limits_from_config
     from cerebellum_lab.jobs.job_checks import SECONDS_PER_PERIOD
+    from cerebellum_lab.runtime.resources import Footprint, limits_from_config
 
     runs = len(settings.forms) * len(settings.schedules) * len(settings.seeds)
     footprint = Footprint()

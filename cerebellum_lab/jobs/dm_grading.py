@@ -1,7 +1,7 @@
 """How good is a differential map? Grade it against Pinocchio's exact inverse on a grid.
 
 The measure itself; the commands that use it are ``cerebellum-lab-grade-dm``
-(:mod:`cerebellum_lab.jobs.dm_grade`: one checkpoint, or ``--curve``: the learning curves of
+(:mod:`cerebellum_lab.apps.grade_dm`: one checkpoint, or ``--curve``: the learning curves of
 :mod:`cerebellum_lab.jobs.dm_curve`) and ``job: dm_babbling``.
 
 For every joint configuration θ of a grid over the joint range and every direction of a fan of unit

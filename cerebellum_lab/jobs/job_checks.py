@@ -1,6 +1,6 @@
 """Every check a ``cerebellum-lab`` job needs before it starts, cheap enough to run for every job of a sweep.
 
-The preflight (``cerebellum_lab.guards.preflight``) calls :func:`check_job` on each job's plain
+The preflight (``cerebellum_lab.guards.preflight``) calls ``jobs.runner.check_job`` on each job's plain
 config before Hydra creates a folder; the job itself calls it again (a programmatic caller gets the
 same checks). Order: the values (types, ranges, finiteness), then the memory and time the config
 implies (before anything large is built), then the geometry (targets inside the workspace, the
@@ -29,13 +29,12 @@ from cerebellum_lab.config.validate import (
     validate_seed,
 )
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.guards.resources import Footprint, Limits, limits_from_config
-from cerebellum_lab.guards.run_folder import check_folder_usable
 from cerebellum_lab.network.footprint import footprint
 from cerebellum_lab.network.spec import network_spec_from_config
 from cerebellum_lab.robot.models import build_robot
+from cerebellum_lab.runtime.resources import Footprint, Limits, limits_from_config
+from cerebellum_lab.runtime.run_folder import check_folder_usable
 
-JOBS = ("servo", "dm_babbling", "paper")
 #: Mappings whose keys a job checks itself, so ``+<mapping>.<key>=`` may add one (paper.held_out takes
 #: any task key; validate_paper_config refuses the others).
 OPEN_MAPPINGS = ("paper.held_out",)
@@ -352,36 +351,36 @@ def check_common(plain: Mapping[str, Any]) -> Limits:
     return limits_from_config(plain.get("limits"))
 
 
-def check_job(plain: Mapping[str, Any]) -> None:
-    """Refuse (BadInputError naming the key) anything in ``plain`` that the job would fail on."""
-    limits = check_common(plain)
-    job = plain.get("job", "servo")
-    if job not in JOBS:
-        raise ConfigError("job", job, f"choose one of {', '.join(JOBS)}")
-    fp = Footprint()
-    if job == "dm_babbling":
-        from cerebellum_lab.jobs.dm_babbling import check_babbling_job
+def check_babbling_job_size(plain: Mapping[str, Any], limits: Limits, fp: Footprint) -> None:
+    """``job: dm_babbling``: its settings, the DM for the robot, the grading grid, the babbling's size."""
+    from cerebellum_lab.jobs.dm_babbling import check_babbling_job
 
-        iterations = check_babbling_job(plain)
-        validate_robot(plain["robot"])
-        robot = build_robot(plain["robot"])
-        check_dm_for_robot(plain["controller"], "controller", robot)
-        check_joint_cells("babbling_job.grid", int(plain["babbling_job"]["grid"]), robot.n_joints)
-        steps = iterations * max(1.0, round(float(plain["robot"]["control_period"]) * 1000.0))
-        fp.add_time("controller.babbling.iterations", iterations, iterations * SECONDS_PER_PERIOD, "babbling")
-        add_networks(plain, steps, fp, ("controller.babbling.iterations", iterations))
-        fp.check(limits)
-        return
-    if job == "paper":
-        from cerebellum_lab.jobs.paper_config import held_out_config, validate_paper_config
+    iterations = check_babbling_job(plain)
+    validate_robot(plain["robot"])
+    robot = build_robot(plain["robot"])
+    check_dm_for_robot(plain["controller"], "controller", robot)
+    check_joint_cells("babbling_job.grid", int(plain["babbling_job"]["grid"]), robot.n_joints)
+    steps = iterations * max(1.0, round(float(plain["robot"]["control_period"]) * 1000.0))
+    fp.add_time("controller.babbling.iterations", iterations, iterations * SECONDS_PER_PERIOD, "babbling")
+    add_networks(plain, steps, fp, ("controller.babbling.iterations", iterations))
+    fp.check(limits)
 
-        paper = validate_paper_config(plain)
-        check_servo_values(plain)
-        add_servo(plain, fp)
-        fp.check(limits)
-        check_geometry(plain)
-        check_geometry(held_out_config(plain, paper))
-        return
+
+def check_paper_job(plain: Mapping[str, Any], limits: Limits, fp: Footprint) -> None:
+    """``job: paper``: ``paper.*``, the servo values, the size of every phase, the geometry of the task and of
+    its held-out test."""
+    from cerebellum_lab.jobs.paper_config import held_out_config, validate_paper_config
+
+    paper = validate_paper_config(plain)
+    check_servo_values(plain)
+    add_servo(plain, fp)
+    fp.check(limits)
+    check_geometry(plain)
+    check_geometry(held_out_config(plain, paper))
+
+
+def check_servo_job(plain: Mapping[str, Any], limits: Limits, fp: Footprint) -> None:
+    """``job: servo``: the values, the run's size, the geometry."""
     check_servo_values(plain)
     add_servo(plain, fp)
     fp.check(limits)

@@ -1,7 +1,7 @@
 """The network job of ``cerebellum-lab-network``: build a network from its YAML, drive it with the paper's
 input code, and write its firing rates per population (``summary.json``) and every spike (``spikes.npz``).
 
-The command (:mod:`cerebellum_lab.network_cli`) checks the job's config (:func:`check_network_job`) before
+The command (:mod:`cerebellum_lab.apps.network`) checks the job's config (:func:`check_network_job`) before
 anything is written and hands the composed config to :func:`run_network`.
 """
 
@@ -18,8 +18,6 @@ from tqdm import tqdm
 
 from cerebellum_lab.config.validate import thread_policy, validate_seed
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.guards.interrupt import STOP
-from cerebellum_lab.guards.resources import Footprint, limits_from_config
 from cerebellum_lab.jobs.job_checks import add_networks
 from cerebellum_lab.mappings import plain
 from cerebellum_lab.network.coding import GaussianEncoder, firing_rates_hz, regular_spike_mask
@@ -27,6 +25,8 @@ from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.engine import Simulation
 from cerebellum_lab.network.spec import network_spec_from_config
 from cerebellum_lab.rng import named_rng
+from cerebellum_lab.runtime.interrupt import STOP
+from cerebellum_lab.runtime.resources import Footprint, limits_from_config
 from cerebellum_lab.storage import run_dir as rd
 
 

@@ -50,7 +50,6 @@ from omegaconf import OmegaConf
 from cerebellum_lab.closed_loop.phase import run_phase
 from cerebellum_lab.closed_loop.summary import lesion_label
 from cerebellum_lab.control.cb_controller import ExactForwardModel
-from cerebellum_lab.guards.interrupt import RunInterruptedError
 from cerebellum_lab.jobs.forward_probe import (
     ProbeSettings,
     draw_probe,
@@ -81,6 +80,7 @@ from cerebellum_lab.jobs.paper_measures import (
 )
 from cerebellum_lab.jobs.preparation import prepared_run
 from cerebellum_lab.jobs.run_figure import draw_run_figure
+from cerebellum_lab.runtime.interrupt import RunInterruptedError
 from cerebellum_lab.storage import run_dir as rd
 
 log = logging.getLogger(__name__)

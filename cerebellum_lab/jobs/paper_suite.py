@@ -16,20 +16,15 @@ and with − without CB.
 
 from __future__ import annotations
 
-import json
 import logging
 import os
 import re
 import time
 from collections.abc import Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from datetime import datetime
 from pathlib import Path
 from typing import Any
-
-from cerebellum_lab.console import log_to_console, log_to_queue, logs_from_workers, progress_bar, report
-from cerebellum_lab.jobs.paper_config import EXPERIMENTS  # the one list of the paper's experiments
 
 log = logging.getLogger(__name__)
 
@@ -52,7 +47,7 @@ def compose_experiment(name: str, overrides: list[str]) -> dict[str, Any]:
 
     register_schemas()
     load_plugins()
-    from cerebellum_lab.guards.preflight import check_added_keys
+    from cerebellum_lab.config.added_keys import check_added_keys
     from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS
 
     overrides = [f"experiment=paper/{name}", "progress=false", *renamed_overrides(overrides)]
@@ -62,7 +57,7 @@ def compose_experiment(name: str, overrides: list[str]) -> dict[str, Any]:
     return OmegaConf.to_container(config, resolve=True)  # type: ignore[return-value]
 
 
-def _run_one(name: str, overrides: list[str], out: str) -> tuple[str, str, float]:
+def run_one(name: str, overrides: list[str], out: str) -> tuple[str, str, float]:
     """One experiment in a worker process; returns (name, its folder, wall seconds)."""
     from cerebellum_lab.jobs.runner import run_experiment
 
@@ -71,7 +66,7 @@ def _run_one(name: str, overrides: list[str], out: str) -> tuple[str, str, float
     return name, out, time.perf_counter() - started
 
 
-def _prepare_dm(name: str, overrides: list[str]) -> None:
+def prepare_seed_dm(name: str, overrides: list[str]) -> None:
     """Train (or find) the DM once, so the parallel experiments do not all babble."""
     from cerebellum_lab.control.dm_controller import prepare_dm
     from cerebellum_lab.jobs.dm_babbling import babbling_context
@@ -113,38 +108,12 @@ def default_jobs(n_runs: int, per_seed: int, cores: int) -> int:
     return max(1, min(n_runs, max(cores, per_seed)))
 
 
-def _parsed(argv: list[str] | None) -> Any:
-    """The command's arguments, checked (--only's repeats, --jobs and --seeds bounds), --jobs defaulted."""
-    from cerebellum_lab.guards.arguments import OneLineArgumentParser, positive_int
-
-    parser = OneLineArgumentParser(prog="cerebellum-lab-paper", description=__doc__.splitlines()[0])
-    parser.add_argument("overrides", nargs="*", help="Hydra overrides for every experiment (e.g. seed=1)")
-    parser.add_argument("--jobs", type=positive_int, default=None,
-                        help="parallel experiments (default: a seed's experiments at once, or one per core if more)")
-    parser.add_argument("--out", type=Path, default=None, help="folder (default runs/paper/<time>)")
-    parser.add_argument("--only", choices=EXPERIMENTS, action="append", help="run only these experiments")
-    parser.add_argument("--seeds", type=positive_int, default=1, help="run every experiment for this many seeds")
-    args = parser.parse_args(argv)
-    args.names = tuple(args.only) if args.only else EXPERIMENTS
-    if len(set(args.names)) != len(args.names):  # each experiment has one folder: a repeat would fail after its run
-        repeated = next(name for name in args.names if args.names.count(name) > 1)
-        parser.error(f"argument --only: {repeated!r} is given twice; name each experiment once")
-    if args.jobs is not None and args.jobs > 4 * usable_cores():
-        parser.error(f"argument --jobs: {args.jobs} is not allowed; at most {4 * usable_cores()} (4 per usable core)")
-    if args.jobs is None:
-        args.jobs = default_jobs(len(args.names) * args.seeds, len(args.names), usable_cores())
-    if args.seeds > MAX_SEEDS:
-        parser.error(f"argument --seeds: {args.seeds} is not allowed; at most {MAX_SEEDS} (each seed runs every "
-                     "experiment)")
-    return args
-
-
-def _planned(args: Any) -> tuple[Path, list[int], list[tuple[str, int, list[str], Path]]]:
+def planned_runs(args: Any) -> tuple[Path, list[int], list[tuple[str, int, list[str], Path]]]:
     """Every experiment and seed checked (overrides, values, the output folder) before anything runs or is
     written, each seed's DM prepared, the folder claimed: (folder, seeds, runs)."""
     from cerebellum_lab.errors import ConfigError
-    from cerebellum_lab.guards.run_folder import check_output_folder_free, claim_run_folder
-    from cerebellum_lab.jobs.job_checks import check_job
+    from cerebellum_lab.jobs.runner import check_job
+    from cerebellum_lab.runtime.run_folder import check_output_folder_free, claim_run_folder
 
     names = args.names
     for item in args.overrides:  # what this command decides itself
@@ -169,67 +138,12 @@ def _planned(args: Any) -> tuple[Path, list[int], list[tuple[str, int, list[str]
     if args.out is not None:  # checked now, claimed once the DMs are ready
         check_output_folder_free(args.out)
     for seed in seeds:  # each seed has its own DM (the DM's babbling is seeded too)
-        _prepare_dm(names[0], [*rest, f"seed={seed}"])
+        prepare_seed_dm(names[0], [*rest, f"seed={seed}"])
     default = Path("runs") / "paper" / datetime.now().strftime("%Y-%m-%d_%H-%M-%S-%f")
     out = claim_run_folder(args.out or default, "--out", explicit=args.out is not None)
     runs = [(name, seed, [*rest, f"seed={seed}"],
              out / name if args.seeds == 1 else out / f"seed_{seed}" / name) for seed in seeds for name in names]
     return out, seeds, runs
-
-
-def _run_all(args: Any, out: Path, runs: list[tuple[str, int, list[str], Path]]
-             ) -> tuple[dict[tuple[str, int], str], dict[tuple[str, int], float]]:
-    """The experiments, ``args.jobs`` at a time, each in its own process: {(name, seed): folder}, and walls."""
-    from cerebellum_lab.guards.one_line import bad_input_exits
-
-    folders: dict[tuple[str, int], str] = {}
-    walls: dict[tuple[str, int], float] = {}
-    log_to_console(out / SUITE_LOG)
-    with bad_input_exits("cerebellum-lab-paper", run_folder=out), logs_from_workers() as worker_logs, \
-            ProcessPoolExecutor(max_workers=args.jobs, initializer=log_to_queue, initargs=(worker_logs,)) as pool, \
-            progress_bar(total=len(runs), desc="paper experiments", unit="exp") as bar, \
-            phases_on_the_bar(bar) as phases:
-        futures = {pool.submit(_run_one, name, overrides, str(folder)): seed for name, seed, overrides, folder in runs}
-        for future in as_completed(futures):
-            name, folder, wall = future.result()
-            folders[(name, futures[future])] = folder
-            walls[(name, futures[future])] = wall
-            log.info(f"paper/{name} (seed {futures[future]}): done in {wall:.0f} s → {folder}")
-            phases.finished(name)
-            bar.update(1)
-    return folders, walls
-
-
-def main(argv: list[str] | None = None) -> None:
-    from cerebellum_lab.guards.one_line import bad_input_exits
-
-    args = _parsed(argv)
-    log_to_console()  # the DM's status lines before the folder exists; the log file joins once it does
-    started = time.perf_counter()
-    names = args.names
-    with bad_input_exits("cerebellum-lab-paper"):
-        out, seeds, runs = _planned(args)
-    folders, walls = _run_all(args, out, runs)
-    from cerebellum_lab.analysis.report import main as report_main
-
-    report_code = report_main([*(folders[(n, s)] for s in seeds for n in names), "--out", str(out / "report")])
-    if args.seeds > 1:
-        from cerebellum_lab.analysis.aggregate import write_seed_aggregate
-
-        table = write_seed_aggregate(out, [(n, s, Path(folders[(n, s)])) for s in seeds for n in names])
-        report(table)
-    wall_time = time.perf_counter() - started
-    per_run = {(f"seed_{s}/{n}" if args.seeds > 1 else n): {"wall_time_s": walls[(n, s)], "folder": folders[(n, s)]}
-               for s in seeds for n in names}
-    from cerebellum_lab.storage.atomic_files import write_text_atomic
-    from cerebellum_lab.storage.provenance import provenance
-
-    suite = {"wall_time_s": wall_time, "jobs": args.jobs, "seeds": seeds, "experiments": per_run,
-             "provenance": provenance()}
-    write_text_atomic(out / SUITE_JSON, json.dumps(suite, indent=2) + "\n")
-    report(f"{_count(names, seeds)} in {wall_time:.0f} s wall; folder {out}")
-    if report_code:  # the runs and suite.json are kept; the report's own line said what it lacked. Not 2,
-        raise SystemExit(1)  # which says "bad input, nothing written"
 
 
 class _PhasesOnTheBar(logging.Handler):
@@ -268,11 +182,9 @@ def phases_on_the_bar(bar: Any) -> Iterator[_PhasesOnTheBar]:
         logger.removeHandler(handler)
 
 
-def _count(names: tuple[str, ...], seeds: list[int]) -> str:
+def count_of(names: tuple[str, ...], seeds: list[int]) -> str:
     """"3 experiments", "1 experiment", "3 experiments x 5 seeds"."""
     text = f"{len(names)} experiment{'s' if len(names) != 1 else ''}"
     return text + (f" x {len(seeds)} seeds" if len(seeds) > 1 else "")
 
 
-if __name__ == "__main__":
-    main()

@@ -121,7 +121,7 @@ def test_a_sweep_folder_is_aggregated_and_re_aggregated(tmp_path) -> None:
 def test_the_aggregate_command_groups_a_sweep_by_its_overrides_less_seed(tmp_path, capsys):
     import json
 
-    from cerebellum_lab.analysis.aggregate_cli import main
+    from cerebellum_lab.apps.aggregate import main
 
     for job, (delay, seed, value) in enumerate([(0, 0, 1.0), (0, 1, 3.0), (2, 0, 5.0), (2, 1, 7.0)]):
         folder = tmp_path / f"{job}_radial_jacobian_seed{seed}"
@@ -143,7 +143,7 @@ def test_the_aggregate_command_groups_a_sweep_by_its_overrides_less_seed(tmp_pat
 def test_the_aggregate_names_the_planned_jobs_that_have_no_summary(tmp_path, capsys) -> None:
     """A killed or failed job leaves no summary: the statistics are over fewer seeds, and the command says which
     jobs are missing, from the sweep's plan (multirun.yaml: the sweeper's params under the command line's)."""
-    from cerebellum_lab.analysis.aggregate_cli import main
+    from cerebellum_lab.apps.aggregate import main
 
     (tmp_path / "multirun.yaml").write_text(
         "hydra:\n  sweeper:\n    _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper\n"

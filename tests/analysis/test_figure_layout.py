@@ -127,8 +127,8 @@ def test_the_dm_grade_and_learning_figures_fit() -> None:
     inverse Jacobian, so no network is needed) and a learning curve."""
     import numpy as np
 
+    from cerebellum_lab.apps.grade_dm import grade_map, joint_grid, plot_grade
     from cerebellum_lab.jobs.dm_babbling import plot_learning
-    from cerebellum_lab.jobs.dm_grade import grade_map, joint_grid, plot_grade
     from cerebellum_lab.robot.models import build_robot
     from tests.experiments.conftest import make
 

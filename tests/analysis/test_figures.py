@@ -301,7 +301,7 @@ def test_the_error_panel_and_the_summary_measure_the_contour_error_one_way(tmp_p
     from omegaconf import OmegaConf
 
     from cerebellum_lab.analysis import paper_figures as pf
-    from cerebellum_lab.cli import CONFIG_DIR
+    from cerebellum_lab.apps.main import CONFIG_DIR
     from cerebellum_lab.jobs.runner import run_experiment
 
     with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from cerebellum_lab.analysis import paper_figures as pf
-from cerebellum_lab.analysis.report import main
+from cerebellum_lab.apps.report import main
 from cerebellum_lab.storage.run_dir import read_summary
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -84,8 +84,8 @@ def test_random_targets_lie_where_the_dm_is_trusted() -> None:
     from omegaconf import OmegaConf
 
     from cerebellum_lab.config.schema import register_schemas
-    from cerebellum_lab.jobs.job_checks import check_job
     from cerebellum_lab.jobs.paper_config import validate_paper_config
+    from cerebellum_lab.jobs.runner import check_job
     from cerebellum_lab.paths import CONFIG_DIR
 
     register_schemas()

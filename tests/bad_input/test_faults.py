@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from cerebellum_lab.guards.run_folder import claim_run_folder
 from cerebellum_lab.recording import read_run
 from cerebellum_lab.recording.mcap_reader import is_complete
+from cerebellum_lab.runtime.run_folder import claim_run_folder
 
 BIN = Path(sys.executable).parent
 QUIET = {**os.environ, "HYDRA_FULL_ERROR": "1", "PYTHONWARNINGS": "ignore"}

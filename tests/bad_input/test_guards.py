@@ -11,10 +11,10 @@ import yaml
 from cerebellum_lab.errors import ConfigError, ResourceError
 from cerebellum_lab.guards.one_line import one_line
 from cerebellum_lab.guards.preflight import split_argv
-from cerebellum_lab.guards.resources import GB, Footprint, Limits, limits_from_config, machine_memory_bytes
-from cerebellum_lab.guards.run_folder import claim_run_folder, holds_results, remove_unfinished
 from cerebellum_lab.network.footprint import footprint, projection_synapses
 from cerebellum_lab.network.spec import network_spec_from_config
+from cerebellum_lab.runtime.resources import GB, Footprint, Limits, limits_from_config, machine_memory_bytes
+from cerebellum_lab.runtime.run_folder import claim_run_folder, holds_results, remove_unfinished
 from tests.control.cerebellum_factory import dm_cb_config
 
 

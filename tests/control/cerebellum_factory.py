@@ -8,7 +8,7 @@ import numpy as np
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from cerebellum_lab.cli import CONFIG_DIR  # registers the schemas
+from cerebellum_lab.apps.main import CONFIG_DIR  # registers the schemas
 from cerebellum_lab.control.cb_controller import cb_coding
 from cerebellum_lab.control.cerebellum import CerebellarForwardModel
 from cerebellum_lab.network.compiler import compile_network

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cerebellum_lab.apps.grade_dm import grade_map, joint_grid
 from cerebellum_lab.control.base import named_rng
 from cerebellum_lab.control.differential_map import DifferentialMap, DMCoding
 from cerebellum_lab.control.dm_training import (
@@ -15,7 +16,6 @@ from cerebellum_lab.control.dm_training import (
     load_checkpoint,
 )
 from cerebellum_lab.errors import FileFormatError
-from cerebellum_lab.jobs.dm_grade import grade_map, joint_grid
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.loading import load_network_spec
 from cerebellum_lab.robot import PinholeCamera, PlanarUR3, VelocityJointPlant

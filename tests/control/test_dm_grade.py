@@ -66,7 +66,7 @@ def test_the_heat_maps_are_drawn_over_the_workspace(robot, tmp_path) -> None:
 
 
 def test_the_learning_curve_command_writes_its_curves(tmp_path, capsys) -> None:
-    from cerebellum_lab.jobs.dm_grade import main
+    from cerebellum_lab.apps.grade_dm import main
 
     out = tmp_path / "curve"
     main(["--curve", str(out), "--seeds", "0", "1", "--at", "0", "20", "--babbling", "random", "even_novelty",

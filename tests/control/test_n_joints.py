@@ -114,7 +114,7 @@ def test_a_dm_not_laid_out_for_the_robots_joints_is_refused_before_the_run(overr
     """Assemblies written for 2 joints, or ẋ written per joint, on the 3-joint arm: one line naming the key (the
     map itself would fail at its first iteration with a traceback)."""
     from cerebellum_lab.errors import ConfigError
-    from cerebellum_lab.jobs.job_checks import check_job
+    from cerebellum_lab.jobs.runner import check_job
 
     for job in ([], ["experiment=dm_babbling", "babbling_job.grade_at=[10]", "controller.babbling.iterations=10"]):
         plain = make(*PLANAR3, "controller=dm_paper", *job, override, "log_mcap=false")
@@ -125,7 +125,8 @@ def test_a_dm_not_laid_out_for_the_robots_joints_is_refused_before_the_run(overr
 
 def test_the_joint_grids_keep_the_ur3s_bounds_and_give_more_joints_fewer_cells_each():
     from cerebellum_lab.errors import ConfigError
-    from cerebellum_lab.jobs.job_checks import check_job, check_joint_cells
+    from cerebellum_lab.jobs.job_checks import check_joint_cells
+    from cerebellum_lab.jobs.runner import check_job
 
     check_joint_cells("k", 100, 2)  # the UR3's largest grid stays allowed
     check_joint_cells("k", 21, 3)
@@ -188,7 +189,7 @@ def test_the_smith_loop_asks_every_joint_to_stop_when_no_motion_is_wanted(tmp_pa
 def test_mossy_fibres_laid_out_per_joint_for_the_task_velocity_are_refused_before_the_dm_babbles():
     """ẋ_ref is the camera plane's 2 components, not one per joint: refused in the preflight, not after babbling."""
     from cerebellum_lab.errors import ConfigError
-    from cerebellum_lab.jobs.job_checks import check_job
+    from cerebellum_lab.jobs.runner import check_job
 
     check_job(make(*PLANAR3, "controller=dm_cb", "log_mcap=false"))
     plain = make(*PLANAR3, "controller=dm_cb", "log_mcap=false",

@@ -6,7 +6,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig, OmegaConf
 
-from cerebellum_lab.cli import CONFIG_DIR  # registers the schemas
+from cerebellum_lab.apps.main import CONFIG_DIR  # registers the schemas
 
 
 def _compose(overrides: list[str]) -> DictConfig:

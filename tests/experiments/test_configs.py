@@ -4,7 +4,7 @@ import pytest
 from hydra.errors import ConfigCompositionException
 from omegaconf.errors import ConfigKeyError
 
-from cerebellum_lab.cli import check_group_overrides, group_options
+from cerebellum_lab.apps.main import check_group_overrides, group_options
 from cerebellum_lab.config.validate import ConfigError
 from cerebellum_lab.jobs.preparation import prepared_run
 

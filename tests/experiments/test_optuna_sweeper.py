@@ -334,7 +334,7 @@ def _tune_cb_base(*overrides: str):
     from hydra.core.global_hydra import GlobalHydra
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
-    import cerebellum_lab.cli  # noqa: F401 - registers the schemas
+    import cerebellum_lab.apps.main  # noqa: F401 - registers the schemas
     from cerebellum_lab.guards import preflight as pf
     from cerebellum_lab.paths import CONFIG_DIR
 
@@ -354,9 +354,10 @@ def test_tune_cb_searches_keys_that_exist_and_every_pair_of_range_ends_passes_th
     """The preflight of `cerebellum-lab -m experiment=study/tune_cb`: settings, space, and one job per
     corner of a pairwise covering of its ten ranges (every pair at every pair of ends) and one at the
     centre, each composed and checked as the command does."""
-    import cerebellum_lab.cli  # noqa: F401 - registers the schemas
+    import cerebellum_lab.apps.main  # noqa: F401 - registers the schemas
     from cerebellum_lab.guards.preflight import preflight
-    from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
+    from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS
+    from cerebellum_lab.jobs.runner import check_job
     from cerebellum_lab.paths import CONFIG_DIR
 
     monkeypatch.chdir(tmp_path)  # the preflight claims the sweep folder (runs/multirun/…) when every job passes
@@ -392,10 +393,11 @@ def test_a_mix_of_range_ends_that_only_a_corner_refuses_is_refused_before_the_st
     """task.min_distance must be < task.max_distance: both ranges are valid at their low ends and at their
     high ends; only the corner (min high, max low) is not. The preflight refuses it in one line naming
     both values, before anything is written."""
-    import cerebellum_lab.cli  # noqa: F401 - registers the schemas
+    import cerebellum_lab.apps.main  # noqa: F401 - registers the schemas
     from cerebellum_lab.errors import BadInputError
     from cerebellum_lab.guards.preflight import preflight
-    from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
+    from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS
+    from cerebellum_lab.jobs.runner import check_job
     from cerebellum_lab.paths import CONFIG_DIR
 
     monkeypatch.chdir(tmp_path)

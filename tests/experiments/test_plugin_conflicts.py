@@ -133,7 +133,7 @@ def test_a_plugin_module_that_registers_a_shipped_neuron_model_name_is_refused_o
 
 
 def test_the_command_prints_one_line_and_exits_2(monkeypatch, capsys, tmp_path):
-    import cerebellum_lab.cli as cli
+    import cerebellum_lab.apps.main as cli
 
     _installed(monkeypatch, FakeEntryPoint(base.ENTRY_POINT_GROUP, "jacobian", other_jacobian))
     monkeypatch.chdir(tmp_path)

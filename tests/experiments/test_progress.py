@@ -6,8 +6,8 @@ from __future__ import annotations
 import re
 import signal
 
-from cerebellum_lab.guards.interrupt import STOP
 from cerebellum_lab.jobs.runner import run_experiment
+from cerebellum_lab.runtime.interrupt import STOP
 
 
 def _shown(err: str) -> list[tuple[int, int]]:
@@ -29,7 +29,7 @@ def test_the_bar_counts_the_goals_and_ends_full(make_cfg, tmp_path, capsys) -> N
 
 
 def test_an_interrupted_run_does_not_show_a_full_bar(make_cfg, tmp_path, capsys, monkeypatch) -> None:
-    from cerebellum_lab.guards.interrupt import RunInterruptedError
+    from cerebellum_lab.runtime.interrupt import RunInterruptedError
 
     cfg = make_cfg("task=radial", "task.n_targets=2", "task.repetitions=2", "controller=jacobian",
                    "figures=false", "log_mcap=false", "progress=true")

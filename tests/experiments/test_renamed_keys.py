@@ -8,7 +8,7 @@ import pytest
 
 from cerebellum_lab.config.renamed_keys import RENAMED, check_renamed_keys
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.jobs.job_checks import check_job
+from cerebellum_lab.jobs.runner import check_job
 
 
 def _get(cfg: dict, path: str):

@@ -21,8 +21,7 @@ from cerebellum_lab.closed_loop.task_registry import ReachingTask, available_tas
 from cerebellum_lab.config.schema import TaskConfig
 from cerebellum_lab.config.validate import check_in_workspace, check_pair, check_positive
 from cerebellum_lab.errors import BadInputError, ConfigError
-from cerebellum_lab.jobs.job_checks import check_job
-from cerebellum_lab.jobs.runner import run_experiment
+from cerebellum_lab.jobs.runner import check_job, run_experiment
 from cerebellum_lab.paths import USER_CONFIG_DIR_ENV
 from cerebellum_lab.storage.summary_schema import summary_problems
 from tests.registries import isolate

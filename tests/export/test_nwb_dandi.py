@@ -17,7 +17,7 @@ import pynwb
 import pytest
 from nwbinspector import Importance, inspect_nwbfile, load_config
 
-from cerebellum_lab.export.cli import main
+from cerebellum_lab.apps.export import main
 from cerebellum_lab.jobs.paper import run_paper_experiment
 from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.recording import read_run

@@ -18,8 +18,8 @@ import pynwb
 import pytest
 import yaml
 
+from cerebellum_lab.apps.export import main
 from cerebellum_lab.control import load_plugins
-from cerebellum_lab.export.cli import main
 from cerebellum_lab.jobs.runner import run_experiment
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.spec import network_spec_from_config

@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cerebellum_lab.network.nemo_replay import EXPECTED_KEYS, INPUT_KEYS, main, replay_case
+from cerebellum_lab.apps.replay import main
+from cerebellum_lab.network.nemo_replay import EXPECTED_KEYS, INPUT_KEYS, replay_case
 
 CASE_DIR = Path(__file__).parents[1] / "data" / "nemo"
 CASES = ("izh2003", "dm_symmetric")
@@ -163,7 +164,7 @@ def test_cli_bad_case_exits_2_and_keeps_output(tmp_path: Path, capsys, overrides
 def test_cli_console_script_missing_file(tmp_path: Path) -> None:
     out = tmp_path / "out.npz"
     proc = subprocess.run(
-        [sys.executable, "-m", "cerebellum_lab.network.nemo_replay", str(tmp_path / "nope.npz"), "--out", str(out)],
+        [sys.executable, "-m", "cerebellum_lab.apps.replay", str(tmp_path / "nope.npz"), "--out", str(out)],
         capture_output=True,
         text=True,
         timeout=120,

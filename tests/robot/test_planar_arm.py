@@ -55,7 +55,7 @@ def test_a_three_joint_arm_from_yaml_reaches_every_radial_target_with_the_jacobi
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
-    import cerebellum_lab.cli  # noqa: F401 - registers the schemas
+    import cerebellum_lab.apps.main  # noqa: F401 - registers the schemas
     from cerebellum_lab.jobs.runner import run_experiment
     from cerebellum_lab.paths import CONFIG_DIR
 
@@ -76,7 +76,7 @@ def test_another_robots_runs_land_in_their_own_folder():
     """robot=planar3 runs used to land in runs/radial/jacobian/, where the UR3's do."""
     from hydra import compose, initialize_config_dir
 
-    import cerebellum_lab.cli  # noqa: F401 - registers the schemas
+    import cerebellum_lab.apps.main  # noqa: F401 - registers the schemas
     from cerebellum_lab.paths import CONFIG_DIR
 
     with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):

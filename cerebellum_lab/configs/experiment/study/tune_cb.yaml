@@ -13,7 +13,7 @@
 # the DM alone, the CB learning online for 4 rounds of the 8 targets, then on held-out targets (the star
 # rotated by 22.5°) the untrained and the trained-then-frozen CB. The trial's value is the mean over its
 # seeds of learning_gain = 1 − trained_cb / untrained_cb of the mean maximum deviation (the app's return
-# value, cerebellum_lab/cli.py): > 0 when the learning helps. When the study ends, the best parameters are
+# value, cerebellum_lab/apps/main.py): > 0 when the learning helps. When the study ends, the best parameters are
 # written as the preset controller/cb/tuned.yaml in your presets folder, ~/.config/cerebellum-lab (preset
 # below; selected with controller/cb=tuned), and a copy into the sweep folder with
 # optimization_results.yaml and optuna.log.

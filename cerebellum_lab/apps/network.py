@@ -10,22 +10,20 @@ Each run writes ``config.yaml`` (the resolved config), ``summary.json`` (rates, 
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from cerebellum_lab.apps.hydra_start import start_hydra_app
 from cerebellum_lab.config.schema import register_schemas
 from cerebellum_lab.config.sweep_cores import share_cores_in_sweeps
 from cerebellum_lab.console import report
-from cerebellum_lab.guards.interrupt import STOP, RunInterruptedError, stop_at_safe_points
-from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_errors
-from cerebellum_lab.guards.preflight import preflight, run_in_claimed_folder
+from cerebellum_lab.guards.one_line import bad_input_exits
 from cerebellum_lab.jobs.network_run import check_network_job, format_rates, run_network
-from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH
-from cerebellum_lab.storage.provenance import print_version_if_asked, record_command
+from cerebellum_lab.paths import CONFIG_SEARCH_PATH
+from cerebellum_lab.runtime.interrupt import STOP, RunInterruptedError, stop_at_safe_points
 
 PROG = "cerebellum-lab-network"
 register_schemas()
@@ -43,15 +41,8 @@ def _hydra_main(config: DictConfig) -> None:
 
 
 def main() -> None:
-    import os
-
-    os.environ.setdefault("HYDRA_FULL_ERROR", "1")
-    print_version_if_asked(PROG, sys.argv[1:])
-    with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
-        argv = preflight(sys.argv[1:], CONFIG_DIR, "network_run", check_network_job, job_name="network_cli")
-    record_command(list(sys.argv))
-    sys.argv = [sys.argv[0], *argv]
-    run_in_claimed_folder(lambda: run_with_clear_errors(_hydra_main, prog=PROG), argv)
+    # job_name "network_cli": the Hydra log's name, as before the apps had a package of their own
+    start_hydra_app(PROG, _hydra_main, "network_run", check_network_job, "network_cli")
 
 
 if __name__ == "__main__":

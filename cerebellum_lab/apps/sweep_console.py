@@ -24,7 +24,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from cerebellum_lab.guards.interrupt import sweep_pid
+from cerebellum_lab.runtime.interrupt import sweep_pid
 
 #: Launchers whose jobs' output reaches the console as it is printed.
 PRINTING_LAUNCHERS = ("BasicLauncher", "JoblibLauncher", "RayLauncher")
@@ -50,18 +50,9 @@ def launcher_name(config: Any) -> str:
 def result_lines(summary: dict[str, Any], run_dir: Path) -> list[str]:
     """What a finished job prints: its summary's text and its folder (the app's lines; a sweep on submitit
     prints them again from the job's ``summary.json``)."""
-    job = summary.get("job", "servo")
-    if job == "paper":
-        from cerebellum_lab.jobs.paper import describe_paper
+    from cerebellum_lab.jobs.kinds import job_kind
 
-        return [describe_paper(summary), f"Run folder: {run_dir}"]
-    if job == "dm_babbling":
-        from cerebellum_lab.jobs.dm_babbling import describe_babbling
-
-        return [describe_babbling(summary), f"Run folder: {run_dir}"]
-    from cerebellum_lab.closed_loop.summary import describe
-
-    return [describe({**summary, "run_dir": str(run_dir)})]
+    return job_kind(summary).describe(summary, run_dir)
 
 
 def result_line(job_folder: Path) -> str:

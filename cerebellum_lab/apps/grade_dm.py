@@ -96,8 +96,8 @@ def _check_arguments(parser: Any, args: Any) -> None:
 def _draw_curves(args: Any) -> None:
     from cerebellum_lab.console import log_to_console
     from cerebellum_lab.guards.one_line import bad_input_exits
-    from cerebellum_lab.guards.run_folder import check_folder_usable
     from cerebellum_lab.jobs import dm_curve
+    from cerebellum_lab.runtime.run_folder import check_folder_usable
 
     log_to_console()  # each run's line on stderr as it finishes
     out = args.curve.expanduser().absolute()
@@ -155,12 +155,12 @@ def _rebuilt(args: Any) -> _Graded:
     from cerebellum_lab.control.dm_controller import check_network_layout, dm_coding
     from cerebellum_lab.control.dm_training import CheckpointError, read_checkpoint
     from cerebellum_lab.errors import ConfigError
-    from cerebellum_lab.guards.resources import GB, Footprint, Limits, machine_memory_bytes
-    from cerebellum_lab.guards.run_folder import check_folder_usable
     from cerebellum_lab.network.compiler import compile_network
     from cerebellum_lab.network.footprint import footprint
     from cerebellum_lab.network.spec import network_spec_from_config
     from cerebellum_lab.robot.models import build_robot
+    from cerebellum_lab.runtime.resources import GB, Footprint, Limits, machine_memory_bytes
+    from cerebellum_lab.runtime.run_folder import check_folder_usable
 
     limit = float(args.memory_gb * GB) if args.memory_gb else float(machine_memory_bytes())
     arrays = read_checkpoint(args.checkpoint, max_bytes=limit)

@@ -16,7 +16,6 @@ range errors (``ConfigError``) inside the job.
 
 from __future__ import annotations
 
-import os
 import sys
 from contextlib import suppress
 from pathlib import Path
@@ -26,6 +25,8 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, open_dict
 
+from cerebellum_lab.apps.hydra_start import start_hydra_app
+from cerebellum_lab.apps.sweep_console import in_a_worker, result_lines
 from cerebellum_lab.closed_loop.task_registry import load_task_plugins
 from cerebellum_lab.config.help import group_options, register_helps
 from cerebellum_lab.config.renamed_keys import renamed_overrides
@@ -34,20 +35,19 @@ from cerebellum_lab.config.sweep_cores import share_cores_in_sweeps
 from cerebellum_lab.console import report
 from cerebellum_lab.control import load_plugins
 from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE
-from cerebellum_lab.guards.interrupt import (
+from cerebellum_lab.guards.one_line import bad_input_exits
+from cerebellum_lab.guards.preflight import split_argv
+from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS
+from cerebellum_lab.jobs.kinds import job_kind
+from cerebellum_lab.jobs.runner import check_job, run_experiment
+from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH  # noqa: F401 - CONFIG_DIR: the tests' import
+from cerebellum_lab.plugins import PluginConflictError
+from cerebellum_lab.runtime.interrupt import (
     exit_if_the_sweep_is_gone,
     mark_sweep_process,
     stop_at_safe_points,
     stop_when_the_sweep_is_gone,
 )
-from cerebellum_lab.guards.one_line import bad_input_exits, run_with_clear_errors
-from cerebellum_lab.guards.preflight import preflight, run_in_claimed_folder, split_argv
-from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS, check_job
-from cerebellum_lab.jobs.runner import run_experiment
-from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH
-from cerebellum_lab.plugins import PluginConflictError
-from cerebellum_lab.storage.provenance import print_version_if_asked, record_command
-from cerebellum_lab.sweep_console import in_a_worker, result_lines
 
 CHECKED_GROUPS = ("task", "controller", "robot", "experiment", "lesion", "paper_dm")
 PROG = "cerebellum-lab"
@@ -108,39 +108,28 @@ def _app(cfg: DictConfig) -> Any:
         raise
     exit_if_the_sweep_is_gone()  # after the job's files; an unexpected error keeps its traceback
     report(*result_lines(summary, run_dir))
-    if summary.get("job") == "paper":
-        from cerebellum_lab.jobs.paper_measures import learning_gain
+    return job_kind(summary).result(summary)
 
-        # learning_gain: 1 − trained_cb/untrained_cb of the headline metric, the Optuna sweeper's objective
-        conditions = ("without_cb", "with_cb", "untrained_cb", "trained_cb", "without_cb_held_out", "reduction",
-                      "learning_effect")
-        return {**{k: summary[k] for k in conditions}, "learning_gain": learning_gain(summary)}
-    if summary.get("job") == "dm_babbling":
-        return summary["final_grade"]
-    keys = ("mean_max_deviation_mm", "mean_reach_time_s", "success_rate", "max_error_mm", "completion_time_s",
-            "skipped_points")
-    return {k: summary[k] for k in keys if k in summary}
+
+def _own_checks(argv: list[str]) -> list[str]:
+    """Before the preflight: the installed plugins (a name two packages register: its one line), the user's
+    --help entries, unknown group choices, and the renamed keys."""
+    load_all_plugins()  # a name two installed packages register: its one line, exit 2
+    user_dir = split_argv(argv).config_dir
+    if user_dir and Path(user_dir).is_dir():
+        register_helps((Path(user_dir),))  # --help lists the entries of the user's folder too
+    err = check_group_overrides(argv)
+    if err is not None:
+        print(err, file=sys.stderr)
+        sys.exit(BAD_INPUT_EXIT_CODE)
+    return renamed_overrides(argv)
 
 
 def main() -> None:
-    """Console-script entry point (``cerebellum_lab.cli:main``)."""
-    os.environ.setdefault("HYDRA_FULL_ERROR", "1")
-    print_version_if_asked(PROG, sys.argv[1:])
-    with bad_input_exits(PROG):  # every job checked and its folder claimed before Hydra writes anything
-        load_all_plugins()  # a name two installed packages register: its one line, exit 2
-        user_dir = split_argv(sys.argv[1:]).config_dir
-        if user_dir and Path(user_dir).is_dir():
-            register_helps((Path(user_dir),))  # --help lists the entries of the user's folder too
-        err = check_group_overrides(sys.argv[1:])
-        if err is not None:
-            print(err, file=sys.stderr)
-            sys.exit(BAD_INPUT_EXIT_CODE)
-        argv = preflight(renamed_overrides(sys.argv[1:]), CONFIG_DIR, "config", check_job, job_name="cli",
-                         open_mappings=OPEN_MAPPINGS)
-    record_command(list(sys.argv))
-    mark_sweep_process()
-    sys.argv = [sys.argv[0], *argv]
-    run_in_claimed_folder(lambda: run_with_clear_errors(_app, prog=PROG), argv)
+    """Console-script entry point (``cerebellum_lab.apps.main:main``)."""
+    # job_name "cli": the Hydra log's name (<run>/cli.log), as before the apps had a package of their own
+    start_hydra_app(PROG, _app, "config", check_job, "cli", before=_own_checks, open_mappings=OPEN_MAPPINGS,
+                    after_checks=mark_sweep_process)
 
 
 if __name__ == "__main__":

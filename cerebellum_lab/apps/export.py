@@ -22,8 +22,8 @@ from typing import TYPE_CHECKING
 
 from cerebellum_lab.errors import ConfigError, FileFormatError
 from cerebellum_lab.guards.arguments import OneLineArgumentParser
-from cerebellum_lab.guards.interrupt import stop_now_on_signals
 from cerebellum_lab.guards.one_line import bad_input_exits
+from cerebellum_lab.runtime.interrupt import stop_now_on_signals
 
 if TYPE_CHECKING:  # the writer imports pynwb: only when there is something to write
     from cerebellum_lab.config.export_metadata import ExportSettings
