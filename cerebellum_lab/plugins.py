@@ -220,7 +220,12 @@ class ClassRegistry(Registry[type[R]]):
         self.base = base
 
     def _adopt_class(self, name: str, cls: Any) -> None:
-        self.register(getattr(cls, "name", "") or name)(cls)
+        """An entry point's class, under the name it was registered with (its own ``name``, not one it inherits
+        from a registered parent), else the entry's."""
+        if any(held is cls for held in self._entries.values()):
+            return  # its module registered it on import
+        own = vars(cls).get("name") if isinstance(cls, type) else None
+        self.register(own or name)(cls)
 
     def register(self, *names: str, replace: bool = False) -> Callable[[type[R]], type[R]]:
         if not names:

@@ -8,14 +8,20 @@ ignored), every value is checked against the field's type (``int``, ``float``, `
 given. OmegaConf's ``DictConfig``/``ListConfig`` are mappings and sequences, so a composed config
 works as it is. A field whose value's type its annotation cannot say (a connector, chosen by name among
 registered classes) names its own converter in its metadata: ``field(metadata={PARSER: parse})``.
+
+A field's range or choices are declared with the field, ``x: Annotated[float, Bounds("must be > 0", low=0,
+low_open=True)]``, and :func:`check_bounds` reports the first value a mapping's fields refuse, naming the key,
+with the words the bounds give. Cross-field checks live beside their class.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import numbers
 import types
 import typing
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any, TypeVar, Union
 
 T = TypeVar("T")
@@ -27,6 +33,61 @@ ErrorFactory = Callable[[str, str], Exception]
 
 #: Field metadata key of a converter ``parse(value, key, error)`` used instead of the field's type.
 PARSER = "typed_config.parse"
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """What a field admits, declared beside it (``Annotated[float, Bounds(...)]``), and the refusal's words.
+
+    An interval (``low``/``high``, each closed unless ``*_open``), whole numbers only (``integer``), a set of
+    ``choices``, and ``also``: values admitted besides (e.g. 0 beside an interval of negative rewards). Several
+    on one field are checked in their order (a sign first, then a cap, each with its own words)."""
+
+    allowed: str
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    integer: bool = False
+    choices: tuple[Any, ...] | None = None
+    also: tuple[float, ...] = ()
+
+    def admits(self, value: Any) -> bool:
+        if self.choices is not None:
+            return isinstance(value, str | numbers.Real) and not isinstance(value, bool) and value in self.choices
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):  # numpy's numbers too
+            return False
+        if value in self.also:
+            return True
+        if self.integer and value != int(value):
+            return False
+        if self.low is not None and not (value > self.low if self.low_open else value >= self.low):
+            return False
+        return self.high is None or bool(value < self.high if self.high_open else value <= self.high)
+
+
+def field_bounds(cls: type) -> dict[str, tuple[Bounds, ...]]:
+    """The :class:`Bounds` each field of the dataclass ``cls`` declares (fields without any left out)."""
+    hints = typing.get_type_hints(cls, include_extras=True)
+    out = {}
+    for f in dataclasses.fields(cls):
+        extras = getattr(hints[f.name], "__metadata__", ())
+        bounds = tuple(b for b in extras if isinstance(b, Bounds))
+        if bounds:
+            out[f.name] = bounds
+    return out
+
+
+def check_bounds(cls: type, values: Mapping[str, Any], key: str,
+                 error: Callable[[str, Any, str], Exception]) -> None:
+    """Refuse the first value of ``values`` (a config mapping, as written) that its field's bounds in ``cls``
+    do not admit: ``error(f"{key}.{field}", value, bounds.allowed)``."""
+    for name, bounds in field_bounds(cls).items():
+        if name not in values:
+            continue
+        for bound in bounds:
+            if not bound.admits(values[name]):
+                raise error(f"{key}.{name}", values[name], bound.allowed)
 
 
 def _kind(value: Any) -> str:

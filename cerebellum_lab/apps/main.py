@@ -17,7 +17,6 @@ range errors (``ConfigError``) inside the job.
 from __future__ import annotations
 
 import sys
-from contextlib import suppress
 from pathlib import Path
 from typing import Any
 
@@ -25,15 +24,12 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, open_dict
 
-from cerebellum_lab.apps.hydra_start import start_hydra_app
+from cerebellum_lab.apps.hydra_start import load_plugins_at_import, start_hydra_app
 from cerebellum_lab.apps.sweep_console import in_a_worker, result_lines
-from cerebellum_lab.closed_loop.task_registry import load_task_plugins
 from cerebellum_lab.config.help import group_options, register_helps
 from cerebellum_lab.config.renamed_keys import renamed_overrides
-from cerebellum_lab.config.schema import register_schemas
 from cerebellum_lab.config.sweep_cores import share_cores_in_sweeps
 from cerebellum_lab.console import report
-from cerebellum_lab.control import load_plugins
 from cerebellum_lab.errors import BAD_INPUT_EXIT_CODE
 from cerebellum_lab.guards.one_line import bad_input_exits
 from cerebellum_lab.guards.preflight import split_argv
@@ -41,7 +37,6 @@ from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS
 from cerebellum_lab.jobs.kinds import job_kind
 from cerebellum_lab.jobs.runner import check_job, run_experiment
 from cerebellum_lab.paths import CONFIG_DIR, CONFIG_SEARCH_PATH  # noqa: F401 - CONFIG_DIR: the tests' import
-from cerebellum_lab.plugins import PluginConflictError
 from cerebellum_lab.runtime.interrupt import (
     exit_if_the_sweep_is_gone,
     mark_sweep_process,
@@ -53,19 +48,7 @@ CHECKED_GROUPS = ("task", "controller", "robot", "experiment", "lesion", "paper_
 PROG = "cerebellum-lab"
 
 
-def load_all_plugins() -> None:
-    """The installed packages' controllers and tasks (and the tasks' schemas), before any config is composed."""
-    load_plugins()
-    load_task_plugins()
-
-
-register_schemas()
-# At import too, for the launcher's workers, which import this module to run _app and never run main().
-# Two packages that register one name are refused by main() (it loads them again inside its one-line
-# guard; a failed load is not cached), not here, where it would be a traceback from inside an import; a
-# worker meets the conflict, in its job's guard, when it looks the name up.
-with suppress(PluginConflictError):
-    load_all_plugins()
+load_plugins_at_import()  # for the launcher's workers too, which import this module and never run main()
 
 
 def check_group_overrides(argv: list[str]) -> str | None:
@@ -112,9 +95,8 @@ def _app(cfg: DictConfig) -> Any:
 
 
 def _own_checks(argv: list[str]) -> list[str]:
-    """Before the preflight: the installed plugins (a name two packages register: its one line), the user's
-    --help entries, unknown group choices, and the renamed keys."""
-    load_all_plugins()  # a name two installed packages register: its one line, exit 2
+    """Before the preflight (the plugins are loaded): the user's --help entries, unknown group choices, and the
+    renamed keys."""
     user_dir = split_argv(argv).config_dir
     if user_dir and Path(user_dir).is_dir():
         register_helps((Path(user_dir),))  # --help lists the entries of the user's folder too

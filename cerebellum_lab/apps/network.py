@@ -16,8 +16,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from cerebellum_lab.apps.hydra_start import start_hydra_app
-from cerebellum_lab.config.schema import register_schemas
+from cerebellum_lab.apps.hydra_start import load_plugins_at_import, start_hydra_app
 from cerebellum_lab.config.sweep_cores import share_cores_in_sweeps
 from cerebellum_lab.console import report
 from cerebellum_lab.guards.one_line import bad_input_exits
@@ -26,7 +25,7 @@ from cerebellum_lab.paths import CONFIG_SEARCH_PATH
 from cerebellum_lab.runtime.interrupt import STOP, RunInterruptedError, stop_at_safe_points
 
 PROG = "cerebellum-lab-network"
-register_schemas()
+load_plugins_at_import()  # the schemas with the installed packages' connectors, neuron models and rules
 
 
 @hydra.main(config_path=CONFIG_SEARCH_PATH, config_name="network_run", version_base="1.3")

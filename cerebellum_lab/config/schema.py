@@ -342,12 +342,13 @@ def network_schema(load: bool = True) -> type:
                                                  "plasticity": dict[str, plasticity]})
 
 
-def register_schemas() -> None:
-    """Store every schema, and the apps' help entries, in Hydra's ConfigStore (idempotent)."""
+def register_schemas(load: bool = True) -> None:
+    """Store every schema, and the apps' help entries, in Hydra's ConfigStore (idempotent); ``load``: the
+    network schema with the installed packages' connectors, neuron models and rules (:func:`network_schema`)."""
     register_renamed_keys_resolver()
     cs = ConfigStore.instance()
     # configs/network/*.yaml start with `defaults: [/schema/network@_here_, _self_]`: typed at composition
-    cs.store(group=SCHEMA_GROUP, name="network", node=network_schema())
+    cs.store(group=SCHEMA_GROUP, name="network", node=network_schema(load))
     for (group, name), node in SCHEMAS.items():
         store_schema(group, name, node)
     register_helps()

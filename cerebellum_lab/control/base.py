@@ -277,7 +277,10 @@ def _adopt_factory(name: str, loaded: Any) -> None:
     if not callable(loaded):
         raise TypeError(f"entry point {ENTRY_POINT_GROUP}:{name} gives {loaded!r}: a controller entry is a module "
                         "that calls register_controller, or a factory (cfg, ctx) -> Controller")
-    register_controller(name, loaded)  # the same factory again (a module's own registration) is no change
+    held = CONTROLLERS.held(name)
+    if held is not None and held.factory is loaded:  # the module registered it on import, with its preparer
+        return
+    register_controller(name, loaded)
 
 
 #: Modules whose import registers the shipped spiking controllers (imported when a controller is looked

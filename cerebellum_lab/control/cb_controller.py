@@ -36,7 +36,7 @@ from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 
@@ -56,7 +56,6 @@ from cerebellum_lab.control.cerebellum import (
     ELIGIBILITIES,
     MF_INPUTS,
     NO_LESION,
-    TEACHING_MODES,
     CBCoding,
     CerebellarForwardModel,
     CerebellumSnapshot,
@@ -65,8 +64,9 @@ from cerebellum_lab.control.cerebellum import (
 from cerebellum_lab.control.cerebellum_babbling import CBBabbling, babble_cerebellum
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.network.compiler import compile_network
+from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
 from cerebellum_lab.network.spec import network_spec_from_config
+from cerebellum_lab.typed_config import Bounds, check_bounds
 
 log = logging.getLogger(__name__)
 
@@ -101,15 +101,15 @@ class SmithSettings:
             its prediction, then the corrected command); ``"previous"``: the one made a period earlier.
     """
 
-    correction: str
-    gain: float
+    correction: Annotated[str, Bounds(f"choose one of {list(CORRECTIONS)}", choices=CORRECTIONS)]
+    gain: Annotated[float, Bounds("must be in (0, 2]", 0.0, 2.0, low_open=True)]
     position_prediction: bool
-    teach_with: str
+    teach_with: Annotated[str, Bounds("choose 'replay' or 'current'", choices=("replay", "current"))]
     learning: bool
-    max_input_ratio: float
+    max_input_ratio: Annotated[float, Bounds("must be ≥ 1", low=1.0)]
     e_pred_filter_periods: float
     use_e_pred: bool
-    predict: str
+    predict: Annotated[str, Bounds(f"choose one of {list(PREDICTIONS)}", choices=PREDICTIONS)]
 
 
 @dataclass
@@ -277,30 +277,7 @@ def cb_coding(c: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: fl
     inputs = tuple(str(x) for x in c["inputs"])
     if not inputs or any(x not in MF_INPUTS for x in inputs) or len(set(inputs)) != len(inputs):
         raise ConfigError("controller.cb.coding.inputs", list(inputs), f"distinct names from {list(MF_INPUTS)}")
-    for key in ("theta_dot_max", "x_dot_ref_max", "x_dot_max", "mf_amplitude", "mf_width", "io_rate_hz",
-                "dcn_rate_max_hz"):
-        if not float(c[key]) > 0:
-            raise ConfigError(f"controller.cb.coding.{key}", c[key], "must be > 0")
-    if c["teaching"] not in TEACHING_MODES:
-        raise ConfigError("controller.cb.coding.teaching", c["teaching"], f"choose one of {list(TEACHING_MODES)}")
-    if not 0 <= int(c["settle_steps"]) <= 1000 or int(c["settle_steps"]) != c["settle_steps"]:
-        raise ConfigError("controller.cb.coding.settle_steps", c["settle_steps"], "must be an integer in [0, 1000]")
-    if not 0.0 <= float(c["io_full_scale"]) <= 10.0:
-        raise ConfigError("controller.cb.coding.io_full_scale", c["io_full_scale"], "must be in [0, 10] (0: sign rule)")
-    reward = float(c["opposite_reward"])
-    if not (-10.0 <= reward <= -1e-3 or reward == 0.0):  # NeMo's fixed point cannot hold a smaller reward
-        raise ConfigError("controller.cb.coding.opposite_reward", c["opposite_reward"], "must be 0 or in [-10, -0.001]")
-    if not 0.0 < float(c["cf_gain"]) <= 1.0:
-        raise ConfigError("controller.cb.coding.cf_gain", c["cf_gain"], "must be in (0, 1] (weight per PF-CF pair)")
-    if not 0.0 <= float(c["pf_balance"]) <= 4.0:
-        raise ConfigError("controller.cb.coding.pf_balance", c["pf_balance"], "must be in [0, 4] (1: balanced)")
-    for key in ("io_dead_zone", "dcn_noise_std", "pc_noise_std"):
-        if not 0.0 <= float(c[key]) <= 1e3:
-            raise ConfigError(f"controller.cb.coding.{key}", c[key], "must be in [0, 1000]")
-    if not 0.0 < float(c["mf_amplitude"]) <= 1e3:
-        raise ConfigError("controller.cb.coding.mf_amplitude", c["mf_amplitude"], "must be in (0, 1000] (NeMo current)")
-    if float(c["io_rate_hz"]) > 1000:
-        raise ConfigError("controller.cb.coding.io_rate_hz", c["io_rate_hz"], "at most one spike per 1-ms step")
+    check_bounds(CBCoding, c, "controller.cb.coding", ConfigError)  # each field's range, declared with it
     return CBCoding(
         theta_lower=tuple(float(x) for x in lower), theta_upper=tuple(float(x) for x in upper), inputs=inputs,
         theta_dot_max=float(c["theta_dot_max"]), x_dot_ref_max=float(c["x_dot_ref_max"]),
@@ -358,22 +335,13 @@ def _window_steps(window_ms: Any, dt: float) -> int:
 
 
 def smith_settings(s: Mapping[str, Any]) -> SmithSettings:
-    settings = SmithSettings(correction=str(s["correction"]), gain=float(s["gain"]),
-                             position_prediction=bool(s["position_prediction"]), teach_with=str(s["teach_with"]),
-                             learning=bool(s["learning"]), max_input_ratio=float(s["max_input_ratio"]),
-                             e_pred_filter_periods=float(s["e_pred_filter_periods"]), use_e_pred=bool(s["use_e_pred"]),
-                             predict=str(s["predict"]))
-    if settings.predict not in PREDICTIONS:
-        raise ConfigError("controller.smith.predict", settings.predict, f"choose one of {list(PREDICTIONS)}")
-    if settings.correction not in CORRECTIONS:
-        raise ConfigError("controller.smith.correction", settings.correction, f"choose one of {list(CORRECTIONS)}")
-    if settings.teach_with not in ("replay", "current"):
-        raise ConfigError("controller.smith.teach_with", settings.teach_with, "choose 'replay' or 'current'")
-    if not settings.max_input_ratio >= 1:
-        raise ConfigError("controller.smith.max_input_ratio", settings.max_input_ratio, "must be ≥ 1")
-    if not 0 < settings.gain <= 2:
-        raise ConfigError("controller.smith.gain", settings.gain, "must be in (0, 2]")
-    return settings
+    """``controller.smith``, each value checked against its field's bounds (:class:`SmithSettings`)."""
+    check_bounds(SmithSettings, s, "controller.smith", ConfigError)
+    return SmithSettings(correction=str(s["correction"]), gain=float(s["gain"]),
+                         position_prediction=bool(s["position_prediction"]), teach_with=str(s["teach_with"]),
+                         learning=bool(s["learning"]), max_input_ratio=float(s["max_input_ratio"]),
+                         e_pred_filter_periods=float(s["e_pred_filter_periods"]), use_e_pred=bool(s["use_e_pred"]),
+                         predict=str(s["predict"]))
 
 
 class ExactForwardModel:
@@ -396,10 +364,18 @@ class ExactForwardModel:
         """Nothing to learn."""
 
 
-def build_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext) -> CerebellarForwardModel:
+def compile_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext) -> CompiledNetwork:
+    """The cerebellum's network from ``controller.cb.network``, laid out for the robot's joints."""
     spec = network_spec_from_config(cfg["network"], key="controller.cb.network",
                                     dimensions={"joints": ctx.robot.n_joints})
-    network = compile_network(spec, ctx.seed)
+    return compile_network(spec, ctx.seed)
+
+
+def build_cerebellum(cfg: Mapping[str, Any], ctx: ControllerContext,
+                     network: CompiledNetwork | None = None) -> CerebellarForwardModel:
+    """A cerebellum at its initial state, on ``network`` (compiled from ``cfg`` and the seed when not given: a
+    compiled network is never changed by the engines that run it, so one serves every controller)."""
+    network = compile_cerebellum(cfg, ctx) if network is None else network
     coding = cb_coding(cfg["coding"], ctx.robot.lower, ctx.robot.upper, ctx.dt)
     lesion = NO_LESION if ctx.lesion is None else Lesion(str(ctx.lesion["kind"]), float(ctx.lesion["fraction"]))
     problem: str | None = None
@@ -459,6 +435,7 @@ class PreparedSmith:
     it (its :meth:`~CerebellarForwardModel.snapshot`; None without a babbling phase: it starts untrained)."""
 
     dm: Any  # a PreparedDM
+    network: CompiledNetwork  # the cerebellum's, compiled once from its spec and the seed
     babbled: CerebellumSnapshot | None
 
 
@@ -474,16 +451,16 @@ def prepare_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool
     cb = build_cerebellum(cfg["cb"], ctx)
     dm = prepared_dm(cfg["dm"], ctx, progress)
     if not babbling.iterations or cb.lesion.kind in ("io", "pf_plasticity"):  # a lesioned CB cannot learn
-        return PreparedSmith(dm, None)
+        return PreparedSmith(dm, cb.network, None)
     babble(cb, dm.fresh(ctx.seed, ctx.threads), babbling, region, ctx)
-    return PreparedSmith(dm, cb.snapshot())
+    return PreparedSmith(dm, cb.network, cb.snapshot())
 
 
 def make_dm_cb(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:
     """``controller=dm_cb`` from its preparation (``ctx.prepared``, a :class:`PreparedSmith`): a fresh DM with the
     prepared weights, a cerebellum compiled from its spec and seed, put in the babbled state; trains nothing."""
     prepared: PreparedSmith = ctx.prepared
-    cb = build_cerebellum(cfg["cb"], ctx)
+    cb = build_cerebellum(cfg["cb"], ctx, prepared.network)
     if prepared.babbled is not None:
         cb.restore(prepared.babbled)
     cb.babbled_weights = cb.weight_state()

@@ -30,7 +30,7 @@ Two readings the paper leaves open, both config values (``controller.cb.*``):
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 
@@ -53,6 +53,7 @@ from cerebellum_lab.network.compiler import CompiledNetwork
 from cerebellum_lab.network.engine import Simulation
 from cerebellum_lab.network.taught_plasticity import TaughtRule, TaughtRuleSettings
 from cerebellum_lab.rng import named_rng
+from cerebellum_lab.typed_config import Bounds
 
 TEACHING_MODES = ("push_pull", "gate", "global", "climbing_fibre")
 ELIGIBILITIES = ("replay", "trace")
@@ -68,6 +69,11 @@ def mossy_fibre_counts(n_joints: int, n_dof: int) -> dict[str, int]:
     return {"theta": n_joints, "theta_dot": n_joints, "x_dot_ref": n_dof}
 
 
+#: The bounds several CBCoding fields share.
+POSITIVE = Bounds("must be > 0", low=0.0, low_open=True)
+UP_TO_1000 = Bounds("must be in [0, 1000]", 0.0, 1e3)
+
+
 @dataclass(frozen=True)
 class CBCoding:
     """Ranges and rates of the cerebellum's input and output coding (units of the task speed, Hz, NeMo
@@ -76,17 +82,21 @@ class CBCoding:
     theta_lower: tuple[float, ...]
     theta_upper: tuple[float, ...]
     inputs: tuple[str, ...]  # which of MF_INPUTS the MF carry, in assembly order
-    theta_dot_max: float  # θ̇/v coded by the MF θ̇ assemblies: [−max, max]
-    x_dot_ref_max: float  # ẋ_ref/v coded by the MF ẋ_ref assemblies
-    x_dot_max: float  # ẋ_max_j of the DCN decode equation
-    mf_amplitude: float
-    mf_width: float
-    io_rate_hz: float  # α_IO_max
-    dcn_rate_max_hz: float  # α_DCN_max
-    teaching: str
-    opposite_reward: float  # push_pull: the reward of the opposite PC assembly of the taught DOF (≤ 0)
-    io_dead_zone: float  # |e_pred| (in the CB's units: of the task speed) below this signals no error
-    io_full_scale: float  # 0: the paper's sign rule (α_IO_max for any error); > 0: α_IO_max·min(1, |e|/this)
+    theta_dot_max: Annotated[float, POSITIVE]  # θ̇/v coded by the MF θ̇ assemblies: [−max, max]
+    x_dot_ref_max: Annotated[float, POSITIVE]  # ẋ_ref/v coded by the MF ẋ_ref assemblies
+    x_dot_max: Annotated[float, POSITIVE]  # ẋ_max_j of the DCN decode equation
+    mf_amplitude: Annotated[float, POSITIVE, Bounds("must be in (0, 1000] (NeMo current)", 0, 1e3, low_open=True)]
+    mf_width: Annotated[float, POSITIVE]
+    io_rate_hz: Annotated[float, POSITIVE, Bounds("at most one spike per 1-ms step", high=1000)]  # α_IO_max
+    dcn_rate_max_hz: Annotated[float, POSITIVE]  # α_DCN_max
+    teaching: Annotated[str, Bounds(f"choose one of {list(TEACHING_MODES)}", choices=TEACHING_MODES)]
+    # NeMo's fixed point cannot hold a smaller reward than 0.001
+    # push_pull: the reward of the opposite PC assembly of the taught DOF (≤ 0)
+    opposite_reward: Annotated[float, Bounds("must be 0 or in [-10, -0.001]", -10.0, -1e-3, also=(0.0,))]
+    # |e_pred| (in the CB's units: of the task speed) below this signals no error
+    io_dead_zone: Annotated[float, UP_TO_1000]
+    # 0: the paper's sign rule (α_IO_max for any error); > 0: α_IO_max·min(1, |e|/this)
+    io_full_scale: Annotated[float, Bounds("must be in [0, 10] (0: sign rule)", 0.0, 10.0)]
     # the olive fires tonically at α_IO_max/2 on both assemblies of a DOF, the error moving them apart:
     # α± = α_IO_max/2·(1 ± clip(e/io_full_scale, −1, 1)) (needs io_full_scale > 0 and teaching climbing_fibre)
     io_tonic: bool
@@ -94,15 +104,18 @@ class CBCoding:
     # climbing-fibre rule pairs the error with the GC counts of the prediction's own window, kept as an
     # eligibility trace until the error is seen (needs teaching climbing_fibre; no network run to teach)
     eligibility: str
-    dcn_noise_std: float  # background current noise of the DCN: decorrelates the neurons of an assembly
-    pc_noise_std: float  # background current noise of the PC: dithers their all-or-none onset (0: the paper's)
+    # background current noise of the DCN: decorrelates the neurons of an assembly
+    dcn_noise_std: Annotated[float, UP_TO_1000]
+    # background current noise of the PC: dithers their all-or-none onset (0: the paper's)
+    pc_noise_std: Annotated[float, UP_TO_1000]
     steps_per_iteration: int
-    settle_steps: int  # steps run on a new input before each prediction or teaching window (no IO, no learning)
+    # steps run on a new input before each prediction or teaching window (no IO, no learning)
+    settle_steps: Annotated[int, Bounds("must be an integer in [0, 1000]", 0, 1000, integer=True)]
     closed_window: bool  # teaching counts exactly the pairings of its own iteration (engine closed window)
     # teaching ``climbing_fibre`` (network.taught_plasticity): the change per (PF spike, CF spike) pair, and
     # the non-associative change per PF spike as a share of the balanced one (1: the common mode never drifts)
-    cf_gain: float
-    pf_balance: float
+    cf_gain: Annotated[float, Bounds("must be in (0, 1] (weight per PF-CF pair)", 0.0, 1.0, low_open=True)]
+    pf_balance: Annotated[float, Bounds("must be in [0, 4] (1: balanced)", 0.0, 4.0)]
     # the task's teaching error is scaled by this before it reaches the olive (babbling's is not): with the
     # tonic olive, whose change is ∝ the error, the task's learning rate relative to babbling's (1: the same)
     online_rate: float

@@ -273,10 +273,11 @@ def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
 
 
 def _connectors_as_given(network: Mapping[str, Any]) -> dict[str, Any]:
-    """``network`` with each connector's and each neuron's null parameters left out. Hydra's connector schema
-    holds every registered connector's parameters (null unless given), its neuron schema every neuron model's
-    (``model`` included), so installing a new connector or neuron model would otherwise change every DM's
-    fingerprint and retrain every cached map."""
+    """``network`` with each connector's and each neuron's null parameters left out, and each plasticity rule's
+    beyond the paper's rules' keys. Hydra's connector schema holds every registered connector's parameters
+    (null unless given), its neuron schema every neuron model's (``model`` included), its plasticity schema every
+    rule's, so installing a new connector, neuron model or rule would otherwise change every DM's fingerprint and
+    retrain every cached map."""
     network = dict(network)
     network["projections"] = {
         name: {**projection, "connector": {k: v for k, v in dict(projection["connector"]).items() if v is not None}}
@@ -288,7 +289,19 @@ def _connectors_as_given(network: Mapping[str, Any]) -> dict[str, Any]:
             if isinstance(population, Mapping) and isinstance(population.get("neuron"), Mapping) else population
             for name, population in dict(network["populations"]).items()
         }
+    if isinstance(network.get("plasticity"), Mapping):  # a rule of an installed package: its nulls too
+        network["plasticity"] = {
+            name: {k: v for k, v in dict(rule).items() if v is not None or k in PAPER_RULE_KEYS}
+            if isinstance(rule, Mapping) else rule
+            for name, rule in dict(network["plasticity"]).items()
+        }
     return network
+
+
+#: The keys a plasticity entry had before the rules were registered types (the paper's two rules): their
+#: nulls stay in the fingerprint, as they always were; another rule's null parameters are left out.
+PAPER_RULE_KEYS = frozenset({"rule", "S_a", "S_b", "tau_a", "tau_b", "S", "tau_1", "tau_2", "pre_window",
+                             "post_window", "w_min_exc", "w_max_exc", "w_min_inh", "w_max_inh"})
 
 
 #: Keys added to the DM's config after its first maps were cached, each with the values that do what the code

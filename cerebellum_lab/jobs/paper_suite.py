@@ -1,18 +1,6 @@
-"""``cerebellum-lab-paper``: the paper's three experiments and the report, in one command.
-
-    cerebellum-lab-paper                         # defaults: seed 0, camera delay 2, the three at once
-    cerebellum-lab-paper seed=1 robot.camera.delay_periods=3 --jobs 1
-    cerebellum-lab-paper --seeds 5               # seeds 0 … 4: every number as mean ± 95 % CI
-
-Every argument that is not an option is a Hydra override given to all three experiments. The DM is
-trained (or found in the cache) once, before the experiments start in parallel processes; each
-experiment writes its folder under ``runs/paper/<time>/`` and the report goes to
-``runs/paper/<time>/report/``. With ``--seeds N`` the experiments run for seeds s, s + 1, …, s + N − 1
-(s from ``seed=``, default 0) in ``runs/paper/<time>/seed_<k>/<experiment>/``, the report covers
-every run, and ``aggregate.json`` (``cerebellum_lab.analysis.aggregate``) and ``seeds.md`` hold each
-metric's mean, sd and 95 % t-interval over the seeds, with the paired differences trained − untrained
-and with − without CB.
-"""
+"""The paper suite's job (its command: :mod:`cerebellum_lab.apps.paper`): every experiment and seed composed and
+checked before anything runs, each seed's DM prepared once, the folder claimed, and one experiment per worker
+process (:func:`run_one`), whose ``paper/<experiment>: <phase>`` lines the suite's bar shows."""
 
 from __future__ import annotations
 

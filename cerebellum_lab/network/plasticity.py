@@ -36,7 +36,7 @@ import numpy as np
 
 from cerebellum_lab.network.arrays import MAX_ABS_WEIGHT, MAX_STDP_WINDOW, StdpTable
 from cerebellum_lab.plugins import ClassRegistry
-from cerebellum_lab.typed_config import ErrorFactory, from_mapping
+from cerebellum_lab.typed_config import ErrorFactory, convert, from_mapping
 
 
 class PlasticityError(ValueError):
@@ -132,8 +132,8 @@ def parse_plasticity_rule(data: Any, key: str, error: ErrorFactory) -> Plasticit
         raise error(key, f"expected a mapping {{rule: <plasticity rule>, <its parameters>}}, got {type(data).__name__}")
     if "rule" not in data:
         raise error(f"{key}.rule", "is missing")
-    name = data["rule"]
-    cls = PLASTICITY_RULES.get(name) if isinstance(name, str) else None
+    name = convert(str, data["rule"], f"{key}.rule", error)  # "must be a string, got …", as every str field
+    cls = PLASTICITY_RULES.get(name)
     if cls is None:
         raise error(f"{key}.rule", f"{name!r} is not allowed; choose one of {plasticity_rule_names()}")
     for parameter in cls.parameter_names():

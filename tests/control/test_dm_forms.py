@@ -32,6 +32,30 @@ def fingerprint_of(overrides: list[str]) -> tuple[str, dict]:
     return dm_setup(dm, babbling_context(plain))[3]["fingerprint"], dm
 
 
+def test_an_installed_rules_null_parameters_leave_the_fingerprint_as_it_was(monkeypatch) -> None:
+    """Hydra's plasticity schema holds every registered rule's parameters, null unless given: a package's rule
+    (here its parameters ``rate`` and ``tau``) must not rename every cached map."""
+    from dataclasses import dataclass
+
+    from cerebellum_lab.jobs.dm_babbling import babbling_context
+    from cerebellum_lab.network.plasticity import PLASTICITY_RULES, PlasticityRule, register_plasticity_rule
+    from tests.registries import isolate
+
+    isolate(monkeypatch, PLASTICITY_RULES)
+
+    @register_plasticity_rule("hebb_for_the_test")
+    @dataclass(frozen=True, kw_only=True)
+    class Hebb(PlasticityRule):
+        rate: float
+        tau: float
+
+    plain = compose_config(["controller=dm_paper"])
+    dm = plain["controller"]
+    for rule in dm["network"]["plasticity"].values():
+        rule.update(rate=None, tau=None)
+    assert dm_setup(dm, babbling_context(plain))[3]["fingerprint"] == PAPER_FINGERPRINT_SEED_0
+
+
 def test_dm_paper_is_the_map_cached_before_and_the_paper_experiments_use_it() -> None:
     assert fingerprint_of(["controller=dm_paper"])[0] == PAPER_FINGERPRINT_SEED_0
     for experiment in ("radial", "random_reach", "contour"):

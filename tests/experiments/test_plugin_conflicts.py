@@ -145,3 +145,58 @@ def test_the_command_prints_one_line_and_exits_2(monkeypatch, capsys, tmp_path):
     assert len(err) == 1 and err[0].startswith("cerebellum-lab: error: controller 'jacobian' is already registered")
     assert "other-pkg 1.2" in err[0] and "cerebellum_lab.control.classical" in err[0]
     assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_a_connector_of_a_package_that_takes_a_shipped_name_is_one_line_from_the_command(monkeypatch, capsys,
+                                                                                      tmp_path):
+    """The connectors' entry point group is read inside the command's guard (the schema holds their parameters)."""
+    import cerebellum_lab.apps.main as app
+
+    @dataclass(frozen=True, kw_only=True)
+    class OtherRand(Connector):
+        n: int = 1
+
+    OtherRand.name = ""  # not registered: the entry point's name is its name
+    _installed(monkeypatch, FakeEntryPoint(connector_registry.ENTRY_POINT_GROUP, "Rand", OtherRand))
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "argv", ["cerebellum-lab", "task=radial", "controller=jacobian"])
+    with pytest.raises(SystemExit) as stop:
+        app.main()
+    assert stop.value.code == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 1 and err[0].startswith("cerebellum-lab: error: connector 'Rand' is already registered")
+    assert "other-pkg 1.2, entry point cerebellum_lab.connectors:Rand" in err[0]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_entry_naming_the_factory_its_module_registers_keeps_the_modules_preparer(monkeypatch):
+    """A package's module registers ``pkg_dm`` with a preparer on import and its entry point names the factory:
+    the registration stands (no conflict with itself, the preparer kept)."""
+    def factory(cfg, ctx):
+        raise AssertionError("never built")
+
+    def preparer(cfg, ctx, progress):
+        return "prepared"
+
+    def plugin_module():  # importing the entry's module registers the controller, then the entry names it
+        base.register_controller("pkg_dm", factory, prepare=preparer)
+        return factory
+
+    plugin_module._runs_on_import = True
+    _installed(monkeypatch, FakeEntryPoint(base.ENTRY_POINT_GROUP, "pkg_dm", plugin_module))
+    assert base.needs_preparation({"name": "pkg_dm"})
+    assert base.prepare_controller({"name": "pkg_dm"}, None) == "prepared"
+
+
+def test_a_subclass_of_a_shipped_rule_from_an_entry_point_takes_the_entrys_name(monkeypatch):
+    """A class inherits its registered parent's ``name``; the registry reads the class's own, else the entry's."""
+    from cerebellum_lab.network import plasticity
+
+    @dataclass(frozen=True, kw_only=True)
+    class Stronger(plasticity.AntisymmetricSTDP):
+        pass
+
+    _installed(monkeypatch, FakeEntryPoint(plasticity.ENTRY_POINT_GROUP, "stronger", Stronger))
+    isolate(monkeypatch, plasticity.PLASTICITY_RULES, reload=True)
+    assert plasticity.PLASTICITY_RULES.get("stronger") is Stronger
+    assert plasticity.PLASTICITY_RULES.get("antisymmetric") is plasticity.AntisymmetricSTDP
