@@ -47,16 +47,14 @@ from cerebellum_lab.jobs.paper_config import EXPERIMENTS  # noqa: E402
 PARTS = ("network kernels", "encode", "controller Python", "plant and camera", "MCAP writing", "MCAP reading",
          "figures", "compilation", "loop and other Python")
 
-_KERNEL_FUNCTIONS = ("run", "apply_stdp", "_close_window_kernel", "run_kernel", "threaded_run_kernel", "_apply_kernel",
-                     "threaded_apply_kernel")
+_KERNEL_FUNCTIONS = ("run", "apply_stdp", "_close_window_kernel", "run_kernel", "apply_kernel")
 _ENCODE_FUNCTIONS = ("_fill_input", "_fill_conjunctive", "_set_mossy_fibres", "currents", "activation")
 
 
 def part_of(filename: str, function: str) -> str:
     """The part of a run a function belongs to, from its file and name."""
     path = filename.replace("\\", "/")
-    if path.endswith("network/engine.py") or path.endswith("network/kernels.py") \
-            or path.endswith("network/threaded_kernels.py"):
+    if path.endswith(("network/engine.py", "network/kernels.py")):
         return "network kernels" if function in _KERNEL_FUNCTIONS else "controller Python"
     if path.endswith(("network/coding.py", "control/differential_map.py", "control/cerebellum.py")) \
             and function in _ENCODE_FUNCTIONS:

@@ -90,8 +90,8 @@ def test_no_circle_even_through_the_imports_only_a_type_checker_reads():
     assert _cycles(_graph("module", typing_too=True)) == []
 
 
-#: The run kernels: one loop each, the steps of a network step in order, which a split would hide.
-KERNELS = ("network/kernels.py", "network/threaded_kernels.py")
+#: The run kernel: one loop, the steps of a network step in order, which a split would hide.
+KERNELS = ("network/kernels.py",)
 
 
 def test_no_function_is_longer_than_80_lines_outside_the_kernels():

@@ -1,8 +1,8 @@
 """Spiking engine with NeMo's exact semantics: the Python front end of the kernels.
 
 ``Simulation`` owns a network's state as flat arrays and advances it one ``run`` call (one jitted
-kernel call) at a time. The step's rules are in :mod:`cerebellum_lab.network.kernels` (serial) and
-:mod:`cerebellum_lab.network.threaded_kernels` (the same rules over several threads, bit for bit).
+kernel call) at a time. The step's rules are in :mod:`cerebellum_lab.network.kernels` (one body for one
+thread and for several, bit for bit the same; :mod:`cerebellum_lab.network.work_split` splits the work).
 """
 
 from __future__ import annotations
@@ -28,14 +28,13 @@ from cerebellum_lab.network.dynamics import IZHIKEVICH, dynamics_name, registere
 from cerebellum_lab.network.kernels import (
     _ALWAYS_OPEN,
     _LUT_STRIDE,
+    APPLY_KERNELS,
     FRACTIONAL_BITS,
     RUN_KERNELS,
     NeuronState,
     StdpState,
     SynapseState,
-    _apply_kernel,
     _close_window_kernel,
-    _run_kernel,
     _stdp_group,
     _stdp_lut_kernel,
     _window_masks,
@@ -43,14 +42,7 @@ from cerebellum_lab.network.kernels import (
     run_kernel_for,
     to_fixed,
 )
-from cerebellum_lab.network.threaded_kernels import (
-    THREADED_RUN_KERNELS,
-    dynamics_blocks,
-    stdp_work_capacity,
-    threaded_apply_kernel,
-    threaded_run_kernel,
-    threaded_run_kernel_for,
-)
+from cerebellum_lab.network.work_split import dynamics_blocks, stdp_work_capacity
 
 __all__ = ["NonFiniteStateError", "Simulation", "SpikeTrain", "to_fixed", "from_fixed", "FRACTIONAL_BITS"]
 
@@ -157,7 +149,7 @@ class Simulation:
     same input current through its own update).
 
     ``labels`` are ``(population, start, stop)`` ranges used only to name a neuron in error messages.
-    ``threads`` > 1 runs the threaded kernels (:mod:`.threaded_kernels`): the same spikes, weights and
+    ``threads`` > 1 runs the kernels compiled for threads (:mod:`.kernels`): the same spikes, weights and
     accumulators as one thread, bit for bit, whatever the count (at most Numba's ``NUMBA_NUM_THREADS``).
     """
 
@@ -202,8 +194,8 @@ class Simulation:
         # every network of the same set); NeMo's network (Izhikevich neurons only) runs the kernel that
         # knows no other dynamics
         kinds = self._dynamics[:, 0].tolist()
-        self._serial_run = run_kernel_for(kinds) if self._threads == 1 else None
-        self._threaded_run = threaded_run_kernel_for(kinds) if self._threads > 1 else None
+        self._run_kernel = run_kernel_for(kinds, threaded=self._threads > 1)
+        self._apply_kernel = APPLY_KERNELS[self._threads > 1]
         self._bias = _owned(neurons.bias, np.float32)
         self._v = _owned(neurons.v0, np.float32)
         self._u = _owned(neurons.u0, np.float32)
@@ -278,7 +270,7 @@ class Simulation:
         self._stdp_acc = np.zeros(cs.n_plastic, np.int32)
 
     def _set_kernel_arguments(self) -> None:
-        """The kernels' arguments grouped by name, the empty stimuli, and the threaded kernels' scratch."""
+        """The kernels' arguments grouped by name, the empty stimuli, and the run kernel's scratch."""
         n = self._n
         # read instead of a stimulus when none is given: "no current" (NaN) and "not forced"
         self._empty_istim = np.full((1, n), np.nan, np.float32)
@@ -291,11 +283,13 @@ class Simulation:
                                      self._pair_source, self._pair_shift, self._pair_window, self._pair_dw,
                                      self._pair_ptr, self._stdp_acc, self._stdp_lut, self._pot_bits, self._dep_bits,
                                      self._pre_post_bits, self._post_pre_bits, self._n_post, self._n_pre)
-        # the threaded kernels' scratch: fixed neuron blocks (4 per thread, so a slow thread is not the
-        # step's tail; none straddles two dynamics) and the STDP work items; the results do not depend on either
-        self._blocks, self._block_dynamics = dynamics_blocks(self._dynamics, 4 * self._threads)
+        # the run kernel's scratch: fixed neuron blocks (one per range of one dynamics on one thread; 4 per
+        # thread on several, so a slow thread is not the step's tail; none straddles two dynamics) and the STDP
+        # work items; the results do not depend on either
+        self._blocks, self._block_dynamics = dynamics_blocks(self._dynamics,
+                                                             4 * self._threads if self._threads > 1 else 1)
         self._block_count = np.zeros(self._blocks.size - 1, np.int64)
-        capacity = stdp_work_capacity(self._target_ptr, self._plastic_ptr) if self._threads > 1 else 1
+        capacity = stdp_work_capacity(self._target_ptr, self._plastic_ptr)
         self._item_lo = np.zeros(capacity, np.int64)
         self._item_hi = np.zeros(capacity, np.int64)
 
@@ -427,15 +421,10 @@ class Simulation:
         if self._threads > 1:
             numba.set_num_threads(self._threads)
         while True:
-            if self._threads > 1:
-                t, n_spk, bad = self._threaded_run(
-                    self._neuron_state, self._synapse_state, self._stdp_state, stdp_on, istim_k, has_istim, fstim_k,
-                    has_fstim, t, n_steps, spk_step, spk_neuron, n_spk, self._step, stdp_t_start, self._blocks,
-                    self._block_dynamics, self._block_count, self._item_lo, self._item_hi)
-            else:
-                t, n_spk, bad = self._serial_run(self._neuron_state, self._synapse_state, self._stdp_state, stdp_on,
-                                            istim_k, has_istim, fstim_k, has_fstim, t, n_steps, spk_step, spk_neuron,
-                                            n_spk, self._step, stdp_t_start)
+            t, n_spk, bad = self._run_kernel(
+                self._neuron_state, self._synapse_state, self._stdp_state, stdp_on, istim_k, has_istim, fstim_k,
+                has_fstim, t, n_steps, spk_step, spk_neuron, n_spk, self._step, stdp_t_start, self._blocks,
+                self._block_dynamics, self._block_count, self._item_lo, self._item_hi)
             if bad >= 0 or t >= n_steps:
                 break
             grown = 2 * spk_step.shape[0]
@@ -446,7 +435,8 @@ class Simulation:
         if stdp_on and closed_window:
             self._open_from = np.int64(self._step)
         if stdp_on and closed_window and bad < 0 and t > 0:
-            _close_window_kernel(self._hist, self._stdp_state, np.int64(self._step - 1), stdp_t_start)
+            _close_window_kernel(self._hist, self._stdp_state, np.int64(self._step - 1), stdp_t_start, self._item_lo,
+                                 self._item_hi)
         steps = spk_step[:n_spk].copy()
         neurons = spk_neuron[:n_spk].copy()
         if bad >= 0:
@@ -517,10 +507,10 @@ class Simulation:
         if np.any(lost):  # it would only clear the accumulators: a caller's scaling bug, not a choice
             raise ValueError(f"reward {float(rewards[np.argmax(lost)])!r} rounds to 0 in NeMo's Q11.20 fixed point "
                              "(|reward| < 2^-21); give 0 to clear the accumulated changes, or a larger reward")
-        apply = threaded_apply_kernel if self._threads > 1 else _apply_kernel
         if self._threads > 1:
             numba.set_num_threads(self._threads)
-        apply(self._wfix, self._plastic_index, self._plastic_ptr, self._stdp_acc, fx_reward, self._bounds_fix)
+        self._apply_kernel(self._wfix, self._plastic_index, self._plastic_ptr, self._stdp_acc, fx_reward,
+                           self._bounds_fix)
 
     # ---- state -------------------------------------------------------------------------------------
 
@@ -579,9 +569,8 @@ class _KernelTable(Mapping[str, Any]):
         self._fixed = fixed
 
     def _all(self) -> dict[str, Any]:
-        built = {f"{prefix}[{'+'.join(_dynamics_label(k) for k in key)}]": kernel
-                 for prefix, cache in (("run", RUN_KERNELS), ("threaded_run", THREADED_RUN_KERNELS))
-                 for key, kernel in cache.items() if key != (IZHIKEVICH,)}
+        built = {f"{'threaded_run' if threaded else 'run'}[{'+'.join(_dynamics_label(k) for k in key)}]": kernel
+                 for (key, threaded), kernel in RUN_KERNELS.items() if key != (IZHIKEVICH,)}
         return {**self._fixed, **built}
 
     def __getitem__(self, name: str) -> Any:
@@ -603,6 +592,7 @@ def _dynamics_label(kind: int) -> str:
 
 #: The kernels, for benchmarks and signature checks (:class:`_KernelTable`).
 KERNELS: Mapping[str, Any] = _KernelTable({
-    "run": _run_kernel, "apply_stdp": _apply_kernel, "threaded_run": threaded_run_kernel,
-    "threaded_apply_stdp": threaded_apply_kernel, "close_window": _close_window_kernel, "stdp_group": _stdp_group,
+    "run": RUN_KERNELS[(IZHIKEVICH,), False], "apply_stdp": APPLY_KERNELS[False],
+    "threaded_run": RUN_KERNELS[(IZHIKEVICH,), True], "threaded_apply_stdp": APPLY_KERNELS[True],
+    "close_window": _close_window_kernel, "stdp_group": _stdp_group,
     "stdp_lut": _stdp_lut_kernel, "window_masks": _window_masks})

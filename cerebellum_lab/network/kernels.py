@@ -31,6 +31,11 @@ with that rule's P, tables and bounds. With one rule everything is NeMo's, bit f
 The one NeMo defect not copied: with a largest delay of exactly 64 NeMo delivers nothing
 (``~(~0ULL << 64)`` is 0 on x86-64); here every delay 1 ... 64 delivers.
 
+One body serves one thread and several (:func:`_make_run_kernel`, :func:`_make_apply_kernel`): its loops
+over neuron blocks, (source, delay) pairs and STDP work items are ``prange`` loops, plain loops when it is
+compiled for one thread; :mod:`.work_split` says how the work is split and why no split changes a bit.
+One cache (:data:`RUN_KERNELS`) holds the kernel of each set of dynamics on one thread and on several.
+
 A whole ``run`` is one call of a jitted kernel (no per-step Python). The kernels are compiled
 without ``fastmath`` (which would allow FMA contraction and reassociation, breaking bit-exactness,
 and assume away the NaN checks) and without ``cache=True`` (its on-disk cache races between
@@ -58,8 +63,10 @@ from cerebellum_lab.network.dynamics import (
     dispatch_for,
     dynamics_key,
 )
+from cerebellum_lab.network.work_split import STDP_CHUNK
 
-__all__ = ["FRACTIONAL_BITS", "NeuronState", "StdpState", "SynapseState", "from_fixed", "run_kernel_for", "to_fixed"]
+__all__ = ["APPLY_KERNELS", "FRACTIONAL_BITS", "RUN_KERNELS", "NeuronState", "StdpState", "SynapseState", "from_fixed",
+           "run_kernel_for", "to_fixed"]
 
 _FIX_SCALE = np.float32(2.0**FRACTIONAL_BITS)
 #: the window start of NeMo's rule: always open (a start this far back never excludes a spike)
@@ -241,46 +248,58 @@ def _accumulate(stdp_acc, plastic_pair, pair_dw):
         stdp_acc[s] += pair_dw[plastic_pair[s]]
 
 
-@numba.njit(nogil=True, inline="always")  # inlined: in the run kernel ``lift`` = 0 folds away
-def _evaluate_post_spikes(hist, r, fired_bit, lift, in_window, stdp):
-    """Add the STDP change of every plastic synapse of rule ``r`` whose target fired ``fired_bit`` steps ago.
-
-    Arrivals of pair p are ``(history[source] >> delay) << lift``, masked to the rule's STDP window and to
-    ``in_window``; the run evaluates a spike P steps after it (``fired_bit`` = P, ``lift`` = 0), a closed
-    window's end evaluates its last P steps' spikes early (``lift`` = P − age). Nothing to do unless some
-    plastic target of the rule fired then (most steps of a sparse network).
-    """
-    # rule r's slices, indexed from 0: a loop index known to be ≥ 0 needs no negative-index wraparound, so
-    # the loops stay as tight (and vectorisable) as with one rule
-    lut_size = _LUT_STRIDE * _LUT_STRIDE
-    targets = stdp.plastic_targets[stdp.target_ptr[r] : stdp.target_ptr[r + 1]]
-    pairs = slice(stdp.pair_ptr[r], stdp.pair_ptr[r + 1])
-    pair_source, pair_shift, pair_window = stdp.pair_source[pairs], stdp.pair_shift[pairs], stdp.pair_window[pairs]
-    pair_dw = stdp.pair_dw[pairs]
-    stdp_lut = stdp.stdp_lut[r * lut_size : (r + 1) * lut_size]
-    plastic_ptr = stdp.plastic_ptr[r * hist.shape[0] :]
-    plastic_pair, stdp_acc = stdp.plastic_pair, stdp.stdp_acc
-    pot_bits, dep_bits = stdp.pot_bits[r], stdp.dep_bits[r]
-    pre_post_bits, post_pre_bits = stdp.pre_post_bits[r], stdp.post_pre_bits[r]
+@numba.njit(nogil=True, inline="always")
+def _any_target_fired(hist, targets, fired_bit):
+    """Whether some plastic target of a rule (``targets``) fired ``fired_bit`` steps ago: most steps of a sparse
+    network have none, and then the rule has nothing to evaluate."""
     any_post = _U64_ZERO
     for j in range(targets.shape[0]):
         any_post |= hist[targets[j]] >> fired_bit
-    if not any_post & _U64_ONE:
-        return
-    # the change of a synapse depends only on its (source, delay) arrivals: one per pair,
-    # branch-free: the nearest arrival on each side of the post spike in each sign group
-    # is a bit count, and the group's value a lookup (``stdp_lut``, built by _stdp_group)
-    _pair_values(hist, pair_source, pair_shift, pair_window, pair_dw, stdp_lut, lift, in_window, pot_bits, dep_bits,
-                 pre_post_bits, post_pre_bits)
+    return (any_post & _U64_ONE) != _U64_ZERO
+
+
+@numba.njit(nogil=True, inline="always")
+def _work_items(hist, targets, plastic_ptr, fired_bit, item_lo, item_hi):
+    """The accumulations to do: the plastic synapses of every target that fired ``fired_bit`` steps ago
+    (``plastic_ptr``: the rule's row of :class:`StdpState`'s ``plastic_ptr``, indexed by neuron), in work items
+    of at most :data:`~.work_split.STDP_CHUNK` synapses (``item_lo`` … ``item_hi``); returns their count. Each
+    synapse is in exactly one item, so the items may run in any order, on any thread."""
+    n_items = 0
     for j in range(targets.shape[0]):
         post = targets[j]
         if (hist[post] >> fired_bit) & _U64_ONE:
-            lo, hi = plastic_ptr[post], plastic_ptr[post + 1]
-            _accumulate(stdp_acc[lo:hi], plastic_pair[lo:hi], stdp.pair_dw)
+            s = plastic_ptr[post]
+            end = plastic_ptr[post + 1]
+            while s < end:
+                item_lo[n_items] = s
+                item_hi[n_items] = min(s + STDP_CHUNK, end)
+                n_items += 1
+                s += STDP_CHUNK
+    return n_items
 
 
 @numba.njit(nogil=True)
-def _close_window_kernel(hist, stdp, t_last, stdp_t_start):
+def _evaluate_post_spikes(hist, r, fired_bit, lift, in_window, stdp, item_lo, item_hi):
+    """Add the STDP change of every plastic synapse of rule ``r`` whose target fired ``fired_bit`` steps ago, with
+    arrivals ``(history[source] >> delay) << lift`` masked to the rule's window and to ``in_window``: the run
+    kernel's step 3 on one thread, from the same parts (:func:`_any_target_fired`, :func:`_pair_values`,
+    :func:`_work_items`, :func:`_accumulate`), for a closed window's end (``lift`` = P − age)."""
+    lut_size = _LUT_STRIDE * _LUT_STRIDE
+    targets = stdp.plastic_targets[stdp.target_ptr[r] : stdp.target_ptr[r + 1]]
+    if not _any_target_fired(hist, targets, fired_bit):
+        return
+    pairs = slice(stdp.pair_ptr[r], stdp.pair_ptr[r + 1])
+    _pair_values(hist, stdp.pair_source[pairs], stdp.pair_shift[pairs], stdp.pair_window[pairs], stdp.pair_dw[pairs],
+                 stdp.stdp_lut[r * lut_size : (r + 1) * lut_size], lift, in_window, stdp.pot_bits[r],
+                 stdp.dep_bits[r], stdp.pre_post_bits[r], stdp.post_pre_bits[r])
+    n_items = _work_items(hist, targets, stdp.plastic_ptr[r * hist.shape[0] :], fired_bit, item_lo, item_hi)
+    for item in range(n_items):
+        lo, hi = item_lo[item], item_hi[item]
+        _accumulate(stdp.stdp_acc[lo:hi], stdp.plastic_pair[lo:hi], stdp.pair_dw)
+
+
+@numba.njit(nogil=True)
+def _close_window_kernel(hist, stdp, t_last, stdp_t_start, item_lo, item_hi):
     """Evaluate now the postsynaptic spikes of a closed window's last ``n_post`` steps.
 
     NeMo evaluates a postsynaptic spike ``n_post`` steps after it (each rule its own P); at the end of
@@ -298,14 +317,15 @@ def _close_window_kernel(hist, stdp, t_last, stdp_t_start):
             # in the run's frame the post spike is at bit n_post; here the newest arrival (t_last) is
             # at bit n_post − age, so arrivals shift up by that much and bits below it stay empty
             _evaluate_post_spikes(hist, r, np.uint64(age), np.uint64(n_post - age),
-                                  _bits_since(s_post + n_post - stdp_t_start), stdp)
+                                  _bits_since(s_post + n_post - stdp_t_start), stdp, item_lo, item_hi)
 
 
 @numba.njit(nogil=True)
 def _deliver(hist, delay_mask, row_ptr, slot, wfix, isum):
     """Step 1: every spike that arrives now adds its synapse's current Q11.20 weight to ``isum``: ``history &
     delay_mask`` names a source's delay rows that deliver (bit k: fired k + 1 steps ago), ``slot`` is the
-    target in the excitatory (slot < N) or the inhibitory (slot ≥ N) half."""
+    target in the excitatory (slot < N) or the inhibitory (slot ≥ N) half. Serial in every kernel: integer
+    sums, so no order could change them, and a sparse network delivers little next to the neuron update."""
     for src in range(hist.shape[0]):
         f = hist[src] & delay_mask[src]
         while f != _U64_ZERO:
@@ -315,41 +335,67 @@ def _deliver(hist, delay_mask, row_ptr, slot, wfix, isum):
                 isum[slot[k]] += wfix[k]
 
 
+@numba.njit(nogil=True, inline="always")
+def _count_non_finite(v, u):
+    """How many of a block's neurons (slices, so that the loop runs from 0 and vectorises) have a v or u
+    that is NaN or infinite."""
+    bad = 0
+    for i in range(v.shape[0]):
+        bad += 1 if (v[i] - v[i] != _F32_ZERO) | (u[i] - u[i] != _F32_ZERO) else 0
+    return bad
+
+
 @numba.njit(nogil=True)
 def _first_non_finite(v, u):
-    """The first neuron whose v or u is NaN or infinite, or −1 (both kernels stop right after that step)."""
+    """The first neuron whose v or u is NaN or infinite, or −1 (the kernel stops right after that step)."""
     for i in range(v.shape[0]):
         if v[i] - v[i] != _F32_ZERO or u[i] - u[i] != _F32_ZERO:
             return i
     return -1
 
 
-def _make_run_kernel(update_range):
-    """The run kernel with ``update_range`` as step 2 of each range of one dynamics: Izhikevich's range update
-    (``dynamics._update_izhikevich_range``), or the dispatch over a network's set of dynamics
-    (``dynamics.dispatch_for``, through :func:`run_kernel_for`). Several kernels from one source: a network of
-    Izhikevich neurons only (every shipped network, NeMo's) runs the one that knows no other dynamics, so a
-    process that never builds another pays only its compilation (measured: the kernel dispatching to LIF too
-    took 1.4 s more to compile on its first call); each kernel keeps one signature."""
+def _make_run_kernel(update_block, parallel):
+    """The run kernel, one body for one thread and for several: ``update_block`` is step 2 of a block of neurons
+    of one dynamics (Izhikevich's range update ``dynamics._update_izhikevich_range``, or the dispatch over a
+    network's set of dynamics, ``dynamics.dispatch_for``, through :func:`run_kernel_for`); ``parallel``
+    compiles the ``prange`` loops over threads (without it they are plain loops, and the kernel is the
+    serial one). A network of Izhikevich neurons only (every shipped one, NeMo's) runs the kernel that knows
+    no other dynamics, so a process that never builds another pays only its compilation (measured: the
+    kernel dispatching to LIF too took 1.4 s more to compile on its first call); each keeps one signature.
 
-    @numba.njit(nogil=True)
+    The one place the two differ is step 4: one thread compacts the fired neurons branch-free over the whole
+    network; several write each block's spikes at its offset (a branch-free write past a block's last spike
+    would land on the next block's first, which another thread writes). ``parallel`` is a constant of the
+    compiled kernel, so each keeps only its own branch."""
+
+    @numba.njit(nogil=True, parallel=parallel)
     def run_kernel(neurons, synapses, stdp, stdp_on, istim, has_istim, fstim, has_fstim, t0, t1, spk_step, spk_neuron,
-                   n_spk, step_base, stdp_t_start):
+                   n_spk, step_base, stdp_t_start, blocks, block_dynamics, block_count, item_lo, item_hi):
         """Run steps ``t0 ... t1-1`` of a call; return (steps done, spikes stored, bad neuron or -1).
 
-        ``stdp_t_start`` (absolute step) opens a closed STDP window: a postsynaptic spike before it is
-        not evaluated and an arrival before it is not paired. NeMo's rule is the window that is always
+        ``blocks`` (int64 [B + 1]) split the neurons into blocks that never straddle two dynamics, each of
+        dynamics ``block_dynamics`` (:func:`~.work_split.dynamics_blocks`; one block per range on one thread);
+        ``block_count`` (int64 [B]) and ``item_lo``, ``item_hi`` (int64, :func:`~.work_split.stdp_work_capacity`)
+        are scratch. ``stdp_t_start`` (absolute step) opens a closed STDP window: a postsynaptic spike before
+        it is not evaluated and an arrival before it is not paired. NeMo's rule is the window that is always
         open (``stdp_t_start`` far in the past), and then the kernel is NeMo's, bit for bit.
 
         Stops early, at a step boundary, when the spike buffer might overflow (the caller grows it and
         calls again) or right after the step in which some neuron's v or u became non-finite.
         """
-        params, dynamics, bias, v, u, hist, current, fired = neurons
+        params, _, bias, v, u, hist, current, fired = neurons
         delay_mask, row_ptr, slot, wfix, isum = synapses
         n_post = stdp.n_post
-        n_rules = n_post.shape[0]
         n = v.shape[0]
+        n_blocks = blocks.shape[0] - 1
         cap = spk_step.shape[0]
+        lut_size = _LUT_STRIDE * _LUT_STRIDE
+        # the STDP arrays as locals: Numba's parallel loops read and write plain arrays, not tuple fields
+        plastic_targets, target_ptr, plastic_ptr, plastic_pair = (stdp.plastic_targets, stdp.target_ptr,
+                                                                  stdp.plastic_ptr, stdp.plastic_pair)
+        pair_source, pair_shift = stdp.pair_source, stdp.pair_shift
+        pair_window, pair_dw = stdp.pair_window, stdp.pair_dw
+        pair_ptr, stdp_acc, stdp_lut = stdp.pair_ptr, stdp.stdp_acc, stdp.stdp_lut
 
         for t in range(t0, t1):
             if n_spk + n > cap:
@@ -358,33 +404,69 @@ def _make_run_kernel(update_range):
             # 1. deliver the spikes that arrive in this step (weights as they are now)
             _deliver(hist, delay_mask, row_ptr, slot, wfix, isum)
 
-            # 2. input current, each range's dynamics (Izhikevich sub-steps, LIF, ...), forced firing, reset,
-            #    history (update_range); then the non-finite check (fstim: a row of False if none)
+            # 2. every block: input current, its dynamics' update (Izhikevich sub-steps, LIF, ...), forced
+            #    firing, reset, history; each neuron's arithmetic is its own, so no split changes a bit
             xs = istim[t] if has_istim else istim[0]
             fs = fstim[t] if has_fstim else fstim[0]
-            for k in range(dynamics.shape[0]):
-                update_range(dynamics[k, 0], params, dynamics[k, 1], dynamics[k, 2], bias, v, u, hist, current,
-                             fired, isum, xs, fs)
-            bad = np.uint8(0)
-            for i in range(n):
-                bad |= np.uint8((v[i] - v[i] != _F32_ZERO) | (u[i] - u[i] != _F32_ZERO))
+            for blk in numba.prange(n_blocks):
+                block_count[blk] = update_block(block_dynamics[blk], params, blocks[blk], blocks[blk + 1], bias, v,
+                                                u, hist, current, fired, isum, xs, fs)
 
-            # 3. STDP: evaluate each postsynaptic spike n_post steps after it (per rule: its own P). Nothing
-            #    to do unless some plastic target has its spike-P-steps-ago bit set (most steps of a sparse network).
+            # 3. STDP, rule by rule (each its own P): a postsynaptic spike P steps ago is evaluated now, one value
+            #    per (source, delay) pair, then added into each synapse of a fired target (one work item each)
             if stdp_on:
                 t_abs = np.int64(step_base + t)
-                for r in range(n_rules):
-                    if t_abs - n_post[r] >= stdp_t_start:
-                        _evaluate_post_spikes(hist, r, np.uint64(n_post[r]), _U64_ZERO,
-                                              _bits_since(t_abs - stdp_t_start), stdp)
+                for r in range(n_post.shape[0]):
+                    if t_abs - n_post[r] < stdp_t_start:
+                        continue
+                    fired_bit = np.uint64(n_post[r])
+                    targets = plastic_targets[target_ptr[r] : target_ptr[r + 1]]
+                    if not _any_target_fired(hist, targets, fired_bit):
+                        continue
+                    in_window = _bits_since(t_abs - stdp_t_start)
+                    pot_bits, dep_bits = stdp.pot_bits[r], stdp.dep_bits[r]
+                    pre_post_bits, post_pre_bits = stdp.pre_post_bits[r], stdp.post_pre_bits[r]
+                    lut = stdp_lut[r * lut_size : (r + 1) * lut_size]
+                    p_lo = pair_ptr[r]
+                    n_pairs = pair_ptr[r + 1] - p_lo
+                    n_pair_blocks = min(n_blocks, n_pairs // 256 + 1)
+                    for pblk in numba.prange(n_pair_blocks):
+                        lo = p_lo + (n_pairs * pblk) // n_pair_blocks
+                        hi = p_lo + (n_pairs * (pblk + 1)) // n_pair_blocks
+                        _pair_values(hist, pair_source[lo:hi], pair_shift[lo:hi], pair_window[lo:hi], pair_dw[lo:hi],
+                                     lut, _U64_ZERO, in_window, pot_bits, dep_bits, pre_post_bits, post_pre_bits)
+                    n_items = _work_items(hist, targets, plastic_ptr[r * n :], fired_bit, item_lo, item_hi)
+                    for item in numba.prange(n_items):
+                        lo, hi = item_lo[item], item_hi[item]
+                        _accumulate(stdp_acc[lo:hi], plastic_pair[lo:hi], pair_dw)
 
-            # 4. report firings (ascending neuron index), branch-free compaction
+            # 4. report firings in ascending neuron order
             step_abs = np.int32(step_base + t)
-            for i in range(n):
-                spk_step[n_spk] = step_abs
-                spk_neuron[n_spk] = i
-                n_spk += 1 if fired[i] else 0
+            if parallel:  # each block writes at its offset (a prefix sum of the blocks' counts)
+                offset = n_spk
+                for blk in range(n_blocks):
+                    count = block_count[blk]
+                    block_count[blk] = offset
+                    offset += count
+                for blk in numba.prange(n_blocks):
+                    k = block_count[blk]
+                    for i in range(blocks[blk], blocks[blk + 1]):
+                        if fired[i]:
+                            spk_step[k] = step_abs
+                            spk_neuron[k] = i
+                            k += 1
+                n_spk = offset
+            else:  # one pass, branch-free compaction
+                for i in range(n):
+                    spk_step[n_spk] = step_abs
+                    spk_neuron[n_spk] = i
+                    n_spk += 1 if fired[i] else 0
 
+            # the non-finite check: the step is done, then the run stops and names the first such neuron
+            bad = 0
+            for blk in numba.prange(n_blocks):
+                lo, hi = blocks[blk], blocks[blk + 1]
+                bad += _count_non_finite(v[lo:hi], u[lo:hi])
             if bad:
                 return t + 1, n_spk, _first_non_finite(v, u)
         return t1, n_spk, -1
@@ -392,47 +474,58 @@ def _make_run_kernel(update_range):
     return run_kernel
 
 
-#: NeMo's networks (Izhikevich neurons only): the kernel that knows no other dynamics
-_run_kernel = _make_run_kernel(_update_izhikevich_range)
-#: the run kernel of each set of dynamics a network has used (``dynamics.dynamics_key``), built on first use
-RUN_KERNELS: dict[tuple[int, ...], Any] = {(IZHIKEVICH,): _run_kernel}
+#: The run kernel of each (set of dynamics, threaded) a process has used, built on first use: one cache for
+#: both. NeMo's networks (Izhikevich neurons only) run the kernels that know no other dynamics.
+RUN_KERNELS: dict[tuple[tuple[int, ...], bool], Any] = {
+    ((IZHIKEVICH,), threaded): _make_run_kernel(_update_izhikevich_range, threaded) for threaded in (False, True)}
 
 
-def run_kernel_for(kinds: Iterable[int]) -> Any:
-    """The serial run kernel of a network whose ranges have the dynamics ``kinds``: :data:`_run_kernel` for
-    Izhikevich alone, else one built on ``dynamics.dispatch_for`` and cached by the set, so that a second
-    network of the same mix reuses it (one compiled signature each, compiled on its first call)."""
-    key = dynamics_key(kinds)
+def run_kernel_for(kinds: Iterable[int], threaded: bool = False) -> Any:
+    """The run kernel of a network whose ranges have the dynamics ``kinds``, on one thread or several: for
+    Izhikevich alone the one that knows no other dynamics, else one built on ``dynamics.dispatch_for`` and cached
+    by the set, so that a second network of the same mix reuses it (one compiled signature each, compiled on its
+    first call)."""
+    key = (dynamics_key(kinds), bool(threaded))
     kernel = RUN_KERNELS.get(key)
     if kernel is None:
-        kernel = RUN_KERNELS[key] = _make_run_kernel(dispatch_for(key))
+        kernel = RUN_KERNELS[key] = _make_run_kernel(dispatch_for(key[0]), key[1])
     return kernel
 
 
-@numba.njit(nogil=True)
-def _apply_kernel(wfix, plastic_index, plastic_ptr, stdp_acc, fx_reward, bounds):
-    """NeMo's ``applyStdp``: ``w += (fix(reward) * acc) >> 20`` (arithmetic shift, i.e. floor),
-    clamped per sign to the bounds of the synapse's rule; a weight of exactly 0 stays 0; accumulators
-    cleared. A reward of 0 still re-clamps (NeMo 0.7.2 computes the update for every reward).
+def _make_apply_kernel(parallel):
+    """``apply_stdp``'s kernel, one body for one thread and for several (``parallel``: the loop over
+    postsynaptic neurons runs over threads; each weight changes from its own accumulator only)."""
 
-    ``fx_reward`` holds one fixed-point reward per postsynaptic neuron (all equal for NeMo's global
-    reward); the plastic synapses of rule r onto neuron n are ``plastic_ptr[r·N + n] … plastic_ptr[r·N + n + 1]``,
-    and ``bounds[r]`` (int64 [R, 4]) is rule r's minE, maxE, minI, maxI in fixed point."""
-    n = fx_reward.shape[0]
-    for r in range(bounds.shape[0]):
-        min_e, max_e, min_i, max_i = bounds[r, 0], bounds[r, 1], bounds[r, 2], bounds[r, 3]
-        row = r * n
-        for post in range(n):
-            fx = np.int64(fx_reward[post])
-            for s in range(plastic_ptr[row + post], plastic_ptr[row + post + 1]):
-                pos = plastic_index[s]
-                w_old = wfix[pos]
-                w_diff = np.int32((fx * np.int64(stdp_acc[s])) >> 20)
-                w_sum = np.int32(np.int64(w_old) + np.int64(w_diff))  # int32 arithmetic, as fix_t in NeMo
-                w_new = np.int32(0)
-                if w_old > 0:
-                    w_new = np.int32(min(max_e, max(np.int64(w_sum), min_e)))
-                elif w_old < 0:
-                    w_new = np.int32(min(min_i, max(np.int64(w_sum), max_i)))
-                wfix[pos] = w_new
-                stdp_acc[s] = 0
+    @numba.njit(nogil=True, parallel=parallel)
+    def apply_kernel(wfix, plastic_index, plastic_ptr, stdp_acc, fx_reward, bounds):
+        """NeMo's ``applyStdp``: ``w += (fix(reward) * acc) >> 20`` (arithmetic shift, i.e. floor),
+        clamped per sign to the bounds of the synapse's rule; a weight of exactly 0 stays 0; accumulators
+        cleared. A reward of 0 still re-clamps (NeMo 0.7.2 computes the update for every reward).
+
+        ``fx_reward`` holds one fixed-point reward per postsynaptic neuron (all equal for NeMo's global
+        reward); the plastic synapses of rule r onto neuron n are ``plastic_ptr[r·N + n] … plastic_ptr[r·N + n + 1]``,
+        and ``bounds[r]`` (int64 [R, 4]) is rule r's minE, maxE, minI, maxI in fixed point."""
+        n = fx_reward.shape[0]
+        for r in range(bounds.shape[0]):
+            min_e, max_e, min_i, max_i = bounds[r, 0], bounds[r, 1], bounds[r, 2], bounds[r, 3]
+            row = r * n
+            for post in numba.prange(n):
+                fx = np.int64(fx_reward[post])
+                for s in range(plastic_ptr[row + post], plastic_ptr[row + post + 1]):
+                    pos = plastic_index[s]
+                    w_old = wfix[pos]
+                    w_diff = np.int32((fx * np.int64(stdp_acc[s])) >> 20)
+                    w_sum = np.int32(np.int64(w_old) + np.int64(w_diff))  # int32 arithmetic, as fix_t in NeMo
+                    w_new = np.int32(0)
+                    if w_old > 0:
+                        w_new = np.int32(min(max_e, max(np.int64(w_sum), min_e)))
+                    elif w_old < 0:
+                        w_new = np.int32(min(min_i, max(np.int64(w_sum), max_i)))
+                    wfix[pos] = w_new
+                    stdp_acc[s] = 0
+
+    return apply_kernel
+
+
+#: ``apply_stdp``'s kernel on one thread (False) and on several (True).
+APPLY_KERNELS: dict[bool, Any] = {threaded: _make_apply_kernel(threaded) for threaded in (False, True)}

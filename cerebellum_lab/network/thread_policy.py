@@ -1,6 +1,6 @@
 """How many threads each network's engine runs on (``engine.threads`` of every command).
 
-The threaded kernels give the same spikes and weights on any count, so the choice is one of speed only.
+The kernels compiled for threads give the same spikes and weights on any count, so the choice is one of speed only.
 Measured on this project's 2-core machine, idle (``benchmarks/scale.py``, dm_cb's cerebellum with STDP,
 the time of 2 threads over that of 1):
 

@@ -270,7 +270,7 @@ def test_hydra_types_a_registered_model_from_the_registry(pif) -> None:
 #
 # Everything a new dynamics needs, in this file only: its range update (the kernels' one signature), its
 # registration (``register_dynamics``: an id, and the kernels are built for it on demand) and a neuron model
-# that names it. No edit of kernels.py, threaded_kernels.py, arrays.py or engine.py.
+# that names it. No edit of kernels.py, work_split.py, arrays.py or engine.py.
 
 #: the dynamics' registered name; it reads rows 0 (threshold) and 1 (reset) of ``NeuronArrays.params``
 INTEGRATOR = "test_threshold_integrator"
