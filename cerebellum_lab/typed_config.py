@@ -66,6 +66,16 @@ class Bounds:
         return self.high is None or bool(value < self.high if self.high_open else value <= self.high)
 
 
+#: The bounds many fields share.
+POSITIVE = Bounds("must be > 0", low=0.0, low_open=True)
+NON_NEGATIVE = Bounds("must be ≥ 0", low=0.0)
+
+
+def _admits_null(tp: Any) -> bool:
+    inner = typing.get_args(tp)[0] if typing.get_origin(tp) is typing.Annotated else tp
+    return typing.get_origin(inner) in (Union, types.UnionType) and type(None) in typing.get_args(inner)
+
+
 def field_bounds(cls: type) -> dict[str, tuple[Bounds, ...]]:
     """The :class:`Bounds` each field of the dataclass ``cls`` declares (fields without any left out)."""
     hints = typing.get_type_hints(cls, include_extras=True)
@@ -81,9 +91,11 @@ def field_bounds(cls: type) -> dict[str, tuple[Bounds, ...]]:
 def check_bounds(cls: type, values: Mapping[str, Any], key: str,
                  error: Callable[[str, Any, str], Exception]) -> None:
     """Refuse the first value of ``values`` (a config mapping, as written) that its field's bounds in ``cls``
-    do not admit: ``error(f"{key}.{field}", value, bounds.allowed)``."""
+    do not admit: ``error(f"{key}.{field}", value, bounds.allowed)``. A null is left to the field's type: a
+    field typed ``X | None`` admits it (off), any other refuses it when the mapping is converted."""
+    hints = typing.get_type_hints(cls, include_extras=True)
     for name, bounds in field_bounds(cls).items():
-        if name not in values:
+        if name not in values or (values[name] is None and _admits_null(hints[name])):
             continue
         for bound in bounds:
             if not bound.admits(values[name]):

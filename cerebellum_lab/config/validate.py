@@ -171,15 +171,10 @@ def validate_controller(c: Mapping[str, Any]) -> None:
         raise ConfigError("controller.name", c["name"], f"unknown controller; choose one of {available_controllers()}")
     if c.get("delay_periods") is not None:
         _delay(c["delay_periods"], given_as(c, "controller", "delay_periods"))
-    if "rotation_amplitude_deg" in c:
-        if not 0 <= c["rotation_amplitude_deg"] < 90:
-            raise ConfigError("controller.rotation_amplitude_deg", c["rotation_amplitude_deg"],
-                              "must be in [0, 90) degrees (a larger rotation makes the loop diverge)")
-        if not 0 <= c["gain_amplitude"] < 1:
-            raise ConfigError("controller.gain_amplitude", c["gain_amplitude"], "must be in [0, 1)")
-        for k, high in (("n_modes", 1000), ("max_wavenumber", 100)):
-            if not 1 <= c[k] <= high:
-                raise ConfigError(f"controller.{k}", c[k], f"must be an integer in 1 … {high}")
+    if "rotation_amplitude_deg" in c:  # the coarse maps: their ranges are declared with their settings
+        from cerebellum_lab.control.classical import coarse_settings
+
+        coarse_settings(c)
 
 
 def check_in_workspace(robot: PlanarArm, points: np.ndarray, margin: float, key: str, value: Any,

@@ -53,7 +53,7 @@ from cerebellum_lab.network.compiler import CompiledNetwork
 from cerebellum_lab.network.engine import Simulation
 from cerebellum_lab.network.taught_plasticity import TaughtRule, TaughtRuleSettings
 from cerebellum_lab.rng import named_rng
-from cerebellum_lab.typed_config import Bounds
+from cerebellum_lab.typed_config import POSITIVE, Bounds
 
 TEACHING_MODES = ("push_pull", "gate", "global", "climbing_fibre")
 ELIGIBILITIES = ("replay", "trace")
@@ -69,8 +69,7 @@ def mossy_fibre_counts(n_joints: int, n_dof: int) -> dict[str, int]:
     return {"theta": n_joints, "theta_dot": n_joints, "x_dot_ref": n_dof}
 
 
-#: The bounds several CBCoding fields share.
-POSITIVE = Bounds("must be > 0", low=0.0, low_open=True)
+#: A bound several CBCoding fields share.
 UP_TO_1000 = Bounds("must be in [0, 1000]", 0.0, 1e3)
 
 

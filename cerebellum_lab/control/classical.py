@@ -24,13 +24,16 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Mapping
-from typing import Any
+from dataclasses import dataclass
+from typing import Annotated, Any
 
 import numpy as np
 
 from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
 from cerebellum_lab.control.target_generator import TargetGenerator
+from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot.plant import VelocityJointPlant
+from cerebellum_lab.typed_config import Bounds, check_bounds
 
 
 class IdealInverse:
@@ -177,9 +180,30 @@ def _smith(cfg: Mapping[str, Any], ctx: ControllerContext) -> SmithPredictor:
                           ctx.speed_limit, ctx.lag_time_constant, ctx.encoder_delay)
 
 
+@dataclass(frozen=True)
+class CoarseSettings:
+    """The coarse map's error field (``configs/controller/coarse.yaml``), each field with its range."""
+
+    # a rotation of 90° or more turns the command against the error: the loop diverges
+    rotation_amplitude_deg: Annotated[float, Bounds("must be in [0, 90) degrees (a larger rotation makes the loop "
+                                                    "diverge)", 0.0, 90.0, high_open=True)]
+    # a gain of 1 ± 1 or beyond would stop or reverse the arm
+    gain_amplitude: Annotated[float, Bounds("must be in [0, 1)", 0.0, 1.0, high_open=True)]
+    n_modes: Annotated[int, Bounds("must be an integer in 1 … 1000", 1, 1000, integer=True)]
+    max_wavenumber: Annotated[int, Bounds("must be an integer in 1 … 100", 1, 100, integer=True)]
+
+
+def coarse_settings(cfg: Mapping[str, Any]) -> CoarseSettings:
+    """The coarse map's keys of ``controller`` as settings; a ConfigError naming the key for a bad value."""
+    check_bounds(CoarseSettings, cfg, "controller", ConfigError)
+    return CoarseSettings(float(cfg["rotation_amplitude_deg"]), float(cfg["gain_amplitude"]), int(cfg["n_modes"]),
+                          int(cfg["max_wavenumber"]))
+
+
 def _coarse(cfg: Mapping[str, Any], ctx: ControllerContext) -> CoarseInverse:
-    return CoarseInverse(ctx.robot, ctx.rng("controller.coarse_map"), np.radians(cfg["rotation_amplitude_deg"]),
-                         cfg["gain_amplitude"], int(cfg["n_modes"]), int(cfg["max_wavenumber"]))
+    s = coarse_settings(cfg)
+    return CoarseInverse(ctx.robot, ctx.rng("controller.coarse_map"), np.radians(s.rotation_amplitude_deg),
+                         s.gain_amplitude, s.n_modes, s.max_wavenumber)
 
 
 def make_jacobian(cfg: Mapping[str, Any], ctx: ControllerContext) -> Controller:

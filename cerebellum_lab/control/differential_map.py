@@ -31,7 +31,9 @@ Two input codes (``coding.input_code``):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from typing import Annotated
 
 import numpy as np
 
@@ -46,6 +48,18 @@ from cerebellum_lab.network.coding import EncoderBank, GaussianEncoder
 from cerebellum_lab.network.compiler import CompiledNetwork
 from cerebellum_lab.network.engine import Simulation
 from cerebellum_lab.rng import named_rng
+from cerebellum_lab.typed_config import NON_NEGATIVE, POSITIVE, Bounds, check_bounds
+
+
+def _value_error(key: str, value: object, allowed: str) -> ValueError:
+    return ValueError(f"{key}={value!r}: {allowed}")
+
+
+#: A receptive field's width, in spacings of the preferred values: beyond 10 every neuron codes everything.
+SPACINGS = Bounds("must be in (0, 10] (spacings of the preferred values)", 0.0, 10.0, low_open=True)
+
+#: NeMo's currents: 1000 drives an Izhikevich cell far past any rate it can fire (a typo, not a setting).
+NEMO_CURRENT = Bounds("must be at most 1000 (NeMo current units)", high=1e3)
 
 
 @dataclass(frozen=True)
@@ -63,26 +77,19 @@ class ConjunctiveCode:
     camera noise (≈ 2.5 mm/s per axis at 80 ms).
     """
 
-    theta_grid: tuple[int, ...]
-    directions: int
-    theta_width: float
-    direction_width: float
-    normalise: str
-    min_speed: float
+    theta_grid: tuple[int, ...]  # checked with the robot's joints (dm_controller.input_code)
+    directions: Annotated[int, Bounds("must be an integer in 3 … 360", 3, 360, integer=True)]
+    theta_width: Annotated[float, SPACINGS]
+    direction_width: Annotated[float, SPACINGS]
+    normalise: Annotated[str, Bounds("choose one of ['max', 'none']", choices=("max", "none"))]
+    min_speed: Annotated[float, Bounds("must be a speed in [0, 1) m/s", 0.0, 1.0, high_open=True)]
 
     NORMALISE = ("max", "none")
 
-    def __post_init__(self) -> None:
+    def __post_init__(self) -> None:  # a code built by hand (a notebook) meets the config's bounds too
         if len(self.theta_grid) < 1 or any(int(n) < 2 for n in self.theta_grid):
             raise ValueError(f"theta_grid needs ≥ 2 cells per joint, got {list(self.theta_grid)}")
-        if self.directions < 3:
-            raise ValueError(f"directions must be ≥ 3, got {self.directions}")
-        if not (self.theta_width > 0 and self.direction_width > 0):
-            raise ValueError("theta_width and direction_width must be > 0")
-        if self.normalise not in self.NORMALISE:
-            raise ValueError(f"normalise {self.normalise!r}; choose one of {list(self.NORMALISE)}")
-        if not self.min_speed >= 0:
-            raise ValueError(f"min_speed must be ≥ 0 m/s, got {self.min_speed}")
+        check_bounds(ConjunctiveCode, asdict(self), "ConjunctiveCode", _value_error)
 
     @property
     def size(self) -> int:
@@ -138,22 +145,28 @@ class DMCoding:
     its ``kind``), so a field is declared here once.
     """
 
-    x_dot_max: float  # m/s: the ẋ assemblies code [−x_dot_max, x_dot_max]
+    x_dot_max: Annotated[float, POSITIVE]  # m/s: the ẋ assemblies code [−x_dot_max, x_dot_max]
     theta_lower: tuple[float, ...]  # rad: the θ assemblies code the joint ranges
     theta_upper: tuple[float, ...]
-    theta_dot_max: float  # rad/s: the θ̇ assemblies code [−theta_dot_max, theta_dot_max]
-    input_amplitude: float  # peak receptive-field current (NeMo units)
-    output_amplitude: float  # peak teaching current of the output layer in training
-    width: float  # σ in units of the spacing between preferred values
-    noise_std: float  # background current noise, every neuron, every step
+    theta_dot_max: Annotated[float, POSITIVE]  # rad/s: the θ̇ assemblies code [−theta_dot_max, theta_dot_max]
+    input_amplitude: Annotated[float, POSITIVE, NEMO_CURRENT]  # peak receptive-field current (NeMo units)
+    output_amplitude: Annotated[float, POSITIVE, NEMO_CURRENT]  # peak teaching current of the output layer
+    width: Annotated[float, POSITIVE]  # σ in units of the spacing between preferred values
+    noise_std: Annotated[float, NON_NEGATIVE, NEMO_CURRENT]  # background current noise, every neuron, every step
     steps_per_iteration: int  # 1-ms network steps per control period
-    reference_speed: float  # m/s; 0 → present ẋ_ref unscaled
+    reference_speed: Annotated[float, NON_NEGATIVE]  # m/s; 0 → present ẋ_ref unscaled
     input_code: ConjunctiveCode | None  # None: the paper's separate ẋ and θ assemblies
 
-    def __post_init__(self) -> None:
+    def __post_init__(self) -> None:  # a coding built by hand (a notebook) meets the config's bounds too
         # the noise is drawn as σ·z (not Generator.normal, which refused σ < 0 itself): refused here
-        if not (np.isfinite(self.noise_std) and self.noise_std >= 0):
-            raise ValueError(f"DMCoding.noise_std must be a finite number ≥ 0, got {self.noise_std!r}")
+        check_bounds(DMCoding, {k: v for k, v in asdict(self).items() if k != "input_code"}, "DMCoding",
+                     _value_error)
+
+    def check(self, key: str, error: Callable[..., Exception]) -> None:
+        """The checks across fields (each field's own range is declared with it)."""
+        if self.input_code is not None and not self.reference_speed > 0:
+            raise error(f"{key}.reference_speed", self.reference_speed,
+                        "the conjunctive input code codes the direction only: it needs a reference speed > 0")
 
 
 class DifferentialMap:

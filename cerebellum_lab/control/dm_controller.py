@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.control.babbling import BABBLING_VERSION, REVISITS, STRATEGIES
+from cerebellum_lab.control.babbling import BABBLING_VERSION
 from cerebellum_lab.control.base import (
     RECORD_OUTPUTS,
     Command,
@@ -47,6 +47,7 @@ from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
 from cerebellum_lab.network.spec import NetworkSpec, laid_out_config, network_spec_from_config
 from cerebellum_lab.network.thread_policy import ThreadPolicy
 from cerebellum_lab.robot.models import robot_model
+from cerebellum_lab.typed_config import check_bounds
 
 log = logging.getLogger(__name__)
 #: The cache files this process has said it loads (each is announced once per process).
@@ -81,41 +82,28 @@ class PreparedDM:
         return dm
 
 
-def input_code(c: Mapping[str, Any]) -> ConjunctiveCode | None:
-    """``coding.input_code``: None (absent or null) is the paper's code."""
+def input_code(c: Mapping[str, Any], key: str = "controller.coding.input_code") -> ConjunctiveCode | None:
+    """``coding.input_code`` (at ``key``): None (absent or null) is the paper's code."""
     node = c.get("input_code")
     if node is None:
         return None
     node = dict(node)
-    key = "controller.coding.input_code"
     if node.get("kind") != "conjunctive":
         raise ConfigError(f"{key}.kind", node.get("kind"), "choose 'conjunctive' (or input_code: null for the paper's)")
     grid = node.get("theta_grid")
     if not isinstance(grid, (list, tuple)) or not all(isinstance(n, int) and not isinstance(n, bool) and 2 <= n <= 100
                                                       for n in grid):
         raise ConfigError(f"{key}.theta_grid", grid, "must be a list of integers in 2 … 100 (cells per joint)")
-    for name, low, high in (("directions", 3, 360),):
-        value = node.get(name)
-        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-            raise ConfigError(f"{key}.{name}", value, f"must be an integer in {low} … {high}")
-    for name in ("theta_width", "direction_width"):
-        value = node.get(name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < float(value) <= 10:
-            raise ConfigError(f"{key}.{name}", value, "must be in (0, 10] (spacings of the preferred values)")
-    if node.get("normalise") not in ConjunctiveCode.NORMALISE:
-        raise ConfigError(f"{key}.normalise", node.get("normalise"), f"choose one of {list(ConjunctiveCode.NORMALISE)}")
-    speed = node.get("min_speed")
-    if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not 0 <= float(speed) < 1:
-        raise ConfigError(f"{key}.min_speed", speed, "must be a speed in [0, 1) m/s")
+    check_bounds(ConjunctiveCode, node, key, ConfigError)  # each field's range, declared with it
     return ConjunctiveCode(theta_grid=tuple(int(n) for n in grid), directions=int(node["directions"]),
                            theta_width=float(node["theta_width"]), direction_width=float(node["direction_width"]),
-                           normalise=str(node["normalise"]), min_speed=float(speed))
+                           normalise=str(node["normalise"]), min_speed=float(node["min_speed"]))
 
 
 def check_input_layout(cfg: Mapping[str, Any], key: str, n_joints: int) -> None:
     """A conjunctive code needs one grid axis per joint and an input population of exactly its size (a
     ConfigError naming the key)."""
-    code = input_code(dict(cfg["coding"]))
+    code = input_code(dict(cfg["coding"]), f"{key}.coding.input_code")
     if code is None:
         return
     if len(code.theta_grid) != n_joints:
@@ -149,39 +137,35 @@ def check_network_layout(cfg: Mapping[str, Any], spec: NetworkSpec, key: str, n_
                           f"needs one θ̇ assembly per joint: the robot has {n_joints} (\"theta_dot_{{joints}}\" "
                           "lays them out)")
     inputs = populations["input"]
-    if input_code(dict(cfg["coding"])) is None and inputs.n_assemblies != TASK_DIMENSIONS + n_joints:
+    paper_code = input_code(dict(cfg["coding"]), f"{key}.coding.input_code") is None
+    if paper_code and inputs.n_assemblies != TASK_DIMENSIONS + n_joints:
         raise ConfigError(f"{key}.network.populations.input.assemblies", inputs.assembly_names,
                           f"needs {TASK_DIMENSIONS} ẋ assemblies (the camera's plane) then one θ assembly per joint: "
                           f"{TASK_DIMENSIONS + n_joints} for the robot's {n_joints} "
                           "(x_dot_1, x_dot_2, \"theta_{joints}\")")
 
 
-def dm_coding(cfg: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: float) -> DMCoding:
+def dm_coding(cfg: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: float,
+              key: str = "controller") -> DMCoding:
+    """``coding:`` of the DM's config (at ``key``) with the robot's joint range; a ConfigError naming the key."""
     c = dict(cfg["coding"])
-    for key in ("x_dot_max", "theta_dot_max", "input_amplitude", "output_amplitude", "width"):
-        if not float(c[key]) > 0:
-            raise ConfigError(f"controller.coding.{key}", f"{c[key]} is not allowed; must be > 0")
-    if float(c["noise_std"]) < 0 or float(c["reference_speed"]) < 0:
-        raise ConfigError("controller.coding", "noise_std and reference_speed must be ≥ 0")
-    for key in ("input_amplitude", "output_amplitude", "noise_std"):
-        if float(c[key]) > 1e3:
-            raise ConfigError(f"controller.coding.{key}", c[key], "must be at most 1000 (NeMo current units)")
-    code = input_code(c)
-    if code is not None and not float(c["reference_speed"]) > 0:
-        raise ConfigError("controller.coding.reference_speed", c["reference_speed"],
-                          "the conjunctive input code codes the direction only: it needs a reference speed > 0")
-    return DMCoding(
+    check_bounds(DMCoding, c, f"{key}.coding", ConfigError)  # each field's range, declared with it
+    coding = DMCoding(
         x_dot_max=float(c["x_dot_max"]), theta_lower=tuple(float(x) for x in lower),
         theta_upper=tuple(float(x) for x in upper), theta_dot_max=float(c["theta_dot_max"]),
         input_amplitude=float(c["input_amplitude"]), output_amplitude=float(c["output_amplitude"]),
         width=float(c["width"]), noise_std=float(c["noise_std"]), steps_per_iteration=int(round(dt * 1000)),
-        reference_speed=float(c["reference_speed"]), input_code=code,
+        reference_speed=float(c["reference_speed"]), input_code=input_code(c, f"{key}.coding.input_code"),
     )
+    coding.check(f"{key}.coding", ConfigError)  # the checks across fields, beside the class
+    return coding
 
 
-def babbling_settings(cfg: Mapping[str, Any]) -> BabblingSettings:
+def babbling_settings(cfg: Mapping[str, Any], key: str = "controller") -> BabblingSettings:
+    """``babbling:`` of the DM's config (at ``key``) as settings; a ConfigError naming the key for a bad value."""
     b = dict(cfg["babbling"])
-    optional = {key: b.get(key) for key in ("drift", "novelty_directions", "novelty_cap", "probe_every",
+    check_bounds(BabblingSettings, b, f"{key}.babbling", ConfigError)  # each field's range, declared with it
+    optional = {name: b.get(name) for name in ("drift", "novelty_directions", "novelty_cap", "probe_every",
                                             "error_exponent", "error_smoothing")}
     settings = BabblingSettings(
         strategy=str(b["strategy"]), iterations=int(b["iterations"]), theta_dot_max=float(b["theta_dot_max"]),
@@ -195,50 +179,8 @@ def babbling_settings(cfg: Mapping[str, Any]) -> BabblingSettings:
         error_exponent=None if optional["error_exponent"] is None else float(optional["error_exponent"]),
         error_smoothing=None if optional["error_smoothing"] is None else float(optional["error_smoothing"]),
     )
-    if settings.teach_velocity not in ("measured", "commanded"):
-        raise ConfigError("controller.babbling.teach_velocity", settings.teach_velocity,
-                          "choose 'measured' (encoder Δθ/Δt) or 'commanded'")
-    if settings.strategy not in STRATEGIES:
-        raise ConfigError("controller.babbling.strategy",
-                          f"{settings.strategy!r}; choose one of {', '.join(repr(s) for s in STRATEGIES)}")
-    if settings.strategy == "even" and (settings.drift is None or not 0.0 <= settings.drift <= 1.0):
-        raise ConfigError("controller.babbling.drift", settings.drift, "the even strategy needs a drift in [0, 1]")
-    if settings.novelty_directions is not None:
-        if not 1 <= settings.novelty_directions <= 360:
-            raise ConfigError("controller.babbling.novelty_directions", settings.novelty_directions,
-                              "must be an integer in 1 … 360 (direction bins per joint cell) or null (off)")
-        if settings.novelty_cap is None or not 1.0 <= settings.novelty_cap <= 100.0:
-            raise ConfigError("controller.babbling.novelty_cap", settings.novelty_cap,
-                              "novelty weighting needs a cap in [1, 100]")
-    _check_revisit(settings)
-    if settings.iterations < 0:
-        raise ConfigError("controller.babbling.iterations", f"{settings.iterations} is not allowed; must be ≥ 0")
-    if not settings.theta_dot_max > 0:
-        raise ConfigError("controller.babbling.theta_dot_max", "must be > 0 rad/s")
+    settings.check(f"{key}.babbling", ConfigError)  # the checks across fields, beside the class
     return settings
-
-
-def _check_revisit(settings: BabblingSettings) -> None:
-    """Error-driven revisiting's keys: set with it, null without it (one line naming the key)."""
-    key = "controller.babbling"
-    if settings.revisit not in REVISITS:
-        raise ConfigError(f"{key}.revisit", settings.revisit, f"choose one of {', '.join(REVISITS)} (or null)")
-    if settings.revisit == "least_visited":
-        for name in ("probe_every", "error_exponent", "error_smoothing"):
-            if getattr(settings, name) is not None:
-                raise ConfigError(f"{key}.{name}", getattr(settings, name),
-                                  "only with an error-driven revisit (largest_error…); null otherwise")
-        return
-    if settings.strategy != "even":
-        raise ConfigError(f"{key}.revisit", settings.revisit,
-                          f"{settings.revisit} needs strategy=even (its waypoints), not {settings.strategy!r}")
-    if settings.probe_every is None or not 1 <= settings.probe_every <= 1000:
-        raise ConfigError(f"{key}.probe_every", settings.probe_every, "must be an integer in 1 … 1000 (iterations)")
-    exponent = settings.error_exponent
-    if exponent is None or not (0.0 <= exponent <= 10.0 or exponent == float("inf")):
-        raise ConfigError(f"{key}.error_exponent", exponent, "must be in [0, 10], or inf (always the worst cell)")
-    if settings.error_smoothing is None or not 0.0 < settings.error_smoothing <= 1.0:
-        raise ConfigError(f"{key}.error_smoothing", settings.error_smoothing, "must be in (0, 1]")
 
 
 def build_babbling_arm(ctx: ControllerContext) -> BabblingArm:

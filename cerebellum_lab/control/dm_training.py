@@ -14,17 +14,18 @@ import json
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 
 from cerebellum_lab.console import progress_bar
-from cerebellum_lab.control.babbling import BabblingSchedule, restore_rng, rng_state_json
+from cerebellum_lab.control.babbling import REVISITS, STRATEGIES, BabblingSchedule, restore_rng, rng_state_json
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.errors import BadInputError, ConfigError, FileFormatError
 from cerebellum_lab.rng import named_rng
 from cerebellum_lab.storage.atomic_files import write_npz_atomic
 from cerebellum_lab.storage.file_checks import json_text, read_npz
+from cerebellum_lab.typed_config import Bounds
 
 CHECKPOINT_FORMAT = "cerebellum_lab.dm_checkpoint/1"
 
@@ -38,19 +39,54 @@ class BabblingSettings:
     """Motor babbling; no defaults: ``configs/controller/dm.yaml`` or ``dm_paper.yaml`` (``babbling:``) sets
     every value."""
 
-    strategy: str
-    iterations: int
-    theta_dot_max: float
-    checkpoint_every: int
-    grid: int
-    teach_velocity: str
-    drift: float | None  # strategy even: the pull toward the waypoint (None for the others)
-    novelty_directions: int | None  # novelty weighting's direction bins per joint cell; None: off
-    novelty_cap: float | None  # novelty weights lie in [1/cap, cap]
+    strategy: Annotated[str, Bounds(f"choose one of {', '.join(repr(s) for s in STRATEGIES)}", choices=STRATEGIES)]
+    iterations: Annotated[int, Bounds("must be an integer ≥ 0", low=0, integer=True)]
+    theta_dot_max: Annotated[float, Bounds("must be > 0 rad/s", low=0.0, low_open=True)]
+    checkpoint_every: Annotated[int, Bounds("must be an integer ≥ 0 (0: only at the end)", low=0, integer=True)]
+    grid: Annotated[int, Bounds("must be an integer in 1 … 100 (cells per joint)", 1, 100, integer=True)]
+    teach_velocity: Annotated[str, Bounds("choose 'measured' (encoder Δθ/Δt) or 'commanded'",
+                                          choices=("measured", "commanded"))]
+    # strategy even: the pull toward the waypoint (None for the others)
+    drift: Annotated[float | None, Bounds("the even strategy needs a drift in [0, 1]", 0.0, 1.0)]
+    # novelty weighting's direction bins per joint cell; None: off
+    novelty_directions: Annotated[int | None, Bounds("must be an integer in 1 … 360 (direction bins per joint "
+                                                     "cell) or null (off)", 1, 360, integer=True)]
+    # novelty weights lie in [1/cap, cap]
+    novelty_cap: Annotated[float | None, Bounds("novelty weighting needs a cap in [1, 100]", 1.0, 100.0)]
     revisit: str  # the even strategy's waypoint cells: least_visited, or error-driven (control/babbling.py)
-    probe_every: int | None  # error-driven: probe the DM's prediction at every this many-th iteration
-    error_exponent: float | None  # error-driven: a cell's draw probability ∝ its error ** exponent (inf: the worst)
-    error_smoothing: float | None  # error-driven: a new probe's weight in its cell's running error
+    # error-driven: probe the DM's prediction at every this many-th iteration
+    probe_every: Annotated[int | None, Bounds("must be an integer in 1 … 1000 (iterations)", 1, 1000, integer=True)]
+    # error-driven: a cell's draw probability ∝ its error ** exponent (inf: the worst)
+    error_exponent: Annotated[float | None, Bounds("must be in [0, 10], or inf (always the worst cell)", 0.0, 10.0,
+                                                   also=(float("inf"),))]
+    # error-driven: a new probe's weight in its cell's running error
+    error_smoothing: Annotated[float | None, Bounds("must be in (0, 1]", 0.0, 1.0, low_open=True)]
+
+    def check(self, key: str, error: Callable[..., Exception]) -> None:
+        """The checks across fields (each field's own range is declared with it): a strategy or revisit with
+        the keys it needs, and none it ignores; ``error(key, value, allowed)`` for the first that fails."""
+        if self.strategy == "even" and self.drift is None:
+            raise error(f"{key}.drift", self.drift, "the even strategy needs a drift in [0, 1]")
+        if self.novelty_directions is not None and self.novelty_cap is None:
+            raise error(f"{key}.novelty_cap", self.novelty_cap, "novelty weighting needs a cap in [1, 100]")
+        if self.revisit not in REVISITS:
+            raise error(f"{key}.revisit", self.revisit, f"choose one of {', '.join(REVISITS)} (or null)")
+        error_driven = ("probe_every", "error_exponent", "error_smoothing")
+        if self.revisit == "least_visited":
+            for name in error_driven:
+                if getattr(self, name) is not None:
+                    raise error(f"{key}.{name}", getattr(self, name),
+                                "only with an error-driven revisit (largest_error…); null otherwise")
+            return
+        if self.strategy != "even":
+            raise error(f"{key}.revisit", self.revisit,
+                        f"{self.revisit} needs strategy=even (its waypoints), not {self.strategy!r}")
+        missing = [name for name in error_driven if getattr(self, name) is None]
+        if missing:
+            allowed = dict(zip(error_driven, ("must be an integer in 1 … 1000 (iterations)",
+                                              "must be in [0, 10], or inf (always the worst cell)",
+                                              "must be in (0, 1]"), strict=True))
+            raise error(f"{key}.{missing[0]}", None, f"{allowed[missing[0]]}: {self.revisit} needs it")
 
 
 class BabblingArm:

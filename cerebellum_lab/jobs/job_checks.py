@@ -253,13 +253,11 @@ def check_dm_for_robot(dm: Mapping[str, Any], dm_key: str, robot: Any) -> None:
     check_input_layout(dm, dm_key, robot.n_joints)
     spec = network_spec_from_config(dm["network"], f"{dm_key}.network", {"joints": robot.n_joints})
     check_network_layout(dm, spec, dm_key, robot.n_joints)
-    b = babbling_settings(dm)
+    b = babbling_settings(dm, dm_key)
     if b.strategy == "coverage" and robot.n_joints > len(HALTON_POINT_BASES):
         raise ConfigError(f"{dm_key}.babbling.strategy", b.strategy, f"its waypoints are laid out for at "
                           f"most {len(HALTON_POINT_BASES)} joints; the robot has {robot.n_joints}: choose random "
                           "or even")
-    if not 1 <= b.grid <= 100:
-        raise ConfigError(f"{dm_key}.babbling.grid", b.grid, "must be an integer in 1 … 100 (cells per joint)")
     check_joint_cells(f"{dm_key}.babbling.grid", b.grid, robot.n_joints)
 
 
@@ -284,7 +282,7 @@ def check_mossy_fibres(cb: Mapping[str, Any], inputs: tuple[str, ...], n_joints:
 def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
     """The learning controllers' settings, checked by their own builders (no network is compiled)."""
     from cerebellum_lab.control.cb_controller import cb_coding, smith_settings
-    from cerebellum_lab.control.dm_controller import babbling_settings, dm_coding
+    from cerebellum_lab.control.dm_controller import dm_coding
     from cerebellum_lab.control.dm_training import check_checkpoint_file
 
     c = plain["controller"]
@@ -293,12 +291,8 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
                        ("controller.dm", c.get("dm") if c["name"] == "dm_cb" else None)):
         if dm is None:
             continue
-        dm_coding(dm, robot.lower, robot.upper, dt)
+        dm_coding(dm, robot.lower, robot.upper, dt, dm_key)
         check_dm_for_robot(dm, dm_key, robot)
-        b = babbling_settings(dm)
-        if b.checkpoint_every < 0:
-            raise ConfigError(f"{dm_key}.babbling.checkpoint_every", b.checkpoint_every,
-                              "must be an integer ≥ 0 (0: only at the end)")
         check_folder_usable(dm.get("cache_dir"), f"{dm_key}.cache_dir")
         checkpoint = dm.get("checkpoint")
         if checkpoint is not None and not (isinstance(checkpoint, str) and Path(checkpoint).is_file()):

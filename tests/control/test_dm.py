@@ -146,7 +146,7 @@ def test_the_yaml_is_the_only_source_of_the_dm_settings() -> None:
 
 @pytest.mark.parametrize("noise_std", [-1.0, float("nan"), float("inf")])
 def test_a_negative_or_non_finite_noise_is_refused(noise_std) -> None:
-    with pytest.raises(ValueError, match="noise_std must be a finite number ≥ 0"):
+    with pytest.raises(ValueError, match=r"DMCoding\.noise_std=.*: must be (≥ 0|at most 1000)"):
         DMCoding(x_dot_max=0.15, theta_lower=tuple(LOWER), theta_upper=tuple(UPPER), theta_dot_max=0.3,
                  input_amplitude=40.0, output_amplitude=40.0, width=1.0, noise_std=noise_std, steps_per_iteration=80,
                  reference_speed=0.05, input_code=None)
