@@ -20,6 +20,7 @@ from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot import PinholeCamera, VelocityJointPlant
 from cerebellum_lab.robot.models import build_robot
 from cerebellum_lab.robot.planar_arm import PlanarArm
+from cerebellum_lab.robot.servo import make_plant, servo_settings
 
 
 @dataclass
@@ -104,13 +105,13 @@ def build_parts(cfg: Mapping[str, Any]) -> LoopParts:
     ctx = ControllerContext(dt=dt, camera_delay=int(cam["delay_periods"]),
                             encoder_delay=int(r["encoder"]["delay_periods"]),
                             target_generator=tg, seed=seed, robot=robot, speed_limit=float(r["speed_limit"]),
-                            lag_time_constant=float(r["lag_time_constant"]), robot_config=r,
+                            lag_time_constant=float(r["lag_time_constant"]), servo=servo_settings(r), robot_config=r,
                             lesion=cfg.get("lesion"), threads=thread_policy(cfg.get("engine")))
     try:
         theta0 = robot.ik_or_raise(plan.start, "the task's start")
     except ValueError as error:
         raise ConfigError("task", str(error)) from None
-    plant = VelocityJointPlant(robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"], theta0)
+    plant = make_plant(ctx.servo, robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"], theta0)
     return LoopParts(dt, robot, plant, camera, tg, plan, margin, ctx)
 
 

@@ -99,6 +99,15 @@ class EncoderConfig:
 
 
 @dataclass
+class ServoConfig:
+    """``robot.servo`` (configs/robot/servo/*.yaml; robot/servo.py): how the joints follow a command."""
+
+    kind: str = "ideal"           # ideal (first-order lag) or speedj (the UR controller's linear ramp)
+    acceleration: float | None = None  # rad/s² of the leading axis (speedj)
+    latency_periods: int = 0      # control periods a command waits (speedj)
+
+
+@dataclass
 class RobotConfig:
     """What every robot has: its kinematic ``model`` (a key of ``closed_loop.build.ROBOT_MODELS``), the
     control period, the drives, the workspace margin, the camera and the encoders."""
@@ -112,6 +121,7 @@ class RobotConfig:
     workspace_margin_deg: float = MISSING
     camera: CameraConfig = field(default_factory=CameraConfig)
     encoder: EncoderConfig = field(default_factory=EncoderConfig)
+    servo: ServoConfig = field(default_factory=ServoConfig)
 
 
 @dataclass

@@ -21,6 +21,7 @@ from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.network.thread_policy import AUTO, ThreadPolicy
 from cerebellum_lab.robot.models import ROBOT_MODELS, robot_model
 from cerebellum_lab.robot.planar_arm import PlanarArm
+from cerebellum_lab.robot.servo import SERVOS, UR_SPEEDJ_ACCELERATION
 from cerebellum_lab.robot.ur3 import LOCKED_JOINTS
 
 
@@ -121,6 +122,29 @@ def validate_robot(r: Mapping[str, Any]) -> None:
         raise ConfigError("robot.model", r.get("model"), f"choose one of {', '.join(ROBOT_MODELS)}")
     (_validate_ur3 if model == "ur3_planar" else _validate_link_chain)(r)
     _validate_sensors(r)
+    _validate_servo(r.get("servo"))
+
+
+def _validate_servo(servo: Mapping[str, Any] | None) -> None:
+    """``robot.servo`` (robot/servo.py); absent (a config built by hand): the ideal servo."""
+    if servo is None:
+        return
+    kind = servo.get("kind")
+    if kind not in SERVOS:
+        raise ConfigError("robot.servo.kind", kind, f"choose one of {', '.join(SERVOS)} (robot/servo=speedj)")
+    acceleration, latency = servo.get("acceleration"), servo.get("latency_periods", 0)
+    if kind == "ideal":
+        for key, value, unset in (("acceleration", acceleration, None), ("latency_periods", latency, 0)):
+            if value != unset:
+                raise ConfigError(f"robot.servo.{key}", value, f"only with robot/servo=speedj; the ideal servo's "
+                                  f"lag is robot.lag_time_constant (leave it {'null' if unset is None else unset})")
+        return
+    if isinstance(acceleration, bool) or not isinstance(acceleration, (int, float)) or not (
+            math.isfinite(acceleration) and 0 < acceleration <= 1000):
+        raise ConfigError("robot.servo.acceleration", acceleration, "must be a finite number in (0, 1000] rad/s² "
+                          f"(of the leading axis; ur_rtde's speedJ default is {UR_SPEEDJ_ACCELERATION})")
+    if isinstance(latency, bool) or not isinstance(latency, int) or not 0 <= latency <= 100:
+        raise ConfigError("robot.servo.latency_periods", latency, "must be an integer in 0 … 100 (control periods)")
 
 
 def _validate_link_chain(r: Mapping[str, Any]) -> None:

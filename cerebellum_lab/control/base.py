@@ -45,6 +45,7 @@ from cerebellum_lab.control.target_generator import TargetGenerator
 from cerebellum_lab.network.thread_policy import ThreadPolicy
 from cerebellum_lab.plugins import Registry, provider_of
 from cerebellum_lab.rng import named_rng
+from cerebellum_lab.robot.servo import ServoSettings
 
 if TYPE_CHECKING:
     from cerebellum_lab.robot.planar_arm import PlanarArm
@@ -177,8 +178,9 @@ class ControllerContext:
     ``robot`` is the true planar model (a :class:`~cerebellum_lab.robot.planar_arm.PlanarArm`: the UR3 or
     another arm of ``robot.models``): model-based baselines use it,
     learning controllers must not (they learn from the sensors).  ``camera_delay`` / ``encoder_delay`` are
-    the nominal delays in periods; ``speed_limit`` (rad/s) and ``lag_time_constant`` (s) describe the
-    joint drives, for baselines that model the plant. ``robot_config`` is the run's ``robot.*`` node:
+    the nominal delays in periods; ``speed_limit`` (rad/s), ``lag_time_constant`` (s) and ``servo`` describe
+    the joint drives, for baselines that model the plant (a Smith predictor's model is told which servo).
+    ``robot_config`` is the run's ``robot.*`` node:
     a learning controller that babbles builds its own plant and camera from it (interacting with the
     arm, not reading a model). ``threads`` (``engine.*``) says how many threads each spiking network
     runs on. ``prepared`` is what the job step's :func:`prepare_controller` made for the factory.
@@ -192,6 +194,7 @@ class ControllerContext:
     robot: PlanarArm | None = None
     speed_limit: float = float("inf")
     lag_time_constant: float = 0.0
+    servo: ServoSettings = ServoSettings()  # ``robot.servo``: how the joints follow a command (robot/servo.py)
     robot_config: Mapping[str, Any] | None = None
     lesion: Mapping[str, Any] | None = None  # the run's ``lesion.*`` (kind, fraction); for the cerebellum
     threads: ThreadPolicy = ThreadPolicy()  # ``engine.*``: the thread count of each network's engine

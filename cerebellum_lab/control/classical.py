@@ -32,7 +32,7 @@ import numpy as np
 from cerebellum_lab.control.base import Command, Controller, ControllerContext, Observation, register_controller
 from cerebellum_lab.control.target_generator import TargetGenerator
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.robot.plant import VelocityJointPlant
+from cerebellum_lab.robot.servo import ServoSettings, make_plant
 from cerebellum_lab.typed_config import Bounds, check_bounds
 
 
@@ -107,7 +107,7 @@ class SmithPredictor:
     """True-model Smith predictor: x_fb(k) = x_s(k) + x_model(k) − x_model(k − D) (see module docstring)."""
 
     def __init__(self, robot: Any, delay: int, dt: float, speed_limit: float, lag_time_constant: float,
-                 encoder_delay: int = 0):
+                 encoder_delay: int = 0, servo: ServoSettings | None = None):
         if int(delay) != delay or delay < 0 or int(encoder_delay) != encoder_delay or encoder_delay < 0:
             raise ValueError("Smith predictor delays must be non-negative integers")
         self.robot = robot
@@ -115,8 +115,9 @@ class SmithPredictor:
         self.encoder_delay = int(encoder_delay)
         self._q_hist: deque[np.ndarray] = deque(maxlen=self.encoder_delay + 1)
         self.dt = float(dt)
-        self.model = VelocityJointPlant(robot.lower, robot.upper, speed_limit, lag_time_constant,
-                                        0.5 * (robot.lower + robot.upper))
+        self.servo = ServoSettings() if servo is None else servo  # the servo the model assumes: the run's
+        self.model = make_plant(self.servo, robot.lower, robot.upper, speed_limit, lag_time_constant,
+                                0.5 * (robot.lower + robot.upper))
         self._x_hist: deque[np.ndarray] = deque(maxlen=self.delay + 1)
 
     def reset(self, obs: Observation) -> None:
@@ -177,7 +178,7 @@ class ClassicalController(Controller):
 def _smith(cfg: Mapping[str, Any], ctx: ControllerContext) -> SmithPredictor:
     delay = cfg.get("delay_periods")
     return SmithPredictor(ctx.robot, ctx.camera_delay if delay is None else int(delay), ctx.dt,
-                          ctx.speed_limit, ctx.lag_time_constant, ctx.encoder_delay)
+                          ctx.speed_limit, ctx.lag_time_constant, ctx.encoder_delay, ctx.servo)
 
 
 @dataclass(frozen=True)

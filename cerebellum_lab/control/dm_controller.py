@@ -186,7 +186,8 @@ def babbling_settings(cfg: Mapping[str, Any], key: str = "controller") -> Babbli
 def build_babbling_arm(ctx: ControllerContext) -> BabblingArm:
     """A plant and camera like the run's, for babbling (same robot config, own generators)."""
     from cerebellum_lab.control.base import named_rng
-    from cerebellum_lab.robot import PinholeCamera, VelocityJointPlant
+    from cerebellum_lab.robot import PinholeCamera
+    from cerebellum_lab.robot.servo import make_plant
 
     robot, r = ctx.robot, ctx.robot_config
     if robot is None or r is None:
@@ -195,8 +196,8 @@ def build_babbling_arm(ctx: ControllerContext) -> BabblingArm:
     camera = PinholeCamera(cam["width"], cam["height"], cam["focal_px"], cam["distance"], list(cam["view_center"]),
                            robot.plane_y, cam["noise_px"], cam["quantization_px"],
                            named_rng(ctx.seed, "dm/babbling/camera"))
-    plant = VelocityJointPlant(robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"],
-                               0.5 * (robot.lower + robot.upper))
+    plant = make_plant(ctx.servo, robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"],
+                       0.5 * (robot.lower + robot.upper))
     return BabblingArm(plant, robot.fk, camera, ctx.dt)
 
 
@@ -211,7 +212,11 @@ def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
     # another model and its geometry (a link chain's): the UR3's part, and so its cached maps, stay as before
     geometry = {} if robot_model(r) == "ur3_planar" else {k: r[k] for k in ("model", "link_lengths", "joint_names",
                                                                             "joint_range_deg", "base") if k in r}
-    return {**{k: r.get(k) for k in keep}, **geometry, "camera": camera}
+    # another servo than the ideal changes what babbling sees; the ideal one is left out, so that every DM
+    # trained before robot.servo existed keeps its fingerprint and its cache
+    servo = dict(r.get("servo") or {})
+    moved = {} if servo.get("kind", "ideal") == "ideal" else {"servo": servo}
+    return {**{k: r.get(k) for k in keep}, **geometry, "camera": camera, **moved}
 
 
 def _connectors_as_given(network: Mapping[str, Any]) -> dict[str, Any]:

@@ -29,6 +29,7 @@ from cerebellum_lab.control.dm_training import BabblingTrainer, check_checkpoint
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.jobs.dm_grading import grade_weights, plot_grade
 from cerebellum_lab.robot.models import build_robot, robot_model
+from cerebellum_lab.robot.servo import servo_settings
 from cerebellum_lab.runtime.interrupt import STOP, RunInterruptedError
 from cerebellum_lab.storage import run_dir as rd
 
@@ -43,7 +44,8 @@ def babbling_context(plain: dict[str, Any]) -> ControllerContext:
     return ControllerContext(dt=float(r["control_period"]), camera_delay=int(r["camera"]["delay_periods"]),
                              encoder_delay=int(r["encoder"]["delay_periods"]), target_generator=TargetGenerator(1.0),
                              seed=int(plain["seed"]), robot=robot, speed_limit=float(r["speed_limit"]),
-                             lag_time_constant=float(r["lag_time_constant"]), robot_config=r,
+                             lag_time_constant=float(r["lag_time_constant"]), servo=servo_settings(r),
+                             robot_config=r,
                              threads=thread_policy(plain.get("engine")))
 
 

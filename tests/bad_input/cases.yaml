@@ -48,6 +48,11 @@
 - {id: camera_delay_periods_negative, prog: cerebellum-lab, args: [robot.camera.delay_periods=-1], key: robot.camera.delay_periods}
 - {id: camera_delay_both_names_differ, prog: cerebellum-lab, args: [robot.camera.delay=4, robot.camera.delay_periods=5], key: "robot.camera.delay: is the old name of robot.camera.delay_periods, which is given too"}
 - {id: smith_delay_periods_negative, prog: cerebellum-lab, args: [controller=smith, controller.delay_periods=-1], key: controller.delay_periods}
+- {id: servo_acceleration_zero, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=0], key: robot.servo.acceleration}
+- {id: servo_acceleration_negative, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=-0.5], key: robot.servo.acceleration}
+- {id: servo_acceleration_on_ideal, prog: cerebellum-lab, args: [robot.servo.acceleration=0.5], key: robot.servo.acceleration}
+- {id: servo_kind_unknown, prog: cerebellum-lab, args: [robot.servo.kind=trapezoid], key: robot.servo.kind}
+- {id: servo_latency_fraction, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.latency_periods=1.5], key: robot.servo.latency_periods}
 - {id: control_period_zero, prog: cerebellum-lab, args: [robot.control_period=0], key: robot.control_period}
 - {id: control_period_nan, prog: cerebellum-lab, args: [robot.control_period=nan], key: robot.control_period}
 - {id: speed_limit_inf, prog: cerebellum-lab, args: [robot.speed_limit=inf], key: robot.speed_limit}
