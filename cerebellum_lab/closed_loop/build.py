@@ -18,9 +18,11 @@ from cerebellum_lab.config.validate import check_camera_view, thread_policy, val
 from cerebellum_lab.control import Controller, ControllerContext, TargetGenerator, build_controller, named_rng
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.robot import PinholeCamera, VelocityJointPlant
+from cerebellum_lab.robot.cameras import make_camera
 from cerebellum_lab.robot.models import build_robot
 from cerebellum_lab.robot.planar_arm import PlanarArm
 from cerebellum_lab.robot.servo import make_plant, servo_settings
+from cerebellum_lab.robot.stereo_camera import StereoCamera
 
 
 @dataclass
@@ -43,7 +45,7 @@ class RunSetup:
     dt: float
     robot: PlanarArm
     plant: VelocityJointPlant
-    camera: PinholeCamera
+    camera: PinholeCamera | StereoCamera
     camera_delay: int
     encoder_delay: int
     target_generator: TargetGenerator
@@ -52,11 +54,9 @@ class RunSetup:
     margin: float
 
 
-def build_camera(r: Mapping[str, Any], robot: PlanarArm, seed: int) -> PinholeCamera:
+def build_camera(r: Mapping[str, Any], robot: PlanarArm, seed: int) -> PinholeCamera | StereoCamera:
     """The camera of ``robot.camera.*``, with its noise drawn from the run's seed."""
-    cam = r["camera"]
-    return PinholeCamera(cam["width"], cam["height"], cam["focal_px"], cam["distance"], list(cam["view_center"]),
-                         robot.plane_y, cam["noise_px"], cam["quantization_px"], named_rng(seed, "robot.camera"))
+    return make_camera(r["camera"], robot.plane_y, named_rng(seed, "robot.camera"))
 
 
 def build_plan(t: Mapping[str, Any], robot: PlanarArm, seed: int, margin: float) -> TaskPlan:
@@ -73,7 +73,7 @@ class LoopParts:
     dt: float
     robot: PlanarArm
     plant: VelocityJointPlant
-    camera: PinholeCamera
+    camera: PinholeCamera | StereoCamera
     target_generator: TargetGenerator
     plan: TaskPlan
     margin: float

@@ -81,6 +81,8 @@ def _schema_of(runtime: type, name: str, exclude: tuple[str, ...] = (), nullable
 
 @dataclass
 class CameraConfig:
+    kind: str = "mono"            # mono (a ray meets the marker plane) or stereo (configs/robot/camera/*.yaml)
+    baseline: float | None = None  # m between the stereo rig's two cameras (stereo)
     width: int = MISSING
     height: int = MISSING
     focal_px: float = MISSING

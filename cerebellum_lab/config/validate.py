@@ -19,6 +19,7 @@ from cerebellum_lab.config.renamed_keys import given_as
 from cerebellum_lab.control import available_controllers
 from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.network.thread_policy import AUTO, ThreadPolicy
+from cerebellum_lab.robot.cameras import CAMERAS
 from cerebellum_lab.robot.models import ROBOT_MODELS, robot_model
 from cerebellum_lab.robot.planar_arm import PlanarArm
 from cerebellum_lab.robot.servo import SERVOS, UR_SPEEDJ_ACCELERATION
@@ -183,6 +184,15 @@ def _validate_ur3(r: Mapping[str, Any]) -> None:
 
 def _validate_sensors(r: Mapping[str, Any]) -> None:
     cam = r["camera"]
+    kind, baseline = cam.get("kind", "mono"), cam.get("baseline")
+    if kind not in CAMERAS:
+        raise ConfigError("robot.camera.kind", kind, f"choose one of {', '.join(CAMERAS)} (robot/camera=stereo)")
+    if kind == "mono" and baseline is not None:
+        raise ConfigError("robot.camera.baseline", baseline, "only with robot/camera=stereo (leave it null)")
+    if kind == "stereo" and (isinstance(baseline, bool) or not isinstance(baseline, (int, float))
+                             or not (math.isfinite(baseline) and 0 < baseline <= 10)):
+        raise ConfigError("robot.camera.baseline", baseline, "must be a distance in (0, 10] m between the rig's "
+                          "two cameras (a ZED 2's is 0.12)")
     check_positive(cam, "robot.camera", "width", "height", "focal_px", "distance")
     check_non_negative(cam, "robot.camera", "noise_px", "quantization_px")
     check_pair(cam["view_center"], "robot.camera.view_center")

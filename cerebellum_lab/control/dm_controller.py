@@ -46,6 +46,7 @@ from cerebellum_lab.errors import ConfigError
 from cerebellum_lab.network.compiler import CompiledNetwork, compile_network
 from cerebellum_lab.network.spec import NetworkSpec, laid_out_config, network_spec_from_config
 from cerebellum_lab.network.thread_policy import ThreadPolicy
+from cerebellum_lab.robot.cameras import camera_fingerprint
 from cerebellum_lab.robot.models import robot_model
 from cerebellum_lab.typed_config import check_bounds
 
@@ -186,16 +187,13 @@ def babbling_settings(cfg: Mapping[str, Any], key: str = "controller") -> Babbli
 def build_babbling_arm(ctx: ControllerContext) -> BabblingArm:
     """A plant and camera like the run's, for babbling (same robot config, own generators)."""
     from cerebellum_lab.control.base import named_rng
-    from cerebellum_lab.robot import PinholeCamera
+    from cerebellum_lab.robot.cameras import make_camera
     from cerebellum_lab.robot.servo import make_plant
 
     robot, r = ctx.robot, ctx.robot_config
     if robot is None or r is None:
         raise ValueError("babbling needs the run's robot and robot config in the controller context")
-    cam = r["camera"]
-    camera = PinholeCamera(cam["width"], cam["height"], cam["focal_px"], cam["distance"], list(cam["view_center"]),
-                           robot.plane_y, cam["noise_px"], cam["quantization_px"],
-                           named_rng(ctx.seed, "dm/babbling/camera"))
+    camera = make_camera(r["camera"], robot.plane_y, named_rng(ctx.seed, "dm/babbling/camera"))
     plant = make_plant(ctx.servo, robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"],
                        0.5 * (robot.lower + robot.upper))
     return BabblingArm(plant, robot.fk, camera, ctx.dt)
@@ -206,7 +204,7 @@ def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
     if r is None:
         return {}
     r = dict(r)
-    camera = {k: v for k, v in dict(r.get("camera", {})).items() if k not in ("delay_periods", "delay")}
+    camera = camera_fingerprint(r.get("camera", {}))
     keep = ("control_period", "locked_posture_deg", "shoulder_range_deg", "elbow_range_deg", "speed_limit",
             "lag_time_constant")
     # another model and its geometry (a link chain's): the UR3's part, and so its cached maps, stay as before

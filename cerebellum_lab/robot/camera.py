@@ -18,7 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 
 # world -> camera rotation (rows are the camera axes expressed in the world frame)
-_R_CW = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
+R_CW = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
 
 
 class PinholeCamera:
@@ -56,7 +56,7 @@ class PinholeCamera:
     def project(self, xy: np.ndarray) -> np.ndarray:
         """Exact pixel coordinates (u, v) of the plane point ``xy``."""
         p = np.array([xy[0], self.plane_y, xy[1]]) - self.center_world
-        pc = _R_CW @ p
+        pc = R_CW @ p
         return self.f * pc[:2] / pc[2] + self.c
 
     def in_view(self, uv: np.ndarray) -> bool:
@@ -74,7 +74,7 @@ class PinholeCamera:
     def to_plane(self, uv: np.ndarray) -> np.ndarray:
         """Plane coordinates of a pixel through the calibration (ray ∩ marker plane)."""
         ray_c = np.array([(uv[0] - self.c[0]) / self.f, (uv[1] - self.c[1]) / self.f, 1.0])
-        ray_w = _R_CW.T @ ray_c
+        ray_w = R_CW.T @ ray_c
         s = (self.plane_y - self.center_world[1]) / ray_w[1]
         p = self.center_world + s * ray_w
         return np.array([p[0], p[2]])

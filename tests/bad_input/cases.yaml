@@ -48,6 +48,10 @@
 - {id: camera_delay_periods_negative, prog: cerebellum-lab, args: [robot.camera.delay_periods=-1], key: robot.camera.delay_periods}
 - {id: camera_delay_both_names_differ, prog: cerebellum-lab, args: [robot.camera.delay=4, robot.camera.delay_periods=5], key: "robot.camera.delay: is the old name of robot.camera.delay_periods, which is given too"}
 - {id: smith_delay_periods_negative, prog: cerebellum-lab, args: [controller=smith, controller.delay_periods=-1], key: controller.delay_periods}
+- {id: stereo_baseline_zero, prog: cerebellum-lab, args: [robot/camera=stereo, robot.camera.baseline=0], key: robot.camera.baseline}
+- {id: stereo_baseline_negative, prog: cerebellum-lab, args: [robot/camera=stereo, robot.camera.baseline=-0.1], key: robot.camera.baseline}
+- {id: mono_with_baseline, prog: cerebellum-lab, args: [robot.camera.baseline=0.12], key: robot.camera.baseline}
+- {id: camera_kind_unknown, prog: cerebellum-lab, args: [robot.camera.kind=trinocular], key: robot.camera.kind}
 - {id: servo_acceleration_zero, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=0], key: robot.servo.acceleration}
 - {id: servo_acceleration_negative, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=-0.5], key: robot.servo.acceleration}
 - {id: servo_acceleration_on_ideal, prog: cerebellum-lab, args: [robot.servo.acceleration=0.5], key: robot.servo.acceleration}

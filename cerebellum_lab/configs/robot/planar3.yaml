@@ -4,6 +4,7 @@
 #   cerebellum-lab robot=planar3 controller=jacobian task.center=[0.27,0.0] task.radius=0.04
 defaults:
   - /schema/robot/link_chain@_here_
+  - camera: mono              # robot/camera: mono (the plane's ray) or stereo (a triangulating rig)
   - servo: ideal             # robot/servo: ideal (first-order lag) or speedj (the UR controller's ramp)
   - _self_
 

@@ -3,6 +3,7 @@
 # origin at base_link; the marker plane is y_world = 0.19425 m (d4 + d6).
 defaults:
   - /schema/robot/ur3@_here_
+  - camera: mono              # robot/camera: mono (the plane's ray) or stereo (a triangulating rig)
   - servo: ideal             # robot/servo: ideal (first-order lag) or speedj (the UR controller's ramp)
   - _self_
 
