@@ -418,6 +418,52 @@ def _plot_random(run: Any, summary: Mapping[str, Any], run_dir: Path) -> Figure:
     )
 
 
+def deviation_per_axis(path: np.ndarray, start: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The largest |component| of the path's offset from the straight segment start→target, per axis (m): where a
+    3-D reach strays, in x, y (the stereo rig's depth) or z."""
+    p, a = np.atleast_2d(np.asarray(path, float)), np.asarray(start, float)
+    ab = np.asarray(target, float) - a
+    L2 = float(ab @ ab)
+    s = np.zeros(len(p)) if L2 == 0 else np.clip((p - a) @ ab / L2, 0.0, 1.0)
+    return np.abs(p - (a + s[:, None] * ab)).max(axis=0) if len(p) else np.zeros(a.shape)
+
+
+def plot_reaches_3d(paths: Sequence[ArrayLike], starts: ArrayLike, targets: ArrayLike, label: str = "",
+                    color: str | None = COLOR_WITHOUT_CB, title: str | None = "3-D reaching") -> Figure:
+    """A spatial arm's reaches: the paths and targets in 3-D (world x, y, z, mm), and each reach's largest
+    deviation from its straight segment per axis."""
+    fig = Figure(figsize=(11.0, 4.8), layout="constrained")
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    starts_mm, targets_mm = np.asarray(starts, float) * 1e3, np.asarray(targets, float) * 1e3
+    for i, (p, a, b) in enumerate(zip(paths, starts_mm, targets_mm, strict=True)):
+        q = np.asarray(p, float) * 1e3
+        ax.plot(*np.stack([a, b], axis=1), **REFERENCE_STYLE, label="straight path" if i == 0 else "_nolegend_")
+        if len(q):
+            ax.plot(q[:, 0], q[:, 1], q[:, 2], color=color, linewidth=1.2, label=label if i == 0 else "_nolegend_")
+    ax.scatter(*targets_mm.T, marker="x", color="k", label="target")
+    ax.set(xlabel="x [mm]", ylabel="y [mm] (depth)", title=title)
+    ax.set_zlabel("z [mm]", labelpad=2)
+    ax.legend(loc="upper left", fontsize="small")
+    bars = fig.add_subplot(1, 2, 2)
+    deviations = np.array([deviation_per_axis(p, a, b) for p, a, b in
+                           zip(paths, np.asarray(starts, float), np.asarray(targets, float), strict=True)]) * 1e3
+    index = np.arange(len(deviations))
+    for k, (axis, shade) in enumerate(zip("xyz", ("tab:blue", "tab:orange", "tab:purple"), strict=True)):
+        bars.bar(index + (k - 1) * 0.27, deviations[:, k], width=0.27, color=shade, label=axis)
+    bars.set(xlabel="reach", ylabel="max deviation per axis [mm]", title="deviation from the straight path")
+    bars.legend(title="axis")
+    return fig
+
+
+def _plot_reaches_3d(run: Any, summary: Mapping[str, Any], run_dir: Path) -> Figure:
+    reaches = summary["reaches"]
+    t, xyz = run["/ee/true"]["t"], run["/ee/true"]["xyz"]
+    paths = [xyz[(t >= float(r["t_start"]) - 1e-9) & (t <= float(r["t_end"]) + 1e-9)] for r in reaches]
+    return plot_reaches_3d(paths, [r["start"] for r in reaches], [r["target"] for r in reaches],
+                           label=str(summary.get("label", summary.get("controller", ""))), color=_run_color(summary),
+                           title=_run_title(summary, f"{summary.get('task')} reaching"))
+
+
 def _plot_radial(run: Any, summary: Mapping[str, Any], run_dir: Path) -> Figure:
     reaches = summary["reaches"]
     paths = _reach_paths(run, reaches)
@@ -515,7 +561,10 @@ def run_figure(run_dir: str | Path, run: Mapping[str, Mapping[str, np.ndarray]] 
     run_dir = Path(run_dir)
     summary = json.loads((run_dir / "summary.json").read_text())
     task = summary.get("task")
-    plotter = _RUN_PLOTTERS.get(task) or (_plot_random if isinstance(summary.get("reaches"), list) else None)
+    reaches = summary.get("reaches")
+    spatial = isinstance(reaches, list) and bool(reaches) and len(reaches[0].get("target", ())) == 3
+    plotter = _plot_reaches_3d if spatial else (
+        _RUN_PLOTTERS.get(task) or (_plot_random if isinstance(reaches, list) else None))
     if plotter is None:
         raise ValueError(f"summary.json task {task!r} has no figure; known: {sorted(_RUN_PLOTTERS)} and any task "
                          "with reaches")
@@ -539,12 +588,14 @@ __all__ = [
     "COLOR_WITH_CB",
     "RUN_TOPICS",
     "compare_reaches",
+    "deviation_per_axis",
     "contour_error_mm",
     "contour_reference",
     "plot_contour",
     "plot_error_over_time",
     "plot_raster",
     "plot_reaches",
+    "plot_reaches_3d",
     "plot_run",
     "plot_star",
     "plot_star_series",

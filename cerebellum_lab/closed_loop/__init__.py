@@ -7,12 +7,13 @@ registers the shipped tasks (``task_registry``).
 """
 
 from cerebellum_lab.closed_loop.contour_task import ContourTask
+from cerebellum_lab.closed_loop.radial3d_task import Radial3dTask
 from cerebellum_lab.closed_loop.radial_task import RadialTask
 from cerebellum_lab.closed_loop.random_task import RandomTask
 from cerebellum_lab.closed_loop.task_registry import register_task
 
 # Here rather than as decorators in their modules: the registry's order is the order of the choices a
-# refusal lists (`unknown task; choose one of ['random', 'radial', 'contour']`), which import sorting
+# refusal lists (`unknown task; choose one of ['random', 'radial', 'contour', 'radial3d']`), which import sorting
 # must not change.
-for _task in (RandomTask, RadialTask, ContourTask):
+for _task in (RandomTask, RadialTask, ContourTask, Radial3dTask):
     register_task(_task)

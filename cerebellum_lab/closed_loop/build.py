@@ -56,13 +56,20 @@ class RunSetup:
 
 def build_camera(r: Mapping[str, Any], robot: PlanarArm, seed: int) -> PinholeCamera | StereoCamera:
     """The camera of ``robot.camera.*``, with its noise drawn from the run's seed."""
-    return make_camera(r["camera"], robot.plane_y, named_rng(seed, "robot.camera"))
+    return make_camera(r["camera"], robot.plane_y, named_rng(seed, "robot.camera"), robot.task_dim)
 
 
 def build_plan(t: Mapping[str, Any], robot: PlanarArm, seed: int, margin: float) -> TaskPlan:
     """The task's goals (its registered class plans them); ConfigError when a target or its path leaves
-    the workspace."""
-    return get_task(t["name"]).plan(t, robot, seed, margin)
+    the workspace, or when the task plans in another space than the arm moves in (a planar task on a
+    spatial arm, or the reverse)."""
+    task = get_task(t["name"])
+    if task.task_dim != robot.task_dim:
+        kind = {2: "a planar arm (robot=ur3, planar3)", 3: "a spatial arm (robot=ur3_spatial)"}
+        raise ConfigError("task.name", t["name"], f"plans in {task.task_dim}-D, for {kind[task.task_dim]}; the "
+                          f"robot moves in {robot.task_dim}-D: choose a {robot.task_dim}-D task "
+                          f"({'radial3d' if robot.task_dim == 3 else 'random, radial, contour'})")
+    return task.plan(t, robot, seed, margin)
 
 
 @dataclass

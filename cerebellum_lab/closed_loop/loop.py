@@ -35,16 +35,17 @@ class _Sensors:
     def __init__(self, setup: RunSetup):
         self.camera = setup.camera
         self.n_joints = setup.robot.n_joints
-        self.cam_line = DelayLine(setup.camera_delay, np.zeros(2))
+        self.task_dim = int(getattr(setup.robot, "task_dim", 2))  # the plane's 2, a spatial arm's 3
+        self.cam_line = DelayLine(setup.camera_delay, np.zeros(self.task_dim))
         self.enc_line = DelayLine(setup.encoder_delay, np.zeros(2 * self.n_joints))  # θ, θ̇
-        self.last_reading = np.zeros(2)
-        self.x_s_prev = np.zeros(2)
+        self.last_reading = np.zeros(self.task_dim)
+        self.x_s_prev = np.zeros(self.task_dim)
         self.lost = 0
 
     def _reading(self, x_true: np.ndarray) -> np.ndarray:
         uv = self.camera.measure(x_true)
         if self.camera.in_view(uv):
-            self.last_reading = self.camera.to_plane(uv)
+            self.last_reading = self.camera.to_task(uv)
         else:  # the tracker keeps its last detection while the marker is out of view
             self.lost += 1
         return self.last_reading
@@ -187,7 +188,7 @@ class _Run:
                        x_d: np.ndarray, episode_start: bool) -> None:
         """Steps 4 and 5 of a period: the reference, the controller's command, the log, the plant."""
         dt, n, plant = self.setup.dt, self.n_joints, self.plant
-        xdot_s = np.zeros(2) if episode_start else (x_s - self.sensors.x_s_prev) / dt
+        xdot_s = np.zeros_like(x_s) if episode_start else (x_s - self.sensors.x_s_prev) / dt
         self.sensors.x_s_prev = x_s
         obs = Observation(t, k, x_s, xdot_s, enc[:n], enc[n:], x_d.copy(), self.setup.target_generator.reference(
             x_d, x_s), episode_start)
@@ -266,7 +267,9 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
         rec = sup.records[-1]
         rec.t_end, rec.k_end, rec.reached, rec.x_end = k * dt, k, False, robot.fk(plant.theta)
     return LoopResult(dt, np.array(path.t), np.array(path.theta).reshape(-1, run.n_joints),
-                      np.array(path.x_true).reshape(-1, 2), np.array(path.x_camera).reshape(-1, 2),
-                      np.array(path.target).reshape(-1, 2), sup.records, sup.events, time.perf_counter() - t0,
+                      np.array(path.x_true).reshape(-1, sensors.task_dim),
+                      np.array(path.x_camera).reshape(-1, sensors.task_dim),
+                      np.array(path.target).reshape(-1, sensors.task_dim), sup.records, sup.events,
+                      time.perf_counter() - t0,
                       {"marker_lost": sensors.lost, "iterations": k, "interrupted": interrupted},
                       {name: signal.rows() for name, signal in signals.items()})

@@ -87,12 +87,15 @@ def _open_recorder(plain: dict[str, Any], out: Path, robot: Any) -> Any:
     from cerebellum_lab.recording import McapRecorder, Plane
 
     plane_y = float(robot.plane_y)
+    spatial = getattr(robot, "task_dim", 2) == 3  # the task space is the world: no plane to map
     meta = {"task": plain["task"]["name"], "controller": plain["controller"]["name"],
             "seed": plain["seed"], "camera_delay": plain["robot"]["camera"]["delay_periods"],
             "control_period_s": plain["robot"]["control_period"],
-            "plane": f"poses in world coordinates; plane x = x_world, y = z_world, at y_world = {plane_y:.6g} m"}
+            "plane": "poses in world coordinates; the task space is the world's x, y, z" if spatial else
+            f"poses in world coordinates; plane x = x_world, y = z_world, at y_world = {plane_y:.6g} m"}
     spikes = str((plain.get("recording") or {}).get("spikes", "json"))
-    recorder = McapRecorder(out / rd.LOG, flush_every_s=1.0, metadata=meta, plane=Plane.of(*robot.plane_frame()),
+    recorder = McapRecorder(out / rd.LOG, flush_every_s=1.0, metadata=meta,
+                            plane=None if spatial else Plane.of(*robot.plane_frame()),
                             spikes=spikes, live=_live_view(plain.get("live") or {}))
     try:
         urdf = robot.urdf_text()

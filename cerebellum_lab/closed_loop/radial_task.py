@@ -29,8 +29,16 @@ def radial_targets(center: Sequence[float], radius: float, n_targets: int, rotat
 
 def radial_plan(center: Sequence[float], radius: float, n_targets: int, repetitions: int, order: str,
                 return_mode: str, tolerance: float, timeout_s: float, rotation_deg: float = 0.0) -> TaskPlan:
+    targets = radial_targets(center, radius, n_targets, rotation_deg)
+    return star_plan("radial", center, targets, repetitions, order, return_mode, tolerance, timeout_s)
+
+
+def star_plan(name: str, center: Sequence[float], targets: np.ndarray, repetitions: int, order: str,
+              return_mode: str, tolerance: float, timeout_s: float) -> TaskPlan:
+    """Reaches from ``center`` to each of ``targets`` (any dimension), repeated in ``order``, the arm brought
+    back between them as ``return_mode`` says."""
     c = np.asarray(center, float)
-    targets = radial_targets(c, radius, n_targets, rotation_deg)
+    n_targets = len(targets)
     if order == "by_target":
         seq = [(i, r) for i in range(n_targets) for r in range(repetitions)]
     elif order == "by_round":
@@ -48,7 +56,7 @@ def radial_plan(center: Sequence[float], radius: float, n_targets: int, repetiti
             goals.append(Goal(targets[i], tolerance, timeout_s, label=label))
         else:
             raise ValueError(f"unknown radial return_mode {return_mode!r}")
-    return TaskPlan("radial", c, goals, meta={"targets": targets, "sequence": seq})
+    return TaskPlan(name, c, goals, meta={"targets": targets, "sequence": seq})
 
 
 class RadialTask(ReachingTask):

@@ -20,9 +20,10 @@ class LoopResult:
         dt: the control period (s).
         t: sample times (s), one per control period, shape (T,).
         theta: joint angles (rad), shape (T, n_joints).
-        x_true: the marker's true position on the plane (m), shape (T, 2).
-        x_camera: what the camera reported at each period, delayed by D (m), shape (T, 2).
-        target: the goal being pursued at each period (m), shape (T, 2).
+        x_true: the marker's true position in the task space (m), shape (T, m): the plane's (x, y), m = 2, or
+            a spatial arm's world (x, y, z), m = 3.
+        x_camera: what the camera reported at each period, delayed by D (m), shape (T, m).
+        target: the goal being pursued at each period (m), shape (T, m).
         records: one :class:`ReachRecord` per goal (reached or timed out, when, its path's samples).
         events: ``(t, text)`` for goal changes, repositioning and the like (the MCAP log's annotations).
         wall_s: wall-clock time of the loop (s).

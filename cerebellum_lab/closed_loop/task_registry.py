@@ -53,6 +53,8 @@ class Task(ABC):
     name: ClassVar[str]
     #: The typed schema (a dataclass extending ``config.schema.TaskConfig``), stored as ``schema/task/<name>``.
     schema: ClassVar[type]
+    #: The task space it plans in: 2 (the plane of a planar arm) or 3 (a spatial arm's world x, y, z).
+    task_dim: ClassVar[int] = 2
 
     def validate(self, t: Mapping[str, Any]) -> None:  # noqa: B027 - a task without own keys checks nothing
         """Range checks of the task's own keys (``speed``, ``tolerance``, ``timeout_s`` are checked before)."""

@@ -136,6 +136,16 @@ class UR3RobotConfig(RobotConfig):
 
 
 @dataclass
+class UR3SpatialRobotConfig(RobotConfig):
+    """The UR3 with shoulder pan, shoulder lift and elbow free, the wrist locked (``model: ur3_spatial``)."""
+
+    locked_posture_deg: dict[str, float] = MISSING
+    pan_range_deg: list[float] = MISSING
+    shoulder_range_deg: list[float] = MISSING
+    elbow_range_deg: list[float] = MISSING
+
+
+@dataclass
 class LinkChainRobotConfig(RobotConfig):
     """n revolute joints in series in the plane (``model: link_chain``), in closed form."""
 
@@ -180,6 +190,16 @@ class RadialTaskConfig(TaskConfig):
     order: str = MISSING
     return_mode: str = MISSING
     rotation_deg: float = MISSING
+
+
+@dataclass
+class Radial3dTaskConfig(TaskConfig):
+    center: list[float] = MISSING  # world x, y, z (m)
+    radius: float = MISSING
+    diagonals: bool = MISSING      # the eight diagonals besides ±x, ±y, ±z
+    repetitions: int = MISSING
+    order: str = MISSING
+    return_mode: str = MISSING
 
 
 @dataclass
@@ -275,8 +295,10 @@ class DMCBControllerConfig(ControllerConfig):
 SCHEMAS: dict[tuple[str, str], Any] = {
     ("robot", "ur3"): UR3RobotConfig,
     ("robot", "link_chain"): LinkChainRobotConfig,
+    ("robot", "ur3_spatial"): UR3SpatialRobotConfig,
     ("task", "random"): RandomTaskConfig,
     ("task", "radial"): RadialTaskConfig,
+    ("task", "radial3d"): Radial3dTaskConfig,
     ("task", "contour"): ContourTaskConfig,
     ("controller", "jacobian"): JacobianControllerConfig,
     ("controller", "dm"): DMControllerConfig,

@@ -23,7 +23,7 @@ from cerebellum_lab.robot.cameras import CAMERAS
 from cerebellum_lab.robot.models import ROBOT_MODELS, robot_model
 from cerebellum_lab.robot.planar_arm import PlanarArm
 from cerebellum_lab.robot.servo import SERVOS, UR_SPEEDJ_ACCELERATION
-from cerebellum_lab.robot.ur3 import LOCKED_JOINTS
+from cerebellum_lab.robot.ur3 import LOCKED_JOINTS, SPATIAL_LOCKED_JOINTS
 
 
 def check_finite(cfg: Mapping[str, Any], prefix: str, k: str) -> None:
@@ -94,6 +94,17 @@ def _delay(value: Any, key: str) -> None:
         raise ConfigError(key, value, "must be an integer >= 0 (control periods)")
 
 
+def check_vector(value: Any, key: str, n: int) -> np.ndarray:
+    """``value`` as ``n`` finite numbers, or a ConfigError naming ``key``."""
+    try:
+        a = np.asarray(list(value), dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(key, value, f"must be {n} finite numbers") from None
+    if a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise ConfigError(key, value, f"must be {n} finite numbers")
+    return a
+
+
 def check_pair(value: Any, key: str) -> np.ndarray:
     try:
         a = np.asarray(list(value), dtype=float)
@@ -121,7 +132,7 @@ def validate_robot(r: Mapping[str, Any]) -> None:
     model = robot_model(r)
     if model not in ROBOT_MODELS:
         raise ConfigError("robot.model", r.get("model"), f"choose one of {', '.join(ROBOT_MODELS)}")
-    (_validate_ur3 if model == "ur3_planar" else _validate_link_chain)(r)
+    {"ur3_planar": _validate_ur3, "ur3_spatial": _validate_ur3_spatial}.get(model, _validate_link_chain)(r)
     _validate_sensors(r)
     _validate_servo(r.get("servo"))
 
@@ -171,15 +182,28 @@ def _validate_link_chain(r: Mapping[str, Any]) -> None:
     check_pair(r["base"], "robot.base")
 
 
-def _validate_ur3(r: Mapping[str, Any]) -> None:
+def _validate_ur3_joints(r: Mapping[str, Any], locked: tuple[str, ...], ranges: dict[str, tuple[int, int]]) -> None:
+    """A reduced UR3's locked posture (exactly ``locked``) and the ranges of its free joints (within the URDF's)."""
     posture = dict(r["locked_posture_deg"])
-    if sorted(posture) != sorted(LOCKED_JOINTS):
-        raise ConfigError("robot.locked_posture_deg", sorted(posture), f"must set exactly {list(LOCKED_JOINTS)}")
-    for key, (lo_min, hi_max) in {"shoulder_range_deg": (-360, 360), "elbow_range_deg": (-180, 180)}.items():
+    if sorted(posture) != sorted(locked):
+        raise ConfigError("robot.locked_posture_deg", sorted(posture), f"must set exactly {list(locked)}")
+    for key, (lo_min, hi_max) in ranges.items():
         lo, hi = check_pair(r[key], f"robot.{key}")
         if not (lo_min <= lo < hi <= hi_max):
             raise ConfigError(f"robot.{key}", r[key], f"must be [lower, upper] with {lo_min} <= lower < upper <= "
                               f"{hi_max} (the URDF's limits)")
+
+
+def _validate_ur3(r: Mapping[str, Any]) -> None:
+    _validate_ur3_joints(r, LOCKED_JOINTS, {"shoulder_range_deg": (-360, 360), "elbow_range_deg": (-180, 180)})
+
+
+def _validate_ur3_spatial(r: Mapping[str, Any]) -> None:
+    _validate_ur3_joints(r, SPATIAL_LOCKED_JOINTS, {"pan_range_deg": (-360, 360), "shoulder_range_deg": (-360, 360),
+                                                    "elbow_range_deg": (-180, 180)})
+    if r["camera"].get("kind", "mono") != "stereo":
+        raise ConfigError("robot.camera.kind", r["camera"].get("kind", "mono"), "the spatial arm moves in depth, "
+                          "which one camera cannot see: choose robot/camera=stereo")
 
 
 def _validate_sensors(r: Mapping[str, Any]) -> None:
@@ -218,9 +242,10 @@ def check_in_workspace(robot: PlanarArm, points: np.ndarray, margin: float, key:
         ok = robot.in_workspace(p, margin) if segments_from is None else robot.segment_in_workspace(
             segments_from, p, margin)
         if not ok:
+            where = ", ".join(f"{c:.3f}" for c in p)
+            near = "the default [0.32, 0.19]" if len(p) == 2 else "the task's default center"
             raise ConfigError(key, value, f"{what} leaves the joint-limited workspace at "
-                              f"({p[0]:.3f}, {p[1]:.3f}) m (margin {np.degrees(margin):g} deg); "
-                              "move it inside, e.g. near the default [0.32, 0.19]")
+                              f"({where}) m (margin {np.degrees(margin):g} deg); move it inside, e.g. near {near}")
 
 
 def check_camera_view(robot: PlanarArm, camera: Any) -> None:

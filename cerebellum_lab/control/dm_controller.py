@@ -193,7 +193,7 @@ def build_babbling_arm(ctx: ControllerContext) -> BabblingArm:
     robot, r = ctx.robot, ctx.robot_config
     if robot is None or r is None:
         raise ValueError("babbling needs the run's robot and robot config in the controller context")
-    camera = make_camera(r["camera"], robot.plane_y, named_rng(ctx.seed, "dm/babbling/camera"))
+    camera = make_camera(r["camera"], robot.plane_y, named_rng(ctx.seed, "dm/babbling/camera"), robot.task_dim)
     plant = make_plant(ctx.servo, robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"],
                        0.5 * (robot.lower + robot.upper))
     return BabblingArm(plant, robot.fk, camera, ctx.dt)

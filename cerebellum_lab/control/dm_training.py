@@ -100,7 +100,7 @@ class BabblingArm:
         self.plant, self.fk, self.camera, self.dt = plant, fk, camera, float(dt)
 
     def measure(self) -> np.ndarray:
-        return self.camera.to_plane(self.camera.measure(self.fk(self.plant.theta)))
+        return self.camera.to_task(self.camera.measure(self.fk(self.plant.theta)))
 
     def move(self, theta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Hold θ̇ for one period; returns (θ at the start, camera velocity, encoder velocity Δθ/Δt).

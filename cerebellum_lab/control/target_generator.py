@@ -21,7 +21,7 @@ class TargetGenerator:
 
     def reference(self, x_d: np.ndarray, x: np.ndarray) -> np.ndarray:
         e = np.asarray(x_d, dtype=float) - np.asarray(x, dtype=float)
-        n = float(np.hypot(e[0], e[1]))
+        n = float(np.hypot(e[0], e[1])) if e.shape[0] == 2 else float(np.linalg.norm(e))  # hypot: the plane's bits
         if n < self.eps:
-            return np.zeros(2)
+            return np.zeros_like(e)
         return self.speed * e / n

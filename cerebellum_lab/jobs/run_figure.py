@@ -26,4 +26,6 @@ def logged_path(result: LoopResult) -> dict[str, dict[str, Any]]:
     as :func:`~cerebellum_lab.recording.read_run` gives them from ``log.mcap`` up to its nanosecond times (the
     loop logs the samples it keeps): a run's figure drawn without reading its log back, or without one
     (``log_mcap=false``). The PNG is the same, byte for byte, as the one drawn from the log."""
+    if result.x_true.shape[1] == 3:  # a spatial arm's task space is the world: the log's xyz
+        return {"/ee/true": {"t": result.t, "xyz": result.x_true}}
     return {"/ee/true": {"t": result.t, "xy": result.x_true}}

@@ -342,8 +342,11 @@ class McapRecorder:
         world z), as the poses are; the channel's ``plane`` metadata lets :func:`read_run` give the plane's
         two coordinates back as ``values``. Without a plane it is :meth:`vector` (z = 0)."""
         v = _vec(xy, "vector")
+        if len(v) == 3:  # a spatial arm's task space is the world: its vectors are world vectors already
+            self.vector(topic, t_s, v)
+            return
         if len(v) != 2:
-            raise ValueError(f"a plane vector has 2 components, got {len(v)}")
+            raise ValueError(f"a task vector has 2 (plane) or 3 (world) components, got {len(v)}")
         if self.plane is None:
             self.vector(topic, t_s, v)
             return

@@ -71,6 +71,10 @@ class PinholeCamera:
             uv = np.round(uv / self.quantization_px) * self.quantization_px
         return uv
 
+    def to_task(self, uv: np.ndarray) -> np.ndarray:
+        """Task coordinates of a pixel: the plane's (the mono camera serves planar arms only)."""
+        return self.to_plane(uv)
+
     def to_plane(self, uv: np.ndarray) -> np.ndarray:
         """Plane coordinates of a pixel through the calibration (ray ∩ marker plane)."""
         ray_c = np.array([(uv[0] - self.c[0]) / self.f, (uv[1] - self.c[1]) / self.f, 1.0])

@@ -19,11 +19,15 @@ def camera_kind(cam: Mapping[str, Any]) -> str:
     return str(cam.get("kind") or "mono")
 
 
-def make_camera(cam: Mapping[str, Any], plane_y: float, rng: np.random.Generator) -> PinholeCamera | StereoCamera:
-    """The camera ``cam`` describes (checked by ``config.validate``), its noise drawn from ``rng``."""
+def make_camera(cam: Mapping[str, Any], plane_y: float, rng: np.random.Generator,
+                task_dim: int = 2) -> PinholeCamera | StereoCamera:
+    """The camera ``cam`` describes (checked by ``config.validate``), its noise drawn from ``rng``, reading task
+    coordinates of ``task_dim`` (a spatial arm's 3 needs the stereo rig: the config check refuses mono)."""
     common = (cam["width"], cam["height"], cam["focal_px"], cam["distance"], list(cam["view_center"]), plane_y)
     if camera_kind(cam) == "stereo":
-        return StereoCamera(*common, float(cam["baseline"]), cam["noise_px"], cam["quantization_px"], rng)
+        return StereoCamera(*common, float(cam["baseline"]), cam["noise_px"], cam["quantization_px"], rng, task_dim)
+    if task_dim != 2:
+        raise ValueError("a mono camera sees a plane: a spatial arm needs the stereo rig")
     return PinholeCamera(*common, cam["noise_px"], cam["quantization_px"], rng)
 
 

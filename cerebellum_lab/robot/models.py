@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.robot.planar_arm import LinkChainArm, PlanarArm
-from cerebellum_lab.robot.ur3 import PlanarUR3
+from cerebellum_lab.robot.ur3 import PlanarUR3, SpatialUR3
 
 _ROBOT_CACHE: dict[tuple, PlanarArm] = {}
 
@@ -23,6 +23,13 @@ def _ur3_planar(r: Mapping[str, Any]) -> tuple[tuple, Callable[[], PlanarArm]]:
     lower = np.radians([r["shoulder_range_deg"][0], r["elbow_range_deg"][0]])
     upper = np.radians([r["shoulder_range_deg"][1], r["elbow_range_deg"][1]])
     return (tuple(sorted(posture.items())), tuple(lower), tuple(upper)), lambda: PlanarUR3(posture, lower, upper)
+
+
+def _ur3_spatial(r: Mapping[str, Any]) -> tuple[tuple, Callable[[], PlanarArm]]:
+    posture = {k: float(np.radians(v)) for k, v in dict(r["locked_posture_deg"]).items()}
+    keys = ("pan_range_deg", "shoulder_range_deg", "elbow_range_deg")
+    lower, upper = np.radians([r[k][0] for k in keys]), np.radians([r[k][1] for k in keys])
+    return (tuple(sorted(posture.items())), tuple(lower), tuple(upper)), lambda: SpatialUR3(posture, lower, upper)
 
 
 def _link_chain(r: Mapping[str, Any]) -> tuple[tuple, Callable[[], PlanarArm]]:
@@ -36,6 +43,7 @@ def _link_chain(r: Mapping[str, Any]) -> tuple[tuple, Callable[[], PlanarArm]]:
 ROBOT_MODELS: dict[str, Callable[[Mapping[str, Any]], tuple[tuple, Callable[[], PlanarArm]]]] = {
     "ur3_planar": _ur3_planar,
     "link_chain": _link_chain,
+    "ur3_spatial": _ur3_spatial,
 }
 
 

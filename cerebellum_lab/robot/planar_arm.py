@@ -30,6 +30,8 @@ class PlanarArm:
     upper: np.ndarray
     #: the plane's offset along the camera's axis (m): where the camera is focused
     plane_y: float = 0.0
+    #: the task space's dimension: 2 (the plane's x, y) here, 3 (world x, y, z) for a spatial arm
+    task_dim: int = 2
 
     @property
     def n_joints(self) -> int:
@@ -56,6 +58,10 @@ class PlanarArm:
         camera looks along world y)."""
         return np.array([0.0, self.plane_y, 0.0]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
 
+    def task_to_world(self, x: np.ndarray) -> np.ndarray:
+        """The world point (m) of the task-space point ``x`` (a plane point here)."""
+        return self.plane_to_world(x)
+
     def plane_to_world(self, xy: np.ndarray) -> np.ndarray:
         """The world point (m) of plane point ``xy``."""
         origin, u, v = self.plane_frame()
@@ -81,7 +87,8 @@ class PlanarArm:
         """``ik(xy)``, or a ValueError naming ``what`` (a point that has no joint angles in the range)."""
         q = self.ik(xy)
         if q is None:
-            raise ValueError(f"{what} ({float(xy[0]):.3f}, {float(xy[1]):.3f}) m has no joint angles inside the range")
+            where = ", ".join(f"{float(c):.3f}" for c in np.asarray(xy, dtype=float))
+            raise ValueError(f"{what} ({where}) m has no joint angles inside the range")
         return q
 
     def _ik_starts(self, theta0: np.ndarray | None) -> list[np.ndarray]:

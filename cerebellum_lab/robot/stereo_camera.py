@@ -12,8 +12,9 @@ rectified pair the depth is Z = f·B/d (d the disparity, u_left − u_right), so
 depth error σ_Z ≈ Z²/(f·B)·√2·σ, growing with the square of the depth, and errors across the view of σ·Z/f.
 ``benchmarks/stereo_depth.py`` measures both against these formulas.
 
-Unlike the mono camera, the rig does not use the plane: :meth:`to_world` is the 3-D point, and
-:meth:`to_plane` only reads its plane coordinates (x, z), so a planar task sees the rig's own 3-D error.
+Unlike the mono camera, the rig does not use the plane: :meth:`to_world` is the 3-D point. Its task coordinates
+(``task_dim``) are that point's plane coordinates (x, z) for a planar arm, so a planar task sees the rig's own
+error, and the point itself for a spatial arm (``robot=ur3_spatial``), whose task space is the world's x, y, z.
 """
 
 from __future__ import annotations
@@ -29,11 +30,13 @@ class StereoCamera:
     """Two cameras of one rig; a measurement is the pixel pair ``(u_left, v_left, u_right, v_right)``.
 
     The same interface as :class:`~cerebellum_lab.robot.camera.PinholeCamera` (``project``, ``measure``,
-    ``in_view``, ``to_plane``), so the loop, babbling and the camera check take either; ``to_world`` and
-    ``project_world`` are the 3-D ones. Each view's centroid gets its own Gaussian noise and quantisation."""
+    ``in_view``, ``to_task``), so the loop, babbling and the camera check take either; ``to_world`` and
+    ``project_world`` are the 3-D ones. ``project`` and ``measure`` take task coordinates: a plane point
+    (``task_dim`` 2) or a world point (3). Each view's centroid gets its own Gaussian noise and quantisation."""
 
     def __init__(self, width: int, height: int, focal_px: float, distance: float, view_center: Sequence[float],
-                 plane_y: float, baseline: float, noise_px: float, quantization_px: float, rng: np.random.Generator):
+                 plane_y: float, baseline: float, noise_px: float, quantization_px: float, rng: np.random.Generator,
+                 task_dim: int = 2):
         if width <= 0 or height <= 0 or focal_px <= 0 or distance <= 0:
             raise ValueError("camera width, height, focal_px and distance must be > 0")
         if not (np.isfinite(baseline) and baseline > 0):
@@ -51,6 +54,9 @@ class StereoCamera:
         self.projections = tuple(K @ np.hstack([R_CW, (-R_CW @ c)[:, None]]) for c in self.centres)
         self.noise_px, self.quantization_px = float(noise_px), float(quantization_px)
         self.rng = rng
+        if task_dim not in (2, 3):
+            raise ValueError(f"task_dim must be 2 (a plane) or 3 (the world), got {task_dim!r}")
+        self.task_dim = int(task_dim)
 
     @property
     def metres_per_pixel(self) -> float:
@@ -66,9 +72,13 @@ class StereoCamera:
             out.extend(x[:2] / x[2])
         return np.array(out)
 
-    def project(self, xy: np.ndarray) -> np.ndarray:
-        """Exact pixels of the plane point ``xy`` (world x, z on the marker plane)."""
-        return self.project_world(np.array([xy[0], self.plane_y, xy[1]]))
+    def _world(self, x: np.ndarray) -> np.ndarray:
+        """The world point of task coordinates ``x``."""
+        return np.asarray(x, dtype=float) if self.task_dim == 3 else np.array([x[0], self.plane_y, x[1]])
+
+    def project(self, x: np.ndarray) -> np.ndarray:
+        """Exact pixels of the task point ``x`` (a plane point: world x, z on the marker plane; or a world point)."""
+        return self.project_world(self._world(x))
 
     def in_view(self, uv: np.ndarray) -> bool:
         """Both views see the marker."""
@@ -84,8 +94,8 @@ class StereoCamera:
             uv = np.round(uv / self.quantization_px) * self.quantization_px
         return uv
 
-    def measure(self, xy: np.ndarray) -> np.ndarray:
-        return self.measure_world(np.array([xy[0], self.plane_y, xy[1]]))
+    def measure(self, x: np.ndarray) -> np.ndarray:
+        return self.measure_world(self._world(x))
 
     def to_world(self, uv: np.ndarray) -> np.ndarray:
         """The world point of a pixel pair, triangulated by the linear DLT (see the module docstring)."""
@@ -95,6 +105,10 @@ class StereoCamera:
         """The triangulated point's plane coordinates (world x, z)."""
         p = self.to_world(uv)
         return np.array([p[0], p[2]])
+
+    def to_task(self, uv: np.ndarray) -> np.ndarray:
+        """The triangulated point in task coordinates (``task_dim``)."""
+        return self.to_world(uv) if self.task_dim == 3 else self.to_plane(uv)
 
     def depth_error_std(self, depth: float) -> float:
         """The depth error a rectified pair's disparity noise gives at ``depth`` (m), to first order:

@@ -68,28 +68,33 @@ class PlanarUR3(PlanarArm):
     """
 
     def __init__(self, locked_posture: Mapping[str, float], lower: Sequence[float], upper: Sequence[float]):
-        missing = [j for j in LOCKED_JOINTS if j not in locked_posture]
+        self._reduce(FREE_JOINTS, LOCKED_JOINTS, locked_posture, lower, upper)
+
+    def _reduce(self, free: tuple[str, ...], locked: tuple[str, ...], locked_posture: Mapping[str, float],
+                lower: Sequence[float], upper: Sequence[float]) -> None:
+        """Pinocchio's reduced model with the ``locked`` joints at their posture and the ``free`` ones moving."""
+        missing = [j for j in locked if j not in locked_posture]
         if missing:
             raise ValueError(f"locked posture lacks {missing}")
         full = load_full_model()
         q_ref = pin.neutral(full)
         for name, value in locked_posture.items():
-            if name not in LOCKED_JOINTS:
-                raise ValueError(f"{name} is not a lockable joint; lockable: {list(LOCKED_JOINTS)}")
+            if name not in locked:
+                raise ValueError(f"{name} is not a lockable joint; lockable: {list(locked)}")
             q_ref[full.idx_qs[full.getJointId(name)]] = float(value)
-        lock_ids = [full.getJointId(j) for j in LOCKED_JOINTS]
+        lock_ids = [full.getJointId(j) for j in locked]
         self.full_model = full
         self.model: pin.Model = pin.buildReducedModel(full, lock_ids, q_ref)
         self.data = self.model.createData()
         self.frame_id = self.model.getFrameId(MARKER_FRAME)
         self.joint_names: tuple[str, ...] = tuple(self.model.names[1:])
-        assert self.joint_names == FREE_JOINTS, self.joint_names
+        assert self.joint_names == free, self.joint_names
         self.locked_posture = {k: float(v) for k, v in locked_posture.items()}
         self._full_data = full.createData()
         self._q_full = q_ref.copy()
-        self._free_q = [full.idx_qs[full.getJointId(j)] for j in FREE_JOINTS]
+        self._free_q = [full.idx_qs[full.getJointId(j)] for j in free]
         self._links = _link_tree(full)
-        self._set_range(lower, upper, 2)
+        self._set_range(lower, upper, len(free))
         self.plane_y = float(self.position_3d(0.5 * (self.lower + self.upper))[1])
 
     # --- kinematics ---------------------------------------------------------------------------------
@@ -117,7 +122,7 @@ class PlanarUR3(PlanarArm):
 
     # --- the 3-D view ---------------------------------------------------------------------------------
     def full_configuration(self, theta: np.ndarray) -> np.ndarray:
-        """The 6 joint angles of the full model: the locked posture with (shoulder_lift, elbow) = ``theta``."""
+        """The 6 joint angles of the full model: the locked posture with the free joints at ``theta``."""
         q = self._q_full.copy()
         q[self._free_q] = np.asarray(theta, dtype=float)
         return q
@@ -136,6 +141,38 @@ class PlanarUR3(PlanarArm):
     def urdf_text(self) -> str:
         """ur3_robot.urdf as shipped by example-robot-data (its meshes are ``package://`` URLs)."""
         return ur3_urdf_path().read_text(encoding="utf-8")
+
+
+#: The spatial arm's joints: shoulder pan, shoulder lift and elbow move; the wrist is locked.
+SPATIAL_FREE_JOINTS: tuple[str, str, str] = ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint")
+SPATIAL_LOCKED_JOINTS: tuple[str, ...] = ("wrist_1_joint", "wrist_2_joint", "wrist_3_joint")
+
+
+class SpatialUR3(PlanarUR3):
+    """The UR3 with shoulder pan, shoulder lift and elbow free (the wrist locked): the marker's world position
+    (x, y, z) is the task space, and its 3 × 3 Jacobian (``LOCAL_WORLD_ALIGNED``, rows x, y, z).
+
+    ``plane_y`` is the marker's world y at mid-range, where a camera looking along world y is focused; the
+    task frame is the world itself (:meth:`task_to_world` is the identity)."""
+
+    task_dim = 3
+
+    def __init__(self, locked_posture: Mapping[str, float], lower: Sequence[float], upper: Sequence[float]):
+        self._reduce(SPATIAL_FREE_JOINTS, SPATIAL_LOCKED_JOINTS, locked_posture, lower, upper)
+
+    def fk(self, theta: np.ndarray) -> np.ndarray:
+        """World position (x, y, z) of the marker, m."""
+        return self.position_3d(theta)
+
+    def fk_jacobian(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World position and its 3 × 3 Jacobian d(x, y, z)/d(pan, lift, elbow) in one Pinocchio pass."""
+        q = np.asarray(theta, dtype=float)
+        J6 = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        pin.updateFramePlacement(self.model, self.data, self.frame_id)
+        return self.data.oMf[self.frame_id].translation.copy(), J6[:3, :].copy()
+
+    def task_to_world(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(x, dtype=float).copy()
 
 
 def _link_tree(model: pin.Model) -> list[tuple[int, int, str, str]]:

@@ -52,6 +52,11 @@
 - {id: stereo_baseline_negative, prog: cerebellum-lab, args: [robot/camera=stereo, robot.camera.baseline=-0.1], key: robot.camera.baseline}
 - {id: mono_with_baseline, prog: cerebellum-lab, args: [robot.camera.baseline=0.12], key: robot.camera.baseline}
 - {id: camera_kind_unknown, prog: cerebellum-lab, args: [robot.camera.kind=trinocular], key: robot.camera.kind}
+- {id: planar_task_on_spatial_arm, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial], key: task.name}
+- {id: spatial_task_on_planar_arm, prog: cerebellum-lab, args: [task=radial3d], key: task.name}
+- {id: spatial_arm_mono_camera, prog: cerebellum-lab, args: [robot=ur3_spatial, robot/camera=mono, task=radial3d], key: robot.camera.kind}
+- {id: radial3d_outside_workspace, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, task.radius=0.3], key: task.center}
+- {id: radial3d_center_two_numbers, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, "task.center=[0.3,0.2]"], key: task.center}
 - {id: servo_acceleration_zero, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=0], key: robot.servo.acceleration}
 - {id: servo_acceleration_negative, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=-0.5], key: robot.servo.acceleration}
 - {id: servo_acceleration_on_ideal, prog: cerebellum-lab, args: [robot.servo.acceleration=0.5], key: robot.servo.acceleration}

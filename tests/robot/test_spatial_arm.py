@@ -1,0 +1,73 @@
+"""The spatial UR3 (``robot=ur3_spatial``, issue 27) against the UR3's published DH table, its Jacobian against
+finite differences, and the 3-D radial task through the command line."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from cerebellum_lab.closed_loop.radial3d_task import radial3d_directions
+from cerebellum_lab.robot.ur3 import SPATIAL_FREE_JOINTS, SpatialUR3
+from tests.robot.test_ur3 import dh_fk
+
+WRIST = {"wrist_1_joint": -np.pi / 2, "wrist_2_joint": 0.0, "wrist_3_joint": 0.0}
+LOWER, UPPER = np.radians([-30.0, -110.0, 60.0]), np.radians([30.0, -30.0, 150.0])
+BASE_LINK_FROM_BASE = np.diag([-1.0, -1.0, 1.0])  # the URDF's base_link is the DH base turned 180° about z
+
+
+@pytest.fixture(scope="module")
+def arm() -> SpatialUR3:
+    return SpatialUR3(WRIST, LOWER, UPPER)
+
+
+def test_the_free_joints_are_pan_lift_and_elbow_and_the_position_is_the_dh_tables(arm):
+    assert arm.joint_names == SPATIAL_FREE_JOINTS and arm.task_dim == 3
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        theta = rng.uniform(LOWER, UPPER)
+        q = np.array([*theta, WRIST["wrist_1_joint"], WRIST["wrist_2_joint"], WRIST["wrist_3_joint"]])
+        expected = BASE_LINK_FROM_BASE @ dh_fk(q)[:3, 3]
+        np.testing.assert_allclose(arm.fk(theta), expected, rtol=0, atol=1e-9)
+
+
+def test_the_jacobian_is_the_derivative_of_the_position(arm):
+    theta = 0.5 * (LOWER + UPPER) + np.array([0.1, -0.05, 0.2])
+    J = arm.jacobian(theta)
+    h = 1e-7
+    numeric = np.column_stack([(arm.fk(theta + h * e) - arm.fk(theta - h * e)) / (2 * h) for e in np.eye(3)])
+    np.testing.assert_allclose(J, numeric, rtol=0, atol=1e-7)
+
+
+def test_inverse_kinematics_finds_a_3d_point_and_refuses_one_out_of_reach(arm):
+    goal = arm.fk(0.5 * (LOWER + UPPER)) + np.array([0.03, -0.04, 0.02])
+    theta = arm.ik(goal)
+    assert theta is not None and arm.within_limits(theta)
+    np.testing.assert_allclose(arm.fk(theta), goal, atol=1e-9)
+    with pytest.raises(ValueError, match=r"\(1\.000, 0\.000, 0\.000\) m has no joint angles"):
+        arm.ik_or_raise(np.array([1.0, 0.0, 0.0]), "the goal")
+
+
+def test_the_3d_star_has_the_six_axes_and_the_eight_diagonals_all_unit_length():
+    directions = radial3d_directions(True)
+    assert directions.shape == (14, 3)
+    np.testing.assert_allclose(np.linalg.norm(directions, axis=1), 1.0)
+    assert {tuple(d) for d in directions[:6]} == {tuple(s * e) for e in np.eye(3) for s in (1.0, -1.0)}
+    assert len({tuple(np.sign(d)) for d in directions[6:]}) == 8
+
+
+def test_the_jacobian_controller_reaches_every_3d_target_through_the_stereo_rig(tmp_path):
+    folder = tmp_path / "spatial"
+    done = subprocess.run([shutil.which("cerebellum-lab") or "cerebellum-lab", "robot=ur3_spatial", "task=radial3d",
+                           "controller=jacobian", "progress=false", f"hydra.run.dir={folder}"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["success_rate"] == 1.0 and len(summary["reaches"]) == 14
+    assert all(len(r["target"]) == 3 for r in summary["reaches"])
+    # within the rig's noise: its depth error at 1.0-1.46 m is 2-4 mm (benchmarks/stereo_depth.py)
+    assert max(r["final_error_mm"] for r in summary["reaches"]) < 10.0
+    assert (folder / "radial3d.png").stat().st_size > 10_000
