@@ -101,12 +101,16 @@ def input_code(c: Mapping[str, Any], key: str = "controller.coding.input_code") 
                            normalise=str(node["normalise"]), min_speed=float(node["min_speed"]))
 
 
-def check_input_layout(cfg: Mapping[str, Any], key: str, n_joints: int) -> None:
+def check_input_layout(cfg: Mapping[str, Any], key: str, n_joints: int, task_dim: int = 2) -> None:
     """A conjunctive code needs one grid axis per joint and an input population of exactly its size (a
     ConfigError naming the key)."""
     code = input_code(dict(cfg["coding"]), f"{key}.coding.input_code")
     if code is None:
         return
+    if task_dim != 2:
+        raise ConfigError(f"{key}.coding.input_code.kind", "conjunctive", "its direction ring codes a plane's "
+                          f"directions; the robot moves in {task_dim}-D: choose the paper's code (controller="
+                          "dm_paper3d, input_code: null)")
     if len(code.theta_grid) != n_joints:
         raise ConfigError(f"{key}.coding.input_code.theta_grid", list(code.theta_grid),
                           f"needs one entry (cells) per joint: the robot has {n_joints} (and the input population "
@@ -121,14 +125,12 @@ def check_input_layout(cfg: Mapping[str, Any], key: str, n_joints: int) -> None:
                           f"{code.size} input neurons in one assembly (controller.coding.input_code)")
 
 
-#: The components of ẋ the DM is asked for: the task space is the camera's plane, whatever the arm's joints.
-TASK_DIMENSIONS = 2
-
-
-def check_network_layout(cfg: Mapping[str, Any], spec: NetworkSpec, key: str, n_joints: int) -> None:
+def check_network_layout(cfg: Mapping[str, Any], spec: NetworkSpec, key: str, n_joints: int,
+                         task_dim: int = 2) -> None:
     """The DM's assemblies as laid out for the robot (``spec``, its names expanded): one θ̇ output assembly per
-    joint, and for the paper's code the ẋ input assemblies then one θ assembly per joint (a ConfigError naming
-    the key, where the map itself would fail at its first iteration)."""
+    joint, and for the paper's code one ẋ input assembly per task dimension (``task_dim``: the camera's plane 2,
+    a spatial arm's 3) then one θ assembly per joint (a ConfigError naming the key, where the map itself would
+    fail at its first iteration)."""
     populations = spec.populations
     if "input" not in populations or "output" not in populations:
         raise ConfigError(f"{key}.network.populations", sorted(populations), "a DM needs populations input and output")
@@ -139,11 +141,12 @@ def check_network_layout(cfg: Mapping[str, Any], spec: NetworkSpec, key: str, n_
                           "lays them out)")
     inputs = populations["input"]
     paper_code = input_code(dict(cfg["coding"]), f"{key}.coding.input_code") is None
-    if paper_code and inputs.n_assemblies != TASK_DIMENSIONS + n_joints:
+    if paper_code and inputs.n_assemblies != task_dim + n_joints:
+        space = "the camera's plane" if task_dim == 2 else "the world's x, y, z"
+        names = ", ".join(f"x_dot_{k + 1}" for k in range(task_dim))
         raise ConfigError(f"{key}.network.populations.input.assemblies", inputs.assembly_names,
-                          f"needs {TASK_DIMENSIONS} ẋ assemblies (the camera's plane) then one θ assembly per joint: "
-                          f"{TASK_DIMENSIONS + n_joints} for the robot's {n_joints} "
-                          "(x_dot_1, x_dot_2, \"theta_{joints}\")")
+                          f"needs {task_dim} ẋ assemblies ({space}) then one θ assembly per joint: "
+                          f"{task_dim + n_joints} for the robot's {n_joints} ({names}, \"theta_{{joints}}\")")
 
 
 def dm_coding(cfg: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: float,
@@ -277,8 +280,8 @@ def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNe
     spec = network_spec_from_config(cfg["network"], key="controller.network",
                                     dimensions={"joints": ctx.robot.n_joints})
     cfg["network"] = laid_out_config(cfg["network"], spec)  # the fingerprint and the meta: names, no counts
-    check_input_layout(cfg, "controller", ctx.robot.n_joints)
-    check_network_layout(cfg, spec, "controller", ctx.robot.n_joints)
+    check_input_layout(cfg, "controller", ctx.robot.n_joints, ctx.robot.task_dim)
+    check_network_layout(cfg, spec, "controller", ctx.robot.n_joints, ctx.robot.task_dim)
     network = compile_network(spec, ctx.seed)
     coding = dm_coding(cfg, ctx.robot.lower, ctx.robot.upper, ctx.dt)
     settings = babbling_settings(cfg)

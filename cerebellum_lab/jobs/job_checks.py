@@ -250,9 +250,9 @@ def check_dm_for_robot(dm: Mapping[str, Any], dm_key: str, robot: Any) -> None:
     from cerebellum_lab.control.babbling import HALTON_POINT_BASES
     from cerebellum_lab.control.dm_controller import babbling_settings, check_input_layout, check_network_layout
 
-    check_input_layout(dm, dm_key, robot.n_joints)
+    check_input_layout(dm, dm_key, robot.n_joints, robot.task_dim)
     spec = network_spec_from_config(dm["network"], f"{dm_key}.network", {"joints": robot.n_joints})
-    check_network_layout(dm, spec, dm_key, robot.n_joints)
+    check_network_layout(dm, spec, dm_key, robot.n_joints, robot.task_dim)
     b = babbling_settings(dm, dm_key)
     if b.strategy == "coverage" and robot.n_joints > len(HALTON_POINT_BASES):
         raise ConfigError(f"{dm_key}.babbling.strategy", b.strategy, f"its waypoints are laid out for at "

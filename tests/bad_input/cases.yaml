@@ -57,6 +57,8 @@
 - {id: spatial_arm_mono_camera, prog: cerebellum-lab, args: [robot=ur3_spatial, robot/camera=mono, task=radial3d], key: robot.camera.kind}
 - {id: radial3d_outside_workspace, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, task.radius=0.3], key: task.center}
 - {id: radial3d_center_two_numbers, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, "task.center=[0.3,0.2]"], key: task.center}
+- {id: spatial_arm_planar_dm, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_paper], key: controller.network.populations.input.assemblies}
+- {id: spatial_arm_conjunctive_dm, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm], key: controller.coding.input_code}
 - {id: servo_acceleration_zero, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=0], key: robot.servo.acceleration}
 - {id: servo_acceleration_negative, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=-0.5], key: robot.servo.acceleration}
 - {id: servo_acceleration_on_ideal, prog: cerebellum-lab, args: [robot.servo.acceleration=0.5], key: robot.servo.acceleration}

@@ -71,3 +71,18 @@ def test_the_jacobian_controller_reaches_every_3d_target_through_the_stereo_rig(
     # within the rig's noise: its depth error at 1.0-1.46 m is 2-4 mm (benchmarks/stereo_depth.py)
     assert max(r["final_error_mm"] for r in summary["reaches"]) < 10.0
     assert (folder / "radial3d.png").stat().st_size > 10_000
+
+
+def test_the_papers_map_babbles_and_reaches_in_3d(tmp_path):
+    """controller=dm_paper3d: one ẋ assembly per world axis; the paper's 3000 babbling iterations (cached under
+    the test's folder) and the 3-D star with 20-s timeouts: every reach gets at least 5 mm closer to its target
+    (an untrained map moves nowhere). The pipeline in 3-D, not the map's quality (the README: 5 of 14 reached)."""
+    folder = tmp_path / "dm3d"
+    done = subprocess.run([shutil.which("cerebellum-lab") or "cerebellum-lab", "robot=ur3_spatial", "task=radial3d",
+                           "controller=dm_paper3d", "task.timeout_s=20",
+                           f"controller.cache_dir={tmp_path / 'cache'}", "progress=false", "figures=false",
+                           f"hydra.run.dir={folder}"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    summary = json.loads((folder / "summary.json").read_text())
+    assert len(summary["reaches"]) == 14
+    assert max(r["final_error_mm"] for r in summary["reaches"]) < 45.0  # the targets are 50 mm away
