@@ -175,8 +175,8 @@ class Command:
 class ControllerContext:
     """Construction-time facts a controller may use.
 
-    ``robot`` is the true planar model (a :class:`~cerebellum_lab.robot.planar_arm.PlanarArm`: the UR3 or
-    another arm of ``robot.models``): model-based baselines use it,
+    ``robot`` is the true kinematic model (a :class:`~cerebellum_lab.robot.planar_arm.PlanarArm`: the planar UR3,
+    another arm of ``robot.models``, or the spatial UR3, whose task space is 3-D): model-based baselines use it,
     learning controllers must not (they learn from the sensors).  ``camera_delay`` / ``encoder_delay`` are
     the nominal delays in periods; ``speed_limit`` (rad/s), ``lag_time_constant`` (s) and ``servo`` describe
     the joint drives, for baselines that model the plant (a Smith predictor's model is told which servo).

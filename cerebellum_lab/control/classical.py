@@ -38,7 +38,7 @@ from cerebellum_lab.typed_config import Bounds, check_bounds
 
 class IdealInverse:
     """θ̇ = J(θ)⁺ ẋ, the minimum-norm joint velocity (J is the UR3's well-conditioned 2×2 inside the paper's
-    joint range, where J⁺ = J⁻¹; a redundant arm's 2×n)."""
+    joint range, where J⁺ = J⁻¹; a redundant arm's 2×n; the spatial UR3's 3×3)."""
 
     def __init__(self, robot: Any):
         self.robot = robot

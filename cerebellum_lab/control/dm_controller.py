@@ -191,13 +191,14 @@ def build_babbling_arm(ctx: ControllerContext) -> BabblingArm:
     """A plant and camera like the run's, for babbling (same robot config, own generators)."""
     from cerebellum_lab.control.base import named_rng
     from cerebellum_lab.robot.cameras import make_camera
-    from cerebellum_lab.robot.servo import make_plant
+    from cerebellum_lab.robot.servo import make_plant, servo_settings
 
     robot, r = ctx.robot, ctx.robot_config
     if robot is None or r is None:
         raise ValueError("babbling needs the run's robot and robot config in the controller context")
     camera = make_camera(r["camera"], robot.plane_y, named_rng(ctx.seed, "dm/babbling/camera"), robot.task_dim)
-    plant = make_plant(ctx.servo, robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"],
+    # the servo of the robot config, the fingerprint's source (a context built by hand may not carry it)
+    plant = make_plant(servo_settings(r), robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"],
                        0.5 * (robot.lower + robot.upper))
     return BabblingArm(plant, robot.fk, camera, ctx.dt)
 
@@ -212,7 +213,8 @@ def _robot_part(r: Mapping[str, Any] | None) -> dict[str, Any]:
             "lag_time_constant")
     # another model and its geometry (a link chain's): the UR3's part, and so its cached maps, stay as before
     geometry = {} if robot_model(r) == "ur3_planar" else {k: r[k] for k in ("model", "link_lengths", "joint_names",
-                                                                            "joint_range_deg", "base") if k in r}
+                                                                            "joint_range_deg", "base",
+                                                                            "pan_range_deg") if k in r}
     # another servo than the ideal changes what babbling sees; the ideal one is left out, so that every DM
     # trained before robot.servo existed keeps its fingerprint and its cache
     servo = dict(r.get("servo") or {})

@@ -124,7 +124,9 @@ def compile_kernels(network: Any, coding: Any, seed: int) -> None:
     """Run the engine's kernels once on a throwaway DM, so their compilation (seconds, once per process;
     one signature serves every network) is not counted in a babbling run's time."""
     dm = DifferentialMap(network, coding, seed)
-    dm.infer(np.array([coding.reference_speed or 0.05, 0.0]), np.asarray(coding.theta_lower))
+    x_dot = np.zeros(dm.n_task)
+    x_dot[0] = coding.reference_speed or 0.05
+    dm.infer(x_dot, np.asarray(coding.theta_lower))
     dm.simulation.run(1, None, learn=True)
     dm.simulation.apply_stdp(1.0)
 
@@ -159,6 +161,7 @@ class BabblingTrainer:
             "weights": self.dm.simulation.weights,
             "plant_theta": self.arm.plant.theta.copy(),
             "plant_theta_dot": self.arm.plant.theta_dot.copy(),
+            **({"plant_pending": self.arm.plant.pending()} if hasattr(self.arm.plant, "pending") else {}),
             "rng_babbling": np.array(rng_state_json(self.rng)),
             "rng_noise": np.array(rng_state_json(self.dm.noise_rng)),
             "rng_camera": np.array(rng_state_json(self.arm.camera.rng)),
@@ -178,6 +181,8 @@ class BabblingTrainer:
             self.dm.simulation.set_state({k[4:]: v for k, v in arrays.items() if k.startswith("sim_")})
             self.schedule.set_state({k[9:]: v for k, v in arrays.items() if k.startswith("schedule_")})
             self.arm.plant.reset(arrays["plant_theta"], arrays["plant_theta_dot"])
+            if "plant_pending" in arrays:  # a servo's commands not yet acted on (speedj's latency)
+                self.arm.plant.set_pending(arrays["plant_pending"])
             restore_rng(self.rng, str(arrays["rng_babbling"]))
             restore_rng(self.dm.noise_rng, str(arrays["rng_noise"]))
             restore_rng(self.arm.camera.rng, str(arrays["rng_camera"]))
@@ -263,13 +268,13 @@ def read_checkpoint(path: Path, max_bytes: float | None = None) -> dict[str, np.
     if str(arrays["format"]) != CHECKPOINT_FORMAT:
         raise FileFormatError(path, f"format {str(arrays['format'])!r} is not a DM checkpoint ({CHECKPOINT_FORMAT})")
     arrays = read_npz(path, CHECKPOINT_ARRAYS, max_bytes=max_bytes,
-                      only=lambda name: name.startswith(("sim_", "schedule_")))
+                      only=lambda name: name.startswith(("sim_", "schedule_")) or name == "plant_pending")
     weights = arrays["weights"]
     if weights.dtype != np.float32 or not np.all(np.isfinite(weights)) or np.any(np.abs(weights) >= 2048.0):
         raise FileFormatError(path, f"weights must be finite float32 with |w| < 2048 (dtype {weights.dtype}); a "
                               "damaged checkpoint")
-    for key in ("plant_theta", "plant_theta_dot"):
-        if not np.all(np.isfinite(arrays[key])):
+    for key in ("plant_theta", "plant_theta_dot", "plant_pending"):  # plant_pending: speedj's latency only
+        if key in arrays and not (arrays[key].dtype.kind == "f" and np.all(np.isfinite(arrays[key]))):
             raise FileFormatError(path, f"{key} is not finite; a damaged checkpoint")
     if not 0 <= int(arrays["iteration"]) < 2**40:
         raise FileFormatError(path, f"iteration {int(arrays['iteration'])} is not a count of iterations")

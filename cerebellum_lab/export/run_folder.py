@@ -208,11 +208,15 @@ def _robot(config: Mapping[str, Any], path: Path) -> Any:
     from cerebellum_lab.robot.models import build_robot
 
     try:
-        return build_robot(config["robot"])
+        robot = build_robot(config["robot"])
     except KeyError as error:
         raise FileFormatError(path / rd.CONFIG, f"has no {error} (not a run's resolved config)") from None
     except (ConfigError, TypeError, ValueError) as error:
         raise FileFormatError(path / rd.CONFIG, str(error)) from None
+    if robot.task_dim != 2:  # the NWB file's behaviour and trials are written in the task plane
+        raise FileFormatError(path, f"is a run of a spatial arm (robot {config['robot'].get('name')}); the NWB export "
+                              "writes the plane's paths and targets, not yet a 3-D task space")
+    return robot
 
 
 def networks_of(config: Mapping[str, Any], path: Path, robot: Callable[[], Any]) -> list[NetworkConfig]:

@@ -59,6 +59,12 @@ def check_babbling_job(plain: dict[str, Any]) -> int:
     """Check ``babbling_job.*`` and the DM's babbling settings; returns the number of iterations."""
     if plain["controller"]["name"] != "dm":
         raise ConfigError("controller", plain["controller"]["name"], "job=dm_babbling trains controller=dm")
+    from cerebellum_lab.jobs.job_checks import require_planar
+
+    validate_robot(plain["robot"])
+    require_planar(build_robot(plain["robot"]), "robot.name", plain["robot"].get("name"),
+                   "job=dm_babbling (its grades of the map)", "babble a spatial arm's map in its first run "
+                   "(cerebellum-lab robot=ur3_spatial task=radial3d controller=dm_paper3d)")
     job = plain.get("babbling_job")
     if not isinstance(job, dict):
         raise ConfigError("babbling_job", job, "must be a mapping (see configs/experiment/dm_babbling.yaml)")

@@ -149,7 +149,7 @@ def check_curve(settings: CurveSettings) -> dict[str, Any]:
     from cerebellum_lab.errors import ConfigError
     from cerebellum_lab.jobs.dm_babbling import babbling_context
     from cerebellum_lab.jobs.dm_grading import MAX_PROBES
-    from cerebellum_lab.jobs.job_checks import check_common, check_dm_for_robot
+    from cerebellum_lab.jobs.job_checks import check_common, check_dm_for_robot, require_planar
     from cerebellum_lab.paths import CONFIG_DIR
 
     controllers = sorted(p.stem for p in (CONFIG_DIR / "controller").glob("*.yaml"))
@@ -184,6 +184,8 @@ def check_curve(settings: CurveSettings) -> dict[str, Any]:
             dm_coding(plain["controller"], ctx.robot.lower, ctx.robot.upper, ctx.dt)
             babbling_settings(plain["controller"])
             check_dm_for_robot(plain["controller"], "controller", ctx.robot)  # laid out for --set robot=…
+            require_planar(ctx.robot, "--set", "robot=…", "the DM's learning curve (its grades of the map)",
+                           "curves are drawn for the planar arms")
             n = ctx.robot.n_joints
             probes = settings.grid**n * settings.directions
             if probes > MAX_PROBES:  # the grade's grid has one axis per joint

@@ -254,6 +254,9 @@ def check_dm_for_robot(dm: Mapping[str, Any], dm_key: str, robot: Any) -> None:
     spec = network_spec_from_config(dm["network"], f"{dm_key}.network", {"joints": robot.n_joints})
     check_network_layout(dm, spec, dm_key, robot.n_joints, robot.task_dim)
     b = babbling_settings(dm, dm_key)
+    if robot.task_dim != 2 and b.novelty_directions is not None:
+        raise ConfigError(f"{dm_key}.babbling.novelty_directions", b.novelty_directions, "bins the directions of a "
+                          "plane's ẋ; on a spatial arm leave it null")
     if b.strategy == "coverage" and robot.n_joints > len(HALTON_POINT_BASES):
         raise ConfigError(f"{dm_key}.babbling.strategy", b.strategy, f"its waypoints are laid out for at "
                           f"most {len(HALTON_POINT_BASES)} joints; the robot has {robot.n_joints}: choose random "
@@ -279,6 +282,19 @@ def check_mossy_fibres(cb: Mapping[str, Any], inputs: tuple[str, ...], n_joints:
                           f"on the robot's {n_joints} joints")
 
 
+#: Controllers that plan in the camera's plane only: the coarse maps turn ẋ by an angle in the plane, and the
+#: cerebellum's MF ẋ_ref and DCN push-pull assemblies are laid out for two task axes (issue 27: not yet in 3-D).
+PLANAR_ONLY_CONTROLLERS = ("coarse", "coarse_smith", "dm_cb")
+
+
+def require_planar(robot: Any, key: str, value: Any, what: str,
+                   instead: str = "on robot=ur3_spatial choose controller=jacobian, smith or dm_paper3d") -> None:
+    """A ConfigError naming ``key`` when ``what`` (a controller, a grade) meets a spatial arm."""
+    if getattr(robot, "task_dim", 2) != 2:
+        raise ConfigError(key, value, f"{what} works in the camera's plane, not yet on a spatial arm "
+                          f"(a {robot.task_dim}-D task space); {instead}")
+
+
 def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
     """The learning controllers' settings, checked by their own builders (no network is compiled)."""
     from cerebellum_lab.control.cb_controller import cb_coding, smith_settings
@@ -286,6 +302,8 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
     from cerebellum_lab.control.dm_training import check_checkpoint_file
 
     c = plain["controller"]
+    if c["name"] in PLANAR_ONLY_CONTROLLERS:
+        require_planar(robot, "controller.name", c["name"], f"controller={c['name']}")
     dt = float(plain["robot"]["control_period"])
     for dm_key, dm in (("controller", c if c["name"] == "dm" else None),
                        ("controller.dm", c.get("dm") if c["name"] == "dm_cb" else None)):

@@ -1,4 +1,5 @@
-"""What every arm of the project offers the loop: n joints moving a marker in a plane.
+"""What every arm of the project offers the loop: n joints moving a marker in a plane (or, for a spatial arm,
+``task_dim`` 3, in the world: ``robot.ur3.SpatialUR3``, whose ``fk`` is the marker's world x, y, z).
 
 The loop, the tasks, the camera and the classical controllers need only this interface: joint names
 and range (``lower``, ``upper``, rad), the marker's plane position ``fk(θ)`` (m) and its 2 × n

@@ -91,6 +91,18 @@ class SpeedjJointPlant(VelocityJointPlant):
         super().reset(theta, theta_dot)
         self._pending = deque(self.theta_dot.copy() for _ in range(self.latency_periods))
 
+    def pending(self) -> np.ndarray:
+        """The commands not yet acted on, oldest first (latency_periods × joints): a checkpoint keeps them."""
+        return np.array(list(self._pending), dtype=float).reshape(self.latency_periods, self.lower.size)
+
+    def set_pending(self, commands: np.ndarray) -> None:
+        """Restore :meth:`pending` (after :meth:`reset`, which forgets them)."""
+        commands = np.asarray(commands, dtype=float)
+        if commands.shape != (self.latency_periods, self.lower.size):
+            raise ValueError(f"pending commands must be {self.latency_periods} × {self.lower.size}, got "
+                             f"{commands.shape}")
+        self._pending = deque(c.copy() for c in commands)
+
     def step(self, command: np.ndarray, dt: float) -> None:
         """Take ``command`` (rad/s); act for ``dt`` seconds on the one issued ``latency_periods`` periods ago."""
         u = self.saturate(command)

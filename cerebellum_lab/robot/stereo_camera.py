@@ -9,7 +9,8 @@ Triangulation is the linear DLT (Hartley & Zisserman, *Multiple View Geometry*, 
 ``u·p₃ − p₁`` and ``v·p₃ − p₂`` of ``A X = 0``, and X is A's right singular vector of the smallest singular value.
 It is what OpenCV's ``triangulatePoints`` computes. With noise it errs most along the viewing direction: for a
 rectified pair the depth is Z = f·B/d (d the disparity, u_left − u_right), so a pixel error σ on each view gives a
-depth error σ_Z ≈ Z²/(f·B)·√2·σ, growing with the square of the depth, and errors across the view of σ·Z/f.
+depth error σ_Z ≈ Z²/(f·B)·√2·σ, growing with the square of the depth, and errors across the view of σ·Z/(f·√2)
+(the mean of the two views').
 ``benchmarks/stereo_depth.py`` measures both against these formulas.
 
 Unlike the mono camera, the rig does not use the plane: :meth:`to_world` is the 3-D point. Its task coordinates

@@ -59,6 +59,10 @@
 - {id: radial3d_center_two_numbers, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, "task.center=[0.3,0.2]"], key: task.center}
 - {id: spatial_arm_planar_dm, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_paper], key: controller.network.populations.input.assemblies}
 - {id: spatial_arm_conjunctive_dm, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm], key: controller.coding.input_code}
+- {id: spatial_arm_coarse, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=coarse], key: controller.name}
+- {id: spatial_arm_dm_cb, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_cb], key: controller.name}
+- {id: spatial_arm_novelty, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_paper3d, controller.babbling.novelty_directions=8, controller.babbling.novelty_cap=3], key: controller.babbling.novelty_directions}
+- {id: spatial_arm_babbling_job, prog: cerebellum-lab, args: [experiment=dm_babbling, robot=ur3_spatial, controller=dm_paper3d], key: robot.name}
 - {id: servo_acceleration_zero, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=0], key: robot.servo.acceleration}
 - {id: servo_acceleration_negative, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=-0.5], key: robot.servo.acceleration}
 - {id: servo_acceleration_on_ideal, prog: cerebellum-lab, args: [robot.servo.acceleration=0.5], key: robot.servo.acceleration}

@@ -150,3 +150,26 @@ def test_a_negative_or_non_finite_noise_is_refused(noise_std) -> None:
         DMCoding(x_dot_max=0.15, theta_lower=tuple(LOWER), theta_upper=tuple(UPPER), theta_dot_max=0.3,
                  input_amplitude=40.0, output_amplitude=40.0, width=1.0, noise_std=noise_std, steps_per_iteration=80,
                  reference_speed=0.05, input_code=None)
+
+
+def test_a_speedj_servo_with_latency_resumes_bit_for_bit(robot, tmp_path) -> None:
+    """The servo's commands not yet acted on (latency) travel in the checkpoint: a resumed run under speedj with
+    a latency of 2 periods ends as the uninterrupted one (without them it would act on the reset's velocity)."""
+    from cerebellum_lab.robot.servo import SpeedjJointPlant
+
+    def speedj_trainer() -> BabblingTrainer:
+        t = trainer(robot, 40)
+        t.arm.plant = SpeedjJointPlant(LOWER, UPPER, 1.0, 2.0, 2, 0.5 * (LOWER + UPPER))
+        return t
+
+    whole = speedj_trainer()
+    whole.run(progress=False)
+    first = speedj_trainer()
+    first.run(until=17, progress=False)
+    first.save(tmp_path / "partial.npz")
+    assert load_checkpoint(tmp_path / "partial.npz", first.meta)["plant_pending"].shape == (2, 2)
+    second = speedj_trainer()
+    second.resume(tmp_path / "partial.npz")
+    second.run(progress=False)
+    assert np.array_equal(second.dm.simulation.weights, whole.dm.simulation.weights)
+    assert np.array_equal(second.arm.plant.theta, whole.arm.plant.theta)

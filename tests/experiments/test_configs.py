@@ -8,13 +8,30 @@ from cerebellum_lab.apps.main import check_group_overrides, group_options
 from cerebellum_lab.config.validate import ConfigError
 from cerebellum_lab.jobs.preparation import prepared_run
 
+#: The tasks that plan in 3-D (on robot=ur3_spatial), and the controllers for one space only (issue 27): the
+#: planar-only ones are refused on the spatial arm, dm_paper3d (three ẋ assemblies) on a planar one.
+SPATIAL_TASKS = ("radial3d",)
+PLANAR_ONLY = ("coarse", "coarse_smith", "dm_cb", "dm", "dm_paper")
+SPATIAL_ONLY = ("dm_paper3d",)
+
 
 @pytest.mark.parametrize("task", group_options("task"))
 @pytest.mark.parametrize("controller", group_options("controller"))
 def test_every_task_and_controller_composes_and_builds(make_cfg, task, controller):
-    cfg = make_cfg(f"task={task}", f"controller={controller}")
+    """Each pair builds on the arm its task plans for, or is refused there in one line before the run."""
+    from cerebellum_lab.jobs.runner import check_job
+
+    spatial = task in SPATIAL_TASKS
+    cfg = make_cfg(f"task={task}", f"controller={controller}", *(["robot=ur3_spatial"] if spatial else []))
     # dm_paper is the paper's map for the same controller (the DM alone): its name is dm
-    assert cfg["task"]["name"] == task and cfg["controller"]["name"] == {"dm_paper": "dm"}.get(controller, controller)
+    names = {"dm_paper": "dm", "dm_paper3d": "dm"}
+    assert cfg["task"]["name"] == task and cfg["controller"]["name"] == names.get(controller, controller)
+    if controller in (PLANAR_ONLY if spatial else SPATIAL_ONLY):
+        with pytest.raises(ConfigError) as refused:
+            check_job(cfg)
+        assert refused.value.key.startswith("controller")
+        return
+    check_job(cfg)
     setup = prepared_run(cfg)
     assert setup.plan.goals
 

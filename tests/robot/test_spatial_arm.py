@@ -86,3 +86,25 @@ def test_the_papers_map_babbles_and_reaches_in_3d(tmp_path):
     summary = json.loads((folder / "summary.json").read_text())
     assert len(summary["reaches"]) == 14
     assert max(r["final_error_mm"] for r in summary["reaches"]) < 45.0  # the targets are 50 mm away
+
+
+def test_a_maps_fingerprint_holds_the_spatial_arms_pan_range_and_the_servo():
+    """A map babbled for one pan range (or servo) is never reused for another: they enter the robot part of the
+    DM's fingerprint (the planar UR3's part is pinned by PAPER_FINGERPRINT_SEED_0 elsewhere)."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from cerebellum_lab.apps.main import CONFIG_DIR
+    from cerebellum_lab.control.dm_controller import _robot_part
+
+    def robot_config(*overrides: str) -> dict:
+        with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
+            cfg = compose(config_name="config", overrides=list(overrides))
+        return OmegaConf.to_container(cfg.robot, resolve=True)
+
+    wide = _robot_part(robot_config("robot=ur3_spatial"))
+    narrow = _robot_part(robot_config("robot=ur3_spatial", "robot.pan_range_deg=[-10,10]"))
+    assert wide != narrow and wide["pan_range_deg"] == [-30.0, 30.0]
+    planar = _robot_part(robot_config())
+    assert "servo" not in planar and "pan_range_deg" not in planar and "kind" not in planar["camera"]
+    assert _robot_part(robot_config("robot/servo=speedj"))["servo"]["kind"] == "speedj"

@@ -3,4 +3,4 @@
 # image's x axis; the marker is triangulated from its two pixels (linear DLT), without using the plane.
 kind: stereo
 baseline: 0.12          # m; Stereolabs ZED 2's. At the UR3's 0.9 m with f = 1300 px and 0.2 px noise per view the
-                        # depth error is Z²/(f·B)·√2·σ ≈ 1.5 mm (0.14 mm across the view); benchmarks/stereo_depth.py
+                        # depth error is Z²/(f·B)·√2·σ ≈ 1.5 mm (0.10 mm across the view); benchmarks/stereo_depth.py
