@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +48,7 @@ from cerebellum_lab.network.spec import NetworkSpec, laid_out_config, network_sp
 from cerebellum_lab.network.thread_policy import ThreadPolicy
 from cerebellum_lab.robot.cameras import camera_fingerprint
 from cerebellum_lab.robot.models import robot_model
+from cerebellum_lab.robot.servo import servo_settings
 from cerebellum_lab.typed_config import check_bounds
 
 log = logging.getLogger(__name__)
@@ -182,23 +183,29 @@ def babbling_settings(cfg: Mapping[str, Any], key: str = "controller") -> Babbli
         probe_every=None if optional["probe_every"] is None else int(optional["probe_every"]),
         error_exponent=None if optional["error_exponent"] is None else float(optional["error_exponent"]),
         error_smoothing=None if optional["error_smoothing"] is None else float(optional["error_smoothing"]),
+        servo_acceleration=None if b.get("servo_acceleration") is None else float(b["servo_acceleration"]),
     )
     settings.check(f"{key}.babbling", ConfigError)  # the checks across fields, beside the class
     return settings
 
 
-def build_babbling_arm(ctx: ControllerContext) -> BabblingArm:
-    """A plant and camera like the run's, for babbling (same robot config, own generators)."""
+def build_babbling_arm(ctx: ControllerContext, settings: BabblingSettings | None = None) -> BabblingArm:
+    """A plant and camera like the run's, for babbling (same robot config, own generators). Under speedj the
+    babbling's commands are sent with ``settings.servo_acceleration`` (``speedj`` takes its acceleration with each
+    command), where it is set."""
     from cerebellum_lab.control.base import named_rng
     from cerebellum_lab.robot.cameras import make_camera
-    from cerebellum_lab.robot.servo import make_plant, servo_settings
+    from cerebellum_lab.robot.servo import make_plant
 
     robot, r = ctx.robot, ctx.robot_config
     if robot is None or r is None:
         raise ValueError("babbling needs the run's robot and robot config in the controller context")
     camera = make_camera(r["camera"], robot.plane_y, named_rng(ctx.seed, "dm/babbling/camera"), robot.task_dim)
     # the servo of the robot config, the fingerprint's source (a context built by hand may not carry it)
-    plant = make_plant(servo_settings(r), robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"],
+    servo = servo_settings(r)
+    if servo.kind == "speedj" and settings is not None and settings.servo_acceleration is not None:
+        servo = replace(servo, acceleration=settings.servo_acceleration)
+    plant = make_plant(servo, robot.lower, robot.upper, r["speed_limit"], r["lag_time_constant"],
                        0.5 * (robot.lower + robot.upper))
     return BabblingArm(plant, robot.fk, camera, ctx.dt)
 
@@ -261,16 +268,22 @@ PAPER_RULE_KEYS = frozenset({"rule", "S_a", "S_b", "tau_a", "tau_b", "S", "tau_1
 _OFF = (None,)
 LATER_KEYS: dict[str, dict[str, tuple[Any, ...]]] = {
     "coding": {"input_code": _OFF},
-    "babbling": {"drift": _OFF, "novelty_directions": _OFF, "novelty_cap": _OFF, "revisit": (None, "least_visited"),
-                 "probe_every": _OFF, "error_exponent": _OFF, "error_smoothing": _OFF},
+    "babbling": {"servo_acceleration": _OFF, "drift": _OFF, "novelty_directions": _OFF, "novelty_cap": _OFF,
+                 "revisit": (None, "least_visited"), "probe_every": _OFF, "error_exponent": _OFF,
+                 "error_smoothing": _OFF},
 }
 
 
-def _fingerprinted(cfg: Mapping[str, Any], node: str) -> dict[str, Any]:
+def _fingerprinted(cfg: Mapping[str, Any], node: str, robot_config: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """``cfg[node]`` less the keys added later at a value that changes nothing (maps made before them keep their
+    fingerprints), and less the babbling's servo acceleration where the run's servo is not speedj (it acts only
+    there)."""
     part = dict(cfg[node])
     for key, as_before in LATER_KEYS[node].items():
         if part.get(key) in as_before:
             part.pop(key, None)
+    if node == "babbling" and servo_settings(robot_config).kind != "speedj":
+        part.pop("servo_acceleration", None)
     return part
 
 
@@ -289,14 +302,16 @@ def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNe
     settings = babbling_settings(cfg)
     fp = fingerprint({"format": CHECKPOINT_FORMAT, "babbling_version": BABBLING_VERSION,
                       "network": _connectors_as_given(cfg["network"]),
-                      "coding": _fingerprinted(cfg, "coding"), "babbling": _fingerprinted(cfg, "babbling"),
+                      "coding": _fingerprinted(cfg, "coding"),
+                      "babbling": _fingerprinted(cfg, "babbling", ctx.robot_config),
                       "robot": _robot_part(ctx.robot_config), "seed": ctx.seed})
     meta = {
         "fingerprint": fp, "n_neurons": network.n_neurons, "n_synapses": network.n_synapses,
         "n_joints": ctx.robot.n_joints,
         "projections": {k: s.size for k, s in network.projections.items()}, "seed": ctx.seed,
         "controller": {"network": cfg["network"], "coding": _fingerprinted(cfg, "coding"),
-                       "babbling": _fingerprinted(cfg, "babbling")}, "robot": _robot_part(ctx.robot_config),
+                       "babbling": _fingerprinted(cfg, "babbling", ctx.robot_config)},
+        "robot": _robot_part(ctx.robot_config),
     }
     return network, coding, settings, meta
 
@@ -324,8 +339,8 @@ def prepare_dm(cfg: Mapping[str, Any], ctx: ControllerContext, progress: bool = 
             log.info(f"DM: weights from cache {cache}")
         return PreparedDM(network, coding, arrays["weights"], "cache", cache, meta)
     threads = ctx.threads.for_network(network.n_neurons)
-    trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed, threads=threads), build_babbling_arm(ctx),
-                              settings, ctx.seed, meta)
+    trainer = BabblingTrainer(DifferentialMap(network, coding, ctx.seed, threads=threads),
+                              build_babbling_arm(ctx, settings), settings, ctx.seed, meta)
     partial = cache.with_name(cache.stem + ".partial.npz")
     if partial.is_file():
         trainer.resume(partial)

@@ -61,6 +61,10 @@ class BabblingSettings:
                                                    also=(float("inf"),))]
     # error-driven: a new probe's weight in its cell's running error
     error_smoothing: Annotated[float | None, Bounds("must be in (0, 1]", 0.0, 1.0, low_open=True)]
+    # robot/servo=speedj: the acceleration (rad/s², leading axis) the babbling's commands are sent with; None: the
+    # run's robot.servo.acceleration. Ignored (and out of the fingerprint) under the ideal servo.
+    servo_acceleration: Annotated[float | None, Bounds("must be in (0, 1000] rad/s² (speedj's leading axis) or null",
+                                                       0.0, 1000.0, low_open=True)]
 
     def check(self, key: str, error: Callable[..., Exception]) -> None:
         """The checks across fields (each field's own range is declared with it): a strategy or revisit with

@@ -101,7 +101,7 @@ def run_dm_babbling(plain: dict[str, Any], out: Path) -> dict[str, Any]:
     ctx = babbling_context(plain)
     network, coding, settings, meta = dm_setup(plain["controller"], ctx)
     dm = DifferentialMap(network, coding, ctx.seed, threads=ctx.threads.for_network(network.n_neurons))
-    trainer = BabblingTrainer(dm, build_babbling_arm(ctx), settings, ctx.seed, meta)
+    trainer = BabblingTrainer(dm, build_babbling_arm(ctx, settings), settings, ctx.seed, meta)
     resume = job.get("resume")
     if resume:
         trainer.resume(Path(resume))  # refuses a checkpoint of another config (CheckpointError)

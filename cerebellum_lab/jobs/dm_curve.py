@@ -221,7 +221,8 @@ def run_one(settings: CurveSettings, form: str, schedule: str, seed: int, chosen
     ctx = babbling_context(plain)
     network, coding, babbling, meta = dm_setup(plain["controller"], ctx)
     compile_kernels(network, coding, seed)
-    trainer = BabblingTrainer(DifferentialMap(network, coding, seed), build_babbling_arm(ctx), babbling, seed, meta)
+    trainer = BabblingTrainer(DifferentialMap(network, coding, seed), build_babbling_arm(ctx, babbling), babbling,
+                              seed, meta)
     grades: list[dict[str, Any]] = []
     grading, grading_cpu = 0.0, 0.0
 

@@ -53,7 +53,7 @@ def trainer(robot, iterations: int, seed: int = 0, strategy: str = "random", siz
                                 teach_velocity="measured", drift=0.5 if strategy == "even" else None,
                                 novelty_directions=None, novelty_cap=None,
                                 revisit="least_visited", probe_every=None, error_exponent=None,
-                                error_smoothing=None)
+                                error_smoothing=None, servo_acceleration=None)
     dm = small_dm(seed, size)
     meta = {"fingerprint": f"test-{seed}-{strategy}-{size}", "n_neurons": dm.network.n_neurons,
             "n_synapses": dm.network.n_synapses,

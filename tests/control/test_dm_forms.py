@@ -74,7 +74,7 @@ def test_the_paper_babbling_is_bit_for_bit_what_it_was(strategy) -> None:
     settings = BabblingSettings(strategy=strategy, iterations=40, theta_dot_max=0.45, checkpoint_every=0, grid=6,
                                 teach_velocity="measured", drift=None, novelty_directions=None, novelty_cap=None,
                                 revisit="least_visited", probe_every=None, error_exponent=None,
-                                error_smoothing=None)
+                                error_smoothing=None, servo_acceleration=None)
     t = BabblingTrainer(small_dm(0, 20), arm(robot, 0), settings, 0, {"fingerprint": "paper"})
     t.run(progress=False)
     assert hashlib.sha256(t.dm.simulation.weights.tobytes()).hexdigest()[:16] == PAPER_WEIGHTS_40[strategy]

@@ -158,3 +158,28 @@ def test_a_smith_predictor_told_the_runs_servo_predicts_the_arm_and_one_told_ano
         worst[name] = max(errors)
     assert worst["told"] < 1e-12
     assert worst["ideal"] > 1e-4  # 0.1 mm: the wrong servo model is seen
+
+
+def _composed(*overrides: str) -> dict:
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from cerebellum_lab.apps.main import CONFIG_DIR
+
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
+        return OmegaConf.to_container(compose(config_name="config", overrides=list(overrides)), resolve=True)
+
+
+def test_babbling_under_speedj_sends_its_commands_with_its_own_acceleration_and_says_so_in_the_fingerprint():
+    from cerebellum_lab.control.dm_controller import _fingerprinted, babbling_settings, build_babbling_arm
+    from cerebellum_lab.jobs.dm_babbling import babbling_context
+
+    speedj = _composed("controller=dm_paper", "robot/servo=speedj")
+    settings = babbling_settings(speedj["controller"])
+    assert settings.servo_acceleration == 6.0
+    plant = build_babbling_arm(babbling_context(speedj), settings).plant
+    assert isinstance(plant, SpeedjJointPlant) and plant.acceleration == 6.0  # the run's loop keeps 0.5
+    assert _fingerprinted(speedj["controller"], "babbling", speedj["robot"])["servo_acceleration"] == 6.0
+    ideal = _composed("controller=dm_paper")
+    assert "servo_acceleration" not in _fingerprinted(ideal["controller"], "babbling", ideal["robot"])
+    assert type(build_babbling_arm(babbling_context(ideal), settings).plant) is VelocityJointPlant

@@ -47,6 +47,13 @@ babbling:
   strategy: even            # joint space and directions evenly (control/babbling.py)
   iterations: 3000          # the paper's budget
   theta_dot_max: 0.45       # as controller/dm_paper.yaml
+  # robot/servo=speedj only (ignored, and out of the map's fingerprint, under the ideal servo): the acceleration
+  # the babbling's commands are sent with (speedj takes one with each command). At the servo's own 0.5 rad/s² a
+  # babbling command of up to 0.45 rad/s changes the velocity by 0.04 rad/s per period, so the babbled motions are
+  # mostly camera noise and the map fails (README, "A servo like the UR3's"). 6 rad/s²: the leading axis reaches
+  # the largest babbling command from rest within one 80-ms period (0.45 / 0.08 = 5.6). Check it against your
+  # robot's own joint acceleration limit.
+  servo_acceleration: 6.0
   checkpoint_every: 500
   grid: 6                   # joint-space cells per joint of the waypoints and of the novelty counts
   teach_velocity: measured  # as controller/dm_paper.yaml

@@ -55,6 +55,13 @@ babbling:
   # of the command, and bumps taught at the ends of the range offset the read-out's pull to the centre
   # (3000 random iterations: 0.3 → 42°, magnitude ratio 0.37; 0.45 → 39°, 0.66).
   theta_dot_max: 0.45
+  # robot/servo=speedj only (ignored, and out of the map's fingerprint, under the ideal servo): the acceleration
+  # the babbling's commands are sent with (speedj takes one with each command). At the servo's own 0.5 rad/s² a
+  # babbling command of up to 0.45 rad/s changes the velocity by 0.04 rad/s per period, so the babbled motions are
+  # mostly camera noise and the map fails (README, "A servo like the UR3's"). 6 rad/s²: the leading axis reaches
+  # the largest babbling command from rest within one 80-ms period (0.45 / 0.08 = 5.6). Check it against your
+  # robot's own joint acceleration limit.
+  servo_acceleration: 6.0
   checkpoint_every: 500     # iterations between resumable checkpoints
   grid: 6                   # coverage schedule: joint-space cells per joint (waypoints go to the least-visited of 6x6)
   # The output layer is taught the joint velocity the encoders measured over the period (Δθ/Δt), not the
