@@ -235,6 +235,14 @@ def validate_controller(c: Mapping[str, Any]) -> None:
         coarse_settings(c)
 
 
+def require_planar(robot: Any, key: str, value: Any, what: str,
+                   instead: str = "on robot=ur3_spatial choose controller=jacobian, smith or dm_paper3d") -> None:
+    """A ConfigError naming ``key`` when ``what`` (a controller, a grade) meets a spatial arm."""
+    if getattr(robot, "task_dim", 2) != 2:
+        raise ConfigError(key, value, f"{what} works in the camera's plane, not yet on a spatial arm "
+                          f"(a {robot.task_dim}-D task space); {instead}")
+
+
 def check_in_workspace(robot: PlanarArm, points: np.ndarray, margin: float, key: str, value: Any,
                        what: str, segments_from: np.ndarray | None = None) -> None:
     """ConfigError on ``key`` unless every point (and segment from ``segments_from``) is in the workspace."""

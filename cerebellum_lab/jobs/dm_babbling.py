@@ -21,7 +21,7 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
-from cerebellum_lab.config.validate import thread_policy, validate_robot
+from cerebellum_lab.config.validate import require_planar, thread_policy, validate_robot
 from cerebellum_lab.control import ControllerContext, TargetGenerator
 from cerebellum_lab.control.differential_map import DifferentialMap
 from cerebellum_lab.control.dm_controller import build_babbling_arm, cache_path, dm_setup
@@ -59,8 +59,6 @@ def check_babbling_job(plain: dict[str, Any]) -> int:
     """Check ``babbling_job.*`` and the DM's babbling settings; returns the number of iterations."""
     if plain["controller"]["name"] != "dm":
         raise ConfigError("controller", plain["controller"]["name"], "job=dm_babbling trains controller=dm")
-    from cerebellum_lab.jobs.job_checks import require_planar
-
     validate_robot(plain["robot"])
     require_planar(build_robot(plain["robot"]), "robot.name", plain["robot"].get("name"),
                    "job=dm_babbling (its grades of the map)", "babble a spatial arm's map in its first run "

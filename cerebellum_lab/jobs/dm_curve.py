@@ -145,11 +145,12 @@ def run_overrides(settings: CurveSettings, form: str, schedule: str, seed: int,
 def check_curve(settings: CurveSettings) -> dict[str, Any]:
     """Compose every run's config and build its DM settings (errors name the key); returns controller=dm's
     babbling node, which the ``even`` schedules take their numbers from."""
+    from cerebellum_lab.config.validate import require_planar
     from cerebellum_lab.control.dm_controller import babbling_settings, dm_coding
     from cerebellum_lab.errors import ConfigError
     from cerebellum_lab.jobs.dm_babbling import babbling_context
     from cerebellum_lab.jobs.dm_grading import MAX_PROBES
-    from cerebellum_lab.jobs.job_checks import check_common, check_dm_for_robot, require_planar
+    from cerebellum_lab.jobs.job_checks import check_common, check_dm_for_robot
     from cerebellum_lab.paths import CONFIG_DIR
 
     controllers = sorted(p.stem for p in (CONFIG_DIR / "controller").glob("*.yaml"))

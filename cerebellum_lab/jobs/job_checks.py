@@ -23,6 +23,7 @@ from cerebellum_lab.config.renamed_keys import check_renamed_keys, given_as
 from cerebellum_lab.config.validate import (
     check_camera_view,
     check_numbers_finite,
+    require_planar,
     thread_policy,
     validate_controller,
     validate_robot,
@@ -285,14 +286,6 @@ def check_mossy_fibres(cb: Mapping[str, Any], inputs: tuple[str, ...], n_joints:
 #: Controllers that plan in the camera's plane only: the coarse maps turn ẋ by an angle in the plane, and the
 #: cerebellum's MF ẋ_ref and DCN push-pull assemblies are laid out for two task axes (issue 27: not yet in 3-D).
 PLANAR_ONLY_CONTROLLERS = ("coarse", "coarse_smith", "dm_cb")
-
-
-def require_planar(robot: Any, key: str, value: Any, what: str,
-                   instead: str = "on robot=ur3_spatial choose controller=jacobian, smith or dm_paper3d") -> None:
-    """A ConfigError naming ``key`` when ``what`` (a controller, a grade) meets a spatial arm."""
-    if getattr(robot, "task_dim", 2) != 2:
-        raise ConfigError(key, value, f"{what} works in the camera's plane, not yet on a spatial arm "
-                          f"(a {robot.task_dim}-D task space); {instead}")
 
 
 def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
