@@ -39,11 +39,13 @@ class _Sensors:
         self.cam_line = DelayLine(setup.camera_delay, np.zeros(self.task_dim))
         self.enc_line = DelayLine(setup.encoder_delay, np.zeros(2 * self.n_joints))  # θ, θ̇
         self.last_reading = np.zeros(self.task_dim)
+        self.last_pixels: np.ndarray | None = None  # the last measurement (pixels), seen or not
         self.x_s_prev = np.zeros(self.task_dim)
         self.lost = 0
 
     def _reading(self, x_true: np.ndarray) -> np.ndarray:
         uv = self.camera.measure(x_true)
+        self.last_pixels = uv
         if self.camera.in_view(uv):
             self.last_reading = self.camera.to_task(uv)
         else:  # the tracker keeps its last detection while the marker is out of view
@@ -100,17 +102,33 @@ class _Log:
         self.names = list(setup.robot.joint_names)
         self.rasters_of, self.spike_populations = rasters_of, spike_populations
         self.n_events = 0
+        # a stereo rig's views: each one's calibration once, then the marker's pixels per period
+        self.views = setup.camera.calibrations() if hasattr(setup.camera, "calibrations") else []
+        self.recorder_size = (setup.camera.width, setup.camera.height)
+        self.calibrated = False
 
     def state(self, t: float, theta: np.ndarray, theta_dot: np.ndarray, x_true: np.ndarray, x_s: np.ndarray,
-              x_d: np.ndarray) -> None:
-        """The arm's state at ``t``: joints, link frames, marker (true, camera) and target."""
+              x_d: np.ndarray, pixels: np.ndarray | None = None) -> None:
+        """The arm's state at ``t``: joints, link frames, marker (true, camera) and target; a stereo rig's pixels."""
         if self.recorder is None:
             return
+        if self.views and pixels is not None:
+            self._pixels(t, pixels)
         self.recorder.joint_state(t, self.names, theta, theta_dot)
         self.recorder.transforms(t, self.robot.link_frames(theta))
         self.recorder.point("/ee/true", t, x_true)
         self.recorder.point("/ee/camera", t, x_s)
         self.recorder.point("/target", t, x_d)
+
+    def _pixels(self, t: float, pixels: np.ndarray) -> None:
+        """Each view's calibration (at the first period) and the marker's measured pixel in it."""
+        for k, (name, K, P) in enumerate(self.views):
+            if not self.calibrated:
+                width, height = self.recorder_size
+                self.recorder.camera_calibration(f"/camera/{name}/calibration", t, f"camera_{name}", width, height,
+                                                 K, P)
+            self.recorder.image_point(f"/camera/{name}/marker", t, pixels[2 * k:2 * k + 2])
+        self.calibrated = True
 
     def command(self, t: float, obs: Observation, cmd: Any, u: np.ndarray) -> None:
         """A period's velocities, the controller's internals and its spikes."""
@@ -196,7 +214,7 @@ class _Run:
             self.ctrl.reset(obs)
         cmd = self.ctrl.step(obs)
         u = np.asarray(cmd.theta_dot, dtype=float)
-        self.logged.state(t, plant.theta, plant.theta_dot, x_true, x_s, x_d)
+        self.logged.state(t, plant.theta, plant.theta_dot, x_true, x_s, x_d, self.sensors.last_pixels)
         self.logged.command(t, obs, cmd, u)
         self.logged.events(self.sup.events)
         self.path.keep(t, plant.theta, x_true, x_s, x_d)
@@ -241,13 +259,13 @@ def run_loop(setup: RunSetup, recorder: Any | None = None, progress: bool = Fals
             new_target = sup.update(t, k, x_s, x_true)
             if new_target is None:  # the last goal ended: this period is measured, so it is logged too
                 path.keep(t, plant.theta, x_true, x_s, x_d)
-                logged.state(t, plant.theta, plant.theta_dot, x_true, x_s, x_d)
+                logged.state(t, plant.theta, plant.theta_dot, x_true, x_s, x_d, sensors.last_pixels)
                 break
             if sup.pending_reposition is not None:
                 # The period that ends a goal is logged with the arm held where the goal left it; the arm is
                 # moved during that period and the new goal starts one period later, so logs and plots
                 # never show the repositioning as a path.
-                logged.state(t, plant.theta, np.zeros(run.n_joints), x_true, x_s, x_d)
+                logged.state(t, plant.theta, np.zeros(run.n_joints), x_true, x_s, x_d, sensors.last_pixels)
                 logged.events(sup.events)
                 path.keep(t, plant.theta, x_true, x_s, x_d)
                 k, t, x_s, enc, x_true = run.moved_for_the_next_goal(k + 1)

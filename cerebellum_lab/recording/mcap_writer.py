@@ -421,6 +421,27 @@ class McapRecorder:
                                     data=urdf.encode())
         self._write(self._channel(topic, sc.ROBOT_DESCRIPTION), ns, {"data": urdf})
 
+    def camera_calibration(self, topic: str, t_s: float, frame_id: str, width: int, height: int, K: ArrayLike,
+                           P: ArrayLike) -> None:
+        """A pinhole camera as ``foxglove.CameraCalibration``: no distortion (``plumb_bob`` with D = 0), the
+        rectification R the identity, ``K`` (3 × 3) and ``P`` (3 × 4) row-major."""
+        k, p = np.asarray(K, dtype=float).reshape(9), np.asarray(P, dtype=float).reshape(12)
+        ns = _ns(t_s)
+        ch = self._channel(topic, sc.CAMERA_CALIBRATION)
+        self._write(ch, ns, {"timestamp": _stamp(ns), "frame_id": frame_id, "width": int(width),
+                             "height": int(height), "distortion_model": "plumb_bob", "D": [0.0] * 5,
+                             "K": k.tolist(), "R": np.eye(3).reshape(9).tolist(), "P": p.tolist()})
+
+    def image_point(self, topic: str, t_s: float, uv: ArrayLike, diameter_px: float = 12.0) -> None:
+        """A detected point (u, v) in pixels as ``foxglove.ImageAnnotations``: one circle (the marker's centroid)."""
+        u, v = (float(c) for c in np.asarray(uv, dtype=float).reshape(2))
+        ns = _ns(t_s)
+        ch = self._channel(topic, sc.IMAGE_ANNOTATIONS)
+        green = {"r": 0.1, "g": 0.8, "b": 0.2, "a": 1.0}
+        circle = {"timestamp": _stamp(ns), "position": {"x": u, "y": v}, "diameter": float(diameter_px),
+                  "thickness": 2.0, "fill_color": {**green, "a": 0.0}, "outline_color": green, "metadata": []}
+        self._write(ch, ns, {"timestamp": _stamp(ns), "circles": [circle], "points": [], "texts": [], "metadata": []})
+
     def event(self, t_s: float, text: str, level: str = "info", topic: str = "/events") -> None:
         """A text event (e.g. ``"reach 3 end"``) as ``foxglove.Log``; level is one of
         unknown/debug/info/warning/error/fatal."""

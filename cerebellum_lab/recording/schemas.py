@@ -83,6 +83,10 @@ VECTOR3: dict[str, Any] = foxglove_json_schema("Vector3")
 JOINT_STATES: dict[str, Any] = foxglove_json_schema("JointStates")
 LOG: dict[str, Any] = foxglove_json_schema("Log")
 FRAME_TRANSFORMS: dict[str, Any] = foxglove_json_schema("FrameTransforms")
+#: A camera's intrinsics and projection (the Image panel draws annotations on it; the 3D panel its frustum).
+CAMERA_CALIBRATION: dict[str, Any] = foxglove_json_schema("CameraCalibration")
+#: Shapes in pixel coordinates: the marker's detected centroid in each view of the stereo rig.
+IMAGE_ANNOTATIONS: dict[str, Any] = foxglove_json_schema("ImageAnnotations")
 
 #: Foxglove's LogLevel enum (``foxglove.LogLevel``), from the generated schema.
 LOG_LEVELS: dict[str, int] = {alt["title"].lower(): alt["const"] for alt in LOG["properties"]["level"]["oneOf"]}

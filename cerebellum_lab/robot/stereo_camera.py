@@ -59,6 +59,19 @@ class StereoCamera:
             raise ValueError(f"task_dim must be 2 (a plane) or 3 (the world), got {task_dim!r}")
         self.task_dim = int(task_dim)
 
+    #: The views' names, left then right (the frames and topics of the run log: ``/camera/<view>/…``).
+    VIEWS = ("left", "right")
+
+    def calibrations(self) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """Each view's (name, K 3 × 3, P 3 × 4) as a rectified pair's calibration gives them: P = K [I | t] in the
+        left camera's frame, t = (−B, 0, 0) for the right one, so P[0, 3] = −f·B (ROS's CameraInfo convention)."""
+        K = self.projections[0][:, :3] @ np.linalg.inv(R_CW)  # the intrinsics (the rotation is the world's)
+        out = []
+        for name, shift in zip(self.VIEWS, (0.0, -self.baseline), strict=True):
+            P = np.hstack([K, K @ np.array([[shift], [0.0], [0.0]])])
+            out.append((name, K.copy(), P))
+        return out
+
     @property
     def metres_per_pixel(self) -> float:
         """Footprint of one pixel on the marker plane (either view)."""

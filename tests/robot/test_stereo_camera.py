@@ -97,3 +97,16 @@ def test_the_loop_reaches_its_targets_through_the_stereo_rig(tmp_path):
     summary = json.loads((folder / "summary.json").read_text())
     assert summary["success_rate"] == 1.0
     assert "kind: stereo" in (folder / "config.yaml").read_text()
+    # the log holds each view's calibration and the marker's measured pixel in it, per period
+    from cerebellum_lab.recording.mcap_reader import read_run
+
+    log = read_run(folder / "log.mcap", ["/camera/left/calibration", "/camera/right/calibration",
+                                         "/camera/left/marker", "/camera/right/marker", "/joint_states"])
+    right = log["/camera/right/calibration"]["P"][0].reshape(3, 4)
+    assert right[0, 3] == pytest.approx(-1300.0 * 0.12)  # −f·B: ROS's rectified-pair convention
+    uv = {view: np.array([[c["position"]["x"], c["position"]["y"]] for c in circles[:, 0]])
+          for view, circles in ((v, log[f"/camera/{v}/marker"]["circles"]) for v in ("left", "right"))}
+    assert len(uv["left"]) == len(log["/joint_states"]["t"])
+    disparity = uv["left"][:, 0] - uv["right"][:, 0]  # the marker is on its plane, 0.9 m from the rig
+    assert disparity.mean() == pytest.approx(-right[0, 3] / 0.9, abs=0.05)
+    assert np.abs(uv["left"][:, 1] - uv["right"][:, 1]).max() < 2.0  # the same row, up to the pixel noise
