@@ -39,6 +39,17 @@ def contour_points(center: Sequence[float], radius: float, n_points: int, includ
     return contour_curve(center, radius, 2.0 * np.pi * k / n_points, mirror)
 
 
+def offsets_from_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Each row of ``points`` (K, m) less its closest point of the segment a–b: the reach metrics take its norm,
+    the 3-D figure its components per axis."""
+    p = np.atleast_2d(np.asarray(points, float))
+    a = np.asarray(a, float)
+    ab = np.asarray(b, float) - a
+    L2 = float(ab @ ab)
+    s = np.zeros(len(p)) if L2 == 0 else np.clip((p - a) @ ab / L2, 0.0, 1.0)
+    return p - (a + s[:, None] * ab)
+
+
 def distance_to_polyline(points: np.ndarray, vertices: np.ndarray, chunk: int = 512) -> np.ndarray:
     """Distance of each point from a polyline (a densely sampled curve), in chunks to bound memory."""
     p = np.atleast_2d(np.asarray(points, float))

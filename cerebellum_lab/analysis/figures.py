@@ -29,7 +29,7 @@ from numpy.typing import ArrayLike
 from cerebellum_lab.errors import FileFormatError
 from cerebellum_lab.recording import read_run
 from cerebellum_lab.storage.run_dir import CONFIG
-from cerebellum_lab.task_measures import contour_error, dense_curve, first_order_filter
+from cerebellum_lab.task_measures import contour_error, dense_curve, first_order_filter, offsets_from_segment
 
 #: The paper's colours: red without, green with the cerebellum.
 COLOR_WITHOUT_CB = "tab:red"
@@ -421,11 +421,9 @@ def _plot_random(run: Any, summary: Mapping[str, Any], run_dir: Path) -> Figure:
 def deviation_per_axis(path: np.ndarray, start: np.ndarray, target: np.ndarray) -> np.ndarray:
     """The largest |component| of the path's offset from the straight segment start→target, per axis (m): where a
     3-D reach strays, in x, y (the stereo rig's depth) or z."""
-    p, a = np.atleast_2d(np.asarray(path, float)), np.asarray(start, float)
-    ab = np.asarray(target, float) - a
-    L2 = float(ab @ ab)
-    s = np.zeros(len(p)) if L2 == 0 else np.clip((p - a) @ ab / L2, 0.0, 1.0)
-    return np.abs(p - (a + s[:, None] * ab)).max(axis=0) if len(p) else np.zeros(a.shape)
+    if not len(path):
+        return np.zeros(np.asarray(start).shape)
+    return np.abs(offsets_from_segment(path, start, target)).max(axis=0)
 
 
 def plot_reaches_3d(paths: Sequence[ArrayLike], starts: ArrayLike, targets: ArrayLike, label: str = "",

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from cerebellum_lab.closed_loop.plan import ReachRecord
-from cerebellum_lab.task_measures import distance_to_polyline
+from cerebellum_lab.task_measures import distance_to_polyline, offsets_from_segment
 
 if TYPE_CHECKING:
     from cerebellum_lab.closed_loop.results import LoopResult
@@ -25,13 +25,8 @@ _MM = 1000.0
 
 
 def distance_to_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Euclidean distance of each row of ``points`` (K, 2) from the segment a–b."""
-    p = np.atleast_2d(np.asarray(points, float))
-    a = np.asarray(a, float)
-    ab = np.asarray(b, float) - a
-    L2 = float(ab @ ab)
-    s = np.zeros(len(p)) if L2 == 0 else np.clip((p - a) @ ab / L2, 0.0, 1.0)
-    return np.linalg.norm(p - (a + s[:, None] * ab), axis=1)
+    """Euclidean distance of each row of ``points`` (K, m) from the segment a–b."""
+    return np.linalg.norm(offsets_from_segment(points, a, b), axis=1)
 
 
 def max_deviation(path: np.ndarray, start: np.ndarray, target: np.ndarray) -> float:

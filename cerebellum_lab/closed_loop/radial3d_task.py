@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.closed_loop.plan import TaskPlan
-from cerebellum_lab.closed_loop.radial_task import star_plan
+from cerebellum_lab.closed_loop.radial_task import check_star_keys, star_plan
 from cerebellum_lab.closed_loop.task_registry import ReachingTask
 from cerebellum_lab.config.schema import Radial3dTaskConfig
 from cerebellum_lab.config.validate import check_in_workspace, check_positive, check_vector
@@ -43,10 +43,7 @@ class Radial3dTask(ReachingTask):
         check_positive(t, "task", "radius", "repetitions")
         if not isinstance(t["diagonals"], bool):
             raise ConfigError("task.diagonals", t["diagonals"], "must be true or false")
-        if t["order"] not in ("by_target", "by_round"):
-            raise ConfigError("task.order", t["order"], "must be by_target or by_round")
-        if t["return_mode"] not in ("reposition", "servo"):
-            raise ConfigError("task.return_mode", t["return_mode"], "must be reposition or servo")
+        check_star_keys(t)
         check_vector(t["center"], "task.center", 3)
 
     def goal_count(self, t: Mapping[str, Any]) -> tuple[str, float]:

@@ -59,16 +59,21 @@ def star_plan(name: str, center: Sequence[float], targets: np.ndarray, repetitio
     return TaskPlan(name, c, goals, meta={"targets": targets, "sequence": seq})
 
 
+def check_star_keys(t: Mapping[str, Any]) -> None:
+    """The keys a star of reaches shares, in the plane or in 3-D: its order and how the arm comes back."""
+    if t["order"] not in ("by_target", "by_round"):
+        raise ConfigError("task.order", t["order"], "must be by_target or by_round")
+    if t["return_mode"] not in ("reposition", "servo"):
+        raise ConfigError("task.return_mode", t["return_mode"], "must be reposition or servo")
+
+
 class RadialTask(ReachingTask):
     name = "radial"
     schema = RadialTaskConfig
 
     def validate(self, t: Mapping[str, Any]) -> None:
         check_positive(t, "task", "radius", "n_targets", "repetitions")
-        if t["order"] not in ("by_target", "by_round"):
-            raise ConfigError("task.order", t["order"], "must be by_target or by_round")
-        if t["return_mode"] not in ("reposition", "servo"):
-            raise ConfigError("task.return_mode", t["return_mode"], "must be reposition or servo")
+        check_star_keys(t)
         if not -360.0 <= t["rotation_deg"] <= 360.0:
             raise ConfigError("task.rotation_deg", t["rotation_deg"], "must be a finite angle in [-360, 360] degrees")
         check_pair(t["center"], "task.center")

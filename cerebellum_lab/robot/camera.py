@@ -17,6 +17,16 @@ from collections.abc import Sequence
 
 import numpy as np
 
+
+def tracked(uv: np.ndarray, noise_px: float, quantization_px: float, rng: np.random.Generator) -> np.ndarray:
+    """Exact pixels as a marker tracker reports them: plus Gaussian noise (one draw per coordinate), on its grid."""
+    if noise_px > 0:
+        uv = uv + rng.normal(0.0, noise_px, size=uv.shape[0])
+    if quantization_px > 0:
+        uv = np.round(uv / quantization_px) * quantization_px
+    return uv
+
+
 # world -> camera rotation (rows are the camera axes expressed in the world frame)
 R_CW = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]])
 
@@ -64,12 +74,7 @@ class PinholeCamera:
 
     def measure(self, xy: np.ndarray) -> np.ndarray:
         """What the marker tracker reports: the projection plus Gaussian pixel noise, quantised."""
-        uv = self.project(xy)
-        if self.noise_px > 0:
-            uv = uv + self.rng.normal(0.0, self.noise_px, size=2)
-        if self.quantization_px > 0:
-            uv = np.round(uv / self.quantization_px) * self.quantization_px
-        return uv
+        return tracked(self.project(xy), self.noise_px, self.quantization_px, self.rng)
 
     def to_task(self, uv: np.ndarray) -> np.ndarray:
         """Task coordinates of a pixel: the plane's (the mono camera serves planar arms only)."""

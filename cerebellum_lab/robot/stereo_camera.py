@@ -24,7 +24,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from cerebellum_lab.robot.camera import R_CW
+from cerebellum_lab.robot.camera import R_CW, tracked
 
 
 class StereoCamera:
@@ -51,8 +51,8 @@ class StereoCamera:
         self.center_world = np.array([vc[0], self.plane_y + float(distance), vc[1]])  # the rig's middle
         half = 0.5 * self.baseline * R_CW[0]  # the image's x axis in the world
         self.centres = (self.center_world - half, self.center_world + half)  # left, right
-        K = np.array([[self.f, 0.0, self.c[0]], [0.0, self.f, self.c[1]], [0.0, 0.0, 1.0]])
-        self.projections = tuple(K @ np.hstack([R_CW, (-R_CW @ c)[:, None]]) for c in self.centres)
+        self.K = np.array([[self.f, 0.0, self.c[0]], [0.0, self.f, self.c[1]], [0.0, 0.0, 1.0]])
+        self.projections = tuple(self.K @ np.hstack([R_CW, (-R_CW @ c)[:, None]]) for c in self.centres)
         self.noise_px, self.quantization_px = float(noise_px), float(quantization_px)
         self.rng = rng
         if task_dim not in (2, 3):
@@ -65,12 +65,8 @@ class StereoCamera:
     def calibrations(self) -> list[tuple[str, np.ndarray, np.ndarray]]:
         """Each view's (name, K 3 × 3, P 3 × 4) as a rectified pair's calibration gives them: P = K [I | t] in the
         left camera's frame, t = (−B, 0, 0) for the right one, so P[0, 3] = −f·B (ROS's CameraInfo convention)."""
-        K = self.projections[0][:, :3] @ np.linalg.inv(R_CW)  # the intrinsics (the rotation is the world's)
-        out = []
-        for name, shift in zip(self.VIEWS, (0.0, -self.baseline), strict=True):
-            P = np.hstack([K, K @ np.array([[shift], [0.0], [0.0]])])
-            out.append((name, K.copy(), P))
-        return out
+        return [(name, self.K.copy(), np.hstack([self.K, self.K @ np.array([[shift], [0.0], [0.0]])]))
+                for name, shift in zip(self.VIEWS, (0.0, -self.baseline), strict=True)]
 
     @property
     def metres_per_pixel(self) -> float:
@@ -101,12 +97,7 @@ class StereoCamera:
 
     def measure_world(self, point: np.ndarray) -> np.ndarray:
         """What the two trackers report: each projection plus its own Gaussian pixel noise, quantised."""
-        uv = self.project_world(point)
-        if self.noise_px > 0:
-            uv = uv + self.rng.normal(0.0, self.noise_px, size=4)
-        if self.quantization_px > 0:
-            uv = np.round(uv / self.quantization_px) * self.quantization_px
-        return uv
+        return tracked(self.project_world(point), self.noise_px, self.quantization_px, self.rng)
 
     def measure(self, x: np.ndarray) -> np.ndarray:
         return self.measure_world(self._world(x))
