@@ -70,6 +70,38 @@ def dense_curve(center: Sequence[float], radius: float, samples: int = DENSE_SAM
     return contour_curve(center, radius, np.linspace(0.0, 2.0 * np.pi, samples + 1))
 
 
+def contour_curve_3d(center: Sequence[float], radius: float, gamma: np.ndarray, tilt_deg: float,
+                     mirror: bool = False) -> np.ndarray:
+    """The ∞ of :func:`contour_curve` on a tilted plane of the world (``task=contour3d``): its first coordinate
+    along world x, its second along v = (0, sin t, cos t), the vertical turned by t = ``tilt_deg`` toward the
+    camera's depth y. At t = 0 it is the paper's ∞ in the planar arm's x–z plane; tilted, every point but the
+    crossing leaves that plane by up to R·sin t in depth."""
+    c = np.asarray(center, float)
+    planar = contour_curve((0.0, 0.0), radius, gamma, mirror)
+    t = np.radians(float(tilt_deg))
+    u, v = np.array([1.0, 0.0, 0.0]), np.array([0.0, np.sin(t), np.cos(t)])
+    return c + planar[:, :1] * u + planar[:, 1:2] * v
+
+
+def contour_points_3d(center: Sequence[float], radius: float, n_points: int, tilt_deg: float,
+                      include_start: bool = False, mirror: bool = False) -> np.ndarray:
+    """Points of the tilted ∞ at γ_k = 2πk/n (k = 1..n, or 0..n with the start), as :func:`contour_points`."""
+    k = np.arange(0 if include_start else 1, n_points + 1)
+    return contour_curve_3d(center, radius, 2.0 * np.pi * k / n_points, tilt_deg, mirror)
+
+
+def dense_curve_3d(center: Sequence[float], radius: float, tilt_deg: float,
+                   samples: int = DENSE_SAMPLES) -> np.ndarray:
+    """The closed polyline [samples + 1, 3] that stands for the tilted ∞ (:func:`dense_curve` in 3-D)."""
+    return contour_curve_3d(center, radius, np.linspace(0.0, 2.0 * np.pi, samples + 1), tilt_deg)
+
+
+def contour_error_3d(points: np.ndarray, center: Sequence[float], radius: float, tilt_deg: float,
+                     samples: int = DENSE_SAMPLES) -> np.ndarray:
+    """The contour error [m] in 3-D: the distance of each point [K, 3] from the tilted ∞ (as :func:`contour_error`)."""
+    return distance_to_polyline(points, dense_curve_3d(center, radius, tilt_deg, samples))
+
+
 def contour_error(points: np.ndarray, center: Sequence[float], radius: float,
                   samples: int = DENSE_SAMPLES) -> np.ndarray:
     """The contour error [m]: distance of each point [K, 2] from the ∞ curve of ``center`` and ``radius``.

@@ -81,6 +81,8 @@ def test_the_wheel_holds_the_license_the_layout_and_the_notebook(wheel_venv: Pat
     names = zipfile.ZipFile(wheel).namelist()
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names), names
     assert "cerebellum_lab/share/foxglove/cerebellum_lab.json" in names
+    assert "cerebellum_lab/share/foxglove/cerebellum_lab_3d.json" in names  # the spatial arm's layout
+    assert "cerebellum_lab/configs/experiment/paper3d/radial.yaml" in names
     assert "cerebellum_lab/share/notebooks/paper_figures.ipynb" in names
     code = ("import json, cerebellum_lab.paths as p; layout = p.SHARE_DIR / 'foxglove' / 'cerebellum_lab.json'; "
             "notebook = p.SHARE_DIR / 'notebooks' / 'paper_figures.ipynb'; "

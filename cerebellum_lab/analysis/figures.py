@@ -29,11 +29,20 @@ from numpy.typing import ArrayLike
 from cerebellum_lab.errors import FileFormatError
 from cerebellum_lab.recording import read_run
 from cerebellum_lab.storage.run_dir import CONFIG
-from cerebellum_lab.task_measures import contour_error, dense_curve, first_order_filter, offsets_from_segment
+from cerebellum_lab.task_measures import (
+    contour_error,
+    contour_error_3d,
+    dense_curve,
+    dense_curve_3d,
+    first_order_filter,
+    offsets_from_segment,
+)
 
 #: The paper's colours: red without, green with the cerebellum.
 COLOR_WITHOUT_CB = "tab:red"
 COLOR_WITH_CB = "tab:green"
+COLOR_UNTRAINED_CB = "tab:blue"   # the held-out conditions of a paper run: a cerebellum that never learnt
+COLOR_TRAINED_CB = "tab:purple"   # … and the one training left, frozen
 REFERENCE_STYLE: dict[str, Any] = {"color": "0.35", "linestyle": "--", "linewidth": 0.9}
 DPI = 150
 
@@ -426,12 +435,9 @@ def deviation_per_axis(path: np.ndarray, start: np.ndarray, target: np.ndarray) 
     return np.abs(offsets_from_segment(path, start, target)).max(axis=0)
 
 
-def plot_reaches_3d(paths: Sequence[ArrayLike], starts: ArrayLike, targets: ArrayLike, label: str = "",
-                    color: str | None = COLOR_WITHOUT_CB, title: str | None = "3-D reaching") -> Figure:
-    """A spatial arm's reaches: the paths and targets in 3-D (world x, y, z, mm), and each reach's largest
-    deviation from its straight segment per axis."""
-    fig = Figure(figsize=(11.0, 4.8), layout="constrained")
-    ax = fig.add_subplot(1, 2, 1, projection="3d")
+def draw_reaches_3d(ax: Any, paths: Sequence[ArrayLike], starts: ArrayLike, targets: ArrayLike, label: str = "",
+                    color: str | None = COLOR_WITHOUT_CB, title: str | None = "3-D reaching") -> None:
+    """The reaches' paths, straight segments and targets on a 3-D axes (world x, y, z in mm)."""
     starts_mm, targets_mm = np.asarray(starts, float) * 1e3, np.asarray(targets, float) * 1e3
     for i, (p, a, b) in enumerate(zip(paths, starts_mm, targets_mm, strict=True)):
         q = np.asarray(p, float) * 1e3
@@ -442,6 +448,14 @@ def plot_reaches_3d(paths: Sequence[ArrayLike], starts: ArrayLike, targets: Arra
     ax.set(xlabel="x [mm]", ylabel="y [mm] (depth)", title=title)
     ax.set_zlabel("z [mm]", labelpad=2)
     ax.legend(loc="upper left", fontsize="small")
+
+
+def plot_reaches_3d(paths: Sequence[ArrayLike], starts: ArrayLike, targets: ArrayLike, label: str = "",
+                    color: str | None = COLOR_WITHOUT_CB, title: str | None = "3-D reaching") -> Figure:
+    """A spatial arm's reaches: the paths and targets in 3-D (world x, y, z, mm), and each reach's largest
+    deviation from its straight segment per axis."""
+    fig = Figure(figsize=(11.0, 4.8), layout="constrained")
+    draw_reaches_3d(fig.add_subplot(1, 2, 1, projection="3d"), paths, starts, targets, label, color, title)
     bars = fig.add_subplot(1, 2, 2)
     deviations = np.array([deviation_per_axis(p, a, b) for p, a, b in
                            zip(paths, np.asarray(starts, float), np.asarray(targets, float), strict=True)]) * 1e3
@@ -508,6 +522,42 @@ def _plot_contour(run: Any, summary: Mapping[str, Any], run_dir: Path) -> Figure
     return fig
 
 
+def plot_contour_3d(path: ArrayLike, contour_points: ArrayLike, curve: ArrayLike, label: str = "end-effector",
+                    color: str | None = COLOR_WITHOUT_CB, title: str | None = "Contour following in 3-D",
+                    ax: Axes | None = None) -> Figure:
+    """The tilted ∞ (dashed, its target points as dots) against the path [K, 3] in m, in world x, y, z (mm)."""
+    if ax is None:
+        fig = Figure(figsize=(6.0, 5.0), layout="constrained")
+        ax = fig.add_subplot(1, 1, 1, projection="3d")
+    reference, points, q = (np.asarray(a, float).reshape(-1, 3) * 1000.0 for a in (curve, contour_points, path))
+    ax.plot(*reference.T, label="contour", **REFERENCE_STYLE)
+    ax.scatter(*points.T, s=6, color="k", label="contour points")
+    if len(q):
+        ax.plot(q[:, 0], q[:, 1], q[:, 2], color=color, linewidth=1.2, label=label)
+    ax.set(xlabel="x [mm]", ylabel="y [mm] (depth)", title=title)
+    ax.set_zlabel("z [mm]", labelpad=2)
+    ax.legend(loc="upper left", fontsize="small")
+    return ax.figure
+
+
+def _plot_contour_3d(run: Any, summary: Mapping[str, Any], run_dir: Path) -> Figure:
+    t, xyz = run["/ee/true"]["t"], run["/ee/true"]["xyz"]
+    if "t_start" in summary and "t_end" in summary:
+        sel = (t >= float(summary["t_start"]) - 1e-9) & (t <= float(summary["t_end"]) + 1e-9)
+        t, xyz = t[sel], xyz[sel]
+    center, radius = summary["contour_center"], float(summary["contour_radius"])
+    tilt = float(summary["contour_tilt_deg"])
+    fig = Figure(figsize=(11.0, 4.8), layout="constrained")
+    color = _run_color(summary)
+    plot_contour_3d(xyz, summary["contour_points"], dense_curve_3d(center, radius, tilt),
+                    label=str(summary.get("label", summary.get("controller", ""))), color=color,
+                    title=_run_title(summary, "Contour following in 3-D"), ax=fig.add_subplot(1, 2, 1, projection="3d"))
+    plot_error_over_time(t - (t[0] if t.size else 0.0), contour_error_3d(xyz, center, radius, tilt) * 1000.0,
+                         label=str(summary.get("label", "")), ax=fig.add_subplot(1, 2, 2), color=color,
+                         smooth_tau_s=float(summary["filter_time_constant_s"]))
+    return fig
+
+
 def _run_color(summary: Mapping[str, Any]) -> str:
     cb = summary.get("cerebellum")
     return COLOR_WITH_CB if cb is True else COLOR_WITHOUT_CB
@@ -525,6 +575,7 @@ _RUN_PLOTTERS: dict[str, Callable[[Any, Mapping[str, Any], Path], Figure]] = {
     "random": _plot_random,
     "radial": _plot_radial,
     "contour": _plot_contour,
+    "contour3d": _plot_contour_3d,
 }
 #: The log topics the run plotters and the paper's figures read (the rest of log.mcap is not decoded for
 #: them): the true path.
@@ -587,9 +638,11 @@ __all__ = [
     "RUN_TOPICS",
     "compare_reaches",
     "deviation_per_axis",
+    "draw_reaches_3d",
     "contour_error_mm",
     "contour_reference",
     "plot_contour",
+    "plot_contour_3d",
     "plot_error_over_time",
     "plot_raster",
     "plot_reaches",

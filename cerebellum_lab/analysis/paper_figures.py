@@ -24,9 +24,7 @@ notebook's ``RUN_DIRS``). A folder that is not a paper run, or lacks a file a fi
 
 from __future__ import annotations
 
-import json
-import os
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -36,192 +34,43 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from cerebellum_lab.analysis import figures as fg
-from cerebellum_lab.errors import BadInputError, FileFormatError
-from cerebellum_lab.recording import read_run
+from cerebellum_lab.analysis.paper_figures_3d import contour_comparison_3d, reach_comparison_3d
+from cerebellum_lab.analysis.paper_runs import (
+    RUNS_ENV,
+    PaperRunError,
+    RunPath,
+    comparison_reaches,
+    find_runs,
+    paper_summary,
+    phase_log,
+    phase_summary,
+    reach_paths,
+    run_label,
+    save_figure,
+    select_repetition,
+    starts_targets,
+)
+from cerebellum_lab.errors import FileFormatError
 from cerebellum_lab.storage.file_checks import inside, read_npz
-from cerebellum_lab.storage.run_dir import LOG, SUMMARY, read_summary
+from cerebellum_lab.storage.run_dir import LOG, SUMMARY
 from cerebellum_lab.task_measures import dense_curve
 
-#: DCN assemblies (neuron ranges within the 16 DCN neurons), in the order the experiment writes them.
-DCN_ASSEMBLIES: dict[str, tuple[int, int]] = {"x+": (0, 4), "x−": (4, 8), "y+": (8, 12), "y−": (12, 16)}
-DCN_COLORS = ("tab:blue", "tab:cyan", "tab:purple", "tab:pink")
-COLOR_UNTRAINED_CB = "tab:blue"
-COLOR_TRAINED_CB = "tab:purple"
+DCN_COLORS = ("tab:blue", "tab:cyan", "tab:purple", "tab:pink", "tab:olive", "tab:green")
+
+
+def dcn_assemblies(task_dim: int, per_assembly: int = 4) -> dict[str, tuple[int, int]]:
+    """The DCN's push-pull assemblies (x+, x−, y+, y−, and z+, z− in 3-D), ``per_assembly`` neurons each, as
+    neuron ranges in the order the experiment writes them (:data:`DCN_ASSEMBLIES` for the plane)."""
+    names = [f"{axis}{sign}" for axis in "xyz"[:task_dim] for sign in ("+", "−")]
+    return {name: (k * per_assembly, (k + 1) * per_assembly) for k, name in enumerate(names)}
+
+
+#: DCN assemblies (neuron ranges within the 16 DCN neurons of the plane), in the order the experiment writes them.
+DCN_ASSEMBLIES: dict[str, tuple[int, int]] = dcn_assemblies(2)
+COLOR_UNTRAINED_CB, COLOR_TRAINED_CB = fg.COLOR_UNTRAINED_CB, fg.COLOR_TRAINED_CB
 #: The servo loop's default error filter, used only when a contour summary does not say its own.
 
-RunPath = str | Path
-
-
-class PaperRunError(BadInputError):
-    """A folder is not a paper run, or misses a file a figure needs (message names both)."""
-
-
-# --- reading ------------------------------------------------------------------------------------------
-
-_LOG_CACHE: dict[tuple[str, int, int], dict[str, dict[str, np.ndarray]]] = {}
-_LOG_CACHE_SIZE = 4
-
-
-def paper_summary(run: RunPath) -> dict[str, Any]:
-    """The run's top-level ``summary.json``, checked to be a paper run (``job: paper``)."""
-    run = Path(run)
-    if not (run / SUMMARY).is_file():
-        raise PaperRunError(f"{run}: no {SUMMARY} (not a run folder, or the run did not finish)")
-    try:
-        summary = read_summary(run)
-    except (ValueError, UnicodeDecodeError, RecursionError) as exc:  # JSONDecodeError, too deep
-        raise PaperRunError(f"{run / SUMMARY}: not valid JSON ({str(exc)[:160]})") from None
-    if not isinstance(summary, dict):
-        raise PaperRunError(f"{run / SUMMARY}: not a JSON object")
-    if summary.get("job") != "paper":
-        raise PaperRunError(f"{run}: not a paper run folder ({SUMMARY} job is {summary.get('job')!r}, "
-                            "expected 'paper'; make one with `cerebellum-lab experiment=paper/radial`)")
-    return summary
-
-
-#: Paper run folders, or folders to search for them, separated by ``os.pathsep`` (``:`` on Linux).
-RUNS_ENV = "CEREBELLUM_LAB_RUNS"
-
-
-def _is_paper_run(folder: Path) -> dict[str, Any] | None:
-    """The folder's summary if it is a finished paper run, else None (never raises: a search skips)."""
-    if not (folder / "without_cb").is_dir():  # cheap first: a paper run has phase folders
-        return None
-    try:
-        summary = json.loads((folder / SUMMARY).read_text())
-    except (OSError, ValueError, UnicodeDecodeError, RecursionError):
-        return None
-    if not isinstance(summary, dict) or summary.get("job") != "paper" or summary.get("interrupted"):
-        return None
-    return summary
-
-
-def _newest_paper_runs(root: Path) -> list[Path]:
-    """The newest finished paper run of each experiment under ``root`` (by summary.json's mtime),
-    sorted by experiment."""
-    newest: dict[str, tuple[float, Path]] = {}
-    for path in root.rglob(SUMMARY):
-        summary = _is_paper_run(path.parent)
-        if summary is None or not isinstance(summary.get("experiment"), str):
-            continue
-        mtime = path.stat().st_mtime
-        if summary["experiment"] not in newest or mtime > newest[summary["experiment"]][0]:
-            newest[summary["experiment"]] = (mtime, path.parent)
-    return [newest[k][1] for k in sorted(newest)]
-
-
-def find_runs(root: RunPath | Sequence[RunPath] | None = None) -> list[Path]:
-    """Paper run folders to draw: the newest of each experiment, found where the commands write them.
-
-    Where it looks, first that names anything:
-
-    1. ``root`` (a folder or several), if given;
-    2. the folders in the environment variable ``CEREBELLUM_LAB_RUNS`` (``os.pathsep``-separated);
-    3. the nearest ``runs/`` folder holding a paper run, from the working directory up.
-
-    A folder named in 1 or 2 that holds a ``summary.json`` is used as it is (what reads it says what
-    is wrong with one that is not a paper run); any other is searched for the newest finished paper
-    run of each experiment. Why the working directory and not the package: every command
-    writes under ``runs/`` relative to where it was started (``hydra.run.dir`` is ``runs/...``,
-    ``cerebellum-lab-paper`` writes ``runs/paper/<time>/``), which is the repository only if it was
-    started there; and why upwards: Jupyter starts a notebook's kernel in the notebook's own folder
-    (``notebooks/``), one below the ``runs/`` that commands run from the repository root write."""
-    if root is not None:
-        given = [Path(root)] if isinstance(root, (str, os.PathLike)) else [Path(r) for r in root]
-    else:
-        given = [Path(p) for p in os.environ.get(RUNS_ENV, "").split(os.pathsep) if p]
-    if given:
-        found: list[Path] = []
-        for folder in given:
-            found += [folder] if (folder / SUMMARY).is_file() else _newest_paper_runs(folder)
-        return found
-    here = Path.cwd()
-    for folder in (here, *here.parents):
-        if (folder / "runs").is_dir() and (found := _newest_paper_runs(folder / "runs")):
-            return found
-    return []
-
-
-def phase_summary(run: RunPath, phase: str) -> dict[str, Any]:
-    """The servo summary of one phase (``without_cb``, ``with_cb``, ``untrained_cb``, ``trained_cb``,
-    ``training/...``)."""
-    path = Path(run) / phase / SUMMARY
-    if not path.is_file():
-        raise PaperRunError(f"{run}: missing {phase}/{SUMMARY}")
-    return read_summary(path.parent)
-
-
-def phase_log(run: RunPath, phase: str) -> dict[str, dict[str, np.ndarray]]:
-    """``read_run`` of a phase's ``log.mcap``, its topics the figures draw (``figures.RUN_TOPICS``), cached
-    by (path, mtime, size).
-
-    The radial figures read the same with_cb log twice (comparison and star); a long run's log takes
-    seconds to parse, so the last few are kept. Only the drawn topics are decoded: the joints, link
-    frames and DCN rasters are most of a log (the suite's report of one seed: 9.9 → 3.6 s, the same files)."""
-    path = Path(run) / phase / LOG
-    if not path.is_file():
-        raise PaperRunError(f"{run}: missing {phase}/{LOG} (was the run made with log_mcap=false?)")
-    stat = path.stat()
-    key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
-    if key not in _LOG_CACHE:
-        if len(_LOG_CACHE) >= _LOG_CACHE_SIZE:
-            _LOG_CACHE.pop(next(iter(_LOG_CACHE)))
-        try:
-            log = read_run(path, topics=fg.RUN_TOPICS)
-        except Exception as error:  # noqa: BLE001 - whatever a foreign or damaged file makes the reader raise
-            raise PaperRunError(f"{path}: not a readable MCAP log ({type(error).__name__}: {error})") from None
-        if not log:
-            raise PaperRunError(f"{path}: not an MCAP log of a run (no complete message of {', '.join(fg.RUN_TOPICS)} "
-                                "in it)")
-        _LOG_CACHE[key] = log
-    return _LOG_CACHE[key]
-
-
-def reach_paths(log: Mapping[str, Mapping[str, np.ndarray]], reaches: Sequence[Mapping[str, Any]]) -> list[np.ndarray]:
-    """True end-effector xy [K, 2] (m) between each reach's ``t_start`` and ``t_end``."""
-    if "/ee/true" not in log:
-        raise PaperRunError("the run log has no /ee/true topic")
-    t, xy = log["/ee/true"]["t"], log["/ee/true"]["xy"]
-    return [xy[(t >= float(r["t_start"]) - 1e-9) & (t <= float(r["t_end"]) + 1e-9)] for r in reaches]
-
-
-def _select_repetition(reaches: Sequence[Mapping[str, Any]], repetition: int | None) -> list[Mapping[str, Any]]:
-    """The reaches of one repetition (radial), or all when reaches carry no repetition."""
-    if repetition is None or not any("repetition" in r for r in reaches):
-        return list(reaches)
-    return [r for r in reaches if r.get("repetition") == repetition]
-
-
-def _starts_targets(reaches: Sequence[Mapping[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
-    return (np.array([r["start"] for r in reaches], dtype=float).reshape(-1, 2),
-            np.array([r["target"] for r in reaches], dtype=float).reshape(-1, 2))
-
-
-def _save(fig: Figure, save_to: RunPath | None) -> Figure:
-    if save_to is not None:
-        save_to = Path(save_to)
-        save_to.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(save_to, dpi=fg.DPI)
-    return fig
-
-
-def _run_label(run: RunPath, summary: Mapping[str, Any]) -> str:
-    return f"{summary.get('experiment')} · seed {summary.get('seed')} · camera delay {summary.get('camera_delay')}"
-
-
 # --- reaching -------------------------------------------------------------------------------------------
-
-
-def _comparison_reaches(run: RunPath, summary: Mapping[str, Any]) -> dict[str, list[Mapping[str, Any]]]:
-    """The reaches each condition is judged on: radial uses the first DM-alone repetition and the
-    last CB round (what ``summary.with_cb`` reports); random reaching uses every reach."""
-    without = phase_summary(run, "without_cb")["reaches"]
-    with_cb = phase_summary(run, "with_cb")["reaches"]
-    if summary.get("experiment") == "radial":
-        reps = [r.get("repetition") for r in with_cb if r.get("repetition") is not None]
-        without = _select_repetition(without, 0)
-        with_cb = _select_repetition(with_cb, max(reps) if reps else None)
-    return {"without_cb": without, "with_cb": with_cb}
 
 
 def reach_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
@@ -234,7 +83,7 @@ def reach_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
     summary = paper_summary(run)
     if summary.get("task") not in ("random", "radial"):
         raise PaperRunError(f"{run}: reach_comparison needs a reaching experiment, not {summary.get('experiment')!r}")
-    sel = _comparison_reaches(run, summary)
+    sel = comparison_reaches(run, summary)
     paths = {name: reach_paths(phase_log(run, name), reaches) for name, reaches in sel.items()}
     fig = Figure(figsize=(11.0, 5.0), layout="constrained")
     ax_all, ax_one = fig.subplots(1, 2)
@@ -244,7 +93,7 @@ def reach_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
         dev = summary.get(name, {}).get("mean_max_deviation_mm")
         if dev is not None:
             label += f" (mean max dev. {dev:.1f} mm)"
-        starts, targets = _starts_targets(reaches)
+        starts, targets = starts_targets(reaches)
         fg.plot_reaches(paths[name], starts, targets, ax=ax_all, label=label, color=color, show_reference=(i == 0),
                         title="All reaches")
     # the example: the target the DM alone deviated most on, matched by target position
@@ -256,13 +105,13 @@ def reach_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
         if not match:
             continue
         r, p = match[0]
-        starts, targets = _starts_targets([r])
+        starts, targets = starts_targets([r])
         text = f"{label.split(' (')[0]}: max dev. {r['max_deviation_mm']:.1f} mm, {r['reach_time_s']:.1f} s"
         fg.plot_reaches([p], starts, targets, ax=ax_one, color=color, show_reference=(i == 0), label=text,
                         title="Example reach")
     title = "Random target reaching" if summary.get("task") == "random" else "Radial reaching (last round)"
-    fig.suptitle(f"{title} — {_run_label(run, summary)}")
-    return _save(fig, save_to)
+    fig.suptitle(f"{title} — {run_label(run, summary)}")
+    return save_figure(fig, save_to)
 
 
 def star_snapshots(run: RunPath, save_to: RunPath | None = None) -> Figure:
@@ -278,14 +127,14 @@ def star_snapshots(run: RunPath, save_to: RunPath | None = None) -> Figure:
     if summary.get("experiment") != "radial":
         raise PaperRunError(f"{run}: star_snapshots needs a radial run, not {summary.get('experiment')!r}")
     snapshots = {int(s["rounds_with_cb"]): s for s in (summary.get("snapshots") or {}).get("repetitions", [])}
-    without = _select_repetition(phase_summary(run, "without_cb")["reaches"], 0)
+    without = select_repetition(phase_summary(run, "without_cb")["reaches"], 0)
     with_cb = phase_summary(run, "with_cb")["reaches"]
     rounds = 1 + max((int(r["repetition"]) for r in with_cb if r.get("repetition") is not None), default=0)
     panels: list[tuple[int, str, list[np.ndarray], list[Mapping[str, Any]], str]] = [
         (0, "DM alone, before training", reach_paths(phase_log(run, "without_cb"), without), without,
          fg.COLOR_WITHOUT_CB)]
     for key in sorted(k for k in snapshots if k > 0):
-        reaches = _select_repetition(with_cb, key - 1)  # the reaches count their repetition from 0
+        reaches = select_repetition(with_cb, key - 1)  # the reaches count their repetition from 0
         panels.append((key, f"with CB, repetition {key} of {rounds}",
                        reach_paths(phase_log(run, "with_cb"), reaches), reaches, fg.COLOR_WITH_CB))
     centre = np.asarray((with_cb or without)[0]["start"], dtype=float)
@@ -295,13 +144,13 @@ def star_snapshots(run: RunPath, save_to: RunPath | None = None) -> Figure:
         metrics = snapshots.get(key, {})
         dev = metrics.get("mean_max_deviation_mm")
         title = f"({chr(ord('a') + n)}) {name}" + (f"\nmean max dev. {dev:.1f} mm" if dev is not None else "")
-        _, targets = _starts_targets(reaches)
+        _, targets = starts_targets(reaches)
         fg.plot_star(paths, centre, targets, ax=ax, color=color, title=title)
         if n and ax.get_legend() is not None:
             ax.get_legend().remove()
     fg.share_plane_limits(axes)
-    fig.suptitle(f"Radial reaching — {_run_label(run, summary)}")
-    return _save(fig, save_to)
+    fig.suptitle(f"Radial reaching — {run_label(run, summary)}")
+    return save_figure(fig, save_to)
 
 
 # --- contour ---------------------------------------------------------------------------------------------
@@ -356,16 +205,17 @@ def contour_comparison(run: RunPath, save_to: RunPath | None = None) -> Figure:
         fg.plot_error_over_time(t, err, label=text, ax=ax_c, color=color, smooth_tau_s=tau,
                                 title=f"(c) contour error, first-order filter τ = {tau:g} s")
     fg.share_plane_limits([ax_a, ax_b])  # (a) and (b) compare paths: one scale, whatever each path covers
-    fig.suptitle(f"Contour following — {_run_label(run, summary)}")
-    return _save(fig, save_to)
+    fig.suptitle(f"Contour following — {run_label(run, summary)}")
+    return save_figure(fig, save_to)
 
 
 # --- learning ---------------------------------------------------------------------------------------------
 
 
 def e_pred_over_cycles(run: RunPath, save_to: RunPath | None = None) -> Figure:
-    """Mean |e_pred| in x and y (mm/s) per training cycle, from ``summary.json["e_pred_per_cycle"]``
-    (the paper's Fig. 5a: the discrepancy between prediction and real motion falling with training).
+    """Mean |e_pred| in x and y (and z on a spatial arm; mm/s) per training cycle, from
+    ``summary.json["e_pred_per_cycle"]`` (the paper's Fig. 5a: the discrepancy between prediction and real motion
+    falling with training).
 
     A cycle is one reach (random, radial) or one lap (contour), numbered from 1 as the figures number
     repetitions (``summary.json`` counts both from 0)."""
@@ -374,21 +224,24 @@ def e_pred_over_cycles(run: RunPath, save_to: RunPath | None = None) -> Figure:
     if not cycles:
         raise PaperRunError(f"{run}: {SUMMARY} has no e_pred_per_cycle entries")
     c = np.array([k["cycle"] for k in cycles], dtype=float) + 1.0  # summary counts from 0; people from 1
-    e = np.array([k["e_pred_mm_s"] for k in cycles], dtype=float).reshape(-1, 2)
+    axis_names = "xyz"[: len(cycles[0]["e_pred_mm_s"])]  # the task's axes: x, y (and z on a spatial arm)
+    e = np.array([k["e_pred_mm_s"] for k in cycles], dtype=float).reshape(-1, len(axis_names))
     named = summary.get("learning_trace") or {}
-    trace = np.column_stack([np.asarray(named.get(k) or [], dtype=float) for k in ("t_s", "e_x_mm_s", "e_y_mm_s")])
+    trace = np.column_stack([np.asarray(named.get(k) or [], dtype=float)
+                             for k in ("t_s", *(f"e_{a}_mm_s" for a in axis_names if f"e_{a}_mm_s" in named))])
     fig = Figure(figsize=(11.0 if len(trace) else 7.0, 3.6), layout="constrained")
     axes = fig.subplots(1, 2 if len(trace) else 1, squeeze=False)[0]
     ax: Axes = axes[0]
     marker = "o" if len(c) <= 60 else None
-    ax.plot(c, e[:, 0], marker=marker, markersize=3, color="tab:blue", label=r"$|e^{x}_{pred}|$ (camera)")
-    ax.plot(c, e[:, 1], marker=marker, markersize=3, color="tab:orange", label=r"$|e^{y}_{pred}|$ (camera)")
+    colors = dict(zip("xyz", ("tab:blue", "tab:orange", "tab:purple"), strict=True))
+    for j, a in enumerate(axis_names):
+        ax.plot(c, e[:, j], marker=marker, markersize=3, color=colors[a], label=rf"$|e^{{{a}}}_{{pred}}|$ (camera)")
     with_true = [k for k in cycles if "prediction_error_true_mm_s" in k]
     if with_true:
         ct = np.array([k["cycle"] for k in with_true], dtype=float) + 1.0
-        et = np.array([k["prediction_error_true_mm_s"] for k in with_true], dtype=float).reshape(-1, 2)
-        ax.plot(ct, et[:, 0], ls="--", color="tab:blue", label=r"$|\dot x_{cereb} - \dot x_{true}|$, x")
-        ax.plot(ct, et[:, 1], ls="--", color="tab:orange", label=r"$|\dot x_{cereb} - \dot x_{true}|$, y")
+        et = np.array([k["prediction_error_true_mm_s"] for k in with_true], dtype=float).reshape(-1, len(axis_names))
+        for j, a in enumerate(axis_names):
+            ax.plot(ct, et[:, j], ls="--", color=colors[a], label=rf"$|\dot x_{{cereb}} - \dot x_{{true}}|$, {a}")
     ax.set_xlabel("training cycle (lap, from 1)" if summary.get("task") == "contour"
                   else "training cycle (reach, from 1)")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
@@ -396,17 +249,17 @@ def e_pred_over_cycles(run: RunPath, save_to: RunPath | None = None) -> Figure:
     ax.set_ylim(bottom=0.0)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")
-    ax.set_title(f"Sensory prediction error per cycle — {_run_label(run, summary)}", fontsize="medium")
+    ax.set_title(f"Sensory prediction error per cycle — {run_label(run, summary)}", fontsize="medium")
     if len(trace):
         ax2: Axes = axes[1]
-        ax2.plot(trace[:, 0], trace[:, 1], color="tab:blue", label="x")
-        ax2.plot(trace[:, 0], trace[:, 2], color="tab:orange", label="y")
+        for j, a in enumerate(axis_names[: trace.shape[1] - 1], start=1):
+            ax2.plot(trace[:, 0], trace[:, j], color=colors[a], label=a)
         ax2.set(xlabel="simulated time from the start of training [s]",
                 ylabel=r"$|\dot x_{cereb} - \dot x_{true}|$ [mm/s]", ylim=(0.0, None))
         ax2.grid(True, alpha=0.3)
         ax2.legend(fontsize="small")
         ax2.set_title("Prediction against the true motion, first periods (moving mean)", fontsize="medium")
-    return _save(fig, save_to)
+    return save_figure(fig, save_to)
 
 
 def load_dcn_rasters(run: RunPath) -> dict[str, np.ndarray]:
@@ -446,7 +299,7 @@ def raster_times_s(t_s: np.ndarray, steps: np.ndarray, dt_ms: float = 1.0) -> np
 
 def dcn_rasters(run: RunPath, save_to: RunPath | None = None, periods: int = 10) -> Figure:
     """DCN spike rasters at the beginning and at the end of training, neurons grouped (and
-    coloured) by the four assemblies x+, x−, y+, y− (the paper's Fig. 5b).
+    coloured) by the four assemblies x+, x−, y+, y− (the paper's Fig. 5b; six in 3-D, with z+, z−).
 
     Time is the simulated time of :func:`raster_times_s`: every control period shows the DCN spikes
     of its prediction window (the only window the log keeps), so a panel's title, its time range,
@@ -456,6 +309,7 @@ def dcn_rasters(run: RunPath, save_to: RunPath | None = None, periods: int = 10)
     as one solid line."""
     summary = paper_summary(run)
     data = load_dcn_rasters(run)
+    groups = dcn_assemblies(int(summary.get("task_dim", 2)))
     fig = Figure(figsize=(11.0, 4.0), layout="constrained")
     axes = fig.subplots(1, 2, sharey=True)
     period_ms = None
@@ -471,16 +325,16 @@ def dcn_rasters(run: RunPath, save_to: RunPath | None = None, periods: int = 10)
         title = f"{name} of training{span}"
         for t0 in shown:
             ax.axvline(t0, color="0.85", linewidth=0.6, zorder=0)
-        for (lo, hi), color in zip(DCN_ASSEMBLIES.values(), DCN_COLORS, strict=True):
+        for (lo, hi), color in zip(groups.values(), DCN_COLORS, strict=False):
             sel = (neurons >= lo) & (neurons < hi)
             fg.plot_raster(x[sel], neurons[sel], ax=ax, color=color, title=title)  # x in s (dt_ms=1 keeps it)
-        fg.plot_raster([], [], ax=ax, groups=DCN_ASSEMBLIES, title=title)
+        fg.plot_raster([], [], ax=ax, groups=groups, title=title)
         if x.size:
             ax.set_xlim(x.min(), x.max())
         ax.set_xlabel("simulated time [s]")
     window = f"each {period_ms}-ms control period's" if period_ms else "each control period's"
-    fig.suptitle(f"DCN spikes of {window} prediction window (grey: period starts) — {_run_label(run, summary)}")
-    return _save(fig, save_to)
+    fig.suptitle(f"DCN spikes of {window} prediction window (grey: period starts) — {run_label(run, summary)}")
+    return save_figure(fig, save_to)
 
 
 # --- all of a run -------------------------------------------------------------------------------------------
@@ -495,6 +349,26 @@ FIGURES: dict[str, dict[str, Callable[..., Figure]]] = {
                 "dcn_rasters": dcn_rasters},
 }
 
+#: The same for a run of the spatial arm (``experiment=paper3d/*``, summary ``task_dim: 3``): paths in 3-D and the
+#: deviation per axis (:mod:`~cerebellum_lab.analysis.paper_figures_3d`); the learning figures are the planar ones.
+FIGURES_3D: dict[str, dict[str, Callable[..., Figure]]] = {
+    "random_reach": {"reach_comparison_3d": reach_comparison_3d, "e_pred_over_cycles": e_pred_over_cycles,
+                     "dcn_rasters": dcn_rasters},
+    "radial": {"reach_comparison_3d": reach_comparison_3d, "e_pred_over_cycles": e_pred_over_cycles,
+               "dcn_rasters": dcn_rasters},
+    "contour": {"contour_comparison_3d": contour_comparison_3d, "e_pred_over_cycles": e_pred_over_cycles,
+                "dcn_rasters": dcn_rasters},
+}
+
+
+def figures_for(summary: Mapping[str, Any]) -> dict[str, Callable[..., Figure]]:
+    """The figures of a paper run's summary: its experiment's, in the plane (:data:`FIGURES`) or in 3-D
+    (:data:`FIGURES_3D`, ``task_dim: 3``)."""
+    experiment = summary.get("experiment")
+    if experiment not in FIGURES:
+        raise PaperRunError(f"unknown paper experiment {experiment!r}; known: {sorted(FIGURES)}")
+    return (FIGURES_3D if summary.get("task_dim") == 3 else FIGURES)[experiment]
+
 
 def draw_all(run: RunPath, out_dir: RunPath) -> list[Path]:
     """Draw every figure of the run's experiment into ``out_dir/<name>.png``; returns the paths.
@@ -506,7 +380,7 @@ def draw_all(run: RunPath, out_dir: RunPath) -> list[Path]:
         raise PaperRunError(f"{run}: unknown paper experiment {experiment!r}; known: {sorted(FIGURES)}")
     out_dir = Path(out_dir)
     written = []
-    for name, draw in FIGURES[experiment].items():
+    for name, draw in figures_for(summary).items():
         if name == "dcn_rasters" and not summary.get("dcn_rasters"):
             continue  # the run did not record spikes: nothing to draw, not an error
         path = out_dir / f"{name}.png"
@@ -517,13 +391,17 @@ def draw_all(run: RunPath, out_dir: RunPath) -> list[Path]:
 
 __all__ = [
     "DCN_ASSEMBLIES",
+    "dcn_assemblies",
     "FIGURES",
+    "FIGURES_3D",
+    "RUNS_ENV",
     "PaperRunError",
     "contour_comparison",
     "contour_error",
     "dcn_rasters",
     "draw_all",
     "e_pred_over_cycles",
+    "figures_for",
     "find_runs",
     "load_dcn_rasters",
     "paper_summary",

@@ -177,7 +177,8 @@ def _rebuilt(args: Any) -> _Graded:
     try:  # the robot part of the meta (posture, joint ranges, period) and the coding
         robot_cfg = meta["robot"]
         robot = build_robot(robot_cfg)
-        coding = dm_coding(meta["controller"], robot.lower, robot.upper, float(robot_cfg["control_period"]))
+        coding = dm_coding(meta["controller"], robot.lower, robot.upper, float(robot_cfg["control_period"]),
+                           task_dim=robot.task_dim)
     except (KeyError, TypeError, ValueError) as error:
         raise CheckpointError(f"{args.checkpoint}: its meta's robot or controller.coding is unusable "
                               f"({type(error).__name__}: {error})") from None

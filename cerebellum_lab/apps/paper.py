@@ -3,15 +3,16 @@
     cerebellum-lab-paper                         # defaults: seed 0, camera delay 2, the three at once
     cerebellum-lab-paper seed=1 robot.camera.delay_periods=3 --jobs 1
     cerebellum-lab-paper --seeds 5               # seeds 0 … 4: every number as mean ± 95 % CI
+    cerebellum-lab-paper --suite 3d              # the three on the spatial arm (experiment=paper3d/*)
 
 Every argument that is not an option is a Hydra override given to all three experiments. The DM is
 trained (or found in the cache) once, before the experiments start in parallel processes; each
 experiment writes its folder under ``runs/paper/<time>/`` and the report goes to
-``runs/paper/<time>/report/``. With ``--seeds N`` the experiments run for seeds s, s + 1, …, s + N − 1
-(s from ``seed=``, default 0) in ``runs/paper/<time>/seed_<k>/<experiment>/``, the report covers
-every run, and ``aggregate.json`` (``cerebellum_lab.analysis.aggregate``) and ``seeds.md`` hold each
-metric's mean, sd and 95 % t-interval over the seeds, with the paired differences trained − untrained
-and with − without CB.
+``runs/paper/<time>/report/`` (``runs/paper3d/…`` for ``--suite 3d``). With ``--seeds N`` the experiments
+run for seeds s, s + 1, …, s + N − 1 (s from ``seed=``, default 0) in
+``runs/paper/<time>/seed_<k>/<experiment>/``, the report covers every run, and ``aggregate.json``
+(``cerebellum_lab.analysis.aggregate``) and ``seeds.md`` hold each metric's mean, sd and 95 % t-interval over
+the seeds, with the paired differences trained − untrained and with − without CB.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from cerebellum_lab.jobs.paper_suite import (
     MAX_SEEDS,
     SUITE_JSON,
     SUITE_LOG,
+    SUITES,
     count_of,
     default_jobs,
     phases_on_the_bar,
@@ -51,6 +53,9 @@ def _parsed(argv: list[str] | None) -> Any:
     parser.add_argument("--out", type=Path, default=None, help="folder (default runs/paper/<time>)")
     parser.add_argument("--only", choices=EXPERIMENTS, action="append", help="run only these experiments")
     parser.add_argument("--seeds", type=positive_int, default=1, help="run every experiment for this many seeds")
+    parser.add_argument("--suite", choices=sorted(SUITES), default="paper",
+                        help="paper: the paper's planar experiments (experiment=paper/*); 3d: the same on the "
+                             "spatial arm with the stereo rig (experiment=paper3d/*)")
     args = parser.parse_args(argv)
     args.names = tuple(args.only) if args.only else EXPERIMENTS
     if len(set(args.names)) != len(args.names):  # each experiment has one folder: a repeat would fail after its run
@@ -78,7 +83,8 @@ def run_all(args: Any, out: Path, runs: list[tuple[str, int, list[str], Path]]
             ProcessPoolExecutor(max_workers=args.jobs, initializer=log_to_queue, initargs=(worker_logs,)) as pool, \
             progress_bar(total=len(runs), desc="paper experiments", unit="exp") as bar, \
             phases_on_the_bar(bar) as phases:
-        futures = {pool.submit(run_one, name, overrides, str(folder)): seed for name, seed, overrides, folder in runs}
+        futures = {pool.submit(run_one, name, overrides, str(folder), args.suite): seed
+                   for name, seed, overrides, folder in runs}
         for future in as_completed(futures):
             name, folder, wall = future.result()
             folders[(name, futures[future])] = folder
@@ -113,7 +119,7 @@ def main(argv: list[str] | None = None) -> None:
     from cerebellum_lab.storage.atomic_files import write_text_atomic
     from cerebellum_lab.storage.provenance import provenance
 
-    suite = {"wall_time_s": wall_time, "jobs": args.jobs, "seeds": seeds, "experiments": per_run,
+    suite = {"suite": args.suite, "wall_time_s": wall_time, "jobs": args.jobs, "seeds": seeds, "experiments": per_run,
              "provenance": provenance()}
     write_text_atomic(out / SUITE_JSON, json.dumps(suite, indent=2) + "\n")
     report(f"{count_of(names, seeds)} in {wall_time:.0f} s wall; folder {out}")

@@ -38,6 +38,7 @@ def contour_plan(center: Sequence[float], radius: float, n_points: int, toleranc
 
 class ContourTask(Task):
     name = "contour"
+    family = "contour"
     schema = ContourTaskConfig
 
     def validate(self, t: Mapping[str, Any]) -> None:
@@ -56,11 +57,19 @@ class ContourTask(Task):
         check_in_workspace(robot, dense, margin, "task.center", list(c), f"the contour (R = {t['radius']:g} m)")
         return contour_plan(c, t["radius"], t["n_points"], t["tolerance"], t["timeout_s"], t["mirror"])
 
+    def curve_error(self, t: Mapping[str, Any], points: np.ndarray) -> np.ndarray:
+        """The distance [m] of each point of the path from the task's continuous curve."""
+        return contour_error(points, list(t["center"]), float(t["radius"]))
+
+    def curve_record(self, t: Mapping[str, Any]) -> dict[str, Any]:
+        """What the summary records of the curve the error was measured to (a figure measures the same)."""
+        return {"contour_center": [float(x) for x in t["center"]], "contour_radius": float(t["radius"])}
+
     def metrics(self, t: Mapping[str, Any], result: LoopResult, plan: TaskPlan) -> dict[str, Any]:
         """The paper's contour error and times; ``contour_center`` and ``contour_radius`` record the curve
         the error was measured to, so that a figure of the run measures the same."""
-        center, radius, tau = list(t["center"]), float(t["radius"]), float(t["filter_time_constant"])
-        err = contour_error(result.x_true, center, radius)
+        tau = float(t["filter_time_constant"])
+        err = self.curve_error(t, result.x_true)
         filt = first_order_filter(err, tau, dt=result.dt)
         skipped = [i + 1 for i, r in enumerate(result.records) if not r.reached]
         last = result.records[-1] if result.records else None
@@ -74,8 +83,7 @@ class ContourTask(Task):
             "filter_time_constant_s": tau,
             "contour_points": plan.meta["contour_points"].tolist(),
             "point_times_s": [float(r.t_end - r.t_start) for r in result.records],
-            "contour_center": [float(x) for x in center],
-            "contour_radius": radius,
+            **self.curve_record(t),
         }
 
     def describe(self, summary: Mapping[str, Any]) -> str:

@@ -69,6 +69,7 @@ def check_star_keys(t: Mapping[str, Any]) -> None:
 
 class RadialTask(ReachingTask):
     name = "radial"
+    family = "radial"
     schema = RadialTaskConfig
 
     def validate(self, t: Mapping[str, Any]) -> None:

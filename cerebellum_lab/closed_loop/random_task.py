@@ -44,8 +44,8 @@ def random_plan(robot: PlanarArm, rng: np.random.Generator, start: Sequence[floa
         else:
             raise ConfigError("task.min_distance", min_distance,
                               f"no reachable random target {i} within [{min_distance:g}, {max_distance:g}] m of "
-                              f"[{prev[0]:.3f}, {prev[1]:.3f}] in {max_tries} draws (the workspace and task.region "
-                              "are smaller); lower task.min_distance or task.max_distance")
+                              f"[{', '.join(f'{v:.3f}' for v in prev)}] in {max_tries} draws (the workspace and "
+                              "task.region are smaller); lower task.min_distance or task.max_distance")
         goals.append(Goal(x, tolerance, timeout_s, label=f"target {i}"))
         prev = x
     return TaskPlan("random", np.asarray(start, float), goals)
@@ -53,6 +53,7 @@ def random_plan(robot: PlanarArm, rng: np.random.Generator, start: Sequence[floa
 
 class RandomTask(ReachingTask):
     name = "random"
+    family = "random"
     schema = RandomTaskConfig
 
     def validate(self, t: Mapping[str, Any]) -> None:
@@ -62,12 +63,16 @@ class RandomTask(ReachingTask):
             raise ConfigError("task.min_distance", t["min_distance"], "must be < task.max_distance")
         if not t["target_set"] >= 0:
             raise ConfigError("task.target_set", t["target_set"], "must be an integer >= 0")
-        check_pair(t["start"], "task.start")
+        self.check_point(t["start"], "task.start")
         region = t.get("region") or {}
         if region.get("radius") is not None:
             if not region["radius"] > 0:
                 raise ConfigError("task.region.radius", region["radius"], "must be > 0 m (or null: no region)")
-            check_pair(region.get("center"), "task.region.center")
+            self.check_point(region.get("center"), "task.region.center")
+
+    def check_point(self, value: Any, key: str) -> None:
+        """A point of the task space (the start, the region's centre): two coordinates of the plane."""
+        check_pair(value, key)
 
     def goal_count(self, t: Mapping[str, Any]) -> tuple[str, float]:
         return "task.n_targets", float(t["n_targets"])

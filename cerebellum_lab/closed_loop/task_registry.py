@@ -55,6 +55,9 @@ class Task(ABC):
     schema: ClassVar[type]
     #: The task space it plans in: 2 (the plane of a planar arm) or 3 (a spatial arm's world x, y, z).
     task_dim: ClassVar[int] = 2
+    #: Which of the paper's tasks it is a form of (``random``, ``radial``, ``contour``: the paper experiments'
+    #: schedules and measures; a 3-D task inherits its planar form's), or None for another task.
+    family: ClassVar[str | None] = None
 
     def validate(self, t: Mapping[str, Any]) -> None:  # noqa: B027 - a task without own keys checks nothing
         """Range checks of the task's own keys (``speed``, ``tolerance``, ``timeout_s`` are checked before)."""
@@ -134,6 +137,12 @@ def get_task(name: str) -> Task:
     if task is None:
         raise ConfigError("task.name", name, f"unknown task; choose one of {available_tasks()}")
     return task
+
+
+def task_family(name: str) -> str | None:
+    """The paper's task that ``name`` is a form of (:attr:`Task.family`): ``radial3d`` is ``radial``."""
+    task = TASKS.get(name)
+    return None if task is None else task.family
 
 
 #: The largest goal tolerance a task takes (m): larger ends every reach before it starts.

@@ -197,6 +197,7 @@ class Radial3dTaskConfig(TaskConfig):
     center: list[float] = MISSING  # world x, y, z (m)
     radius: float = MISSING
     diagonals: bool = MISSING      # the eight diagonals besides ±x, ±y, ±z
+    rotation_deg: float = MISSING  # the star turned about the vertical z axis (the held-out star)
     repetitions: int = MISSING
     order: str = MISSING
     return_mode: str = MISSING
@@ -209,6 +210,16 @@ class ContourTaskConfig(TaskConfig):
     n_points: int = MISSING
     filter_time_constant: float = MISSING
     mirror: bool = MISSING
+
+
+@dataclass
+class Contour3dTaskConfig(ContourTaskConfig):
+    tilt_deg: float = MISSING      # the ∞'s plane turned about world x toward the depth y (0: the x–z plane)
+
+
+@dataclass
+class Random3dTaskConfig(RandomTaskConfig):
+    """task=random's keys; ``start`` and ``region.center`` are world points (x, y, z)."""
 
 
 @dataclass
@@ -245,9 +256,10 @@ class CoarseSmithControllerConfig(CoarseControllerConfig):
 # value); their schemas are made from them (_schema_of), so a field is added, renamed or retyped in one place.
 # The DM's input code: `kind` picks the code (conjunctive: control/differential_map.ConjunctiveCode), the rest
 # are the code's own fields. The DM's coding: the runtime DMCoding less what the robot gives (the joint range,
-# the period's steps); its input_code null is the paper's separate ẋ and θ assemblies.
+# the period's steps, the task space's dimension); its input_code null is the paper's separate ẋ and θ assemblies.
 ConjunctiveCodeConfig = _schema_of(ConjunctiveCode, "ConjunctiveCodeConfig", first=(("kind", str),))
-DMCodingConfig = _schema_of(DMCoding, "DMCodingConfig", exclude=("theta_lower", "theta_upper", "steps_per_iteration"),
+DMCodingConfig = _schema_of(DMCoding, "DMCodingConfig", exclude=("theta_lower", "theta_upper", "steps_per_iteration",
+                                                                   "task_dim"),
                             retype={"input_code": ConjunctiveCodeConfig | None})
 BabblingConfig = _schema_of(BabblingSettings, "BabblingConfig", nullable=("revisit",))  # null revisit: least_visited
 
@@ -300,6 +312,8 @@ SCHEMAS: dict[tuple[str, str], Any] = {
     ("task", "radial"): RadialTaskConfig,
     ("task", "radial3d"): Radial3dTaskConfig,
     ("task", "contour"): ContourTaskConfig,
+    ("task", "random3d"): Random3dTaskConfig,
+    ("task", "contour3d"): Contour3dTaskConfig,
     ("controller", "jacobian"): JacobianControllerConfig,
     ("controller", "dm"): DMControllerConfig,
     ("controller", "dm_cb"): DMCBControllerConfig,

@@ -141,12 +141,15 @@ class CerebellarSmithController(Controller):
         # coding (a test's exact forward model) is taught at the full rate
         self.online_rate = float(getattr(getattr(cb, "coding", None), "online_rate", 1.0))
         self.history: deque[_Period] = deque(maxlen=self.delay + 2)
-        self.x_dot_in = np.zeros(2)
-        self.e_pred = np.zeros(2)
-        self.e_pred_smooth = np.zeros(2)
+        #: the task space's dimension m: the camera's plane (2) or the spatial arm's world (3)
+        self.task_dim = int(getattr(ctx.robot, "task_dim", 2))
+        self.x_dot_in = np.zeros(self.task_dim)
+        self.e_pred = np.zeros(self.task_dim)
+        self.e_pred_smooth = np.zeros(self.task_dim)
         self.since_reset = 0
         #: the probes it exposes: e_pred (m/s) of each learning period, ẋ_cereb (m/s) of every period
-        self._signals = {"e_pred": SignalLog(("t", "x", "y")), "prediction": SignalLog(("t", "x", "y"))}
+        columns = ("t", *"xyz"[: self.task_dim])
+        self._signals = {"e_pred": SignalLog(columns), "prediction": SignalLog(columns)}
 
     def inputs(self) -> dict[str, Path]:
         """The DM's checkpoint (the cerebellum itself starts untrained from its seed)."""
@@ -175,14 +178,15 @@ class CerebellarSmithController(Controller):
         return {**self.dm.rasters(populations), **(self.cb.rasters(populations) if self.spiking_cb else {})}
 
     def signals(self) -> dict[str, SignalLog]:
-        """``e_pred``: (t, x, y) of each period it learnt from; ``prediction``: (t, ẋ_cereb x, y) of every period."""
+        """``e_pred``: (t, x, y[, z]) of each period it learnt from; ``prediction``: (t, ẋ_cereb x, y[, z]) of every
+        period (z on a spatial arm)."""
         return self._signals
 
     def reset(self, obs: Observation) -> None:
         self.history.clear()
         self.x_dot_in = obs.xdot_ref.copy()
-        self.e_pred = np.zeros(2)
-        self.e_pred_smooth = np.zeros(2)
+        self.e_pred = np.zeros(self.task_dim)
+        self.e_pred_smooth = np.zeros(self.task_dim)
         self.since_reset = 0
 
     def _state(self, obs: Observation, theta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -229,12 +233,12 @@ class CerebellarSmithController(Controller):
         x_dot_ref = obs.xdot_ref
         if self.settings.position_prediction and self.delay > 0 and self.history:
             unseen = list(self.history)[-self.delay:]
-            e_term = self.e_pred_smooth if self.settings.use_e_pred else np.zeros(2)
+            e_term = self.e_pred_smooth if self.settings.use_e_pred else np.zeros(self.task_dim)
             x_hat = obs.x_s + self.dt * sum(p.x_dot_cereb + e_term for p in unseen)
             x_dot_ref = self.tg.reference(obs.x_d, x_hat)
             internals["x_hat"] = x_hat.tolist()
         # 3-5. correct the DM's input by the predicted motion, then command and prediction
-        e_term = self.e_pred_smooth if self.settings.use_e_pred else np.zeros(2)
+        e_term = self.e_pred_smooth if self.settings.use_e_pred else np.zeros(self.task_dim)
         previous_input = self.x_dot_in.copy()
         if self.settings.predict == "issued" and self.settings.correction != "none" and np.any(x_dot_ref):
             # the motion the command about to be issued would cause: a provisional command from the
@@ -246,10 +250,10 @@ class CerebellarSmithController(Controller):
             x_dot_pred = x_dot_cereb_0 + e_term
             internals["x_dot_cereb_provisional"] = x_dot_cereb_0.tolist()
         else:
-            x_dot_pred = (self.history[-1].x_dot_cereb if self.history else np.zeros(2)) + e_term
+            x_dot_pred = (self.history[-1].x_dot_cereb if self.history else np.zeros(self.task_dim)) + e_term
         have_prediction = self.settings.predict == "issued" or bool(self.history)
         if not np.any(x_dot_ref):
-            self.x_dot_in = np.zeros(2)
+            self.x_dot_in = np.zeros(self.task_dim)
         elif self.settings.correction == "proportional":
             self.x_dot_in = x_dot_ref + self.settings.gain * (x_dot_ref - x_dot_pred)
         elif self.settings.correction == "integral" and have_prediction:

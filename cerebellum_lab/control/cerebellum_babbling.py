@@ -4,8 +4,8 @@ In the loop the Smith correction makes the motion follow the reference, ẋ ≈ 
 only there learns that shortcut and never what depends on the command (the DM's errors; README, "What the
 cerebellum adds"). As the DM is first trained by babbling, the cerebellum is first taught where the command
 varies: ``controller.cb.babbling.iterations`` teaching iterations, each a state θ drawn uniformly over the
-DM's reliable region (the disc where its reaches are trusted; the whole joint range for a DM trusted
-everywhere, whose region is null), a reference ẋ_ref of the task speed in a
+DM's reliable region (the disc, or in 3-D the ball, where its reaches are trusted; the whole joint range for a
+DM trusted everywhere, whose region is null), a reference ẋ_ref of the task speed in a
 uniformly drawn direction, the DM's command for it perturbed by a relative ``perturbation`` (so that the
 command is not a function of ẋ_ref alone), and the arm's motion for that command, J(θ)·θ̇ (what a camera
 without delay or noise would see; the loop's online learning later sees the delayed, noisy one). The DM is
@@ -77,15 +77,36 @@ def _state_in_joint_range(robot: Any, rng: np.random.Generator, margin: float) -
     return lower + rng.random(lower.shape) * (upper - lower)
 
 
+def _point_in_ball(centre: np.ndarray, radius: float, rng: np.random.Generator) -> np.ndarray:
+    """A point uniform in the disc (a plane's task space: one radius and one angle, the draws the planar runs have
+    always made) or in the ball (3-D: a Gaussian direction and a radius ∝ U^(1/3)) of ``radius`` about ``centre``."""
+    if centre.size == 2:
+        r, phi = radius * np.sqrt(rng.random()), 2.0 * np.pi * rng.random()
+        return centre + r * np.array([np.cos(phi), np.sin(phi)])
+    direction = rng.standard_normal(centre.size)
+    direction /= max(float(np.linalg.norm(direction)), 1e-12)
+    return centre + radius * rng.random() ** (1.0 / centre.size) * direction
+
+
+def _directions(task_dim: int, count: int, rng: np.random.Generator) -> np.ndarray:
+    """``count`` unit vectors uniform over the task space's directions: on the circle from uniform angles (the
+    plane's draws, as before), on the sphere from normalised Gaussian vectors."""
+    if task_dim == 2:  # one angle at a time, each cos and sin as before (a vectorised cos may round otherwise)
+        return np.array([np.array([np.cos(angle), np.sin(angle)]) for angle in 2.0 * np.pi * rng.random(count)])
+    vectors = rng.standard_normal((count, task_dim))
+    return vectors / np.maximum(np.linalg.norm(vectors, axis=1, keepdims=True), 1e-12)
+
+
 def draw_motor_commands(robot: Any, command: Callable[[np.ndarray, np.ndarray], np.ndarray],
                         centre: np.ndarray | None, radius: float | None, speed: float, n_states: int,
                         n_directions: int, perturbation: float, rng: np.random.Generator,
                         margin: float = 0.0) -> MotorCommands:
-    """``n_states`` states uniform in the disc (through the inverse kinematics), or uniform over the joint ranges
-    when ``centre`` is None (the whole workspace: a DM trusted everywhere has no reliable region),
-    ``n_directions`` references of ``speed`` at each in uniform directions, ``command(ẋ_ref, θ)`` perturbed, and
-    J(θ)·θ̇."""
+    """``n_states`` states uniform in the disc, or the ball in a 3-D task space (through the inverse kinematics), or
+    uniform over the joint ranges when ``centre`` is None (the whole workspace: a DM trusted everywhere has no
+    reliable region), ``n_directions`` references of ``speed`` at each in uniform directions, ``command(ẋ_ref, θ)``
+    perturbed, and J(θ)·θ̇."""
     thetas, commands, references, truths = [], [], [], []
+    task_dim = int(getattr(robot, "task_dim", 2))
     tries = 0
     while len(thetas) < n_states * n_directions:
         tries += 1
@@ -95,14 +116,13 @@ def draw_motor_commands(robot: Any, command: Callable[[np.ndarray, np.ndarray], 
         if centre is None:
             theta = _state_in_joint_range(robot, rng, margin)
         else:
-            r, phi = radius * np.sqrt(rng.random()), 2.0 * np.pi * rng.random()
-            point = np.asarray(centre, float) + r * np.array([np.cos(phi), np.sin(phi)])
+            point = _point_in_ball(np.asarray(centre, float), float(radius), rng)
             if not robot.in_workspace(point, margin):
                 continue
             theta = robot.ik(point)
         J = robot.jacobian(theta)
-        for angle in 2.0 * np.pi * rng.random(n_directions):
-            x_dot_ref = speed * np.array([np.cos(angle), np.sin(angle)])
+        for direction in _directions(task_dim, n_directions, rng):
+            x_dot_ref = speed * direction
             theta_dot = np.asarray(command(x_dot_ref, theta), float)
             size = float(np.linalg.norm(theta_dot)) or float(np.linalg.norm(_ideal_command(J, x_dot_ref)))
             theta_dot = theta_dot + perturbation * size * rng.normal(size=theta_dot.shape)

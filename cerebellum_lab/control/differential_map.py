@@ -68,9 +68,12 @@ class ConjunctiveCode:
 
     Neuron ``(i_1, …, i_m, d)`` (row-major over ``theta_grid``, then the direction: for 2 joints index
     ``(i·theta_grid[1] + j)·directions + d``) prefers the joint angles (ψ_1,i_1, …, ψ_m,i_m) of an even grid
-    over the joint range, ends included (one axis per joint), and the direction 2π·d/directions.
-    Its current is ``amplitude · exp(−Σ_k (θ_k − ψ_k)² / 2σ_k²) · exp(−Δφ² / 2σ_φ²)`` with σ_k =
-    ``theta_width`` grid spacings and σ_φ = ``direction_width`` ring spacings (Δφ wrapped to ±π).
+    over the joint range, ends included (one axis per joint), and a direction of ẋ: in a plane the angle
+    2π·d/directions (a ring), in a 3-D task space the d-th point of a Fibonacci sphere of ``directions``
+    points (:func:`preferred_directions`). Its current is ``amplitude · exp(−Σ_k (θ_k − ψ_k)² / 2σ_k²) ·
+    exp(−Δφ² / 2σ_φ²)`` with σ_k = ``theta_width`` grid spacings and σ_φ = ``direction_width`` direction
+    spacings (the ring's 2π/directions, the sphere's √(4π/directions)); Δφ is the angle between ẋ and the
+    preferred direction (in the plane wrapped to ±π).
     ``normalise: max`` divides the activations by their largest, so the best-tuned neuron always gets
     the full amplitude between grid points too (divisive normalisation); ``none`` leaves them.
     Babbling samples slower than ``min_speed`` (m/s) are not presented: their direction is mostly
@@ -100,19 +103,51 @@ class ConjunctiveCode:
 NOISE_FLOOR = 0.01
 
 
-class ConjunctiveEncoder:
-    """The currents of a :class:`ConjunctiveCode` for (ẋ, θ) over a joint box."""
+def preferred_directions(count: int, task_dim: int) -> np.ndarray:
+    """``count`` unit vectors spread evenly over the directions of a ``task_dim``-D task space: the ring's
+    angles 2π·d/count in a plane, the Fibonacci (golden-angle) sphere in 3-D, whose points each cover
+    ≈ 4π/count sr (the most even spread a formula gives for any count; a geodesic grid exists only for
+    12, 42, 162, … points)."""
+    d = np.arange(count, dtype=float)
+    if task_dim == 2:
+        angle = 2.0 * np.pi * d / count
+        return np.column_stack([np.cos(angle), np.sin(angle)])
+    if task_dim != 3:
+        raise ValueError(f"a conjunctive code's directions are a ring (2-D) or a sphere (3-D), not {task_dim}-D")
+    z = 1.0 - (2.0 * d + 1.0) / count
+    ring = np.sqrt(1.0 - z**2)
+    azimuth = d * np.pi * (3.0 - np.sqrt(5.0))
+    return np.column_stack([ring * np.cos(azimuth), ring * np.sin(azimuth), z])
 
-    def __init__(self, code: ConjunctiveCode, lower: tuple[float, ...], upper: tuple[float, ...], amplitude: float):
+
+def direction_spacing(count: int, task_dim: int) -> float:
+    """The angle (rad) between neighbouring preferred directions: 2π/count on the ring, √(4π/count) on the sphere."""
+    return 2.0 * np.pi / count if task_dim == 2 else float(np.sqrt(4.0 * np.pi / count))
+
+
+class ConjunctiveEncoder:
+    """The currents of a :class:`ConjunctiveCode` for (ẋ, θ) over a joint box, in a ``task_dim``-D task space."""
+
+    def __init__(self, code: ConjunctiveCode, lower: tuple[float, ...], upper: tuple[float, ...], amplitude: float,
+                 task_dim: int = 2):
         if len(code.theta_grid) != len(lower):
             raise ValueError(f"theta_grid has {len(code.theta_grid)} entries for {len(lower)} joints")
-        self.code, self.amplitude = code, float(amplitude)
+        self.code, self.amplitude, self.task_dim = code, float(amplitude), int(task_dim)
         self.lower, self.upper = np.asarray(lower, float), np.asarray(upper, float)
         self.axes = [np.linspace(lo, hi, int(n)) for lo, hi, n in zip(self.lower, self.upper, code.theta_grid,
                                                                           strict=True)]
         self.sigmas = [code.theta_width * (axis[1] - axis[0]) for axis in self.axes]
-        self.preferred_directions = 2.0 * np.pi * np.arange(code.directions) / code.directions
-        self.direction_sigma = code.direction_width * 2.0 * np.pi / code.directions
+        # the ring's angles (the plane's code, computed as it always was) or the sphere's unit vectors
+        self.preferred_directions = (2.0 * np.pi * np.arange(code.directions) / code.directions
+                                     if self.task_dim == 2 else preferred_directions(code.directions, self.task_dim))
+        self.direction_sigma = code.direction_width * direction_spacing(code.directions, self.task_dim)
+
+    def direction_offsets(self, x_dot: np.ndarray) -> np.ndarray:
+        """The angle (rad) between ẋ and each preferred direction (in the plane signed, wrapped to ±π)."""
+        if self.task_dim == 2:
+            return np.angle(np.exp(1j * (np.arctan2(x_dot[1], x_dot[0]) - self.preferred_directions)))
+        unit = x_dot[: self.task_dim] / float(np.linalg.norm(x_dot[: self.task_dim]))
+        return np.arccos(np.clip(self.preferred_directions @ unit, -1.0, 1.0))
 
     def activation(self, x_dot: np.ndarray, theta: np.ndarray) -> np.ndarray:
         """α in [0, 1] per neuron (float64 [size]); all zero for ẋ = 0 (no direction)."""
@@ -124,7 +159,7 @@ class ConjunctiveEncoder:
         posture = np.ones(1)
         for value, axis, sigma in zip(theta, self.axes, self.sigmas, strict=True):
             posture = np.outer(posture, np.exp(-((value - axis) ** 2) / (2.0 * sigma**2))).ravel()
-        offset = np.angle(np.exp(1j * (np.arctan2(x_dot[1], x_dot[0]) - self.preferred_directions)))
+        offset = self.direction_offsets(x_dot)
         alpha = np.outer(posture, np.exp(-(offset**2) / (2.0 * self.direction_sigma**2))).ravel()
         if self.code.normalise == "max":
             alpha = alpha / alpha.max()
@@ -156,6 +191,7 @@ class DMCoding:
     steps_per_iteration: int  # 1-ms network steps per control period
     reference_speed: Annotated[float, NON_NEGATIVE]  # m/s; 0 → present ẋ_ref unscaled
     input_code: ConjunctiveCode | None  # None: the paper's separate ẋ and θ assemblies
+    task_dim: int  # the task space's dimension (the robot's: 2 the camera's plane, 3 the spatial arm's world)
 
     def __post_init__(self) -> None:  # a coding built by hand (a notebook) meets the config's bounds too
         # the noise is drawn as σ·z (not Generator.normal, which refused σ < 0 itself): refused here
@@ -183,7 +219,7 @@ class DifferentialMap:
         if self.conjunctive:
             self.x_dot_encoders, self.theta_encoders = [], []
             self.input_encoder = ConjunctiveEncoder(coding.input_code, coding.theta_lower, coding.theta_upper,
-                                                    coding.input_amplitude)
+                                                    coding.input_amplitude, coding.task_dim)
         else:
             self.x_dot_encoders = [
                 GaussianEncoder(-coding.x_dot_max, coding.x_dot_max, self._size(self.INPUT), coding.input_amplitude,
@@ -218,7 +254,7 @@ class DifferentialMap:
     @property
     def n_task(self) -> int:
         if self.conjunctive:
-            return 2  # the direction ring is planar
+            return self.coding.task_dim  # the directions' ring (a plane) or sphere (3-D)
         return len(self.network.assemblies[self.INPUT]) - len(self.coding.theta_lower)
 
     def _check_layout(self) -> None:

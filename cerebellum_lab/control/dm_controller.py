@@ -108,10 +108,9 @@ def check_input_layout(cfg: Mapping[str, Any], key: str, n_joints: int, task_dim
     code = input_code(dict(cfg["coding"]), f"{key}.coding.input_code")
     if code is None:
         return
-    if task_dim != 2:
-        raise ConfigError(f"{key}.coding.input_code.kind", "conjunctive", "its direction ring codes a plane's "
-                          f"directions; the robot moves in {task_dim}-D: choose the paper's code (controller="
-                          "dm_paper3d, input_code: null)")
+    if task_dim not in (2, 3):
+        raise ConfigError(f"{key}.coding.input_code.kind", "conjunctive", "its directions are a ring (a plane) or a "
+                          f"sphere (3-D); the robot moves in {task_dim}-D: choose the paper's code (input_code: null)")
     if len(code.theta_grid) != n_joints:
         raise ConfigError(f"{key}.coding.input_code.theta_grid", list(code.theta_grid),
                           f"needs one entry (cells) per joint: the robot has {n_joints} (and the input population "
@@ -151,8 +150,9 @@ def check_network_layout(cfg: Mapping[str, Any], spec: NetworkSpec, key: str, n_
 
 
 def dm_coding(cfg: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: float,
-              key: str = "controller") -> DMCoding:
-    """``coding:`` of the DM's config (at ``key``) with the robot's joint range; a ConfigError naming the key."""
+              key: str = "controller", task_dim: int = 2) -> DMCoding:
+    """``coding:`` of the DM's config (at ``key``) with the robot's joint range and task dimension; a ConfigError
+    naming the key."""
     c = dict(cfg["coding"])
     check_bounds(DMCoding, c, f"{key}.coding", ConfigError)  # each field's range, declared with it
     coding = DMCoding(
@@ -161,6 +161,7 @@ def dm_coding(cfg: Mapping[str, Any], lower: np.ndarray, upper: np.ndarray, dt: 
         input_amplitude=float(c["input_amplitude"]), output_amplitude=float(c["output_amplitude"]),
         width=float(c["width"]), noise_std=float(c["noise_std"]), steps_per_iteration=int(round(dt * 1000)),
         reference_speed=float(c["reference_speed"]), input_code=input_code(c, f"{key}.coding.input_code"),
+        task_dim=int(task_dim),
     )
     coding.check(f"{key}.coding", ConfigError)  # the checks across fields, beside the class
     return coding
@@ -298,7 +299,7 @@ def dm_setup(cfg: Mapping[str, Any], ctx: ControllerContext) -> tuple[CompiledNe
     check_input_layout(cfg, "controller", ctx.robot.n_joints, ctx.robot.task_dim)
     check_network_layout(cfg, spec, "controller", ctx.robot.n_joints, ctx.robot.task_dim)
     network = compile_network(spec, ctx.seed)
-    coding = dm_coding(cfg, ctx.robot.lower, ctx.robot.upper, ctx.dt)
+    coding = dm_coding(cfg, ctx.robot.lower, ctx.robot.upper, ctx.dt, task_dim=ctx.robot.task_dim)
     settings = babbling_settings(cfg)
     fp = fingerprint({"format": CHECKPOINT_FORMAT, "babbling_version": BABBLING_VERSION,
                       "network": _connectors_as_given(cfg["network"]),

@@ -182,7 +182,7 @@ def check_curve(settings: CurveSettings) -> dict[str, Any]:
             plain = compose_config(run_overrides(settings, form, schedule, settings.seeds[0], chosen))
             check_common(plain)  # what any job's values must be (a --set task.speed=inf ran for minutes)
             ctx = babbling_context(plain)
-            dm_coding(plain["controller"], ctx.robot.lower, ctx.robot.upper, ctx.dt)
+            dm_coding(plain["controller"], ctx.robot.lower, ctx.robot.upper, ctx.dt, task_dim=ctx.robot.task_dim)
             babbling_settings(plain["controller"])
             check_dm_for_robot(plain["controller"], "controller", ctx.robot)  # laid out for --set robot=…
             require_planar(ctx.robot, "--set", "robot=…", "the DM's learning curve (its grades of the map)",

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.closed_loop.task_registry import task_family
 from cerebellum_lab.control.cerebellum_babbling import draw_motor_commands, untouched
 from cerebellum_lab.rng import named_rng
 
@@ -102,9 +103,9 @@ def probe_reference_only(probe: ProbeSet) -> dict[str, list[float]]:
 
 
 def probe_region(task: Mapping[str, Any]) -> tuple[np.ndarray, float]:
-    """The disc of the task's workspace: the star's or the contour's centre and radius, or the random
-    reaches' region (the radial centre and 15 cm when the task sets none)."""
-    if task["name"] in ("radial", "contour"):
+    """The disc (a ball in 3-D) of the task's workspace: the star's or the contour's centre and radius, or the
+    random reaches' region (the start and 15 cm when the task sets none)."""
+    if task_family(task["name"]) in ("radial", "contour"):
         return np.asarray(task["center"], float), float(task["radius"])
     region = task.get("region") or {}
     if region.get("center") is not None and region.get("radius") is not None:

@@ -283,9 +283,24 @@ def check_mossy_fibres(cb: Mapping[str, Any], inputs: tuple[str, ...], n_joints:
                           f"on the robot's {n_joints} joints")
 
 
-#: Controllers that plan in the camera's plane only: the coarse maps turn ẋ by an angle in the plane, and the
-#: cerebellum's MF ẋ_ref and DCN push-pull assemblies are laid out for two task axes (issue 27: not yet in 3-D).
-PLANAR_ONLY_CONTROLLERS = ("coarse", "coarse_smith", "dm_cb")
+def check_cerebellum_axes(cb: Mapping[str, Any], robot: Any) -> None:
+    """The cerebellum's output as laid out for the task space: a push-pull pair of PC, IO and DCN assemblies per
+    task axis (the camera's plane 2, the spatial arm's world 3), refused naming the DCN's assemblies, with the
+    controller that lays them out for this robot."""
+    spec = network_spec_from_config(cb["network"], "controller.cb.network", {"joints": robot.n_joints})
+    task_dim = int(getattr(robot, "task_dim", 2))
+    for name in ("DCN", "PC", "IO"):
+        population = spec.populations.get(name)
+        if population is None or population.n_assemblies == 2 * task_dim:
+            continue
+        instead = "controller=dm_cb3d" if task_dim == 3 else "controller=dm_cb"
+        raise ConfigError(f"controller.cb.network.populations.{name}.assemblies", population.assembly_names,
+                          f"needs a push-pull pair per task axis: {2 * task_dim} assemblies for the robot's "
+                          f"{task_dim}-D task space ({instead} lays the cerebellum out for it)")
+
+
+#: Controllers that plan in the camera's plane only: the coarse maps turn ẋ by an angle in the plane.
+PLANAR_ONLY_CONTROLLERS = ("coarse", "coarse_smith")
 
 
 def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
@@ -297,12 +312,14 @@ def check_controller_settings(plain: Mapping[str, Any], robot: Any) -> None:
     c = plain["controller"]
     if c["name"] in PLANAR_ONLY_CONTROLLERS:
         require_planar(robot, "controller.name", c["name"], f"controller={c['name']}")
+    if c["name"] == "dm_cb":  # before the DM's checks: the layout's message names the controller to choose
+        check_cerebellum_axes(c["cb"], robot)
     dt = float(plain["robot"]["control_period"])
     for dm_key, dm in (("controller", c if c["name"] == "dm" else None),
                        ("controller.dm", c.get("dm") if c["name"] == "dm_cb" else None)):
         if dm is None:
             continue
-        dm_coding(dm, robot.lower, robot.upper, dt, dm_key)
+        dm_coding(dm, robot.lower, robot.upper, dt, dm_key, robot.task_dim)
         check_dm_for_robot(dm, dm_key, robot)
         check_folder_usable(dm.get("cache_dir"), f"{dm_key}.cache_dir")
         checkpoint = dm.get("checkpoint")

@@ -49,6 +49,7 @@ from omegaconf import OmegaConf
 
 from cerebellum_lab.closed_loop.phase import run_phase
 from cerebellum_lab.closed_loop.summary import lesion_label
+from cerebellum_lab.closed_loop.task_registry import task_family
 from cerebellum_lab.control.cb_controller import ExactForwardModel
 from cerebellum_lab.jobs.forward_probe import (
     ProbeSettings,
@@ -265,7 +266,9 @@ class PaperExperiment:
         if "exact_cb" in baselines:  # how far the trained cerebellum is from a perfect one, in the same loop
             effect.update(over_exact(phase_metrics(trained), baselines["exact_cb"], plain["task"]["name"]))
         first_training = training.folders[0] if training.folders else self.out / "with_cb"
-        rasters = dcn_rasters(self.out, first_training, self.out / "with_cb") if plain.get("log_mcap", True) else None
+        rasters = (dcn_rasters(self.out, first_training, self.out / "with_cb",
+                               network=str(plain["controller"]["cb"]["network"]["name"]))
+                   if plain.get("log_mcap", True) else None)
         summary = self._summary(without, training, conditions, effect, baselines, forward_model, parallel_fibres,
                                 rasters)
         rd.write_summary(self.out, summary)
@@ -299,6 +302,8 @@ class PaperExperiment:
             "lesion": lesion_label(plain.get("lesion")),
             "experiment": self.experiment,
             "task": plain["task"]["name"],
+            # the task space's dimension: 2 (the paper's plane), 3 (experiment=paper3d/*: the spatial arm)
+            "task_dim": int(self.setup.robot.task_dim),
             "controller": "dm_cb",
             # which map the DM is (the network's name: the paper's or the better one, paper_dm=paper|best)
             "dm_network": str(plain["controller"]["dm"]["network"]["name"]),
@@ -321,7 +326,8 @@ class PaperExperiment:
             "parallel_fibres": parallel_fibres,
             "e_pred_per_cycle": self.cycles,
             # the true prediction error over the first periods of training (t, x, y in mm/s), smoothed
-            "learning_trace": learning_trace(next(iter(self.true_errors.values()), np.zeros((0, 3)))),
+            "learning_trace": learning_trace(next(iter(self.true_errors.values()),
+                                                 np.zeros((0, 1 + int(self.setup.robot.task_dim))))),
             "snapshots": training.snapshots,
             "phases": self.phases,
             "dcn_rasters": rasters,
@@ -343,7 +349,7 @@ def describe_paper(summary: dict[str, Any]) -> str:
     lesion = summary.get("lesion") or "none"
     head = (f"paper/{summary['experiment']} (seed {summary['seed']}, camera delay {summary['camera_delay']}"
             + ("" if lesion == "none" else f", lesion {lesion}") + ")")  # a lesion study's lines differ by it
-    if summary["task"] == "contour":
+    if task_family(summary["task"]) == "contour":
         return (f"{head}: max error {w['max_error_mm']:.2f} → {c['max_error_mm']:.2f} mm, completion "
                 f"{w['completion_time_s']:.1f} → {c['completion_time_s']:.1f} s, skipped {w['skipped_points']} → "
                 f"{c['skipped_points']}; {summary['wall_time_s']:.0f} s wall")

@@ -8,9 +8,13 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.closed_loop.task_registry import task_family
 from cerebellum_lab.errors import ConfigError
 
 EXPERIMENTS = ("random_reach", "radial", "contour")
+#: The task of each experiment: the paper's, in the plane, or its 3-D form (experiment=paper3d/*, issue 27).
+EXPERIMENT_TASKS = {"random_reach": ("random", "random3d"), "radial": ("radial", "radial3d"),
+                    "contour": ("contour", "contour3d")}
 
 
 def dm_only(plain: dict[str, Any]) -> dict[str, Any]:
@@ -29,7 +33,7 @@ def with_task(plain: dict[str, Any], **task: Any) -> dict[str, Any]:
 def held_out_run(plain: dict[str, Any], paper: dict[str, Any], learning: bool) -> dict[str, Any]:
     """The held-out test: ``paper.held_out`` applied to the task (radial: one reach per target)."""
     config = with_task(plain, **dict(paper["held_out"]))
-    if plain["task"]["name"] == "radial":
+    if task_family(plain["task"]["name"]) == "radial":
         config["task"]["repetitions"] = 1
     config["controller"]["smith"]["learning"] = learning
     return config
@@ -103,10 +107,11 @@ def validate_paper_config(plain: dict[str, Any]) -> dict[str, Any]:
         raise ConfigError("paper.experiment", paper.get("experiment"), f"choose one of {list(EXPERIMENTS)}")
     if plain["controller"]["name"] != "dm_cb":
         raise ConfigError("controller", plain["controller"]["name"], "the paper's experiments need controller=dm_cb")
-    task = {"random_reach": "random", "radial": "radial", "contour": "contour"}[paper["experiment"]]
-    if plain["task"]["name"] != task:
-        raise ConfigError("task", plain["task"]["name"], f"paper.experiment={paper['experiment']} needs task={task}")
-    if task == "random":
+    tasks = EXPERIMENT_TASKS[paper["experiment"]]
+    if plain["task"]["name"] not in tasks:
+        raise ConfigError("task", plain["task"]["name"], f"paper.experiment={paper['experiment']} needs "
+                          f"task={tasks[0]} (or task={tasks[1]} on robot=ur3_spatial)")
+    if task_family(plain["task"]["name"]) == "random":
         _targets_in_dm_region(plain, paper)
     needs = {"random_reach": ("training_iterations",), "radial": ("rounds", "snapshots"),
              "contour": ("training_laps",)}[paper["experiment"]]

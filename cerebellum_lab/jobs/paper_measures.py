@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from cerebellum_lab.closed_loop.task_registry import task_family
 from cerebellum_lab.jobs.forward_probe import probe_cerebellum
 from cerebellum_lab.storage import run_dir as rd
 
@@ -18,7 +19,7 @@ CONTOUR_KEYS = ("max_error_mm", "max_error_raw_mm", "mean_error_mm", "completion
 
 def phase_metrics(summary: dict[str, Any], reaches: list[dict[str, Any]] | None = None) -> dict[str, Any]:
     """The task metrics of a phase (of a subset of its reaches, when given)."""
-    if summary["task"] == "contour":
+    if task_family(summary["task"]) == "contour":
         return {k: summary.get(k) for k in CONTOUR_KEYS}
     reaches = summary["reaches"] if reaches is None else reaches
     deviation = [r["max_deviation_mm"] for r in reaches]
@@ -65,8 +66,8 @@ def percent(change: float | None, reference: float | None) -> float | None:
 
 
 def true_prediction_error(result: Any) -> np.ndarray:
-    """[K, 3] rows (t, |ẋ_cereb − ẋ_true| in x, y): the prediction (the controller's ``prediction`` signal of
-    the run) against the true motion of its period.
+    """[K, 1 + m] rows (t, |ẋ_cereb − ẋ_true| per task axis: x, y, and z on a spatial arm): the prediction (the
+    controller's ``prediction`` signal of the run) against the true motion of its period.
 
     An analysis quantity the controller never sees: ẋ_true = (x(k+1) − x(k))/Δt from the plant's true
     path, free of the camera noise that e_pred carries (≈ 2.5 mm/s per reading), so it shows what
@@ -75,13 +76,13 @@ def true_prediction_error(result: Any) -> np.ndarray:
     predictions = result.signals["prediction"]
     index = {round(float(t), 6): k for k, t in enumerate(result.t)}
     rows = []
-    for t, px, py in predictions:
+    for t, *predicted in predictions:
         k = index.get(round(t, 6))
         if k is None or k + 1 >= len(result.t) or abs(result.t[k + 1] - t - result.dt) > 1e-9:
             continue  # the last period of a goal (no next true position before a repositioning)
         true = (result.x_true[k + 1] - result.x_true[k]) / result.dt
-        rows.append((t, abs(px - true[0]), abs(py - true[1])))
-    return np.array(rows, dtype=float).reshape(-1, 3)
+        rows.append((t, *np.abs(np.asarray(predicted) - true)))
+    return np.array(rows, dtype=float).reshape(-1, 1 + result.x_true.shape[1])
 
 
 def probe_with(cb: Any, weights: np.ndarray, probe_set: Any) -> dict[str, list[float]]:
@@ -102,10 +103,11 @@ def e_pred_cycles(result: Any, delay: int, summary: dict[str, Any], cycle_offset
     An e_pred logged at t measures the motion of the period τ = D + 1 periods earlier (``delay`` = D), so it is
     credited to the cycle that motion belongs to; cycles are half-open [t_start, t_end).
     """
-    log = np.array(result.signals["e_pred"], dtype=float).reshape(-1, 3)
+    log = np.array(result.signals["e_pred"], dtype=float)
+    log = log.reshape(-1, log.shape[1] if log.ndim == 2 else 3)  # t, then one column per task axis
     if len(log):
         log[:, 0] -= (delay + 1) * result.dt
-    if summary["task"] == "contour" or per == "phase":
+    if task_family(summary["task"]) == "contour" or per == "phase":
         spans = [(0.0, float("inf"), {})]
     else:
         spans = [(r["t_start"], r["t_end"], {"target_index": r.get("target_index"), "repetition": r.get("repetition")})
@@ -130,26 +132,28 @@ def e_pred_cycles(result: Any, delay: int, summary: dict[str, Any], cycle_offset
 def learning_trace(true_error: np.ndarray, window: int = 25, limit: int = 1500) -> dict[str, Any]:
     """A moving average (``window`` periods) of the true prediction error over the first ``limit``
     periods of training: learning is fast, so this shows what per-cycle means hide.  Named columns
-    (``t_s``, ``e_x_mm_s``, ``e_y_mm_s``), at most ~300 points."""
-    trace: dict[str, Any] = {"t_s": [], "e_x_mm_s": [], "e_y_mm_s": [], "window_periods": window}
+    (``t_s``, ``e_x_mm_s``, ``e_y_mm_s``, and ``e_z_mm_s`` on a spatial arm), at most ~300 points."""
+    axes = "xyz"[: max(2, true_error.shape[1] - 1)] if true_error.ndim == 2 else "xy"
+    trace: dict[str, Any] = {"t_s": [], **{f"e_{a}_mm_s": [] for a in axes}, "window_periods": window}
     if not len(true_error):
         return trace
     head = true_error[:limit]
     kernel = np.ones(window) / window
-    smoothed = [np.convolve(head[:, j], kernel, mode="valid") for j in (1, 2)]
     t = head[window - 1:, 0]
     keep = slice(0, len(t), max(1, len(t) // 300))
     trace["t_s"] = [float(v) for v in t[keep]]
-    trace["e_x_mm_s"], trace["e_y_mm_s"] = ([float(v) * 1000.0 for v in s[keep]] for s in smoothed)
+    for j, axis in enumerate(axes, start=1):
+        trace[f"e_{axis}_mm_s"] = [float(v) * 1000.0 for v in np.convolve(head[:, j], kernel, mode="valid")[keep]]
     return trace
 
 
 def over_exact(trained: dict[str, Any], exact: dict[str, Any], task: str) -> dict[str, float | None]:
     """trained_cb / the exact_cb baseline of the task's headline metric: 1 is a perfect forward model's."""
-    key = "max_error_mm" if task == "contour" else "mean_max_deviation_mm"
+    contour = task_family(task) == "contour"
+    key = "max_error_mm" if contour else "mean_max_deviation_mm"
     a, b = exact.get(key), trained.get(key)
     ratio = float(b) / float(a) if a not in (None, 0) and b is not None else None
-    return {("max_error" if task == "contour" else "mean_max_deviation") + "_over_exact": ratio}
+    return {("max_error" if contour else "mean_max_deviation") + "_over_exact": ratio}
 
 
 def learning_effect(untrained: dict[str, Any], trained: dict[str, Any], task: str,
@@ -160,7 +164,7 @@ def learning_effect(untrained: dict[str, Any], trained: dict[str, Any], task: st
         a, b = untrained.get(key), trained.get(key)
         return float(b) / float(a) if a not in (None, 0) and b is not None else None
 
-    if task == "contour":
+    if task_family(task) == "contour":
         return {"max_error_ratio": ratio("max_error_mm"), "completion_time_ratio": ratio("completion_time_s")}
     effect: dict[str, Any] = {"mean_max_deviation_ratio": ratio("mean_max_deviation_mm"),
                               "mean_reach_time_ratio": ratio("mean_reach_time_s")}
@@ -179,7 +183,8 @@ def learning_gain(summary: dict[str, Any]) -> float | None:
     maximum deviation when reaching, the maximum error on the contour): positive when the cerebellum's
     learning helps, 0 when it changes nothing, negative when it harms. None where the ratio is undefined
     (an untrained metric of 0). The objective the Optuna sweeper maximises (study/tune_cb)."""
-    ratio = (summary.get("learning_effect") or {}).get(HEADLINE_RATIO.get(summary.get("task", ""), ""))
+    headline = HEADLINE_RATIO.get(task_family(summary.get("task", "")) or "", "")
+    ratio = (summary.get("learning_effect") or {}).get(headline)
     return None if ratio is None else 1.0 - float(ratio)
 
 
@@ -194,13 +199,14 @@ def _holds_window(log: dict[str, np.ndarray] | None, end: str, margin: float) ->
     return bool(gap <= margin)
 
 
-def dcn_rasters(out: Path, first: Path, last: Path, window_s: float = 4.0) -> str | None:
+def dcn_rasters(out: Path, first: Path, last: Path, window_s: float = 4.0, network: str = "cerebellum") -> str | None:
     """Save the DCN spikes of the first ``window_s`` of training (in ``first``) and of its last
-    ``window_s`` (in ``last``) to dcn_rasters.npz: the paper's rasters "at the beginning and the end"."""
+    ``window_s`` (in ``last``) to dcn_rasters.npz: the paper's rasters "at the beginning and the end". The log
+    names the topic after the cerebellum's network (``network``: ``cerebellum``, or ``cerebellum3d`` in 3-D)."""
     from cerebellum_lab.recording import read_run
 
     arrays: dict[str, np.ndarray] = {}
-    topic = "/cerebellum/dcn_spikes"
+    topic = f"/{network}/dcn_spikes"
     margin = 1.0  # s read beyond the window, for the DCN's silent periods at the log's ends
     for name, folder in (("start", first), ("end", last)):
         # the cut below is measured from the first (last) message that holds spikes. Only the log's first

@@ -21,10 +21,14 @@ SUITE_LOG = "suite.log"
 SUITE_JSON = "suite.json"
 #: The most seeds one command runs (each runs all three experiments: minutes each).
 MAX_SEEDS = 1000
+#: ``--suite``: the experiment group each suite's three experiments come from (``paper``: the paper's, planar;
+#: ``3d``: the same on the spatial arm, issue 27).
+SUITES = {"paper": "paper", "3d": "paper3d"}
 
 
-def compose_experiment(name: str, overrides: list[str]) -> dict[str, Any]:
-    """The resolved config of ``experiment=paper/<name>`` with ``overrides``, as the CLI composes it."""
+def compose_experiment(name: str, overrides: list[str], suite: str = "paper") -> dict[str, Any]:
+    """The resolved config of ``experiment=<group>/<name>`` (the suite's group, :data:`SUITES`) with ``overrides``,
+    as the CLI composes it."""
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
@@ -38,28 +42,28 @@ def compose_experiment(name: str, overrides: list[str]) -> dict[str, Any]:
     from cerebellum_lab.config.added_keys import check_added_keys
     from cerebellum_lab.jobs.job_checks import OPEN_MAPPINGS
 
-    overrides = [f"experiment=paper/{name}", "progress=false", *renamed_overrides(overrides)]
+    overrides = [f"experiment={SUITES[suite]}/{name}", "progress=false", *renamed_overrides(overrides)]
     with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
         check_added_keys("config", overrides, open_mappings=OPEN_MAPPINGS)
         config = compose("config", overrides)
     return OmegaConf.to_container(config, resolve=True)  # type: ignore[return-value]
 
 
-def run_one(name: str, overrides: list[str], out: str) -> tuple[str, str, float]:
-    """One experiment in a worker process; returns (name, its folder, wall seconds)."""
+def run_one(name: str, overrides: list[str], out: str, suite: str = "paper") -> tuple[str, str, float]:
+    """One experiment of ``suite`` in a worker process; returns (name, its folder, wall seconds)."""
     from cerebellum_lab.jobs.runner import run_experiment
 
     started = time.perf_counter()
-    run_experiment(compose_experiment(name, overrides), Path(out))
+    run_experiment(compose_experiment(name, overrides, suite), Path(out))
     return name, out, time.perf_counter() - started
 
 
-def prepare_seed_dm(name: str, overrides: list[str]) -> None:
+def prepare_seed_dm(name: str, overrides: list[str], suite: str = "paper") -> None:
     """Train (or find) the DM once, so the parallel experiments do not all babble."""
     from cerebellum_lab.control.dm_controller import prepare_dm
     from cerebellum_lab.jobs.dm_babbling import babbling_context
 
-    plain = compose_experiment(name, overrides)
+    plain = compose_experiment(name, overrides, suite)
     prepare_dm(plain["controller"]["dm"], babbling_context(plain), progress=True)
 
 
@@ -118,7 +122,7 @@ def planned_runs(args: Any) -> tuple[Path, list[int], list[tuple[str, int, list[
     seeds = [base + k for k in range(args.seeds)]
     for name in names:  # fail on a bad override or value before anything runs or is written
         for seed in seeds:
-            plain = compose_experiment(name, [*rest, f"seed={seed}"])
+            plain = compose_experiment(name, [*rest, f"seed={seed}"], args.suite)
             check_job(plain)
             if not plain.get("log_mcap", True):
                 raise ConfigError("log_mcap", "false", "the suite's report reads every run's log.mcap: keep "
@@ -126,8 +130,8 @@ def planned_runs(args: Any) -> tuple[Path, list[int], list[tuple[str, int, list[
     if args.out is not None:  # checked now, claimed once the DMs are ready
         check_output_folder_free(args.out)
     for seed in seeds:  # each seed has its own DM (the DM's babbling is seeded too)
-        prepare_seed_dm(names[0], [*rest, f"seed={seed}"])
-    default = Path("runs") / "paper" / datetime.now().strftime("%Y-%m-%d_%H-%M-%S-%f")
+        prepare_seed_dm(names[0], [*rest, f"seed={seed}"], args.suite)
+    default = Path("runs") / SUITES[args.suite] / datetime.now().strftime("%Y-%m-%d_%H-%M-%S-%f")
     out = claim_run_folder(args.out or default, "--out", explicit=args.out is not None)
     runs = [(name, seed, [*rest, f"seed={seed}"],
              out / name if args.seeds == 1 else out / f"seed_{seed}" / name) for seed in seeds for name in names]

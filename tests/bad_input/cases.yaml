@@ -60,7 +60,8 @@
 - {id: spatial_arm_planar_dm, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_paper], key: controller.network.populations.input.assemblies}
 - {id: spatial_arm_conjunctive_dm, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm], key: controller.coding.input_code}
 - {id: spatial_arm_coarse, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=coarse], key: controller.name}
-- {id: spatial_arm_dm_cb, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_cb], key: controller.name}
+- {id: spatial_arm_dm_cb, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_cb], key: "controller.cb.network.populations.DCN.assemblies=[x_pos, x_neg, y_pos, y_neg]: needs a push-pull pair per task axis: 6"}
+- {id: planar_arm_dm_cb3d, prog: cerebellum-lab, args: [controller=dm_cb3d], key: "controller.cb.network.populations.DCN.assemblies=[x_pos, x_neg, y_pos, y_neg, z_pos, z_neg]: needs a push-pull pair per task axis: 4"}
 - {id: spatial_arm_novelty, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_paper3d, controller.babbling.novelty_directions=8, controller.babbling.novelty_cap=3], key: controller.babbling.novelty_directions}
 - {id: spatial_arm_babbling_job, prog: cerebellum-lab, args: [experiment=dm_babbling, robot=ur3_spatial, controller=dm_paper3d], key: robot.name}
 - {id: servo_acceleration_zero, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=0], key: robot.servo.acceleration}

@@ -37,7 +37,7 @@ def small_dm(seed: int = 0, size: int = 20) -> DifferentialMap:
     )
     coding = DMCoding(x_dot_max=0.15, theta_lower=tuple(LOWER), theta_upper=tuple(UPPER), theta_dot_max=0.3,
                       input_amplitude=40.0, output_amplitude=40.0, width=1.0, noise_std=1.0, steps_per_iteration=80,
-                      reference_speed=0.05, input_code=None)
+                      reference_speed=0.05, input_code=None, task_dim=2)
     return DifferentialMap(compile_network(spec, seed), coding, seed)
 
 
@@ -149,7 +149,7 @@ def test_a_negative_or_non_finite_noise_is_refused(noise_std) -> None:
     with pytest.raises(ValueError, match=r"DMCoding\.noise_std=.*: must be (≥ 0|at most 1000)"):
         DMCoding(x_dot_max=0.15, theta_lower=tuple(LOWER), theta_upper=tuple(UPPER), theta_dot_max=0.3,
                  input_amplitude=40.0, output_amplitude=40.0, width=1.0, noise_std=noise_std, steps_per_iteration=80,
-                 reference_speed=0.05, input_code=None)
+                 reference_speed=0.05, input_code=None, task_dim=2)
 
 
 def test_a_speedj_servo_with_latency_resumes_bit_for_bit(robot, tmp_path) -> None:

@@ -9,10 +9,11 @@ from cerebellum_lab.config.validate import ConfigError
 from cerebellum_lab.jobs.preparation import prepared_run
 
 #: The tasks that plan in 3-D (on robot=ur3_spatial), and the controllers for one space only (issue 27): the
-#: planar-only ones are refused on the spatial arm, dm_paper3d (three ẋ assemblies) on a planar one.
-SPATIAL_TASKS = ("radial3d",)
+#: planar-only ones are refused on the spatial arm, dm_paper3d (three ẋ assemblies) and dm_cb3d (a push-pull pair
+#: per world axis) on a planar one.
+SPATIAL_TASKS = ("radial3d", "random3d", "contour3d")
 PLANAR_ONLY = ("coarse", "coarse_smith", "dm_cb", "dm", "dm_paper")
-SPATIAL_ONLY = ("dm_paper3d",)
+SPATIAL_ONLY = ("dm_paper3d", "dm3d", "dm_cb3d")
 
 
 @pytest.mark.parametrize("task", group_options("task"))
@@ -22,9 +23,10 @@ def test_every_task_and_controller_composes_and_builds(make_cfg, task, controlle
     from cerebellum_lab.jobs.runner import check_job
 
     spatial = task in SPATIAL_TASKS
-    cfg = make_cfg(f"task={task}", f"controller={controller}", *(["robot=ur3_spatial"] if spatial else []))
+    chosen = (f"task={task}", f"controller={controller}", *(["robot=ur3_spatial"] if spatial else []))
+    cfg = make_cfg(*chosen)
     # dm_paper is the paper's map for the same controller (the DM alone): its name is dm
-    names = {"dm_paper": "dm", "dm_paper3d": "dm"}
+    names = {"dm_paper": "dm", "dm_paper3d": "dm", "dm3d": "dm", "dm_cb3d": "dm_cb"}
     assert cfg["task"]["name"] == task and cfg["controller"]["name"] == names.get(controller, controller)
     if controller in (PLANAR_ONLY if spatial else SPATIAL_ONLY):
         with pytest.raises(ConfigError) as refused:
@@ -32,7 +34,11 @@ def test_every_task_and_controller_composes_and_builds(make_cfg, task, controlle
         assert refused.value.key.startswith("controller")
         return
     check_job(cfg)
-    setup = prepared_run(cfg)
+    # a map that babbles is prepared (trained) before it is built: a short babbling, as the build is what is tested
+    short = {"controller": "controller.babbling.iterations=100", "dm": "controller.dm.babbling.iterations=100"}
+    shortened = [v for k, v in short.items() if "babbling" in (cfg["controller"] if k == "controller"
+                                                                 else cfg["controller"].get("dm") or {})]
+    setup = prepared_run(make_cfg(*chosen, *shortened))
     assert setup.plan.goals
 
 
@@ -96,8 +102,8 @@ DERIVED_FROM_THE_ROBOT = ("theta_lower", "theta_upper", "steps_per_iteration")
      "iterations"),
     ("CBCodingConfig", "cerebellum_lab.control.cerebellum:CBCoding", DERIVED_FROM_THE_ROBOT, "dm_cb",
      "controller.cb.coding", "mf_amplitude"),
-    ("DMCodingConfig", "cerebellum_lab.control.differential_map:DMCoding", DERIVED_FROM_THE_ROBOT, "dm_cb",
-     "controller.dm.coding", "input_amplitude"),
+    ("DMCodingConfig", "cerebellum_lab.control.differential_map:DMCoding", (*DERIVED_FROM_THE_ROBOT, "task_dim"),
+     "dm_cb", "controller.dm.coding", "input_amplitude"),
     ("ConjunctiveCodeConfig", "cerebellum_lab.control.differential_map:ConjunctiveCode", (), "dm",
      "controller.coding.input_code", "directions"),
 ])

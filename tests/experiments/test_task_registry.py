@@ -120,8 +120,10 @@ def test_the_new_tasks_checks_and_size_come_from_its_class(line_task, make_cfg) 
         check_job(make_cfg("task=line", "task.end=[5,5]"))
     with pytest.raises(BadInputError, match=r"^task\.n_points=1000000000: needs about"):
         check_job(make_cfg("task=line", "task.n_points=1000000000"))
-    assert available_tasks() == ["random", "radial", "contour", "radial3d", "line"]
-    with pytest.raises(ConfigError, match=r"choose one of \['random', 'radial', 'contour', 'radial3d', 'line'\]"):
+    shipped = ["random", "radial", "contour", "radial3d", "random3d", "contour3d"]
+    assert available_tasks() == [*shipped, "line"]
+    choices = ", ".join(f"'{n}'" for n in [*shipped, "line"])
+    with pytest.raises(ConfigError, match=r"choose one of \[" + choices + r"\]"):
         get_task("sideways")
 
 

@@ -325,3 +325,31 @@ def test_the_layout_is_valid_json_and_names_what_the_run_writes(ur3_runs) -> Non
         assert topic in written, path
         value = _resolve(json.loads(_raw(log, topic)[-1][2].data), rest)
         assert isinstance(value, (int, float, list)) and not isinstance(value, bool), path
+
+
+def test_the_3d_layout_shows_the_arm_both_cameras_and_names_what_a_spatial_run_writes(tmp_path) -> None:
+    """The spatial arm's layout (foxglove/cerebellum_lab_3d.json, issue 27): the committed file is the generator's;
+    its 3-D view, its two Image panels (each view's calibration and the marker's pixel) and every plotted path
+    name a topic and a field a dm_cb3d run on the stereo rig writes."""
+    text = fox_layout.LAYOUT_3D_FILE.read_text(encoding="utf-8")
+    assert text == fox_layout.layout_text(fox_layout.foxglove_layout_3d())
+    layout = json.loads(text)
+    panels = layout["configById"]
+    assert _panel_ids(layout["layout"]) == set(panels)
+    assert {p.split("!")[0] for p in panels} == {"3D", "Image", "Plot"}
+    run_experiment(make("robot=ur3_spatial", "task=radial3d", "controller=dm_cb3d", "task.diagonals=false",
+                        "task.timeout_s=2", "controller.dm.babbling.iterations=200",
+                        f"controller.dm.cache_dir={tmp_path / 'cache'}", "recording.spikes=json"), tmp_path / "run")
+    log = tmp_path / "run" / "log.mcap"
+    written = set(read_run(log))
+    assert set(panels["3D!arm"]["topics"]) <= written
+    for view in ("left", "right"):
+        mode = panels[f"Image!{view}"]["imageMode"]
+        assert {mode["calibrationTopic"], *mode["annotations"]} <= written
+    paths = [p["value"] for cfg in panels.values() for p in cfg.get("paths", [])]
+    assert len(paths) >= 16
+    for path in paths:
+        topic, rest = re.match(r"(/[\w/]+)(.*)", path).groups()  # type: ignore[union-attr]
+        assert topic in written, path
+        value = _resolve(json.loads(_raw(log, topic)[-1][2].data), rest)
+        assert isinstance(value, (int, float, list)) and not isinstance(value, bool), path

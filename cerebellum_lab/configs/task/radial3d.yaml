@@ -10,6 +10,7 @@ center: [0.30, 0.19, 0.20]  # m, world; in front of the rig, near the spatial ar
                             # 0.21), where the star and any overshoot stay clear of the joint stops
 radius: 0.05                # m; the pan's ±30° leaves about ±0.1 m of depth at this reach: half the plane's 10 cm
 diagonals: true             # the eight (±1, ±1, ±1)/√3 besides ±x, ±y, ±z: 14 targets
+rotation_deg: 0.0           # the star turned about the vertical z (counter-clockwise from above); ±z stay where they are
 repetitions: 1              # each target once; the cerebellum's experiments repeat them
 order: by_target
 return_mode: reposition     # as task=radial: each reach from the centre, independent
