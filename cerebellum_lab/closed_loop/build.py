@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from cerebellum_lab.closed_loop.plan import TaskPlan
-from cerebellum_lab.closed_loop.task_registry import get_task, validate_task_values
+from cerebellum_lab.closed_loop.task_registry import available_tasks, get_task, validate_task_values
 from cerebellum_lab.config.validate import check_camera_view, thread_policy, validate_controller, validate_robot
 from cerebellum_lab.control import Controller, ControllerContext, TargetGenerator, build_controller, named_rng
 from cerebellum_lab.errors import ConfigError
@@ -63,13 +63,19 @@ def build_plan(t: Mapping[str, Any], robot: PlanarArm, seed: int, margin: float)
     """The task's goals (its registered class plans them); ConfigError when a target or its path leaves
     the workspace, or when the task plans in another space than the arm moves in (a planar task on a
     spatial arm, or the reverse)."""
+    check_task_space(t, robot)
+    return get_task(t["name"]).plan(t, robot, seed, margin)
+
+
+def check_task_space(t: Mapping[str, Any], robot: PlanarArm) -> None:
+    """ConfigError on ``task.name`` when the task plans in another space than the arm moves in (a planar task on a
+    spatial arm, or the reverse), naming the tasks of the arm's space."""
     task = get_task(t["name"])
     if task.task_dim != robot.task_dim:
         kind = {2: "a planar arm (robot=ur3, planar3)", 3: "a spatial arm (robot=ur3_spatial)"}
+        fitting = ", ".join(n for n in available_tasks() if get_task(n).task_dim == robot.task_dim)
         raise ConfigError("task.name", t["name"], f"plans in {task.task_dim}-D, for {kind[task.task_dim]}; the "
-                          f"robot moves in {robot.task_dim}-D: choose a {robot.task_dim}-D task "
-                          f"({'radial3d' if robot.task_dim == 3 else 'random, radial, contour'})")
-    return task.plan(t, robot, seed, margin)
+                          f"robot moves in {robot.task_dim}-D: choose a {robot.task_dim}-D task ({fitting})")
 
 
 @dataclass

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from cerebellum_lab.closed_loop.build import build_camera, build_plan
+from cerebellum_lab.closed_loop.build import build_camera, build_plan, check_task_space
 from cerebellum_lab.closed_loop.task_registry import get_task, validate_task_values
 from cerebellum_lab.config.export_metadata import check_export_settings
 from cerebellum_lab.config.renamed_keys import check_renamed_keys, given_as
@@ -141,6 +141,7 @@ def check_geometry(plain: Mapping[str, Any]) -> None:
     r = plain["robot"]
     robot = build_robot(r)
     check_camera_view(robot, build_camera(r, robot, int(plain["seed"])))
+    check_task_space(plain["task"], robot)  # before the controller's layout: the task says which arm was meant
     check_controller_settings(plain, robot)
     check_plan(plain["task"], r, robot, int(plain["seed"]))
 

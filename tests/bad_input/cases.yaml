@@ -62,6 +62,13 @@
 - {id: spatial_arm_coarse, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=coarse], key: controller.name}
 - {id: spatial_arm_dm_cb, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_cb], key: "controller.cb.network.populations.DCN.assemblies=[x_pos, x_neg, y_pos, y_neg]: needs a push-pull pair per task axis: 6"}
 - {id: planar_arm_dm_cb3d, prog: cerebellum-lab, args: [controller=dm_cb3d], key: "controller.cb.network.populations.DCN.assemblies=[x_pos, x_neg, y_pos, y_neg, z_pos, z_neg]: needs a push-pull pair per task axis: 4"}
+- {id: contour3d_tilt_out_of_range, prog: cerebellum-lab, args: [robot=ur3_spatial, task=contour3d, controller=jacobian, task.tilt_deg=100], key: task.tilt_deg=100}
+- {id: contour3d_outside_workspace, prog: cerebellum-lab, args: [robot=ur3_spatial, task=contour3d, controller=jacobian, task.radius=0.3], key: task.center}
+- {id: random3d_start_two_numbers, prog: cerebellum-lab, args: [robot=ur3_spatial, task=random3d, controller=jacobian, "task.start=[0.3,0.2]"], key: "task.start=[0.3, 0.2]: must be 3 finite numbers"}
+- {id: paper3d_on_planar_arm, prog: cerebellum-lab, args: [experiment=paper3d/radial, robot=ur3], key: "task.name=radial3d: plans in 3-D"}
+- {id: paper3d_task_mismatch, prog: cerebellum-lab, args: [experiment=paper3d/radial, task=contour3d], key: "task=contour3d: paper.experiment=radial needs task=radial"}
+- {id: paper_suite_unknown_suite, prog: cerebellum-lab-paper, args: [--suite, 4d], key: "argument --suite: invalid choice: '4d'"}
+- {id: spatial_arm_dm_cb_3d_dm_planar_cb, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_cb, controller@controller.dm=dm3d], key: controller.cb.network.populations.DCN.assemblies}
 - {id: spatial_arm_novelty, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_paper3d, controller.babbling.novelty_directions=8, controller.babbling.novelty_cap=3], key: controller.babbling.novelty_directions}
 - {id: spatial_arm_babbling_job, prog: cerebellum-lab, args: [experiment=dm_babbling, robot=ur3_spatial, controller=dm_paper3d], key: robot.name}
 - {id: servo_acceleration_zero, prog: cerebellum-lab, args: [robot/servo=speedj, robot.servo.acceleration=0], key: robot.servo.acceleration}
