@@ -9,6 +9,11 @@ defaults:
   - override hydra/job_logging: cerebellum_lab   # console and <run>/<job>.log hold the same lines
 
 seed: 0
+export:
+  # A PyNN script of the network instead of a run (issue 28): FILE.py, with its connection lists in FILE.npz beside
+  # it, runs on a PyNN back-end as `python FILE.py nest` (cerebellum_lab/export/pynn_script.py says how the
+  # weights are converted). null: run the network here.
+  pynn: null
 iterations: 50            # control iterations (80 ms each by default): 4 s of network time
 steps_per_iteration: 80   # the paper's iteration: "introducing the inputs for 80 ms"
 learn: true               # STDP on (weights applied after each iteration with reward 1)

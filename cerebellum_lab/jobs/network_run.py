@@ -52,6 +52,9 @@ def check_network_job(plain: dict[str, Any]) -> None:
     iterations = _whole(plain.get("iterations"), "iterations", 1, 10**9)
     steps = _whole(plain.get("steps_per_iteration"), "steps_per_iteration", 1, 10_000)
     spec = network_spec_from_config(plain["network"])
+    if (plain.get("export") or {}).get("pynn") is not None:  # an export runs nothing: no stimulus, no run's size
+        check_export(plain, spec)
+        return
     stimulus = plain.get("stimulus")
     if not isinstance(stimulus, dict):
         raise ConfigError("stimulus", stimulus, "must be a mapping with gaussian, forced_rate and noise_std")
@@ -89,6 +92,31 @@ def check_network_job(plain: dict[str, Any]) -> None:
     fp.check(limits)
 
 
+def check_export(plain: dict[str, Any], spec: Any) -> None:
+    """``export.pynn``: a new .py file, and a network PyNN's Izhikevich cells can say (one line naming the key)."""
+    from cerebellum_lab.export.pynn_script import check_pynn_target
+
+    target = (plain.get("export") or {}).get("pynn")
+    if target is None:
+        return
+    check_pynn_target(target)
+    for name, population in spec.populations.items():
+        if population.neuron.dynamics != "izhikevich":
+            raise ConfigError(f"network.populations.{name}.neuron.model", population.neuron.name, "the PyNN export "
+                              "writes PyNN's Izhikevich cells: a model with Izhikevich's dynamics only")
+
+
+def export_pynn(config: DictConfig) -> dict[str, Any]:
+    """Write the network's PyNN script (``export.pynn``) and its data file instead of running it."""
+    from cerebellum_lab.export.pynn_script import check_pynn_target, write_pynn_script
+
+    target = check_pynn_target(config.export.pynn)
+    network = compile_network(network_spec_from_config(config.network), int(config.seed))
+    script, data = write_pynn_script(network, target, f"network={network.name}, seed {int(config.seed)}")
+    return {"job": "network_export", "network": network.summary(), "seed": int(config.seed), "pynn_script": str(script),
+            "pynn_data": str(data)}
+
+
 def _draw_stimulus(config: DictConfig, network: Any, encoders: dict[str, GaussianEncoder], rng: np.random.Generator,
                    istim: np.ndarray, fstim: np.ndarray) -> None:
     """One iteration's stimulus (``stimulus.*``) into ``istim`` and ``fstim``: each Gaussian-coded assembly's
@@ -108,6 +136,18 @@ def _draw_stimulus(config: DictConfig, network: Any, encoders: dict[str, Gaussia
     if float(config.stimulus.noise_std) > 0:
         given = np.where(np.isnan(istim), network.neurons.bias[None, :], istim)
         istim[:] = given + rng.normal(0.0, float(config.stimulus.noise_std), istim.shape).astype(np.float32)
+
+
+def network_config(overrides: list[str]) -> DictConfig:
+    """The network job's config (``configs/network_run.yaml``) with ``overrides``, composed as the command does."""
+    from hydra import compose, initialize_config_dir
+
+    from cerebellum_lab.config.schema import register_schemas
+    from cerebellum_lab.paths import CONFIG_DIR
+
+    register_schemas()
+    with initialize_config_dir(str(CONFIG_DIR), version_base="1.3"):
+        return compose("network_run", overrides)
 
 
 def run_network(config: DictConfig, output_dir: Path | None = None) -> dict[str, Any]:
