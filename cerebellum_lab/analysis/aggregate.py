@@ -34,6 +34,8 @@ _T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 
 #: (condition, baseline) pairs whose per-seed differences are reported.
 PAIRS = (("trained_cb", "untrained_cb"), ("with_cb", "without_cb"), ("trained_cb", "without_cb_held_out"))
 AXES = ("x", "y")
+#: The names of a per-axis list's components by its length: the plane's (x, y), the spatial arm's (x, y, z).
+AXES_BY_LENGTH = {2: AXES, 3: ("x", "y", "z")}
 
 
 def t_quantile(df: int) -> float:
@@ -57,7 +59,8 @@ def describe(values: Sequence[float]) -> dict[str, Any]:
 
 
 def flatten(summary: Mapping[str, Any], prefix: str = "") -> dict[str, float]:
-    """Every number of a summary by dotted name; per-axis lists [x, y] become ``.x`` and ``.y``."""
+    """Every number of a summary by dotted name; per-axis lists [x, y] become ``.x`` and ``.y`` (and [x, y, z] of a
+    spatial arm's run ``.z`` too)."""
     out: dict[str, float] = {}
     for key, value in summary.items():
         name = f"{prefix}{key}"
@@ -67,9 +70,9 @@ def flatten(summary: Mapping[str, Any], prefix: str = "") -> dict[str, float]:
             out[name] = float(value)
         elif isinstance(value, Mapping):
             out.update(flatten(value, name + "."))
-        elif (isinstance(value, list) and len(value) == len(AXES)
+        elif (isinstance(value, list) and len(value) in AXES_BY_LENGTH
               and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
-            out.update({f"{name}.{axis}": float(v) for axis, v in zip(AXES, value, strict=True)})
+            out.update({f"{name}.{axis}": float(v) for axis, v in zip(AXES_BY_LENGTH[len(value)], value, strict=True)})
     return out
 
 
@@ -288,7 +291,8 @@ def seed_table(result: Mapping[str, Any]) -> str:
                   f"| quantity | {unit}: mean [95 % CI] |", "|---|---|"]
         for label, name in _SEED_ROWS:
             if "{axis}" in name:
-                cells = [_fmt(group["metrics"].get(name.format(axis=a))) for a in AXES]
+                axes = AXES_BY_LENGTH[3] if any(k.endswith(".z") for k in group["metrics"]) else AXES
+                cells = [_fmt(group["metrics"].get(name.format(axis=a))) for a in axes]
                 lines.append(f"| {label} | {' / '.join(cells)} |")
                 continue
             key = name.format(metric=metric, ratio=ratio)

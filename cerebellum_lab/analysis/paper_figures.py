@@ -41,6 +41,7 @@ from cerebellum_lab.analysis.paper_runs import (
     RunPath,
     comparison_reaches,
     find_runs,
+    is_contour,
     paper_summary,
     phase_log,
     phase_summary,
@@ -242,7 +243,7 @@ def e_pred_over_cycles(run: RunPath, save_to: RunPath | None = None) -> Figure:
         et = np.array([k["prediction_error_true_mm_s"] for k in with_true], dtype=float).reshape(-1, len(axis_names))
         for j, a in enumerate(axis_names):
             ax.plot(ct, et[:, j], ls="--", color=colors[a], label=rf"$|\dot x_{{cereb}} - \dot x_{{true}}|$, {a}")
-    ax.set_xlabel("training cycle (lap, from 1)" if summary.get("task") == "contour"
+    ax.set_xlabel("training cycle (lap, from 1)" if is_contour(summary)
                   else "training cycle (reach, from 1)")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("mean error [mm/s]")

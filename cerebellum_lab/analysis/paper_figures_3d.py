@@ -40,7 +40,7 @@ AXES = ("x", "y (depth)", "z")
 def world_paths(log: Mapping[str, Mapping[str, np.ndarray]], reaches: Sequence[Mapping[str, Any]]) -> list[np.ndarray]:
     """The true end-effector's world x, y, z [K, 3] (m) between each reach's ``t_start`` and ``t_end``."""
     if "xyz" not in log.get("/ee/true", {}):
-        raise PaperRunError("the run log has no 3-D /ee/true path (a planar run? draw it with paper_figures)")
+        raise PaperRunError("the run log has no /ee/true path")
     t, xyz = log["/ee/true"]["t"], log["/ee/true"]["xyz"]
     return [xyz[(t >= float(r["t_start"]) - 1e-9) & (t <= float(r["t_end"]) + 1e-9)] for r in reaches]
 

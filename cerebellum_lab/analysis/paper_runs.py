@@ -148,6 +148,12 @@ def phase_log(run: RunPath, phase: str) -> dict[str, dict[str, np.ndarray]]:
     return _LOG_CACHE[key]
 
 
+def is_contour(summary: Mapping[str, Any]) -> bool:
+    """Whether a summary is a contour run's (``task=contour`` or its 3-D form ``contour3d``): its experiment, or
+    for a phase's summary its metric."""
+    return summary.get("experiment") == "contour" or "max_error_mm" in summary or summary.get("task") == "contour"
+
+
 def comparison_reaches(run: RunPath, summary: Mapping[str, Any]) -> dict[str, list[Mapping[str, Any]]]:
     """The reaches each condition is judged on: radial uses the first DM-alone repetition and the
     last CB round (what ``summary.with_cb`` reports); random reaching uses every reach."""
@@ -192,5 +198,6 @@ def run_label(run: RunPath, summary: Mapping[str, Any]) -> str:
     return f"{summary.get('experiment')} · seed {summary.get('seed')} · camera delay {summary.get('camera_delay')}"
 
 
-__all__ = ["PaperRunError", "RUNS_ENV", "RunPath", "comparison_reaches", "find_runs", "paper_summary", "phase_log",
-           "phase_summary", "reach_paths", "run_label", "save_figure", "select_repetition", "starts_targets"]
+__all__ = ["PaperRunError", "RUNS_ENV", "RunPath", "comparison_reaches", "find_runs", "is_contour", "paper_summary",
+           "phase_log", "phase_summary", "reach_paths", "run_label", "save_figure", "select_repetition",
+           "starts_targets"]

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from cerebellum_lab.analysis import paper_figures as pf
+from cerebellum_lab.analysis.paper_runs import is_contour
 from cerebellum_lab.errors import FileFormatError
 from cerebellum_lab.storage.file_checks import inside
 from cerebellum_lab.storage.run_dir import LOG, SUMMARY
@@ -134,7 +135,7 @@ def _learning_rows(summary: dict[str, Any]) -> list[Row]:
     effect = summary.get("learning_effect") or {}
     if not effect:
         return []
-    key, label = (("max_error_ratio", "max contour error") if summary["task"] == "contour"
+    key, label = (("max_error_ratio", "max contour error") if is_contour(summary)
                   else ("mean_max_deviation_ratio", "mean max deviation"))
     ratio = effect.get(key)
     held = ", ".join(f"{k}={v}" for k, v in (summary.get("held_out") or {}).items())
@@ -175,7 +176,7 @@ def _contour_comparison(summary: dict[str, Any]) -> list[Row]:
 
 def run_report(run: Path, summary: dict[str, Any], figures: list[Path], out: Path) -> dict[str, Any]:
     """One run's entry of report.json."""
-    comparison = _contour_comparison(summary) if summary["task"] == "contour" else _reaching_comparison(summary)
+    comparison = _contour_comparison(summary) if is_contour(summary) else _reaching_comparison(summary)
     snapshots = {str(s["rounds_with_cb"]): s for s in (summary.get("snapshots") or {}).get("repetitions", [])}
     cycles = summary.get("e_pred_per_cycle") or []
     return {
@@ -256,7 +257,7 @@ def _absolute_rows(entry: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
     a = entry["absolute"]
     conditions = [k for k in CONDITIONS if a.get(k)]
     header = ["metric", *[CONDITION_LABELS[k] for k in conditions]]
-    if entry["task"] == "contour":
+    if is_contour(entry):
         keys = [("max_error_mm", "max error, filtered [mm]"), ("max_error_raw_mm", "max error, raw [mm]"),
                 ("mean_error_mm", "mean error [mm]"), ("completion_time_s", "completion time [s]"),
                 ("skipped_points", "skipped points")]

@@ -50,7 +50,8 @@ def _parsed(argv: list[str] | None) -> Any:
     parser.add_argument("overrides", nargs="*", help="Hydra overrides for every experiment (e.g. seed=1)")
     parser.add_argument("--jobs", type=positive_int, default=None,
                         help="parallel experiments (default: a seed's experiments at once, or one per core if more)")
-    parser.add_argument("--out", type=Path, default=None, help="folder (default runs/paper/<time>)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="folder (default runs/paper/<time>, runs/paper3d/<time> for --suite 3d)")
     parser.add_argument("--only", choices=EXPERIMENTS, action="append", help="run only these experiments")
     parser.add_argument("--seeds", type=positive_int, default=1, help="run every experiment for this many seeds")
     parser.add_argument("--suite", choices=sorted(SUITES), default="paper",

@@ -26,7 +26,7 @@ from cerebellum_lab.robot.planar_arm import PlanarArm
 def random_plan(robot: PlanarArm, rng: np.random.Generator, start: Sequence[float], n_targets: int,
                 min_distance: float, max_distance: float, margin: float, tolerance: float, timeout_s: float,
                 max_tries: int = 10000, region_center: Sequence[float] | None = None,
-                region_radius: float | None = None) -> TaskPlan:
+                region_radius: float | None = None, name: str = "random") -> TaskPlan:
     """Random reachable targets, each ``min_distance``…``max_distance`` from the previous one, with the
     straight path inside the workspace; with a region, also within ``region_radius`` of its centre."""
     lo, hi = robot.lower + margin, robot.upper - margin
@@ -48,7 +48,7 @@ def random_plan(robot: PlanarArm, rng: np.random.Generator, start: Sequence[floa
                               "task.region are smaller); lower task.min_distance or task.max_distance")
         goals.append(Goal(x, tolerance, timeout_s, label=f"target {i}"))
         prev = x
-    return TaskPlan("random", np.asarray(start, float), goals)
+    return TaskPlan(name, np.asarray(start, float), goals)
 
 
 class RandomTask(ReachingTask):
@@ -88,4 +88,4 @@ class RandomTask(ReachingTask):
         stream = "task.random.targets" if int(t["target_set"]) == 0 else f"task.random.targets/{int(t['target_set'])}"
         return random_plan(robot, named_rng(seed, stream), start, t["n_targets"],
                            t["min_distance"], t["max_distance"], margin, t["tolerance"], t["timeout_s"],
-                           region_center=region.get("center"), region_radius=region.get("radius"))
+                           region_center=region.get("center"), region_radius=region.get("radius"), name=self.name)

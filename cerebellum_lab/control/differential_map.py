@@ -140,7 +140,9 @@ class ConjunctiveEncoder:
         # the ring's angles (the plane's code, computed as it always was) or the sphere's unit vectors
         self.preferred_directions = (2.0 * np.pi * np.arange(code.directions) / code.directions
                                      if self.task_dim == 2 else preferred_directions(code.directions, self.task_dim))
-        self.direction_sigma = code.direction_width * direction_spacing(code.directions, self.task_dim)
+        # the plane's σ as it was always computed (w·2π/n, not w·(2π/n): one ulp apart for some n)
+        self.direction_sigma = (code.direction_width * 2.0 * np.pi / code.directions if self.task_dim == 2
+                                else code.direction_width * direction_spacing(code.directions, self.task_dim))
 
     def direction_offsets(self, x_dot: np.ndarray) -> np.ndarray:
         """The angle (rad) between ẋ and each preferred direction (in the plane signed, wrapped to ±π)."""

@@ -14,11 +14,11 @@ spike with ``--save``.
 of weight ``w`` adds ``w`` to the target's ``I`` for the step after its delay. Over that step it raises ``v`` by
 ``w`` · 1 ms to first order: a voltage step of ``w`` mV. PyNN's ``Izhikevich`` has voltage-step (Dirac delta)
 synapses, weights in mV (pyNN.nest: NEST's ``izhikevich``, ``V_m += w``), so **w_PyNN [mV] = w_NeMo × 1 ms**,
-numerically equal. A negative (inhibitory) weight goes onto the ``inhibitory`` receptor *with its sign*: PyNN's
-usual convention is a positive weight whose receptor gives the sign, but pyNN.nest's Izhikevich has one
-voltage-step receptor and does not negate (measured: a weight of +5 on its inhibitory receptor raises v by 5 mV,
-−5 lowers it). The constant current (``bias``, NeMo units, i.e. pA in NEST's ``izhikevich``, whose ``I_e`` enters
-the equation as is) becomes ``i_offset`` = bias / 1000 nA. Delays are whole 1-ms steps.
+numerically equal. A negative (inhibitory) weight goes onto the ``inhibitory`` receptor *with its sign*, as PyNN
+takes a current-based synapse's inhibitory weights: pyNN.nest's Izhikevich has one voltage-step receptor and
+steps v by the weight as given (measured: +5 on its inhibitory receptor raises v by 5 mV, −5 lowers it). The
+constant current (``bias``, NeMo units, i.e. pA in NEST's ``izhikevich``, whose ``I_e`` enters the equation as is)
+becomes ``i_offset`` = bias / 1000 nA. Delays are whole 1-ms steps.
 
 **The time step and NEST's numerics** (measured with ``benchmarks/nest_crosscheck.py``). The script runs at NeMo's
 1-ms step and NEST's default forward Euler of v and u (``--timestep``, ``--izhikevich-2003`` for NEST's
@@ -161,6 +161,7 @@ PyNN synapse type.
 import argparse
 import importlib
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -197,6 +198,41 @@ def build(sim, data, inputs):
     return pops
 
 
+def refuse(message):
+    """One line on stderr, exit 2: bad input, nothing run."""
+    print(f"{{Path(__file__).name}}: error: {{message}}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def read_inputs(path):
+    """The spike trains of ``path`` per population, refused in one line (:func:`refuse`) when a key names no
+    population, a population's neurons are missing or out of its range, a time is negative, or the population
+    receives projections (it would be replaced by its trains)."""
+    given = np.load(path, allow_pickle=False)
+    inputs = {{}}
+    for key in given.files:
+        name, _, field = key.rpartition("/")
+        if name not in POPULATIONS or field not in ("times_ms", "neurons"):
+            refuse(f"--inputs {{path}}: {{key!r}} is not <population>/times_ms or /neurons of "
+                         f"{{sorted(POPULATIONS)}}")
+        if field == "neurons":
+            continue
+        if name + "/neurons" not in given.files:
+            refuse(f"--inputs {{path}}: {{name}}/times_ms has no {{name}}/neurons beside it")
+        times, neurons = np.asarray(given[key], float), np.asarray(given[name + "/neurons"])
+        inside = not len(neurons) or 0 <= neurons.min() <= neurons.max() < POPULATIONS[name]
+        if times.shape != neurons.shape or not inside:
+            refuse(f"--inputs {{path}}: {{name}}'s neurons must be one per spike time, in 0 … "
+                         f"{{POPULATIONS[name] - 1}}")
+        if len(times) and times.min() < 0:
+            refuse(f"--inputs {{path}}: {{name}}'s spike times must be ≥ 0 ms")
+        if any(post == name for _, post in PROJECTIONS.values()):
+            refuse(f"--inputs {{path}}: {{name}} receives projections; only a population nothing projects "
+                         "onto can be given as spike trains")
+        inputs[name] = (times, neurons)
+    return inputs
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("simulator", nargs="?", default="nest", help="the PyNN back-end (pyNN.<simulator>)")
@@ -207,16 +243,17 @@ def main():
     parser.add_argument("--izhikevich-2003", action="store_true",
                         help="NEST: Izhikevich's published integration (consistent_integration false), not Euler")
     args = parser.parse_args()
+    if args.izhikevich_2003 and args.simulator != "nest":
+        refuse("--izhikevich-2003 sets NEST's izhikevich integration: it needs the nest back-end")
+    inputs = {{}} if args.inputs is None else read_inputs(args.inputs)
     sim = importlib.import_module("pyNN." + args.simulator)
     sim.setup(timestep=args.timestep, min_delay={step!r})
-    data = np.load(DATA, allow_pickle=False)
-    inputs = {{}}
-    if args.inputs is not None:
-        given = np.load(args.inputs, allow_pickle=False)
-        inputs = {{name: (given[name + "/times_ms"], given[name + "/neurons"]) for name in POPULATIONS
-                   if name + "/times_ms" in given}}
-    pops = build(sim, data, inputs)
-    if args.simulator == "nest" and args.izhikevich_2003:
+    # A SpikeSourceArray's spike must come after min_delay (PyNN sends it through a parrot neuron that early):
+    # with inputs the whole run starts LEAD ms later and the recorded times are moved back by it.
+    lead = {step!r} if inputs else 0.0
+    inputs = {{name: (times + lead, neurons) for name, (times, neurons) in inputs.items()}}
+    pops = build(sim, np.load(DATA, allow_pickle=False), inputs)
+    if args.izhikevich_2003:
         # Izhikevich's published numerics (v in two half steps, u from the new v): NEST's izhikevich with
         # consistent_integration off; its default is forward Euler of v and u
         for name, pop in pops.items():
@@ -224,15 +261,16 @@ def main():
                 pop.node_collection.set(consistent_integration=False)
     for pop in pops.values():
         pop.record("spikes")
-    sim.run(args.duration)
+    sim.run(args.duration + lead)
     saved = {{}}
     for name, pop in pops.items():
         trains = pop.get_data("spikes").segments[0].spiketrains
         times = np.concatenate([np.asarray(t.magnitude, float) for t in trains]) if trains else np.zeros(0)
         neurons = np.concatenate([np.full(len(t), i, np.int64) for i, t in enumerate(trains)]) if trains else \\
             np.zeros(0, np.int64)
-        saved[name + "/times_ms"], saved[name + "/neurons"] = times, neurons
-        rate = len(times) / (POPULATIONS[name] * args.duration / 1000.0)
+        keep = times >= lead  # the run's own window
+        saved[name + "/times_ms"], saved[name + "/neurons"] = times[keep] - lead, neurons[keep]
+        rate = int(keep.sum()) / (POPULATIONS[name] * args.duration / 1000.0)
         print(json.dumps({{"population": name, "neurons": POPULATIONS[name], "rate_hz": round(rate, 4),
                           "input": name in inputs}}))
     if args.save is not None:

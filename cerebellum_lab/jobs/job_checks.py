@@ -246,6 +246,21 @@ def check_joint_cells(key: str, grid: int, n_joints: int) -> None:
                           f"at most {MAX_JOINT_CELLS} in all ({per_joint} per joint)")
 
 
+def check_reliable_region(dm: Mapping[str, Any], dm_key: str, robot: Any) -> None:
+    """The DM's ``reliable_region`` as a point of the robot's task space (2 numbers in the plane, 3 on the spatial
+    arm) and a radius > 0, or both null: the cerebellum babbles and the random targets are drawn there."""
+    from cerebellum_lab.config.validate import check_vector
+
+    region = dm.get("reliable_region") or {}
+    if region.get("center") is None and region.get("radius") is None:
+        return
+    check_vector(region.get("center"), f"{dm_key}.reliable_region.center", int(getattr(robot, "task_dim", 2)))
+    radius = region.get("radius")
+    if isinstance(radius, bool) or not isinstance(radius, (int, float)) or not float(radius) > 0:
+        raise ConfigError(f"{dm_key}.reliable_region.radius", radius, "must be a radius > 0 m (or null with the "
+                          "center: the whole workspace)")
+
+
 def check_dm_for_robot(dm: Mapping[str, Any], dm_key: str, robot: Any) -> None:
     """What of a DM's config depends on the robot's joint count (no network is compiled): the conjunctive
     code's grid, the assemblies as laid out for the robot, the babbling's waypoints and joint grid."""
@@ -256,6 +271,7 @@ def check_dm_for_robot(dm: Mapping[str, Any], dm_key: str, robot: Any) -> None:
     spec = network_spec_from_config(dm["network"], f"{dm_key}.network", {"joints": robot.n_joints})
     check_network_layout(dm, spec, dm_key, robot.n_joints, robot.task_dim)
     b = babbling_settings(dm, dm_key)
+    check_reliable_region(dm, dm_key, robot)
     if robot.task_dim != 2 and b.novelty_directions is not None:
         raise ConfigError(f"{dm_key}.babbling.novelty_directions", b.novelty_directions, "bins the directions of a "
                           "plane's ẋ; on a spatial arm leave it null")
@@ -286,8 +302,8 @@ def check_mossy_fibres(cb: Mapping[str, Any], inputs: tuple[str, ...], n_joints:
 
 def check_cerebellum_axes(cb: Mapping[str, Any], robot: Any) -> None:
     """The cerebellum's output as laid out for the task space: a push-pull pair of PC, IO and DCN assemblies per
-    task axis (the camera's plane 2, the spatial arm's world 3), refused naming the DCN's assemblies, with the
-    controller that lays them out for this robot."""
+    task axis (the camera's plane 2, the spatial arm's world 3), refused naming the first of the DCN's, PC's and IO's
+    assemblies that is not, with the controller that lays them out for this robot."""
     spec = network_spec_from_config(cb["network"], "controller.cb.network", {"joints": robot.n_joints})
     task_dim = int(getattr(robot, "task_dim", 2))
     for name in ("DCN", "PC", "IO"):

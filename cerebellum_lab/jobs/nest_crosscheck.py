@@ -11,7 +11,7 @@ exported script itself. The rates of the populations that are not inputs are the
 
 **Patterns.** One neuron of each of Izhikevich's (2003) regular spiking, intrinsically bursting, chattering and fast
 spiking parameter sets, a constant current of 10, 1 s on each engine: spike counts and the share of inter-spike
-intervals under 10 ms (the bursts).
+intervals under :data:`BURST_ISI_MS` (the bursts).
 """
 
 from __future__ import annotations
@@ -24,8 +24,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from cerebellum_lab.errors import ConfigError
 
 #: Izhikevich (2003), Fig. 2: (a, b, c, d) of the four patterns the issue names, driven by I = 10.
 PATTERNS = {"regular_spiking": (0.02, 0.2, -65.0, 8.0), "intrinsically_bursting": (0.02, 0.2, -55.0, 4.0),
@@ -44,13 +42,6 @@ def nest_available() -> str | None:
     except Exception as error:  # noqa: BLE001 - whatever a missing or broken install raises
         return f"NEST with PyNN is not installed ({type(error).__name__}: {error}); pip install -e '.[nest]'"
     return None
-
-
-def require_nest(key: str = "engine.backend") -> None:
-    """A ConfigError naming ``key`` when NEST or PyNN is missing."""
-    problem = nest_available()
-    if problem is not None:
-        raise ConfigError(key, "nest", problem)
 
 
 def run_pynn_script(script: Path, duration_ms: float, inputs: Path | None, save: Path,
@@ -73,8 +64,8 @@ def run_pynn_script(script: Path, duration_ms: float, inputs: Path | None, save:
 
 def input_trains(network: Any, spikes: Any, populations: Sequence[str]) -> dict[str, np.ndarray]:
     """The spike trains of ``populations`` from this engine's spikes (``steps``, ``neurons``), as the script takes
-    them: each spike at its step + 1 ms (NeMo delivers a spike of step t in step t + delay; NEST a spike at time τ
-    at τ + delay), neurons numbered within their population."""
+    them: each spike at its step + 1 ms (a neuron that fires in NeMo's step t, the interval (t, t + 1] ms in NEST,
+    is stamped t + 1 there), neurons numbered within their population."""
     steps, neurons = np.asarray(spikes["steps"]), np.asarray(spikes["neurons"])
     trains: dict[str, np.ndarray] = {}
     for name in populations:
@@ -165,4 +156,4 @@ def rates_agree(record: dict[str, Any], relative: float = 0.10, absolute_hz: flo
 
 
 __all__ = ["PATTERNS", "firing_patterns", "input_trains", "nest_available", "open_loop", "rates_agree",
-           "require_nest", "run_pynn_script"]
+           "run_pynn_script"]

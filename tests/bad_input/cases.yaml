@@ -68,6 +68,9 @@
 - {id: paper3d_on_planar_arm, prog: cerebellum-lab, args: [experiment=paper3d/radial, robot=ur3], key: "task.name=radial3d: plans in 3-D"}
 - {id: paper3d_task_mismatch, prog: cerebellum-lab, args: [experiment=paper3d/radial, task=contour3d], key: "task=contour3d: paper.experiment=radial needs task=radial"}
 - {id: paper_suite_unknown_suite, prog: cerebellum-lab-paper, args: [--suite, 4d], key: "argument --suite: invalid choice: '4d'"}
+- {id: reliable_region_centre_wrong_dimension, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_cb3d, controller@controller.dm=dm_paper3d, "controller.dm.reliable_region.center=[0.3,0.19]"], key: "controller.dm.reliable_region.center=[0.3, 0.19]: must be 3 finite numbers"}
+- {id: reliable_region_negative_radius, prog: cerebellum-lab, args: [controller=dm_cb, controller.dm.reliable_region.radius=-1], key: controller.dm.reliable_region.radius=-1}
+- {id: pynn_export_not_python, prog: cerebellum-lab-network, args: [export.pynn=net.txt], key: "export.pynn=net.txt: must be the path of a new Python file"}
 - {id: spatial_arm_dm_cb_3d_dm_planar_cb, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_cb, controller@controller.dm=dm3d], key: controller.cb.network.populations.DCN.assemblies}
 - {id: spatial_arm_novelty, prog: cerebellum-lab, args: [robot=ur3_spatial, task=radial3d, controller=dm_paper3d, controller.babbling.novelty_directions=8, controller.babbling.novelty_cap=3], key: controller.babbling.novelty_directions}
 - {id: spatial_arm_babbling_job, prog: cerebellum-lab, args: [experiment=dm_babbling, robot=ur3_spatial, controller=dm_paper3d], key: robot.name}

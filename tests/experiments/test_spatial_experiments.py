@@ -212,3 +212,59 @@ def test_the_notebook_draws_a_3d_run(radial3d_run, tmp_path, monkeypatch):
     assert len(pngs) >= 4  # the 3-D reach comparison, e_pred per cycle, the DCN rasters, the raw e_pred
     text = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
     assert "'z+'" in text  # the DCN's six assemblies
+
+
+# --- the plane, as it was ----------------------------------------------------------------------------------------
+
+
+def _old_planar_draws(robot, command, centre, radius, speed, n_states, n_directions, perturbation, rng):
+    """``draw_motor_commands`` for a planar arm as it was written before the 3-D draws (commit 20291af)."""
+    thetas, commands, references, truths = [], [], [], []
+    while len(thetas) < n_states * n_directions:
+        r, phi = radius * np.sqrt(rng.random()), 2.0 * np.pi * rng.random()
+        point = np.asarray(centre, float) + r * np.array([np.cos(phi), np.sin(phi)])
+        if not robot.in_workspace(point, 0.0):
+            continue
+        theta = robot.ik(point)
+        J = robot.jacobian(theta)
+        for angle in 2.0 * np.pi * rng.random(n_directions):
+            x_dot_ref = speed * np.array([np.cos(angle), np.sin(angle)])
+            theta_dot = np.asarray(command(x_dot_ref, theta), float)
+            size = float(np.linalg.norm(theta_dot))
+            theta_dot = theta_dot + perturbation * size * rng.normal(size=theta_dot.shape)
+            thetas.append(theta)
+            commands.append(theta_dot)
+            references.append(x_dot_ref)
+            truths.append(J @ theta_dot)
+    return np.array(thetas), np.array(commands), np.array(references), np.array(truths)
+
+
+def test_the_planar_draws_and_the_planar_gain_field_are_the_old_ones_bit_for_bit():
+    """The 3-D generalisations leave the plane's numbers as they were: the cerebellum's babbling and probe draws, and
+    the gain field's activations for ring sizes whose σ = w·2π/n rounds differently from w·(2π/n) (n = 6, 12)."""
+    from cerebellum_lab.robot import PlanarUR3
+    from tests.control.test_dm import LOWER as PLANAR_LOWER
+    from tests.control.test_dm import POSTURE
+    from tests.control.test_dm import UPPER as PLANAR_UPPER
+
+    arm = PlanarUR3(POSTURE, PLANAR_LOWER, PLANAR_UPPER)
+    command = lambda x, theta: np.linalg.solve(arm.jacobian(theta), x)  # noqa: E731
+    new = draw_motor_commands(arm, command, np.array([0.315, 0.2]), 0.1, 0.005, 30, 8, 0.3, np.random.default_rng(5))
+    old = _old_planar_draws(arm, command, np.array([0.315, 0.2]), 0.1, 0.005, 30, 8, 0.3, np.random.default_rng(5))
+    for a, b in zip((new.theta, new.theta_dot, new.x_dot_ref, new.x_dot_true), old, strict=True):
+        np.testing.assert_array_equal(a, b)
+    rng = np.random.default_rng(0)
+    for n in (6, 12, 20):
+        code = ConjunctiveCode(theta_grid=(4, 3), directions=n, theta_width=0.6, direction_width=0.6,
+                               normalise="max", min_speed=0.0)
+        encoder = ConjunctiveEncoder(code, tuple(PLANAR_LOWER), tuple(PLANAR_UPPER), 40.0)
+        sigma = 0.6 * 2.0 * np.pi / n
+        preferred = 2.0 * np.pi * np.arange(n) / n
+        for _ in range(50):
+            x_dot, theta = rng.normal(size=2), rng.uniform(PLANAR_LOWER, PLANAR_UPPER)
+            posture = np.ones(1)
+            for value, axis, s in zip(theta, encoder.axes, encoder.sigmas, strict=True):
+                posture = np.outer(posture, np.exp(-((value - axis) ** 2) / (2.0 * s**2))).ravel()
+            offset = np.angle(np.exp(1j * (np.arctan2(x_dot[1], x_dot[0]) - preferred)))
+            alpha = np.outer(posture, np.exp(-(offset**2) / (2.0 * sigma**2))).ravel()
+            np.testing.assert_array_equal(encoder.activation(x_dot, theta), alpha / alpha.max())

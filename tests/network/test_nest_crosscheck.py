@@ -63,31 +63,59 @@ def test_rates_agree_within_ten_percent_or_two_hz():
 
 
 @needs_nest
-def test_the_exported_script_runs_on_pynn_nest_as_python_file_nest(cerebellum, tmp_path):
-    script, data = write_pynn_script(cerebellum, tmp_path / "cerebellum.py", "the test")
-    done = subprocess.run([sys.executable, str(script), "nest", "--duration", "300", "--save", str(tmp_path / "s.npz")],
-                          capture_output=True, text=True, timeout=600, cwd=tmp_path)
+def test_the_exported_script_runs_on_pynn_nest_and_replays_its_input_trains_to_the_spike(cerebellum, tmp_path):
+    """``python FILE.py nest``: the MF given as spike trains (one at 1 ms, the earliest a step-0 spike can be) come
+    back as recorded, to the spike; with no input the DCN pacemakers fire on their bias alone."""
+    script, _ = write_pynn_script(cerebellum, tmp_path / "cerebellum.py", "the test")
+    times = np.array([1.0, 3.0, 7.0, 7.0, 150.0, 299.0])
+    neurons = np.array([0, 5, 5, 6, 119, 0])
+    np.savez(tmp_path / "in.npz", **{"MF/times_ms": times, "MF/neurons": neurons})
+    command = [sys.executable, str(script), "nest", "--duration", "300", "--inputs", str(tmp_path / "in.npz"),
+               "--save", str(tmp_path / "s.npz")]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600, cwd=tmp_path)
     assert done.returncode == 0, done.stderr[-2000:]
-    rates = {r["population"]: r["rate_hz"] for r in map(json.loads, (x for x in done.stdout.splitlines()
-                                                                    if x.startswith("{")))}
-    assert set(rates) == {"MF", "GC", "PC", "IO", "DCN"}
-    assert rates["MF"] == 0.0 and rates["DCN"] > 50.0  # nothing drives the MF; the DCN are pacemakers (bias 20)
+    rates = {r["population"]: r for r in map(json.loads, (x for x in done.stdout.splitlines() if x.startswith("{")))}
+    assert set(rates) == {"MF", "GC", "PC", "IO", "DCN"} and rates["MF"]["input"] and not rates["GC"]["input"]
+    assert rates["DCN"]["rate_hz"] > 50.0  # the DCN are pacemakers (bias 20)
     with np.load(tmp_path / "s.npz", allow_pickle=False) as saved:
-        assert len(saved["DCN/times_ms"]) == pytest.approx(rates["DCN"] * 16 * 0.3, abs=1)
+        order = np.lexsort((saved["MF/times_ms"], saved["MF/neurons"]))
+        np.testing.assert_array_equal(saved["MF/neurons"][order], np.sort(neurons))
+        expected = np.array(sorted(zip(neurons, times, strict=True)))[:, 1]
+        np.testing.assert_array_equal(saved["MF/times_ms"][order], expected)
+
+
+@pytest.mark.parametrize(("inputs", "problem"), [
+    ({"Mossy/times_ms": [1.0], "Mossy/neurons": [0]}, "is not <population>/times_ms or /neurons"),
+    ({"MF/times_ms": [1.0]}, "has no MF/neurons beside it"),
+    ({"MF/times_ms": [1.0], "MF/neurons": [120]}, "neurons must be one per spike time, in 0 … 119"),
+    ({"GC/times_ms": [1.0], "GC/neurons": [0]}, "GC receives projections")])
+def test_the_script_refuses_bad_input_trains_in_one_line(cerebellum, tmp_path, inputs, problem):
+    """Checked before PyNN is imported: refused in one line, exit 2, whether or not NEST is installed."""
+    script, _ = write_pynn_script(cerebellum, tmp_path / "cerebellum.py", "the test")
+    np.savez(tmp_path / "in.npz", **{k: np.asarray(v) for k, v in inputs.items()})
+    done = subprocess.run([sys.executable, str(script), "nest", "--inputs", str(tmp_path / "in.npz")],
+                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert done.returncode == 2 and problem in done.stderr and done.stderr.strip().count("\n") == 0, done.stderr
 
 
 @needs_nest
 def test_the_same_input_trains_give_the_granule_layer_the_same_rate_on_both_engines(tmp_path):
     """The cerebellum open loop, its MF and IO as this engine's spike trains in NEST: the inputs are reproduced to
-    the spike and the granule cells, whose inputs are small (MF → GC 1.6), fire within 10 % (measured: 5.02 against
-    4.99 Hz). The PC and DCN do not agree: NEST's izhikevich takes the climbing fibre's weight 500 as one voltage
-    step and the stiff PC then bursts (measured 246 Hz against 28.5), where NeMo holds a fired neuron for the rest of
-    its step (cerebellum_lab/export/pynn_script.py says it); this test pins that finding."""
+    the spike and the granule cells, whose inputs are small (MF → GC 1.6), fire within 10 % (measured on seed 0:
+    5.02 against 4.99 Hz). The PC and DCN do not agree: NEST's izhikevich takes the climbing fibre's weight 500 as
+    one voltage step and the stiff PC then bursts (measured 246 Hz against 28.5), where NeMo holds a fired neuron
+    for the rest of its step (cerebellum_lab/export/pynn_script.py says it); this test pins that finding."""
     from cerebellum_lab.jobs.nest_crosscheck import open_loop
 
-    records = {r["population"]: r for r in open_loop("cerebellum", 2.0, 0, tmp_path)}
+    # seed 1: an IO neuron fires in step 0, the earliest spike a train can hold
+    records = {r["population"]: r for r in open_loop("cerebellum", 2.0, 1, tmp_path)}
+    given = np.load(tmp_path / "inputs.npz", allow_pickle=False)
+    replayed = np.load(tmp_path / "nest_spikes.npz", allow_pickle=False)
     for name in ("MF", "IO"):
         assert records[name]["input"] and records[name]["rate_hz"]["numba"] == records[name]["rate_hz"]["nest"]
+        pairs = [sorted(zip(f[f"{name}/neurons"].tolist(), f[f"{name}/times_ms"].tolist(), strict=True))
+                 for f in (given, replayed)]
+        assert pairs[0] == pairs[1]  # every input spike, to the millisecond
     assert rates_agree(records["GC"], relative=0.10, absolute_hz=0.0)
     assert records["PC"]["rate_hz"]["nest"] > 3 * records["PC"]["rate_hz"]["numba"]
 
