@@ -35,12 +35,15 @@ BURST_ISI_MS = 6.0
 
 
 def nest_available() -> str | None:
-    """None when NEST and PyNN import, else why not (the line a skipped test prints)."""
-    try:
-        import nest  # noqa: F401
-        import pyNN.nest  # noqa: F401
-    except Exception as error:  # noqa: BLE001 - whatever a missing or broken install raises
-        return f"NEST with PyNN is not installed ({type(error).__name__}: {error}); pip install -e '.[nest]'"
+    """None when NEST and PyNN are installed, else why not (the line a skipped test prints). Found without importing
+    them: NEST runs only in subprocesses here (:func:`run_pynn_script`, :func:`nest_pattern`), because NEST loaded
+    into a process that holds this package's other native libraries crashed in ``ResetKernel`` (a segmentation
+    fault in a pytest worker, measured), while the same calls in a process of their own run."""
+    from importlib.util import find_spec
+
+    missing = [name for name in ("nest", "pyNN") if find_spec(name) is None]
+    if missing:
+        return f"NEST with PyNN is not installed (no {' or '.join(missing)}); pip install -e '.[nest]'"
     return None
 
 
@@ -120,21 +123,31 @@ def numba_pattern(parameters: tuple[float, float, float, float], duration_ms: in
     return np.asarray(spikes.steps, float)
 
 
-def nest_pattern(parameters: tuple[float, float, float, float], duration_ms: float = 1000.0,
-                 resolution_ms: float = 1.0) -> np.ndarray:
-    """The same neuron in NEST's ``izhikevich`` (in this process; NEST must be installed)."""
-    import nest
+#: One Izhikevich neuron in NEST, in a process of its own (:func:`nest_available` says why): argv[1] is a JSON list
+#: (a, b, c, d, I, duration ms, resolution ms); it prints the spike times as a JSON list.
+_NEST_NEURON = """
+import json, sys
+import nest
+a, b, c, d, current, duration, resolution = json.loads(sys.argv[1])
+nest.set_verbosity("M_ERROR")
+nest.resolution = resolution
+cell = nest.Create("izhikevich", params={"a": a, "b": b, "c": c, "d": d, "I_e": current, "V_m": -65.0,
+                                         "U_m": b * -65.0})
+recorder = nest.Create("spike_recorder")
+nest.Connect(cell, recorder)
+nest.Simulate(duration)
+print(json.dumps([float(t) for t in recorder.get("events")["times"]]))
+"""
 
-    a, b, c, d = parameters
-    nest.ResetKernel()
-    nest.set_verbosity("M_ERROR")
-    nest.resolution = resolution_ms
-    cell = nest.Create("izhikevich", params={"a": a, "b": b, "c": c, "d": d, "I_e": PATTERN_CURRENT, "V_m": -65.0,
-                                             "U_m": b * -65.0})
-    recorder = nest.Create("spike_recorder")
-    nest.Connect(cell, recorder)
-    nest.Simulate(duration_ms)
-    return np.asarray(recorder.get("events")["times"], float)
+
+def nest_pattern(parameters: tuple[float, float, float, float], duration_ms: float = 1000.0,
+                 resolution_ms: float = 1.0, python: str = sys.executable) -> np.ndarray:
+    """The same neuron in NEST's ``izhikevich``, in a subprocess (NEST must be installed)."""
+    arguments = json.dumps([*map(float, parameters), PATTERN_CURRENT, float(duration_ms), float(resolution_ms)])
+    done = subprocess.run([python, "-c", _NEST_NEURON, arguments], capture_output=True, text=True, timeout=600)
+    if done.returncode != 0:
+        raise RuntimeError(f"NEST's izhikevich failed ({done.returncode}): {done.stderr.strip().splitlines()[-1:]}")
+    return np.asarray(json.loads(done.stdout.strip().splitlines()[-1]), float)
 
 
 def pattern_measures(times_ms: np.ndarray) -> dict[str, float]:
