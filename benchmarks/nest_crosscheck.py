@@ -3,7 +3,7 @@ rates under the same input spike trains, then one per Izhikevich firing pattern.
 
 The network runs open loop on this engine with the network job's stimulus (``cerebellum-lab-network``: the MF by
 their receptive fields, the IO forced; plasticity off), then its exported PyNN script
-(``cerebellum_lab/export/pynn_script.py``) runs on pyNN.nest with the driven populations replaced by the spike
+(``cerebellum_lab/interop/pynn_script.py``) runs on pyNN.nest with the driven populations replaced by the spike
 trains this engine gave them (``cerebellum_lab/jobs/nest_crosscheck.py``). ``agree`` applies the issue's test:
 within 10 % of the larger rate, or 2 Hz where rates are low. Needs the extra: ``pip install -e '.[nest]'``.
 

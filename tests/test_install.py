@@ -116,8 +116,8 @@ def test_help_lists_only_user_choices_under_the_apps_own_header(tmp_path: Path) 
     assert "powered by Hydra" not in p.stdout
     groups = dict(line.split(": ", 1) for line in p.stdout.split("== Config (")[0].splitlines()
                   if ": " in line and not line.startswith(("cerebellum-lab", " ")))
-    assert groups["controller"].split(", ") == ["coarse", "coarse_smith", "dm", "dm_cb", "dm_paper", "dm_paper3d",
-                                                "jacobian", "smith"]
+    assert groups["controller"].split(", ") == ["coarse", "coarse_smith", "dm", "dm3d", "dm_cb", "dm_cb3d", "dm_paper",
+                                                "dm_paper3d", "jacobian", "smith"]
     assert "schema" not in " ".join(groups) and "schema" not in " ".join(groups.values())
     assert not list(tmp_path.iterdir())  # help runs nothing
 
@@ -135,7 +135,8 @@ def test_a_users_file_can_extend_a_schema_and_is_typed_by_it(tmp_path: Path) -> 
     assert p.returncode == 0, p.stderr
     assert list((tmp_path / "runs" / "radial" / "jacobian").iterdir())  # runs are named by controller.name
     help_text = _cli(["--config-dir", str(good), "--help"], tmp_path).stdout
-    assert "controller: coarse, coarse_smith, dm, dm_cb, dm_paper, dm_paper3d, jacobian, mine, smith" in help_text
+    assert ("controller: coarse, coarse_smith, dm, dm3d, dm_cb, dm_cb3d, dm_paper, dm_paper3d, jacobian, mine, smith"
+            in help_text)
     bad = _extending_controller(tmp_path / "bad", "gian: 2\n")  # a key the schema does not have
     p = _cli(["--config-dir", str(bad), *TINY, "controller=mine"], tmp_path)
     assert p.returncode == 2 and "gian" in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr

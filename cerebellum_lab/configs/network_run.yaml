@@ -11,7 +11,7 @@ defaults:
 seed: 0
 export:
   # A PyNN script of the network instead of a run (issue 28): FILE.py, with its connection lists in FILE.npz beside
-  # it, runs on a PyNN back-end as `python FILE.py nest` (cerebellum_lab/export/pynn_script.py says how the
+  # it, runs on a PyNN back-end as `python FILE.py nest` (cerebellum_lab/interop/pynn_script.py says how the
   # weights are converted). null: run the network here.
   pynn: null
 iterations: 50            # control iterations (80 ms each by default): 4 s of network time

@@ -6,7 +6,7 @@ plasticity off: a frozen network) drives the network with its stimulus on this e
 populations the stimulus drives from outside (the MF by their receptive-field currents, the IO by their forced
 trains) are then given to NEST as those same spike trains (``SpikeSourceArray``s, each spike at its step + 1 ms,
 when NeMo delivers it); every other population runs its own dynamics in NEST, through the network's PyNN script
-(:mod:`~cerebellum_lab.export.pynn_script`, run in a subprocess with ``pyNN.nest``), so the check exercises the
+(:mod:`~cerebellum_lab.interop.pynn_script`, run in a subprocess with ``pyNN.nest``), so the check exercises the
 exported script itself. The rates of the populations that are not inputs are the comparison.
 
 **Patterns.** One neuron of each of Izhikevich's (2003) regular spiking, intrinsically bursting, chattering and fast
@@ -89,7 +89,7 @@ def open_loop(network_name: str, seconds: float, seed: int, out: Path, python: s
               ) -> list[dict[str, Any]]:
     """The per-population rates of ``network_name`` on both engines with the same input trains (module docstring);
     one record per population: ``{"population", "rate_hz": {"numba", "nest"}, "input"}``."""
-    from cerebellum_lab.export.pynn_script import write_pynn_script
+    from cerebellum_lab.interop.pynn_script import write_pynn_script
     from cerebellum_lab.jobs.network_run import network_config, run_network
     from cerebellum_lab.network.compiler import compile_network
     from cerebellum_lab.network.spec import network_spec_from_config

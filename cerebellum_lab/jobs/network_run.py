@@ -94,7 +94,7 @@ def check_network_job(plain: dict[str, Any]) -> None:
 
 def check_export(plain: dict[str, Any], spec: Any) -> None:
     """``export.pynn``: a new .py file, and a network PyNN's Izhikevich cells can say (one line naming the key)."""
-    from cerebellum_lab.export.pynn_script import check_pynn_target
+    from cerebellum_lab.interop.pynn_script import check_pynn_target
 
     target = (plain.get("export") or {}).get("pynn")
     if target is None:
@@ -108,7 +108,7 @@ def check_export(plain: dict[str, Any], spec: Any) -> None:
 
 def export_pynn(config: DictConfig) -> dict[str, Any]:
     """Write the network's PyNN script (``export.pynn``) and its data file instead of running it."""
-    from cerebellum_lab.export.pynn_script import check_pynn_target, write_pynn_script
+    from cerebellum_lab.interop.pynn_script import check_pynn_target, write_pynn_script
 
     target = check_pynn_target(config.export.pynn)
     network = compile_network(network_spec_from_config(config.network), int(config.seed))

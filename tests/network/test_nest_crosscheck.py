@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from cerebellum_lab.errors import ConfigError
-from cerebellum_lab.export.pynn_script import check_pynn_target, export_arrays, write_pynn_script
+from cerebellum_lab.interop.pynn_script import check_pynn_target, export_arrays, write_pynn_script
 from cerebellum_lab.jobs.nest_crosscheck import nest_available, rates_agree
 from cerebellum_lab.network.compiler import compile_network
 from cerebellum_lab.network.loading import load_network_spec
@@ -104,7 +104,7 @@ def test_the_same_input_trains_give_the_granule_layer_the_same_rate_on_both_engi
     the spike and the granule cells, whose inputs are small (MF → GC 1.6), fire within 10 % (measured on seed 0:
     5.02 against 4.99 Hz). The PC and DCN do not agree: NEST's izhikevich takes the climbing fibre's weight 500 as
     one voltage step and the stiff PC then bursts (measured 246 Hz against 28.5), where NeMo holds a fired neuron
-    for the rest of its step (cerebellum_lab/export/pynn_script.py says it); this test pins that finding."""
+    for the rest of its step (cerebellum_lab/interop/pynn_script.py says it); this test pins that finding."""
     from cerebellum_lab.jobs.nest_crosscheck import open_loop
 
     # seed 1: an IO neuron fires in step 0, the earliest spike a train can hold
