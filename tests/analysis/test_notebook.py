@@ -41,19 +41,23 @@ def test_notebook_finds_runs_where_the_commands_write_them(tmp_path: Path, monke
     assert namespace["RUN_DIRS"] == [run]
 
 
-def test_notebook_executes_on_a_paper_run(
-    small_paper_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    # a kernelspec named python3 for *this* interpreter, found first via JUPYTER_PATH, so the kernel
-    # imports the same (editable) cerebellum_lab as the test whatever other kernels are installed
+def use_this_python_as_the_kernel(runs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A kernelspec named python3 for *this* interpreter, found first via JUPYTER_PATH, so the kernel imports the
+    same (editable) cerebellum_lab as the test whatever other kernels are installed; the notebook reads ``runs``."""
     spec = tmp_path / "jupyter" / "kernels" / "python3"
     spec.mkdir(parents=True)
     (spec / "kernel.json").write_text(json.dumps({
         "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
         "display_name": "test python", "language": "python"}))
     monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
-    monkeypatch.setenv("CEREBELLUM_LAB_RUNS", str(small_paper_run))  # the kernel inherits os.environ
+    monkeypatch.setenv("CEREBELLUM_LAB_RUNS", str(runs))  # the kernel inherits os.environ
     monkeypatch.setenv("MPLBACKEND", "agg")
+
+
+def test_notebook_executes_on_a_paper_run(
+    small_paper_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    use_this_python_as_the_kernel(small_paper_run, tmp_path, monkeypatch)
     nb = nbformat.read(NOTEBOOK, as_version=4)
     NotebookClient(nb, kernel_name="python3", timeout=180,
                    resources={"metadata": {"path": str(NOTEBOOK.parent)}}).execute()  # raises on a cell error

@@ -188,21 +188,12 @@ def test_the_3d_contour_and_random_experiments_run_and_draw_in_3d(make_cfg, tmp_
 
 def test_the_notebook_draws_a_3d_run(radial3d_run, tmp_path, monkeypatch):
     """notebooks/paper_figures.ipynb on a run of the spatial arm: every cell runs and the 3-D figures are drawn."""
-    import sys
-
     import nbformat
     from nbclient import NotebookClient
 
-    from tests.analysis.test_notebook import NOTEBOOK
+    from tests.analysis.test_notebook import NOTEBOOK, use_this_python_as_the_kernel
 
-    spec = tmp_path / "jupyter" / "kernels" / "python3"
-    spec.mkdir(parents=True)
-    (spec / "kernel.json").write_text(json.dumps({
-        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
-        "display_name": "test python", "language": "python"}))
-    monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
-    monkeypatch.setenv("CEREBELLUM_LAB_RUNS", str(radial3d_run))
-    monkeypatch.setenv("MPLBACKEND", "agg")
+    use_this_python_as_the_kernel(radial3d_run, tmp_path, monkeypatch)
     nb = nbformat.read(NOTEBOOK, as_version=4)
     NotebookClient(nb, kernel_name="python3", timeout=180,
                    resources={"metadata": {"path": str(NOTEBOOK.parent)}}).execute()

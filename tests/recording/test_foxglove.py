@@ -306,6 +306,15 @@ def _resolve(message: Any, path: str) -> Any:
     return message
 
 
+def _assert_every_path_names_a_number(log: Path, written: set[str], paths: list[str]) -> None:
+    """Each Foxglove message path names a topic of the log and, in its last message, a number or a list."""
+    for path in paths:
+        topic, rest = re.match(r"(/[\w/]+)(.*)", path).groups()  # type: ignore[union-attr]
+        assert topic in written, path
+        value = _resolve(json.loads(_raw(log, topic)[-1][2].data), rest)
+        assert isinstance(value, (int, float, list)) and not isinstance(value, bool), path
+
+
 def test_the_layout_is_valid_json_and_names_what_the_run_writes(ur3_runs) -> None:
     text = fox_layout.LAYOUT_FILE.read_text(encoding="utf-8")
     layout = json.loads(text)
@@ -320,11 +329,7 @@ def test_the_layout_is_valid_json_and_names_what_the_run_writes(ur3_runs) -> Non
     paths = [p[key] for cfg in panels.values() for p in cfg.get("paths", []) for key in ("value", "xValuePath")
              if key in p]
     assert len(paths) >= 12
-    for path in paths:
-        topic, rest = re.match(r"(/[\w/]+)(.*)", path).groups()  # type: ignore[union-attr]
-        assert topic in written, path
-        value = _resolve(json.loads(_raw(log, topic)[-1][2].data), rest)
-        assert isinstance(value, (int, float, list)) and not isinstance(value, bool), path
+    _assert_every_path_names_a_number(log, written, paths)
 
 
 def test_the_3d_layout_shows_the_arm_both_cameras_and_names_what_a_spatial_run_writes(tmp_path) -> None:
@@ -348,8 +353,4 @@ def test_the_3d_layout_shows_the_arm_both_cameras_and_names_what_a_spatial_run_w
         assert {mode["calibrationTopic"], *mode["annotations"]} <= written
     paths = [p["value"] for cfg in panels.values() for p in cfg.get("paths", [])]
     assert len(paths) >= 16
-    for path in paths:
-        topic, rest = re.match(r"(/[\w/]+)(.*)", path).groups()  # type: ignore[union-attr]
-        assert topic in written, path
-        value = _resolve(json.loads(_raw(log, topic)[-1][2].data), rest)
-        assert isinstance(value, (int, float, list)) and not isinstance(value, bool), path
+    _assert_every_path_names_a_number(log, written, paths)
